@@ -1,0 +1,1 @@
+//! `rosie sim ...`: looking at the simulated world (owned by the simulator work).
