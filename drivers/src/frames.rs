@@ -1,0 +1,253 @@
+//! The robot's frame tree: world, robot base, arm base, flange, palm, fingertips, pan-tilt base
+//! and head, camera; each mount with a calibration offset.
+//!
+//! A small error in the camera's mount (a degree or two) moves every perceived object by
+//! centimetres, so the calibration offsets are explicit: `parent_T_child = nominal * offset`.
+//! [`RobotModel`] holds the mounts and offsets and builds the tree from joint states; the
+//! simulator gives the true world a slightly different model than the one the robot believes.
+
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::arm::JointVector;
+use crate::hand::{Finger, HandJoints};
+use crate::hand_kinematics::HandKinematics;
+use crate::lwr4::Lwr4;
+
+/// A named frame of the robot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FrameId {
+    World,
+    RobotBase,
+    ArmBase,
+    Flange,
+    Palm,
+    Fingertip(Finger),
+    PanTiltBase,
+    PanTiltHead,
+    /// The camera's optical frame (z forward, x right, y down).
+    Camera,
+}
+
+/// A frame lookup that failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FrameError {
+    #[error("frame {0:?} is not in the tree")]
+    Unknown(FrameId),
+    #[error("frame {0:?} has a parent cycle")]
+    Cycle(FrameId),
+}
+
+/// One edge of the tree.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FrameEntry {
+    pub frame: FrameId,
+    pub parent: Option<FrameId>,
+    /// Nominal pose of the frame in its parent.
+    pub transform: Isometry3<f64>,
+    /// Calibration offset applied after the nominal pose.
+    pub calibration: Isometry3<f64>,
+}
+
+/// A tree of frames. Small (a dozen frames), so a vector is the right container.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct FrameTree {
+    pub entries: Vec<FrameEntry>,
+}
+
+impl FrameTree {
+    /// Add or replace a frame.
+    pub fn set(&mut self, frame: FrameId, parent: Option<FrameId>, transform: Isometry3<f64>) {
+        self.set_calibrated(frame, parent, transform, Isometry3::identity());
+    }
+
+    /// Add or replace a frame with a calibration offset.
+    pub fn set_calibrated(
+        &mut self,
+        frame: FrameId,
+        parent: Option<FrameId>,
+        transform: Isometry3<f64>,
+        calibration: Isometry3<f64>,
+    ) {
+        let entry = FrameEntry {
+            frame,
+            parent,
+            transform,
+            calibration,
+        };
+        match self.entries.iter_mut().find(|e| e.frame == frame) {
+            Some(e) => *e = entry,
+            None => self.entries.push(entry),
+        }
+    }
+
+    fn entry(&self, frame: FrameId) -> Result<&FrameEntry, FrameError> {
+        self.entries
+            .iter()
+            .find(|e| e.frame == frame)
+            .ok_or(FrameError::Unknown(frame))
+    }
+
+    /// The pose of `frame` in the root (world) frame.
+    pub fn pose(&self, frame: FrameId) -> Result<Isometry3<f64>, FrameError> {
+        let mut t = Isometry3::identity();
+        let mut cur = Some(frame);
+        let mut hops = 0;
+        while let Some(f) = cur {
+            let e = self.entry(f)?;
+            t = e.transform * e.calibration * t;
+            cur = e.parent;
+            hops += 1;
+            if hops > self.entries.len() {
+                return Err(FrameError::Cycle(frame));
+            }
+        }
+        Ok(t)
+    }
+
+    /// `target_T_source`: maps coordinates in `source` to coordinates in `target`.
+    pub fn transform(
+        &self,
+        target: FrameId,
+        source: FrameId,
+    ) -> Result<Isometry3<f64>, FrameError> {
+        Ok(self.pose(target)?.inverse() * self.pose(source)?)
+    }
+}
+
+/// Calibration offsets of the robot's mounts (identity = nominal).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Calibration {
+    pub arm_base: Isometry3<f64>,
+    pub pan_tilt_base: Isometry3<f64>,
+    pub camera: Isometry3<f64>,
+}
+
+impl Calibration {
+    /// `self` followed by `error` on every mount: what the world is when the robot believes
+    /// `self`.
+    pub fn perturbed(&self, error: &Calibration) -> Calibration {
+        Calibration {
+            arm_base: self.arm_base * error.arm_base,
+            pan_tilt_base: self.pan_tilt_base * error.pan_tilt_base,
+            camera: self.camera * error.camera,
+        }
+    }
+}
+
+/// The robot's geometry: where the arm, hand and head are mounted, and the kinematic models.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct RobotModel {
+    /// Robot base in the world.
+    pub world_to_base: Isometry3<f64>,
+    /// Arm base (below joint 1) in the robot base.
+    pub base_to_arm: Isometry3<f64>,
+    /// Palm frame in the flange frame.
+    pub flange_to_palm: Isometry3<f64>,
+    /// Pan-tilt base (pan axis) in the robot base.
+    pub base_to_pan_tilt: Isometry3<f64>,
+    /// Tilt axis above the pan axis (m).
+    pub tilt_height: f64,
+    /// Camera optical centre in the pan-tilt head frame (x forward, z up at zero pan and tilt).
+    pub head_to_camera: Vector3<f64>,
+    pub arm: Lwr4,
+    pub hand: HandKinematics,
+    pub calibration: Calibration,
+}
+
+impl Default for RobotModel {
+    fn default() -> Self {
+        Self {
+            world_to_base: Isometry3::identity(),
+            base_to_arm: Isometry3::translation(0.05, -0.25, 0.80),
+            flange_to_palm: Isometry3::translation(0.0, 0.0, 0.095),
+            base_to_pan_tilt: Isometry3::translation(0.05, 0.0, 1.40),
+            tilt_height: 0.07,
+            head_to_camera: Vector3::new(0.03, 0.0, 0.06),
+            arm: Lwr4::default(),
+            hand: HandKinematics::default(),
+            calibration: Calibration::default(),
+        }
+    }
+}
+
+/// The rotation from a body frame (x forward, z up) to the optical frame (z forward, y down).
+pub fn body_to_optical() -> UnitQuaternion<f64> {
+    let m = Matrix3::new(0.0, 0.0, 1.0, -1.0, 0.0, 0.0, 0.0, -1.0, 0.0);
+    UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m))
+}
+
+impl RobotModel {
+    /// The pan-tilt head frame in the pan-tilt base: pan about z, then tilt about y (positive
+    /// tilt looks down).
+    pub fn head_in_pan_tilt_base(&self, pan: f64, tilt: f64) -> Isometry3<f64> {
+        Isometry3::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), pan),
+        ) * Isometry3::from_parts(
+            Translation3::new(0.0, 0.0, self.tilt_height),
+            UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt),
+        )
+    }
+
+    /// The camera's optical frame in the head frame (before calibration).
+    pub fn camera_in_head(&self) -> Isometry3<f64> {
+        Isometry3::from_parts(Translation3::from(self.head_to_camera), body_to_optical())
+    }
+
+    /// The frame tree at these joint states.
+    pub fn frame_tree(
+        &self,
+        arm_q: &JointVector,
+        hand: &HandJoints,
+        pan: f64,
+        tilt: f64,
+    ) -> FrameTree {
+        use FrameId::*;
+        let mut t = FrameTree::default();
+        let c = &self.calibration;
+        t.set(World, None, Isometry3::identity());
+        t.set(RobotBase, Some(World), self.world_to_base);
+        t.set_calibrated(ArmBase, Some(RobotBase), self.base_to_arm, c.arm_base);
+        t.set(Flange, Some(ArmBase), self.arm.forward(arm_q));
+        t.set(Palm, Some(Flange), self.flange_to_palm);
+        for (f, chain) in Finger::ALL.iter().zip(self.hand.fingers(hand)) {
+            t.set(
+                Fingertip(*f),
+                Some(Palm),
+                Isometry3::translation(chain.tip().x, chain.tip().y, chain.tip().z),
+            );
+        }
+        t.set_calibrated(
+            PanTiltBase,
+            Some(RobotBase),
+            self.base_to_pan_tilt,
+            c.pan_tilt_base,
+        );
+        t.set(
+            PanTiltHead,
+            Some(PanTiltBase),
+            self.head_in_pan_tilt_base(pan, tilt),
+        );
+        t.set_calibrated(Camera, Some(PanTiltHead), self.camera_in_head(), c.camera);
+        t
+    }
+
+    /// World pose of the arm base.
+    pub fn arm_base_in_world(&self) -> Isometry3<f64> {
+        self.world_to_base * self.base_to_arm * self.calibration.arm_base
+    }
+
+    /// World pose of the camera's optical frame.
+    pub fn camera_in_world(&self, pan: f64, tilt: f64) -> Isometry3<f64> {
+        self.world_to_base
+            * self.base_to_pan_tilt
+            * self.calibration.pan_tilt_base
+            * self.head_in_pan_tilt_base(pan, tilt)
+            * self.camera_in_head()
+            * self.calibration.camera
+    }
+}

@@ -1,0 +1,205 @@
+//! The DLR-HIT hand interface: four fingers (thumb, fore, middle, ring), 13 actuated joints (an
+//! extra palm joint for the thumb, then abduction, proximal and middle flexion per finger; the
+//! distal joint is coupled 1:1 to the middle one), three joint torque sensors per finger.
+//!
+//! Commands are joint positions with a fingertip force limit: a finger stops where it meets that
+//! much resistance, which is how a pinch holds an object it has no model of. `move_to` awaits
+//! the fingers settling, so a grasp skill can simply await it (and be cancelled).
+
+use std::time::Duration;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{DriverError, DriverFuture};
+
+/// The four fingers, in the order of every per-finger array.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Finger {
+    Thumb,
+    Fore,
+    Middle,
+    Ring,
+}
+
+impl Finger {
+    pub const ALL: [Finger; 4] = [Finger::Thumb, Finger::Fore, Finger::Middle, Finger::Ring];
+
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Finger::Thumb => "thumb",
+            Finger::Fore => "fore",
+            Finger::Middle => "middle",
+            Finger::Ring => "ring",
+        }
+    }
+}
+
+/// The three actuated joints of one finger (rad). The distal joint follows `middle`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct FingerJoints {
+    pub abduction: f64,
+    pub proximal: f64,
+    pub middle: f64,
+}
+
+impl FingerJoints {
+    pub fn new(abduction: f64, proximal: f64, middle: f64) -> Self {
+        Self {
+            abduction,
+            proximal,
+            middle,
+        }
+    }
+
+    pub fn as_array(&self) -> [f64; 3] {
+        [self.abduction, self.proximal, self.middle]
+    }
+
+    pub fn from_array(a: [f64; 3]) -> Self {
+        Self::new(a[0], a[1], a[2])
+    }
+}
+
+/// All 13 joints: the thumb's palm joint and three per finger.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct HandJoints {
+    /// Thumb palm joint: 0 (beside the fingers) to pi/2 (opposing them).
+    pub thumb_base: f64,
+    /// Per finger, indexed by `Finger::index`.
+    pub fingers: [FingerJoints; 4],
+}
+
+impl HandJoints {
+    pub fn finger(&self, f: Finger) -> &FingerJoints {
+        &self.fingers[f.index()]
+    }
+
+    pub fn finger_mut(&mut self, f: Finger) -> &mut FingerJoints {
+        &mut self.fingers[f.index()]
+    }
+
+    /// The 13 values in a fixed order: thumb base, then (abduction, proximal, middle) per finger.
+    pub fn to_array(&self) -> [f64; 13] {
+        let mut a = [0.0; 13];
+        a[0] = self.thumb_base;
+        for (i, f) in self.fingers.iter().enumerate() {
+            a[1 + 3 * i..4 + 3 * i].copy_from_slice(&f.as_array());
+        }
+        a
+    }
+
+    /// An open pre-shape for a three-finger pinch: thumb opposed, fingers slightly opened.
+    pub fn pinch_open() -> Self {
+        let open = FingerJoints::new(0.0, -0.08, 0.09);
+        Self {
+            thumb_base: std::f64::consts::FRAC_PI_2,
+            fingers: [open; 4],
+        }
+    }
+
+    /// A closed three-finger pinch target (thumb against fore and middle; ring stays open). The
+    /// fingers stop on the object long before they get there.
+    pub fn pinch_closed() -> Self {
+        let mut j = Self::pinch_open();
+        for f in [Finger::Thumb, Finger::Fore, Finger::Middle] {
+            *j.finger_mut(f) = FingerJoints::new(0.0, 1.0, 0.9);
+        }
+        j
+    }
+}
+
+/// The hand's joint ranges (rad).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HandLimits {
+    pub thumb_base: (f64, f64),
+    pub abduction: (f64, f64),
+    pub proximal: (f64, f64),
+    pub middle: (f64, f64),
+    /// Largest fingertip force the fingers can press with (N).
+    pub max_force: f64,
+}
+
+impl Default for HandLimits {
+    fn default() -> Self {
+        let d = std::f64::consts::PI / 180.0;
+        Self {
+            thumb_base: (0.0, 90.0 * d),
+            abduction: (-15.0 * d, 15.0 * d),
+            proximal: (-5.0 * d, 65.0 * d),
+            middle: (5.0 * d, 65.0 * d),
+            max_force: 30.0,
+        }
+    }
+}
+
+impl HandLimits {
+    /// `j` clamped into the ranges.
+    pub fn clamp(&self, j: &HandJoints) -> HandJoints {
+        let c = |v: f64, r: (f64, f64)| v.clamp(r.0, r.1);
+        let mut out = *j;
+        out.thumb_base = c(j.thumb_base, self.thumb_base);
+        for f in &mut out.fingers {
+            f.abduction = c(f.abduction, self.abduction);
+            f.proximal = c(f.proximal, self.proximal);
+            f.middle = c(f.middle, self.middle);
+        }
+        out
+    }
+}
+
+/// A position command with a force limit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HandCommand {
+    pub target: HandJoints,
+    /// Fingertip force (N) at which a finger stops pressing (about 10 N for a pinch).
+    pub force_limit: f64,
+}
+
+impl HandCommand {
+    pub fn validate(&self, limits: &HandLimits) -> Result<(), DriverError> {
+        let bad = |reason: String| DriverError::InvalidCommand {
+            device: "hand",
+            reason,
+        };
+        if self.target.to_array().iter().any(|v| !v.is_finite()) {
+            return Err(bad("joint target is not finite".into()));
+        }
+        if !(self.force_limit > 0.0 && self.force_limit <= limits.max_force) {
+            return Err(bad(format!(
+                "force limit {} N outside (0, {}] N",
+                self.force_limit, limits.max_force
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// One reading of the hand.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HandState {
+    pub stamp: Duration,
+    pub joints: HandJoints,
+    /// Joint torques per finger (Nm): abduction, proximal ("base"), middle; filtered sensor values
+    /// including their noise. Positive means the finger is pushed open.
+    pub torques: [[f64; 3]; 4],
+    /// Per finger: true while the finger is held back from its target by resistance.
+    pub blocked: [bool; 4],
+    /// True when every finger is at its target or blocked.
+    pub settled: bool,
+}
+
+/// The DLR-HIT hand.
+pub trait Hand: Send + Sync {
+    fn limits(&self) -> &HandLimits;
+    /// The latest reading.
+    fn state(&self) -> Result<HandState, DriverError>;
+    /// Set a new target; returns at once.
+    fn command(&self, command: &HandCommand) -> Result<(), DriverError>;
+    /// Set a target and wait until the fingers settle (reached or blocked), or time out.
+    fn move_to(&self, command: HandCommand, timeout: Duration) -> DriverFuture<'_, HandState>;
+}
