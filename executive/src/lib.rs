@@ -1,1 +1,77 @@
-//! engine
+//! The behaviour-tree engine of `rosie`. It knows nothing of robots.
+//!
+//! Trees are written in YAML ([`yaml`]), validated as a whole before anything runs ([`build`],
+//! [`validate`]), and ticked by a [`Tree`] on a [`Clock`] it is given. Nodes follow
+//! BehaviorTree.CPP v4 semantics (the node docs state each deliberate difference); the main ones
+//! users rely on:
+//!
+//! - **Halts complete.** Halting a composite halts every running descendant (under `Parallel`
+//!   and through decorators too). A halted async action is told so, and if it has cleanup to do
+//!   the tree does not tick again until that cleanup finished (within a bound): no other node
+//!   starts while an arm is still being stopped.
+//! - **Typed blackboard.** Every key has one Rust type, checked when the tree loads; reads are an
+//!   index and a downcast.
+//! - **Errors that say where.** Every problem in a file is reported at once, with
+//!   `file:line:column`, the node's path, what was expected and a suggestion.
+//! - **Observers see everything**: every status transition and every blackboard write, with the
+//!   tick's time.
+//! - **Event-driven ticks**: a finished action or an expired timer ticks the tree at once; a
+//!   maximum tick period bounds the wait otherwise.
+
+mod blackboard;
+mod build;
+mod clock;
+mod context;
+mod diagnostics;
+mod doubles;
+mod error;
+pub mod expr;
+mod leaf;
+mod node;
+mod nodes;
+mod observer;
+mod ports;
+mod registry;
+pub mod render;
+mod runner;
+pub mod schema;
+mod status;
+mod tree;
+mod tree_info;
+mod value;
+pub mod yaml;
+
+pub use blackboard::{Blackboard, BlackboardError, KeyInfo, SlotId};
+pub use build::{BuildOptions, build, validate};
+pub use clock::{Clock, ManualClock, Sleep, TokioClock};
+pub use context::{ActionFuture, TickCtx};
+pub use diagnostics::{Diagnostic, Diagnostics, Location, did_you_mean};
+pub use doubles::{Double, load_doubles, parse_doubles, pattern_matches};
+pub use error::{BuildError, NodeError};
+pub use leaf::{ActionHandle, AsyncAction, Condition, Halted, SyncAction};
+pub use node::{Behavior, Deferred, HaltResult, Node, halt_all, halt_all_but, tick_child};
+pub use nodes::SUBTREE;
+pub use observer::{ConsoleObserver, Notice, Observer, Recorded, Recorder, Transition, Write};
+pub use ports::{AnyInput, AnyOutput, Binding, Direction, Input, NodeConfig, Output, PortKind, PortSpec};
+pub use registry::{Children, DuplicateKind, Factory, KindBuilder, NodeKind, Registry};
+pub use runner::{RunOptions, RunOutcome, run};
+pub use status::Status;
+pub use tree::{SetError, Tree};
+pub use tree_info::{Category, NodeId, NodeInfo, TreeInfo};
+pub use value::{PortValue, TypeInfo, Value};
+
+/// Loads a tree file (and its includes) and builds its main tree with `registry`.
+pub fn load(
+    registry: &Registry,
+    path: &std::path::Path,
+    opts: BuildOptions<'_>,
+) -> Result<Tree, Diagnostics> {
+    let (doc, diags) = yaml::load_file(path);
+    if !diags.is_empty() {
+        let mut all = diags;
+        all.0.extend(validate(registry, &doc, opts.doubles).0);
+        all.sort_dedup();
+        return Err(all);
+    }
+    build(registry, &doc, opts)
+}

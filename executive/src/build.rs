@@ -1,0 +1,966 @@
+//! From a tree file to a runnable tree, validating everything first.
+//!
+//! Pass one walks the main tree, instantiating subtrees in their own blackboard scopes, and
+//! checks what can be checked node by node: kinds, ports, literals against port types, required
+//! ports, children counts, expressions, subtree names, remaps and cycles. It gives every key a
+//! slot and records who reads and writes it. Then the whole tree is checked at once: every key
+//! has one type (ports that take any type follow the key), and every key read is written by some
+//! node, set in `blackboard:` or given as an input. Only when nothing is wrong does pass two call
+//! the node factories. All problems are reported together, each with file, line, column and the
+//! node's path.
+
+use crate::blackboard::{Blackboard, KeyInfo, SlotId};
+use crate::clock::Clock;
+use crate::diagnostics::{Diagnostic, Diagnostics, Location, did_you_mean};
+use crate::doubles::{Double, Scripted};
+use crate::expr::Expr;
+use crate::node::{Guards, Node};
+use crate::nodes::{SUBTREE, SubTreeNode};
+use crate::ports::{Binding, NodeConfig, PortKind, PortSpec};
+use crate::registry::{NodeKind, Registry};
+use crate::tree::Tree;
+use crate::tree_info::{Category, NodeId, NodeInfo, TreeInfo};
+use crate::value::{TypeInfo, Value};
+use crate::yaml::{AttrValue, Document, NodeDef, TreeDef, json_to_display};
+use std::collections::{HashMap, HashSet};
+use std::sync::Arc;
+
+/// What to build and with what.
+pub struct BuildOptions<'a> {
+    /// Tree to run (default: the document's main tree).
+    pub tree: Option<&'a str>,
+    /// Test doubles to apply.
+    pub doubles: &'a [Double],
+    /// Inputs that set or override root keys (`--set key=value`).
+    pub inputs: Vec<(String, serde_json::Value)>,
+    /// The clock the tree runs on.
+    pub clock: Arc<dyn Clock>,
+}
+
+impl<'a> BuildOptions<'a> {
+    /// Defaults: main tree, no doubles, no inputs, on `clock`.
+    pub fn new(clock: Arc<dyn Clock>) -> Self {
+        BuildOptions {
+            tree: None,
+            doubles: &[],
+            inputs: Vec::new(),
+            clock,
+        }
+    }
+}
+
+/// Builds the tree to run, or returns every problem found.
+pub fn build(registry: &Registry, doc: &Document, opts: BuildOptions<'_>) -> Result<Tree, Diagnostics> {
+    let root = match opts.tree {
+        Some(name) => doc.tree(name).ok_or_else(|| {
+            Diagnostics(vec![
+                Diagnostic::new(
+                    Location {
+                        file: doc.path.as_str().into(),
+                        line: 1,
+                        column: 1,
+                    },
+                    format!("no tree named `{name}`"),
+                )
+                .suggest(did_you_mean(name, doc.trees.iter().map(|t| t.name.as_str()))),
+            ])
+        })?,
+        None => doc.main_tree().map_err(|d| Diagnostics(vec![d]))?,
+    };
+    let mut b = Builder::new(registry, doc, opts.doubles, false);
+    let plan = b.plan_tree(root, &opts.inputs);
+    for (i, d) in opts.doubles.iter().enumerate() {
+        if !b.double_used[i] {
+            b.diags.push(
+                Diagnostic::new(d.location.clone(), format!("double `{}` matches no node", d.pattern))
+                    .suggest(closest_path(&d.pattern, &b.info)),
+            );
+        }
+    }
+    b.check_dataflow();
+    if !b.diags.is_empty() {
+        b.diags.sort_dedup();
+        return Err(b.diags);
+    }
+    let plan = plan.expect("a plan exists when there are no diagnostics");
+    b.finish(plan, opts.clock)
+}
+
+/// Checks a whole document: the main tree as a mission (every key it reads must be written or
+/// given), and every tree no other tree uses as a library tree (its own keys may be inputs).
+/// Returns all problems, sorted by location.
+pub fn validate(registry: &Registry, doc: &Document, doubles: &[Double]) -> Diagnostics {
+    let mut all = Diagnostics::default();
+    let main = doc.main_tree();
+    let used: HashSet<String> = doc
+        .trees
+        .iter()
+        .filter_map(|t| t.root.as_ref())
+        .flat_map(subtree_names)
+        .collect();
+    match &main {
+        Ok(t) => {
+            let mut b = Builder::new(registry, doc, doubles, false);
+            let plan = b.plan_tree(t, &[]);
+            b.check_dataflow();
+            if b.diags.is_empty() {
+                if let Some(plan) = plan {
+                    if let Err(d) = b.finish(plan, Arc::new(crate::clock::ManualClock::new())) {
+                        all.0.extend(d.0);
+                    }
+                }
+            }
+            all.0.extend(b.diags.0);
+        }
+        Err(d) if doc.main.is_some() => all.push(d.clone()),
+        Err(_) => {}
+    }
+    let main_name = main.as_ref().ok().map(|t| t.name.clone());
+    for t in &doc.trees {
+        if Some(&t.name) == main_name.as_ref() || used.contains(&t.name) {
+            continue;
+        }
+        let mut b = Builder::new(registry, doc, &[], true);
+        b.plan_tree(t, &[]);
+        b.check_dataflow();
+        all.0.extend(b.diags.0);
+    }
+    all.sort_dedup();
+    all
+}
+
+fn subtree_names(n: &NodeDef) -> Vec<String> {
+    let mut out = Vec::new();
+    if n.kind == SUBTREE {
+        if let Some(a) = n.attr("tree") {
+            if let AttrValue::Literal {
+                value: serde_json::Value::String(s),
+                ..
+            } = &a.value
+            {
+                out.push(s.clone());
+            }
+        }
+    }
+    for c in &n.children {
+        out.extend(subtree_names(c));
+    }
+    out
+}
+
+fn closest_path(pattern: &str, info: &TreeInfo) -> Option<String> {
+    let last = pattern.rsplit('/').next().unwrap_or(pattern);
+    let names: Vec<String> = info
+        .nodes()
+        .iter()
+        .map(|n| n.name.as_deref().map(str::to_string).unwrap_or_else(|| n.kind.to_string()))
+        .collect();
+    did_you_mean(last, names.iter().map(String::as_str))
+}
+
+struct SlotMeta {
+    name: String,
+    scope: usize,
+    ty: Option<TypeInfo>,
+    ty_at: Option<(Location, String)>,
+    readers: Vec<(Location, String)>,
+    written: bool,
+    initial: Option<(serde_json::Value, Location, bool)>,
+}
+
+struct Scope {
+    path: String,
+    keys: HashMap<String, SlotId>,
+    parent: Option<usize>,
+    autoremap: bool,
+    used: HashSet<String>,
+}
+
+enum PlanPort {
+    Unset,
+    Value(Box<dyn Value>),
+    /// A literal whose type is only known once every key's type is (SameTypeAs ports).
+    Deferred(serde_json::Value, bool, Location),
+    Slot(SlotId),
+}
+
+struct Plan {
+    id: NodeId,
+    kind: NodeKind,
+    children: Vec<Plan>,
+    ports: Vec<PlanPort>,
+    exprs: Vec<Option<Expr>>,
+    guards: Option<Guards>,
+    double: Option<usize>,
+    location: Location,
+    path: String,
+}
+
+struct Builder<'a> {
+    reg: &'a Registry,
+    doc: &'a Document,
+    doubles: &'a [Double],
+    double_used: Vec<bool>,
+    diags: Diagnostics,
+    info: TreeInfo,
+    slots: Vec<SlotMeta>,
+    scopes: Vec<Scope>,
+    stack: Vec<String>,
+    same_type: Vec<(SlotId, SlotId, Location, String)>,
+    deferred_follow: Vec<(NodeId, usize, SlotId)>,
+    library: bool,
+}
+
+const GUARDS: [(&str, &str); 7] = [
+    ("_skip_if", "_skip_if"),
+    ("_skipIf", "_skip_if"),
+    ("_success_if", "_success_if"),
+    ("_successIf", "_success_if"),
+    ("_failure_if", "_failure_if"),
+    ("_failureIf", "_failure_if"),
+    ("_while", "_while"),
+];
+
+impl<'a> Builder<'a> {
+    fn new(reg: &'a Registry, doc: &'a Document, doubles: &'a [Double], library: bool) -> Self {
+        Builder {
+            reg,
+            doc,
+            doubles,
+            double_used: vec![false; doubles.len()],
+            diags: Diagnostics::default(),
+            info: TreeInfo::default(),
+            slots: Vec::new(),
+            scopes: Vec::new(),
+            stack: Vec::new(),
+            same_type: Vec::new(),
+            deferred_follow: Vec::new(),
+            library,
+        }
+    }
+
+    fn new_slot(&mut self, scope: usize, name: &str) -> SlotId {
+        let id = SlotId(self.slots.len() as u32);
+        self.slots.push(SlotMeta {
+            name: name.to_string(),
+            scope,
+            ty: None,
+            ty_at: None,
+            readers: Vec::new(),
+            written: false,
+            initial: None,
+        });
+        self.scopes[scope].keys.insert(name.to_string(), id);
+        id
+    }
+
+    /// The slot a key names in a scope, following auto-remapping, creating it if needed.
+    fn lookup(&mut self, scope: usize, key: &str) -> SlotId {
+        self.scopes[scope].used.insert(key.to_string());
+        if let Some(&s) = self.scopes[scope].keys.get(key) {
+            return s;
+        }
+        if let (true, Some(parent)) = (self.scopes[scope].autoremap, self.scopes[scope].parent) {
+            let s = self.lookup(parent, key);
+            self.scopes[scope].keys.insert(key.to_string(), s);
+            return s;
+        }
+        self.new_slot(scope, key)
+    }
+
+    fn unify(&mut self, slot: SlotId, ty: &TypeInfo, loc: &Location, what: &str, path: &str) {
+        let meta = &mut self.slots[slot.index()];
+        match &meta.ty {
+            None => {
+                meta.ty = Some(ty.clone());
+                meta.ty_at = Some((loc.clone(), what.to_string()));
+            }
+            Some(t) if t.same(ty) => {}
+            Some(t) => {
+                let (at, by) = meta.ty_at.clone().unwrap_or_default();
+                let msg = format!(
+                    "key `{{{}}}` is used as a {} here, but as a {} by {by} at {at}",
+                    meta.name, ty.name, t.name
+                );
+                self.diags.push(
+                    Diagnostic::new(loc.clone(), msg)
+                        .at_node(path)
+                        .expected("one type per blackboard key"),
+                );
+            }
+        }
+    }
+
+    fn plan_tree(&mut self, tree: &TreeDef, inputs: &[(String, serde_json::Value)]) -> Option<Plan> {
+        self.info = TreeInfo::new(tree.name.clone());
+        self.scopes.push(Scope {
+            path: tree.name.clone(),
+            keys: HashMap::new(),
+            parent: None,
+            autoremap: false,
+            used: HashSet::new(),
+        });
+        self.stack.push(tree.name.clone());
+        for (key, loc, value) in &tree.blackboard {
+            let s = self.new_slot(0, key);
+            self.slots[s.index()].initial = Some((value.clone(), loc.clone(), false));
+        }
+        let root = tree.root.as_ref().and_then(|r| self.node(r, 0, None, &tree.name, None));
+        for (key, value) in inputs {
+            let loc = Location {
+                file: "--set".into(),
+                line: 1,
+                column: 1,
+            };
+            match self.scopes[0].keys.get(key).copied() {
+                Some(s) => self.slots[s.index()].initial = Some((value.clone(), loc, true)),
+                None => {
+                    let keys: Vec<String> = self.scopes[0].keys.keys().cloned().collect();
+                    self.diags.push(
+                        Diagnostic::new(loc, format!("input `{key}` is not a key of tree `{}`", tree.name))
+                            .suggest(did_you_mean(key, keys.iter().map(String::as_str))),
+                    );
+                }
+            }
+        }
+        self.stack.pop();
+        root
+    }
+
+    fn segment(def: &NodeDef, index: Option<usize>, label: &str) -> String {
+        match (&def.name, index) {
+            (Some(n), _) => n.clone(),
+            (None, Some(i)) => format!("{i}:{label}"),
+            (None, None) => label.to_string(),
+        }
+    }
+
+    fn node(
+        &mut self,
+        def: &NodeDef,
+        scope: usize,
+        parent: Option<NodeId>,
+        parent_path: &str,
+        index: Option<usize>,
+    ) -> Option<Plan> {
+        let Some(kind) = self.reg.get(&def.kind) else {
+            let path = format!("{parent_path}/{}", Self::segment(def, index, &def.kind));
+            let mut d = Diagnostic::new(def.location.clone(), format!("unknown node kind `{}`", def.kind))
+                .at_node(&path)
+                .suggest(did_you_mean(&def.kind, self.reg.names()));
+            if d.suggestion.is_none() && self.doc.tree(&def.kind).is_some() {
+                d = d.suggest(Some(format!(
+                    "`{}` is a tree: run it with `SubTree: {{ tree: {} }}`",
+                    def.kind, def.kind
+                )));
+            }
+            self.diags.push(d.expected("a registered node kind (`rosie schema` lists them)"));
+            for (i, c) in def.children.iter().enumerate() {
+                self.node(c, scope, None, &path, Some(i));
+            }
+            return None;
+        };
+        let kind = kind.clone();
+        let is_subtree = kind.category == Category::SubTree;
+        let tree_name = if is_subtree { self.subtree_name(def) } else { None };
+        let label = tree_name.clone().unwrap_or_else(|| def.kind.clone());
+        let path = match parent {
+            None if index.is_none() && parent_path.is_empty() => Self::segment(def, None, &label),
+            _ => format!("{parent_path}/{}", Self::segment(def, index, &label)),
+        };
+        let id = self.info.next_id();
+        self.info.push(NodeInfo {
+            id,
+            parent,
+            kind: kind.name.clone(),
+            name: def.name.as_deref().map(Into::into),
+            path: path.as_str().into(),
+            category: kind.category,
+            location: def.location.clone(),
+            ports: ports_text(def).into(),
+            double: false,
+        });
+        let double = self.doubles.iter().position(|d| d.matches(&path));
+        if let Some(i) = double {
+            self.double_used[i] = true;
+            self.info.node_mut(id).double = true;
+        }
+        if !is_subtree && !kind.children.accepts(def.children.len()) {
+            self.diags.push(
+                Diagnostic::new(
+                    def.location.clone(),
+                    format!(
+                        "`{}` takes {}, it has {}",
+                        def.kind,
+                        kind.children.describe(),
+                        def.children.len()
+                    ),
+                )
+                .at_node(&path),
+            );
+        }
+        let guards = self.guards(def, scope, &path, is_subtree);
+        let mut plan = Plan {
+            id,
+            kind: kind.clone(),
+            children: Vec::new(),
+            ports: (0..kind.ports.len()).map(|_| PlanPort::Unset).collect(),
+            exprs: (0..kind.ports.len()).map(|_| None).collect(),
+            guards,
+            double,
+            location: def.location.clone(),
+            path: path.clone(),
+        };
+        if is_subtree {
+            self.subtree(def, &mut plan, scope, tree_name);
+            return Some(plan);
+        }
+        self.ports(def, &mut plan, scope);
+        for (i, c) in def.children.iter().enumerate() {
+            if let Some(p) = self.node(c, scope, Some(id), &path, Some(i)) {
+                plan.children.push(p);
+            }
+        }
+        Some(plan)
+    }
+
+    fn subtree_name(&mut self, def: &NodeDef) -> Option<String> {
+        match def.attr("tree").map(|a| &a.value) {
+            Some(AttrValue::Literal {
+                value: serde_json::Value::String(s),
+                ..
+            }) => Some(s.clone()),
+            _ => None,
+        }
+    }
+
+    fn guards(&mut self, def: &NodeDef, scope: usize, path: &str, is_subtree: bool) -> Option<Guards> {
+        let mut g = Guards::default();
+        let mut any = false;
+        for attr in def.attrs.iter().filter(|a| a.key.starts_with('_')) {
+            let Some((_, canonical)) = GUARDS.iter().find(|(k, _)| *k == attr.key) else {
+                if is_subtree && attr.key == "_autoremap" {
+                    continue;
+                }
+                let names = GUARDS.iter().map(|(k, _)| *k).chain(["_autoremap"]);
+                self.diags.push(
+                    Diagnostic::new(attr.key_location.clone(), format!("unknown attribute `{}`", attr.key))
+                        .at_node(path)
+                        .expected("`_skip_if`, `_success_if`, `_failure_if` or `_while`")
+                        .suggest(did_you_mean(&attr.key, names)),
+                );
+                continue;
+            };
+            let Some(e) = self.expression(attr, scope, path) else {
+                continue;
+            };
+            any = true;
+            match *canonical {
+                "_skip_if" => g.skip_if = Some(e),
+                "_success_if" => g.success_if = Some(e),
+                "_failure_if" => g.failure_if = Some(e),
+                _ => g.while_ = Some(e),
+            }
+        }
+        any.then_some(g)
+    }
+
+    fn expression(&mut self, attr: &crate::yaml::Attr, scope: usize, path: &str) -> Option<Expr> {
+        let (text, plain) = match &attr.value {
+            AttrValue::Literal {
+                value: serde_json::Value::String(s),
+                plain,
+            } => (s.clone(), *plain),
+            AttrValue::Literal { value, .. } => (json_to_display(value), true),
+            AttrValue::Ref(k) => (format!("{{{k}}}"), true),
+        };
+        let at = |offset: usize| Location {
+            column: attr.value_location.column + offset + usize::from(!plain),
+            ..attr.value_location.clone()
+        };
+        match Expr::parse(&text) {
+            Ok(mut e) => {
+                let mut reads = Vec::new();
+                e.resolve(&mut |k, off| {
+                    let s = self.lookup(scope, k);
+                    reads.push((s, off));
+                    s
+                });
+                for (s, off) in reads {
+                    self.slots[s.index()].readers.push((at(off), path.to_string()));
+                }
+                Some(e)
+            }
+            Err(err) => {
+                self.diags.push(
+                    Diagnostic::new(at(err.offset), format!("in expression `{text}`: {}", err.message))
+                        .at_node(path)
+                        .expected("an expression like `battery > 0.2 && mode == 'pick'`"),
+                );
+                None
+            }
+        }
+    }
+
+    fn ports(&mut self, def: &NodeDef, plan: &mut Plan, scope: usize) {
+        let kind = plan.kind.clone();
+        let path = plan.path.clone();
+        for attr in def.attrs.iter().filter(|a| !a.key.starts_with('_')) {
+            let Some(i) = kind.ports.iter().position(|p| p.name == attr.key) else {
+                let names: Vec<&str> = kind.ports.iter().map(|p| p.name).collect();
+                let expected = if names.is_empty() {
+                    format!("`{}` has no ports", kind.name)
+                } else {
+                    format!("one of {}", names.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", "))
+                };
+                self.diags.push(
+                    Diagnostic::new(
+                        attr.key_location.clone(),
+                        format!("unknown port `{}` of `{}`", attr.key, kind.name),
+                    )
+                    .at_node(&path)
+                    .expected(expected)
+                    .suggest(did_you_mean(&attr.key, names)),
+                );
+                continue;
+            };
+            let spec = &kind.ports[i];
+            if spec.kind == PortKind::Expression {
+                plan.exprs[i] = self.expression(attr, scope, &path);
+                continue;
+            }
+            plan.ports[i] = match &attr.value {
+                AttrValue::Ref(key) => {
+                    if spec.literal_only {
+                        self.diags.push(
+                            Diagnostic::new(
+                                attr.value_location.clone(),
+                                format!("port `{}` of `{}` must be a literal, not a blackboard key", spec.name, kind.name),
+                            )
+                            .at_node(&path)
+                            .expected(format!("a {} literal", spec.ty.name)),
+                        );
+                        continue;
+                    }
+                    let slot = self.lookup(scope, key);
+                    let meta = &mut self.slots[slot.index()];
+                    if spec.direction.reads() {
+                        meta.readers.push((attr.value_location.clone(), path.clone()));
+                    }
+                    if spec.direction.writes() {
+                        meta.written = true;
+                    }
+                    if spec.ty.id.is_some() && !matches!(spec.kind, PortKind::SameTypeAs(_)) {
+                        let what = format!("port `{}` of `{}`", spec.name, kind.name);
+                        self.unify(slot, &spec.ty, &attr.value_location, &what, &path);
+                    }
+                    PlanPort::Slot(slot)
+                }
+                AttrValue::Literal { value, plain } => {
+                    if spec.direction == crate::ports::Direction::Out {
+                        self.diags.push(
+                            Diagnostic::new(
+                                attr.value_location.clone(),
+                                format!("output port `{}` of `{}` needs a blackboard key", spec.name, kind.name),
+                            )
+                            .at_node(&path)
+                            .expected(format!("`{}: \"{{key}}\"`", spec.name)),
+                        );
+                        continue;
+                    }
+                    if matches!(spec.kind, PortKind::SameTypeAs(_)) || spec.ty.id.is_none() {
+                        PlanPort::Deferred(value.clone(), *plain, attr.value_location.clone())
+                    } else {
+                        match convert(&spec.ty, value, *plain) {
+                            Ok(v) => PlanPort::Value(v),
+                            Err(e) => {
+                                self.diags.push(literal_error(spec, &kind, value, &e, &attr.value_location, &path));
+                                continue;
+                            }
+                        }
+                    }
+                }
+            };
+        }
+        for (i, spec) in kind.ports.iter().enumerate() {
+            let given = !matches!(plan.ports[i], PlanPort::Unset) || plan.exprs[i].is_some();
+            if given || def.attr(spec.name).is_some() {
+                continue;
+            }
+            if let Some(default) = &spec.default {
+                match convert(&spec.ty, default, false) {
+                    Ok(v) => plan.ports[i] = PlanPort::Value(v),
+                    Err(e) => self.diags.push(
+                        Diagnostic::new(def.location.clone(), format!("default of port `{}` is invalid: {e}", spec.name))
+                            .at_node(&path),
+                    ),
+                }
+            } else if spec.required {
+                self.diags.push(
+                    Diagnostic::new(
+                        def.location.clone(),
+                        format!("`{}` is missing its required port `{}`", kind.name, spec.name),
+                    )
+                    .at_node(&path)
+                    .expected(format!("`{}: <{}>` ({})", spec.name, spec.ty.name, spec.description)),
+                );
+            }
+        }
+        // Ports typed like another port: relate the slots, or convert the literal later.
+        for (i, spec) in kind.ports.iter().enumerate() {
+            let PortKind::SameTypeAs(other) = spec.kind else { continue };
+            let Some(j) = kind.ports.iter().position(|p| p.name == other) else { continue };
+            if let PlanPort::Slot(target) = plan.ports[j] {
+                match &plan.ports[i] {
+                    PlanPort::Slot(s) => self.same_type.push((
+                        *s,
+                        target,
+                        def.location.clone(),
+                        path.clone(),
+                    )),
+                    PlanPort::Deferred(..) => self.deferred_follow.push((plan.id, i, target)),
+                    _ => {}
+                }
+            }
+        }
+    }
+
+    fn subtree(&mut self, def: &NodeDef, plan: &mut Plan, scope: usize, tree_name: Option<String>) {
+        let path = plan.path.clone();
+        let Some(name) = tree_name else {
+            self.diags.push(
+                Diagnostic::new(def.location.clone(), "`SubTree` needs the name of a tree")
+                    .at_node(&path)
+                    .expected("`SubTree: { tree: <name> }`"),
+            );
+            return;
+        };
+        let Some(tree) = self.doc.tree(&name) else {
+            let loc = def.attr("tree").map(|a| a.value_location.clone()).unwrap_or(def.location.clone());
+            self.diags.push(
+                Diagnostic::new(loc, format!("no tree named `{name}`"))
+                    .at_node(&path)
+                    .expected("the name of a tree under `trees:`")
+                    .suggest(did_you_mean(&name, self.doc.trees.iter().map(|t| t.name.as_str()))),
+            );
+            return;
+        };
+        if self.stack.contains(&name) {
+            let cycle = self.stack.iter().chain([&name]).cloned().collect::<Vec<_>>().join(" -> ");
+            self.diags.push(
+                Diagnostic::new(def.location.clone(), format!("subtree cycle: {cycle}"))
+                    .at_node(&path)
+                    .expected("trees that do not include themselves"),
+            );
+            return;
+        }
+        let autoremap = match def.attr("_autoremap").map(|a| &a.value) {
+            None => false,
+            Some(AttrValue::Literal {
+                value: serde_json::Value::Bool(b),
+                ..
+            }) => *b,
+            Some(_) => {
+                let loc = def.attr("_autoremap").map(|a| a.value_location.clone()).unwrap_or_default();
+                self.diags.push(
+                    Diagnostic::new(loc, "`_autoremap` must be true or false").at_node(&path),
+                );
+                false
+            }
+        };
+        let child = self.scopes.len();
+        self.scopes.push(Scope {
+            path: path.clone(),
+            keys: HashMap::new(),
+            parent: Some(scope),
+            autoremap,
+            used: HashSet::new(),
+        });
+        let mut remapped = Vec::new();
+        for attr in def.attrs.iter().filter(|a| !a.key.starts_with('_') && a.key != "tree") {
+            match &attr.value {
+                AttrValue::Ref(parent_key) => {
+                    let s = self.lookup(scope, parent_key);
+                    self.scopes[child].keys.insert(attr.key.clone(), s);
+                }
+                AttrValue::Literal { value, plain } => {
+                    let s = self.new_slot(child, &attr.key);
+                    self.slots[s.index()].initial = Some((value.clone(), attr.value_location.clone(), *plain));
+                }
+            }
+            remapped.push(attr);
+        }
+        for (key, loc, value) in &tree.blackboard {
+            if remapped.iter().any(|a| &a.key == key) {
+                continue;
+            }
+            let s = self.new_slot(child, key);
+            self.slots[s.index()].initial = Some((value.clone(), loc.clone(), false));
+        }
+        self.stack.push(name.clone());
+        if let Some(root) = &tree.root {
+            if let Some(p) = self.node(root, child, Some(plan.id), &path, None) {
+                plan.children.push(p);
+            }
+        }
+        self.stack.pop();
+        for attr in remapped {
+            if !self.scopes[child].used.contains(&attr.key) {
+                let used: Vec<String> = self.scopes[child].used.iter().cloned().collect();
+                self.diags.push(
+                    Diagnostic::new(attr.key_location.clone(), format!("tree `{name}` has no key `{}`", attr.key))
+                        .at_node(&path)
+                        .expected(if used.is_empty() {
+                            format!("tree `{name}` uses no keys")
+                        } else {
+                            let mut u = used.clone();
+                            u.sort();
+                            format!("one of its keys: {}", u.join(", "))
+                        })
+                        .suggest(did_you_mean(&attr.key, used.iter().map(String::as_str))),
+                );
+            }
+        }
+    }
+
+    /// Unifies the types of keys related by SetBlackboard-like ports, then checks that every key
+    /// that is read is also written somewhere.
+    fn check_dataflow(&mut self) {
+        let mut changed = true;
+        while changed {
+            changed = false;
+            for (a, b, loc, path) in self.same_type.clone() {
+                let (ta, tb) = (self.slots[a.index()].ty.clone(), self.slots[b.index()].ty.clone());
+                match (ta, tb) {
+                    (Some(t), None) => {
+                        self.slots[b.index()].ty = Some(t);
+                        changed = true;
+                    }
+                    (None, Some(t)) => {
+                        self.slots[a.index()].ty = Some(t);
+                        changed = true;
+                    }
+                    (Some(x), Some(y)) if !x.same(&y) => {
+                        let what = format!("`{{{}}}`", self.slots[b.index()].name);
+                        self.unify(a, &y, &loc, &what, &path);
+                    }
+                    _ => {}
+                }
+            }
+        }
+        for i in 0..self.slots.len() {
+            let meta = &self.slots[i];
+            if meta.readers.is_empty() || meta.written || meta.initial.is_some() {
+                continue;
+            }
+            if self.library && meta.scope == 0 {
+                continue;
+            }
+            let written: Vec<&str> = self
+                .slots
+                .iter()
+                .filter(|m| m.scope == meta.scope && (m.written || m.initial.is_some()))
+                .map(|m| m.name.as_str())
+                .collect();
+            let suggestion = did_you_mean(&meta.name, written);
+            let scope_is_root = self.scopes[meta.scope].parent.is_none();
+            for (loc, path) in meta.readers.clone() {
+                let name = &self.slots[i].name;
+                self.diags.push(
+                    Diagnostic::new(loc, format!("key `{{{name}}}` is read here but nothing writes it"))
+                        .at_node(path)
+                        .expected(if scope_is_root {
+                            format!("an output port connected to `{{{name}}}`, a `blackboard:` value, or an input (`--set {name}=...`)")
+                        } else {
+                            format!("an output port connected to `{{{name}}}` in this subtree, a remap from the caller, or a `blackboard:` value")
+                        })
+                        .suggest(suggestion.clone()),
+                );
+            }
+        }
+    }
+
+    fn finish(&mut self, plan: Plan, clock: Arc<dyn Clock>) -> Result<Tree, Diagnostics> {
+        let mut bb = Blackboard::default();
+        let mut slot_types = Vec::with_capacity(self.slots.len());
+        for meta in &self.slots {
+            let ty = meta.ty.clone().unwrap_or_else(TypeInfo::any);
+            bb.add_slot(KeyInfo {
+                name: meta.name.clone(),
+                scope: self.scopes[meta.scope].path.clone(),
+                type_name: ty.name,
+            });
+            slot_types.push(ty);
+        }
+        for (i, meta) in self.slots.iter().enumerate() {
+            if let Some((value, loc, plain)) = &meta.initial {
+                match convert(&slot_types[i], value, *plain) {
+                    Ok(v) => bb.set_boxed(SlotId(i as u32), v),
+                    Err(e) => self.diags.push(Diagnostic::new(
+                        loc.clone(),
+                        format!("value of `{}` is not a {}: {e}", meta.name, slot_types[i].name),
+                    )),
+                }
+            }
+        }
+        let follow: HashMap<(NodeId, usize), SlotId> =
+            self.deferred_follow.iter().map(|&(n, p, s)| ((n, p), s)).collect();
+        let root = self.instantiate(plan, &slot_types, &follow, &clock);
+        if !self.diags.is_empty() {
+            self.diags.sort_dedup();
+            return Err(std::mem::take(&mut self.diags));
+        }
+        let info = std::mem::take(&mut self.info);
+        Ok(Tree::new(root.expect("no diagnostics"), info, bb, clock))
+    }
+
+    fn instantiate(
+        &mut self,
+        plan: Plan,
+        slot_types: &[TypeInfo],
+        follow: &HashMap<(NodeId, usize), SlotId>,
+        clock: &Arc<dyn Clock>,
+    ) -> Option<Node> {
+        let Plan {
+            id,
+            kind,
+            children,
+            ports,
+            mut exprs,
+            guards,
+            double,
+            location,
+            path,
+        } = plan;
+        let mut bindings = Vec::with_capacity(ports.len());
+        for (i, p) in ports.into_iter().enumerate() {
+            bindings.push(match p {
+                PlanPort::Unset => Binding::Unset,
+                PlanPort::Value(v) => Binding::Literal(v),
+                PlanPort::Slot(s) => Binding::Slot(s),
+                PlanPort::Deferred(value, plain, loc) => {
+                    let ty = follow.get(&(id, i)).map(|s| &slot_types[s.index()]).unwrap_or(&kind.ports[i].ty);
+                    match convert(ty, &value, plain) {
+                        Ok(v) => Binding::Literal(v),
+                        Err(e) => {
+                            self.diags.push(literal_error(&kind.ports[i], &kind, &value, &format!("{e} (the key holds {})", ty.name), &loc, &path));
+                            Binding::Unset
+                        }
+                    }
+                }
+            });
+        }
+        let nodes: Vec<Node> = children
+            .into_iter()
+            .filter_map(|c| self.instantiate(c, slot_types, follow, clock))
+            .collect();
+        let behavior: Box<dyn crate::node::Behavior> = if let Some(d) = double {
+            self.scripted(&self.doubles[d].clone(), &kind, &bindings, slot_types, &path)
+        } else if kind.category == Category::SubTree {
+            Box::new(SubTreeNode)
+        } else {
+            let mut cfg = NodeConfig {
+                specs: &kind.ports,
+                children: nodes.len(),
+                bindings,
+                expressions: std::mem::take(&mut exprs),
+                clock: clock.clone(),
+            };
+            match (kind.factory)(&mut cfg) {
+                Ok(b) => b,
+                Err(e) => {
+                    self.diags.push(Diagnostic::new(location, format!("`{}`: {e}", kind.name)).at_node(&path));
+                    return None;
+                }
+            }
+        };
+        let nodes = if double.is_some() { Vec::new() } else { nodes };
+        let mut node = Node::new(id, behavior, nodes);
+        node.guards = guards.map(Box::new);
+        Some(node)
+    }
+
+    fn scripted(
+        &mut self,
+        d: &Double,
+        kind: &NodeKind,
+        bindings: &[Binding],
+        slot_types: &[TypeInfo],
+        path: &str,
+    ) -> Box<dyn crate::node::Behavior> {
+        let mut outputs = Vec::new();
+        for (port, value, loc) in &d.outputs {
+            let Some(i) = kind.ports.iter().position(|p| p.name == port && p.direction.writes()) else {
+                let outs: Vec<&str> = kind.ports.iter().filter(|p| p.direction.writes()).map(|p| p.name).collect();
+                self.diags.push(
+                    Diagnostic::new(loc.clone(), format!("`{}` has no output port `{port}`", kind.name))
+                        .at_node(path)
+                        .suggest(did_you_mean(port, outs)),
+                );
+                continue;
+            };
+            if let Binding::Slot(s) = &bindings[i] {
+                match convert(&slot_types[s.index()], value, true) {
+                    Ok(v) => outputs.push((*s, v)),
+                    Err(e) => self.diags.push(
+                        Diagnostic::new(loc.clone(), format!("output `{port}`: {e}")).at_node(path),
+                    ),
+                }
+            }
+        }
+        Box::new(Scripted {
+            statuses: d.statuses.clone(),
+            delay: d.delay,
+            outputs,
+            runs: 0,
+            timer: Default::default(),
+        })
+    }
+}
+
+/// Converts a literal to a type; an unquoted scalar that fails may still be the text it reads.
+fn convert(ty: &TypeInfo, value: &serde_json::Value, plain: bool) -> Result<Box<dyn Value>, String> {
+    match (ty.parse)(value) {
+        Ok(v) => Ok(v),
+        Err(e) => {
+            if plain && !value.is_string() && !value.is_array() && !value.is_object() {
+                if let Ok(v) = (ty.parse)(&serde_json::Value::String(json_to_display(value))) {
+                    return Ok(v);
+                }
+            }
+            Err(e)
+        }
+    }
+}
+
+fn literal_error(
+    spec: &PortSpec,
+    kind: &NodeKind,
+    value: &serde_json::Value,
+    err: &str,
+    loc: &Location,
+    path: &str,
+) -> Diagnostic {
+    Diagnostic::new(
+        loc.clone(),
+        format!(
+            "`{}` is not a valid value for port `{}` of `{}`: {err}",
+            json_to_display(value),
+            spec.name,
+            kind.name
+        ),
+    )
+    .at_node(path)
+    .expected(format!("a {} ({})", spec.ty.name, spec.description))
+}
+
+fn ports_text(def: &NodeDef) -> String {
+    def.attrs
+        .iter()
+        .map(|a| match &a.value {
+            AttrValue::Ref(k) => format!("{}={{{k}}}", a.key),
+            AttrValue::Literal { value, .. } => format!("{}={}", a.key, json_to_display(value)),
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}

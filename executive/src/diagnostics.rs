@@ -1,0 +1,183 @@
+//! Load-time errors that say where and what: `file:line:column`, the node's path in the tree,
+//! what was expected, and a suggestion where one exists. The loader collects every error in a
+//! file before it gives up, so a user fixes them all in one pass.
+
+use std::fmt;
+use std::sync::Arc;
+
+/// A place in a tree file (line and column are 1-based).
+#[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
+pub struct Location {
+    /// File as it was named (relative paths stay relative).
+    pub file: Arc<str>,
+    /// 1-based line.
+    pub line: usize,
+    /// 1-based column.
+    pub column: usize,
+}
+
+impl fmt::Display for Location {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}:{}", self.file, self.line, self.column)
+    }
+}
+
+/// One problem found in a tree file.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Diagnostic {
+    /// Where.
+    pub location: Location,
+    /// The node's path in the tree, when the problem belongs to a node.
+    pub node_path: Option<String>,
+    /// What is wrong.
+    pub message: String,
+    /// What would have been right.
+    pub expected: Option<String>,
+    /// A likely fix (`did you mean `approach`?`).
+    pub suggestion: Option<String>,
+}
+
+impl Diagnostic {
+    /// A problem at a location.
+    pub fn new(location: Location, message: impl Into<String>) -> Diagnostic {
+        Diagnostic {
+            location,
+            node_path: None,
+            message: message.into(),
+            expected: None,
+            suggestion: None,
+        }
+    }
+
+    /// Names the node the problem belongs to.
+    pub fn at_node(mut self, path: impl Into<String>) -> Diagnostic {
+        self.node_path = Some(path.into());
+        self
+    }
+
+    /// Says what was expected.
+    pub fn expected(mut self, e: impl Into<String>) -> Diagnostic {
+        self.expected = Some(e.into());
+        self
+    }
+
+    /// Adds a suggestion, if there is one.
+    pub fn suggest(mut self, s: Option<String>) -> Diagnostic {
+        if s.is_some() {
+            self.suggestion = s;
+        }
+        self
+    }
+}
+
+impl fmt::Display for Diagnostic {
+    /// `trees/x.yaml:12:7: unknown node kind `aproach` (in main/Sequence/1:aproach); expected a
+    /// registered node kind; did you mean `approach`?` — one line, so editors and grep work.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.location, self.message)?;
+        if let Some(p) = &self.node_path {
+            write!(f, " (in {p})")?;
+        }
+        if let Some(e) = &self.expected {
+            write!(f, "; expected {e}")?;
+        }
+        if let Some(s) = &self.suggestion {
+            write!(f, "; {s}")?;
+        }
+        Ok(())
+    }
+}
+
+/// Every problem found in one load, in file order.
+#[derive(Clone, Debug, Default, PartialEq, Eq, thiserror::Error)]
+pub struct Diagnostics(pub Vec<Diagnostic>);
+
+impl Diagnostics {
+    /// Adds one.
+    pub fn push(&mut self, d: Diagnostic) {
+        self.0.push(d);
+    }
+    /// None found?
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+    /// How many.
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+    /// Iterates in order.
+    pub fn iter(&self) -> impl Iterator<Item = &Diagnostic> {
+        self.0.iter()
+    }
+    /// Sorts by location and drops exact duplicates (a subtree used twice reports once).
+    pub fn sort_dedup(&mut self) {
+        self.0.sort_by(|a, b| a.location.cmp(&b.location));
+        self.0.dedup_by(|a, b| a.location == b.location && a.message == b.message);
+    }
+}
+
+impl fmt::Display for Diagnostics {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (i, d) in self.0.iter().enumerate() {
+            if i > 0 {
+                writeln!(f)?;
+            }
+            write!(f, "{d}")?;
+        }
+        Ok(())
+    }
+}
+
+/// `did you mean `x`?` for the candidate closest to `word`, when one is close enough.
+pub fn did_you_mean<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<String> {
+    let lower = word.to_ascii_lowercase();
+    let mut best: Option<(f64, &str)> = None;
+    for c in candidates {
+        let score = strsim::jaro_winkler(&lower, &c.to_ascii_lowercase());
+        let distance = strsim::levenshtein(&lower, &c.to_ascii_lowercase());
+        let close = score > 0.85 || distance <= (word.len().max(3) / 3);
+        if close && best.is_none_or(|(s, _)| score > s) {
+            best = Some((score, c));
+        }
+    }
+    best.map(|(_, c)| format!("did you mean `{c}`?"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn suggests_close_names_only() {
+        let kinds = ["approach", "perceive", "Sequence", "Fallback"];
+        assert_eq!(
+            did_you_mean("aproach", kinds).as_deref(),
+            Some("did you mean `approach`?")
+        );
+        assert_eq!(
+            did_you_mean("sequence", kinds).as_deref(),
+            Some("did you mean `Sequence`?")
+        );
+        assert_eq!(did_you_mean("zzzzzz", kinds), None);
+    }
+
+    #[test]
+    fn one_line_display() {
+        let d = Diagnostic::new(
+            Location {
+                file: "trees/x.yaml".into(),
+                line: 12,
+                column: 7,
+            },
+            "unknown node kind `aproach`",
+        )
+        .at_node("main/Sequence/1:aproach")
+        .expected("a registered node kind")
+        .suggest(Some("did you mean `approach`?".into()));
+        assert_eq!(
+            d.to_string(),
+            "trees/x.yaml:12:7: unknown node kind `aproach` (in main/Sequence/1:aproach); \
+             expected a registered node kind; did you mean `approach`?"
+        );
+    }
+}

@@ -1,0 +1,229 @@
+//! The node registry: every node kind the loader knows, with its ports, its children rule and the
+//! factory that builds it. The JSON Schema, `rosie show` and the validator all read it, so a
+//! kind registered once is checked, documented and completed in editors everywhere.
+
+use crate::error::BuildError;
+use crate::leaf::{AsyncAction, AsyncLeaf, Condition, ConditionLeaf, SyncAction, SyncLeaf};
+use crate::node::Behavior;
+use crate::ports::{NodeConfig, PortSpec};
+use crate::tree_info::Category;
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+/// Builds the behaviour of one node from its resolved ports.
+pub type Factory =
+    Arc<dyn Fn(&mut NodeConfig<'_>) -> Result<Box<dyn Behavior>, BuildError> + Send + Sync>;
+
+/// How many children a kind takes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Children {
+    /// A leaf.
+    None,
+    /// A decorator.
+    One,
+    /// A composite: at least `min`, at most `max` (when given).
+    Range {
+        /// Fewest.
+        min: usize,
+        /// Most.
+        max: Option<usize>,
+    },
+}
+
+impl Children {
+    /// Composite with at least one child.
+    pub const MANY: Children = Children::Range { min: 1, max: None };
+
+    /// Does `n` children fit?
+    pub fn accepts(self, n: usize) -> bool {
+        match self {
+            Children::None => n == 0,
+            Children::One => n == 1,
+            Children::Range { min, max } => n >= min && max.is_none_or(|m| n <= m),
+        }
+    }
+
+    /// "no children", "exactly one child", "2 to 3 children".
+    pub fn describe(self) -> String {
+        match self {
+            Children::None => "no children".into(),
+            Children::One => "exactly one child".into(),
+            Children::Range { min, max: None } => format!("at least {min} child{}", plural(min)),
+            Children::Range { min, max: Some(m) } if m == min => format!("exactly {m} children"),
+            Children::Range { min, max: Some(m) } => format!("{min} to {m} children"),
+        }
+    }
+}
+
+fn plural(n: usize) -> &'static str {
+    if n == 1 { "" } else { "ren" }
+}
+
+/// One registered node kind.
+#[derive(Clone)]
+pub struct NodeKind {
+    /// Name as written in YAML.
+    pub name: Arc<str>,
+    /// Classification.
+    pub category: Category,
+    /// One paragraph for the schema and docs.
+    pub description: &'static str,
+    /// Declared ports.
+    pub ports: Vec<PortSpec>,
+    /// Children rule.
+    pub children: Children,
+    pub(crate) factory: Factory,
+}
+
+impl std::fmt::Debug for NodeKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("NodeKind")
+            .field("name", &self.name)
+            .field("category", &self.category)
+            .field("ports", &self.ports.iter().map(|p| p.name).collect::<Vec<_>>())
+            .finish()
+    }
+}
+
+impl NodeKind {
+    /// Starts a kind declaration.
+    pub fn new(name: &str, category: Category, description: &'static str) -> KindBuilder {
+        let children = match category {
+            Category::Action | Category::Condition => Children::None,
+            Category::Decorator | Category::SubTree => Children::One,
+            Category::Control => Children::MANY,
+        };
+        KindBuilder {
+            name: name.into(),
+            category,
+            description,
+            ports: Vec::new(),
+            children,
+        }
+    }
+
+    /// A port by name.
+    pub fn port(&self, name: &str) -> Option<&PortSpec> {
+        self.ports.iter().find(|p| p.name == name)
+    }
+}
+
+/// Declares a kind's ports and children, then its behaviour.
+pub struct KindBuilder {
+    name: Arc<str>,
+    category: Category,
+    description: &'static str,
+    ports: Vec<PortSpec>,
+    children: Children,
+}
+
+impl KindBuilder {
+    /// Adds a port.
+    pub fn port(mut self, p: PortSpec) -> Self {
+        self.ports.push(p);
+        self
+    }
+
+    /// Sets the children rule.
+    pub fn children(mut self, c: Children) -> Self {
+        self.children = c;
+        self
+    }
+
+    /// Finishes with a factory of any behaviour (composites, decorators).
+    pub fn behavior<B, F>(self, f: F) -> NodeKind
+    where
+        B: Behavior + 'static,
+        F: Fn(&mut NodeConfig<'_>) -> Result<B, BuildError> + Send + Sync + 'static,
+    {
+        NodeKind {
+            name: self.name,
+            category: self.category,
+            description: self.description,
+            ports: self.ports,
+            children: self.children,
+            factory: Arc::new(move |cfg| Ok(Box::new(f(cfg)?) as Box<dyn Behavior>)),
+        }
+    }
+
+    /// Finishes with a condition factory.
+    pub fn condition<C, F>(self, f: F) -> NodeKind
+    where
+        C: Condition,
+        F: Fn(&mut NodeConfig<'_>) -> Result<C, BuildError> + Send + Sync + 'static,
+    {
+        self.behavior(move |cfg| Ok(ConditionLeaf(f(cfg)?)))
+    }
+
+    /// Finishes with a sync action factory.
+    pub fn sync_action<A, F>(self, f: F) -> NodeKind
+    where
+        A: SyncAction,
+        F: Fn(&mut NodeConfig<'_>) -> Result<A, BuildError> + Send + Sync + 'static,
+    {
+        self.behavior(move |cfg| Ok(SyncLeaf(f(cfg)?)))
+    }
+
+    /// Finishes with an async action factory.
+    pub fn async_action<A, F>(self, f: F) -> NodeKind
+    where
+        A: AsyncAction,
+        F: Fn(&mut NodeConfig<'_>) -> Result<A, BuildError> + Send + Sync + 'static,
+    {
+        self.behavior(move |cfg| Ok(AsyncLeaf::new(f(cfg)?)))
+    }
+}
+
+/// A second registration under a taken name.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("node kind `{0}` is already registered")]
+pub struct DuplicateKind(pub String);
+
+/// The set of node kinds a loader accepts.
+#[derive(Clone, Debug, Default)]
+pub struct Registry {
+    kinds: BTreeMap<Arc<str>, NodeKind>,
+}
+
+impl Registry {
+    /// No kinds at all (not even the built-ins).
+    pub fn empty() -> Registry {
+        Registry::default()
+    }
+
+    /// The built-in nodes (BehaviorTree.CPP v4's standard library).
+    pub fn with_builtins() -> Registry {
+        let mut r = Registry::empty();
+        crate::nodes::register_builtins(&mut r);
+        r
+    }
+
+    /// Adds a kind.
+    pub fn register(&mut self, kind: NodeKind) -> Result<(), DuplicateKind> {
+        if self.kinds.contains_key(&kind.name) {
+            return Err(DuplicateKind(kind.name.to_string()));
+        }
+        self.kinds.insert(kind.name.clone(), kind);
+        Ok(())
+    }
+
+    /// Adds or replaces a kind.
+    pub fn replace(&mut self, kind: NodeKind) {
+        self.kinds.insert(kind.name.clone(), kind);
+    }
+
+    /// A kind by name.
+    pub fn get(&self, name: &str) -> Option<&NodeKind> {
+        self.kinds.get(name)
+    }
+
+    /// All kinds, by name.
+    pub fn kinds(&self) -> impl Iterator<Item = &NodeKind> {
+        self.kinds.values()
+    }
+
+    /// All names.
+    pub fn names(&self) -> impl Iterator<Item = &str> {
+        self.kinds.keys().map(|k| &**k)
+    }
+}

@@ -1,0 +1,149 @@
+//! Static facts about a built tree's nodes: identity, path, kind and where in which file each came
+//! from. Observers, `rosie show` and error messages read these; the hot tick path never does.
+
+use crate::diagnostics::Location;
+use std::sync::Arc;
+
+/// Index of a node in its tree, stable for the tree's life (pre-order).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+pub struct NodeId(pub(crate) u32);
+
+impl NodeId {
+    /// Pre-order index.
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+/// What kind of node this is, as BehaviorTree.CPP classifies them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Category {
+    /// A leaf that does something.
+    Action,
+    /// A leaf that checks something and never runs.
+    Condition,
+    /// A composite with several children.
+    Control,
+    /// A node with exactly one child.
+    Decorator,
+    /// The root of an instantiated subtree.
+    SubTree,
+}
+
+impl Category {
+    /// Lower-case name.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Category::Action => "action",
+            Category::Condition => "condition",
+            Category::Control => "control",
+            Category::Decorator => "decorator",
+            Category::SubTree => "subtree",
+        }
+    }
+}
+
+/// One node's static description.
+#[derive(Clone, Debug)]
+pub struct NodeInfo {
+    /// Pre-order id.
+    pub id: NodeId,
+    /// Parent node (`None` for the root).
+    pub parent: Option<NodeId>,
+    /// Node kind (`Sequence`, `approach`).
+    pub kind: Arc<str>,
+    /// The `name:` given in YAML, if any.
+    pub name: Option<Box<str>>,
+    /// Path in the tree: `main/Sequence/2:Fallback/0:approach` (a named node uses its name).
+    pub path: Box<str>,
+    /// Classification.
+    pub category: Category,
+    /// Where the node is written.
+    pub location: Location,
+    /// The node's ports as written (`goal={grasp}`), for display.
+    pub ports: Box<str>,
+    /// Set when a test double replaced this node's behaviour.
+    pub double: bool,
+}
+
+impl NodeInfo {
+    /// Kind, plus the name in quotes when there is one.
+    pub fn label(&self) -> String {
+        match &self.name {
+            Some(n) => format!("{} \"{}\"", self.kind, n),
+            None => self.kind.to_string(),
+        }
+    }
+}
+
+/// Every node of a tree, indexed by [`NodeId`].
+#[derive(Clone, Debug, Default)]
+pub struct TreeInfo {
+    name: String,
+    nodes: Vec<NodeInfo>,
+    children: Vec<Vec<NodeId>>,
+}
+
+impl TreeInfo {
+    pub(crate) fn new(name: String) -> TreeInfo {
+        TreeInfo {
+            name,
+            nodes: Vec::new(),
+            children: Vec::new(),
+        }
+    }
+
+    pub(crate) fn push(&mut self, info: NodeInfo) -> NodeId {
+        let id = info.id;
+        if let Some(p) = info.parent {
+            self.children[p.index()].push(id);
+        }
+        self.nodes.push(info);
+        self.children.push(Vec::new());
+        id
+    }
+
+    pub(crate) fn next_id(&self) -> NodeId {
+        NodeId(self.nodes.len() as u32)
+    }
+
+    pub(crate) fn node_mut(&mut self, id: NodeId) -> &mut NodeInfo {
+        &mut self.nodes[id.index()]
+    }
+
+    /// The tree's name (the main tree of the file).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// No nodes?
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+
+    /// One node.
+    pub fn node(&self, id: NodeId) -> &NodeInfo {
+        &self.nodes[id.index()]
+    }
+
+    /// A node's children, in order.
+    pub fn children(&self, id: NodeId) -> &[NodeId] {
+        &self.children[id.index()]
+    }
+
+    /// All nodes in pre-order.
+    pub fn nodes(&self) -> &[NodeInfo] {
+        &self.nodes
+    }
+
+    /// The first node whose path is `path`.
+    pub fn find(&self, path: &str) -> Option<&NodeInfo> {
+        self.nodes.iter().find(|n| &*n.path == path)
+    }
+}

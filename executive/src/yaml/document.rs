@@ -1,0 +1,519 @@
+//! The tree file format: parsing YAML into tree and node definitions, following `include`s.
+//!
+//! ```yaml
+//! include: [skills.yaml]          # other tree files, relative to this one
+//! main: pick_and_place            # the tree `rosie run` starts (default: `main`)
+//! trees:
+//!   pick_and_place:
+//!     blackboard: { drop_pose: [0.5, -0.3, 0.9] }   # initial values of this tree's keys
+//!     root:
+//!       Sequence:
+//!         - SubTree: { tree: clear_view }
+//!         - RetryUntilSuccessful:
+//!             num_attempts: 3
+//!             child: { SubTree: { tree: grasp, target: "{object}" } }
+//! ```
+//!
+//! A node is a mapping with one key, its kind. The value is nothing (`- AlwaysSuccess`), a list
+//! of children (`Sequence: [...]`), or a mapping of ports and attributes: `name`, `children`
+//! (composites), `child` (decorators), `_skip_if`/`_success_if`/`_failure_if`/`_while`, and the
+//! ports. A port takes a literal or a blackboard reference, written `"{key}"` or `{key}`.
+
+use super::Sources;
+use super::convert::node_to_json;
+use crate::diagnostics::{Diagnostic, Diagnostics, Location, did_you_mean};
+use marked_yaml::{LoaderOptions, Node};
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+
+/// A port or attribute value as written.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AttrValue {
+    /// `{key}`: a blackboard reference.
+    Ref(String),
+    /// Any other YAML value; `plain` when it was an unquoted scalar.
+    Literal {
+        /// The value.
+        value: serde_json::Value,
+        /// An unquoted scalar (so `1` may still be read as the text "1").
+        plain: bool,
+    },
+}
+
+/// One `key: value` of a node.
+#[derive(Debug, Clone)]
+pub struct Attr {
+    /// Port or attribute name.
+    pub key: String,
+    /// Where the key is.
+    pub key_location: Location,
+    /// The value.
+    pub value: AttrValue,
+    /// Where the value is.
+    pub value_location: Location,
+}
+
+/// A node as written.
+#[derive(Debug, Clone)]
+pub struct NodeDef {
+    /// Kind (`Sequence`, `approach`).
+    pub kind: String,
+    /// Where the kind is written.
+    pub location: Location,
+    /// `name:`.
+    pub name: Option<String>,
+    /// Ports and `_` attributes, in order.
+    pub attrs: Vec<Attr>,
+    /// Children, in order.
+    pub children: Vec<NodeDef>,
+}
+
+impl NodeDef {
+    /// An attribute by key.
+    pub fn attr(&self, key: &str) -> Option<&Attr> {
+        self.attrs.iter().find(|a| a.key == key)
+    }
+
+    /// Number of nodes in this subtree (itself included).
+    pub fn count(&self) -> usize {
+        1 + self.children.iter().map(NodeDef::count).sum::<usize>()
+    }
+}
+
+/// A tree as written under `trees:`.
+#[derive(Debug, Clone)]
+pub struct TreeDef {
+    /// Name.
+    pub name: String,
+    /// Where its name is.
+    pub location: Location,
+    /// `description:`.
+    pub description: Option<String>,
+    /// `blackboard:` initial values, in order.
+    pub blackboard: Vec<(String, Location, serde_json::Value)>,
+    /// `root:`.
+    pub root: Option<NodeDef>,
+}
+
+/// Every tree of a file and its includes.
+#[derive(Debug, Clone, Default)]
+pub struct Document {
+    /// The file names of the load.
+    pub sources: Sources,
+    /// Trees in file order (included files first).
+    pub trees: Vec<TreeDef>,
+    /// `main:` of the top file.
+    pub main: Option<(String, Location)>,
+    /// The top file's name.
+    pub path: String,
+}
+
+impl Document {
+    /// A tree by name.
+    pub fn tree(&self, name: &str) -> Option<&TreeDef> {
+        self.trees.iter().find(|t| t.name == name)
+    }
+
+    /// The tree `rosie run` starts: `main:`, else the tree named `main`, else the only tree.
+    pub fn main_tree(&self) -> Result<&TreeDef, Diagnostic> {
+        if let Some((name, loc)) = &self.main {
+            return self.tree(name).ok_or_else(|| {
+                Diagnostic::new(loc.clone(), format!("`main: {name}` names no tree"))
+                    .expected("the name of a tree under `trees:`")
+                    .suggest(did_you_mean(name, self.trees.iter().map(|t| t.name.as_str())))
+            });
+        }
+        if let Some(t) = self.tree("main") {
+            return Ok(t);
+        }
+        match self.trees.as_slice() {
+            [only] => Ok(only),
+            _ => Err(Diagnostic::new(
+                Location {
+                    file: self.path.as_str().into(),
+                    line: 1,
+                    column: 1,
+                },
+                "no main tree: the file has no `main:` and no tree named `main`",
+            )
+            .expected("`main: <tree name>` at the top of the file")),
+        }
+    }
+}
+
+/// Reads a tree file and everything it includes. Returns the document and every problem found
+/// (the document holds what could be read even when there are problems).
+pub fn load_file(path: &Path) -> (Document, Diagnostics) {
+    let mut loader = Loader::default();
+    loader.doc.path = path.display().to_string();
+    loader.file(path, None);
+    (loader.doc, loader.diags)
+}
+
+/// Reads tree YAML from a string; `name` is used in locations, includes are relative to the
+/// current directory.
+pub fn load_str(name: &str, text: &str) -> (Document, Diagnostics) {
+    let mut loader = Loader::default();
+    loader.doc.path = name.to_string();
+    loader.text(name, text, Path::new("."), true);
+    (loader.doc, loader.diags)
+}
+
+#[derive(Default)]
+struct Loader {
+    doc: Document,
+    diags: Diagnostics,
+    seen: HashSet<PathBuf>,
+}
+
+const FILE_KEYS: [&str; 3] = ["include", "main", "trees"];
+const TREE_KEYS: [&str; 3] = ["description", "blackboard", "root"];
+
+impl Loader {
+    fn file(&mut self, path: &Path, included_from: Option<Location>) {
+        let canonical = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+        if !self.seen.insert(canonical) {
+            return;
+        }
+        let name = path.display().to_string();
+        match std::fs::read_to_string(path) {
+            Ok(text) => {
+                let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+                let top = included_from.is_none();
+                self.text(&name, &text, &dir, top);
+            }
+            Err(e) => {
+                let loc = included_from.unwrap_or(Location {
+                    file: name.as_str().into(),
+                    line: 1,
+                    column: 1,
+                });
+                self.diags.push(Diagnostic::new(loc, format!("cannot read `{name}`: {e}")));
+            }
+        }
+    }
+
+    fn loc(&self, node: &Node) -> Location {
+        self.doc.sources.location(node.span())
+    }
+
+    fn error(&mut self, node: &Node, msg: impl Into<String>) -> Diagnostic {
+        Diagnostic::new(self.loc(node), msg)
+    }
+
+    fn text(&mut self, name: &str, text: &str, dir: &Path, top: bool) {
+        let source = self.doc.sources.add(name);
+        let options = LoaderOptions::default().error_on_duplicate_keys(true);
+        let root = match marked_yaml::parse_yaml_with_options(source, text, options) {
+            Ok(n) => n,
+            Err(e) => {
+                self.diags.push(yaml_error(&self.doc.sources, source, &e));
+                return;
+            }
+        };
+        let Some(map) = root.as_mapping() else {
+            let d = self
+                .error(&root, "a tree file is a mapping")
+                .expected("`trees:` (and optionally `include:` and `main:`)");
+            self.diags.push(d);
+            return;
+        };
+        for (key, value) in map.iter() {
+            let key_loc = self.doc.sources.location(key.span());
+            match key.as_str() {
+                "include" => self.includes(value, dir),
+                "main" => match value.as_scalar() {
+                    Some(s) if top => self.doc.main = Some((s.as_str().to_string(), self.loc(value))),
+                    Some(_) => {}
+                    None => {
+                        let d = self.error(value, "`main` must be a tree name");
+                        self.diags.push(d);
+                    }
+                },
+                "trees" => self.trees(value),
+                other => self.diags.push(
+                    Diagnostic::new(key_loc, format!("unknown top-level key `{other}`"))
+                        .expected("one of `include`, `main`, `trees`")
+                        .suggest(did_you_mean(other, FILE_KEYS)),
+                ),
+            }
+        }
+    }
+
+    fn includes(&mut self, value: &Node, dir: &Path) {
+        let items: Vec<&Node> = match value {
+            Node::Sequence(s) => s.iter().collect(),
+            Node::Scalar(_) => vec![value],
+            Node::Mapping(_) => {
+                let d = self.error(value, "`include` must be a file name or a list of them");
+                self.diags.push(d);
+                return;
+            }
+        };
+        for item in items {
+            match item.as_scalar() {
+                Some(s) => {
+                    let loc = self.loc(item);
+                    self.file(&dir.join(s.as_str()), Some(loc));
+                }
+                None => {
+                    let d = self.error(item, "an include is a file name");
+                    self.diags.push(d);
+                }
+            }
+        }
+    }
+
+    fn trees(&mut self, value: &Node) {
+        let Some(map) = value.as_mapping() else {
+            let d = self
+                .error(value, "`trees` must map tree names to trees")
+                .expected("`trees: { name: { root: ... } }`");
+            self.diags.push(d);
+            return;
+        };
+        for (name, body) in map.iter() {
+            let location = self.doc.sources.location(name.span());
+            if let Some(prev) = self.doc.tree(name.as_str()) {
+                let d = Diagnostic::new(
+                    location.clone(),
+                    format!(
+                        "tree `{}` is defined twice (first at {})",
+                        name.as_str(),
+                        prev.location
+                    ),
+                );
+                self.diags.push(d);
+                continue;
+            }
+            let tree = self.tree(name.as_str(), location, body);
+            self.doc.trees.push(tree);
+        }
+    }
+
+    fn tree(&mut self, name: &str, location: Location, body: &Node) -> TreeDef {
+        let mut tree = TreeDef {
+            name: name.to_string(),
+            location: location.clone(),
+            description: None,
+            blackboard: Vec::new(),
+            root: None,
+        };
+        let Some(map) = body.as_mapping() else {
+            let d = self
+                .error(body, format!("tree `{name}` must be a mapping"))
+                .expected("`root:` (and optionally `description:`, `blackboard:`)");
+            self.diags.push(d);
+            return tree;
+        };
+        for (key, value) in map.iter() {
+            match key.as_str() {
+                "description" => {
+                    tree.description = value.as_scalar().map(|s| s.as_str().to_string());
+                }
+                "blackboard" => match value.as_mapping() {
+                    Some(m) => {
+                        for (k, v) in m.iter() {
+                            let loc = self.loc(v);
+                            tree.blackboard.push((k.as_str().to_string(), loc, node_to_json(v)));
+                        }
+                    }
+                    None => {
+                        let d = self
+                            .error(value, "`blackboard` must map keys to values")
+                            .expected("`blackboard: { key: value }`");
+                        self.diags.push(d);
+                    }
+                },
+                "root" => tree.root = self.node(value),
+                other => {
+                    let loc = self.doc.sources.location(key.span());
+                    self.diags.push(
+                        Diagnostic::new(loc, format!("unknown key `{other}` in tree `{name}`"))
+                            .expected("one of `root`, `description`, `blackboard`")
+                            .suggest(did_you_mean(other, TREE_KEYS)),
+                    );
+                }
+            }
+        }
+        if tree.root.is_none() && map.get_node("root").is_none() {
+            self.diags.push(
+                Diagnostic::new(location, format!("tree `{name}` has no `root`"))
+                    .expected("`root:` with the tree's top node"),
+            );
+        }
+        tree
+    }
+
+    fn node(&mut self, value: &Node) -> Option<NodeDef> {
+        match value {
+            Node::Scalar(s) if !s.as_str().is_empty() => Some(NodeDef {
+                kind: s.as_str().to_string(),
+                location: self.loc(value),
+                name: None,
+                attrs: Vec::new(),
+                children: Vec::new(),
+            }),
+            Node::Mapping(m) if m.len() == 1 => {
+                let (kind, body) = m.iter().next().expect("one entry");
+                let mut def = NodeDef {
+                    kind: kind.as_str().to_string(),
+                    location: self.doc.sources.location(kind.span()),
+                    name: None,
+                    attrs: Vec::new(),
+                    children: Vec::new(),
+                };
+                self.body(&mut def, body);
+                Some(def)
+            }
+            Node::Mapping(m) if !m.is_empty() => {
+                let keys: Vec<&str> = m.keys().map(|k| k.as_str()).collect();
+                let d = self
+                    .error(
+                        value,
+                        format!(
+                            "a node is a mapping with one key, its kind; this one has {} ({})",
+                            keys.len(),
+                            keys.iter().map(|k| format!("`{k}`")).collect::<Vec<_>>().join(", ")
+                        ),
+                    )
+                    .expected("`Kind: { port: value, ... }`")
+                    .suggest(Some(format!(
+                        "indent the ports under `{}:`, or start each child with `- `",
+                        keys[0]
+                    )));
+                self.diags.push(d);
+                None
+            }
+            _ => {
+                let d = self
+                    .error(value, "expected a node")
+                    .expected("a node kind, or `Kind: { ports }`, or `Kind: [children]`");
+                self.diags.push(d);
+                None
+            }
+        }
+    }
+
+    fn children(&mut self, value: &Node) -> Vec<NodeDef> {
+        match value {
+            Node::Sequence(seq) => seq.iter().filter_map(|c| self.node(c)).collect(),
+            _ => {
+                let d = self
+                    .error(value, "children must be a list of nodes")
+                    .expected("`- Kind: ...` items");
+                self.diags.push(d);
+                Vec::new()
+            }
+        }
+    }
+
+    fn body(&mut self, def: &mut NodeDef, body: &Node) {
+        match body {
+            Node::Scalar(s) if s.may_coerce() && matches!(s.as_str(), "" | "~" | "null") => {}
+            Node::Sequence(_) => def.children = self.children(body),
+            Node::Mapping(m) => {
+                for (key, value) in m.iter() {
+                    let key_location = self.doc.sources.location(key.span());
+                    match key.as_str() {
+                        "name" => match value.as_scalar() {
+                            Some(s) => def.name = Some(s.as_str().to_string()),
+                            None => {
+                                let d = self.error(value, "`name` must be text");
+                                self.diags.push(d);
+                            }
+                        },
+                        "children" => def.children.extend(self.children(value)),
+                        "child" => def.children.extend(self.node(value)),
+                        k => def.attrs.push(Attr {
+                            key: k.to_string(),
+                            key_location,
+                            value: attr_value(value),
+                            value_location: self.loc(value),
+                        }),
+                    }
+                }
+            }
+            other => {
+                let d = self
+                    .error(
+                        other,
+                        format!("`{}` is followed by a value that is not a node body", def.kind),
+                    )
+                    .expected("a mapping of ports, or a list of children");
+                self.diags.push(d);
+            }
+        }
+    }
+}
+
+/// `"{key}"`, or the flow mapping `{key}` (a one-key map without value), is a reference.
+fn attr_value(node: &Node) -> AttrValue {
+    if let Node::Scalar(s) = node {
+        let t = s.as_str().trim();
+        if let Some(inner) = t.strip_prefix('{').and_then(|r| r.strip_suffix('}')) {
+            if is_key(inner) {
+                return AttrValue::Ref(inner.to_string());
+            }
+        }
+    }
+    if let Node::Mapping(m) = node {
+        if m.len() == 1 {
+            let (k, v) = m.iter().next().expect("one entry");
+            let empty = matches!(v, Node::Scalar(s) if s.may_coerce() && s.as_str().is_empty());
+            if empty && is_key(k.as_str()) {
+                return AttrValue::Ref(k.as_str().to_string());
+            }
+        }
+    }
+    AttrValue::Literal {
+        value: node_to_json(node),
+        plain: matches!(node, Node::Scalar(s) if s.may_coerce()),
+    }
+}
+
+fn is_key(s: &str) -> bool {
+    let mut chars = s.chars();
+    chars
+        .next()
+        .is_some_and(|c| c.is_alphabetic() || c == '_' || c == '@')
+        && chars.all(|c| c.is_alphanumeric() || c == '_' || c == '.')
+}
+
+fn yaml_error(sources: &Sources, source: usize, e: &marked_yaml::LoadError) -> Diagnostic {
+    use marked_yaml::LoadError as E;
+    let at = |m: &marked_yaml::Marker| Location {
+        line: m.line(),
+        column: m.column(),
+        ..sources.file_start(source)
+    };
+    let (loc, msg) = match e {
+        E::TopLevelMustBeMapping(m) => (at(m), "a tree file is a mapping".to_string()),
+        E::TopLevelMustBeSequence(m) => (at(m), "expected a list".to_string()),
+        E::UnexpectedAnchor(m) => (at(m), "YAML anchors and aliases are not supported".to_string()),
+        E::MappingKeyMustBeScalar(m) => (at(m), "mapping keys must be plain text".to_string()),
+        E::UnexpectedTag(m) => (at(m), "YAML tags (`!tag`) are not supported".to_string()),
+        E::ScanError(m, err) => {
+            let text = err.to_string();
+            // yaml-rust's message repeats the position; keep the description only.
+            let text = text.split(" at byte").next().unwrap_or(&text).to_string();
+            (at(m), format!("YAML syntax error: {text}"))
+        }
+        E::DuplicateKey(inner) => {
+            let loc = sources.location(inner.key.span());
+            let first = sources.location(inner.prev_key.span());
+            (
+                loc,
+                format!(
+                    "duplicate key `{}` (first at {}:{})",
+                    inner.key.as_str(),
+                    first.line,
+                    first.column
+                ),
+            )
+        }
+        #[allow(unreachable_patterns)]
+        other => (sources.file_start(source), other.to_string()),
+    };
+    Diagnostic::new(loc, msg)
+}

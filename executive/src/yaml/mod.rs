@@ -1,0 +1,58 @@
+//! Reading tree files: YAML with a position on every node, so each error can say
+//! `file:line:column`.
+//!
+//! Trees are read with `marked-yaml` rather than `serde_yaml`: serde_yaml's `Value` forgets where
+//! each node was written and its deserializer stops at the first error, while the validator must
+//! report every mistake in a file, each at its own line and column.
+
+mod convert;
+mod document;
+
+pub use convert::{json_to_display, node_to_json};
+pub use document::{Attr, AttrValue, Document, NodeDef, TreeDef, load_file, load_str};
+
+use crate::diagnostics::Location;
+use marked_yaml::Span;
+use std::sync::Arc;
+
+/// The files of one load, indexed by marked-yaml's source id.
+#[derive(Debug, Default, Clone)]
+pub struct Sources {
+    files: Vec<Arc<str>>,
+}
+
+impl Sources {
+    pub(crate) fn add(&mut self, name: &str) -> usize {
+        self.files.push(name.into());
+        self.files.len() - 1
+    }
+
+    /// Location of a span's start.
+    pub fn location(&self, span: &Span) -> Location {
+        match span.start() {
+            Some(m) => Location {
+                file: self
+                    .files
+                    .get(m.source())
+                    .cloned()
+                    .unwrap_or_else(|| "<unknown>".into()),
+                line: m.line(),
+                column: m.column(),
+            },
+            None => Location {
+                file: self.files.first().cloned().unwrap_or_else(|| "<unknown>".into()),
+                line: 1,
+                column: 1,
+            },
+        }
+    }
+
+    /// Location at the start of a file.
+    pub fn file_start(&self, source: usize) -> Location {
+        Location {
+            file: self.files[source].clone(),
+            line: 1,
+            column: 1,
+        }
+    }
+}
