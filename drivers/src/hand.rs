@@ -95,7 +95,7 @@ impl HandJoints {
 
     /// An open pre-shape for a three-finger pinch: thumb opposed, fingers slightly opened.
     pub fn pinch_open() -> Self {
-        let open = FingerJoints::new(0.0, -0.08, 0.09);
+        let open = FingerJoints::new(0.0, -0.085, 0.09);
         Self {
             thumb_base: std::f64::consts::FRAC_PI_2,
             fingers: [open; 4],

@@ -32,10 +32,10 @@ impl Default for HandKinematics {
     fn default() -> Self {
         Self {
             finger_base: [
-                Vector3::new(-0.05, 0.0175, 0.0),
-                Vector3::new(0.05, 0.035, 0.0),
-                Vector3::new(0.05, 0.0, 0.0),
-                Vector3::new(0.05, -0.035, 0.0),
+                Vector3::new(-0.055, 0.0175, 0.0),
+                Vector3::new(0.055, 0.035, 0.0),
+                Vector3::new(0.055, 0.0, 0.0),
+                Vector3::new(0.055, -0.035, 0.0),
             ],
             segment: [0.068, 0.030, 0.030],
             finger_radius: 0.009,
@@ -139,7 +139,7 @@ mod tests {
         let k = HandKinematics::default();
         let c = k.finger(Finger::Middle, &FingerJoints::default(), 0.0);
         let tip = c.tip();
-        assert!((tip - Vector3::new(0.05, 0.0, 0.128)).norm() < 1e-12);
+        assert!((tip - Vector3::new(0.055, 0.0, 0.128)).norm() < 1e-12);
     }
 
     #[test]

@@ -1,0 +1,256 @@
+//! The MESA SR4000 model: every one of the 176 x 144 pixels ray-cast through parry3d into the
+//! table, the floor, the objects and the robot itself (an arm in view hides what is behind it).
+//!
+//! What makes the real camera hard, and is therefore on by default:
+//! - **Range noise** from the returned amplitude `A ~ rho cos(theta) / r^2` (reflectivity,
+//!   incidence, range): `sigma = sigma_ref sqrt(A_ref / A)`, with `sigma_ref` = 4 mm for a bright
+//!   (rho 0.9), frontal surface at 1.3 m. Noise thus grows with range, darkness and grazing.
+//! - **No return** beyond the unambiguous range, at incidence beyond `max_incidence_deg`, or where
+//!   the amplitude falls under the threshold.
+//! - **Flying pixels**: where a pixel's neighbour jumps in depth, the pixel sees both surfaces
+//!   and reports a range in between, with some probability.
+//! - Only the faces that face the camera are hit (it is a ray cast), so objects are seen from one
+//!   side only; the camera's pose is the *true* pose, calibration error included.
+//! Not modelled: multipath in concave corners, scattering from bright foreground, motion blur.
+
+use nalgebra::{Isometry3, Point3, Vector3};
+use parry3d::query::Ray;
+use parry3d::shape::SharedShape;
+use rosie_drivers::{CameraIntrinsics, RangeFrame};
+use serde::{Deserialize, Serialize};
+
+use crate::rng::SimRng;
+
+/// The camera's error model and timing.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CameraModel {
+    pub intrinsics: CameraIntrinsics,
+    /// Turn all noise and artefacts on (default) or off (for geometry checks).
+    pub noise: bool,
+    /// Range noise, 1 sigma (m), of a bright frontal surface at `reference_range`.
+    pub range_sigma: f64,
+    pub reference_range: f64,
+    /// Reflectivity of the reference surface.
+    pub reference_reflectivity: f64,
+    /// Constant range offset (m): the camera's absolute accuracy (±10 mm in the datasheet).
+    pub range_bias: f64,
+    /// Steepest incidence (deg from the surface normal) that still returns.
+    pub max_incidence_deg: f64,
+    /// Weakest return, as a fraction of the reference amplitude.
+    pub min_relative_amplitude: f64,
+    /// Depth jump to a neighbour (m) that makes a pixel a candidate for mixing.
+    pub flying_pixel_jump: f64,
+    /// Probability that such an edge pixel is a mixed ("flying") pixel.
+    pub flying_pixel_probability: f64,
+    /// Time from a capture request to the frame (s).
+    pub frame_period: f64,
+}
+
+impl Default for CameraModel {
+    fn default() -> Self {
+        Self {
+            intrinsics: CameraIntrinsics::sr4000(),
+            noise: true,
+            range_sigma: 0.004,
+            reference_range: 1.3,
+            reference_reflectivity: 0.9,
+            range_bias: 0.0,
+            max_incidence_deg: 82.0,
+            min_relative_amplitude: 0.01,
+            flying_pixel_jump: 0.04,
+            flying_pixel_probability: 0.6,
+            frame_period: 1.0 / 30.0,
+        }
+    }
+}
+
+impl CameraModel {
+    /// Why the settings are unusable, if they are.
+    pub fn check(&self) -> Result<(), String> {
+        let i = &self.intrinsics;
+        if i.width == 0 || i.height == 0 || i.width > 4096 || i.height > 4096 {
+            return Err("resolution must be 1..4096 pixels a side".into());
+        }
+        if !(i.fov_x > 0.0 && i.fov_x < 3.0 && i.fov_y > 0.0 && i.fov_y < 3.0) {
+            return Err("field of view must be in (0, 3) rad".into());
+        }
+        if !(self.range_sigma >= 0.0 && self.reference_range > 0.0 && i.max_range > 0.0) {
+            return Err("noise and ranges must be positive".into());
+        }
+        if !(0.0..=1.0).contains(&self.flying_pixel_probability) {
+            return Err("flying_pixel_probability must be in 0..1".into());
+        }
+        if !(self.frame_period > 0.0 && self.frame_period < 10.0) {
+            return Err("frame_period must be in (0, 10) s".into());
+        }
+        Ok(())
+    }
+}
+
+/// One thing the rays can hit.
+#[derive(Clone)]
+pub struct Target {
+    pub shape: SharedShape,
+    pub pose: Isometry3<f32>,
+    pub centre: Vector3<f32>,
+    pub radius: f32,
+    pub reflectivity: f32,
+    /// Index of the object (or a negative tag for table, floor, robot) for pictures.
+    pub id: i32,
+}
+
+/// A ray hit.
+#[derive(Debug, Clone, Copy)]
+pub struct Hit {
+    pub range: f32,
+    pub normal: Vector3<f32>,
+    pub target: usize,
+}
+
+/// The nearest hit of the ray `origin + t dir` (unit `dir`) among `targets` within `max_range`.
+pub fn cast(
+    targets: &[Target],
+    origin: &Point3<f32>,
+    dir: &Vector3<f32>,
+    max_range: f32,
+) -> Option<Hit> {
+    let ray = Ray::new(*origin, *dir);
+    let mut best: Option<Hit> = None;
+    let mut limit = max_range;
+    for (i, t) in targets.iter().enumerate() {
+        let oc = t.centre - origin.coords;
+        let along = oc.dot(dir);
+        if along + t.radius < 0.0 || along - t.radius > limit {
+            continue;
+        }
+        if oc.norm_squared() - along * along > t.radius * t.radius {
+            continue;
+        }
+        if let Some(hit) = t.shape.cast_ray_and_get_normal(&t.pose, &ray, limit, true) {
+            limit = hit.time_of_impact;
+            best = Some(Hit {
+                range: hit.time_of_impact,
+                normal: hit.normal,
+                target: i,
+            });
+        }
+    }
+    best
+}
+
+impl CameraModel {
+    fn reference_amplitude(&self) -> f64 {
+        self.reference_reflectivity / (self.reference_range * self.reference_range)
+    }
+
+    /// Render one frame from the camera's true optical pose `pose` (world), drawing noise from
+    /// `rng`. Amplitudes are scaled so a bright frontal surface at 1 m reads about 20000.
+    pub fn render(
+        &self,
+        targets: &[Target],
+        pose: &Isometry3<f64>,
+        stamp: std::time::Duration,
+        rng: &mut SimRng,
+    ) -> RangeFrame {
+        let intr = &self.intrinsics;
+        let (w, h) = (intr.width, intr.height);
+        let n = w * h;
+        let origin = Point3::from(pose.translation.vector.cast::<f32>());
+        let rot = pose.rotation.cast::<f32>();
+        let cos_max = self.max_incidence_deg.to_radians().cos() as f32;
+        let a_ref = self.reference_amplitude();
+        let a_min = a_ref * self.min_relative_amplitude;
+        // True range and amplitude per pixel (NaN: no return).
+        let mut range = vec![f64::NAN; n];
+        let mut amp = vec![0.0f64; n];
+        let mut rays = Vec::with_capacity(n);
+        for v in 0..h {
+            for u in 0..w {
+                let local = intr.ray(u, v).cast::<f32>();
+                rays.push(local);
+                let dir = rot * local;
+                let i = v * w + u;
+                if let Some(hit) = cast(targets, &origin, &dir, intr.max_range as f32) {
+                    let cos = hit.normal.dot(&dir).abs();
+                    let r = hit.range as f64;
+                    let a = targets[hit.target].reflectivity as f64 * cos as f64 / (r * r);
+                    if cos >= cos_max && a >= a_min {
+                        range[i] = r;
+                        amp[i] = a;
+                    }
+                }
+            }
+        }
+        let mut confidence_scale = vec![1.0f64; n];
+        if self.noise && self.flying_pixel_probability > 0.0 {
+            let (r0, a0) = (range.clone(), amp.clone());
+            for v in 0..h {
+                for u in 0..w {
+                    let i = v * w + u;
+                    if r0[i].is_nan() {
+                        continue;
+                    }
+                    let mut far: Option<usize> = None;
+                    let mut jump = self.flying_pixel_jump;
+                    let neighbours = [
+                        (u > 0, i.wrapping_sub(1)),
+                        (u + 1 < w, i + 1),
+                        (v > 0, i.wrapping_sub(w)),
+                        (v + 1 < h, i + w),
+                    ];
+                    for (ok, j) in neighbours {
+                        if ok && !r0[j].is_nan() && (r0[j] - r0[i]).abs() > jump {
+                            jump = (r0[j] - r0[i]).abs();
+                            far = Some(j);
+                        }
+                    }
+                    if let Some(j) = far
+                        && rng.uniform() < self.flying_pixel_probability
+                    {
+                        let m = rng.range(0.15, 0.85);
+                        range[i] = r0[i] + m * (r0[j] - r0[i]);
+                        amp[i] = a0[i] * (1.0 - m) + a0[j] * m;
+                        confidence_scale[i] = 0.4;
+                    }
+                }
+            }
+        }
+        let mut points = vec![[f32::NAN; 3]; n];
+        let mut amplitude = vec![0.0f32; n];
+        let mut confidence = vec![0.0f32; n];
+        for i in 0..n {
+            let r = range[i];
+            if r.is_nan() {
+                continue;
+            }
+            let a = amp[i];
+            let measured = if self.noise {
+                let sigma = self.range_sigma * (a_ref / a).sqrt();
+                r + self.range_bias + sigma * rng.gaussian()
+            } else {
+                r + self.range_bias
+            };
+            if measured <= 0.0 || measured > intr.max_range {
+                continue;
+            }
+            let p = rays[i] * measured as f32;
+            points[i] = [p.x, p.y, p.z];
+            let noisy_a = if self.noise {
+                a * (1.0 + 0.02 * rng.gaussian())
+            } else {
+                a
+            };
+            amplitude[i] = (noisy_a.max(0.0) * 20000.0 / self.reference_reflectivity) as f32;
+            confidence[i] = ((a / (a + 0.1 * a_ref)) * confidence_scale[i]) as f32;
+        }
+        RangeFrame {
+            stamp,
+            width: w,
+            height: h,
+            points,
+            amplitude,
+            confidence,
+        }
+    }
+}

@@ -1,0 +1,161 @@
+//! The virtual clock: time advances only when the simulation steps (2 ms at a time), so a
+//! mission runs as fast as the CPU allows and is identical from run to run. Sleepers registered
+//! through [`Clock::sleep_until`] are woken by the step that carries time past their deadline.
+
+use std::collections::BTreeMap;
+use std::future::Future;
+use std::pin::Pin;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+use std::task::{Context, Poll, Waker};
+use std::time::Duration;
+
+use rosie_drivers::Clock;
+
+#[derive(Debug, Default)]
+struct Inner {
+    /// Virtual time in nanoseconds.
+    now: AtomicU64,
+    /// Wakers by (deadline, registration number): woken in deadline order, ties in the order
+    /// they slept, so the wake-up order is deterministic.
+    sleepers: Mutex<BTreeMap<(u64, u64), Waker>>,
+    next_id: AtomicU64,
+}
+
+/// A clock driven by the simulation. Cheap to clone; clones share the same time.
+#[derive(Debug, Clone, Default)]
+pub struct VirtualClock {
+    inner: Arc<Inner>,
+}
+
+impl VirtualClock {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Move time forward to `t` (never backward) and wake every sleeper whose deadline passed.
+    pub fn advance_to(&self, t: Duration) {
+        let t = t.as_nanos() as u64;
+        self.inner.now.fetch_max(t, Ordering::SeqCst);
+        let now = self.inner.now.load(Ordering::SeqCst);
+        let due: Vec<Waker> = {
+            let mut sleepers = self
+                .inner
+                .sleepers
+                .lock()
+                .unwrap_or_else(|e| e.into_inner());
+            let later = sleepers.split_off(&(now + 1, 0));
+            std::mem::replace(&mut *sleepers, later)
+                .into_values()
+                .collect()
+        };
+        for w in due {
+            w.wake();
+        }
+    }
+
+    /// Move time forward by `dt`.
+    pub fn advance(&self, dt: Duration) {
+        self.advance_to(self.now() + dt);
+    }
+
+    /// Number of futures waiting on this clock.
+    pub fn sleeper_count(&self) -> usize {
+        self.inner.sleepers.lock().map(|s| s.len()).unwrap_or(0)
+    }
+}
+
+impl Clock for VirtualClock {
+    fn now(&self) -> Duration {
+        Duration::from_nanos(self.inner.now.load(Ordering::SeqCst))
+    }
+
+    fn sleep_until(&self, deadline: Duration) -> Pin<Box<dyn Future<Output = ()> + Send>> {
+        Box::pin(Sleep {
+            inner: self.inner.clone(),
+            deadline: deadline.as_nanos() as u64,
+            key: None,
+        })
+    }
+}
+
+struct Sleep {
+    inner: Arc<Inner>,
+    deadline: u64,
+    key: Option<(u64, u64)>,
+}
+
+impl Future for Sleep {
+    type Output = ();
+
+    fn poll(mut self: Pin<&mut Self>, cx: &mut Context<'_>) -> Poll<()> {
+        if self.inner.now.load(Ordering::SeqCst) >= self.deadline {
+            return Poll::Ready(());
+        }
+        let key = match self.key {
+            Some(k) => k,
+            None => {
+                let id = self.inner.next_id.fetch_add(1, Ordering::SeqCst);
+                (self.deadline, id)
+            }
+        };
+        self.key = Some(key);
+        let mut sleepers = self
+            .inner
+            .sleepers
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
+        // Time may have passed the deadline while we took the lock.
+        if self.inner.now.load(Ordering::SeqCst) >= self.deadline {
+            sleepers.remove(&key);
+            return Poll::Ready(());
+        }
+        sleepers.insert(key, cx.waker().clone());
+        Poll::Pending
+    }
+}
+
+impl Drop for Sleep {
+    fn drop(&mut self) {
+        if let Some(k) = self.key
+            && let Ok(mut s) = self.inner.sleepers.lock()
+        {
+            s.remove(&k);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[tokio::test]
+    async fn sleepers_wake_when_virtual_time_passes_their_deadline() {
+        let clock = VirtualClock::new();
+        let c = clock.clone();
+        let task = tokio::spawn(async move {
+            c.sleep_until(Duration::from_millis(10)).await;
+            c.now()
+        });
+        tokio::task::yield_now().await;
+        assert_eq!(clock.sleeper_count(), 1);
+        for _ in 0..4 {
+            clock.advance(Duration::from_millis(2));
+            tokio::task::yield_now().await;
+        }
+        assert!(
+            !task.is_finished(),
+            "woke at 8 ms, before its 10 ms deadline"
+        );
+        clock.advance(Duration::from_millis(2));
+        assert_eq!(task.await.unwrap(), Duration::from_millis(10));
+        assert_eq!(clock.sleeper_count(), 0);
+    }
+
+    #[tokio::test]
+    async fn a_past_deadline_is_ready_at_once() {
+        let clock = VirtualClock::new();
+        clock.advance(Duration::from_millis(4));
+        clock.sleep_until(Duration::from_millis(2)).await;
+    }
+}

@@ -1,0 +1,227 @@
+//! The simulated devices behind the driver traits. Each handle shares the world with the
+//! [`Simulation`](crate::Simulation); the async methods wait on the virtual clock, so they
+//! complete only as the simulation steps.
+
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::Duration;
+
+use rosie_drivers::{
+    Arm, ArmState, CameraIntrinsics, Clock, DriverError, DriverFuture, HandCommand, HandLimits,
+    HandState, JointCommand, Lwr4, PanTilt, PanTiltLimits, PanTiltState, RangeCamera, RangeFrame,
+};
+
+use crate::clock::VirtualClock;
+use crate::world::{STEP, World};
+
+pub(crate) type SharedWorld = Arc<Mutex<World>>;
+
+pub(crate) fn lock(world: &SharedWorld) -> MutexGuard<'_, World> {
+    world.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+impl World {
+    /// The arm's measurement, with the controller's torque noise.
+    pub fn arm_state(&mut self) -> ArmState {
+        let (nm, ne) = (
+            self.physics.measured_torque_noise,
+            self.physics.external_torque_noise,
+        );
+        let rng = &mut self.sensor_rng;
+        let torque_measured = self.arm.torque_motor.map(|t| t + nm * rng.gaussian());
+        let torque_external = self.arm.torque_external.map(|t| t + ne * rng.gaussian());
+        ArmState {
+            stamp: self.time,
+            q: self.arm.q,
+            q_commanded: self.arm.command.q,
+            torque_measured,
+            torque_external,
+            commanding: self.arm.fault.is_none(),
+        }
+    }
+
+    /// The hand's reading.
+    pub fn hand_state(&self) -> HandState {
+        HandState {
+            stamp: self.time,
+            joints: self.hand.joints,
+            torques: self.hand.torques_sensed,
+            blocked: self.hand.blocked,
+            settled: self.hand.settled(),
+        }
+    }
+
+    /// Give the hand a new target.
+    pub fn command_hand(&mut self, cmd: &HandCommand) -> Result<(), DriverError> {
+        cmd.validate(&self.hand.limits)?;
+        self.hand.target = self.hand.limits.clamp(&cmd.target);
+        self.hand.force_limit = cmd.force_limit;
+        self.hand.blocked = [false; 4];
+        Ok(())
+    }
+
+    /// Send the head toward `(pan, tilt)` at `speed`.
+    pub fn command_pan_tilt(
+        &mut self,
+        limits: &PanTiltLimits,
+        pan: f64,
+        tilt: f64,
+        speed: f64,
+    ) -> Result<(), DriverError> {
+        limits.check(pan, tilt, speed)?;
+        self.pan_tilt.target = (pan, tilt);
+        self.pan_tilt.speed = speed;
+        Ok(())
+    }
+
+    pub fn pan_tilt_state(&self) -> PanTiltState {
+        PanTiltState {
+            stamp: self.time,
+            pan: self.pan_tilt.pan,
+            tilt: self.pan_tilt.tilt,
+            moving: self.pan_tilt.moving(),
+        }
+    }
+}
+
+/// The arm on a borrowed world: what the per-step arm controller of
+/// [`Simulation::set_arm_controller`](crate::Simulation::set_arm_controller) is given.
+pub struct ArmPort<'a> {
+    pub(crate) world: &'a mut World,
+}
+
+impl<'a> ArmPort<'a> {
+    pub fn new(world: &'a mut World) -> Self {
+        Self { world }
+    }
+}
+
+impl Arm for ArmPort<'_> {
+    fn model(&self) -> &Lwr4 {
+        &self.world.believed.arm
+    }
+    fn read(&mut self) -> Result<ArmState, DriverError> {
+        Ok(self.world.arm_state())
+    }
+    fn write(&mut self, command: &JointCommand) -> Result<(), DriverError> {
+        let now = self.world.time;
+        self.world.arm.write(command, now)
+    }
+    fn recover(&mut self) -> Result<(), DriverError> {
+        self.world.arm.recover();
+        Ok(())
+    }
+}
+
+/// The simulated arm. `read` returns the state after the latest step (it does not wait: the
+/// simulation, not a datagram, sets the pace).
+pub struct SimArm {
+    pub(crate) world: SharedWorld,
+    pub(crate) model: Lwr4,
+}
+
+impl Arm for SimArm {
+    fn model(&self) -> &Lwr4 {
+        &self.model
+    }
+    fn read(&mut self) -> Result<ArmState, DriverError> {
+        Ok(lock(&self.world).arm_state())
+    }
+    fn write(&mut self, command: &JointCommand) -> Result<(), DriverError> {
+        let mut w = lock(&self.world);
+        let now = w.time;
+        w.arm.write(command, now)
+    }
+    fn recover(&mut self) -> Result<(), DriverError> {
+        lock(&self.world).arm.recover();
+        Ok(())
+    }
+}
+
+/// The simulated hand.
+pub struct SimHand {
+    pub(crate) world: SharedWorld,
+    pub(crate) clock: VirtualClock,
+    pub(crate) limits: HandLimits,
+}
+
+impl rosie_drivers::Hand for SimHand {
+    fn limits(&self) -> &HandLimits {
+        &self.limits
+    }
+    fn state(&self) -> Result<HandState, DriverError> {
+        Ok(lock(&self.world).hand_state())
+    }
+    fn command(&self, command: &HandCommand) -> Result<(), DriverError> {
+        lock(&self.world).command_hand(command)
+    }
+    fn move_to(&self, command: HandCommand, timeout: Duration) -> DriverFuture<'_, HandState> {
+        Box::pin(async move {
+            lock(&self.world).command_hand(&command)?;
+            let deadline = self.clock.now() + timeout;
+            // Wait at least one step so the fingers have moved under the new target.
+            self.clock.sleep_until(self.clock.now() + STEP).await;
+            loop {
+                let state = lock(&self.world).hand_state();
+                if state.settled {
+                    return Ok(state);
+                }
+                if self.clock.now() >= deadline {
+                    return Err(DriverError::Timeout {
+                        device: "hand",
+                        what: "the fingers to settle",
+                        after: timeout,
+                    });
+                }
+                self.clock.sleep_until(self.clock.now() + STEP).await;
+            }
+        })
+    }
+}
+
+/// The simulated pan-tilt head.
+pub struct SimPanTilt {
+    pub(crate) world: SharedWorld,
+    pub(crate) clock: VirtualClock,
+    pub(crate) limits: PanTiltLimits,
+}
+
+impl PanTilt for SimPanTilt {
+    fn limits(&self) -> &PanTiltLimits {
+        &self.limits
+    }
+    fn state(&self) -> Result<PanTiltState, DriverError> {
+        Ok(lock(&self.world).pan_tilt_state())
+    }
+    fn move_to(&self, pan: f64, tilt: f64, speed: f64) -> DriverFuture<'_, PanTiltState> {
+        Box::pin(async move {
+            lock(&self.world).command_pan_tilt(&self.limits, pan, tilt, speed)?;
+            loop {
+                let state = lock(&self.world).pan_tilt_state();
+                if !state.moving {
+                    return Ok(state);
+                }
+                self.clock.sleep_until(self.clock.now() + STEP).await;
+            }
+        })
+    }
+}
+
+/// The simulated SR4000.
+pub struct SimCamera {
+    pub(crate) world: SharedWorld,
+    pub(crate) clock: VirtualClock,
+    pub(crate) intrinsics: CameraIntrinsics,
+}
+
+impl RangeCamera for SimCamera {
+    fn intrinsics(&self) -> &CameraIntrinsics {
+        &self.intrinsics
+    }
+    fn capture(&self) -> DriverFuture<'_, RangeFrame> {
+        Box::pin(async move {
+            let period = Duration::from_secs_f64(lock(&self.world).camera.frame_period);
+            self.clock.sleep_until(self.clock.now() + period).await;
+            Ok(lock(&self.world).capture())
+        })
+    }
+}

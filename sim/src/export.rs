@@ -1,0 +1,168 @@
+//! Saving what the robot sees, so a person can look at it: a frame as a point cloud (PLY or
+//! PCD, readable by MeshLab, CloudCompare, PCL and Foxglove) and as depth and amplitude PNGs.
+
+use std::path::Path;
+
+use rosie_drivers::RangeFrame;
+
+use crate::error::SimError;
+
+/// Point cloud file formats.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CloudFormat {
+    /// ASCII PLY with the valid points only (x y z amplitude confidence).
+    Ply,
+    /// ASCII PCD, organised (176 x 144, NaN where there is no return).
+    Pcd,
+}
+
+/// Write `frame` as a point cloud.
+pub fn write_cloud(frame: &RangeFrame, path: &Path, format: CloudFormat) -> Result<(), SimError> {
+    let mut out = String::with_capacity(frame.points.len() * 40);
+    match format {
+        CloudFormat::Ply => {
+            let n = frame.valid_count();
+            out.push_str(&format!(
+                "ply\nformat ascii 1.0\ncomment rosie-sim SR4000 frame, camera optical frame (z forward, y down)\n\
+                 element vertex {n}\nproperty float x\nproperty float y\nproperty float z\n\
+                 property float intensity\nproperty float confidence\nend_header\n"
+            ));
+            for (i, p) in frame.points.iter().enumerate() {
+                if p[2].is_finite() {
+                    out.push_str(&format!(
+                        "{} {} {} {} {}\n",
+                        p[0], p[1], p[2], frame.amplitude[i], frame.confidence[i]
+                    ));
+                }
+            }
+        }
+        CloudFormat::Pcd => {
+            out.push_str(&format!(
+                "# .PCD v0.7 - rosie-sim SR4000 frame, camera optical frame\nVERSION 0.7\n\
+                 FIELDS x y z intensity confidence\nSIZE 4 4 4 4 4\nTYPE F F F F F\nCOUNT 1 1 1 1 1\n\
+                 WIDTH {}\nHEIGHT {}\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS {}\nDATA ascii\n",
+                frame.width,
+                frame.height,
+                frame.points.len()
+            ));
+            for (i, p) in frame.points.iter().enumerate() {
+                if p[2].is_finite() {
+                    out.push_str(&format!(
+                        "{} {} {} {} {}\n",
+                        p[0], p[1], p[2], frame.amplitude[i], frame.confidence[i]
+                    ));
+                } else {
+                    out.push_str("nan nan nan 0 0\n");
+                }
+            }
+        }
+    }
+    std::fs::write(path, out).map_err(|e| SimError::io(path, e))
+}
+
+/// Write an 8-bit RGB image.
+pub fn write_png(path: &Path, width: usize, height: usize, rgb: &[u8]) -> Result<(), SimError> {
+    let file = std::fs::File::create(path).map_err(|e| SimError::io(path, e))?;
+    let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), width as u32, height as u32);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    let png_err = |e: png::EncodingError| SimError::Png {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    let mut writer = encoder.write_header().map_err(png_err)?;
+    writer.write_image_data(rgb).map_err(png_err)?;
+    writer.finish().map_err(png_err)?;
+    Ok(())
+}
+
+/// A perceptual-ish colour ramp (dark blue -> cyan -> yellow -> red) for `t` in 0..1.
+pub fn ramp(t: f64) -> [u8; 3] {
+    let stops = [
+        (0.0, [48.0, 18.0, 59.0]),
+        (0.25, [40.0, 140.0, 230.0]),
+        (0.5, [40.0, 220.0, 150.0]),
+        (0.75, [240.0, 200.0, 40.0]),
+        (1.0, [180.0, 20.0, 10.0]),
+    ];
+    let t = t.clamp(0.0, 1.0);
+    for w in stops.windows(2) {
+        let ((t0, c0), (t1, c1)) = (w[0], w[1]);
+        if t <= t1 {
+            let s = (t - t0) / (t1 - t0);
+            return [0, 1, 2].map(|k| (c0[k] + s * (c1[k] - c0[k])) as u8);
+        }
+    }
+    [180, 20, 10]
+}
+
+/// The depth image: range coloured from near (blue) to far (red) over the frame's own range
+/// span, black where there is no return.
+pub fn depth_image(frame: &RangeFrame) -> Vec<u8> {
+    let ranges: Vec<f32> = (0..frame.points.len()).map(|i| frame.range(i)).collect();
+    let valid = || ranges.iter().copied().filter(|r| r.is_finite());
+    let lo = valid().fold(f32::INFINITY, f32::min);
+    let hi = valid().fold(f32::NEG_INFINITY, f32::max);
+    let span = (hi - lo).max(1e-3);
+    ranges
+        .iter()
+        .flat_map(|r| {
+            if r.is_finite() {
+                ramp(((r - lo) / span) as f64)
+            } else {
+                [0, 0, 0]
+            }
+        })
+        .collect()
+}
+
+/// The amplitude image: grey, square-root scaled to the frame's brightest pixel.
+pub fn amplitude_image(frame: &RangeFrame) -> Vec<u8> {
+    let max = frame
+        .amplitude
+        .iter()
+        .copied()
+        .fold(1e-6f32, f32::max)
+        .sqrt();
+    frame
+        .amplitude
+        .iter()
+        .flat_map(|a| {
+            let g = (a.max(0.0).sqrt() / max * 255.0) as u8;
+            [g, g, g]
+        })
+        .collect()
+}
+
+/// Save the depth and amplitude images of `frame`, scaled up `scale` times for viewing.
+pub fn write_frame_images(
+    frame: &RangeFrame,
+    depth: &Path,
+    amplitude: &Path,
+    scale: usize,
+) -> Result<(), SimError> {
+    let up = |img: Vec<u8>| upscale(&img, frame.width, frame.height, scale);
+    write_png(
+        depth,
+        frame.width * scale,
+        frame.height * scale,
+        &up(depth_image(frame)),
+    )?;
+    write_png(
+        amplitude,
+        frame.width * scale,
+        frame.height * scale,
+        &up(amplitude_image(frame)),
+    )
+}
+
+fn upscale(rgb: &[u8], w: usize, h: usize, s: usize) -> Vec<u8> {
+    let mut out = Vec::with_capacity(rgb.len() * s * s);
+    for v in 0..h * s {
+        for u in 0..w * s {
+            let i = ((v / s) * w + u / s) * 3;
+            out.extend_from_slice(&rgb[i..i + 3]);
+        }
+    }
+    out
+}

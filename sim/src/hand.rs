@@ -1,0 +1,111 @@
+//! The simulated DLR-HIT hand: position-controlled fingers that stop at a force limit.
+//!
+//! A finger's joints move toward their targets at a fixed speed. Contacts between its link
+//! capsules and an object or the table give forces (penetration times contact stiffness), which
+//! the finger's kinematics turn into joint torques ([`FingerChain::actuator_torques`]). A joint
+//! pressing against more than the force limit allows (force limit times its lever) stops, and
+//! yields if pushed harder: that is where a pinch settles on an object it has no model of. The
+//! torque sensors read the contact torques plus white noise.
+
+use rosie_drivers::hand::{Finger, HandJoints, HandLimits};
+use rosie_drivers::hand_kinematics::HandKinematics;
+
+use crate::rng::SimRng;
+
+#[derive(Debug, Clone)]
+pub struct HandSim {
+    pub limits: HandLimits,
+    pub joints: HandJoints,
+    pub target: HandJoints,
+    /// Fingertip force limit (N).
+    pub force_limit: f64,
+    /// Joint speed (rad/s).
+    pub speed: f64,
+    /// Torque sensor noise, 1 sigma (Nm).
+    pub torque_noise: f64,
+    /// Contact torques on each actuator, without noise.
+    pub torques_true: [[f64; 3]; 4],
+    /// What the sensors read.
+    pub torques_sensed: [[f64; 3]; 4],
+    pub blocked: [bool; 4],
+}
+
+impl HandSim {
+    pub fn new(joints: HandJoints) -> Self {
+        Self {
+            limits: HandLimits::default(),
+            joints,
+            target: joints,
+            force_limit: 10.0,
+            speed: 1.5,
+            torque_noise: 0.012,
+            torques_true: [[0.0; 3]; 4],
+            torques_sensed: [[0.0; 3]; 4],
+            blocked: [false; 4],
+        }
+    }
+
+    /// True when every joint is at its target or its finger is blocked.
+    pub fn settled(&self) -> bool {
+        Finger::ALL.iter().all(|&f| {
+            let (q, t) = (
+                self.joints.finger(f).as_array(),
+                self.target.finger(f).as_array(),
+            );
+            self.blocked[f.index()] || q.iter().zip(t).all(|(a, b)| (a - b).abs() < 2e-3)
+        }) && (self.joints.thumb_base - self.target.thumb_base).abs() < 2e-3
+    }
+
+    /// Advance by `dt` under the contact torques `contact` (per finger: abduction, proximal,
+    /// middle; positive pushes the finger open), with contact stiffness `k_contact` (N/m).
+    pub fn step(
+        &mut self,
+        dt: f64,
+        contact: &[[f64; 3]; 4],
+        kin: &HandKinematics,
+        k_contact: f64,
+        rng: &mut SimRng,
+    ) {
+        let max_step = self.speed * dt;
+        let s = kin.segment;
+        let levers = [s[0] + s[1] + s[2], s[0] + s[1] + s[2], s[1] + s[2]];
+        let dtb = (self.target.thumb_base - self.joints.thumb_base).clamp(-max_step, max_step);
+        self.joints.thumb_base += dtb;
+        for f in Finger::ALL {
+            let fi = f.index();
+            let mut q = self.joints.finger(f).as_array();
+            let target = self.target.finger(f).as_array();
+            let mut blocked = false;
+            for j in 0..3 {
+                let tau = contact[fi][j];
+                let lever = levers[j];
+                let tau_lim = self.force_limit * lever;
+                let k_rot = k_contact * lever * lever;
+                let mut dq = (target[j] - q[j]).clamp(-max_step, max_step);
+                // Moving against resistance: stop at the force limit, never overshoot it.
+                let resisting = if dq > 0.0 { tau } else { -tau };
+                if dq != 0.0 && resisting > 0.0 {
+                    let room = ((tau_lim - resisting) / k_rot).max(0.0);
+                    dq = dq.signum() * dq.abs().min(room);
+                }
+                // Pushed harder than the limit: yield.
+                if tau.abs() > tau_lim {
+                    dq -= tau.signum() * ((tau.abs() - tau_lim) / k_rot).min(max_step);
+                }
+                if resisting >= 0.95 * tau_lim && (target[j] - q[j]).abs() > 2e-3 {
+                    blocked = true;
+                }
+                q[j] += dq;
+            }
+            *self.joints.finger_mut(f) = rosie_drivers::FingerJoints::from_array(q);
+            self.blocked[fi] = blocked;
+        }
+        self.joints = self.limits.clamp(&self.joints);
+        self.torques_true = *contact;
+        for f in 0..4 {
+            for j in 0..3 {
+                self.torques_sensed[f][j] = contact[f][j] + self.torque_noise * rng.gaussian();
+            }
+        }
+    }
+}

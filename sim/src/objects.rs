@@ -1,0 +1,200 @@
+//! How objects answer the robot: the grasp outcome, pushes, topples and falls.
+//!
+//! - **Held**: the thumb's contacts and the other fingers' contacts oppose each other inside the
+//!   friction cone (their normals within `2 atan(mu)` of anti-parallel), and friction can carry
+//!   the weight: `2 mu N >= m g`, where the squeeze `N` is the smaller of the two sides' normal
+//!   forces (the excess on one side would only push the object). A held object moves rigidly with
+//!   the palm. When the test fails it slips: it falls (or stays, if it still stands on the table).
+//! - **Pushed**: a resting object struck with a horizontal force above sliding friction
+//!   (`mu m g`) slides just far enough that the remaining force equals sliding friction, so the
+//!   robot keeps feeling it.
+//! - **Toppled**: if the tipping moment about the far edge of its footprint (force times contact
+//!   height) overcomes the weight's restoring moment before it would slide, the object tilts: the
+//!   excess push accumulates as the contact point's travel, and once that travel carries the
+//!   centre of mass over the edge (`height * atan(lever / com height)`) it falls onto its side. A
+//!   push that stops short lets it rock back. Light, tall objects are the ones that go.
+//! - **Falling**: straight down at g until it lands on the table or the floor.
+//!
+//! Objects do not collide with each other; a pushed object may overlap its neighbour.
+
+use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
+
+use crate::robot_geometry::PieceKind;
+use crate::shape::parts_aabb;
+use crate::world::{BodyState, GRAVITY, World};
+
+/// A contact force on a body from one finger.
+struct FingerForce {
+    thumb: bool,
+    normal: Vector3<f64>,
+    force: f64,
+}
+
+impl World {
+    pub(crate) fn update_bodies(&mut self, dt: f64) {
+        let k = self.physics.contact_stiffness;
+        for bi in 0..self.bodies.len() {
+            let mut fingers = Vec::new();
+            let mut push = Vector3::zeros();
+            let mut moment_height = 0.0;
+            for c in self.contacts_on(bi) {
+                let f = k * c.depth;
+                if let PieceKind::Finger { finger, .. } = self.geometry.pieces[c.piece].kind {
+                    fingers.push(FingerForce {
+                        thumb: finger == rosie_drivers::Finger::Thumb,
+                        normal: c.normal,
+                        force: f,
+                    });
+                }
+                let fh = Vector3::new(c.normal.x, c.normal.y, 0.0) * f;
+                push += fh;
+                moment_height += fh.norm() * c.point.z;
+            }
+            let body = &self.bodies[bi];
+            let holds = holds(&fingers, body.friction, body.mass);
+            let (lo, hi) = parts_aabb(&body.parts, &body.pose);
+            let centre = (lo + hi) * 0.5;
+            let support = if self.table.covers(centre.x, centre.y) {
+                self.table.height
+            } else {
+                0.0
+            };
+            let on_support = lo.z <= support + 0.003;
+            let palm = self.geometry.palm;
+            let body = &mut self.bodies[bi];
+            match body.state {
+                BodyState::Held { palm_to_body } => {
+                    if holds {
+                        body.pose = palm * palm_to_body;
+                    } else if on_support {
+                        body.state = BodyState::Resting;
+                    } else {
+                        body.state = BodyState::Falling { speed: 0.0 };
+                    }
+                }
+                BodyState::Resting | BodyState::Falling { .. } if holds => {
+                    body.state = BodyState::Held {
+                        palm_to_body: palm.inverse() * body.pose,
+                    };
+                }
+                BodyState::Falling { speed } => {
+                    let speed = speed + GRAVITY * dt;
+                    let drop = (speed * dt).min(lo.z - support);
+                    body.pose.translation.vector.z -= drop;
+                    body.state = if lo.z - drop <= support + 1e-6 {
+                        BodyState::Resting
+                    } else {
+                        BodyState::Falling { speed }
+                    };
+                }
+                BodyState::Resting => {
+                    let f = push.norm();
+                    if f <= 1e-9 {
+                        body.tilt = 0.0;
+                    } else {
+                        let dir = push / f;
+                        let weight = body.mass * GRAVITY;
+                        let slide = body.friction * weight;
+                        // Distance from the centre to the footprint's edge along the push.
+                        let half = (hi - lo) * 0.5;
+                        let lever = dir.x.abs() * half.x + dir.y.abs() * half.y;
+                        let height = (moment_height / f - support).max(1e-3);
+                        let tip = weight * lever / height;
+                        if tip < slide && f > tip {
+                            body.tilt += (f - tip) / k;
+                            let com_height = (centre.z - support).max(1e-3);
+                            if body.tilt >= height * (lever / com_height).atan() {
+                                topple(body, &centre, &dir, lever, support);
+                                body.tilt = 0.0;
+                            }
+                        } else if f > slide {
+                            body.pose.translation.vector += dir * ((f - slide) / k);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The grasp test: opposed thumb and finger contacts whose squeeze carries the weight.
+fn holds(contacts: &[FingerForce], friction: f64, mass: f64) -> bool {
+    let cone = 2.0 * friction.atan();
+    let opposed = |a: &FingerForce| {
+        contacts
+            .iter()
+            .any(|b| b.thumb != a.thumb && a.normal.angle(&-b.normal) <= cone)
+    };
+    let side = |thumb: bool| -> f64 {
+        contacts
+            .iter()
+            .filter(|c| c.thumb == thumb && c.force > 0.05 && opposed(c))
+            .map(|c| c.force)
+            .sum()
+    };
+    let squeeze = side(true).min(side(false));
+    squeeze > 0.0 && 2.0 * friction * squeeze >= mass * GRAVITY
+}
+
+/// Tip `body` over the footprint edge along `dir` and lay it on the support.
+fn topple(
+    body: &mut crate::world::Body,
+    centre: &Vector3<f64>,
+    dir: &Vector3<f64>,
+    lever: f64,
+    support: f64,
+) {
+    let pivot = Vector3::new(centre.x + dir.x * lever, centre.y + dir.y * lever, support);
+    let axis = Unit::new_normalize(Vector3::z().cross(dir));
+    let r = UnitQuaternion::from_axis_angle(&axis, std::f64::consts::FRAC_PI_2);
+    let about = Translation3::from(pivot)
+        * Isometry3::from_parts(Translation3::identity(), r)
+        * Translation3::from(-pivot);
+    body.pose = about * body.pose;
+    let (lo, _) = parts_aabb(&body.parts, &body.pose);
+    body.pose.translation.vector.z += support - lo.z;
+    body.toppled += 1;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn f(thumb: bool, n: [f64; 3], force: f64) -> FingerForce {
+        FingerForce {
+            thumb,
+            normal: Vector3::from(n),
+            force,
+        }
+    }
+
+    #[test]
+    fn opposed_pinch_holds_when_friction_carries_the_weight() {
+        let c = [
+            f(true, [1.0, 0.0, 0.0], 10.0),
+            f(false, [-1.0, 0.0, 0.0], 10.0),
+        ];
+        assert!(holds(&c, 0.5, 0.3));
+        // The slippery bottle: 2 * 0.12 * 10 N = 2.4 N < 0.28 kg * g = 2.75 N.
+        assert!(!holds(&c, 0.12, 0.28));
+    }
+
+    #[test]
+    fn contacts_outside_the_friction_cone_do_not_hold() {
+        // Normals 90 degrees apart: no force direction lies inside both cones for mu = 0.5.
+        let c = [
+            f(true, [1.0, 0.0, 0.0], 10.0),
+            f(false, [0.0, 1.0, 0.0], 10.0),
+        ];
+        assert!(!holds(&c, 0.5, 0.01));
+    }
+
+    #[test]
+    fn one_sided_contact_does_not_hold() {
+        let c = [
+            f(false, [1.0, 0.0, 0.0], 10.0),
+            f(false, [-1.0, 0.0, 0.0], 10.0),
+        ];
+        assert!(!holds(&c, 1.0, 0.01));
+    }
+}

@@ -1,0 +1,120 @@
+//! The robot's collision geometry at one configuration: the LWR-4's upper arm, forearm and wrist
+//! as capsules, the palm as a box, each finger segment as a capsule. Each piece knows how many of
+//! the arm's joints move it, so a force on it becomes joint torques through the right Jacobian.
+
+use nalgebra::{Isometry3, Point3, Translation3, Vector3};
+use parry3d::shape::SharedShape;
+use rosie_drivers::lwr4::ChainFrames;
+use rosie_drivers::{Finger, HandJoints, JointVector, RobotModel};
+
+/// Which part of the robot a piece is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PieceKind {
+    /// An arm link moved by the first `moving` joints.
+    ArmLink {
+        moving: usize,
+    },
+    Palm,
+    /// Finger segment 0 (proximal), 1 (middle) or 2 (distal).
+    Finger {
+        finger: Finger,
+        segment: usize,
+    },
+}
+
+impl PieceKind {
+    /// Number of arm joints that move this piece.
+    pub fn moving_joints(&self) -> usize {
+        match self {
+            PieceKind::ArmLink { moving } => *moving,
+            _ => 7,
+        }
+    }
+}
+
+/// One collision piece in world coordinates.
+#[derive(Clone)]
+pub struct Piece {
+    pub kind: PieceKind,
+    pub shape: SharedShape,
+    /// Pose of `shape` in the world (f32, parry's precision).
+    pub pose: Isometry3<f32>,
+    /// Bounding sphere in the world.
+    pub centre: Vector3<f64>,
+    pub radius: f64,
+}
+
+/// The robot's posed geometry and the frames it was built from.
+#[derive(Clone)]
+pub struct RobotGeometry {
+    pub arm_base: Isometry3<f64>,
+    pub chain: ChainFrames,
+    pub palm: Isometry3<f64>,
+    pub fingers: [rosie_drivers::FingerChain; 4],
+    pub pieces: Vec<Piece>,
+}
+
+fn capsule(kind: PieceKind, a: Vector3<f64>, b: Vector3<f64>, r: f64) -> Piece {
+    Piece {
+        kind,
+        shape: SharedShape::capsule(
+            Point3::from(a.cast::<f32>()),
+            Point3::from(b.cast::<f32>()),
+            r as f32,
+        ),
+        pose: Isometry3::identity(),
+        centre: (a + b) * 0.5,
+        radius: (a - b).norm() * 0.5 + r,
+    }
+}
+
+impl RobotGeometry {
+    /// Pose the geometry of `model` at these joints.
+    pub fn new(model: &RobotModel, q: &JointVector, hand: &HandJoints) -> Self {
+        let arm_base = model.arm_base_in_world();
+        let chain = model.arm.chain(q);
+        let w = |i: usize| (arm_base * chain.joints[i]).translation.vector;
+        let flange = arm_base * chain.flange;
+        let palm = flange * model.flange_to_palm;
+        let he = model.hand.palm_half_extents;
+        let palm_back = (palm * Point3::new(0.0, 0.0, -2.0 * he.z)).coords;
+        let mut pieces = vec![
+            capsule(PieceKind::ArmLink { moving: 3 }, w(1), w(3), 0.065),
+            capsule(PieceKind::ArmLink { moving: 5 }, w(3), w(5), 0.06),
+            capsule(PieceKind::ArmLink { moving: 7 }, w(5), palm_back, 0.05),
+        ];
+        let palm_box = palm * Translation3::new(0.0, 0.0, -he.z);
+        pieces.push(Piece {
+            kind: PieceKind::Palm,
+            shape: SharedShape::cuboid(he.x as f32, he.y as f32, he.z as f32),
+            pose: palm_box.cast::<f32>(),
+            centre: palm_box.translation.vector,
+            radius: he.norm(),
+        });
+        let fingers = model.hand.fingers(hand);
+        for (f, chain) in Finger::ALL.iter().zip(&fingers) {
+            for (s, (a, b)) in chain.segments.iter().enumerate() {
+                let (a, b) = (
+                    (palm * Point3::from(*a)).coords,
+                    (palm * Point3::from(*b)).coords,
+                );
+                pieces.push(capsule(
+                    PieceKind::Finger {
+                        finger: *f,
+                        segment: s,
+                    },
+                    a,
+                    b,
+                    model.hand.finger_radius,
+                ));
+            }
+        }
+        Self {
+            arm_base,
+            chain,
+            palm,
+            fingers,
+            pieces,
+        }
+    }
+}

@@ -1,0 +1,435 @@
+//! Scenes: the table, the objects on it (from the Table-I library or described in place), an
+//! optional seeded generator, and the robot's starting state and calibration error, read from
+//! YAML. Every error names the file and either the YAML location (from the parser) or the entry.
+//!
+//! ```yaml
+//! table: { center: [0.75, 0.0], size: [0.8, 1.2], height: 0.75 }
+//! objects:
+//!   - { from: shower_gel, position: [0.62, -0.05], yaw_deg: 90 }
+//!   - name: block
+//!     shape: { box: { size: [0.05, 0.05, 0.12] } }
+//!     mass: 0.2
+//!     friction: 0.5
+//!     reflectivity: 0.7
+//!     position: [0.55, 0.12]          # z omitted: resting on the table
+//! generate: { count: 4, seed: 7, clutter: true }
+//! robot: { tilt: 0.85, calibration_error: { camera_rpy_deg: [1.0, 1.5, 0.0] } }
+//! ```
+
+use std::path::Path;
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::camera::CameraModel;
+use crate::error::SimError;
+use crate::library;
+use crate::placement::{self, PlacementRequest};
+use crate::shape::{Part, ShapeSpec, parts_aabb, rpy};
+
+/// The table: a slab whose top is at `height`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Table {
+    /// Centre of the top, x and y (m).
+    pub center: [f64; 2],
+    /// Extent along x and y (m).
+    pub size: [f64; 2],
+    /// Height of the top above the floor (m).
+    pub height: f64,
+    pub thickness: f64,
+    pub friction: f64,
+    pub reflectivity: f64,
+    pub colour: [u8; 3],
+}
+
+impl Default for Table {
+    fn default() -> Self {
+        Self {
+            center: [0.75, 0.0],
+            size: [0.8, 1.2],
+            height: 0.75,
+            thickness: 0.04,
+            friction: 0.45,
+            reflectivity: 0.55,
+            colour: [170, 130, 90],
+        }
+    }
+}
+
+impl Table {
+    /// True when `(x, y)` is over the table top.
+    pub fn covers(&self, x: f64, y: f64) -> bool {
+        (x - self.center[0]).abs() <= self.size[0] / 2.0
+            && (y - self.center[1]).abs() <= self.size[1] / 2.0
+    }
+}
+
+/// The camera mount's calibration error: how far the true mount is from what the robot
+/// believes. The seed paper's calibration leaves under a centimetre; the default is of that
+/// order, set it to zero for an ideal robot or to one or two degrees for a badly calibrated one.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CalibrationError {
+    pub camera_rpy_deg: [f64; 3],
+    pub camera_xyz: [f64; 3],
+    pub pan_tilt_rpy_deg: [f64; 3],
+    pub arm_base_xyz: [f64; 3],
+}
+
+impl Default for CalibrationError {
+    fn default() -> Self {
+        Self {
+            camera_rpy_deg: [0.25, 0.4, -0.3],
+            camera_xyz: [0.003, -0.002, 0.004],
+            pan_tilt_rpy_deg: [0.0; 3],
+            arm_base_xyz: [0.0; 3],
+        }
+    }
+}
+
+impl CalibrationError {
+    /// No error at all.
+    pub fn none() -> Self {
+        Self {
+            camera_rpy_deg: [0.0; 3],
+            camera_xyz: [0.0; 3],
+            pan_tilt_rpy_deg: [0.0; 3],
+            arm_base_xyz: [0.0; 3],
+        }
+    }
+
+    /// As mount offsets.
+    pub fn as_calibration(&self) -> rosie_drivers::frames::Calibration {
+        let v = |a: [f64; 3]| Translation3::new(a[0], a[1], a[2]);
+        rosie_drivers::frames::Calibration {
+            arm_base: Isometry3::from_parts(v(self.arm_base_xyz), UnitQuaternion::identity()),
+            pan_tilt_base: Isometry3::from_parts(
+                Translation3::identity(),
+                rpy(self.pan_tilt_rpy_deg),
+            ),
+            camera: Isometry3::from_parts(v(self.camera_xyz), rpy(self.camera_rpy_deg)),
+        }
+    }
+}
+
+/// The robot at the start of the run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RobotSetup {
+    /// Initial arm joints (rad); the default holds the arm beside the table, out of the view.
+    pub arm_q: [f64; 7],
+    pub pan: f64,
+    /// Positive tilt looks down; the default looks at the middle of the table.
+    pub tilt: f64,
+    pub calibration_error: CalibrationError,
+}
+
+impl Default for RobotSetup {
+    fn default() -> Self {
+        Self {
+            arm_q: [-0.9, 0.35, 0.0, -1.75, 0.0, 0.9, 0.0],
+            pan: 0.0,
+            tilt: 0.85,
+            calibration_error: CalibrationError::default(),
+        }
+    }
+}
+
+/// The generator's part of a scene file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GenerateSpec {
+    /// Library objects to draw from (default: all 15).
+    #[serde(default)]
+    pub from: Vec<String>,
+    pub count: usize,
+    #[serde(default)]
+    pub seed: u64,
+    /// Place objects a few centimetres apart instead of spread out.
+    #[serde(default)]
+    pub clutter: bool,
+    /// Region of the table to use, `[x_min, y_min, x_max, y_max]` (default: the reachable front).
+    #[serde(default)]
+    pub region: Option<[f64; 4]>,
+}
+
+/// One object entry of a scene file.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectEntry {
+    pub name: Option<String>,
+    /// A library object to start from; the fields below override it.
+    pub from: Option<String>,
+    pub shape: Option<ShapeSpec>,
+    pub mass: Option<f64>,
+    pub friction: Option<f64>,
+    pub reflectivity: Option<f64>,
+    pub colour: Option<[u8; 3]>,
+    /// `[x, y]` to rest on the table, or `[x, y, z]` for the object frame's exact height.
+    pub position: Vec<f64>,
+    pub yaw_deg: Option<f64>,
+    pub rpy_deg: Option<[f64; 3]>,
+}
+
+/// A scene file as written.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SceneFile {
+    pub table: Table,
+    pub objects: Vec<ObjectEntry>,
+    pub generate: Option<GenerateSpec>,
+    pub robot: RobotSetup,
+    pub camera: CameraModel,
+}
+
+/// A body ready for the world: geometry, material and pose.
+#[derive(Debug, Clone)]
+pub struct BodySpec {
+    pub name: String,
+    pub parts: Vec<Part>,
+    pub mass: f64,
+    pub friction: f64,
+    pub reflectivity: f64,
+    pub colour: [u8; 3],
+    pub pose: Isometry3<f64>,
+}
+
+/// A resolved scene.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    pub table: Table,
+    pub bodies: Vec<BodySpec>,
+    pub robot: RobotSetup,
+    pub camera: CameraModel,
+}
+
+/// The pose that rests `parts`, turned by `rotation`, on a surface at height `z`, with the
+/// object's frame over `(x, y)`.
+pub fn resting_pose(
+    parts: &[Part],
+    x: f64,
+    y: f64,
+    rotation: UnitQuaternion<f64>,
+    z: f64,
+) -> Isometry3<f64> {
+    let probe = Isometry3::from_parts(Translation3::new(x, y, 0.0), rotation);
+    let (lo, _) = parts_aabb(parts, &probe);
+    Isometry3::from_parts(Translation3::new(x, y, z - lo.z), rotation)
+}
+
+impl Scene {
+    /// Parse a scene from YAML text; `file` names it in errors.
+    pub fn from_yaml(text: &str, file: &str) -> Result<Self, SimError> {
+        let raw: SceneFile = serde_yaml::from_str(text).map_err(|e| SimError::SceneSyntax {
+            file: file.to_string(),
+            message: e.to_string(),
+        })?;
+        Self::resolve(raw, file)
+    }
+
+    /// Read and parse a scene file.
+    pub fn load(path: &Path) -> Result<Self, SimError> {
+        let text = std::fs::read_to_string(path).map_err(|e| SimError::io(path, e))?;
+        Self::from_yaml(&text, &path.display().to_string())
+    }
+
+    /// The default table with one library object resting at a reachable, visible spot.
+    pub fn single(object: &str) -> Result<Self, SimError> {
+        let file = SceneFile {
+            objects: vec![ObjectEntry {
+                from: Some(object.to_string()),
+                position: vec![0.62, -0.05],
+                ..Default::default()
+            }],
+            ..Default::default()
+        };
+        Self::resolve(file, "<library scene>")
+    }
+
+    /// Check and resolve a parsed scene file.
+    pub fn resolve(raw: SceneFile, file: &str) -> Result<Self, SimError> {
+        let invalid = |place: String, message: String| SimError::SceneInvalid {
+            file: file.to_string(),
+            place,
+            message,
+        };
+        let t = &raw.table;
+        let table_ok = t.size.iter().all(|s| s.is_finite() && *s > 0.05)
+            && t.height.is_finite()
+            && t.height > 0.0
+            && t.thickness > 0.0
+            && t.friction >= 0.0
+            && (0.0..=1.0).contains(&t.reflectivity);
+        if !table_ok {
+            return Err(invalid(
+                "table".into(),
+                "size and height must be positive, friction >= 0, reflectivity in 0..1".into(),
+            ));
+        }
+        raw.camera
+            .check()
+            .map_err(|m| invalid("camera".into(), m))?;
+        let mut bodies = Vec::new();
+        for (i, entry) in raw.objects.iter().enumerate() {
+            let label = entry
+                .name
+                .as_deref()
+                .or(entry.from.as_deref())
+                .unwrap_or("?");
+            let place = format!("objects[{i}] (`{label}`)");
+            bodies.push(resolve_object(entry, &raw.table, file, &place, i)?);
+        }
+        if let Some(g) = &raw.generate {
+            let names: Vec<&str> = if g.from.is_empty() {
+                library::names()
+            } else {
+                g.from.iter().map(String::as_str).collect()
+            };
+            for n in &names {
+                if library::object(n).is_none() {
+                    return Err(library::unknown(file, "generate.from".into(), n));
+                }
+            }
+            let region = g
+                .region
+                .unwrap_or_else(|| placement::default_region(&raw.table));
+            let request = PlacementRequest {
+                objects: names,
+                count: g.count,
+                seed: g.seed,
+                clutter: g.clutter,
+                region,
+                avoid: bodies
+                    .iter()
+                    .map(|b| (b.pose.translation.vector, footprint(b)))
+                    .collect(),
+            };
+            bodies.extend(placement::place(&request, &raw.table)?);
+        }
+        let mut seen = std::collections::HashSet::new();
+        for b in &bodies {
+            if !seen.insert(b.name.clone()) {
+                return Err(invalid(
+                    "objects".into(),
+                    format!("two objects are named `{}`", b.name),
+                ));
+            }
+        }
+        Ok(Scene {
+            table: raw.table,
+            bodies,
+            robot: raw.robot,
+            camera: raw.camera,
+        })
+    }
+}
+
+/// Radius of a body's footprint about its frame's vertical axis.
+pub fn footprint(b: &BodySpec) -> f64 {
+    let (lo, hi) = parts_aabb(
+        &b.parts,
+        &Isometry3::from_parts(Translation3::identity(), b.pose.rotation),
+    );
+    let c = Vector2::new(lo.x.abs().max(hi.x.abs()), lo.y.abs().max(hi.y.abs()));
+    c.norm()
+}
+
+fn resolve_object(
+    entry: &ObjectEntry,
+    table: &Table,
+    file: &str,
+    place: &str,
+    index: usize,
+) -> Result<BodySpec, SimError> {
+    let invalid = |message: String| SimError::SceneInvalid {
+        file: file.to_string(),
+        place: place.to_string(),
+        message,
+    };
+    let base = match &entry.from {
+        Some(n) => {
+            Some(library::object(n).ok_or_else(|| library::unknown(file, place.to_string(), n))?)
+        }
+        None => None,
+    };
+    let shape = entry
+        .shape
+        .clone()
+        .or_else(|| base.map(|b| b.shape.clone()))
+        .ok_or_else(|| invalid("needs a `shape` or a library object in `from`".into()))?;
+    shape.check().map_err(invalid)?;
+    let need = |v: Option<f64>, lib: Option<f64>, what: &str| {
+        v.or(lib).ok_or_else(|| {
+            invalid(format!(
+                "needs `{what}` (no library object to take it from)"
+            ))
+        })
+    };
+    let mass = need(entry.mass, base.map(|b| b.mass), "mass")?;
+    let friction = need(entry.friction, base.map(|b| b.friction), "friction")?;
+    let reflectivity = need(
+        entry.reflectivity,
+        base.map(|b| b.reflectivity),
+        "reflectivity",
+    )?;
+    if !(mass.is_finite() && mass > 0.0) {
+        return Err(invalid(format!("mass must be positive (kg), got {mass}")));
+    }
+    if !(friction.is_finite() && (0.0..=3.0).contains(&friction)) {
+        return Err(invalid(format!("friction must be in 0..3, got {friction}")));
+    }
+    if !(0.0..=1.0).contains(&reflectivity) {
+        return Err(invalid(format!(
+            "reflectivity must be in 0..1, got {reflectivity}"
+        )));
+    }
+    let rotation = match (entry.rpy_deg, entry.yaw_deg) {
+        (Some(_), Some(_)) => return Err(invalid("give `rpy_deg` or `yaw_deg`, not both".into())),
+        (Some(r), None) => rpy(r),
+        (None, Some(y)) => rpy([0.0, 0.0, y]),
+        (None, None) => UnitQuaternion::identity(),
+    };
+    if entry.position.iter().any(|v| !v.is_finite()) {
+        return Err(invalid("position is not finite".into()));
+    }
+    let parts = shape.parts();
+    let pose = match entry.position.as_slice() {
+        [x, y] => resting_pose(&parts, *x, *y, rotation, table.height),
+        [x, y, z] => Isometry3::from_parts(Translation3::new(*x, *y, *z), rotation),
+        _ => {
+            return Err(invalid(format!(
+                "position needs [x, y] (resting on the table) or [x, y, z], got {} numbers",
+                entry.position.len()
+            )));
+        }
+    };
+    let name = entry
+        .name
+        .clone()
+        .or_else(|| entry.from.clone())
+        .unwrap_or_else(|| format!("object_{index}"));
+    Ok(BodySpec {
+        name,
+        parts,
+        mass,
+        friction,
+        reflectivity,
+        colour: entry
+            .colour
+            .or(base.map(|b| b.colour))
+            .unwrap_or([160, 160, 160]),
+        pose,
+    })
+}
+
+/// The vertical extent of a body at its pose.
+pub fn height_range(b: &BodySpec) -> (f64, f64) {
+    let (lo, hi) = parts_aabb(&b.parts, &b.pose);
+    (lo.z, hi.z)
+}
+
+/// Shorthand used by tests and tools: the body's position.
+pub fn position(b: &BodySpec) -> Vector3<f64> {
+    b.pose.translation.vector
+}

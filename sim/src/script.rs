@@ -1,0 +1,251 @@
+//! Scripted motions for tests, benches and the tools: minimum-jerk joint moves between IK
+//! solutions, and a top pinch (approach, descend, close with a force limit, lift, hold) on an
+//! object whose true pose is read from the world. This is scaffolding to exercise the simulator,
+//! not the skills' vector-field controller: it knows where the object is.
+
+use std::time::Duration;
+
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use rosie_drivers::{Arm, HandCommand, HandJoints, IkError, JointCommand, JointVector, Lwr4};
+
+use crate::devices::ArmPort;
+use crate::shape::parts_aabb;
+use crate::world::World;
+
+/// A minimum-jerk move in joint space, slow enough for the controller's velocity and
+/// acceleration checks (a quarter of each limit, so the soft arm keeps up).
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointMove {
+    pub from: JointVector,
+    pub to: JointVector,
+    pub start: Duration,
+    pub duration: f64,
+}
+
+impl JointMove {
+    pub fn new(from: JointVector, to: JointVector, arm: &Lwr4, start: Duration) -> Self {
+        let mut duration: f64 = 0.05;
+        for i in 0..7 {
+            let d = (to[i] - from[i]).abs();
+            let v = 0.25 * arm.limits.velocity[i];
+            let a = 0.25 * arm.limits.acceleration[i];
+            duration = duration.max(1.875 * d / v).max((5.774 * d / a).sqrt());
+        }
+        Self {
+            from,
+            to,
+            start,
+            duration,
+        }
+    }
+
+    /// The commanded position at `t`.
+    pub fn at(&self, t: Duration) -> JointVector {
+        let s = ((t.saturating_sub(self.start)).as_secs_f64() / self.duration).clamp(0.0, 1.0);
+        let shape = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
+        self.from + (self.to - self.from) * shape
+    }
+
+    pub fn done(&self, t: Duration) -> bool {
+        t.saturating_sub(self.start).as_secs_f64() >= self.duration
+    }
+}
+
+/// A posture from which the IK finds palm-down poses over the table.
+pub fn ready_posture() -> JointVector {
+    JointVector::from_column_slice(&[0.35, -0.55, 0.0, 1.45, 0.0, -1.15, 0.0])
+}
+
+/// Joint targets of a top pinch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PinchPlan {
+    pub above: JointVector,
+    pub grasp: JointVector,
+    pub lifted: JointVector,
+}
+
+/// Parameters of the scripted pinch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PinchParams {
+    /// Height of the palm above the grasp pose before descending (m).
+    pub approach: f64,
+    pub lift: f64,
+    /// Fingertip force limit (N).
+    pub force: f64,
+    /// Time to hold after lifting (s).
+    pub hold: f64,
+    /// Horizontal offset of the grasp from the object's centre (m): a perception error.
+    pub offset: Vector3<f64>,
+}
+
+impl Default for PinchParams {
+    fn default() -> Self {
+        Self {
+            approach: 0.12,
+            lift: 0.15,
+            force: 10.0,
+            hold: 10.0,
+            offset: Vector3::zeros(),
+        }
+    }
+}
+
+/// Plan a top pinch on the body called `name`, closing across its thinner horizontal side.
+pub fn plan_top_pinch(world: &World, name: &str, p: &PinchParams) -> Result<PinchPlan, IkError> {
+    let body = world.body(name).ok_or(IkError::NotReached {
+        iterations: 0,
+        position_error: f64::INFINITY,
+        orientation_error: 0.0,
+    })?;
+    let (lo, hi) = parts_aabb(&body.parts, &body.pose);
+    let centre = (lo + hi) * 0.5 + p.offset;
+    // Close along the thinner horizontal extent of the body's own axes.
+    let r = body.pose.rotation;
+    let (lx, ly) = {
+        let (blo, bhi) = parts_aabb(&body.parts, &Isometry3::identity());
+        (bhi.x - blo.x, bhi.y - blo.y)
+    };
+    let axis = if lx <= ly {
+        r * Vector3::x()
+    } else {
+        r * Vector3::y()
+    };
+    let close = Vector3::new(axis.x, axis.y, 0.0).normalize();
+    let palm_rot = {
+        let z = -Vector3::z();
+        let x = close;
+        let y = z.cross(&x);
+        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
+            Matrix3::from_columns(&[x, y, z]),
+        ))
+    };
+    let model = &world.believed;
+    let tip = model.hand.fingers(&HandJoints::pinch_open())[2].tip();
+    let tip_z = (lo.z + 0.02).max(hi.z - 0.10);
+    let palm_at = |dz: f64| {
+        Isometry3::from_parts(
+            Translation3::new(centre.x, centre.y, tip_z + tip.z + dz),
+            palm_rot,
+        )
+    };
+    let base_inv = model.arm_base_in_world().inverse();
+    let flange_of = |palm: Isometry3<f64>| base_inv * palm * model.flange_to_palm.inverse();
+    let arm = &model.arm;
+    let above = arm.inverse(&flange_of(palm_at(p.approach)), &ready_posture(), 300)?;
+    let grasp = arm.inverse(&flange_of(palm_at(0.0)), &above, 300)?;
+    let lifted = arm.inverse(&flange_of(palm_at(p.lift)), &grasp, 300)?;
+    Ok(PinchPlan {
+        above,
+        grasp,
+        lifted,
+    })
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PinchPhase {
+    ToAbove,
+    /// Let the compliant arm settle over the object before going down.
+    Settle,
+    Descend,
+    Close,
+    Lift,
+    Hold,
+    Done,
+}
+
+/// The pinch as a state machine, ticked once per step before the physics.
+#[derive(Debug, Clone)]
+pub struct PinchScript {
+    pub plan: PinchPlan,
+    pub params: PinchParams,
+    pub phase: PinchPhase,
+    motion: Option<JointMove>,
+    phase_start: Duration,
+    /// The first driver error, if any (the arm refusing a command).
+    pub error: Option<rosie_drivers::DriverError>,
+}
+
+impl PinchScript {
+    pub fn new(plan: PinchPlan, params: PinchParams) -> Self {
+        Self {
+            plan,
+            params,
+            phase: PinchPhase::ToAbove,
+            motion: None,
+            phase_start: Duration::ZERO,
+            error: None,
+        }
+    }
+
+    fn enter(&mut self, phase: PinchPhase, world: &World) {
+        self.phase = phase;
+        self.phase_start = world.time;
+        self.motion = None;
+    }
+
+    fn move_to(&mut self, world: &mut World, goal: JointVector) -> bool {
+        let now = world.time;
+        let from = world.arm.command.q;
+        let m = self
+            .motion
+            .get_or_insert_with(|| JointMove::new(from, goal, &world.believed.arm, now))
+            .clone();
+        let cmd = JointCommand::soft(m.at(now));
+        if let Err(e) = ArmPort::new(world).write(&cmd) {
+            self.error.get_or_insert(e);
+        }
+        m.done(now)
+    }
+
+    /// One cycle of the script.
+    pub fn tick(&mut self, world: &mut World) {
+        match self.phase {
+            PinchPhase::ToAbove => {
+                if self.move_to(world, self.plan.above) {
+                    self.enter(PinchPhase::Settle, world);
+                }
+            }
+            PinchPhase::Settle => {
+                self.move_to(world, self.plan.above);
+                if world.time.saturating_sub(self.phase_start) >= Duration::from_millis(500) {
+                    self.enter(PinchPhase::Descend, world);
+                }
+            }
+            PinchPhase::Descend => {
+                if self.move_to(world, self.plan.grasp) {
+                    let cmd = HandCommand {
+                        target: HandJoints::pinch_closed(),
+                        force_limit: self.params.force,
+                    };
+                    if let Err(e) = world.command_hand(&cmd) {
+                        self.error.get_or_insert(e);
+                    }
+                    self.enter(PinchPhase::Close, world);
+                }
+            }
+            PinchPhase::Close => {
+                self.move_to(world, self.plan.grasp);
+                let waited = world.time.saturating_sub(self.phase_start);
+                if (world.hand.settled() && waited > Duration::from_millis(100))
+                    || waited > Duration::from_secs(2)
+                {
+                    self.enter(PinchPhase::Lift, world);
+                }
+            }
+            PinchPhase::Lift => {
+                if self.move_to(world, self.plan.lifted) {
+                    self.enter(PinchPhase::Hold, world);
+                }
+            }
+            PinchPhase::Hold => {
+                self.move_to(world, self.plan.lifted);
+                if world.time.saturating_sub(self.phase_start).as_secs_f64() >= self.params.hold {
+                    self.enter(PinchPhase::Done, world);
+                }
+            }
+            PinchPhase::Done => {
+                self.move_to(world, self.plan.lifted);
+            }
+        }
+    }
+}

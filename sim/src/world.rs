@@ -1,0 +1,285 @@
+//! The simulated world: table, objects, robot (arm, hand, pan-tilt, camera) and the 2 ms step
+//! that advances them together.
+//!
+//! One step: pose the robot's collision geometry, find its contacts, turn them into finger
+//! torques (hand) and joint torques (arm), advance the fingers, the arm and the head, then let
+//! the objects respond (held, slipping, pushed, toppled, falling). The order is fixed and every
+//! random draw comes from a seeded stream, so one seed gives one run, step for step.
+
+use std::time::Duration;
+
+use nalgebra::{Isometry3, Translation3, Vector3};
+use parry3d::shape::SharedShape;
+use rosie_drivers::{FrameTree, HandJoints, JointVector, RobotModel};
+
+use crate::arm::ArmSim;
+use crate::camera::CameraModel;
+use crate::contact::{self, Contact, Touched};
+use crate::hand::HandSim;
+use crate::pan_tilt::PanTiltSim;
+use crate::rng::SimRng;
+use crate::robot_geometry::{PieceKind, RobotGeometry};
+use crate::scene::{Scene, Table};
+use crate::shape::{Part, bounding_sphere};
+
+/// The simulation step: the arm's FRI cycle.
+pub const STEP: Duration = Duration::from_millis(2);
+pub const GRAVITY: f64 = 9.81;
+
+/// What an object is doing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BodyState {
+    /// On the table (or the floor), moved only when pushed.
+    Resting,
+    /// In the hand: moves with the palm at this relative pose.
+    Held { palm_to_body: Isometry3<f64> },
+    /// Slipped or released, falling at `speed` (m/s, downward).
+    Falling { speed: f64 },
+}
+
+/// An object in the world.
+#[derive(Debug, Clone)]
+pub struct Body {
+    pub name: String,
+    pub parts: Vec<Part>,
+    pub mass: f64,
+    pub friction: f64,
+    pub reflectivity: f64,
+    pub colour: [u8; 3],
+    pub pose: Isometry3<f64>,
+    pub state: BodyState,
+    /// Bounding sphere centre in the body frame, and radius.
+    pub bound_centre: Vector3<f64>,
+    pub bound_radius: f64,
+    /// Times this body was knocked over.
+    pub toppled: u32,
+    /// How far (m) a push has tipped the body toward its tipping point; it falls back when the
+    /// push stops.
+    pub tilt: f64,
+}
+
+impl Body {
+    pub fn bound_centre_world(&self) -> Vector3<f64> {
+        (self.pose * nalgebra::Point3::from(self.bound_centre)).coords
+    }
+
+    pub fn is_held(&self) -> bool {
+        matches!(self.state, BodyState::Held { .. })
+    }
+}
+
+/// The table as a collision box.
+#[derive(Clone)]
+pub struct TableGeometry {
+    pub shape: SharedShape,
+    pub pose: Isometry3<f32>,
+    pub centre: Vector3<f64>,
+    pub half_extents: Vector3<f64>,
+}
+
+/// Physical constants of the contact model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Physics {
+    /// Contact stiffness (N/m): force per metre of penetration.
+    pub contact_stiffness: f64,
+    /// Noise of the arm's external torque estimate, 1 sigma (Nm).
+    pub external_torque_noise: f64,
+    /// Noise of the arm's measured torques, 1 sigma (Nm).
+    pub measured_torque_noise: f64,
+}
+
+impl Default for Physics {
+    fn default() -> Self {
+        Self {
+            contact_stiffness: 3000.0,
+            external_torque_noise: 0.3,
+            measured_torque_noise: 0.1,
+        }
+    }
+}
+
+/// The whole simulated world.
+pub struct World {
+    pub time: Duration,
+    pub steps: u64,
+    pub table: Table,
+    pub table_geometry: TableGeometry,
+    pub bodies: Vec<Body>,
+    /// What the robot believes about itself (nominal calibration).
+    pub believed: RobotModel,
+    /// The robot as it really is (with the calibration error).
+    pub truth: RobotModel,
+    pub arm: ArmSim,
+    pub hand: HandSim,
+    pub pan_tilt: PanTiltSim,
+    pub camera: CameraModel,
+    pub physics: Physics,
+    pub contacts: Vec<Contact>,
+    pub geometry: RobotGeometry,
+    pub(crate) camera_rng: SimRng,
+    pub(crate) sensor_rng: SimRng,
+    pub(crate) frames_taken: u64,
+}
+
+impl World {
+    /// The world of `scene`, with every noise stream seeded from `seed`.
+    pub fn new(scene: &Scene, seed: u64) -> Self {
+        let t = &scene.table;
+        let half = Vector3::new(t.size[0] / 2.0, t.size[1] / 2.0, t.thickness / 2.0);
+        let centre = Vector3::new(t.center[0], t.center[1], t.height - t.thickness / 2.0);
+        let table_geometry = TableGeometry {
+            shape: SharedShape::cuboid(half.x as f32, half.y as f32, half.z as f32),
+            pose: Isometry3::from_parts(
+                Translation3::from(centre.cast::<f32>()),
+                Default::default(),
+            ),
+            centre,
+            half_extents: half,
+        };
+        let bodies = scene
+            .bodies
+            .iter()
+            .map(|b| {
+                let (bc, br) = bounding_sphere(&b.parts);
+                Body {
+                    name: b.name.clone(),
+                    parts: b.parts.clone(),
+                    mass: b.mass,
+                    friction: b.friction,
+                    reflectivity: b.reflectivity,
+                    colour: b.colour,
+                    pose: b.pose,
+                    state: BodyState::Resting,
+                    bound_centre: bc,
+                    bound_radius: br,
+                    toppled: 0,
+                    tilt: 0.0,
+                }
+            })
+            .collect();
+        let believed = RobotModel::default();
+        let mut truth = believed.clone();
+        truth.calibration = believed
+            .calibration
+            .perturbed(&scene.robot.calibration_error.as_calibration());
+        let q0 = JointVector::from_column_slice(&scene.robot.arm_q);
+        let hand = HandSim::new(HandJoints::pinch_open());
+        let geometry = RobotGeometry::new(&truth, &q0, &hand.joints);
+        Self {
+            time: Duration::ZERO,
+            steps: 0,
+            table: scene.table.clone(),
+            table_geometry,
+            bodies,
+            arm: ArmSim::new(truth.arm.clone(), q0),
+            hand,
+            pan_tilt: PanTiltSim::new(scene.robot.pan, scene.robot.tilt),
+            camera: scene.camera.clone(),
+            physics: Physics::default(),
+            contacts: Vec::new(),
+            geometry,
+            believed,
+            truth,
+            camera_rng: SimRng::new(seed, 1),
+            sensor_rng: SimRng::new(seed, 2),
+            frames_taken: 0,
+        }
+    }
+
+    /// The frame tree the robot believes in, at the measured joint states.
+    pub fn believed_frames(&self) -> FrameTree {
+        self.believed.frame_tree(
+            &self.arm.q,
+            &self.hand.joints,
+            self.pan_tilt.pan,
+            self.pan_tilt.tilt,
+        )
+    }
+
+    /// The true camera pose in the world.
+    pub fn true_camera_pose(&self) -> Isometry3<f64> {
+        self.truth
+            .camera_in_world(self.pan_tilt.pan, self.pan_tilt.tilt)
+    }
+
+    /// The body called `name`.
+    pub fn body(&self, name: &str) -> Option<&Body> {
+        self.bodies.iter().find(|b| b.name == name)
+    }
+
+    /// Advance the world by one 2 ms step.
+    pub fn step(&mut self) {
+        let dt = STEP.as_secs_f64();
+        self.geometry = RobotGeometry::new(&self.truth, &self.arm.q, &self.hand.joints);
+        contact::detect(
+            &self.geometry.pieces,
+            &self.table_geometry,
+            &self.bodies,
+            &mut self.contacts,
+        );
+        let k = self.physics.contact_stiffness;
+
+        // Contact forces on the robot: into finger torques and arm joint torques.
+        let mut finger_torque = [[0.0; 3]; 4];
+        let mut tau = JointVector::zeros();
+        let base_inv = self.geometry.arm_base.inverse();
+        let palm_inv = self.geometry.palm.inverse();
+        for c in &self.contacts {
+            let piece = &self.geometry.pieces[c.piece];
+            let force = -c.normal * (k * c.depth);
+            if let PieceKind::Finger { finger, segment } = piece.kind {
+                let p = palm_inv * nalgebra::Point3::from(c.point);
+                let f = palm_inv.rotation * force;
+                let t =
+                    self.geometry.fingers[finger.index()].actuator_torques(segment, &p.coords, &f);
+                for j in 0..3 {
+                    finger_torque[finger.index()][j] += t[j];
+                }
+            }
+            tau += self.joint_torque(&base_inv, &c.point, &force, piece.kind.moving_joints());
+        }
+        for b in &self.bodies {
+            if b.is_held() {
+                let weight = Vector3::new(0.0, 0.0, -b.mass * GRAVITY);
+                tau += self.joint_torque(&base_inv, &b.bound_centre_world(), &weight, 7);
+            }
+        }
+
+        self.hand.step(
+            dt,
+            &finger_torque,
+            &self.truth.hand,
+            k,
+            &mut self.sensor_rng,
+        );
+        self.arm.step(dt, &tau);
+        self.pan_tilt.step(dt);
+
+        // The objects answer to the new hand pose.
+        self.geometry = RobotGeometry::new(&self.truth, &self.arm.q, &self.hand.joints);
+        self.update_bodies(dt);
+
+        self.steps += 1;
+        self.time = STEP * self.steps as u32;
+    }
+
+    fn joint_torque(
+        &self,
+        base_inv: &Isometry3<f64>,
+        point: &Vector3<f64>,
+        force: &Vector3<f64>,
+        moving: usize,
+    ) -> JointVector {
+        let p = base_inv * nalgebra::Point3::from(*point);
+        let f = base_inv.rotation * force;
+        let j = rosie_drivers::Lwr4::jacobian_of_point(&self.geometry.chain, &p.coords, moving);
+        j.fixed_rows::<3>(0).transpose() * f
+    }
+
+    /// Contacts touching `body` in the last step.
+    pub fn contacts_on(&self, body: usize) -> impl Iterator<Item = &Contact> {
+        self.contacts
+            .iter()
+            .filter(move |c| c.touched == Touched::Body(body))
+    }
+}
