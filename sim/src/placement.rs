@@ -35,8 +35,8 @@ pub fn default_region(table: &Table) -> [f64; 4] {
     ]
 }
 
-/// Gaps between neighbours: spread-out objects keep at least 6 cm, clutter 1 to 4 cm.
-const SPREAD_GAP: f64 = 0.06;
+/// Gaps between neighbours: spread-out objects keep at least 4 cm, clutter 1 to 4 cm.
+const SPREAD_GAP: f64 = 0.04;
 const CLUTTER_GAP: (f64, f64) = (0.01, 0.04);
 
 /// Place the objects; fails when they do not fit after a bounded number of tries.
@@ -59,7 +59,7 @@ pub fn place(req: &PlacementRequest<'_>, table: &Table) -> Result<Vec<BodySpec>,
         })?;
         let parts = lib.shape.parts();
         let mut done = false;
-        for _ in 0..400 {
+        for _ in 0..2000 {
             let yaw = rng.range(-std::f64::consts::PI, std::f64::consts::PI);
             let rotation = UnitQuaternion::from_euler_angles(0.0, 0.0, yaw);
             let mut probe = BodySpec {
