@@ -385,7 +385,7 @@ impl<'a> Builder<'a> {
             self.double_used[i] = true;
             self.info.node_mut(id).double = true;
         }
-        if !is_subtree && !kind.children.accepts(def.children.len()) {
+        if !is_subtree && !def.incomplete && !kind.children.accepts(def.children.len()) {
             self.diags.push(
                 Diagnostic::new(
                     def.location.clone(),

@@ -90,7 +90,8 @@ pub fn parse_doubles(name: &str, text: &str) -> Result<Vec<Double>, Diagnostics>
     let mut sources = Sources::default();
     let src = sources.add(name);
     let mut diags = Diagnostics::default();
-    let root = marked_yaml::parse_yaml(src, text).map_err(|e| {
+    let options = marked_yaml::LoaderOptions::default().prevent_coercion(true);
+    let root = marked_yaml::parse_yaml_with_options(src, text, options).map_err(|e| {
         Diagnostics(vec![Diagnostic::new(
             sources.file_start(src),
             format!("YAML syntax error: {e}"),

@@ -26,6 +26,15 @@ pub trait Condition: Send + 'static {
     fn check(&mut self, ctx: &mut TickCtx<'_>) -> Result<bool, NodeError>;
 }
 
+impl<F> Condition for F
+where
+    F: FnMut(&mut TickCtx<'_>) -> Result<bool, NodeError> + Send + 'static,
+{
+    fn check(&mut self, ctx: &mut TickCtx<'_>) -> Result<bool, NodeError> {
+        self(ctx)
+    }
+}
+
 /// A synchronous action: does its work inside the tick. It may return Running to be ticked
 /// again (a polled action, like BehaviorTree.CPP's StatefulActionNode).
 pub trait SyncAction: Send + 'static {

@@ -84,10 +84,6 @@ impl Observers {
     pub fn push(&mut self, o: Box<dyn Observer>) {
         self.list.push(o);
     }
-    /// How many are attached.
-    pub fn len(&self) -> usize {
-        self.list.len()
-    }
     /// None attached?
     pub fn is_empty(&self) -> bool {
         self.list.is_empty()

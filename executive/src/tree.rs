@@ -68,6 +68,16 @@ pub struct Tree {
     ticks: u64,
 }
 
+impl std::fmt::Debug for Tree {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Tree")
+            .field("name", &self.info.name())
+            .field("nodes", &self.info.len())
+            .field("status", &self.root.status)
+            .finish()
+    }
+}
+
 impl Tree {
     pub(crate) fn new(root: Node, info: TreeInfo, bb: Blackboard, clock: Arc<dyn Clock>) -> Tree {
         let wake = Arc::new(TreeWake::default());

@@ -74,7 +74,8 @@ mod tests {
     use serde_json::json;
 
     fn conv(text: &str) -> serde_json::Value {
-        let n = marked_yaml::parse_yaml(0, format!("v: {text}")).unwrap();
+        let opts = marked_yaml::LoaderOptions::default().prevent_coercion(true);
+        let n = marked_yaml::parse_yaml_with_options(0, format!("v: {text}"), opts).unwrap();
         node_to_json(n.as_mapping().unwrap().get_node("v").unwrap())
     }
 

@@ -66,6 +66,8 @@ pub struct NodeDef {
     pub attrs: Vec<Attr>,
     /// Children, in order.
     pub children: Vec<NodeDef>,
+    /// Some child could not be read (already reported): its count is not checked.
+    pub incomplete: bool,
 }
 
 impl NodeDef {
@@ -164,6 +166,8 @@ struct Loader {
     doc: Document,
     diags: Diagnostics,
     seen: HashSet<PathBuf>,
+    /// Set by `children` when one could not be read; taken by the parent.
+    incomplete: bool,
 }
 
 const FILE_KEYS: [&str; 3] = ["include", "main", "trees"];
@@ -203,7 +207,9 @@ impl Loader {
 
     fn text(&mut self, name: &str, text: &str, dir: &Path, top: bool) {
         let source = self.doc.sources.add(name);
-        let options = LoaderOptions::default().error_on_duplicate_keys(true);
+        let options = LoaderOptions::default()
+            .error_on_duplicate_keys(true)
+            .prevent_coercion(true);
         let root = match marked_yaml::parse_yaml_with_options(source, text, options) {
             Ok(n) => n,
             Err(e) => {
@@ -353,6 +359,7 @@ impl Loader {
                 name: None,
                 attrs: Vec::new(),
                 children: Vec::new(),
+                incomplete: false,
             }),
             Node::Mapping(m) if m.len() == 1 => {
                 let (kind, body) = m.iter().next().expect("one entry");
@@ -362,6 +369,7 @@ impl Loader {
                     name: None,
                     attrs: Vec::new(),
                     children: Vec::new(),
+                    incomplete: false,
                 };
                 self.body(&mut def, body);
                 Some(def)
@@ -397,7 +405,14 @@ impl Loader {
 
     fn children(&mut self, value: &Node) -> Vec<NodeDef> {
         match value {
-            Node::Sequence(seq) => seq.iter().filter_map(|c| self.node(c)).collect(),
+            Node::Sequence(seq) => {
+                let before = self.diags.len();
+                let out: Vec<NodeDef> = seq.iter().filter_map(|c| self.node(c)).collect();
+                if out.len() < seq.len() || self.diags.len() > before {
+                    self.incomplete = true;
+                }
+                out
+            }
             _ => {
                 let d = self
                     .error(value, "children must be a list of nodes")
@@ -411,7 +426,10 @@ impl Loader {
     fn body(&mut self, def: &mut NodeDef, body: &Node) {
         match body {
             Node::Scalar(s) if s.may_coerce() && matches!(s.as_str(), "" | "~" | "null") => {}
-            Node::Sequence(_) => def.children = self.children(body),
+            Node::Sequence(_) => {
+                def.children = self.children(body);
+                def.incomplete = std::mem::take(&mut self.incomplete);
+            }
             Node::Mapping(m) => {
                 for (key, value) in m.iter() {
                     let key_location = self.doc.sources.location(key.span());
@@ -423,8 +441,14 @@ impl Loader {
                                 self.diags.push(d);
                             }
                         },
-                        "children" => def.children.extend(self.children(value)),
-                        "child" => def.children.extend(self.node(value)),
+                        "children" => {
+                            def.children.extend(self.children(value));
+                            def.incomplete |= std::mem::take(&mut self.incomplete);
+                        }
+                        "child" => match self.node(value) {
+                            Some(c) => def.children.push(c),
+                            None => def.incomplete = true,
+                        },
                         k => def.attrs.push(Attr {
                             key: k.to_string(),
                             key_location,

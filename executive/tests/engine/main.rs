@@ -1,0 +1,11 @@
+//! Behaviour of the engine as users rely on it: every built-in node, halts, the blackboard,
+//! validation errors, test doubles and observers.
+
+mod blackboard;
+mod composites;
+mod decorators;
+mod doubles;
+mod halts;
+mod harness;
+mod loader_fuzz;
+mod validation;

@@ -1,0 +1,97 @@
+//! Load-time validation: every mistake in a file at once, each with where, what and a fix.
+
+use crate::harness::*;
+
+#[test]
+fn reports_every_mistake_with_location_path_and_suggestion() {
+    let w = World::new();
+    let yaml = "\
+trees:
+  main:
+    root:
+      Sequence:
+        - Cout: { id: a }
+        - Count: { idd: b }
+        - Double: { value: \"{missing}\", out: \"{y}\" }
+        - Sleep: { msec: soon }
+        - Timeout:
+            msec: 10
+        - SubTree: { tree: mian }
+        - Precondition: { if: \"x >\", child: AlwaysSuccess }
+";
+    let p = w.problems(yaml);
+    let expected = [
+        "test.yaml:5:11: unknown node kind `Cout` (in main/Sequence/0:Cout); expected a registered node kind (`rosie schema` lists them); did you mean `Count`?",
+        "test.yaml:6:11: `Count` is missing its required port `id` (in main/Sequence/1:Count); expected `id: <String>` (Name in the log)",
+        "test.yaml:6:20: unknown port `idd` of `Count` (in main/Sequence/1:Count); expected one of `id`, `result`; did you mean `id`?",
+        "test.yaml:7:28: key `{missing}` is read here but nothing writes it (in main/Sequence/2:Double); expected an output port connected to `{missing}`, a `blackboard:` value, or an input (`--set missing=...`)",
+        "test.yaml:8:26: `soon` is not a valid value for port `msec` of `Sleep`: invalid type: string \"soon\", expected u64 (in main/Sequence/3:Sleep); expected a u64 (Duration in milliseconds)",
+        "test.yaml:9:11: `Timeout` takes exactly one child, it has 0 (in main/Sequence/4:Timeout)",
+        "test.yaml:11:28: no tree named `mian` (in main/Sequence/5:mian); expected the name of a tree under `trees:`; did you mean `main`?",
+        "test.yaml:12:35: in expression `x >`: expected a value, found the end of the expression (in main/Sequence/6:Precondition); expected an expression like `battery > 0.2 && mode == 'pick'`",
+    ];
+    for (got, want) in p.iter().zip(expected.iter()) {
+        assert_eq!(got, want);
+    }
+    assert_eq!(p.len(), expected.len(), "{p:#?}");
+}
+
+#[test]
+fn yaml_syntax_errors_and_structure_errors_have_locations() {
+    let w = World::new();
+    let p = w.problems("trees:\n  main:\n    root:\n      Sequence: [a, b\n");
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert!(p[0].starts_with("test.yaml:5:1: YAML syntax error"), "{p:?}");
+
+    let p = w.problems("tres:\n  main:\n    root: AlwaysSuccess\n");
+    assert!(p[0].starts_with("test.yaml:1:1: unknown top-level key `tres`"), "{p:?}");
+    assert!(p[0].ends_with("did you mean `trees`?"), "{p:?}");
+
+    let p = w.problems("trees:\n  main:\n    root:\n      Sequence:\n        - Sleep:\n          msec: 10\n");
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert!(p[0].contains("a node is a mapping with one key, its kind; this one has 2"), "{p:?}");
+
+    let p = w.problems("trees:\n  main:\n    root:\n      Sequence:\n        - Sleep: { msec: 1 }\n          AlwaysSuccess: ~\n");
+    assert!(p[0].contains("indent the ports under `Sleep:`"), "{p:?}");
+}
+
+#[test]
+fn blackboard_types_must_agree() {
+    let w = World::new();
+    let p = w.problems(&main_tree(
+        "Sequence:\n  - Double: { value: 1, out: \"{k}\" }\n  - IsTrue: { value: \"{k}\" }",
+    ));
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert!(
+        p[0].contains("key `{k}` is used as a bool here, but as a f64 by port `out` of `Double` at test.yaml:5:36"),
+        "{p:?}"
+    );
+}
+
+#[test]
+fn subtree_cycles_and_bad_remaps_are_found() {
+    let w = World::new();
+    let p = w.problems(
+        "trees:\n  main:\n    root: { SubTree: { tree: a } }\n  a:\n    root: { SubTree: { tree: b, inpt: 1 } }\n  b:\n    root:\n      Sequence:\n        - Double: { value: \"{input}\", out: \"{o}\" }\n        - SubTree: { tree: a }\n",
+    );
+    assert!(p.iter().any(|e| e.contains("subtree cycle: main -> a -> b -> a")), "{p:?}");
+    assert!(
+        p.iter().any(|e| e.contains("tree `b` has no key `inpt`") && e.contains("did you mean `input`?")),
+        "{p:?}"
+    );
+}
+
+#[test]
+fn outputs_need_keys_and_literal_ports_need_literals() {
+    let w = World::new();
+    let p = w.problems(&main_tree("Sequence:\n  - Double: { value: 1, out: 2 }\n  - RunOnce: { then_skip: \"{k}\", child: AlwaysSuccess }"));
+    assert!(p[0].contains("output port `out` of `Double` needs a blackboard key"), "{p:?}");
+    assert!(p[1].contains("port `then_skip` of `RunOnce` must be a literal"), "{p:?}");
+}
+
+#[test]
+fn a_good_file_has_no_problems_and_library_trees_may_take_inputs() {
+    let w = World::new();
+    let yaml = "main: run\ntrees:\n  run:\n    blackboard: { v: 1.0 }\n    root: { SubTree: { tree: lib, value: \"{v}\" } }\n  lib:\n    root: { Double: { value: \"{value}\", out: \"{o}\" } }\n  unused_library:\n    root: { Double: { value: \"{given_by_caller}\", out: \"{o}\" } }\n";
+    assert_eq!(w.problems(yaml), Vec::<String>::new());
+}
