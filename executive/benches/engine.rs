@@ -17,12 +17,14 @@
 //! appends every transition to a preallocated buffer like a mission log would.
 //!
 //! Run: `cargo bench -p rosie-executive --bench engine -- --warm-up-time 1 --measurement-time 3`.
+//! With `BENCH_LEAK=1` the bench only builds the memory trees and leaks them, for
+//! `valgrind --tool=dhat` to show at exit what each tree keeps and where it was allocated.
 
 use criterion::{BatchSize, Criterion, Throughput, criterion_group};
 use rosie_executive::{
-    ActionFuture, ActionHandle, AsyncAction, BuildOptions, Category, Condition, ConsoleObserver, Input,
-    ManualClock, NodeError, NodeKind, Observer, Output, PortSpec, Registry, Status, SyncAction, TickCtx,
-    Transition, Tree,
+    ActionFuture, ActionHandle, AsyncAction, BuildOptions, Category, Condition, ConsoleObserver,
+    Input, ManualClock, NodeError, NodeKind, Observer, Output, PortSpec, Registry, Status,
+    SyncAction, TickCtx, Transition, Tree,
 };
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::future::Future;
@@ -153,7 +155,11 @@ impl Future for CountdownFuture {
 }
 
 impl AsyncAction for Countdown {
-    fn start(&mut self, _ctx: &mut TickCtx<'_>, _handle: ActionHandle) -> Result<ActionFuture, NodeError> {
+    fn start(
+        &mut self,
+        _ctx: &mut TickCtx<'_>,
+        _handle: ActionHandle,
+    ) -> Result<ActionFuture, NodeError> {
         Ok(Box::pin(CountdownFuture { left: self.pending }))
     }
 }
@@ -163,11 +169,14 @@ const REACTIVE_PENDING: u32 = 99;
 fn registry() -> Registry {
     let mut r = Registry::with_builtins();
     r.register(
-        NodeKind::new("Succeed", Category::Action, "Succeeds at once.").sync_action(|_| Ok(Succeed)),
+        NodeKind::new("Succeed", Category::Action, "Succeeds at once.")
+            .sync_action(|_| Ok(Succeed)),
     )
     .expect("new kind");
-    r.register(NodeKind::new("Holds", Category::Condition, "Always true.").condition(|_| Ok(Holds)))
-        .expect("new kind");
+    r.register(
+        NodeKind::new("Holds", Category::Condition, "Always true.").condition(|_| Ok(Holds)),
+    )
+    .expect("new kind");
     r.register(
         NodeKind::new("AddOne", Category::Action, "Writes input + 1 to output.")
             .port(PortSpec::input::<f64>("input", "Value read"))
@@ -440,9 +449,13 @@ fn memory() {
     // One throwaway build first, so lazily initialised statics are not counted.
     retained_per_node(&reg, &mixed_yaml(10));
     let (bytes, nodes, per) = retained_per_node(&reg, &mixed_yaml(1111));
-    println!("memory/mixed_10000: {bytes} bytes retained by a {nodes}-node tree = {per:.1} bytes/node");
+    println!(
+        "memory/mixed_10000: {bytes} bytes retained by a {nodes}-node tree = {per:.1} bytes/node"
+    );
     let (bytes, nodes, per) = retained_per_node(&reg, &tree_file("", &flat_yaml(9999, "Succeed")));
-    println!("memory/flat_10000: {bytes} bytes retained by a {nodes}-node tree = {per:.1} bytes/node");
+    println!(
+        "memory/flat_10000: {bytes} bytes retained by a {nodes}-node tree = {per:.1} bytes/node"
+    );
 }
 
 criterion_group!(benches, flat, deep, reactive, ports, load);
