@@ -50,7 +50,11 @@ impl<'a> BuildOptions<'a> {
 }
 
 /// Builds the tree to run, or returns every problem found.
-pub fn build(registry: &Registry, doc: &Document, opts: BuildOptions<'_>) -> Result<Tree, Diagnostics> {
+pub fn build(
+    registry: &Registry,
+    doc: &Document,
+    opts: BuildOptions<'_>,
+) -> Result<Tree, Diagnostics> {
     let root = match opts.tree {
         Some(name) => doc.tree(name).ok_or_else(|| {
             Diagnostics(vec![
@@ -62,18 +66,24 @@ pub fn build(registry: &Registry, doc: &Document, opts: BuildOptions<'_>) -> Res
                     },
                     format!("no tree named `{name}`"),
                 )
-                .suggest(did_you_mean(name, doc.trees.iter().map(|t| t.name.as_str()))),
+                .suggest(did_you_mean(
+                    name,
+                    doc.trees.iter().map(|t| t.name.as_str()),
+                )),
             ])
         })?,
-        None => doc.main_tree().map_err(|d| Diagnostics(vec![d]))?,
+        None => doc.main_tree().map_err(|d| Diagnostics(vec![*d]))?,
     };
     let mut b = Builder::new(registry, doc, opts.doubles, false);
     let plan = b.plan_tree(root, &opts.inputs);
     for (i, d) in opts.doubles.iter().enumerate() {
         if !b.double_used[i] {
             b.diags.push(
-                Diagnostic::new(d.location.clone(), format!("double `{}` matches no node", d.pattern))
-                    .suggest(closest_path(&d.pattern, &b.info)),
+                Diagnostic::new(
+                    d.location.clone(),
+                    format!("double `{}` matches no node", d.pattern),
+                )
+                .suggest(closest_path(&d.pattern, &b.info)),
             );
         }
     }
@@ -103,16 +113,15 @@ pub fn validate(registry: &Registry, doc: &Document, doubles: &[Double]) -> Diag
             let mut b = Builder::new(registry, doc, doubles, false);
             let plan = b.plan_tree(t, &[]);
             b.check_dataflow();
-            if b.diags.is_empty() {
-                if let Some(plan) = plan {
-                    if let Err(d) = b.finish(plan, Arc::new(crate::clock::ManualClock::new())) {
-                        all.0.extend(d.0);
-                    }
-                }
+            if b.diags.is_empty()
+                && let Some(plan) = plan
+                && let Err(d) = b.finish(plan, Arc::new(crate::clock::ManualClock::new()))
+            {
+                all.0.extend(d.0);
             }
             all.0.extend(b.diags.0);
         }
-        Err(d) if doc.main.is_some() => all.push(d.clone()),
+        Err(d) if doc.main.is_some() => all.push((**d).clone()),
         Err(_) => {}
     }
     let main_name = main.as_ref().ok().map(|t| t.name.clone());
@@ -131,16 +140,14 @@ pub fn validate(registry: &Registry, doc: &Document, doubles: &[Double]) -> Diag
 
 fn subtree_names(n: &NodeDef) -> Vec<String> {
     let mut out = Vec::new();
-    if n.kind == SUBTREE {
-        if let Some(a) = n.attr("tree") {
-            if let AttrValue::Literal {
-                value: serde_json::Value::String(s),
-                ..
-            } = &a.value
-            {
-                out.push(s.clone());
-            }
-        }
+    if n.kind == SUBTREE
+        && let Some(a) = n.attr("tree")
+        && let AttrValue::Literal {
+            value: serde_json::Value::String(s),
+            ..
+        } = &a.value
+    {
+        out.push(s.clone());
     }
     for c in &n.children {
         out.extend(subtree_names(c));
@@ -153,7 +160,12 @@ fn closest_path(pattern: &str, info: &TreeInfo) -> Option<String> {
     let names: Vec<String> = info
         .nodes()
         .iter()
-        .map(|n| n.name.as_deref().map(str::to_string).unwrap_or_else(|| n.kind.to_string()))
+        .map(|n| {
+            n.name
+                .as_deref()
+                .map(str::to_string)
+                .unwrap_or_else(|| n.kind.to_string())
+        })
         .collect();
     did_you_mean(last, names.iter().map(String::as_str))
 }
@@ -291,7 +303,11 @@ impl<'a> Builder<'a> {
         }
     }
 
-    fn plan_tree(&mut self, tree: &TreeDef, inputs: &[(String, serde_json::Value)]) -> Option<Plan> {
+    fn plan_tree(
+        &mut self,
+        tree: &TreeDef,
+        inputs: &[(String, serde_json::Value)],
+    ) -> Option<Plan> {
         self.info = TreeInfo::new(tree.name.clone());
         self.scopes.push(Scope {
             path: tree.name.clone(),
@@ -305,7 +321,10 @@ impl<'a> Builder<'a> {
             let s = self.new_slot(0, key);
             self.slots[s.index()].initial = Some((value.clone(), loc.clone(), false));
         }
-        let root = tree.root.as_ref().and_then(|r| self.node(r, 0, None, &tree.name, None));
+        let root = tree
+            .root
+            .as_ref()
+            .and_then(|r| self.node(r, 0, None, &tree.name, None));
         for (key, value) in inputs {
             let loc = Location {
                 file: "--set".into(),
@@ -317,8 +336,11 @@ impl<'a> Builder<'a> {
                 None => {
                     let keys: Vec<String> = self.scopes[0].keys.keys().cloned().collect();
                     self.diags.push(
-                        Diagnostic::new(loc, format!("input `{key}` is not a key of tree `{}`", tree.name))
-                            .suggest(did_you_mean(key, keys.iter().map(String::as_str))),
+                        Diagnostic::new(
+                            loc,
+                            format!("input `{key}` is not a key of tree `{}`", tree.name),
+                        )
+                        .suggest(did_you_mean(key, keys.iter().map(String::as_str))),
                     );
                 }
             }
@@ -345,16 +367,20 @@ impl<'a> Builder<'a> {
     ) -> Option<Plan> {
         let Some(kind) = self.reg.get(&def.kind) else {
             let path = format!("{parent_path}/{}", Self::segment(def, index, &def.kind));
-            let mut d = Diagnostic::new(def.location.clone(), format!("unknown node kind `{}`", def.kind))
-                .at_node(&path)
-                .suggest(did_you_mean(&def.kind, self.reg.names()));
+            let mut d = Diagnostic::new(
+                def.location.clone(),
+                format!("unknown node kind `{}`", def.kind),
+            )
+            .at_node(&path)
+            .suggest(did_you_mean(&def.kind, self.reg.names()));
             if d.suggestion.is_none() && self.doc.tree(&def.kind).is_some() {
                 d = d.suggest(Some(format!(
                     "`{}` is a tree: run it with `SubTree: {{ tree: {} }}`",
                     def.kind, def.kind
                 )));
             }
-            self.diags.push(d.expected("a registered node kind (`rosie schema` lists them)"));
+            self.diags
+                .push(d.expected("a registered node kind (`rosie schema` lists them)"));
             for (i, c) in def.children.iter().enumerate() {
                 self.node(c, scope, None, &path, Some(i));
             }
@@ -362,7 +388,11 @@ impl<'a> Builder<'a> {
         };
         let kind = kind.clone();
         let is_subtree = kind.category == Category::SubTree;
-        let tree_name = if is_subtree { self.subtree_name(def) } else { None };
+        let tree_name = if is_subtree {
+            self.subtree_name(def)
+        } else {
+            None
+        };
         let label = tree_name.clone().unwrap_or_else(|| def.kind.clone());
         let path = match parent {
             None if index.is_none() && parent_path.is_empty() => Self::segment(def, None, &label),
@@ -434,7 +464,13 @@ impl<'a> Builder<'a> {
         }
     }
 
-    fn guards(&mut self, def: &NodeDef, scope: usize, path: &str, is_subtree: bool) -> Option<Guards> {
+    fn guards(
+        &mut self,
+        def: &NodeDef,
+        scope: usize,
+        path: &str,
+        is_subtree: bool,
+    ) -> Option<Guards> {
         let mut g = Guards::default();
         let mut any = false;
         for attr in def.attrs.iter().filter(|a| a.key.starts_with('_')) {
@@ -444,10 +480,13 @@ impl<'a> Builder<'a> {
                 }
                 let names = GUARDS.iter().map(|(k, _)| *k).chain(["_autoremap"]);
                 self.diags.push(
-                    Diagnostic::new(attr.key_location.clone(), format!("unknown attribute `{}`", attr.key))
-                        .at_node(path)
-                        .expected("`_skip_if`, `_success_if`, `_failure_if` or `_while`")
-                        .suggest(did_you_mean(&attr.key, names)),
+                    Diagnostic::new(
+                        attr.key_location.clone(),
+                        format!("unknown attribute `{}`", attr.key),
+                    )
+                    .at_node(path)
+                    .expected("`_skip_if`, `_success_if`, `_failure_if` or `_while`")
+                    .suggest(did_you_mean(&attr.key, names)),
                 );
                 continue;
             };
@@ -487,15 +526,20 @@ impl<'a> Builder<'a> {
                     s
                 });
                 for (s, off) in reads {
-                    self.slots[s.index()].readers.push((at(off), path.to_string()));
+                    self.slots[s.index()]
+                        .readers
+                        .push((at(off), path.to_string()));
                 }
                 Some(e)
             }
             Err(err) => {
                 self.diags.push(
-                    Diagnostic::new(at(err.offset), format!("in expression `{text}`: {}", err.message))
-                        .at_node(path)
-                        .expected("an expression like `battery > 0.2 && mode == 'pick'`"),
+                    Diagnostic::new(
+                        at(err.offset),
+                        format!("in expression `{text}`: {}", err.message),
+                    )
+                    .at_node(path)
+                    .expected("an expression like `battery > 0.2 && mode == 'pick'`"),
                 );
                 None
             }
@@ -511,7 +555,14 @@ impl<'a> Builder<'a> {
                 let expected = if names.is_empty() {
                     format!("`{}` has no ports", kind.name)
                 } else {
-                    format!("one of {}", names.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", "))
+                    format!(
+                        "one of {}",
+                        names
+                            .iter()
+                            .map(|n| format!("`{n}`"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
                 };
                 self.diags.push(
                     Diagnostic::new(
@@ -535,7 +586,10 @@ impl<'a> Builder<'a> {
                         self.diags.push(
                             Diagnostic::new(
                                 attr.value_location.clone(),
-                                format!("port `{}` of `{}` must be a literal, not a blackboard key", spec.name, kind.name),
+                                format!(
+                                    "port `{}` of `{}` must be a literal, not a blackboard key",
+                                    spec.name, kind.name
+                                ),
                             )
                             .at_node(&path)
                             .expected(format!("a {} literal", spec.ty.name)),
@@ -545,7 +599,8 @@ impl<'a> Builder<'a> {
                     let slot = self.lookup(scope, key);
                     let meta = &mut self.slots[slot.index()];
                     if spec.direction.reads() {
-                        meta.readers.push((attr.value_location.clone(), path.clone()));
+                        meta.readers
+                            .push((attr.value_location.clone(), path.clone()));
                     }
                     if spec.direction.writes() {
                         meta.written = true;
@@ -561,7 +616,10 @@ impl<'a> Builder<'a> {
                         self.diags.push(
                             Diagnostic::new(
                                 attr.value_location.clone(),
-                                format!("output port `{}` of `{}` needs a blackboard key", spec.name, kind.name),
+                                format!(
+                                    "output port `{}` of `{}` needs a blackboard key",
+                                    spec.name, kind.name
+                                ),
                             )
                             .at_node(&path)
                             .expected(format!("`{}: \"{{key}}\"`", spec.name)),
@@ -574,7 +632,14 @@ impl<'a> Builder<'a> {
                         match convert(&spec.ty, value, *plain) {
                             Ok(v) => PlanPort::Value(v),
                             Err(e) => {
-                                self.diags.push(literal_error(spec, &kind, value, &e, &attr.value_location, &path));
+                                self.diags.push(literal_error(
+                                    spec,
+                                    &kind,
+                                    value,
+                                    &e,
+                                    &attr.value_location,
+                                    &path,
+                                ));
                                 continue;
                             }
                         }
@@ -591,33 +656,44 @@ impl<'a> Builder<'a> {
                 match convert(&spec.ty, default, false) {
                     Ok(v) => plan.ports[i] = PlanPort::Value(v),
                     Err(e) => self.diags.push(
-                        Diagnostic::new(def.location.clone(), format!("default of port `{}` is invalid: {e}", spec.name))
-                            .at_node(&path),
+                        Diagnostic::new(
+                            def.location.clone(),
+                            format!("default of port `{}` is invalid: {e}", spec.name),
+                        )
+                        .at_node(&path),
                     ),
                 }
             } else if spec.required {
                 self.diags.push(
                     Diagnostic::new(
                         def.location.clone(),
-                        format!("`{}` is missing its required port `{}`", kind.name, spec.name),
+                        format!(
+                            "`{}` is missing its required port `{}`",
+                            kind.name, spec.name
+                        ),
                     )
                     .at_node(&path)
-                    .expected(format!("`{}: <{}>` ({})", spec.name, spec.ty.name, spec.description)),
+                    .expected(format!(
+                        "`{}: <{}>` ({})",
+                        spec.name, spec.ty.name, spec.description
+                    )),
                 );
             }
         }
         // Ports typed like another port: relate the slots, or convert the literal later.
         for (i, spec) in kind.ports.iter().enumerate() {
-            let PortKind::SameTypeAs(other) = spec.kind else { continue };
-            let Some(j) = kind.ports.iter().position(|p| p.name == other) else { continue };
+            let PortKind::SameTypeAs(other) = spec.kind else {
+                continue;
+            };
+            let Some(j) = kind.ports.iter().position(|p| p.name == other) else {
+                continue;
+            };
             if let PlanPort::Slot(target) = plan.ports[j] {
                 match &plan.ports[i] {
-                    PlanPort::Slot(s) => self.same_type.push((
-                        *s,
-                        target,
-                        def.location.clone(),
-                        path.clone(),
-                    )),
+                    PlanPort::Slot(s) => {
+                        self.same_type
+                            .push((*s, target, def.location.clone(), path.clone()))
+                    }
                     PlanPort::Deferred(..) => self.deferred_follow.push((plan.id, i, target)),
                     _ => {}
                 }
@@ -636,17 +712,29 @@ impl<'a> Builder<'a> {
             return;
         };
         let Some(tree) = self.doc.tree(&name) else {
-            let loc = def.attr("tree").map(|a| a.value_location.clone()).unwrap_or(def.location.clone());
+            let loc = def
+                .attr("tree")
+                .map(|a| a.value_location.clone())
+                .unwrap_or(def.location.clone());
             self.diags.push(
                 Diagnostic::new(loc, format!("no tree named `{name}`"))
                     .at_node(&path)
                     .expected("the name of a tree under `trees:`")
-                    .suggest(did_you_mean(&name, self.doc.trees.iter().map(|t| t.name.as_str()))),
+                    .suggest(did_you_mean(
+                        &name,
+                        self.doc.trees.iter().map(|t| t.name.as_str()),
+                    )),
             );
             return;
         };
         if self.stack.contains(&name) {
-            let cycle = self.stack.iter().chain([&name]).cloned().collect::<Vec<_>>().join(" -> ");
+            let cycle = self
+                .stack
+                .iter()
+                .chain([&name])
+                .cloned()
+                .collect::<Vec<_>>()
+                .join(" -> ");
             self.diags.push(
                 Diagnostic::new(def.location.clone(), format!("subtree cycle: {cycle}"))
                     .at_node(&path)
@@ -661,7 +749,10 @@ impl<'a> Builder<'a> {
                 ..
             }) => *b,
             Some(_) => {
-                let loc = def.attr("_autoremap").map(|a| a.value_location.clone()).unwrap_or_default();
+                let loc = def
+                    .attr("_autoremap")
+                    .map(|a| a.value_location.clone())
+                    .unwrap_or_default();
                 self.diags.push(
                     Diagnostic::new(loc, "`_autoremap` must be true or false").at_node(&path),
                 );
@@ -677,7 +768,11 @@ impl<'a> Builder<'a> {
             used: HashSet::new(),
         });
         let mut remapped = Vec::new();
-        for attr in def.attrs.iter().filter(|a| !a.key.starts_with('_') && a.key != "tree") {
+        for attr in def
+            .attrs
+            .iter()
+            .filter(|a| !a.key.starts_with('_') && a.key != "tree")
+        {
             match &attr.value {
                 AttrValue::Ref(parent_key) => {
                     let s = self.lookup(scope, parent_key);
@@ -685,7 +780,8 @@ impl<'a> Builder<'a> {
                 }
                 AttrValue::Literal { value, plain } => {
                     let s = self.new_slot(child, &attr.key);
-                    self.slots[s.index()].initial = Some((value.clone(), attr.value_location.clone(), *plain));
+                    self.slots[s.index()].initial =
+                        Some((value.clone(), attr.value_location.clone(), *plain));
                 }
             }
             remapped.push(attr);
@@ -698,26 +794,29 @@ impl<'a> Builder<'a> {
             self.slots[s.index()].initial = Some((value.clone(), loc.clone(), false));
         }
         self.stack.push(name.clone());
-        if let Some(root) = &tree.root {
-            if let Some(p) = self.node(root, child, Some(plan.id), &path, None) {
-                plan.children.push(p);
-            }
+        if let Some(root) = &tree.root
+            && let Some(p) = self.node(root, child, Some(plan.id), &path, None)
+        {
+            plan.children.push(p);
         }
         self.stack.pop();
         for attr in remapped {
             if !self.scopes[child].used.contains(&attr.key) {
                 let used: Vec<String> = self.scopes[child].used.iter().cloned().collect();
                 self.diags.push(
-                    Diagnostic::new(attr.key_location.clone(), format!("tree `{name}` has no key `{}`", attr.key))
-                        .at_node(&path)
-                        .expected(if used.is_empty() {
-                            format!("tree `{name}` uses no keys")
-                        } else {
-                            let mut u = used.clone();
-                            u.sort();
-                            format!("one of its keys: {}", u.join(", "))
-                        })
-                        .suggest(did_you_mean(&attr.key, used.iter().map(String::as_str))),
+                    Diagnostic::new(
+                        attr.key_location.clone(),
+                        format!("tree `{name}` has no key `{}`", attr.key),
+                    )
+                    .at_node(&path)
+                    .expected(if used.is_empty() {
+                        format!("tree `{name}` uses no keys")
+                    } else {
+                        let mut u = used.clone();
+                        u.sort();
+                        format!("one of its keys: {}", u.join(", "))
+                    })
+                    .suggest(did_you_mean(&attr.key, used.iter().map(String::as_str))),
                 );
             }
         }
@@ -730,7 +829,10 @@ impl<'a> Builder<'a> {
         while changed {
             changed = false;
             for (a, b, loc, path) in self.same_type.clone() {
-                let (ta, tb) = (self.slots[a.index()].ty.clone(), self.slots[b.index()].ty.clone());
+                let (ta, tb) = (
+                    self.slots[a.index()].ty.clone(),
+                    self.slots[b.index()].ty.clone(),
+                );
                 match (ta, tb) {
                     (Some(t), None) => {
                         self.slots[b.index()].ty = Some(t);
@@ -798,13 +900,19 @@ impl<'a> Builder<'a> {
                     Ok(v) => bb.set_boxed(SlotId(i as u32), v),
                     Err(e) => self.diags.push(Diagnostic::new(
                         loc.clone(),
-                        format!("value of `{}` is not a {}: {e}", meta.name, slot_types[i].name),
+                        format!(
+                            "value of `{}` is not a {}: {e}",
+                            meta.name, slot_types[i].name
+                        ),
                     )),
                 }
             }
         }
-        let follow: HashMap<(NodeId, usize), SlotId> =
-            self.deferred_follow.iter().map(|&(n, p, s)| ((n, p), s)).collect();
+        let follow: HashMap<(NodeId, usize), SlotId> = self
+            .deferred_follow
+            .iter()
+            .map(|&(n, p, s)| ((n, p), s))
+            .collect();
         let root = self.instantiate(plan, &slot_types, &follow, &clock);
         if !self.diags.is_empty() {
             self.diags.sort_dedup();
@@ -839,11 +947,21 @@ impl<'a> Builder<'a> {
                 PlanPort::Value(v) => Binding::Literal(v),
                 PlanPort::Slot(s) => Binding::Slot(s),
                 PlanPort::Deferred(value, plain, loc) => {
-                    let ty = follow.get(&(id, i)).map(|s| &slot_types[s.index()]).unwrap_or(&kind.ports[i].ty);
+                    let ty = follow
+                        .get(&(id, i))
+                        .map(|s| &slot_types[s.index()])
+                        .unwrap_or(&kind.ports[i].ty);
                     match convert(ty, &value, plain) {
                         Ok(v) => Binding::Literal(v),
                         Err(e) => {
-                            self.diags.push(literal_error(&kind.ports[i], &kind, &value, &format!("{e} (the key holds {})", ty.name), &loc, &path));
+                            self.diags.push(literal_error(
+                                &kind.ports[i],
+                                &kind,
+                                &value,
+                                &format!("{e} (the key holds {})", ty.name),
+                                &loc,
+                                &path,
+                            ));
                             Binding::Unset
                         }
                     }
@@ -855,7 +973,13 @@ impl<'a> Builder<'a> {
             .filter_map(|c| self.instantiate(c, slot_types, follow, clock))
             .collect();
         let behavior: Box<dyn crate::node::Behavior> = if let Some(d) = double {
-            self.scripted(&self.doubles[d].clone(), &kind, &bindings, slot_types, &path)
+            self.scripted(
+                &self.doubles[d].clone(),
+                &kind,
+                &bindings,
+                slot_types,
+                &path,
+            )
         } else if kind.category == Category::SubTree {
             Box::new(SubTreeNode)
         } else {
@@ -869,7 +993,9 @@ impl<'a> Builder<'a> {
             match (kind.factory)(&mut cfg) {
                 Ok(b) => b,
                 Err(e) => {
-                    self.diags.push(Diagnostic::new(location, format!("`{}`: {e}", kind.name)).at_node(&path));
+                    self.diags.push(
+                        Diagnostic::new(location, format!("`{}`: {e}", kind.name)).at_node(&path),
+                    );
                     return None;
                 }
             }
@@ -890,12 +1016,24 @@ impl<'a> Builder<'a> {
     ) -> Box<dyn crate::node::Behavior> {
         let mut outputs = Vec::new();
         for (port, value, loc) in &d.outputs {
-            let Some(i) = kind.ports.iter().position(|p| p.name == port && p.direction.writes()) else {
-                let outs: Vec<&str> = kind.ports.iter().filter(|p| p.direction.writes()).map(|p| p.name).collect();
+            let Some(i) = kind
+                .ports
+                .iter()
+                .position(|p| p.name == port && p.direction.writes())
+            else {
+                let outs: Vec<&str> = kind
+                    .ports
+                    .iter()
+                    .filter(|p| p.direction.writes())
+                    .map(|p| p.name)
+                    .collect();
                 self.diags.push(
-                    Diagnostic::new(loc.clone(), format!("`{}` has no output port `{port}`", kind.name))
-                        .at_node(path)
-                        .suggest(did_you_mean(port, outs)),
+                    Diagnostic::new(
+                        loc.clone(),
+                        format!("`{}` has no output port `{port}`", kind.name),
+                    )
+                    .at_node(path)
+                    .suggest(did_you_mean(port, outs)),
                 );
                 continue;
             };
@@ -919,14 +1057,21 @@ impl<'a> Builder<'a> {
 }
 
 /// Converts a literal to a type; an unquoted scalar that fails may still be the text it reads.
-fn convert(ty: &TypeInfo, value: &serde_json::Value, plain: bool) -> Result<Box<dyn Value>, String> {
+fn convert(
+    ty: &TypeInfo,
+    value: &serde_json::Value,
+    plain: bool,
+) -> Result<Box<dyn Value>, String> {
     match (ty.parse)(value) {
         Ok(v) => Ok(v),
         Err(e) => {
-            if plain && !value.is_string() && !value.is_array() && !value.is_object() {
-                if let Ok(v) = (ty.parse)(&serde_json::Value::String(json_to_display(value))) {
-                    return Ok(v);
-                }
+            if plain
+                && !value.is_string()
+                && !value.is_array()
+                && !value.is_object()
+                && let Ok(v) = (ty.parse)(&serde_json::Value::String(json_to_display(value)))
+            {
+                return Ok(v);
             }
             Err(e)
         }

@@ -82,7 +82,10 @@ impl<'a> TickCtx<'a> {
     pub fn get_ref<'s, T: PortValue>(&'s self, port: &'s Input<T>) -> Result<&'s T, NodeError> {
         match &port.binding {
             Binding::Literal(v) => v.as_any().downcast_ref::<T>().ok_or_else(|| {
-                NodeError::failed(format!("literal of port `{}` has the wrong type", port.name))
+                NodeError::failed(format!(
+                    "literal of port `{}` has the wrong type",
+                    port.name
+                ))
             }),
             Binding::Slot(s) => self.bb.get_as::<T>(*s).map_err(|source| NodeError::Input {
                 port: port.name.to_string(),
@@ -110,7 +113,14 @@ impl<'a> TickCtx<'a> {
     pub fn set<T: PortValue>(&mut self, port: &Output<T>, value: T) {
         if let Some(slot) = port.slot {
             self.bb.set_as(slot, value);
-            notify_write(self.observers, self.info, self.now, Some(self.current), self.bb, slot);
+            notify_write(
+                self.observers,
+                self.info,
+                self.now,
+                Some(self.current),
+                self.bb,
+                slot,
+            );
         }
     }
 
@@ -118,13 +128,27 @@ impl<'a> TickCtx<'a> {
     pub fn set_value(&mut self, port: &AnyOutput, value: Box<dyn Value>) {
         if let Some(slot) = port.slot {
             self.bb.set_boxed(slot, value);
-            notify_write(self.observers, self.info, self.now, Some(self.current), self.bb, slot);
+            notify_write(
+                self.observers,
+                self.info,
+                self.now,
+                Some(self.current),
+                self.bb,
+                slot,
+            );
         }
     }
 
     pub(crate) fn set_slot(&mut self, slot: SlotId, value: Box<dyn Value>) {
         self.bb.set_boxed(slot, value);
-        notify_write(self.observers, self.info, self.now, Some(self.current), self.bb, slot);
+        notify_write(
+            self.observers,
+            self.info,
+            self.now,
+            Some(self.current),
+            self.bb,
+            slot,
+        );
     }
 
     /// Read access to the blackboard (expressions, `Switch`).

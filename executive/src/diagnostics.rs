@@ -112,7 +112,8 @@ impl Diagnostics {
     /// Sorts by location and drops exact duplicates (a subtree used twice reports once).
     pub fn sort_dedup(&mut self) {
         self.0.sort_by(|a, b| a.location.cmp(&b.location));
-        self.0.dedup_by(|a, b| a.location == b.location && a.message == b.message);
+        self.0
+            .dedup_by(|a, b| a.location == b.location && a.message == b.message);
     }
 }
 
@@ -129,7 +130,10 @@ impl fmt::Display for Diagnostics {
 }
 
 /// `did you mean `x`?` for the candidate closest to `word`, when one is close enough.
-pub fn did_you_mean<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<String> {
+pub fn did_you_mean<'a>(
+    word: &str,
+    candidates: impl IntoIterator<Item = &'a str>,
+) -> Option<String> {
     let lower = word.to_ascii_lowercase();
     let mut best: Option<(f64, &str)> = None;
     for c in candidates {

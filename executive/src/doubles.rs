@@ -16,8 +16,8 @@
 use crate::blackboard::SlotId;
 use crate::context::TickCtx;
 use crate::diagnostics::{Diagnostic, Diagnostics, Location};
-use crate::nodes::timer::Timer;
 use crate::node::{Behavior, HaltResult, Node};
+use crate::nodes::timer::Timer;
 use crate::status::Status;
 use crate::value::Value;
 use crate::yaml::{Sources, node_to_json};
@@ -111,7 +111,9 @@ pub fn parse_doubles(name: &str, text: &str) -> Result<Vec<Double>, Diagnostics>
     for item in list.iter() {
         let loc = sources.location(item.span());
         let Some(map) = item.as_mapping() else {
-            diags.push(Diagnostic::new(loc, "a double is a mapping").expected("`match:` and `statuses:`"));
+            diags.push(
+                Diagnostic::new(loc, "a double is a mapping").expected("`match:` and `statuses:`"),
+            );
             continue;
         };
         let mut d = Double {
@@ -178,7 +180,11 @@ pub fn parse_doubles(name: &str, text: &str) -> Result<Vec<Double>, Diagnostics>
         }
         out.push(d);
     }
-    if diags.is_empty() { Ok(out) } else { Err(diags) }
+    if diags.is_empty() {
+        Ok(out)
+    } else {
+        Err(diags)
+    }
 }
 
 /// Glob over path segments: `*` and `?` within a segment, `**` for any number of segments. A
@@ -251,7 +257,8 @@ impl Behavior for Scripted {
         if status == Status::Running {
             // A scripted Running holds the node running for one more delay.
             self.runs += 1;
-            self.timer.arm(ctx, self.delay.max(Duration::from_millis(1)));
+            self.timer
+                .arm(ctx, self.delay.max(Duration::from_millis(1)));
             return Status::Running;
         }
         self.runs += 1;

@@ -78,10 +78,7 @@ pub struct Expr {
 impl Expr {
     /// Parses `text`; names stay unresolved until [`Expr::resolve`].
     pub fn parse(text: &str) -> Result<Expr, ParseError> {
-        let mut p = Parser {
-            src: text,
-            pos: 0,
-        };
+        let mut p = Parser { src: text, pos: 0 };
         let ast = p.or()?;
         p.skip_ws();
         if p.pos < text.len() {
@@ -474,7 +471,11 @@ mod tests {
         assert_eq!(check("!(count >= 3) || {battery} * 2 == 1"), Ok(true));
         assert_eq!(check("count + 1 == 4"), Ok(true));
         assert_eq!(check("-battery < 0"), Ok(true));
-        assert!(check("battery + 1").unwrap_err().contains("not to true or false"));
+        assert!(
+            check("battery + 1")
+                .unwrap_err()
+                .contains("not to true or false")
+        );
         assert!(check("mode > 1").is_err());
     }
 

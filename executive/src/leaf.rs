@@ -57,7 +57,11 @@ where
 pub trait AsyncAction: Send + 'static {
     /// Starts one run. The future returns Success or Failure; outputs are written through
     /// `handle` (from inside the future) or `ctx` (here).
-    fn start(&mut self, ctx: &mut TickCtx<'_>, handle: ActionHandle) -> Result<ActionFuture, NodeError>;
+    fn start(
+        &mut self,
+        ctx: &mut TickCtx<'_>,
+        handle: ActionHandle,
+    ) -> Result<ActionFuture, NodeError>;
 
     /// Longest time a halted run may spend cleaning up before it is dropped.
     fn halt_bound(&self) -> Duration {
@@ -70,8 +74,11 @@ pub trait AsyncAction: Send + 'static {
 #[derive(Clone, Debug)]
 pub struct ActionHandle {
     halt: Arc<HaltState>,
-    outbox: Arc<Mutex<Vec<(crate::blackboard::SlotId, Box<dyn Value>)>>>,
+    outbox: Outbox,
 }
+
+/// Outputs written from inside a future, applied to the blackboard at the next tick.
+type Outbox = Arc<Mutex<Vec<(crate::blackboard::SlotId, Box<dyn Value>)>>>;
 
 #[derive(Debug, Default)]
 struct HaltState {
@@ -115,7 +122,13 @@ impl ActionHandle {
 
     fn request_halt(&self) {
         self.halt.requested.store(true, Ordering::Release);
-        if let Some(w) = self.halt.waker.lock().unwrap_or_else(|e| e.into_inner()).take() {
+        if let Some(w) = self
+            .halt
+            .waker
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .take()
+        {
             w.wake();
         }
     }

@@ -52,7 +52,9 @@ pub use leaf::{ActionHandle, AsyncAction, Condition, Halted, SyncAction};
 pub use node::{Behavior, Deferred, HaltResult, Node, halt_all, halt_all_but, tick_child};
 pub use nodes::SUBTREE;
 pub use observer::{ConsoleObserver, Notice, Observer, Recorded, Recorder, Transition, Write};
-pub use ports::{AnyInput, AnyOutput, Binding, Direction, Input, NodeConfig, Output, PortKind, PortSpec};
+pub use ports::{
+    AnyInput, AnyOutput, Binding, Direction, Input, NodeConfig, Output, PortKind, PortSpec,
+};
 pub use registry::{Children, DuplicateKind, Factory, KindBuilder, NodeKind, Registry};
 pub use runner::{RunOptions, RunOutcome, run};
 pub use status::Status;

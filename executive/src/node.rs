@@ -204,7 +204,12 @@ pub struct Deferred(Option<Status>);
 impl Deferred {
     /// Halts the running children and returns `outcome`, or Running if their cleanup must be
     /// awaited first (then `outcome` comes on the next tick from [`Deferred::take`]).
-    pub fn finish(&mut self, outcome: Status, children: &mut [Node], ctx: &mut TickCtx<'_>) -> Status {
+    pub fn finish(
+        &mut self,
+        outcome: Status,
+        children: &mut [Node],
+        ctx: &mut TickCtx<'_>,
+    ) -> Status {
         halt_all(children, ctx);
         if ctx.yielding() {
             self.0 = Some(outcome);

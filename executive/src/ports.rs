@@ -80,7 +80,12 @@ pub struct PortSpec {
 }
 
 impl PortSpec {
-    fn new(name: &'static str, direction: Direction, ty: TypeInfo, description: &'static str) -> Self {
+    fn new(
+        name: &'static str,
+        direction: Direction,
+        ty: TypeInfo,
+        description: &'static str,
+    ) -> Self {
         PortSpec {
             name,
             direction,

@@ -80,13 +80,18 @@ impl std::fmt::Debug for NodeKind {
         f.debug_struct("NodeKind")
             .field("name", &self.name)
             .field("category", &self.category)
-            .field("ports", &self.ports.iter().map(|p| p.name).collect::<Vec<_>>())
+            .field(
+                "ports",
+                &self.ports.iter().map(|p| p.name).collect::<Vec<_>>(),
+            )
             .finish()
     }
 }
 
 impl NodeKind {
-    /// Starts a kind declaration.
+    /// Starts a kind declaration (finished by the builder's `behavior`, `condition`,
+    /// `sync_action` or `async_action`).
+    #[allow(clippy::new_ret_no_self)]
     pub fn new(name: &str, category: Category, description: &'static str) -> KindBuilder {
         let children = match category {
             Category::Action | Category::Condition => Children::None,

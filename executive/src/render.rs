@@ -38,7 +38,12 @@ pub fn render(info: &TreeInfo, format: Format) -> String {
                     label.push_str("\\n");
                     label.push_str(&escape(&n.ports));
                 }
-                let _ = writeln!(out, "  n{} [label=\"{}\", shape={shape}];", n.id.index(), escape_keep_newline(&label));
+                let _ = writeln!(
+                    out,
+                    "  n{} [label=\"{}\", shape={shape}];",
+                    n.id.index(),
+                    escape_keep_newline(&label)
+                );
                 if let Some(p) = n.parent {
                     let _ = writeln!(out, "  n{} -> n{};", p.index(), n.id.index());
                 }

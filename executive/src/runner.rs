@@ -42,7 +42,11 @@ pub enum RunOutcome {
 /// when a loop asked for the next tick, or `max_tick_period` after the previous tick, whichever
 /// comes first. After a tick that halted an action whose cleanup continues, the runner awaits
 /// that cleanup before the next tick.
-pub async fn run<S: Future<Output = ()>>(tree: &mut Tree, opts: &RunOptions, stop: S) -> RunOutcome {
+pub async fn run<S: Future<Output = ()>>(
+    tree: &mut Tree,
+    opts: &RunOptions,
+    stop: S,
+) -> RunOutcome {
     tokio::pin!(stop);
     let clock = tree.clock().clone();
     let wake = tree.wake.clone();

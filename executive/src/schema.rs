@@ -14,7 +14,10 @@ pub fn schema(registry: &Registry) -> Value {
     for kind in registry.kinds() {
         let name = kind.name.to_string();
         let mut props = Map::new();
-        props.insert("name".into(), json!({"type": "string", "description": "A name for logs and node paths"}));
+        props.insert(
+            "name".into(),
+            json!({"type": "string", "description": "A name for logs and node paths"}),
+        );
         for g in ["_skip_if", "_success_if", "_failure_if", "_while"] {
             props.insert(g.into(), json!({"type": "string", "description": "Pre-condition expression over blackboard keys"}));
         }
@@ -33,7 +36,12 @@ pub fn schema(registry: &Registry) -> Value {
                 json!({"anyOf": [{"$ref": "#/definitions/key_ref"}, literal]})
             };
             let mut v = value.as_object().cloned().unwrap_or_default();
-            let mut doc = format!("{} ({}, {})", p.description, p.direction.as_str(), p.ty.name);
+            let mut doc = format!(
+                "{} ({}, {})",
+                p.description,
+                p.direction.as_str(),
+                p.ty.name
+            );
             if let Some(d) = &p.default {
                 doc.push_str(&format!("; default {d}"));
             }
@@ -80,8 +88,14 @@ pub fn schema(registry: &Registry) -> Value {
                 bare.push(name.clone());
             }
         }
-        defs.insert(format!("kind_{name}"), json!({"description": kind.description, "anyOf": forms}));
-        kinds.insert(name.clone(), json!({"$ref": format!("#/definitions/kind_{name}"), "description": kind.description}));
+        defs.insert(
+            format!("kind_{name}"),
+            json!({"description": kind.description, "anyOf": forms}),
+        );
+        kinds.insert(
+            name.clone(),
+            json!({"$ref": format!("#/definitions/kind_{name}"), "description": kind.description}),
+        );
     }
     defs.insert(
         "key_ref".into(),

@@ -245,14 +245,18 @@ impl Tree {
         }
         let mut pending = std::mem::take(&mut self.halts);
         let clock = self.clock.clone();
-        let mut timers: Vec<Sleep> = pending.iter().map(|p| clock.sleep_until(p.deadline)).collect();
+        let mut timers: Vec<Sleep> = pending
+            .iter()
+            .map(|p| clock.sleep_until(p.deadline))
+            .collect();
         let mut ended: Vec<(NodeId, Duration, Option<Duration>)> = Vec::new();
         std::future::poll_fn(|cx| {
             let mut i = 0;
             while i < pending.len() {
                 let done = pending[i].future.as_mut().poll(cx).is_ready();
                 let now = clock.now();
-                let late = !done && (now >= pending[i].deadline || timers[i].as_mut().poll(cx).is_ready());
+                let late =
+                    !done && (now >= pending[i].deadline || timers[i].as_mut().poll(cx).is_ready());
                 if done || late {
                     let p = pending.swap_remove(i);
                     drop(timers.swap_remove(i));
@@ -261,13 +265,21 @@ impl Tree {
                     i += 1;
                 }
             }
-            if pending.is_empty() { Poll::Ready(()) } else { Poll::Pending }
+            if pending.is_empty() {
+                Poll::Ready(())
+            } else {
+                Poll::Pending
+            }
         })
         .await;
         for (node, time, late) in ended {
             let info = self.info.node(node);
             if let Some(bound) = late {
-                self.observers.notice(&Notice::HaltTimeout { time, node: info, bound });
+                self.observers.notice(&Notice::HaltTimeout {
+                    time,
+                    node: info,
+                    bound,
+                });
             }
             self.observers.transition(&Transition {
                 time,

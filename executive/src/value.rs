@@ -166,7 +166,6 @@ fn default_schema<T: 'static>() -> serde_json::Value {
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -175,7 +174,10 @@ mod tests {
     fn literal_conversion_reports_the_expected_type() {
         let info = TypeInfo::of::<[f64; 3]>();
         let ok = (info.parse)(&serde_json::json!([0.5, -0.3, 0.9])).unwrap();
-        assert_eq!(ok.as_any().downcast_ref::<[f64; 3]>(), Some(&[0.5, -0.3, 0.9]));
+        assert_eq!(
+            ok.as_any().downcast_ref::<[f64; 3]>(),
+            Some(&[0.5, -0.3, 0.9])
+        );
         let err = (info.parse)(&serde_json::json!([0.5, "x", 0.9])).unwrap_err();
         assert!(err.contains("expected f64"), "{err}");
     }

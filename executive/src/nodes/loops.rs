@@ -28,12 +28,12 @@ impl Loop {
         stop_on: Status,
     ) -> Result<Loop, BuildError> {
         let limit: Input<i64> = cfg.input(port)?;
-        if let Some(&n) = limit.literal() {
-            if n < -1 {
-                return Err(BuildError::Invalid(format!(
-                    "`{port}: {n}`: use a count of 0 or more, or -1 for no limit"
-                )));
-            }
+        if let Some(&n) = limit.literal()
+            && n < -1
+        {
+            return Err(BuildError::Invalid(format!(
+                "`{port}: {n}`: use a count of 0 or more, or -1 for no limit"
+            )));
         }
         Ok(Loop {
             limit,

@@ -139,7 +139,11 @@ pub(crate) fn register_builtins(r: &mut Registry) {
             "Runs the child whose entry in `cases` equals `variable`; the last child is the \
              default. Children: one per case, then the default.",
         )
-        .port(PortSpec::any("variable", Direction::In, "The value to match"))
+        .port(PortSpec::any(
+            "variable",
+            Direction::In,
+            "The value to match",
+        ))
         .port(
             PortSpec::input::<Vec<serde_json::Value>>("cases", "Values to match, in child order")
                 .literal_only(),
@@ -220,19 +224,18 @@ pub(crate) fn register_builtins(r: &mut Registry) {
     );
     add(
         r,
-        NodeKind::new(
-            "Delay",
-            Decorator,
-            "Waits delay_msec, then runs the child.",
-        )
-        .port(PortSpec::input::<u64>("delay_msec", "Delay in milliseconds"))
-        .behavior(|cfg| {
-            Ok(timing::Delay {
-                delay_msec: cfg.input("delay_msec")?,
-                timer: Timer::default(),
-                waited: false,
-            })
-        }),
+        NodeKind::new("Delay", Decorator, "Waits delay_msec, then runs the child.")
+            .port(PortSpec::input::<u64>(
+                "delay_msec",
+                "Delay in milliseconds",
+            ))
+            .behavior(|cfg| {
+                Ok(timing::Delay {
+                    delay_msec: cfg.input("delay_msec")?,
+                    timer: Timer::default(),
+                    waited: false,
+                })
+            }),
     );
     add(
         r,

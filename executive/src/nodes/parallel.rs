@@ -30,13 +30,13 @@ impl Parallel {
             deferred: Deferred::default(),
         };
         for port in [&p.success_count, &p.failure_count] {
-            if let Some(&v) = port.literal() {
-                if threshold(v, n).is_none() {
-                    return Err(BuildError::Invalid(format!(
-                        "`{}: {v}` does not fit {n} children (use 1..={n} or -1..=-{n})",
-                        port.name
-                    )));
-                }
+            if let Some(&v) = port.literal()
+                && threshold(v, n).is_none()
+            {
+                return Err(BuildError::Invalid(format!(
+                    "`{}: {v}` does not fit {n} children (use 1..={n} or -1..=-{n})",
+                    port.name
+                )));
             }
         }
         Ok(p)
@@ -61,14 +61,16 @@ impl Behavior for Parallel {
             }),
             Err(e) => Err(e),
         };
-        let (need_success, need_failure) =
-            match (read(&self.success_count, ctx), read(&self.failure_count, ctx)) {
-                (Ok(s), Ok(f)) => (s, f),
-                (Err(e), _) | (_, Err(e)) => {
-                    ctx.report(&e);
-                    return self.finish(Status::Failure, children, ctx);
-                }
-            };
+        let (need_success, need_failure) = match (
+            read(&self.success_count, ctx),
+            read(&self.failure_count, ctx),
+        ) {
+            (Ok(s), Ok(f)) => (s, f),
+            (Err(e), _) | (_, Err(e)) => {
+                ctx.report(&e);
+                return self.finish(Status::Failure, children, ctx);
+            }
+        };
         for i in 0..n {
             if self.done[i] != Status::Idle {
                 continue;
@@ -80,8 +82,11 @@ impl Behavior for Parallel {
                 self.done[i] = s;
             }
             let count = |st: Status| self.done.iter().filter(|&&d| d == st).count();
-            let (succeeded, failed, skipped) =
-                (count(Status::Success), count(Status::Failure), count(Status::Skipped));
+            let (succeeded, failed, skipped) = (
+                count(Status::Success),
+                count(Status::Failure),
+                count(Status::Skipped),
+            );
             if skipped == n {
                 return self.finish(Status::Skipped, children, ctx);
             }

@@ -117,12 +117,15 @@ impl Document {
     }
 
     /// The tree `rosie run` starts: `main:`, else the tree named `main`, else the only tree.
-    pub fn main_tree(&self) -> Result<&TreeDef, Diagnostic> {
+    pub fn main_tree(&self) -> Result<&TreeDef, Box<Diagnostic>> {
         if let Some((name, loc)) = &self.main {
             return self.tree(name).ok_or_else(|| {
-                Diagnostic::new(loc.clone(), format!("`main: {name}` names no tree"))
-                    .expected("the name of a tree under `trees:`")
-                    .suggest(did_you_mean(name, self.trees.iter().map(|t| t.name.as_str())))
+                let names = self.trees.iter().map(|t| t.name.as_str());
+                Box::new(
+                    Diagnostic::new(loc.clone(), format!("`main: {name}` names no tree"))
+                        .expected("the name of a tree under `trees:`")
+                        .suggest(did_you_mean(name, names)),
+                )
             });
         }
         if let Some(t) = self.tree("main") {
@@ -130,15 +133,17 @@ impl Document {
         }
         match self.trees.as_slice() {
             [only] => Ok(only),
-            _ => Err(Diagnostic::new(
-                Location {
-                    file: self.path.as_str().into(),
-                    line: 1,
-                    column: 1,
-                },
-                "no main tree: the file has no `main:` and no tree named `main`",
-            )
-            .expected("`main: <tree name>` at the top of the file")),
+            _ => Err(Box::new(
+                Diagnostic::new(
+                    Location {
+                        file: self.path.as_str().into(),
+                        line: 1,
+                        column: 1,
+                    },
+                    "no main tree: the file has no `main:` and no tree named `main`",
+                )
+                .expected("`main: <tree name>` at the top of the file"),
+            )),
         }
     }
 }
@@ -192,7 +197,8 @@ impl Loader {
                     line: 1,
                     column: 1,
                 });
-                self.diags.push(Diagnostic::new(loc, format!("cannot read `{name}`: {e}")));
+                self.diags
+                    .push(Diagnostic::new(loc, format!("cannot read `{name}`: {e}")));
             }
         }
     }
@@ -229,7 +235,9 @@ impl Loader {
             match key.as_str() {
                 "include" => self.includes(value, dir),
                 "main" => match value.as_scalar() {
-                    Some(s) if top => self.doc.main = Some((s.as_str().to_string(), self.loc(value))),
+                    Some(s) if top => {
+                        self.doc.main = Some((s.as_str().to_string(), self.loc(value)))
+                    }
                     Some(_) => {}
                     None => {
                         let d = self.error(value, "`main` must be a tree name");
@@ -321,7 +329,8 @@ impl Loader {
                     Some(m) => {
                         for (k, v) in m.iter() {
                             let loc = self.loc(v);
-                            tree.blackboard.push((k.as_str().to_string(), loc, node_to_json(v)));
+                            tree.blackboard
+                                .push((k.as_str().to_string(), loc, node_to_json(v)));
                         }
                     }
                     None => {
@@ -382,7 +391,10 @@ impl Loader {
                         format!(
                             "a node is a mapping with one key, its kind; this one has {} ({})",
                             keys.len(),
-                            keys.iter().map(|k| format!("`{k}`")).collect::<Vec<_>>().join(", ")
+                            keys.iter()
+                                .map(|k| format!("`{k}`"))
+                                .collect::<Vec<_>>()
+                                .join(", ")
                         ),
                     )
                     .expected("`Kind: { port: value, ... }`")
@@ -462,7 +474,10 @@ impl Loader {
                 let d = self
                     .error(
                         other,
-                        format!("`{}` is followed by a value that is not a node body", def.kind),
+                        format!(
+                            "`{}` is followed by a value that is not a node body",
+                            def.kind
+                        ),
                     )
                     .expected("a mapping of ports, or a list of children");
                 self.diags.push(d);
@@ -475,19 +490,19 @@ impl Loader {
 fn attr_value(node: &Node) -> AttrValue {
     if let Node::Scalar(s) = node {
         let t = s.as_str().trim();
-        if let Some(inner) = t.strip_prefix('{').and_then(|r| r.strip_suffix('}')) {
-            if is_key(inner) {
-                return AttrValue::Ref(inner.to_string());
-            }
+        if let Some(inner) = t.strip_prefix('{').and_then(|r| r.strip_suffix('}'))
+            && is_key(inner)
+        {
+            return AttrValue::Ref(inner.to_string());
         }
     }
-    if let Node::Mapping(m) = node {
-        if m.len() == 1 {
-            let (k, v) = m.iter().next().expect("one entry");
-            let empty = matches!(v, Node::Scalar(s) if s.may_coerce() && s.as_str().is_empty());
-            if empty && is_key(k.as_str()) {
-                return AttrValue::Ref(k.as_str().to_string());
-            }
+    if let Node::Mapping(m) = node
+        && m.len() == 1
+    {
+        let (k, v) = m.iter().next().expect("one entry");
+        let empty = matches!(v, Node::Scalar(s) if s.may_coerce() && s.as_str().is_empty());
+        if empty && is_key(k.as_str()) {
+            return AttrValue::Ref(k.as_str().to_string());
         }
     }
     AttrValue::Literal {
@@ -514,7 +529,10 @@ fn yaml_error(sources: &Sources, source: usize, e: &marked_yaml::LoadError) -> D
     let (loc, msg) = match e {
         E::TopLevelMustBeMapping(m) => (at(m), "a tree file is a mapping".to_string()),
         E::TopLevelMustBeSequence(m) => (at(m), "expected a list".to_string()),
-        E::UnexpectedAnchor(m) => (at(m), "YAML anchors and aliases are not supported".to_string()),
+        E::UnexpectedAnchor(m) => (
+            at(m),
+            "YAML anchors and aliases are not supported".to_string(),
+        ),
         E::MappingKeyMustBeScalar(m) => (at(m), "mapping keys must be plain text".to_string()),
         E::UnexpectedTag(m) => (at(m), "YAML tags (`!tag`) are not supported".to_string()),
         E::ScanError(m, err) => {

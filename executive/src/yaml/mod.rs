@@ -40,7 +40,11 @@ impl Sources {
                 column: m.column(),
             },
             None => Location {
-                file: self.files.first().cloned().unwrap_or_else(|| "<unknown>".into()),
+                file: self
+                    .files
+                    .first()
+                    .cloned()
+                    .unwrap_or_else(|| "<unknown>".into()),
                 line: 1,
                 column: 1,
             },

@@ -22,7 +22,9 @@ fn literals_and_references_flow_through_ports() {
         .events()
         .into_iter()
         .filter_map(|e| match e {
-            Recorded::Write { key, value, node, .. } => {
+            Recorded::Write {
+                key, value, node, ..
+            } => {
                 assert!(node.is_some());
                 Some((key, value))
             }
@@ -97,7 +99,10 @@ fn autoremap_shares_every_unlisted_key_with_the_caller() {
     let mut t = w.tree(yaml, manual());
     assert_eq!(t.tick(), Status::Success);
     let bb = t.blackboard();
-    assert_eq!(bb.get_as::<f64>(bb.find("main", "final").unwrap()), Ok(&8.0));
+    assert_eq!(
+        bb.get_as::<f64>(bb.find("main", "final").unwrap()),
+        Ok(&8.0)
+    );
 }
 
 #[test]
@@ -106,7 +111,10 @@ fn inputs_from_outside_are_typed() {
     let yaml = "trees:\n  main:\n    blackboard: { x: 1.0 }\n    root:\n      Double: { value: \"{x}\", out: \"{y}\" }\n";
     let mut t = w.tree(yaml, manual());
     assert_eq!(t.set("x", 5.0), Ok(()));
-    assert!(matches!(t.set("x", "text".to_string()), Err(SetError::Type { .. })));
+    assert!(matches!(
+        t.set("x", "text".to_string()),
+        Err(SetError::Type { .. })
+    ));
     assert!(matches!(t.set("nope", 1.0), Err(SetError::NoKey { .. })));
     t.tick();
     let bb = t.blackboard();
@@ -140,5 +148,8 @@ fn a_node_error_fails_the_node_and_reaches_the_observers() {
             _ => None,
         })
         .collect();
-    assert_eq!(messages, ["input `value`: blackboard key `x` has no value yet"]);
+    assert_eq!(
+        messages,
+        ["input `value`: blackboard key `x` has no value yet"]
+    );
 }

@@ -58,7 +58,11 @@ fn fallback_stops_at_the_first_success() {
     );
     assert_eq!(s, [Success]);
     assert_eq!(log, ["tick a", "tick b"]);
-    let (s, _) = ticks(&World::new(), "Fallback:\n  - AlwaysFailure\n  - AlwaysFailure", 1);
+    let (s, _) = ticks(
+        &World::new(),
+        "Fallback:\n  - AlwaysFailure\n  - AlwaysFailure",
+        1,
+    );
     assert_eq!(s, [Failure]);
 }
 
@@ -71,7 +75,17 @@ fn reactive_sequence_rechecks_earlier_children_every_tick() {
         3,
     );
     assert_eq!(s, [Running; 3]);
-    assert_eq!(log, ["tick check", "tick act", "tick check", "tick act", "tick check", "tick act"]);
+    assert_eq!(
+        log,
+        [
+            "tick check",
+            "tick act",
+            "tick check",
+            "tick act",
+            "tick check",
+            "tick act"
+        ]
+    );
 }
 
 #[test]
@@ -79,13 +93,18 @@ fn reactive_fallback_halts_the_running_child_when_an_earlier_one_succeeds() {
     let w = World::with_gates(&["done"]);
     w.gate("done", false);
     let mut tree = w.tree(
-        &main_tree("ReactiveFallback:\n  - Gate: { id: done }\n  - Count: { id: act, result: running }"),
+        &main_tree(
+            "ReactiveFallback:\n  - Gate: { id: done }\n  - Count: { id: act, result: running }",
+        ),
         Arc::new(ManualClock::new()),
     );
     assert_eq!(tree.tick(), Running);
     w.gate("done", true);
     assert_eq!(tree.tick(), Success);
-    assert_eq!(tree.status_of(NodeId::clone(&tree.info().nodes()[2].id)), Status::Idle);
+    assert_eq!(
+        tree.status_of(NodeId::clone(&tree.info().nodes()[2].id)),
+        Status::Idle
+    );
     assert_eq!(w.log.events(), ["tick act"]);
 }
 
@@ -106,7 +125,9 @@ fn parallel_thresholds() {
             .enumerate()
             .map(|(i, r)| format!("    - Count: {{ id: c{i}, result: {r} }}\n"))
             .collect();
-        let root = format!("Parallel:\n  success_count: {sc}\n  failure_count: {fc}\n  children:\n{children}");
+        let root = format!(
+            "Parallel:\n  success_count: {sc}\n  failure_count: {fc}\n  children:\n{children}"
+        );
         let (s, _) = ticks(&World::new(), &root, 1);
         assert_eq!(s[0], expected, "{sc} {fc} {results:?}");
     }
@@ -127,9 +148,14 @@ fn parallel_does_not_retick_finished_children() {
 #[test]
 fn parallel_rejects_a_threshold_it_can_never_reach() {
     let w = World::new();
-    let p = w.problems(&main_tree("Parallel:\n  success_count: 3\n  children: [AlwaysSuccess, AlwaysSuccess]"));
+    let p = w.problems(&main_tree(
+        "Parallel:\n  success_count: 3\n  children: [AlwaysSuccess, AlwaysSuccess]",
+    ));
     assert_eq!(p.len(), 1, "{p:?}");
-    assert!(p[0].contains("`success_count: 3` does not fit 2 children"), "{p:?}");
+    assert!(
+        p[0].contains("`success_count: 3` does not fit 2 children"),
+        "{p:?}"
+    );
 }
 
 #[test]
@@ -142,7 +168,11 @@ fn if_then_else_picks_a_branch_once() {
     );
     assert_eq!(s, [Success]);
     assert_eq!(log, ["tick cond", "tick else"]);
-    let (s, _) = ticks(&World::new(), "IfThenElse:\n  - AlwaysFailure\n  - AlwaysSuccess", 1);
+    let (s, _) = ticks(
+        &World::new(),
+        "IfThenElse:\n  - AlwaysFailure\n  - AlwaysSuccess",
+        1,
+    );
     assert_eq!(s, [Failure]);
     let w = World::new();
     let (s, log) = ticks(
@@ -173,7 +203,11 @@ fn while_do_else_switches_branch_when_the_condition_changes() {
 
 #[test]
 fn switch_runs_the_matching_case_or_the_default() {
-    for (mode, expected) in [("pick", "tick p"), ("drop", "tick d"), ("other", "tick default")] {
+    for (mode, expected) in [
+        ("pick", "tick p"),
+        ("drop", "tick d"),
+        ("other", "tick default"),
+    ] {
         let w = World::new();
         let yaml = format!(
             "trees:\n  main:\n    blackboard: {{ mode: {mode} }}\n    root:\n      Switch:\n        variable: \"{{mode}}\"\n        cases: [pick, drop]\n        children:\n          - Count: {{ id: p }}\n          - Count: {{ id: d }}\n          - Count: {{ id: default }}\n"
@@ -185,7 +219,10 @@ fn switch_runs_the_matching_case_or_the_default() {
     let p = World::new().problems(&main_tree(
         "Switch:\n  variable: 1\n  cases: [1, 2]\n  children: [AlwaysSuccess, AlwaysSuccess]",
     ));
-    assert!(p[0].contains("Switch with 2 cases needs 3 children"), "{p:?}");
+    assert!(
+        p[0].contains("Switch with 2 cases needs 3 children"),
+        "{p:?}"
+    );
 }
 
 #[test]

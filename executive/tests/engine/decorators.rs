@@ -1,10 +1,10 @@
 //! The decorators, including exact loop counts and time on the clock.
 
 use crate::harness::*;
+use Status::{Failure, Running, Skipped, Success};
 use rosie_executive::*;
 use std::sync::Arc;
 use std::time::Duration;
-use Status::{Failure, Running, Skipped, Success};
 
 fn tree(w: &World, root: &str) -> (Tree, ManualClock) {
     let clock = ManualClock::new();
@@ -37,7 +37,10 @@ fn status_mapping_decorators() {
         let (mut t, _) = tree(&World::new(), &format!("{dec}:\n  child: {child}"));
         assert_eq!(t.tick(), expected, "{dec} {child}");
     }
-    let (mut t, _) = tree(&World::new(), "Inverter:\n  child: { Count: { id: x, result: running } }");
+    let (mut t, _) = tree(
+        &World::new(),
+        "Inverter:\n  child: { Count: { id: x, result: running } }",
+    );
     assert_eq!(t.tick(), Running);
 }
 
@@ -55,7 +58,11 @@ fn retry_until_successful_counts_attempts_exactly() {
     assert_eq!(w.log.count("tick try"), 6);
 
     let w = World::new();
-    let doubles = [Double::new("**/attempt", &[Failure, Success], Duration::ZERO)];
+    let doubles = [Double::new(
+        "**/attempt",
+        &[Failure, Success],
+        Duration::ZERO,
+    )];
     let mut t = w
         .try_tree(
             &main_tree("RetryUntilSuccessful:\n  num_attempts: 5\n  child: { Count: { id: x, name: attempt } }"),
@@ -67,7 +74,10 @@ fn retry_until_successful_counts_attempts_exactly() {
     assert_eq!(until_done(&mut t, 10), [Running, Success]);
     let starts = transitions(&t, &rec)
         .iter()
-        .filter(|e| e.as_str() == "main/RetryUntilSuccessful/attempt idle->failure" || e.as_str() == "main/RetryUntilSuccessful/attempt idle->success")
+        .filter(|e| {
+            e.as_str() == "main/RetryUntilSuccessful/attempt idle->failure"
+                || e.as_str() == "main/RetryUntilSuccessful/attempt idle->success"
+        })
         .count();
     assert_eq!(starts, 2);
 }
@@ -75,24 +85,43 @@ fn retry_until_successful_counts_attempts_exactly() {
 #[test]
 fn repeat_runs_the_child_exactly_n_times_one_run_per_tick() {
     let w = World::new();
-    let (mut t, _) = tree(&w, "Repeat:\n  num_cycles: 4\n  child: { Count: { id: r } }");
+    let (mut t, _) = tree(
+        &w,
+        "Repeat:\n  num_cycles: 4\n  child: { Count: { id: r } }",
+    );
     assert_eq!(until_done(&mut t, 10), [Running, Running, Running, Success]);
     assert!(t.wants_retick() || t.status() == Success);
     assert_eq!(w.log.count("tick r"), 4);
     let w = World::new();
-    let (mut t, _) = tree(&w, "Repeat:\n  num_cycles: 4\n  child: { Count: { id: r, result: failure } }");
+    let (mut t, _) = tree(
+        &w,
+        "Repeat:\n  num_cycles: 4\n  child: { Count: { id: r, result: failure } }",
+    );
     assert_eq!(until_done(&mut t, 10), [Failure]);
     let w = World::new();
-    let (mut t, _) = tree(&w, "Repeat:\n  num_cycles: -1\n  child: { Count: { id: r } }");
-    assert_eq!(until_done(&mut t, 50).len(), 50, "an endless repeat keeps running, one run per tick");
-    let (mut t, _) = tree(&World::new(), "Repeat:\n  num_cycles: 0\n  child: { Count: { id: r } }");
+    let (mut t, _) = tree(
+        &w,
+        "Repeat:\n  num_cycles: -1\n  child: { Count: { id: r } }",
+    );
+    assert_eq!(
+        until_done(&mut t, 50).len(),
+        50,
+        "an endless repeat keeps running, one run per tick"
+    );
+    let (mut t, _) = tree(
+        &World::new(),
+        "Repeat:\n  num_cycles: 0\n  child: { Count: { id: r } }",
+    );
     assert_eq!(t.tick(), Success);
 }
 
 #[test]
 fn timeout_and_delay_and_sleep_follow_the_clock() {
     let w = World::new();
-    let (mut t, clock) = tree(&w, "Timeout:\n  msec: 100\n  child: { Count: { id: c, result: running } }");
+    let (mut t, clock) = tree(
+        &w,
+        "Timeout:\n  msec: 100\n  child: { Count: { id: c, result: running } }",
+    );
     assert_eq!(t.tick(), Running);
     clock.advance(Duration::from_millis(99));
     assert_eq!(t.tick(), Running);
@@ -101,9 +130,16 @@ fn timeout_and_delay_and_sleep_follow_the_clock() {
     assert_eq!(w.log.count("tick c"), 2);
 
     let w = World::new();
-    let (mut t, clock) = tree(&w, "Delay:\n  delay_msec: 50\n  child: { Count: { id: c } }");
+    let (mut t, clock) = tree(
+        &w,
+        "Delay:\n  delay_msec: 50\n  child: { Count: { id: c } }",
+    );
     assert_eq!(t.tick(), Running);
-    assert_eq!(clock.next_deadline(), Some(Duration::from_millis(50)), "the delay waits on the clock");
+    assert_eq!(
+        clock.next_deadline(),
+        Some(Duration::from_millis(50)),
+        "the delay waits on the clock"
+    );
     clock.advance(Duration::from_millis(50));
     assert_eq!(t.tick(), Success);
     assert_eq!(w.log.events(), ["tick c"]);
@@ -117,11 +153,17 @@ fn timeout_and_delay_and_sleep_follow_the_clock() {
 #[test]
 fn run_once_runs_once_then_skips_or_repeats() {
     let w = World::new();
-    let (mut t, _) = tree(&w, "RunOnce:\n  child: { Count: { id: once, result: failure } }");
+    let (mut t, _) = tree(
+        &w,
+        "RunOnce:\n  child: { Count: { id: once, result: failure } }",
+    );
     assert_eq!(t.tick(), Failure);
     assert_eq!(t.tick(), Skipped);
     assert_eq!(w.log.count("tick once"), 1);
-    let (mut t, _) = tree(&World::new(), "RunOnce:\n  then_skip: false\n  child: AlwaysFailure");
+    let (mut t, _) = tree(
+        &World::new(),
+        "RunOnce:\n  then_skip: false\n  child: AlwaysFailure",
+    );
     assert_eq!(t.tick(), Failure);
     assert_eq!(t.tick(), Failure);
 }

@@ -16,20 +16,46 @@ async fn doubles_script_statuses_delays_and_outputs() {
     );
     let mut tree = w.try_tree(&yaml, tokio_clock(), &doubles).unwrap();
     let start = tokio::time::Instant::now();
-    assert_eq!(run_to_end(&mut tree).await, RunOutcome::Finished(Status::Success));
-    assert_eq!(start.elapsed().as_millis(), 200, "two scripted runs of 100 ms");
-    assert!(w.log.events().is_empty(), "the real node never ran: {:?}", w.log.events());
+    assert_eq!(
+        run_to_end(&mut tree).await,
+        RunOutcome::Finished(Status::Success)
+    );
+    assert_eq!(
+        start.elapsed().as_millis(),
+        200,
+        "two scripted runs of 100 ms"
+    );
+    assert!(
+        w.log.events().is_empty(),
+        "the real node never ran: {:?}",
+        w.log.events()
+    );
     let bb = tree.blackboard();
-    assert_eq!(bb.get_as::<f64>(bb.find("main", "twice").unwrap()), Ok(&42.0));
+    assert_eq!(
+        bb.get_as::<f64>(bb.find("main", "twice").unwrap()),
+        Ok(&42.0)
+    );
     assert!(tree.info().find("main/Sequence/measure").unwrap().double);
 }
 
 #[test]
 fn a_double_that_matches_nothing_is_an_error() {
     let w = World::new();
-    let doubles = [Double::new("**/aproach", &[Status::Success], Default::default())];
+    let doubles = [Double::new(
+        "**/aproach",
+        &[Status::Success],
+        Default::default(),
+    )];
     let err = w
-        .try_tree(&main_tree("Count: { id: a, name: approach }"), tokio_clock(), &doubles)
+        .try_tree(
+            &main_tree("Count: { id: a, name: approach }"),
+            tokio_clock(),
+            &doubles,
+        )
         .unwrap_err();
-    assert!(err.to_string().contains("double `**/aproach` matches no node; did you mean `approach`?"), "{err}");
+    assert!(
+        err.to_string()
+            .contains("double `**/aproach` matches no node; did you mean `approach`?"),
+        "{err}"
+    );
 }

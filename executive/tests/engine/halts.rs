@@ -18,13 +18,28 @@ async fn parallel_that_completes_halts_running_children_and_awaits_their_cleanup
         tokio_clock(),
     );
     let rec = record(&mut tree);
-    assert_eq!(run_to_end(&mut tree).await, RunOutcome::Finished(Status::Success));
-    assert_eq!(w.log.events(), ["start a", "start b", "done a", "cleanup b", "cleaned b"]);
+    assert_eq!(
+        run_to_end(&mut tree).await,
+        RunOutcome::Finished(Status::Success)
+    );
+    assert_eq!(
+        w.log.events(),
+        ["start a", "start b", "done a", "cleanup b", "cleaned b"]
+    );
     assert_eq!(w.log.time_of("cleaned b"), 60);
     let t = transitions(&tree, &rec);
-    let b_idle = t.iter().position(|e| e == "main/Parallel/1:Work running->idle").unwrap();
-    let done = t.iter().position(|e| e == "main/Parallel running->success").unwrap();
-    assert!(b_idle < done, "b must be idle before Parallel reports: {t:?}");
+    let b_idle = t
+        .iter()
+        .position(|e| e == "main/Parallel/1:Work running->idle")
+        .unwrap();
+    let done = t
+        .iter()
+        .position(|e| e == "main/Parallel running->success")
+        .unwrap();
+    assert!(
+        b_idle < done,
+        "b must be idle before Parallel reports: {t:?}"
+    );
 }
 
 #[tokio::test(start_paused = true)]
@@ -53,11 +68,20 @@ async fn reactive_sequence_halts_running_action_before_any_other_child_starts() 
     };
     let outcome = run(&mut tree, &opts, std::future::pending()).await;
     assert_eq!(outcome, RunOutcome::Finished(Status::Success));
-    assert_eq!(w.log.events(), ["start a", "cleanup a", "cleaned a", "start b", "done b"]);
+    assert_eq!(
+        w.log.events(),
+        ["start a", "cleanup a", "cleaned a", "start b", "done b"]
+    );
     assert!(w.log.time_of("start b") >= w.log.time_of("cleaned a"));
     let t = transitions(&tree, &rec);
-    let a_idle = t.iter().position(|e| e == "main/Fallback/0:ReactiveSequence/1:Work running->idle").unwrap();
-    let b_run = t.iter().position(|e| e == "main/Fallback/1:Work idle->running").unwrap();
+    let a_idle = t
+        .iter()
+        .position(|e| e == "main/Fallback/0:ReactiveSequence/1:Work running->idle")
+        .unwrap();
+    let b_run = t
+        .iter()
+        .position(|e| e == "main/Fallback/1:Work idle->running")
+        .unwrap();
     assert!(a_idle < b_run, "{t:?}");
 }
 
@@ -73,12 +97,21 @@ async fn timeout_halts_its_child_and_waits_for_its_cleanup() {
         tokio_clock(),
     );
     let rec = record(&mut tree);
-    assert_eq!(run_to_end(&mut tree).await, RunOutcome::Finished(Status::Failure));
+    assert_eq!(
+        run_to_end(&mut tree).await,
+        RunOutcome::Finished(Status::Failure)
+    );
     assert_eq!(w.log.events(), ["start a", "cleanup a", "cleaned a"]);
     assert_eq!(w.log.time_of("cleanup a"), 50);
     let t = transitions(&tree, &rec);
-    let idle = t.iter().position(|e| e == "main/Timeout/0:Work running->idle").unwrap();
-    let fail = t.iter().position(|e| e == "main/Timeout running->failure").unwrap();
+    let idle = t
+        .iter()
+        .position(|e| e == "main/Timeout/0:Work running->idle")
+        .unwrap();
+    let fail = t
+        .iter()
+        .position(|e| e == "main/Timeout running->failure")
+        .unwrap();
     assert!(idle < fail, "{t:?}");
 }
 
@@ -114,10 +147,20 @@ async fn every_decorator_passes_a_halt_on_to_its_child() {
             max_tick_period: std::time::Duration::from_millis(10),
             max_ticks: Some(20),
         };
-        assert_eq!(run(&mut tree, &opts, std::future::pending()).await, RunOutcome::TickLimit, "{d}");
+        assert_eq!(
+            run(&mut tree, &opts, std::future::pending()).await,
+            RunOutcome::TickLimit,
+            "{d}"
+        );
         assert_eq!(w.log.events(), ["start a", "cleanup a", "cleaned a"], "{d}");
         assert_eq!(tree.status(), Status::Idle, "{d}");
-        assert!(tree.info().nodes().iter().all(|n| tree.status_of(n.id) == Status::Idle), "{d}");
+        assert!(
+            tree.info()
+                .nodes()
+                .iter()
+                .all(|n| tree.status_of(n.id) == Status::Idle),
+            "{d}"
+        );
     }
 }
 
@@ -136,12 +179,22 @@ async fn halting_a_parallel_halts_every_running_branch() {
         tokio_clock(),
     );
     let stop = tokio::time::sleep(std::time::Duration::from_millis(100));
-    assert_eq!(run(&mut tree, &RunOptions::default(), stop).await, RunOutcome::Stopped);
+    assert_eq!(
+        run(&mut tree, &RunOptions::default(), stop).await,
+        RunOutcome::Stopped
+    );
     let mut events = w.log.events();
     events.sort();
     let expected = [
-        "cleaned a", "cleaned b", "cleaned c", "cleanup a", "cleanup b", "cleanup c", "start a",
-        "start b", "start c",
+        "cleaned a",
+        "cleaned b",
+        "cleaned c",
+        "cleanup a",
+        "cleanup b",
+        "cleanup c",
+        "start a",
+        "start b",
+        "start c",
     ];
     assert_eq!(events, expected);
     assert_eq!(w.log.time_of("cleaned b"), 130);
@@ -159,7 +212,10 @@ async fn a_cleanup_that_overruns_its_bound_is_dropped_and_reported() {
         tokio_clock(),
     );
     let rec = record(&mut tree);
-    assert_eq!(run_to_end(&mut tree).await, RunOutcome::Finished(Status::Failure));
+    assert_eq!(
+        run_to_end(&mut tree).await,
+        RunOutcome::Finished(Status::Failure)
+    );
     assert_eq!(w.log.events(), ["start slow", "cleanup slow"]);
     let notices: Vec<_> = rec
         .events()
@@ -167,7 +223,9 @@ async fn a_cleanup_that_overruns_its_bound_is_dropped_and_reported() {
         .filter(|e| matches!(e, Recorded::Notice { .. }))
         .collect();
     assert_eq!(notices.len(), 1, "{notices:?}");
-    let Recorded::Notice { time, message, .. } = &notices[0] else { unreachable!() };
+    let Recorded::Notice { time, message, .. } = &notices[0] else {
+        unreachable!()
+    };
     assert_eq!(time.as_millis(), 510);
     assert!(message.contains("within 500ms"), "{message}");
 }
@@ -181,7 +239,10 @@ async fn while_condition_false_interrupts_a_running_node() {
   - Work: { id: a, ms: 1000, cleanup_ms: 5, _while: \"flag\" }
   - Count: { id: after }",
         )
-        .replace("trees:\n  main:\n", "trees:\n  main:\n    blackboard: { flag: true }\n"),
+        .replace(
+            "trees:\n  main:\n",
+            "trees:\n  main:\n    blackboard: { flag: true }\n",
+        ),
         tokio_clock(),
     );
     // Flip `flag` after 100 ms through a parallel writer would need another tree; set it between
@@ -190,5 +251,8 @@ async fn while_condition_false_interrupts_a_running_node() {
     tree.set("flag", false).unwrap();
     let outcome = run_to_end(&mut tree).await;
     assert_eq!(outcome, RunOutcome::Finished(Status::Success));
-    assert_eq!(w.log.events(), ["start a", "cleanup a", "cleaned a", "tick after"]);
+    assert_eq!(
+        w.log.events(),
+        ["start a", "cleanup a", "cleaned a", "tick after"]
+    );
 }

@@ -63,7 +63,11 @@ struct Work {
 }
 
 impl AsyncAction for Work {
-    fn start(&mut self, ctx: &mut TickCtx<'_>, handle: ActionHandle) -> Result<ActionFuture, NodeError> {
+    fn start(
+        &mut self,
+        ctx: &mut TickCtx<'_>,
+        handle: ActionHandle,
+    ) -> Result<ActionFuture, NodeError> {
         let (id, log, clock) = (self.id.clone(), self.log.clone(), self.clock.clone());
         let (ms, cleanup_ms, result) = (self.ms, self.cleanup_ms, self.result);
         let start = ctx.now();
@@ -107,63 +111,91 @@ impl World {
         let l = log.clone();
         registry
             .register(
-                NodeKind::new("Count", Category::Action, "Logs `tick id` and returns `result`.")
-                    .port(PortSpec::input::<String>("id", "Name in the log"))
-                    .port(PortSpec::input::<String>("result", "Status to return").default("success".into()).literal_only())
-                    .sync_action(move |cfg| {
-                        let id: String = cfg.literal("id")?.unwrap_or_default();
-                        let result = status_of(&cfg.literal::<String>("result")?.unwrap_or_default())?;
-                        let (log, clock) = (l.clone(), cfg.clock());
-                        Ok(move |_ctx: &mut TickCtx<'_>| {
-                            log.push(&*clock, format!("tick {id}"));
-                            Ok(result)
-                        })
-                    }),
+                NodeKind::new(
+                    "Count",
+                    Category::Action,
+                    "Logs `tick id` and returns `result`.",
+                )
+                .port(PortSpec::input::<String>("id", "Name in the log"))
+                .port(
+                    PortSpec::input::<String>("result", "Status to return")
+                        .default("success".into())
+                        .literal_only(),
+                )
+                .sync_action(move |cfg| {
+                    let id: String = cfg.literal("id")?.unwrap_or_default();
+                    let result = status_of(&cfg.literal::<String>("result")?.unwrap_or_default())?;
+                    let (log, clock) = (l.clone(), cfg.clock());
+                    Ok(move |_ctx: &mut TickCtx<'_>| {
+                        log.push(&*clock, format!("tick {id}"));
+                        Ok(result)
+                    })
+                }),
             )
             .unwrap();
         let l = log.clone();
         registry
             .register(
-                NodeKind::new("Work", Category::Action, "Works for `ms`; on halt cleans up for `cleanup_ms`.")
-                    .port(PortSpec::input::<String>("id", "Name in the log").literal_only())
-                    .port(PortSpec::input::<u64>("ms", "Duration").literal_only())
-                    .port(PortSpec::input::<u64>("cleanup_ms", "Cleanup duration").default(0.into()).literal_only())
-                    .port(PortSpec::input::<String>("result", "Status when done").default("success".into()).literal_only())
-                    .async_action(move |cfg| {
-                        Ok(Work {
-                            id: cfg.literal("id")?.unwrap_or_default(),
-                            ms: cfg.literal("ms")?.unwrap_or_default(),
-                            cleanup_ms: cfg.literal("cleanup_ms")?.unwrap_or_default(),
-                            result: status_of(&cfg.literal::<String>("result")?.unwrap_or_default())?,
-                            log: l.clone(),
-                            clock: cfg.clock(),
-                        })
-                    }),
+                NodeKind::new(
+                    "Work",
+                    Category::Action,
+                    "Works for `ms`; on halt cleans up for `cleanup_ms`.",
+                )
+                .port(PortSpec::input::<String>("id", "Name in the log").literal_only())
+                .port(PortSpec::input::<u64>("ms", "Duration").literal_only())
+                .port(
+                    PortSpec::input::<u64>("cleanup_ms", "Cleanup duration")
+                        .default(0.into())
+                        .literal_only(),
+                )
+                .port(
+                    PortSpec::input::<String>("result", "Status when done")
+                        .default("success".into())
+                        .literal_only(),
+                )
+                .async_action(move |cfg| {
+                    Ok(Work {
+                        id: cfg.literal("id")?.unwrap_or_default(),
+                        ms: cfg.literal("ms")?.unwrap_or_default(),
+                        cleanup_ms: cfg.literal("cleanup_ms")?.unwrap_or_default(),
+                        result: status_of(&cfg.literal::<String>("result")?.unwrap_or_default())?,
+                        log: l.clone(),
+                        clock: cfg.clock(),
+                    })
+                }),
             )
             .unwrap();
         let g = gates.clone();
         registry
             .register(
-                NodeKind::new("Gate", Category::Condition, "Success while the test keeps the gate open.")
-                    .port(PortSpec::input::<String>("id", "Gate name").literal_only())
-                    .condition(move |cfg| {
-                        let id: String = cfg.literal("id")?.unwrap_or_default();
-                        let gate = g
-                            .get(&id)
-                            .cloned()
-                            .ok_or_else(|| BuildError::Invalid(format!("no gate `{id}`")))?;
-                        Ok(GateCheck(gate))
-                    }),
+                NodeKind::new(
+                    "Gate",
+                    Category::Condition,
+                    "Success while the test keeps the gate open.",
+                )
+                .port(PortSpec::input::<String>("id", "Gate name").literal_only())
+                .condition(move |cfg| {
+                    let id: String = cfg.literal("id")?.unwrap_or_default();
+                    let gate = g
+                        .get(&id)
+                        .cloned()
+                        .ok_or_else(|| BuildError::Invalid(format!("no gate `{id}`")))?;
+                    Ok(GateCheck(gate))
+                }),
             )
             .unwrap();
         registry
             .register(
-                NodeKind::new("IsTrue", Category::Condition, "Success when `value` is true.")
-                    .port(PortSpec::input::<bool>("value", "The flag"))
-                    .condition(|cfg| {
-                        let value: Input<bool> = cfg.input("value")?;
-                        Ok(move |ctx: &mut TickCtx<'_>| ctx.get(&value))
-                    }),
+                NodeKind::new(
+                    "IsTrue",
+                    Category::Condition,
+                    "Success when `value` is true.",
+                )
+                .port(PortSpec::input::<bool>("value", "The flag"))
+                .condition(|cfg| {
+                    let value: Input<bool> = cfg.input("value")?;
+                    Ok(move |ctx: &mut TickCtx<'_>| ctx.get(&value))
+                }),
             )
             .unwrap();
         registry
@@ -195,10 +227,16 @@ impl World {
 
     /// Builds the main tree of `yaml`, panicking with the diagnostics on error.
     pub fn tree(&self, yaml: &str, clock: Arc<dyn Clock>) -> Tree {
-        self.try_tree(yaml, clock, &[]).unwrap_or_else(|d| panic!("{d}"))
+        self.try_tree(yaml, clock, &[])
+            .unwrap_or_else(|d| panic!("{d}"))
     }
 
-    pub fn try_tree(&self, yaml: &str, clock: Arc<dyn Clock>, doubles: &[Double]) -> Result<Tree, Diagnostics> {
+    pub fn try_tree(
+        &self,
+        yaml: &str,
+        clock: Arc<dyn Clock>,
+        doubles: &[Double],
+    ) -> Result<Tree, Diagnostics> {
         let (doc, diags) = yaml::load_str("test.yaml", yaml);
         if !diags.is_empty() {
             return Err(diags);

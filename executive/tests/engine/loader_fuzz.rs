@@ -45,8 +45,32 @@ enum Edit {
 
 fn edit() -> impl Strategy<Value = Edit> {
     let tokens = prop::sample::select(vec![
-        "{", "}", "[", "]", ":", "- ", "\n", "  ", "\"", "'", "{x}", "~", "-1", "1e400", "Sequence", "SubTree: { tree: main }",
-        "_while: \"(\"", "child:", "children:", "&a", "*a", "!tag", "\t", "\u{0}", "é", "99999999999999999999",
+        "{",
+        "}",
+        "[",
+        "]",
+        ":",
+        "- ",
+        "\n",
+        "  ",
+        "\"",
+        "'",
+        "{x}",
+        "~",
+        "-1",
+        "1e400",
+        "Sequence",
+        "SubTree: { tree: main }",
+        "_while: \"(\"",
+        "child:",
+        "children:",
+        "&a",
+        "*a",
+        "!tag",
+        "\t",
+        "\u{0}",
+        "é",
+        "99999999999999999999",
     ]);
     prop_oneof![
         (any::<usize>(), 1usize..40).prop_map(|(a, n)| Edit::Delete(a, n)),
@@ -103,13 +127,12 @@ proptest! {
             prop_assert!(d.location.line >= 1, "{d}");
             prop_assert!(!d.message.is_empty());
         }
-        if diags.is_empty() {
-            if let Ok(mut tree) = build(&w.registry, &doc, BuildOptions::new(Arc::new(ManualClock::new()))) {
+        if diags.is_empty()
+            && let Ok(mut tree) = build(&w.registry, &doc, BuildOptions::new(Arc::new(ManualClock::new()))) {
                 for _ in 0..20 {
                     if tree.tick() != Status::Running { break; }
                 }
             }
-        }
     }
 }
 

@@ -41,15 +41,26 @@ fn yaml_syntax_errors_and_structure_errors_have_locations() {
     let w = World::new();
     let p = w.problems("trees:\n  main:\n    root:\n      Sequence: [a, b\n");
     assert_eq!(p.len(), 1, "{p:?}");
-    assert!(p[0].starts_with("test.yaml:5:1: YAML syntax error"), "{p:?}");
+    assert!(
+        p[0].starts_with("test.yaml:5:1: YAML syntax error"),
+        "{p:?}"
+    );
 
     let p = w.problems("tres:\n  main:\n    root: AlwaysSuccess\n");
-    assert!(p[0].starts_with("test.yaml:1:1: unknown top-level key `tres`"), "{p:?}");
+    assert!(
+        p[0].starts_with("test.yaml:1:1: unknown top-level key `tres`"),
+        "{p:?}"
+    );
     assert!(p[0].ends_with("did you mean `trees`?"), "{p:?}");
 
-    let p = w.problems("trees:\n  main:\n    root:\n      Sequence:\n        - Sleep:\n          msec: 10\n");
+    let p = w.problems(
+        "trees:\n  main:\n    root:\n      Sequence:\n        - Sleep:\n          msec: 10\n",
+    );
     assert_eq!(p.len(), 1, "{p:?}");
-    assert!(p[0].contains("a node is a mapping with one key, its kind; this one has 2"), "{p:?}");
+    assert!(
+        p[0].contains("a node is a mapping with one key, its kind; this one has 2"),
+        "{p:?}"
+    );
 
     let p = w.problems("trees:\n  main:\n    root:\n      Sequence:\n        - Sleep: { msec: 1 }\n          AlwaysSuccess: ~\n");
     assert!(p[0].contains("indent the ports under `Sleep:`"), "{p:?}");
@@ -74,9 +85,15 @@ fn subtree_cycles_and_bad_remaps_are_found() {
     let p = w.problems(
         "trees:\n  main:\n    root: { SubTree: { tree: a } }\n  a:\n    root: { SubTree: { tree: b, inpt: 1 } }\n  b:\n    root:\n      Sequence:\n        - Double: { value: \"{input}\", out: \"{o}\" }\n        - SubTree: { tree: a }\n",
     );
-    assert!(p.iter().any(|e| e.contains("subtree cycle: main -> a -> b -> a")), "{p:?}");
     assert!(
-        p.iter().any(|e| e.contains("tree `b` has no key `inpt`") && e.contains("did you mean `input`?")),
+        p.iter()
+            .any(|e| e.contains("subtree cycle: main -> a -> b -> a")),
+        "{p:?}"
+    );
+    assert!(
+        p.iter().any(
+            |e| e.contains("tree `b` has no key `inpt`") && e.contains("did you mean `input`?")
+        ),
         "{p:?}"
     );
 }
@@ -85,8 +102,14 @@ fn subtree_cycles_and_bad_remaps_are_found() {
 fn outputs_need_keys_and_literal_ports_need_literals() {
     let w = World::new();
     let p = w.problems(&main_tree("Sequence:\n  - Double: { value: 1, out: 2 }\n  - RunOnce: { then_skip: \"{k}\", child: AlwaysSuccess }"));
-    assert!(p[0].contains("output port `out` of `Double` needs a blackboard key"), "{p:?}");
-    assert!(p[1].contains("port `then_skip` of `RunOnce` must be a literal"), "{p:?}");
+    assert!(
+        p[0].contains("output port `out` of `Double` needs a blackboard key"),
+        "{p:?}"
+    );
+    assert!(
+        p[1].contains("port `then_skip` of `RunOnce` must be a literal"),
+        "{p:?}"
+    );
 }
 
 #[test]

@@ -1,0 +1,88 @@
+//! The command line.
+
+use clap::{Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+/// Behaviour-tree task executive for a mobile manipulator.
+#[derive(Parser, Debug)]
+#[command(name = "rosie", version, about)]
+pub struct Cli {
+    /// More output: -v logs every status change and blackboard write, -vv everything.
+    #[arg(short, long, action = clap::ArgAction::Count, global = true)]
+    pub verbose: u8,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Output format of `rosie show`.
+#[derive(ValueEnum, Clone, Copy, Debug)]
+pub enum ShowFormat {
+    /// Indented text.
+    Text,
+    /// Graphviz dot (`rosie show t.yaml --format dot | dot -Tsvg > t.svg`).
+    Dot,
+    /// Mermaid flowchart.
+    Mermaid,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Check tree files: every problem, as `file:line:column: ...`; exit code 1 if any.
+    Validate {
+        /// Tree files.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Test doubles to check against the trees.
+        #[arg(long)]
+        doubles: Option<PathBuf>,
+    },
+    /// Print a tree as indented text, Graphviz dot or mermaid.
+    Show {
+        /// Tree file.
+        file: PathBuf,
+        /// Which tree (default: the file's main tree).
+        #[arg(long)]
+        tree: Option<String>,
+        /// Output format.
+        #[arg(long, value_enum, default_value = "text")]
+        format: ShowFormat,
+    },
+    /// Print the JSON Schema of tree files, for editors (yaml-language-server).
+    Schema,
+    /// Run a tree until its root finishes; Ctrl-C halts it and waits for every cleanup.
+    Run {
+        /// Tree file.
+        file: PathBuf,
+        /// Which tree (default: the file's main tree).
+        #[arg(long)]
+        tree: Option<String>,
+        /// Replace nodes by scripted doubles (YAML file).
+        #[arg(long)]
+        doubles: Option<PathBuf>,
+        /// Set a key of the main tree: `--set drop_pose=[0.5,-0.3,0.9]` (value in YAML).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        inputs: Vec<String>,
+        /// Longest time between ticks, in milliseconds.
+        #[arg(long, default_value_t = 100)]
+        max_tick_ms: u64,
+        /// Print the final blackboard as JSON.
+        #[arg(long)]
+        print_blackboard: bool,
+    },
+}
+
+/// `RUST_LOG` wins; otherwise the level follows `-v`.
+pub fn init_logging(verbose: u8) {
+    let default = match verbose {
+        0 => "info",
+        1 => "debug",
+        _ => "trace",
+    };
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(default));
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_target(false)
+        .with_writer(std::io::stderr)
+        .try_init();
+}

@@ -1,0 +1,40 @@
+//! One module per subcommand.
+
+pub mod run;
+pub mod trees;
+
+use crate::cli::Command;
+use rosie_executive::Registry;
+use std::process::ExitCode;
+
+/// Every node kind `rosie` knows: the built-ins and the robot skills.
+pub fn registry() -> Registry {
+    let mut r = Registry::with_builtins();
+    rosie_skills::register(&mut r);
+    r
+}
+
+pub type Result<T> = std::result::Result<T, Box<dyn std::error::Error>>;
+
+pub fn dispatch(cmd: Command) -> Result<ExitCode> {
+    match cmd {
+        Command::Validate { files, doubles } => trees::validate(&files, doubles.as_deref()),
+        Command::Show { file, tree, format } => trees::show(&file, tree.as_deref(), format),
+        Command::Schema => trees::schema(),
+        Command::Run {
+            file,
+            tree,
+            doubles,
+            inputs,
+            max_tick_ms,
+            print_blackboard,
+        } => run::run(run::RunArgs {
+            file,
+            tree,
+            doubles,
+            inputs,
+            max_tick_ms,
+            print_blackboard,
+        }),
+    }
+}
