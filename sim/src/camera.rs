@@ -11,6 +11,7 @@
 //!   and reports a range in between, with some probability.
 //! - Only the faces that face the camera are hit (it is a ray cast), so objects are seen from one
 //!   side only; the camera's pose is the *true* pose, calibration error included.
+//!
 //! Not modelled: multipath in concave corners, scattering from bright foreground, motion blur.
 
 use nalgebra::{Isometry3, Point3, Vector3};

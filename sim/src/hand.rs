@@ -102,9 +102,9 @@ impl HandSim {
         }
         self.joints = self.limits.clamp(&self.joints);
         self.torques_true = *contact;
-        for f in 0..4 {
-            for j in 0..3 {
-                self.torques_sensed[f][j] = contact[f][j] + self.torque_noise * rng.gaussian();
+        for (sensed, truth) in self.torques_sensed.iter_mut().zip(contact) {
+            for (s, t) in sensed.iter_mut().zip(truth) {
+                *s = t + self.torque_noise * rng.gaussian();
             }
         }
     }

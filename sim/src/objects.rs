@@ -6,7 +6,7 @@
 //!   forces (the excess on one side would only push the object). A held object moves rigidly with
 //!   the palm. When the test fails it slips: it falls (or stays, if it still stands on the table).
 //! - **Pushed**: a resting object struck with a horizontal force above sliding friction
-//!   (`mu m g`) slides just far enough that the remaining force equals sliding friction, so the
+//!   (`mu m g`, with `mu` the geometric mean of the object's and the table's coefficients) slides just far enough that the remaining force equals sliding friction, so the
 //!   robot keeps feeling it.
 //! - **Toppled**: if the tipping moment about the far edge of its footprint (force times contact
 //!   height) overcomes the weight's restoring moment before it would slide, the object tilts: the
@@ -35,11 +35,15 @@ impl World {
         let k = self.physics.contact_stiffness;
         for bi in 0..self.bodies.len() {
             let mut fingers = Vec::new();
-            let mut push = Vector3::zeros();
-            let mut moment_height = 0.0;
+            // Horizontal push, moment height sum and magnitude sum: from fingers, from the rest.
+            let mut pushes = [(Vector3::zeros(), 0.0, 0.0); 2];
             for c in self.contacts_on(bi) {
                 let f = k * c.depth;
-                if let PieceKind::Finger { finger, .. } = self.geometry.pieces[c.piece].kind {
+                let finger = match self.geometry.pieces[c.piece].kind {
+                    PieceKind::Finger { finger, .. } => Some(finger),
+                    _ => None,
+                };
+                if let Some(finger) = finger {
                     fingers.push(FingerForce {
                         thumb: finger == rosie_drivers::Finger::Thumb,
                         normal: c.normal,
@@ -47,9 +51,23 @@ impl World {
                     });
                 }
                 let fh = Vector3::new(c.normal.x, c.normal.y, 0.0) * f;
-                push += fh;
-                moment_height += fh.norm() * c.point.z;
+                let p = &mut pushes[usize::from(finger.is_none())];
+                p.0 += fh;
+                p.1 += fh.norm() * c.point.z;
+                p.2 += fh.norm();
             }
+            // Between the opposed thumb and fingers the object is centred: the squeeze is
+            // internal and pushes it nowhere.
+            let friction = self.bodies[bi].friction;
+            let (push, moment_height, push_magnitudes) = if squeeze(&fingers, friction) > 0.0 {
+                pushes[1]
+            } else {
+                (
+                    pushes[0].0 + pushes[1].0,
+                    pushes[0].1 + pushes[1].1,
+                    pushes[0].2 + pushes[1].2,
+                )
+            };
             let body = &self.bodies[bi];
             let holds = holds(&fingers, body.friction, body.mass);
             let (lo, hi) = parts_aabb(&body.parts, &body.pose);
@@ -61,6 +79,7 @@ impl World {
             };
             let on_support = lo.z <= support + 0.003;
             let palm = self.geometry.palm;
+            let table_friction = self.table.friction;
             let body = &mut self.bodies[bi];
             match body.state {
                 BodyState::Held { palm_to_body } => {
@@ -94,11 +113,12 @@ impl World {
                     } else {
                         let dir = push / f;
                         let weight = body.mass * GRAVITY;
-                        let slide = body.friction * weight;
+                        let slide = (body.friction * table_friction).sqrt() * weight;
                         // Distance from the centre to the footprint's edge along the push.
                         let half = (hi - lo) * 0.5;
                         let lever = dir.x.abs() * half.x + dir.y.abs() * half.y;
-                        let height = (moment_height / f - support).max(1e-3);
+                        let height =
+                            (moment_height / push_magnitudes.max(1e-12) - support).max(1e-3);
                         let tip = weight * lever / height;
                         if tip < slide && f > tip {
                             body.tilt += (f - tip) / k;
@@ -107,8 +127,11 @@ impl World {
                                 topple(body, &centre, &dir, lever, support);
                                 body.tilt = 0.0;
                             }
-                        } else if f > slide {
-                            body.pose.translation.vector += dir * ((f - slide) / k);
+                        } else {
+                            body.tilt = 0.0;
+                            if f > slide {
+                                body.pose.translation.vector += dir * ((f - slide) / k);
+                            }
                         }
                     }
                 }
@@ -119,6 +142,12 @@ impl World {
 
 /// The grasp test: opposed thumb and finger contacts whose squeeze carries the weight.
 fn holds(contacts: &[FingerForce], friction: f64, mass: f64) -> bool {
+    let squeeze = squeeze(contacts, friction);
+    squeeze > 0.0 && 2.0 * friction * squeeze >= mass * GRAVITY
+}
+
+/// The squeeze (N) of opposed thumb and finger contacts: the smaller side's normal force.
+fn squeeze(contacts: &[FingerForce], friction: f64) -> f64 {
     let cone = 2.0 * friction.atan();
     let opposed = |a: &FingerForce| {
         contacts
@@ -132,8 +161,7 @@ fn holds(contacts: &[FingerForce], friction: f64, mass: f64) -> bool {
             .map(|c| c.force)
             .sum()
     };
-    let squeeze = side(true).min(side(false));
-    squeeze > 0.0 && 2.0 * friction * squeeze >= mass * GRAVITY
+    side(true).min(side(false))
 }
 
 /// Tip `body` over the footprint edge along `dir` and lay it on the support.

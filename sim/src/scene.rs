@@ -65,8 +65,9 @@ impl Table {
     }
 }
 
-/// The camera mount's calibration error: how far the true mount is from what the robot
-/// believes. The seed paper's calibration leaves under a centimetre; the default is of that
+/// The mounts' calibration error: how far the true mounts are from what the robot believes.
+/// Camera angles are roll, pitch, yaw about the camera's forward, left and up axes (positive
+/// pitch looks further down); offsets are in metres along those axes. The seed paper's calibration leaves under a centimetre; the default is of that
 /// order, set it to zero for an ideal robot or to one or two degrees for a badly calibrated one.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -108,7 +109,14 @@ impl CalibrationError {
                 Translation3::identity(),
                 rpy(self.pan_tilt_rpy_deg),
             ),
-            camera: Isometry3::from_parts(v(self.camera_xyz), rpy(self.camera_rpy_deg)),
+            // Given in the camera's body axes (x forward, z up), applied in its optical frame.
+            camera: {
+                let r = rosie_drivers::frames::body_to_optical();
+                let body = Isometry3::from_parts(v(self.camera_xyz), rpy(self.camera_rpy_deg));
+                Isometry3::from_parts(Translation3::identity(), r.inverse())
+                    * body
+                    * Isometry3::from_parts(Translation3::identity(), r)
+            },
         }
     }
 }

@@ -249,3 +249,93 @@ impl PinchScript {
         }
     }
 }
+
+/// A palm pose looking down (palm z = world -z) with the thumb-to-fingers axis along `close`
+/// (horizontal), at `position`.
+pub fn palm_down(close: Vector3<f64>, position: Vector3<f64>) -> Isometry3<f64> {
+    let z = -Vector3::z();
+    let x = Vector3::new(close.x, close.y, 0.0).normalize();
+    let y = z.cross(&x);
+    let r = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
+        Matrix3::from_columns(&[x, y, z]),
+    ));
+    Isometry3::from_parts(Translation3::from(position), r)
+}
+
+/// Joints that put the palm at `palm` (world), from `seed`.
+pub fn palm_ik(
+    world: &World,
+    palm: &Isometry3<f64>,
+    seed: &JointVector,
+) -> Result<JointVector, IkError> {
+    let m = &world.believed;
+    let flange = m.arm_base_in_world().inverse() * palm * m.flange_to_palm.inverse();
+    m.arm.inverse(&flange, seed, 300)
+}
+
+/// Joint waypoints for the palm moving along a straight line from `from` to `to` (world),
+/// palm down, fingers spread across `close`, in `segments` pieces.
+pub fn palm_line(
+    world: &World,
+    close: Vector3<f64>,
+    from: Vector3<f64>,
+    to: Vector3<f64>,
+    segments: usize,
+) -> Result<Vec<JointVector>, IkError> {
+    let mut seed = ready_posture();
+    let mut out = Vec::with_capacity(segments + 1);
+    for i in 0..=segments {
+        let p = from + (to - from) * (i as f64 / segments as f64);
+        seed = palm_ik(world, &palm_down(close, p), &seed)?;
+        out.push(seed);
+    }
+    Ok(out)
+}
+
+/// Plays joint waypoints one after the other, ticked once per step.
+#[derive(Debug, Clone)]
+pub struct PathScript {
+    pub waypoints: Vec<JointVector>,
+    next: usize,
+    motion: Option<JointMove>,
+    pub error: Option<rosie_drivers::DriverError>,
+}
+
+impl PathScript {
+    pub fn new(waypoints: Vec<JointVector>) -> Self {
+        Self {
+            waypoints,
+            next: 0,
+            motion: None,
+            error: None,
+        }
+    }
+
+    /// True once the last waypoint is reached.
+    pub fn done(&self) -> bool {
+        self.next >= self.waypoints.len()
+    }
+
+    pub fn tick(&mut self, world: &mut World) {
+        let now = world.time;
+        let Some(goal) = self
+            .waypoints
+            .get(self.next.min(self.waypoints.len().saturating_sub(1)))
+            .copied()
+        else {
+            return;
+        };
+        let from = world.arm.command.q;
+        let m = self
+            .motion
+            .get_or_insert_with(|| JointMove::new(from, goal, &world.believed.arm, now))
+            .clone();
+        if let Err(e) = ArmPort::new(world).write(&JointCommand::soft(m.at(now))) {
+            self.error.get_or_insert(e);
+        }
+        if m.done(now) && !self.done() {
+            self.next += 1;
+            self.motion = None;
+        }
+    }
+}

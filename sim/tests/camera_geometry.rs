@@ -1,0 +1,182 @@
+//! The SR4000 model against geometry: a flat wall at a known distance, ranges, reflectivity,
+//! grazing incidence, depth edges, occlusion and calibration error.
+
+use nalgebra::Point3;
+use rosie_drivers::{FrameId, RangeFrame};
+use rosie_sim::{Scene, Simulation};
+
+/// A scene with only a wall facing the camera (zero pan and tilt), the table out of view.
+fn wall_scene(distance_x: f64, reflectivity: f64, extra: &str, camera: &str) -> Scene {
+    let yaml = format!(
+        "table: {{ center: [0.75, 4.0], size: [0.3, 0.3] }}
+objects:
+  - {{ name: wall, shape: {{ box: {{ size: [0.02, 6.0, 6.0] }} }}, mass: 100.0, friction: 1.0,
+      reflectivity: {reflectivity}, position: [{x}, 0.0, -1.5] }}
+{extra}
+robot: {{ tilt: 0.0, calibration_error: {{ camera_rpy_deg: [0, 0, 0], camera_xyz: [0, 0, 0] }} }}
+camera: {{ {camera} }}
+",
+        x = distance_x + 0.01
+    );
+    Scene::from_yaml(&yaml, "wall.yaml").expect("wall scene parses")
+}
+
+fn frame_of(scene: &Scene, seed: u64) -> (RangeFrame, f64) {
+    let sim = Simulation::new(scene, seed);
+    let mut w = sim.world();
+    let cam_x = w.true_camera_pose().translation.x;
+    (w.capture(), cam_x)
+}
+
+fn stats(v: impl Iterator<Item = f64>) -> (f64, f64, usize) {
+    let v: Vec<f64> = v.collect();
+    let n = v.len();
+    let mean = v.iter().sum::<f64>() / n as f64;
+    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
+    (mean, var.sqrt(), n)
+}
+
+#[test]
+fn a_wall_at_a_known_distance_is_measured_within_the_noise() {
+    let scene = wall_scene(1.5, 0.9, "", "");
+    let (frame, cam_x) = frame_of(&scene, 1);
+    let expected = 1.5 - cam_x;
+    // Every pixel sees the wall.
+    assert_eq!(frame.valid_count(), 176 * 144);
+    let (mean, sigma, n) = stats(frame.points.iter().map(|p| p[2] as f64 - expected));
+    // Noise model: 4 mm at 1.3 m for a bright frontal surface, growing with range and with the
+    // obliquity toward the image corners: about 4.5 to 6 mm here.
+    assert!((0.0035..0.0075).contains(&sigma), "sigma {sigma}");
+    assert!(
+        mean.abs() < 4.0 * sigma / (n as f64).sqrt() + 1e-4,
+        "mean error {mean}"
+    );
+}
+
+#[test]
+fn without_noise_the_wall_is_exact() {
+    let scene = wall_scene(1.2, 0.9, "", "noise: false");
+    let (frame, cam_x) = frame_of(&scene, 1);
+    let expected = 1.2 - cam_x;
+    for p in &frame.points {
+        assert!((p[2] as f64 - expected).abs() < 1e-4, "z {}", p[2]);
+    }
+}
+
+#[test]
+fn a_dark_surface_is_noisier_than_a_bright_one() {
+    let (bright, _) = frame_of(&wall_scene(1.5, 0.9, "", ""), 2);
+    let (dark, _) = frame_of(&wall_scene(1.5, 0.1, "", ""), 2);
+    let spread = |f: &RangeFrame| stats(f.points.iter().map(|p| p[2] as f64)).1;
+    let ratio = spread(&dark) / spread(&bright);
+    // sigma ~ 1/sqrt(reflectivity): sqrt(9) = 3.
+    assert!(
+        (2.5..3.5).contains(&ratio),
+        "dark/bright noise ratio {ratio}"
+    );
+    let conf = |f: &RangeFrame| f.confidence.iter().map(|c| *c as f64).sum::<f64>();
+    assert!(conf(&dark) < conf(&bright));
+}
+
+#[test]
+fn noise_grows_with_range() {
+    let (near, c) = frame_of(&wall_scene(1.0, 0.9, "", ""), 3);
+    let (far, _) = frame_of(&wall_scene(3.0, 0.9, "", ""), 3);
+    let s = |f: &RangeFrame, d: f64| stats(f.points.iter().map(|p| p[2] as f64 - (d - c))).1;
+    let ratio = s(&far, 3.0) / s(&near, 1.0);
+    assert!(ratio > 2.0, "far/near noise ratio {ratio}");
+}
+
+#[test]
+fn nothing_returns_beyond_the_unambiguous_range() {
+    let (frame, _) = frame_of(&wall_scene(5.5, 0.9, "", ""), 1);
+    assert_eq!(frame.valid_count(), 0);
+    assert!(frame.confidence.iter().all(|c| *c == 0.0));
+}
+
+#[test]
+fn a_surface_seen_at_grazing_incidence_does_not_return() {
+    // A horizontal slab 10 cm below the level camera: a ray that dips by delta meets it at
+    // 90 - delta degrees from its normal, so rows dipping less than 8 deg (beyond 82 deg
+    // incidence) see nothing, steeper rows see the slab.
+    let yaml = "table: { center: [0.75, 4.0], size: [0.3, 0.3] }
+objects:
+  - { name: slab, shape: { box: { size: [2.7, 6.0, 0.02] } }, mass: 100.0, friction: 1.0,
+      reflectivity: 0.9, position: [1.65, 0.0, 1.41] }
+robot: { tilt: 0.0, calibration_error: { camera_rpy_deg: [0, 0, 0], camera_xyz: [0, 0, 0] } }
+camera: { noise: false }
+";
+    let scene = Scene::from_yaml(yaml, "grazing.yaml").unwrap();
+    let (frame, _) = frame_of(&scene, 1);
+    let intr = rosie_drivers::CameraIntrinsics::sr4000();
+    let (mut dark, mut lit) = (0, 0);
+    for v in 0..144 {
+        let ray = intr.ray(88, v);
+        let dip = ray.y.atan2(ray.z).to_degrees();
+        let seen = frame.points[frame.index(88, v)][2].is_finite();
+        if dip > 0.5 && dip < 7.5 {
+            assert!(!seen, "row {v} dips {dip:.1} deg and still returns");
+            dark += 1;
+        }
+        if dip > 8.5 {
+            assert!(seen, "row {v} dips {dip:.1} deg and returns nothing");
+            lit += 1;
+        }
+    }
+    assert!(dark > 20 && lit > 20);
+}
+
+#[test]
+fn depth_edges_make_flying_pixels_between_the_surfaces() {
+    let block =
+        "  - { name: block, shape: { box: { size: [0.3, 0.3, 0.3] } }, mass: 1.0, friction: 0.5,
+      reflectivity: 0.9, position: [1.15, 0.0, 1.38] }";
+    let between = |f: &RangeFrame| {
+        f.points
+            .iter()
+            .filter(|p| p[2].is_finite() && p[2] > 1.1 && p[2] < 1.35)
+            .count()
+    };
+    let (noisy, _) = frame_of(&wall_scene(1.8, 0.9, block, ""), 4);
+    let (clean, _) = frame_of(&wall_scene(1.8, 0.9, block, "noise: false"), 4);
+    // Block face at ~0.92 m, wall at ~1.72 m: nothing real lies between 1.1 and 1.35 m.
+    assert_eq!(between(&clean), 0);
+    assert!(between(&noisy) > 20, "{} flying pixels", between(&noisy));
+}
+
+#[test]
+fn only_the_faces_toward_the_camera_are_seen() {
+    let block =
+        "  - { name: block, shape: { box: { size: [0.3, 0.3, 0.3] } }, mass: 1.0, friction: 0.5,
+      reflectivity: 0.9, position: [1.15, 0.0, 1.38] }";
+    let (frame, c) = frame_of(&wall_scene(1.8, 0.9, block, "noise: false"), 1);
+    // The block's front face is at x = 1.0: no point lies inside or behind it before the wall.
+    let near: Vec<f32> = frame
+        .points
+        .iter()
+        .map(|p| p[2])
+        .filter(|z| *z < 1.5)
+        .collect();
+    assert!(!near.is_empty());
+    assert!(near.iter().all(|z| ((*z as f64) - (1.0 - c)).abs() < 1e-3));
+}
+
+#[test]
+fn a_calibration_error_shows_as_a_tilted_wall_in_the_believed_frame() {
+    let tilted = |pitch: f64| {
+        let mut scene = wall_scene(1.5, 0.9, "", "noise: false");
+        scene.robot.calibration_error.camera_rpy_deg = [0.0, pitch, 0.0];
+        let sim = Simulation::new(&scene, 1);
+        let frame = sim.world().capture();
+        let cam = sim.frames().pose(FrameId::Camera).unwrap();
+        let x_at_row = |v: usize| {
+            let p = frame.points[frame.index(88, v)];
+            (cam * Point3::new(p[0] as f64, p[1] as f64, p[2] as f64)).x
+        };
+        x_at_row(0) - x_at_row(143)
+    };
+    assert!(tilted(0.0).abs() < 1e-3);
+    // 2 deg over the ~0.9 m the image spans vertically: about 3 cm of apparent lean.
+    let lean = tilted(2.0).abs();
+    assert!((0.02..0.045).contains(&lean), "lean {lean}");
+}

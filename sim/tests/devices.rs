@@ -1,0 +1,164 @@
+//! The simulated devices through the driver traits, as a skill would use them: async moves and
+//! captures that complete in virtual time while the simulation steps, and the arm's 2 ms cycle.
+
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use rosie_drivers::{
+    Arm, Clock, DriverError, Hand, HandCommand, HandJoints, JointCommand, PanTilt, RangeCamera,
+};
+use rosie_sim::{Scene, Simulation};
+
+fn sim() -> Simulation {
+    Simulation::new(&Scene::single("assam_tea_box").unwrap(), 1)
+}
+
+#[tokio::test(flavor = "current_thread")]
+async fn the_head_moves_at_its_speed_in_virtual_time() {
+    let sim = sim();
+    let head = sim.pan_tilt();
+    let start = sim.clock().now();
+    let state = sim
+        .drive(head.move_to(0.4, 0.85, 0.4), Duration::from_secs(5))
+        .await
+        .expect("finished in time")
+        .expect("within limits");
+    assert!((state.pan - 0.4).abs() < 1e-9 && !state.moving);
+    // 0.4 rad at 0.4 rad/s: one second of virtual time (give or take a step).
+    let took = (sim.clock().now() - start).as_secs_f64();
+    assert!((took - 1.0).abs() < 0.01, "took {took} s");
+}
+
+#[tokio::test(flavor = "current_thread")]
+async fn a_head_target_beyond_its_range_is_an_error() {
+    let sim = sim();
+    let r = sim
+        .drive(
+            sim.pan_tilt().move_to(2.0, 0.0, 0.5),
+            Duration::from_secs(1),
+        )
+        .await;
+    assert!(
+        matches!(r, Some(Err(DriverError::LimitViolation { joint: 0, .. }))),
+        "{r:?}"
+    );
+}
+
+#[tokio::test(flavor = "current_thread")]
+async fn a_frame_arrives_one_frame_period_later_from_the_camera_on_the_head() {
+    let sim = sim();
+    let camera = sim.camera();
+    let t0 = sim.clock().now();
+    let frame = sim
+        .drive(camera.capture(), Duration::from_secs(1))
+        .await
+        .unwrap()
+        .unwrap();
+    assert_eq!((frame.width, frame.height), (176, 144));
+    assert!(frame.stamp >= t0 + Duration::from_millis(33));
+    // Turning the head away from the table changes what the camera sees.
+    let seen_on_table = frame.valid_count();
+    sim.drive(
+        sim.pan_tilt().move_to(0.0, -0.3, 1.0),
+        Duration::from_secs(5),
+    )
+    .await
+    .unwrap()
+    .unwrap();
+    let up = sim
+        .drive(camera.capture(), Duration::from_secs(1))
+        .await
+        .unwrap()
+        .unwrap();
+    assert!(
+        up.valid_count() < seen_on_table / 2,
+        "{} vs {}",
+        up.valid_count(),
+        seen_on_table
+    );
+}
+
+#[tokio::test(flavor = "current_thread")]
+async fn closing_the_empty_hand_settles_at_its_target() {
+    let sim = sim();
+    let hand = sim.hand();
+    let cmd = HandCommand {
+        target: HandJoints::pinch_closed(),
+        force_limit: 10.0,
+    };
+    let state = sim
+        .drive(
+            hand.move_to(cmd, Duration::from_secs(3)),
+            Duration::from_secs(4),
+        )
+        .await
+        .unwrap()
+        .unwrap();
+    assert!(state.settled && state.blocked.iter().all(|b| !b));
+    let fore = state.joints.fingers[1];
+    assert!(
+        (fore.proximal - 1.0).abs() < 3e-3,
+        "proximal {}",
+        fore.proximal
+    );
+    // A force limit the hand cannot produce is refused.
+    let bad = HandCommand {
+        target: HandJoints::pinch_open(),
+        force_limit: 500.0,
+    };
+    assert!(matches!(
+        hand.command(&bad),
+        Err(DriverError::InvalidCommand { .. })
+    ));
+}
+
+#[test]
+fn the_arm_controller_runs_once_per_two_millisecond_cycle() {
+    let sim = sim();
+    let cycles = Arc::new(Mutex::new(Vec::new()));
+    let seen = cycles.clone();
+    let mut speed = 0.0;
+    sim.set_arm_controller(move |arm: &mut dyn Arm| {
+        let state = arm.read().expect("measurement");
+        seen.lock().unwrap().push(state.stamp);
+        // Start from the commanded position and speed joint 1 up gently (10 rad/s², 0.2 rad/s).
+        speed = f64::min(speed + 10.0 * 0.002, 0.2);
+        let mut q = state.q_commanded;
+        q[0] += speed * 0.002;
+        arm.write(&JointCommand::soft(q)).expect("within limits");
+    });
+    sim.run_for(Duration::from_millis(200));
+    let stamps = cycles.lock().unwrap().clone();
+    assert_eq!(stamps.len(), 100);
+    assert!(
+        stamps
+            .windows(2)
+            .all(|w| w[1] - w[0] == Duration::from_millis(2))
+    );
+    let mut arm = sim.arm();
+    let state = arm.read().unwrap();
+    // 10 cycles ramping to 0.2 rad/s (0.0022 rad), then 90 at 0.2 rad/s (0.036 rad).
+    assert!(
+        (state.q_commanded[0] - (-0.9 + 0.0022 + 0.036)).abs() < 1e-9,
+        "{}",
+        state.q_commanded[0]
+    );
+    assert!(state.q[0] > -0.9, "the arm follows its command");
+    assert!(state.commanding);
+}
+
+#[test]
+fn the_frame_tree_follows_the_joints() {
+    let sim = sim();
+    let frames = sim.frames();
+    let flange = frames.pose(rosie_drivers::FrameId::Flange).unwrap();
+    let w = sim.world();
+    let expected = w.believed.arm_base_in_world() * w.believed.arm.forward(&w.arm.q);
+    assert!((flange.translation.vector - expected.translation.vector).norm() < 1e-12);
+    let tip = frames
+        .pose(rosie_drivers::FrameId::Fingertip(
+            rosie_drivers::Finger::Middle,
+        ))
+        .unwrap();
+    assert!((tip.translation.vector - flange.translation.vector).norm() > 0.2);
+}

@@ -1,0 +1,136 @@
+//! Scene files: what a user writes, and the errors they get when it is wrong.
+
+use rosie_sim::{Scene, SimError};
+
+#[test]
+fn a_scene_names_library_objects_and_describes_its_own() {
+    let yaml = "
+table: { center: [0.75, 0.0], size: [0.8, 1.2], height: 0.72 }
+objects:
+  - { from: shower_gel, position: [0.62, -0.05], yaw_deg: 90 }
+  - name: block
+    shape: { box: { size: [0.05, 0.05, 0.12] } }
+    mass: 0.2
+    friction: 0.5
+    reflectivity: 0.7
+    position: [0.55, 0.12]
+  - name: teapot_lying
+    from: green_teapot
+    friction: 0.9
+    position: [0.7, 0.2]
+    rpy_deg: [90, 0, 0]
+";
+    let scene = Scene::from_yaml(yaml, "kitchen.yaml").unwrap();
+    assert_eq!(scene.bodies.len(), 3);
+    let gel = &scene.bodies[0];
+    assert_eq!(gel.name, "shower_gel");
+    assert!((gel.friction - 0.12).abs() < 1e-12);
+    for b in &scene.bodies {
+        let (lo, _) = rosie_sim::scene::height_range(b);
+        assert!((lo - 0.72).abs() < 1e-5, "{} rests at {lo}", b.name);
+    }
+    assert!(
+        (scene.bodies[2].friction - 0.9).abs() < 1e-12,
+        "override wins over the library"
+    );
+}
+
+#[test]
+fn a_generated_scene_adds_objects_that_avoid_the_named_ones() {
+    let yaml = "
+objects:
+  - { from: iced_tea, position: [0.6, 0.0] }
+generate: { count: 6, seed: 3, clutter: true }
+";
+    let scene = Scene::from_yaml(yaml, "gen.yaml").unwrap();
+    assert_eq!(scene.bodies.len(), 7);
+    let fp: Vec<_> = scene
+        .bodies
+        .iter()
+        .map(|b| (b.pose.translation.vector, rosie_sim::scene::footprint(b)))
+        .collect();
+    for i in 0..fp.len() {
+        for j in i + 1..fp.len() {
+            let d = (fp[i].0 - fp[j].0).xy().norm();
+            assert!(
+                d >= fp[i].1 + fp[j].1,
+                "{} overlaps {}",
+                scene.bodies[i].name,
+                scene.bodies[j].name
+            );
+        }
+    }
+}
+
+#[test]
+fn a_syntax_error_names_the_file_line_and_column() {
+    let yaml = "objects:\n  - { from: soup_box, position: [0.6, 0.0] \n  - oops\n";
+    let err = Scene::from_yaml(yaml, "broken.yaml").unwrap_err();
+    let msg = err.to_string();
+    assert!(matches!(err, SimError::SceneSyntax { .. }), "{msg}");
+    assert!(
+        msg.starts_with("broken.yaml: ") && msg.contains("line"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn an_unknown_field_is_reported_where_it_is() {
+    let yaml = "objects:\n  - { from: soup_box, position: [0.6, 0.0], colour_name: red }\n";
+    let msg = Scene::from_yaml(yaml, "s.yaml").unwrap_err().to_string();
+    assert!(
+        msg.contains("colour_name") && msg.contains("line 2"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn a_misspelt_library_object_gets_a_suggestion() {
+    let yaml = "objects:\n  - { from: shower_gell, position: [0.6, 0.0] }\n";
+    let msg = Scene::from_yaml(yaml, "s.yaml").unwrap_err().to_string();
+    assert!(
+        msg.contains("objects[0]") && msg.contains("did you mean `shower_gel`"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn nonsense_values_are_refused_with_the_entry_named() {
+    let cases = [
+        (
+            "objects:\n  - { name: b, shape: { box: { size: [0.1, 0.1, -0.1] } }, mass: 1, friction: 0.5, reflectivity: 0.5, position: [0.6, 0] }\n",
+            "box size",
+        ),
+        (
+            "objects:\n  - { name: b, shape: { sphere: { radius: 0.05 } }, friction: 0.5, reflectivity: 0.5, position: [0.6, 0] }\n",
+            "needs `mass`",
+        ),
+        (
+            "objects:\n  - { from: soup_box, position: [0.6] }\n",
+            "position needs",
+        ),
+        (
+            "objects:\n  - { from: soup_box, reflectivity: 1.5, position: [0.6, 0] }\n",
+            "reflectivity",
+        ),
+        (
+            "objects:\n  - { name: b, shape: { }, mass: 1, friction: 0.5, reflectivity: 0.5, position: [0.6, 0] }\n",
+            "a shape needs one of",
+        ),
+        (
+            "objects:\n  - { from: soup_box, position: [0.6, 0] }\n  - { from: soup_box, position: [0.7, 0.2] }\n",
+            "two objects are named",
+        ),
+        ("generate: { count: 80, seed: 1 }\n", "cannot place 80"),
+    ];
+    for (yaml, expected) in cases {
+        let msg = Scene::from_yaml(yaml, "s.yaml").unwrap_err().to_string();
+        assert!(msg.contains(expected), "for {yaml:?}: {msg}");
+    }
+}
+
+#[test]
+fn a_missing_file_is_an_error_with_its_path() {
+    let err = Scene::load(std::path::Path::new("/nonexistent/scene.yaml")).unwrap_err();
+    assert!(err.to_string().contains("/nonexistent/scene.yaml"));
+}
