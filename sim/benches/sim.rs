@@ -34,7 +34,10 @@ fn mission(scene: &Scene) -> bool {
     let mut w = sim.world();
     black_box(w.capture());
     black_box(w.capture());
-    let params = PinchParams { hold: 40.0, ..Default::default() };
+    let params = PinchParams {
+        hold: 40.0,
+        ..Default::default()
+    };
     let plan = plan_top_pinch(&w, "soup_box", &params).expect("reachable");
     let mut script = PinchScript::new(plan, params);
     let mut looked_after_lift = false;
@@ -62,14 +65,23 @@ fn benches(c: &mut Criterion) {
     // Bring the hand into a pinch on the box, then time steps while it holds.
     let sim = Simulation::new(&scene, 2);
     let plan = plan_top_pinch(&sim.world(), "soup_box", &PinchParams::default()).unwrap();
-    let mut script = PinchScript::new(plan, PinchParams { hold: 1e9, ..Default::default() });
+    let mut script = PinchScript::new(
+        plan,
+        PinchParams {
+            hold: 1e9,
+            ..Default::default()
+        },
+    );
     {
         let mut w = sim.world();
         while script.phase != PinchPhase::Hold {
             script.tick(&mut w);
             w.step();
         }
-        assert!(w.body("soup_box").unwrap().is_held(), "the bench must step a hand in contact");
+        assert!(
+            w.body("soup_box").unwrap().is_held(),
+            "the bench must step a hand in contact"
+        );
         assert!(w.contacts.len() >= 3);
     }
     c.bench_function("one 2 ms step, hand holding an object", |b| {
@@ -83,9 +95,17 @@ fn benches(c: &mut Criterion) {
     let mut group = c.benchmark_group("mission");
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(20));
-    group.bench_function("scripted 60 s approach-and-grasp, 15 objects, 4 frames", |b| {
-        b.iter(|| assert!(black_box(mission(&scene)), "the mission must end with the box held"))
-    });
+    group.bench_function(
+        "scripted 60 s approach-and-grasp, 15 objects, 4 frames",
+        |b| {
+            b.iter(|| {
+                assert!(
+                    black_box(mission(&scene)),
+                    "the mission must end with the box held"
+                )
+            })
+        },
+    );
     group.finish();
 }
 

@@ -96,24 +96,45 @@ pub fn ramp(t: f64) -> [u8; 3] {
     [180, 20, 10]
 }
 
-/// The depth image: range coloured from near (blue) to far (red) over the frame's own range
-/// span, black where there is no return.
+/// The depth image: range coloured from near (blue) to far (red) between the frame's 1st and
+/// 99th percentile, shaded by the surface's slope (so object edges show against the table),
+/// black where there is no return.
 pub fn depth_image(frame: &RangeFrame) -> Vec<u8> {
+    let (w, h) = (frame.width, frame.height);
     let ranges: Vec<f32> = (0..frame.points.len()).map(|i| frame.range(i)).collect();
-    let valid = || ranges.iter().copied().filter(|r| r.is_finite());
-    let lo = valid().fold(f32::INFINITY, f32::min);
-    let hi = valid().fold(f32::NEG_INFINITY, f32::max);
+    let mut sorted: Vec<f32> = ranges.iter().copied().filter(|r| r.is_finite()).collect();
+    sorted.sort_by(f32::total_cmp);
+    let pick = |q: f64| {
+        sorted
+            .get(((sorted.len().max(1) - 1) as f64 * q) as usize)
+            .copied()
+    };
+    let (lo, hi) = (pick(0.01).unwrap_or(0.0), pick(0.99).unwrap_or(1.0));
     let span = (hi - lo).max(1e-3);
-    ranges
-        .iter()
-        .flat_map(|r| {
-            if r.is_finite() {
-                ramp(((r - lo) / span) as f64)
-            } else {
-                [0, 0, 0]
+    let at = |u: usize, v: usize| nalgebra::Vector3::from(frame.points[v * w + u]);
+    let mut out = Vec::with_capacity(w * h * 3);
+    for v in 0..h {
+        for u in 0..w {
+            let r = ranges[v * w + u];
+            if !r.is_finite() {
+                out.extend_from_slice(&[0, 0, 0]);
+                continue;
             }
-        })
-        .collect()
+            // Neighbours two pixels away: a slope over ~1 cm, above the range noise.
+            let (ul, ur) = (u.saturating_sub(2), (u + 2).min(w - 1));
+            let (vu, vd) = (v.saturating_sub(2), (v + 2).min(h - 1));
+            let n = (at(ur, v) - at(ul, v)).cross(&(at(u, vd) - at(u, vu)));
+            let p = at(u, v);
+            let shade = if n.norm() > 0.0 && n.iter().all(|c| c.is_finite()) {
+                0.35 + 0.65 * (n.normalize().dot(&p.normalize())).abs()
+            } else {
+                0.8
+            };
+            let c = ramp(((r - lo) / span) as f64);
+            out.extend(c.map(|x| (x as f32 * shade) as u8));
+        }
+    }
+    out
 }
 
 /// The amplitude image: grey, square-root scaled to the frame's brightest pixel.

@@ -109,3 +109,39 @@ impl HandSim {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A wall the middle finger's tip meets once its proximal joint passes 0.3 rad: the torque
+    /// grows with the penetration like a contact would.
+    fn wall_torque(q: f64, k: f64, lever: f64) -> f64 {
+        (k * lever * lever * (q - 0.3)).max(0.0)
+    }
+
+    #[test]
+    fn a_finger_stops_where_the_resistance_reaches_its_force_limit() {
+        let kin = HandKinematics::default();
+        let mut hand = HandSim::new(HandJoints::pinch_open());
+        hand.target = HandJoints::pinch_closed();
+        hand.force_limit = 5.0;
+        let (k, lever) = (3000.0, kin.segment.iter().sum::<f64>());
+        let mut rng = SimRng::new(1, 0);
+        for _ in 0..1000 {
+            let mut torques = [[0.0; 3]; 4];
+            torques[2][1] = wall_torque(hand.joints.fingers[2].proximal, k, lever);
+            hand.step(0.002, &torques, &kin, k, &mut rng);
+        }
+        let q = hand.joints.fingers[2].proximal;
+        let resisting = wall_torque(q, k, lever);
+        assert!(hand.blocked[2], "the middle finger should be blocked");
+        assert!(
+            (resisting - 5.0 * lever).abs() < 0.05 * 5.0 * lever,
+            "stopped at {resisting} Nm"
+        );
+        // The fore finger met nothing and reached its target.
+        assert!((hand.joints.fingers[1].proximal - 1.0).abs() < 1e-9);
+        assert!(hand.settled());
+    }
+}

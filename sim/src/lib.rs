@@ -38,6 +38,7 @@ pub mod scene;
 pub mod script;
 pub mod shape;
 pub mod simulation;
+pub mod tools;
 pub mod view;
 pub mod world;
 

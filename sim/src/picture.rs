@@ -2,7 +2,7 @@
 //! the robot's arm and hand, shaded by one light, ray-cast with the same geometry the camera and
 //! the contacts use. Optionally with a camera frame drawn in, placed where the robot believes
 //! its camera is, so the offset of the dots from the objects shows the calibration error and the
-//! partial view.
+//! partial view. Points more than 1 cm above the table are red, the others a yellow wash.
 
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d::shape::SharedShape;
@@ -25,9 +25,9 @@ pub struct Viewpoint {
 impl Default for Viewpoint {
     fn default() -> Self {
         Self {
-            eye: Vector3::new(1.75, -1.35, 1.65),
-            look_at: Vector3::new(0.45, -0.05, 0.85),
-            fov_y_deg: 42.0,
+            eye: Vector3::new(1.45, -1.05, 1.5),
+            look_at: Vector3::new(0.45, -0.1, 0.9),
+            fov_y_deg: 45.0,
             width: 960,
             height: 640,
         }
@@ -35,10 +35,44 @@ impl Default for Viewpoint {
 }
 
 const CAMERA_MARK: i32 = -4;
+const BODYWORK: i32 = -5;
+
+/// The robot's torso and camera mast: not simulated (nothing reaches them), drawn so the arm
+/// and head do not float.
+fn bodywork(world: &World) -> Vec<Target> {
+    let base = world.believed.world_to_base;
+    let arm = world.believed.base_to_arm.translation.vector;
+    let head = world.believed.base_to_pan_tilt.translation.vector;
+    let boxes = [
+        (
+            Vector3::new(arm.x - 0.17, 0.0, arm.z / 2.0),
+            Vector3::new(0.17, 0.3, arm.z / 2.0),
+        ),
+        (
+            Vector3::new(head.x - 0.03, head.y, (arm.z + head.z) / 2.0),
+            Vector3::new(0.03, 0.03, (head.z - arm.z) / 2.0),
+        ),
+    ];
+    boxes
+        .iter()
+        .map(|(c, h)| {
+            let pose = base * Isometry3::translation(c.x, c.y, c.z);
+            Target {
+                shape: SharedShape::cuboid(h.x as f32, h.y as f32, h.z as f32),
+                pose: pose.cast::<f32>(),
+                centre: pose.translation.vector.cast::<f32>(),
+                radius: h.norm() as f32,
+                reflectivity: 0.0,
+                id: BODYWORK,
+            }
+        })
+        .collect()
+}
 
 /// Render the world as an RGB image (row-major, 3 bytes a pixel), with `frame` drawn in if given.
 pub fn render(world: &World, view: &Viewpoint, frame: Option<&RangeFrame>) -> Vec<u8> {
     let mut targets = world.targets();
+    targets.extend(bodywork(world));
     let cam = world
         .believed_frames()
         .pose(FrameId::Camera)
@@ -78,7 +112,15 @@ pub fn render(world: &World, view: &Viewpoint, frame: Option<&RangeFrame>) -> Ve
         }
     }
     if let Some(frame) = frame {
-        draw_frame(&mut img, view, &cam, frame, (&forward, &right, &up, f));
+        let table_top = world.table.height;
+        draw_frame(
+            &mut img,
+            view,
+            &cam,
+            frame,
+            table_top,
+            (&forward, &right, &up, f),
+        );
     }
     img
 }
@@ -97,6 +139,7 @@ fn colour(world: &World, id: i32, p: &Vector3<f32>) -> [u8; 3] {
         TABLE => world.table.colour,
         ROBOT => [235, 125, 35],
         CAMERA_MARK => [40, 40, 45],
+        BODYWORK => [95, 105, 125],
         i if i >= 0 => world.bodies[i as usize].colour,
         _ => [200, 0, 200],
     }
@@ -107,6 +150,7 @@ fn draw_frame(
     view: &Viewpoint,
     cam: &Isometry3<f64>,
     frame: &RangeFrame,
+    table_top: f64,
     (forward, right, up, f): (&Vector3<f64>, &Vector3<f64>, &Vector3<f64>, f64),
 ) {
     let (w, h) = (view.width as i64, view.height as i64);
@@ -121,7 +165,14 @@ fn draw_frame(
         let v = (-d.dot(up) / z * f + h as f64 * 0.5) as i64;
         if (0..w).contains(&u) && (0..h).contains(&v) {
             let i = ((v * w + u) * 3) as usize;
-            img[i..i + 3].copy_from_slice(&[220, 20, 60]);
+            // Points above the table (what perception clusters) solid red, the rest a light wash.
+            if world_p.z > table_top + 0.01 {
+                img[i..i + 3].copy_from_slice(&[220, 20, 60]);
+            } else {
+                for (c, t) in img[i..i + 3].iter_mut().zip([255.0, 235.0, 60.0]) {
+                    *c = (*c as f64 * 0.6 + t * 0.4) as u8;
+                }
+            }
         }
     }
 }

@@ -1,0 +1,111 @@
+//! The "looking at it" tools behind `rosie sim ...`: a scene from a file or a library object,
+//! one camera frame saved as a point cloud and PNGs, and a picture of the scene.
+
+use std::path::{Path, PathBuf};
+
+use rosie_drivers::RangeFrame;
+
+use crate::error::SimError;
+use crate::export::{self, CloudFormat};
+use crate::picture::{self, Viewpoint};
+use crate::scene::Scene;
+use crate::simulation::Simulation;
+
+/// The scene in `file`, or the default table with the library `object` on it.
+pub fn scene_from(file: Option<&Path>, object: Option<&str>) -> Result<Scene, SimError> {
+    match (file, object) {
+        (Some(f), _) => Scene::load(f),
+        (None, Some(o)) => Scene::single(o),
+        (None, None) => Scene::single("white_porcelain_cup"),
+    }
+}
+
+/// What `save_frame` wrote.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrameFiles {
+    pub cloud: PathBuf,
+    pub depth: PathBuf,
+    pub amplitude: PathBuf,
+    pub valid_pixels: usize,
+}
+
+/// Take one frame of `scene` (noise seeded by `seed`) and write `<stem>.ply|.pcd`,
+/// `<stem>-depth.png` and `<stem>-amplitude.png` into `dir`.
+pub fn save_frame(
+    scene: &Scene,
+    seed: u64,
+    dir: &Path,
+    stem: &str,
+    format: CloudFormat,
+    scale: usize,
+) -> Result<FrameFiles, SimError> {
+    std::fs::create_dir_all(dir).map_err(|e| SimError::io(dir, e))?;
+    let frame = capture(scene, seed);
+    let ext = match format {
+        CloudFormat::Ply => "ply",
+        CloudFormat::Pcd => "pcd",
+    };
+    let files = FrameFiles {
+        cloud: dir.join(format!("{stem}.{ext}")),
+        depth: dir.join(format!("{stem}-depth.png")),
+        amplitude: dir.join(format!("{stem}-amplitude.png")),
+        valid_pixels: frame.valid_count(),
+    };
+    export::write_cloud(&frame, &files.cloud, format)?;
+    export::write_frame_images(&frame, &files.depth, &files.amplitude, scale.clamp(1, 8))?;
+    Ok(files)
+}
+
+/// One frame of `scene` at time zero.
+pub fn capture(scene: &Scene, seed: u64) -> RangeFrame {
+    Simulation::new(scene, seed).world().capture()
+}
+
+/// Render `scene` to the PNG `path`; with `with_frame`, the camera's points (placed where the
+/// robot believes its camera is) are drawn in red.
+pub fn save_picture(
+    scene: &Scene,
+    seed: u64,
+    path: &Path,
+    with_frame: bool,
+    view: &Viewpoint,
+) -> Result<(), SimError> {
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).map_err(|e| SimError::io(parent, e))?;
+    }
+    let sim = Simulation::new(scene, seed);
+    let mut w = sim.world();
+    let frame = with_frame.then(|| w.capture());
+    let img = picture::render(&w, view, frame.as_ref());
+    export::write_png(path, view.width, view.height, &img)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_frame_and_a_picture_are_written_and_readable() {
+        let dir = std::env::temp_dir().join(format!("rosie-sim-tools-{}", std::process::id()));
+        let scene = scene_from(None, Some("can_of_peas")).unwrap();
+        let files = save_frame(&scene, 1, &dir, "can", CloudFormat::Pcd, 1).unwrap();
+        let pcd = std::fs::read_to_string(&files.cloud).unwrap();
+        assert!(pcd.contains("WIDTH 176\nHEIGHT 144\n"));
+        let data = pcd.split("DATA ascii\n").nth(1).unwrap();
+        assert_eq!(data.lines().count(), 176 * 144, "organised: one line per pixel");
+        let files = save_frame(&scene, 1, &dir, "can", CloudFormat::Ply, 2).unwrap();
+        let ply = std::fs::read_to_string(&files.cloud).unwrap();
+        assert!(ply.contains(&format!("element vertex {}\n", files.valid_pixels)));
+        let png = std::fs::read(&files.depth).unwrap();
+        assert_eq!(&png[1..4], b"PNG");
+        let view = Viewpoint {
+            width: 64,
+            height: 48,
+            ..Default::default()
+        };
+        let pic = dir.join("scene.png");
+        save_picture(&scene, 1, &pic, true, &view).unwrap();
+        assert!(std::fs::metadata(&pic).unwrap().len() > 100);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
