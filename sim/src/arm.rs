@@ -54,6 +54,7 @@ impl ArmSim {
     }
 
     fn stop(&mut self, reason: String) {
+        tracing::warn!(%reason, "simulated arm controller stopped the arm");
         self.fault = Some(reason);
         self.qd = JointVector::zeros();
         self.command.q = self.q;

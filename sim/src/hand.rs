@@ -2,7 +2,7 @@
 //!
 //! A finger's joints move toward their targets at a fixed speed. Contacts between its link
 //! capsules and an object or the table give forces (penetration times contact stiffness), which
-//! the finger's kinematics turn into joint torques ([`FingerChain::actuator_torques`]). A joint
+//! the finger's kinematics turn into joint torques ([`rosie_drivers::FingerChain::actuator_torques`]). A joint
 //! pressing against more than the force limit allows (force limit times its lever) stops, and
 //! yields if pushed harder: that is where a pinch settles on an object it has no model of. The
 //! torque sensors read the contact torques plus white noise.

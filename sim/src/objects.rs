@@ -15,7 +15,9 @@
 //!   push that stops short lets it rock back. Light, tall objects are the ones that go.
 //! - **Falling**: straight down at g until it lands on the table or the floor.
 //!
-//! Objects do not collide with each other; a pushed object may overlap its neighbour.
+//! Not modelled: objects do not collide with each other (a pushed object may overlap its
+//! neighbour), the hand's acceleration does not add to the weight a grasp must carry, and a
+//! toppled object lands at once rather than rotating through the fall.
 
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 
@@ -85,10 +87,13 @@ impl World {
                 BodyState::Held { palm_to_body } => {
                     if holds {
                         body.pose = palm * palm_to_body;
-                    } else if on_support {
-                        body.state = BodyState::Resting;
                     } else {
-                        body.state = BodyState::Falling { speed: 0.0 };
+                        tracing::debug!(body = %body.name, "slipped out of the hand");
+                        body.state = if on_support {
+                            BodyState::Resting
+                        } else {
+                            BodyState::Falling { speed: 0.0 }
+                        };
                     }
                 }
                 BodyState::Resting | BodyState::Falling { .. } if holds => {
@@ -124,6 +129,7 @@ impl World {
                             body.tilt += (f - tip) / k;
                             let com_height = (centre.z - support).max(1e-3);
                             if body.tilt >= height * (lever / com_height).atan() {
+                                tracing::debug!(body = %body.name, "knocked over");
                                 topple(body, &centre, &dir, lever, support);
                                 body.tilt = 0.0;
                             }
