@@ -19,6 +19,13 @@ pub(crate) fn lock(world: &SharedWorld) -> MutexGuard<'_, World> {
     world.lock().unwrap_or_else(|e| e.into_inner())
 }
 
+fn offline(device: &'static str) -> DriverError {
+    DriverError::ConnectionLost {
+        device,
+        reason: "simulated fault".into(),
+    }
+}
+
 impl World {
     /// The arm's measurement, with the controller's torque noise.
     pub fn arm_state(&mut self) -> ArmState {
@@ -149,19 +156,27 @@ impl rosie_drivers::Hand for SimHand {
         &self.limits
     }
     fn state(&self) -> Result<HandState, DriverError> {
-        Ok(lock(&self.world).hand_state())
+        let w = lock(&self.world);
+        if w.faults.hand_offline {
+            return Err(offline("hand"));
+        }
+        Ok(w.hand_state())
     }
     fn command(&self, command: &HandCommand) -> Result<(), DriverError> {
-        lock(&self.world).command_hand(command)
+        let mut w = lock(&self.world);
+        if w.faults.hand_offline {
+            return Err(offline("hand"));
+        }
+        w.command_hand(command)
     }
     fn move_to(&self, command: HandCommand, timeout: Duration) -> DriverFuture<'_, HandState> {
         Box::pin(async move {
-            lock(&self.world).command_hand(&command)?;
+            self.command(&command)?;
             let deadline = self.clock.now() + timeout;
             // Wait at least one step so the fingers have moved under the new target.
             self.clock.sleep_until(self.clock.now() + STEP).await;
             loop {
-                let state = lock(&self.world).hand_state();
+                let state = self.state()?;
                 if state.settled {
                     return Ok(state);
                 }
@@ -190,13 +205,23 @@ impl PanTilt for SimPanTilt {
         &self.limits
     }
     fn state(&self) -> Result<PanTiltState, DriverError> {
-        Ok(lock(&self.world).pan_tilt_state())
+        let w = lock(&self.world);
+        if w.faults.pan_tilt_offline {
+            return Err(offline("pan-tilt"));
+        }
+        Ok(w.pan_tilt_state())
     }
     fn move_to(&self, pan: f64, tilt: f64, speed: f64) -> DriverFuture<'_, PanTiltState> {
         Box::pin(async move {
-            lock(&self.world).command_pan_tilt(&self.limits, pan, tilt, speed)?;
+            {
+                let mut w = lock(&self.world);
+                if w.faults.pan_tilt_offline {
+                    return Err(offline("pan-tilt"));
+                }
+                w.command_pan_tilt(&self.limits, pan, tilt, speed)?;
+            }
             loop {
-                let state = lock(&self.world).pan_tilt_state();
+                let state = self.state()?;
                 if !state.moving {
                     return Ok(state);
                 }
@@ -221,6 +246,15 @@ impl RangeCamera for SimCamera {
         Box::pin(async move {
             let period = Duration::from_secs_f64(lock(&self.world).camera.frame_period);
             self.clock.sleep_until(self.clock.now() + period).await;
+            if lock(&self.world).faults.camera_silent {
+                // The driver gives up after ten frame periods without a frame.
+                self.clock.sleep_until(self.clock.now() + period * 9).await;
+                return Err(DriverError::Timeout {
+                    device: "camera",
+                    what: "a frame",
+                    after: period * 10,
+                });
+            }
             Ok(lock(&self.world).capture())
         })
     }

@@ -48,4 +48,4 @@ pub use devices::{SimArm, SimCamera, SimHand, SimPanTilt};
 pub use error::SimError;
 pub use scene::{CalibrationError, Scene, SceneFile};
 pub use simulation::Simulation;
-pub use world::{BodyState, World};
+pub use world::{BodyState, Faults, World};

@@ -92,7 +92,11 @@ mod tests {
         let pcd = std::fs::read_to_string(&files.cloud).unwrap();
         assert!(pcd.contains("WIDTH 176\nHEIGHT 144\n"));
         let data = pcd.split("DATA ascii\n").nth(1).unwrap();
-        assert_eq!(data.lines().count(), 176 * 144, "organised: one line per pixel");
+        assert_eq!(
+            data.lines().count(),
+            176 * 144,
+            "organised: one line per pixel"
+        );
         let files = save_frame(&scene, 1, &dir, "can", CloudFormat::Ply, 2).unwrap();
         let ply = std::fs::read_to_string(&files.cloud).unwrap();
         assert!(ply.contains(&format!("element vertex {}\n", files.valid_pixels)));

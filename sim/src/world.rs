@@ -98,6 +98,18 @@ impl Default for Physics {
     }
 }
 
+/// Device faults to inject, so a skill's error paths can be exercised: each makes the device's
+/// methods return the error a real device would give.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Faults {
+    /// The camera stops answering: `capture` times out.
+    pub camera_silent: bool,
+    /// The hand's link is down: every hand method fails.
+    pub hand_offline: bool,
+    /// The pan-tilt's bus is down.
+    pub pan_tilt_offline: bool,
+}
+
 /// The whole simulated world.
 pub struct World {
     pub time: Duration,
@@ -116,6 +128,9 @@ pub struct World {
     pub physics: Physics,
     pub contacts: Vec<Contact>,
     pub geometry: RobotGeometry,
+    /// A person pushing the hand: this force (world, N) acts at the palm while it is set.
+    pub push: Option<Vector3<f64>>,
+    pub faults: Faults,
     pub(crate) camera_rng: SimRng,
     pub(crate) sensor_rng: SimRng,
     pub(crate) frames_taken: u64,
@@ -178,6 +193,8 @@ impl World {
             physics: Physics::default(),
             contacts: Vec::new(),
             geometry,
+            push: None,
+            faults: Faults::default(),
             believed,
             truth,
             camera_rng: SimRng::new(seed, 1),
@@ -237,6 +254,9 @@ impl World {
                 }
             }
             tau += self.joint_torque(&base_inv, &c.point, &force, piece.kind.moving_joints());
+        }
+        if let Some(f) = self.push {
+            tau += self.joint_torque(&base_inv, &self.geometry.palm.translation.vector, &f, 7);
         }
         for b in &self.bodies {
             if b.is_held() {

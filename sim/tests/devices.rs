@@ -162,3 +162,61 @@ fn the_frame_tree_follows_the_joints() {
         .unwrap();
     assert!((tip.translation.vector - flange.translation.vector).norm() > 0.2);
 }
+
+#[tokio::test(flavor = "current_thread")]
+async fn injected_faults_come_back_as_driver_errors() {
+    let sim = sim();
+    sim.world().faults.camera_silent = true;
+    let r = sim
+        .drive(sim.camera().capture(), Duration::from_secs(2))
+        .await
+        .unwrap();
+    assert!(
+        matches!(
+            r,
+            Err(DriverError::Timeout {
+                device: "camera",
+                ..
+            })
+        ),
+        "{r:?}"
+    );
+    sim.world().faults.hand_offline = true;
+    assert!(matches!(
+        sim.hand().state(),
+        Err(DriverError::ConnectionLost { .. })
+    ));
+    sim.world().faults.pan_tilt_offline = true;
+    let r = sim
+        .drive(
+            sim.pan_tilt().move_to(0.1, 0.8, 0.5),
+            Duration::from_secs(1),
+        )
+        .await;
+    assert!(matches!(r, Some(Err(DriverError::ConnectionLost { .. }))));
+}
+
+#[test]
+fn a_push_on_the_hand_deflects_the_arm_and_it_springs_back() {
+    let sim = sim();
+    let palm = || sim.world().geometry.palm.translation.vector;
+    sim.run_for(Duration::from_millis(100));
+    let rest = palm();
+    sim.world().push = Some(nalgebra::Vector3::new(0.0, 15.0, 0.0));
+    sim.run_for(Duration::from_secs(2));
+    let pushed = palm();
+    assert!(
+        (pushed - rest).y > 0.01,
+        "15 N moved the hand only {:?}",
+        pushed - rest
+    );
+    let mut arm = sim.arm();
+    assert!(arm.read().unwrap().torque_external.norm() > 2.0);
+    sim.world().push = None;
+    sim.run_for(Duration::from_secs(3));
+    assert!(
+        (palm() - rest).norm() < 1e-3,
+        "the arm did not return: {:?}",
+        palm() - rest
+    );
+}
