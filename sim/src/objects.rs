@@ -3,8 +3,10 @@
 //! - **Held**: the thumb's contacts and the other fingers' contacts oppose each other inside the
 //!   friction cone (their normals within `2 atan(mu)` of anti-parallel), and friction can carry
 //!   the weight: `2 mu N >= m g`, where the squeeze `N` is the smaller of the two sides' normal
-//!   forces (the excess on one side would only push the object). A held object moves rigidly with
-//!   the palm. When the test fails it slips: it falls (or stays, if it still stands on the table).
+//!   forces (the excess on one side would only push the object); and the weight's moment about
+//!   the grasp axis (through the two sides' contact centroids) is within what the finger pads'
+//!   torsional friction carries (`2 mu N r`, pads of radius `r` = 1 cm), so an object pinched far
+//!   from its centre of mass swings out. A held object moves rigidly with the palm. When the test fails it slips: it falls (or stays, if it still stands on the table).
 //! - **Pushed**: a resting object struck with a horizontal force above sliding friction
 //!   (`mu m g`, with `mu` the geometric mean of the object's and the table's coefficients) slides just far enough that the remaining force equals sliding friction, so the
 //!   robot keeps feeling it.
@@ -16,7 +18,7 @@
 //! - **Falling**: straight down at g until it lands on the table or the floor.
 //!
 //! Not modelled: objects do not collide with each other (a pushed object may overlap its
-//! neighbour), the hand's acceleration does not add to the weight a grasp must carry, and a
+//! neighbour, a held one passes through the table and the others), the hand's acceleration does not add to the weight a grasp must carry, and a
 //! toppled object lands at once rather than rotating through the fall.
 
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
@@ -28,9 +30,13 @@ use crate::world::{BodyState, GRAVITY, World};
 /// A contact force on a body from one finger.
 struct FingerForce {
     thumb: bool,
+    point: Vector3<f64>,
     normal: Vector3<f64>,
     force: f64,
 }
+
+/// Radius of a finger pad's contact patch (m), for torsional friction.
+const PAD_RADIUS: f64 = 0.01;
 
 impl World {
     pub(crate) fn update_bodies(&mut self, dt: f64) {
@@ -48,6 +54,7 @@ impl World {
                 if let Some(finger) = finger {
                     fingers.push(FingerForce {
                         thumb: finger == rosie_drivers::Finger::Thumb,
+                        point: c.point,
                         normal: c.normal,
                         force: f,
                     });
@@ -71,9 +78,9 @@ impl World {
                 )
             };
             let body = &self.bodies[bi];
-            let holds = holds(&fingers, body.friction, body.mass);
             let (lo, hi) = parts_aabb(&body.parts, &body.pose);
             let centre = (lo + hi) * 0.5;
+            let holds = holds(&fingers, body.friction, body.mass, &centre);
             let support = if self.table.covers(centre.x, centre.y) {
                 self.table.height
             } else {
@@ -146,28 +153,50 @@ impl World {
     }
 }
 
-/// The grasp test: opposed thumb and finger contacts whose squeeze carries the weight.
-fn holds(contacts: &[FingerForce], friction: f64, mass: f64) -> bool {
-    let squeeze = squeeze(contacts, friction);
-    squeeze > 0.0 && 2.0 * friction * squeeze >= mass * GRAVITY
+/// The grasp test: opposed thumb and finger contacts whose squeeze carries the weight, and
+/// whose pads carry the weight's moment about the grasp axis (`com`: centre of mass).
+fn holds(contacts: &[FingerForce], friction: f64, mass: f64, com: &Vector3<f64>) -> bool {
+    let sides = opposed_sides(contacts, friction);
+    let (thumb, fingers) = (&sides[0], &sides[1]);
+    let squeeze = thumb.0.min(fingers.0);
+    if squeeze <= 0.0 || 2.0 * friction * squeeze < mass * GRAVITY {
+        return false;
+    }
+    let axis = fingers.1 - thumb.1;
+    if axis.norm() < 1e-6 {
+        return true;
+    }
+    let weight = Vector3::new(0.0, 0.0, -mass * GRAVITY);
+    let moment = (com - thumb.1).cross(&weight).dot(&axis.normalize());
+    moment.abs() <= 2.0 * friction * squeeze * PAD_RADIUS
 }
 
 /// The squeeze (N) of opposed thumb and finger contacts: the smaller side's normal force.
 fn squeeze(contacts: &[FingerForce], friction: f64) -> f64 {
+    let sides = opposed_sides(contacts, friction);
+    sides[0].0.min(sides[1].0)
+}
+
+/// Per side (thumb, other fingers): the normal force of the contacts opposed by the other side
+/// inside the friction cone, and their force-weighted centroid.
+fn opposed_sides(contacts: &[FingerForce], friction: f64) -> [(f64, Vector3<f64>); 2] {
     let cone = 2.0 * friction.atan();
     let opposed = |a: &FingerForce| {
         contacts
             .iter()
             .any(|b| b.thumb != a.thumb && a.normal.angle(&-b.normal) <= cone)
     };
-    let side = |thumb: bool| -> f64 {
-        contacts
+    [true, false].map(|thumb| {
+        let (mut n, mut p) = (0.0, Vector3::zeros());
+        for c in contacts
             .iter()
             .filter(|c| c.thumb == thumb && c.force > 0.05 && opposed(c))
-            .map(|c| c.force)
-            .sum()
-    };
-    side(true).min(side(false))
+        {
+            n += c.force;
+            p += c.point * c.force;
+        }
+        (n, if n > 0.0 { p / n } else { p })
+    })
 }
 
 /// Tip `body` over the footprint edge along `dir` and lay it on the support.
@@ -197,6 +226,8 @@ mod tests {
     fn f(thumb: bool, n: [f64; 3], force: f64) -> FingerForce {
         FingerForce {
             thumb,
+            // Thumb at -x, fingers at +x of the origin, pressing toward it.
+            point: Vector3::new(if thumb { -0.03 } else { 0.03 }, 0.0, 0.0),
             normal: Vector3::from(n),
             force,
         }
@@ -208,9 +239,21 @@ mod tests {
             f(true, [1.0, 0.0, 0.0], 10.0),
             f(false, [-1.0, 0.0, 0.0], 10.0),
         ];
-        assert!(holds(&c, 0.5, 0.3));
+        assert!(holds(&c, 0.5, 0.3, &Vector3::zeros()));
         // The slippery bottle: 2 * 0.12 * 10 N = 2.4 N < 0.28 kg * g = 2.75 N.
-        assert!(!holds(&c, 0.12, 0.28));
+        assert!(!holds(&c, 0.12, 0.28, &Vector3::zeros()));
+    }
+
+    #[test]
+    fn a_pinch_far_from_the_centre_of_mass_swings_out() {
+        let c = [
+            f(true, [1.0, 0.0, 0.0], 10.0),
+            f(false, [-1.0, 0.0, 0.0], 10.0),
+        ];
+        // 1 kg, centre of mass 5 cm beside the grasp axis: 0.49 Nm against 0.1 Nm of pad friction.
+        assert!(!holds(&c, 0.5, 1.0, &Vector3::new(0.0, 0.05, 0.0)));
+        // Below the axis it hangs: no moment about the axis.
+        assert!(holds(&c, 0.5, 1.0, &Vector3::new(0.0, 0.0, -0.05)));
     }
 
     #[test]
@@ -220,7 +263,7 @@ mod tests {
             f(true, [1.0, 0.0, 0.0], 10.0),
             f(false, [0.0, 1.0, 0.0], 10.0),
         ];
-        assert!(!holds(&c, 0.5, 0.01));
+        assert!(!holds(&c, 0.5, 0.01, &Vector3::zeros()));
     }
 
     #[test]
@@ -229,6 +272,6 @@ mod tests {
             f(false, [1.0, 0.0, 0.0], 10.0),
             f(false, [-1.0, 0.0, 0.0], 10.0),
         ];
-        assert!(!holds(&c, 1.0, 0.01));
+        assert!(!holds(&c, 1.0, 0.01, &Vector3::zeros()));
     }
 }

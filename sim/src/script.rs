@@ -122,9 +122,12 @@ pub fn plan_top_pinch(world: &World, name: &str, p: &PinchParams) -> Result<Pinc
     let model = &world.believed;
     let tip = model.hand.fingers(&HandJoints::pinch_open())[2].tip();
     let tip_z = (lo.z + 0.02).max(hi.z - 0.10);
+    // Centre the pinch axis (the thumb's row, at the thumb base's palm y) over the object.
+    let thumb_y = model.hand.finger_base[0].y;
+    let shift = palm_rot * Vector3::new(0.0, thumb_y, 0.0);
     let palm_at = |dz: f64| {
         Isometry3::from_parts(
-            Translation3::new(centre.x, centre.y, tip_z + tip.z + dz),
+            Translation3::new(centre.x - shift.x, centre.y - shift.y, tip_z + tip.z + dz),
             palm_rot,
         )
     };

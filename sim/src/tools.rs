@@ -80,6 +80,66 @@ pub fn save_picture(
     export::write_png(path, view.width, view.height, &img)
 }
 
+/// How a scripted pinch ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PinchOutcome {
+    pub held: bool,
+    /// Height gained by the object (m).
+    pub lifted: f64,
+    /// Virtual time the script took (s) and the CPU time it took (s).
+    pub simulated: f64,
+    pub cpu: f64,
+}
+
+/// Run the scripted top pinch on `object` in `scene` (approach, close at `force` N, lift, hold
+/// `hold` s) and save a picture of the end to `picture` if given.
+pub fn pinch(
+    scene: &Scene,
+    seed: u64,
+    object: &str,
+    force: f64,
+    hold: f64,
+    picture: Option<(&Path, &Viewpoint)>,
+) -> Result<PinchOutcome, Box<dyn std::error::Error>> {
+    use crate::script::{PinchParams, PinchPhase, PinchScript, plan_top_pinch};
+    let sim = Simulation::new(scene, seed);
+    let mut w = sim.world();
+    let z0 = w
+        .body(object)
+        .ok_or_else(|| format!("the scene has no object `{object}`"))?
+        .pose
+        .translation
+        .z;
+    let params = PinchParams {
+        force,
+        hold,
+        ..Default::default()
+    };
+    let plan = plan_top_pinch(&w, object, &params)?;
+    let mut script = PinchScript::new(plan, params);
+    let start = std::time::Instant::now();
+    while script.phase != PinchPhase::Done && w.time.as_secs_f64() < hold + 60.0 {
+        script.tick(&mut w);
+        w.step();
+    }
+    let cpu = start.elapsed().as_secs_f64();
+    if let Some(e) = script.error {
+        return Err(Box::new(e));
+    }
+    let body = w.body(object).ok_or("object vanished")?;
+    let outcome = PinchOutcome {
+        held: body.is_held(),
+        lifted: body.pose.translation.z - z0,
+        simulated: w.time.as_secs_f64(),
+        cpu,
+    };
+    if let Some((path, view)) = picture {
+        let img = picture::render(&w, view, None);
+        export::write_png(path, view.width, view.height, &img)?;
+    }
+    Ok(outcome)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -3,6 +3,8 @@
 //! - `rosie sim frame`: one SR4000 frame of a scene file or a Table-I object on the table, saved
 //!   as a point cloud (PLY or PCD) and depth and amplitude PNGs.
 //! - `rosie sim scene`: a picture of the scene, optionally with that frame drawn in.
+//! - `rosie sim pinch`: the scripted top pinch on one object (approach, close, lift, hold),
+//!   reporting whether it held, with a picture of the end.
 //! - `rosie sim objects`: the Table-I library that scenes can name.
 
 use std::path::PathBuf;
@@ -64,6 +66,23 @@ pub enum SimCommand {
         #[arg(long, default_value_t = 640)]
         height: usize,
     },
+    /// Run the scripted pinch on an object and report whether it held.
+    Pinch {
+        #[command(flatten)]
+        source: SceneSource,
+        /// The object to pinch (default: the --object, or the scene's first object).
+        #[arg(long)]
+        target: Option<String>,
+        /// Fingertip force limit (N).
+        #[arg(long, default_value_t = 10.0)]
+        force: f64,
+        /// Seconds to hold after lifting.
+        #[arg(long, default_value_t = 10.0)]
+        hold: f64,
+        /// Save a picture of the end here.
+        #[arg(long)]
+        picture: Option<PathBuf>,
+    },
     /// List the Table-I objects scenes can name.
     Objects,
 }
@@ -111,6 +130,35 @@ pub fn run(cmd: SimCommand) -> Result<(), Box<dyn std::error::Error>> {
             };
             tools::save_picture(&scene, source.seed, &out, with_frame, &view)?;
             println!("{}", out.display());
+        }
+        SimCommand::Pinch {
+            source,
+            target,
+            force,
+            hold,
+            picture,
+        } => {
+            let scene = tools::scene_from(source.scene.as_deref(), source.object.as_deref())?;
+            let target = target
+                .or(source.object.clone())
+                .or_else(|| scene.bodies.first().map(|b| b.name.clone()))
+                .ok_or("the scene has no objects")?;
+            let view = Viewpoint::default();
+            let outcome = tools::pinch(
+                &scene,
+                source.seed,
+                &target,
+                force,
+                hold,
+                picture.as_deref().map(|p| (p, &view)),
+            )?;
+            println!(
+                "{target}: {} (lifted {:.3} m); {:.1} s simulated in {:.2} s of CPU",
+                if outcome.held { "held" } else { "not held" },
+                outcome.lifted,
+                outcome.simulated,
+                outcome.cpu
+            );
         }
         SimCommand::Objects => {
             for o in rosie_sim::library::table1() {
