@@ -175,7 +175,7 @@ struct SlotMeta {
     scope: usize,
     ty: Option<TypeInfo>,
     ty_at: Option<(Location, String)>,
-    readers: Vec<(Location, String)>,
+    readers: Vec<(Location, Arc<str>)>,
     written: bool,
     initial: Option<(serde_json::Value, Location, bool)>,
 }
@@ -196,16 +196,16 @@ enum PlanPort {
     Slot(SlotId),
 }
 
-struct Plan {
+struct Plan<'a> {
     id: NodeId,
-    kind: NodeKind,
-    children: Vec<Plan>,
+    kind: &'a NodeKind,
+    children: Vec<Plan<'a>>,
     ports: Vec<PlanPort>,
     exprs: Vec<Option<Expr>>,
-    guards: Option<Guards>,
+    guards: Option<Box<Guards>>,
     double: Option<usize>,
     location: Location,
-    path: String,
+    path: Arc<str>,
 }
 
 struct Builder<'a> {
@@ -218,9 +218,11 @@ struct Builder<'a> {
     slots: Vec<SlotMeta>,
     scopes: Vec<Scope>,
     stack: Vec<String>,
-    same_type: Vec<(SlotId, SlotId, Location, String)>,
+    same_type: Vec<(SlotId, SlotId, Location, Arc<str>)>,
     deferred_follow: Vec<(NodeId, usize, SlotId)>,
     library: bool,
+    /// Reused to format node paths.
+    path_buf: String,
 }
 
 const GUARDS: [(&str, &str); 7] = [
@@ -248,6 +250,7 @@ impl<'a> Builder<'a> {
             same_type: Vec::new(),
             deferred_follow: Vec::new(),
             library,
+            path_buf: String::new(),
         }
     }
 
@@ -268,7 +271,9 @@ impl<'a> Builder<'a> {
 
     /// The slot a key names in a scope, following auto-remapping, creating it if needed.
     fn lookup(&mut self, scope: usize, key: &str) -> SlotId {
-        self.scopes[scope].used.insert(key.to_string());
+        if !self.scopes[scope].used.contains(key) {
+            self.scopes[scope].used.insert(key.to_string());
+        }
         if let Some(&s) = self.scopes[scope].keys.get(key) {
             return s;
         }
@@ -307,7 +312,7 @@ impl<'a> Builder<'a> {
         &mut self,
         tree: &TreeDef,
         inputs: &[(String, serde_json::Value)],
-    ) -> Option<Plan> {
+    ) -> Option<Plan<'a>> {
         self.info = TreeInfo::new(tree.name.clone());
         self.scopes.push(Scope {
             path: tree.name.clone(),
@@ -364,8 +369,9 @@ impl<'a> Builder<'a> {
         parent: Option<NodeId>,
         parent_path: &str,
         index: Option<usize>,
-    ) -> Option<Plan> {
-        let Some(kind) = self.reg.get(&def.kind) else {
+    ) -> Option<Plan<'a>> {
+        let reg = self.reg;
+        let Some(kind) = reg.get(&def.kind) else {
             let path = format!("{parent_path}/{}", Self::segment(def, index, &def.kind));
             let mut d = Diagnostic::new(
                 def.location.clone(),
@@ -386,17 +392,25 @@ impl<'a> Builder<'a> {
             }
             return None;
         };
-        let kind = kind.clone();
         let is_subtree = kind.category == Category::SubTree;
         let tree_name = if is_subtree {
             self.subtree_name(def)
         } else {
             None
         };
-        let label = tree_name.clone().unwrap_or_else(|| def.kind.clone());
-        let path = match parent {
-            None if index.is_none() && parent_path.is_empty() => Self::segment(def, None, &label),
-            _ => format!("{parent_path}/{}", Self::segment(def, index, &label)),
+        let label: &str = tree_name.as_deref().unwrap_or(&def.kind);
+        let path: Arc<str> = {
+            use std::fmt::Write as _;
+            let p = &mut self.path_buf;
+            p.clear();
+            p.push_str(parent_path);
+            p.push('/');
+            let _ = match (&def.name, index) {
+                (Some(n), _) => write!(p, "{n}"),
+                (None, Some(i)) => write!(p, "{i}:{label}"),
+                (None, None) => write!(p, "{label}"),
+            };
+            Arc::from(p.as_str())
         };
         let id = self.info.next_id();
         self.info.push(NodeInfo {
@@ -404,7 +418,7 @@ impl<'a> Builder<'a> {
             parent,
             kind: kind.name.clone(),
             name: def.name.as_deref().map(Into::into),
-            path: path.as_str().into(),
+            path: path.clone(),
             category: kind.category,
             location: def.location.clone(),
             ports: ports_text(def).into(),
@@ -432,11 +446,11 @@ impl<'a> Builder<'a> {
         let guards = self.guards(def, scope, &path, is_subtree);
         let mut plan = Plan {
             id,
-            kind: kind.clone(),
+            kind,
             children: Vec::new(),
             ports: (0..kind.ports.len()).map(|_| PlanPort::Unset).collect(),
             exprs: (0..kind.ports.len()).map(|_| None).collect(),
-            guards,
+            guards: guards.map(Box::new),
             double,
             location: def.location.clone(),
             path: path.clone(),
@@ -468,7 +482,7 @@ impl<'a> Builder<'a> {
         &mut self,
         def: &NodeDef,
         scope: usize,
-        path: &str,
+        path: &Arc<str>,
         is_subtree: bool,
     ) -> Option<Guards> {
         let mut g = Guards::default();
@@ -504,7 +518,7 @@ impl<'a> Builder<'a> {
         any.then_some(g)
     }
 
-    fn expression(&mut self, attr: &crate::yaml::Attr, scope: usize, path: &str) -> Option<Expr> {
+    fn expression(&mut self, attr: &crate::yaml::Attr, scope: usize, path: &Arc<str>) -> Option<Expr> {
         let (text, plain) = match &attr.value {
             AttrValue::Literal {
                 value: serde_json::Value::String(s),
@@ -528,7 +542,7 @@ impl<'a> Builder<'a> {
                 for (s, off) in reads {
                     self.slots[s.index()]
                         .readers
-                        .push((at(off), path.to_string()));
+                        .push((at(off), path.clone()));
                 }
                 Some(e)
             }
@@ -546,8 +560,8 @@ impl<'a> Builder<'a> {
         }
     }
 
-    fn ports(&mut self, def: &NodeDef, plan: &mut Plan, scope: usize) {
-        let kind = plan.kind.clone();
+    fn ports(&mut self, def: &NodeDef, plan: &mut Plan<'a>, scope: usize) {
+        let kind = plan.kind;
         let path = plan.path.clone();
         for attr in def.attrs.iter().filter(|a| !a.key.starts_with('_')) {
             let Some(i) = kind.ports.iter().position(|p| p.name == attr.key) else {
@@ -701,7 +715,7 @@ impl<'a> Builder<'a> {
         }
     }
 
-    fn subtree(&mut self, def: &NodeDef, plan: &mut Plan, scope: usize, tree_name: Option<String>) {
+    fn subtree(&mut self, def: &NodeDef, plan: &mut Plan<'a>, scope: usize, tree_name: Option<String>) {
         let path = plan.path.clone();
         let Some(name) = tree_name else {
             self.diags.push(
@@ -761,7 +775,7 @@ impl<'a> Builder<'a> {
         };
         let child = self.scopes.len();
         self.scopes.push(Scope {
-            path: path.clone(),
+            path: path.to_string(),
             keys: HashMap::new(),
             parent: Some(scope),
             autoremap,
@@ -882,7 +896,7 @@ impl<'a> Builder<'a> {
         }
     }
 
-    fn finish(&mut self, plan: Plan, clock: Arc<dyn Clock>) -> Result<Tree, Diagnostics> {
+    fn finish(&mut self, plan: Plan<'a>, clock: Arc<dyn Clock>) -> Result<Tree, Diagnostics> {
         let mut bb = Blackboard::default();
         let mut slot_types = Vec::with_capacity(self.slots.len());
         for meta in &self.slots {
@@ -918,13 +932,14 @@ impl<'a> Builder<'a> {
             self.diags.sort_dedup();
             return Err(std::mem::take(&mut self.diags));
         }
-        let info = std::mem::take(&mut self.info);
+        let mut info = std::mem::take(&mut self.info);
+        info.shrink_to_fit();
         Ok(Tree::new(root.expect("no diagnostics"), info, bb, clock))
     }
 
     fn instantiate(
         &mut self,
-        plan: Plan,
+        plan: Plan<'a>,
         slot_types: &[TypeInfo],
         follow: &HashMap<(NodeId, usize), SlotId>,
         clock: &Arc<dyn Clock>,
@@ -968,10 +983,13 @@ impl<'a> Builder<'a> {
                 }
             });
         }
-        let nodes: Vec<Node> = children
-            .into_iter()
-            .filter_map(|c| self.instantiate(c, slot_types, follow, clock))
-            .collect();
+        // Not `collect()`: that would reuse the plans' (much larger) allocation for the nodes.
+        let mut nodes = Vec::with_capacity(children.len());
+        for c in children {
+            if let Some(n) = self.instantiate(c, slot_types, follow, clock) {
+                nodes.push(n);
+            }
+        }
         let behavior: Box<dyn crate::node::Behavior> = if let Some(d) = double {
             self.scripted(
                 &self.doubles[d].clone(),
@@ -1002,7 +1020,7 @@ impl<'a> Builder<'a> {
         };
         let nodes = if double.is_some() { Vec::new() } else { nodes };
         let mut node = Node::new(id, behavior, nodes);
-        node.guards = guards.map(Box::new);
+        node.guards = guards;
         Some(node)
     }
 
@@ -1100,12 +1118,19 @@ fn literal_error(
 }
 
 fn ports_text(def: &NodeDef) -> String {
-    def.attrs
-        .iter()
-        .map(|a| match &a.value {
-            AttrValue::Ref(k) => format!("{}={{{k}}}", a.key),
-            AttrValue::Literal { value, .. } => format!("{}={}", a.key, json_to_display(value)),
-        })
-        .collect::<Vec<_>>()
-        .join(" ")
+    use std::fmt::Write as _;
+    let mut out = String::new();
+    for a in &def.attrs {
+        if !out.is_empty() {
+            out.push(' ');
+        }
+        let _ = match &a.value {
+            AttrValue::Ref(k) => write!(out, "{}={{{k}}}", a.key),
+            AttrValue::Literal { value, .. } => match value {
+                serde_json::Value::String(t) => write!(out, "{}={t}", a.key),
+                other => write!(out, "{}={other}", a.key),
+            },
+        };
+    }
+    out
 }

@@ -4,7 +4,7 @@
 use crate::blackboard::{Blackboard, SlotId};
 use crate::clock::Clock;
 use crate::error::NodeError;
-use crate::observer::{Notice, Observers, Transition, Write};
+use crate::observer::{Notice, Observers, TransitionBatch, Write};
 use crate::ports::{AnyInput, AnyOutput, Binding, Input, Output};
 use crate::status::Status;
 use crate::tree_info::{NodeId, NodeInfo, TreeInfo};
@@ -36,6 +36,7 @@ pub struct TickCtx<'a> {
     pub(crate) waker: &'a Waker,
     pub(crate) clock: &'a Arc<dyn Clock>,
     pub(crate) halts: &'a mut Vec<PendingHalt>,
+    pub(crate) transitions: &'a mut Vec<(NodeId, Status, Status)>,
     pub(crate) current: NodeId,
     pub(crate) retick: bool,
 }
@@ -91,7 +92,7 @@ impl<'a> TickCtx<'a> {
                 port: port.name.to_string(),
                 source,
             }),
-            Binding::Unset => Err(NodeError::Unconnected(port.name.to_string())),
+            Binding::Unset | Binding::Taken => Err(NodeError::Unconnected(port.name.to_string())),
         }
     }
 
@@ -105,13 +106,14 @@ impl<'a> TickCtx<'a> {
                     key: self.bb.key(*s).name.clone(),
                 },
             }),
-            Binding::Unset => Err(NodeError::Unconnected(port.name.to_string())),
+            Binding::Unset | Binding::Taken => Err(NodeError::Unconnected(port.name.to_string())),
         }
     }
 
     /// Writes an output port (a no-op when the port is not connected).
     pub fn set<T: PortValue>(&mut self, port: &Output<T>, value: T) {
         if let Some(slot) = port.slot {
+            self.flush();
             self.bb.set_as(slot, value);
             notify_write(
                 self.observers,
@@ -127,6 +129,7 @@ impl<'a> TickCtx<'a> {
     /// Writes an untyped output port.
     pub fn set_value(&mut self, port: &AnyOutput, value: Box<dyn Value>) {
         if let Some(slot) = port.slot {
+            self.flush();
             self.bb.set_boxed(slot, value);
             notify_write(
                 self.observers,
@@ -140,6 +143,7 @@ impl<'a> TickCtx<'a> {
     }
 
     pub(crate) fn set_slot(&mut self, slot: SlotId, value: Box<dyn Value>) {
+        self.flush();
         self.bb.set_boxed(slot, value);
         notify_write(
             self.observers,
@@ -158,6 +162,7 @@ impl<'a> TickCtx<'a> {
 
     /// Reports an error of the current node to the observers.
     pub fn report(&mut self, error: &NodeError) {
+        self.flush();
         let n = Notice::NodeError {
             time: self.now,
             node: self.info.node(self.current),
@@ -168,17 +173,32 @@ impl<'a> TickCtx<'a> {
 
     #[inline]
     pub(crate) fn transition(&mut self, node: NodeId, from: Status, to: Status) {
-        if self.observers.is_empty() {
-            return;
+        if !self.observers.is_empty() {
+            self.transitions.push((node, from, to));
         }
-        let t = Transition {
-            time: self.now,
-            node: self.info.node(node),
-            from,
-            to,
-        };
-        self.observers.transition(&t);
     }
+
+    /// Delivers the buffered transitions, so observers see them before what follows.
+    pub(crate) fn flush(&mut self) {
+        flush(self.observers, self.info, self.now, self.transitions);
+    }
+}
+
+pub(crate) fn flush(
+    observers: &mut Observers,
+    info: &TreeInfo,
+    time: Duration,
+    buffer: &mut Vec<(NodeId, Status, Status)>,
+) {
+    if buffer.is_empty() {
+        return;
+    }
+    observers.transitions(&TransitionBatch {
+        time,
+        info,
+        items: buffer,
+    });
+    buffer.clear();
 }
 
 // Written as a free function so that the value borrowed from the blackboard and the observers

@@ -50,8 +50,8 @@ impl Diagnostic {
     }
 
     /// Names the node the problem belongs to.
-    pub fn at_node(mut self, path: impl Into<String>) -> Diagnostic {
-        self.node_path = Some(path.into());
+    pub fn at_node(mut self, path: impl AsRef<str>) -> Diagnostic {
+        self.node_path = Some(path.as_ref().to_string());
         self
     }
 

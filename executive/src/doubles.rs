@@ -20,8 +20,8 @@ use crate::node::{Behavior, HaltResult, Node};
 use crate::nodes::timer::Timer;
 use crate::status::Status;
 use crate::value::Value;
+use crate::yaml::reader::{Kind, Yaml, read};
 use crate::yaml::{Sources, node_to_json};
-use marked_yaml::Node as Yaml;
 use std::path::Path;
 use std::time::Duration;
 
@@ -90,27 +90,23 @@ pub fn parse_doubles(name: &str, text: &str) -> Result<Vec<Double>, Diagnostics>
     let mut sources = Sources::default();
     let src = sources.add(name);
     let mut diags = Diagnostics::default();
-    let options = marked_yaml::LoaderOptions::default().prevent_coercion(true);
-    let root = marked_yaml::parse_yaml_with_options(src, text, options).map_err(|e| {
+    let at = |y: &Yaml<'_>| sources.at(src, y.line, y.column);
+    let root = read(text).map_err(|e| {
         Diagnostics(vec![Diagnostic::new(
-            sources.file_start(src),
-            format!("YAML syntax error: {e}"),
+            sources.at(src, e.line, e.column),
+            format!("YAML syntax error: {}", e.message),
         )])
     })?;
-    let list = root
-        .as_mapping()
-        .and_then(|m| m.get_node("doubles"))
-        .and_then(Yaml::as_sequence);
-    let Some(list) = list else {
+    let Some(list) = root.get("doubles").and_then(Yaml::as_seq) else {
         return Err(Diagnostics(vec![
-            Diagnostic::new(sources.location(root.span()), "no `doubles:` list")
+            Diagnostic::new(at(&root), "no `doubles:` list")
                 .expected("`doubles: [ { match: \"**/node\", statuses: [success] } ]`"),
         ]));
     };
     let mut out = Vec::new();
-    for item in list.iter() {
-        let loc = sources.location(item.span());
-        let Some(map) = item.as_mapping() else {
+    for item in list {
+        let loc = at(item);
+        let Some(map) = item.as_map() else {
             diags.push(
                 Diagnostic::new(loc, "a double is a mapping").expected("`match:` and `statuses:`"),
             );
@@ -123,21 +119,21 @@ pub fn parse_doubles(name: &str, text: &str) -> Result<Vec<Double>, Diagnostics>
             outputs: Vec::new(),
             location: loc.clone(),
         };
-        for (k, v) in map.iter() {
-            let vloc = sources.location(v.span());
-            match k.as_str() {
-                "match" => match v.as_scalar() {
-                    Some(s) => d.pattern = s.as_str().to_string(),
+        for (k, v) in map {
+            let vloc = at(v);
+            match k.as_str().unwrap_or_default() {
+                "match" => match v.as_str() {
+                    Some(s) => d.pattern = s.to_string(),
                     None => diags.push(Diagnostic::new(vloc, "`match` must be a path pattern")),
                 },
                 "statuses" => {
-                    let items: Vec<&Yaml> = match v {
-                        Yaml::Sequence(s) => s.iter().collect(),
-                        other => vec![other],
+                    let items: Vec<&Yaml<'_>> = match &v.kind {
+                        Kind::Seq(s) => s.iter().collect(),
+                        _ => vec![v],
                     };
                     for s in items {
-                        let sloc = sources.location(s.span());
-                        match s.as_scalar().and_then(|t| Status::parse(t.as_str())) {
+                        let sloc = at(s);
+                        match s.as_str().and_then(Status::parse) {
                             Some(st) if st != Status::Idle => d.statuses.push(st),
                             _ => diags.push(
                                 Diagnostic::new(sloc, "not a status")
@@ -146,27 +142,24 @@ pub fn parse_doubles(name: &str, text: &str) -> Result<Vec<Double>, Diagnostics>
                         }
                     }
                 }
-                "delay_ms" => match v.as_scalar().and_then(|s| s.as_str().parse::<u64>().ok()) {
+                "delay_ms" => match v.as_str().and_then(|s| s.parse::<u64>().ok()) {
                     Some(ms) => d.delay = Duration::from_millis(ms),
                     None => diags.push(
                         Diagnostic::new(vloc, "`delay_ms` must be whole milliseconds")
                             .expected("a number like 200"),
                     ),
                 },
-                "outputs" => match v.as_mapping() {
+                "outputs" => match v.as_map() {
                     Some(m) => {
-                        for (port, val) in m.iter() {
-                            d.outputs.push((
-                                port.as_str().to_string(),
-                                node_to_json(val),
-                                sources.location(val.span()),
-                            ));
+                        for (port, val) in m {
+                            let port = port.as_str().unwrap_or_default().to_string();
+                            d.outputs.push((port, node_to_json(val), at(val)));
                         }
                     }
                     None => diags.push(Diagnostic::new(vloc, "`outputs` must map ports to values")),
                 },
                 other => diags.push(
-                    Diagnostic::new(sources.location(k.span()), format!("unknown key `{other}`"))
+                    Diagnostic::new(at(k), format!("unknown key `{other}`"))
                         .expected("`match`, `statuses`, `delay_ms` or `outputs`")
                         .suggest(crate::diagnostics::did_you_mean(
                             other,

@@ -75,6 +75,7 @@ pub trait AsyncAction: Send + 'static {
 pub struct ActionHandle {
     halt: Arc<HaltState>,
     outbox: Outbox,
+    has_outputs: Arc<AtomicBool>,
 }
 
 /// Outputs written from inside a future, applied to the blackboard at the next tick.
@@ -92,6 +93,7 @@ impl ActionHandle {
         ActionHandle {
             halt: Arc::new(HaltState::default()),
             outbox: Arc::new(Mutex::new(Vec::new())),
+            has_outputs: Arc::new(AtomicBool::new(false)),
         }
     }
 
@@ -117,6 +119,7 @@ impl ActionHandle {
                 .lock()
                 .unwrap_or_else(|e| e.into_inner())
                 .push((slot, Box::new(value)));
+            self.has_outputs.store(true, Ordering::Release);
         }
     }
 
@@ -138,6 +141,9 @@ impl ActionHandle {
     }
 
     fn drain_outputs(&self, ctx: &mut TickCtx<'_>) {
+        if !self.has_outputs.swap(false, Ordering::AcqRel) {
+            return;
+        }
         let items = std::mem::take(&mut *self.outbox.lock().unwrap_or_else(|e| e.into_inner()));
         for (slot, v) in items {
             ctx.set_slot(slot, v);

@@ -51,7 +51,9 @@ pub use error::{BuildError, NodeError};
 pub use leaf::{ActionHandle, AsyncAction, Condition, Halted, SyncAction};
 pub use node::{Behavior, Deferred, HaltResult, Node, halt_all, halt_all_but, tick_child};
 pub use nodes::SUBTREE;
-pub use observer::{ConsoleObserver, Notice, Observer, Recorded, Recorder, Transition, Write};
+pub use observer::{
+    ConsoleObserver, Notice, Observer, Recorded, Recorder, Transition, TransitionBatch, Write,
+};
 pub use ports::{
     AnyInput, AnyOutput, Binding, Direction, Input, NodeConfig, Output, PortKind, PortSpec,
 };

@@ -23,6 +23,37 @@ pub struct Transition<'a> {
     pub to: Status,
 }
 
+/// The transitions of one tick (or of one halt), in the order they happened, delivered together
+/// so an observer pays one call per tick rather than one per node.
+#[derive(Clone, Copy, Debug)]
+pub struct TransitionBatch<'a> {
+    /// Tick time.
+    pub time: Duration,
+    pub(crate) info: &'a TreeInfo,
+    pub(crate) items: &'a [(NodeId, Status, Status)],
+}
+
+impl<'a> TransitionBatch<'a> {
+    /// Number of transitions.
+    pub fn len(&self) -> usize {
+        self.items.len()
+    }
+    /// None?
+    pub fn is_empty(&self) -> bool {
+        self.items.is_empty()
+    }
+    /// The transitions, in order.
+    pub fn iter(&self) -> impl Iterator<Item = Transition<'a>> + '_ {
+        let (time, info) = (self.time, self.info);
+        self.items.iter().map(move |&(node, from, to)| Transition {
+            time,
+            node: info.node(node),
+            from,
+            to,
+        })
+    }
+}
+
 /// A value was written to the blackboard.
 #[derive(Clone, Copy, Debug)]
 pub struct Write<'a> {
@@ -65,6 +96,13 @@ pub trait Observer: Send {
     fn on_start(&mut self, _tree: &TreeInfo) {}
     /// A node changed status.
     fn on_transition(&mut self, _t: &Transition<'_>) {}
+    /// The transitions of one tick, in order, before any later write or notice. The default
+    /// calls [`Observer::on_transition`] for each; override it to handle the batch at once.
+    fn on_transitions(&mut self, batch: &TransitionBatch<'_>) {
+        for t in batch.iter() {
+            self.on_transition(&t);
+        }
+    }
     /// A blackboard value was written.
     fn on_write(&mut self, _w: &Write<'_>) {}
     /// An error or halt timeout.
@@ -91,6 +129,11 @@ impl Observers {
     pub(crate) fn transition(&mut self, t: &Transition<'_>) {
         for o in &mut self.list {
             o.on_transition(t);
+        }
+    }
+    pub(crate) fn transitions(&mut self, b: &TransitionBatch<'_>) {
+        for o in &mut self.list {
+            o.on_transitions(b);
         }
     }
     pub(crate) fn write(&mut self, w: &Write<'_>) {
@@ -123,6 +166,13 @@ pub struct ConsoleObserver;
 impl Observer for ConsoleObserver {
     fn on_start(&mut self, tree: &TreeInfo) {
         tracing::info!(nodes = tree.len(), "tree `{}` starts", tree.name());
+    }
+    fn on_transitions(&mut self, batch: &TransitionBatch<'_>) {
+        if tracing::enabled!(tracing::Level::DEBUG) {
+            for t in batch.iter() {
+                self.on_transition(&t);
+            }
+        }
     }
     fn on_transition(&mut self, t: &Transition<'_>) {
         tracing::debug!(

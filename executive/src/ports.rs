@@ -171,6 +171,8 @@ pub enum Binding {
     Slot(SlotId),
     /// Nothing (an optional port left out).
     Unset,
+    /// Moved into the node's input handle while building.
+    Taken,
 }
 
 /// A typed input handle, kept by the node and read with [`crate::TickCtx::get`].
@@ -260,6 +262,17 @@ impl<'a> NodeConfig<'a> {
         Ok(i)
     }
 
+    /// Moves a binding out (a literal is not copied); a port gives one input handle.
+    fn take(&mut self, i: usize) -> Result<Binding, BuildError> {
+        match std::mem::replace(&mut self.bindings[i], Binding::Taken) {
+            Binding::Taken => Err(BuildError::Invalid(format!(
+                "the input handle of port `{}` was asked for twice",
+                self.specs[i].name
+            ))),
+            b => Ok(b),
+        }
+    }
+
     /// The input handle of port `name`.
     pub fn input<T: PortValue>(&mut self, name: &'static str) -> Result<Input<T>, BuildError> {
         let i = self.typed(name, &TypeInfo::of::<T>())?;
@@ -268,7 +281,7 @@ impl<'a> NodeConfig<'a> {
         }
         Ok(Input {
             name: self.specs[i].name,
-            binding: self.bindings[i].clone(),
+            binding: self.take(i)?,
             _t: PhantomData,
         })
     }
@@ -294,7 +307,7 @@ impl<'a> NodeConfig<'a> {
         let i = self.index(name)?;
         Ok(AnyInput {
             name: self.specs[i].name,
-            binding: self.bindings[i].clone(),
+            binding: self.take(i)?,
         })
     }
 
@@ -313,7 +326,7 @@ impl<'a> NodeConfig<'a> {
         let i = self.typed(name, &TypeInfo::of::<T>())?;
         match &self.bindings[i] {
             Binding::Literal(v) => Ok(v.as_any().downcast_ref::<T>().cloned()),
-            Binding::Unset => Ok(None),
+            Binding::Unset | Binding::Taken => Ok(None),
             Binding::Slot(_) => Err(BuildError::NeedsLiteral(name.into())),
         }
     }

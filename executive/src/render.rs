@@ -78,7 +78,7 @@ fn text(info: &TreeInfo, id: NodeId, depth: usize, out: &mut String) {
         out.push_str("  (double)");
     }
     out.push('\n');
-    for &c in info.children(id) {
+    for c in info.children(id) {
         text(info, c, depth + 1, out);
     }
 }

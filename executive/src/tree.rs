@@ -63,6 +63,7 @@ pub struct Tree {
     pub(crate) wake: Arc<TreeWake>,
     waker: Waker,
     halts: Vec<PendingHalt>,
+    transitions: Vec<(NodeId, Status, Status)>,
     retick: bool,
     started: bool,
     ticks: u64,
@@ -90,6 +91,7 @@ impl Tree {
             waker: Waker::from(wake.clone()),
             wake,
             halts: Vec::new(),
+            transitions: Vec::new(),
             retick: false,
             started: false,
             ticks: 0,
@@ -177,6 +179,7 @@ impl Tree {
                 waker: &self.waker,
                 clock: &self.clock,
                 halts: &mut self.halts,
+                transitions: &mut self.transitions,
                 current: self.root.id,
                 retick: false,
             },
@@ -199,6 +202,7 @@ impl Tree {
         self.ticks += 1;
         let (mut ctx, root) = self.ctx_parts(now);
         let status = root.tick(&mut ctx);
+        ctx.flush();
         let retick = ctx.retick;
         self.retick = retick;
         if status.is_completed() && self.halts.is_empty() {
@@ -228,6 +232,7 @@ impl Tree {
         let now = self.clock.now();
         let (mut ctx, root) = self.ctx_parts(now);
         root.halt(&mut ctx);
+        ctx.flush();
     }
 
     /// Halts the whole tree and waits for every cleanup (each within its bound).

@@ -56,7 +56,7 @@ pub struct NodeInfo {
     /// The `name:` given in YAML, if any.
     pub name: Option<Box<str>>,
     /// Path in the tree: `main/Sequence/2:Fallback/0:approach` (a named node uses its name).
-    pub path: Box<str>,
+    pub path: Arc<str>,
     /// Classification.
     pub category: Category,
     /// Where the node is written.
@@ -82,7 +82,15 @@ impl NodeInfo {
 pub struct TreeInfo {
     name: String,
     nodes: Vec<NodeInfo>,
-    children: Vec<Vec<NodeId>>,
+    /// Per node: first child, last child and next sibling (no allocation per node).
+    links: Vec<Links>,
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+struct Links {
+    first: Option<NodeId>,
+    last: Option<NodeId>,
+    next: Option<NodeId>,
 }
 
 impl TreeInfo {
@@ -90,18 +98,27 @@ impl TreeInfo {
         TreeInfo {
             name,
             nodes: Vec::new(),
-            children: Vec::new(),
+            links: Vec::new(),
         }
     }
 
     pub(crate) fn push(&mut self, info: NodeInfo) -> NodeId {
         let id = info.id;
         if let Some(p) = info.parent {
-            self.children[p.index()].push(id);
+            let parent = &mut self.links[p.index()];
+            match parent.last.replace(id) {
+                Some(prev) => self.links[prev.index()].next = Some(id),
+                None => parent.first = Some(id),
+            }
         }
         self.nodes.push(info);
-        self.children.push(Vec::new());
+        self.links.push(Links::default());
         id
+    }
+
+    pub(crate) fn shrink_to_fit(&mut self) {
+        self.nodes.shrink_to_fit();
+        self.links.shrink_to_fit();
     }
 
     pub(crate) fn next_id(&self) -> NodeId {
@@ -133,8 +150,8 @@ impl TreeInfo {
     }
 
     /// A node's children, in order.
-    pub fn children(&self, id: NodeId) -> &[NodeId] {
-        &self.children[id.index()]
+    pub fn children(&self, id: NodeId) -> impl Iterator<Item = NodeId> + '_ {
+        std::iter::successors(self.links[id.index()].first, |c| self.links[c.index()].next)
     }
 
     /// All nodes in pre-order.

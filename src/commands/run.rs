@@ -25,14 +25,9 @@ fn parse_input(text: &str) -> std::result::Result<(String, serde_json::Value), S
     let (key, value) = text
         .split_once('=')
         .ok_or_else(|| format!("`--set {text}`: expected KEY=VALUE"))?;
-    let options = marked_yaml::LoaderOptions::default().prevent_coercion(true);
-    let node = marked_yaml::parse_yaml_with_options(0, format!("v: {value}"), options)
-        .map_err(|e| format!("`--set {text}`: {e}"))?;
-    let value = node
-        .as_mapping()
-        .and_then(|m| m.get_node("v"))
-        .map(yaml::node_to_json)
-        .unwrap_or(serde_json::Value::Null);
+    let doc = format!("v: {value}");
+    let node = yaml::reader::read(&doc).map_err(|e| format!("`--set {text}`: {}", e.message))?;
+    let value = node.get("v").map(yaml::node_to_json).unwrap_or(serde_json::Value::Null);
     Ok((key.trim().to_string(), value))
 }
 

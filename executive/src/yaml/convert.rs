@@ -1,22 +1,18 @@
 //! YAML nodes to JSON values, with YAML 1.2 core-schema scalars: a plain `1.5` is a number, a
 //! quoted `"1.5"` is a string.
 
-use marked_yaml::Node;
+use super::reader::{Kind, Yaml};
 
 /// Converts a YAML node to JSON.
-pub fn node_to_json(node: &Node) -> serde_json::Value {
+pub fn node_to_json(node: &Yaml<'_>) -> serde_json::Value {
     use serde_json::Value;
-    match node {
-        Node::Scalar(s) => {
-            if !s.may_coerce() {
-                return Value::String(s.as_str().to_string());
-            }
-            plain_scalar(s.as_str())
-        }
-        Node::Sequence(seq) => Value::Array(seq.iter().map(node_to_json).collect()),
-        Node::Mapping(map) => Value::Object(
+    match &node.kind {
+        Kind::Scalar { text, plain: false } => Value::String(text.to_string()),
+        Kind::Scalar { text, plain: true } => plain_scalar(text),
+        Kind::Seq(seq) => Value::Array(seq.iter().map(node_to_json).collect()),
+        Kind::Map(map) => Value::Object(
             map.iter()
-                .map(|(k, v)| (k.as_str().to_string(), node_to_json(v)))
+                .map(|(k, v)| (k.as_str().unwrap_or_default().to_string(), node_to_json(v)))
                 .collect(),
         ),
     }
@@ -72,9 +68,9 @@ mod tests {
     use serde_json::json;
 
     fn conv(text: &str) -> serde_json::Value {
-        let opts = marked_yaml::LoaderOptions::default().prevent_coercion(true);
-        let n = marked_yaml::parse_yaml_with_options(0, format!("v: {text}"), opts).unwrap();
-        node_to_json(n.as_mapping().unwrap().get_node("v").unwrap())
+        let doc = format!("v: {text}");
+        let n = super::super::reader::read(&doc).unwrap();
+        node_to_json(n.get("v").unwrap())
     }
 
     #[test]

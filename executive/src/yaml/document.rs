@@ -21,8 +21,8 @@
 
 use super::Sources;
 use super::convert::node_to_json;
+use super::reader::{Kind, Yaml, read};
 use crate::diagnostics::{Diagnostic, Diagnostics, Location, did_you_mean};
-use marked_yaml::{LoaderOptions, Node};
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 
@@ -173,6 +173,8 @@ struct Loader {
     seen: HashSet<PathBuf>,
     /// Set by `children` when one could not be read; taken by the parent.
     incomplete: bool,
+    /// The file being read.
+    source: usize,
 }
 
 const FILE_KEYS: [&str; 3] = ["include", "main", "trees"];
@@ -203,41 +205,41 @@ impl Loader {
         }
     }
 
-    fn loc(&self, node: &Node) -> Location {
-        self.doc.sources.location(node.span())
+    fn loc(&self, node: &Yaml<'_>) -> Location {
+        self.doc.sources.at(self.source, node.line, node.column)
     }
 
-    fn error(&mut self, node: &Node, msg: impl Into<String>) -> Diagnostic {
+    fn error(&mut self, node: &Yaml<'_>, msg: impl Into<String>) -> Diagnostic {
         Diagnostic::new(self.loc(node), msg)
     }
 
     fn text(&mut self, name: &str, text: &str, dir: &Path, top: bool) {
         let source = self.doc.sources.add(name);
-        let options = LoaderOptions::default()
-            .error_on_duplicate_keys(true)
-            .prevent_coercion(true);
-        let root = match marked_yaml::parse_yaml_with_options(source, text, options) {
-            Ok(n) => n,
-            Err(e) => {
-                self.diags.push(yaml_error(&self.doc.sources, source, &e));
-                return;
-            }
-        };
-        let Some(map) = root.as_mapping() else {
+        let outer = std::mem::replace(&mut self.source, source);
+        match read(text) {
+            Ok(root) => self.file_body(&root, dir, top),
+            Err(e) => self.diags.push(Diagnostic::new(
+                self.doc.sources.at(source, e.line, e.column),
+                format!("YAML syntax error: {}", e.message),
+            )),
+        }
+        self.source = outer;
+    }
+
+    fn file_body(&mut self, root: &Yaml<'_>, dir: &Path, top: bool) {
+        let Some(map) = root.as_map() else {
             let d = self
-                .error(&root, "a tree file is a mapping")
+                .error(root, "a tree file is a mapping")
                 .expected("`trees:` (and optionally `include:` and `main:`)");
             self.diags.push(d);
             return;
         };
-        for (key, value) in map.iter() {
-            let key_loc = self.doc.sources.location(key.span());
-            match key.as_str() {
+        for (key, value) in map {
+            let key_loc = self.loc(key);
+            match key.as_str().unwrap_or_default() {
                 "include" => self.includes(value, dir),
-                "main" => match value.as_scalar() {
-                    Some(s) if top => {
-                        self.doc.main = Some((s.as_str().to_string(), self.loc(value)))
-                    }
+                "main" => match value.as_str() {
+                    Some(s) if top => self.doc.main = Some((s.to_string(), self.loc(value))),
                     Some(_) => {}
                     None => {
                         let d = self.error(value, "`main` must be a tree name");
@@ -254,21 +256,21 @@ impl Loader {
         }
     }
 
-    fn includes(&mut self, value: &Node, dir: &Path) {
-        let items: Vec<&Node> = match value {
-            Node::Sequence(s) => s.iter().collect(),
-            Node::Scalar(_) => vec![value],
-            Node::Mapping(_) => {
+    fn includes(&mut self, value: &Yaml<'_>, dir: &Path) {
+        let items: Vec<&Yaml<'_>> = match &value.kind {
+            Kind::Seq(s) => s.iter().collect(),
+            Kind::Scalar { .. } => vec![value],
+            Kind::Map(_) => {
                 let d = self.error(value, "`include` must be a file name or a list of them");
                 self.diags.push(d);
                 return;
             }
         };
         for item in items {
-            match item.as_scalar() {
+            match item.as_str() {
                 Some(s) => {
                     let loc = self.loc(item);
-                    self.file(&dir.join(s.as_str()), Some(loc));
+                    self.file(&dir.join(s), Some(loc));
                 }
                 None => {
                     let d = self.error(item, "an include is a file name");
@@ -278,34 +280,31 @@ impl Loader {
         }
     }
 
-    fn trees(&mut self, value: &Node) {
-        let Some(map) = value.as_mapping() else {
+    fn trees(&mut self, value: &Yaml<'_>) {
+        let Some(map) = value.as_map() else {
             let d = self
                 .error(value, "`trees` must map tree names to trees")
                 .expected("`trees: { name: { root: ... } }`");
             self.diags.push(d);
             return;
         };
-        for (name, body) in map.iter() {
-            let location = self.doc.sources.location(name.span());
-            if let Some(prev) = self.doc.tree(name.as_str()) {
+        for (name_node, body) in map {
+            let location = self.loc(name_node);
+            let name = name_node.as_str().unwrap_or_default();
+            if let Some(prev) = self.doc.tree(name) {
                 let d = Diagnostic::new(
                     location.clone(),
-                    format!(
-                        "tree `{}` is defined twice (first at {})",
-                        name.as_str(),
-                        prev.location
-                    ),
+                    format!("tree `{name}` is defined twice (first at {})", prev.location),
                 );
                 self.diags.push(d);
                 continue;
             }
-            let tree = self.tree(name.as_str(), location, body);
+            let tree = self.tree(name, location, body);
             self.doc.trees.push(tree);
         }
     }
 
-    fn tree(&mut self, name: &str, location: Location, body: &Node) -> TreeDef {
+    fn tree(&mut self, name: &str, location: Location, body: &Yaml<'_>) -> TreeDef {
         let mut tree = TreeDef {
             name: name.to_string(),
             location: location.clone(),
@@ -313,24 +312,24 @@ impl Loader {
             blackboard: Vec::new(),
             root: None,
         };
-        let Some(map) = body.as_mapping() else {
+        let Some(map) = body.as_map() else {
             let d = self
                 .error(body, format!("tree `{name}` must be a mapping"))
                 .expected("`root:` (and optionally `description:`, `blackboard:`)");
             self.diags.push(d);
             return tree;
         };
-        for (key, value) in map.iter() {
-            match key.as_str() {
+        for (key, value) in map {
+            match key.as_str().unwrap_or_default() {
                 "description" => {
-                    tree.description = value.as_scalar().map(|s| s.as_str().to_string());
+                    tree.description = value.as_str().map(str::to_string);
                 }
-                "blackboard" => match value.as_mapping() {
+                "blackboard" => match value.as_map() {
                     Some(m) => {
-                        for (k, v) in m.iter() {
+                        for (k, v) in m {
                             let loc = self.loc(v);
-                            tree.blackboard
-                                .push((k.as_str().to_string(), loc, node_to_json(v)));
+                            let k = k.as_str().unwrap_or_default().to_string();
+                            tree.blackboard.push((k, loc, node_to_json(v)));
                         }
                     }
                     None => {
@@ -342,7 +341,7 @@ impl Loader {
                 },
                 "root" => tree.root = self.node(value),
                 other => {
-                    let loc = self.doc.sources.location(key.span());
+                    let loc = self.loc(key);
                     self.diags.push(
                         Diagnostic::new(loc, format!("unknown key `{other}` in tree `{name}`"))
                             .expected("one of `root`, `description`, `blackboard`")
@@ -351,7 +350,7 @@ impl Loader {
                 }
             }
         }
-        if tree.root.is_none() && map.get_node("root").is_none() {
+        if tree.root.is_none() && body.get("root").is_none() {
             self.diags.push(
                 Diagnostic::new(location, format!("tree `{name}` has no `root`"))
                     .expected("`root:` with the tree's top node"),
@@ -360,21 +359,21 @@ impl Loader {
         tree
     }
 
-    fn node(&mut self, value: &Node) -> Option<NodeDef> {
-        match value {
-            Node::Scalar(s) if !s.as_str().is_empty() => Some(NodeDef {
-                kind: s.as_str().to_string(),
+    fn node(&mut self, value: &Yaml<'_>) -> Option<NodeDef> {
+        match &value.kind {
+            Kind::Scalar { text, .. } if !value.is_null() => Some(NodeDef {
+                kind: text.to_string(),
                 location: self.loc(value),
                 name: None,
                 attrs: Vec::new(),
                 children: Vec::new(),
                 incomplete: false,
             }),
-            Node::Mapping(m) if m.len() == 1 => {
-                let (kind, body) = m.iter().next().expect("one entry");
+            Kind::Map(m) if m.len() == 1 => {
+                let (kind, body) = &m[0];
                 let mut def = NodeDef {
-                    kind: kind.as_str().to_string(),
-                    location: self.doc.sources.location(kind.span()),
+                    kind: kind.as_str().unwrap_or_default().to_string(),
+                    location: self.loc(kind),
                     name: None,
                     attrs: Vec::new(),
                     children: Vec::new(),
@@ -383,18 +382,15 @@ impl Loader {
                 self.body(&mut def, body);
                 Some(def)
             }
-            Node::Mapping(m) if !m.is_empty() => {
-                let keys: Vec<&str> = m.keys().map(|k| k.as_str()).collect();
+            Kind::Map(m) if !m.is_empty() => {
+                let keys: Vec<&str> = m.iter().map(|(k, _)| k.as_str().unwrap_or_default()).collect();
                 let d = self
                     .error(
                         value,
                         format!(
                             "a node is a mapping with one key, its kind; this one has {} ({})",
                             keys.len(),
-                            keys.iter()
-                                .map(|k| format!("`{k}`"))
-                                .collect::<Vec<_>>()
-                                .join(", ")
+                            keys.iter().map(|k| format!("`{k}`")).collect::<Vec<_>>().join(", ")
                         ),
                     )
                     .expected("`Kind: { port: value, ... }`")
@@ -415,9 +411,9 @@ impl Loader {
         }
     }
 
-    fn children(&mut self, value: &Node) -> Vec<NodeDef> {
-        match value {
-            Node::Sequence(seq) => {
+    fn children(&mut self, value: &Yaml<'_>) -> Vec<NodeDef> {
+        match &value.kind {
+            Kind::Seq(seq) => {
                 let before = self.diags.len();
                 let out: Vec<NodeDef> = seq.iter().filter_map(|c| self.node(c)).collect();
                 if out.len() < seq.len() || self.diags.len() > before {
@@ -435,19 +431,19 @@ impl Loader {
         }
     }
 
-    fn body(&mut self, def: &mut NodeDef, body: &Node) {
-        match body {
-            Node::Scalar(s) if s.may_coerce() && matches!(s.as_str(), "" | "~" | "null") => {}
-            Node::Sequence(_) => {
+    fn body(&mut self, def: &mut NodeDef, body: &Yaml<'_>) {
+        match &body.kind {
+            _ if body.is_null() => {}
+            Kind::Seq(_) => {
                 def.children = self.children(body);
                 def.incomplete = std::mem::take(&mut self.incomplete);
             }
-            Node::Mapping(m) => {
-                for (key, value) in m.iter() {
-                    let key_location = self.doc.sources.location(key.span());
-                    match key.as_str() {
-                        "name" => match value.as_scalar() {
-                            Some(s) => def.name = Some(s.as_str().to_string()),
+            Kind::Map(m) => {
+                for (key, value) in m {
+                    let key_location = self.loc(key);
+                    match key.as_str().unwrap_or_default() {
+                        "name" => match value.as_str() {
+                            Some(s) => def.name = Some(s.to_string()),
                             None => {
                                 let d = self.error(value, "`name` must be text");
                                 self.diags.push(d);
@@ -470,10 +466,10 @@ impl Loader {
                     }
                 }
             }
-            other => {
+            _ => {
                 let d = self
                     .error(
-                        other,
+                        body,
                         format!(
                             "`{}` is followed by a value that is not a node body",
                             def.kind
@@ -487,27 +483,28 @@ impl Loader {
 }
 
 /// `"{key}"`, or the flow mapping `{key}` (a one-key map without value), is a reference.
-fn attr_value(node: &Node) -> AttrValue {
-    if let Node::Scalar(s) = node {
-        let t = s.as_str().trim();
-        if let Some(inner) = t.strip_prefix('{').and_then(|r| r.strip_suffix('}'))
-            && is_key(inner)
-        {
-            return AttrValue::Ref(inner.to_string());
+fn attr_value(node: &Yaml<'_>) -> AttrValue {
+    match &node.kind {
+        Kind::Scalar { text, .. } => {
+            let t = text.trim();
+            if let Some(inner) = t.strip_prefix('{').and_then(|r| r.strip_suffix('}')) {
+                if is_key(inner) {
+                    return AttrValue::Ref(inner.to_string());
+                }
+            }
         }
-    }
-    if let Node::Mapping(m) = node
-        && m.len() == 1
-    {
-        let (k, v) = m.iter().next().expect("one entry");
-        let empty = matches!(v, Node::Scalar(s) if s.may_coerce() && s.as_str().is_empty());
-        if empty && is_key(k.as_str()) {
-            return AttrValue::Ref(k.as_str().to_string());
+        Kind::Map(m) if m.len() == 1 => {
+            let (k, v) = &m[0];
+            let key = k.as_str().unwrap_or_default();
+            if v.is_null() && v.as_str() == Some("") && is_key(key) {
+                return AttrValue::Ref(key.to_string());
+            }
         }
+        _ => {}
     }
     AttrValue::Literal {
         value: node_to_json(node),
-        plain: matches!(node, Node::Scalar(s) if s.may_coerce()),
+        plain: matches!(node.kind, Kind::Scalar { plain: true, .. }),
     }
 }
 
@@ -517,45 +514,4 @@ fn is_key(s: &str) -> bool {
         .next()
         .is_some_and(|c| c.is_alphabetic() || c == '_' || c == '@')
         && chars.all(|c| c.is_alphanumeric() || c == '_' || c == '.')
-}
-
-fn yaml_error(sources: &Sources, source: usize, e: &marked_yaml::LoadError) -> Diagnostic {
-    use marked_yaml::LoadError as E;
-    let at = |m: &marked_yaml::Marker| Location {
-        line: m.line(),
-        column: m.column(),
-        ..sources.file_start(source)
-    };
-    let (loc, msg) = match e {
-        E::TopLevelMustBeMapping(m) => (at(m), "a tree file is a mapping".to_string()),
-        E::TopLevelMustBeSequence(m) => (at(m), "expected a list".to_string()),
-        E::UnexpectedAnchor(m) => (
-            at(m),
-            "YAML anchors and aliases are not supported".to_string(),
-        ),
-        E::MappingKeyMustBeScalar(m) => (at(m), "mapping keys must be plain text".to_string()),
-        E::UnexpectedTag(m) => (at(m), "YAML tags (`!tag`) are not supported".to_string()),
-        E::ScanError(m, err) => {
-            let text = err.to_string();
-            // yaml-rust's message repeats the position; keep the description only.
-            let text = text.split(" at byte").next().unwrap_or(&text).to_string();
-            (at(m), format!("YAML syntax error: {text}"))
-        }
-        E::DuplicateKey(inner) => {
-            let loc = sources.location(inner.key.span());
-            let first = sources.location(inner.prev_key.span());
-            (
-                loc,
-                format!(
-                    "duplicate key `{}` (first at {}:{})",
-                    inner.key.as_str(),
-                    first.line,
-                    first.column
-                ),
-            )
-        }
-        #[allow(unreachable_patterns)]
-        other => (sources.file_start(source), other.to_string()),
-    };
-    Diagnostic::new(loc, msg)
 }

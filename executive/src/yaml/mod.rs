@@ -1,18 +1,19 @@
 //! Reading tree files: YAML with a position on every node, so each error can say
 //! `file:line:column`.
 //!
-//! Trees are read with `marked-yaml` rather than `serde_yaml`: serde_yaml's `Value` forgets where
-//! each node was written and its deserializer stops at the first error, while the validator must
-//! report every mistake in a file, each at its own line and column.
+//! Trees are read by [`reader`], not `serde_yaml`: serde_yaml's `Value` forgets where each node
+//! was written and its deserializer stops at the first error, while the validator must report
+//! every mistake in a file, each at its own line and column, and load a 1000-node tree well
+//! under a millisecond.
 
 mod convert;
 mod document;
+pub mod reader;
 
 pub use convert::{json_to_display, node_to_json};
 pub use document::{Attr, AttrValue, Document, NodeDef, TreeDef, load_file, load_str};
 
 use crate::diagnostics::Location;
-use marked_yaml::Span;
 use std::sync::Arc;
 
 /// The files of one load, indexed by marked-yaml's source id.
@@ -27,27 +28,12 @@ impl Sources {
         self.files.len() - 1
     }
 
-    /// Location of a span's start.
-    pub fn location(&self, span: &Span) -> Location {
-        match span.start() {
-            Some(m) => Location {
-                file: self
-                    .files
-                    .get(m.source())
-                    .cloned()
-                    .unwrap_or_else(|| "<unknown>".into()),
-                line: m.line(),
-                column: m.column(),
-            },
-            None => Location {
-                file: self
-                    .files
-                    .first()
-                    .cloned()
-                    .unwrap_or_else(|| "<unknown>".into()),
-                line: 1,
-                column: 1,
-            },
+    /// A position in one of the files.
+    pub fn at(&self, source: usize, line: u32, column: u32) -> Location {
+        Location {
+            file: self.files.get(source).cloned().unwrap_or_else(|| "<unknown>".into()),
+            line: line as usize,
+            column: column as usize,
         }
     }
 

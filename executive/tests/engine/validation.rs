@@ -41,10 +41,7 @@ fn yaml_syntax_errors_and_structure_errors_have_locations() {
     let w = World::new();
     let p = w.problems("trees:\n  main:\n    root:\n      Sequence: [a, b\n");
     assert_eq!(p.len(), 1, "{p:?}");
-    assert!(
-        p[0].starts_with("test.yaml:5:1: YAML syntax error"),
-        "{p:?}"
-    );
+    assert_eq!(p[0], "test.yaml:4:17: YAML syntax error: `[` is not closed");
 
     let p = w.problems("tres:\n  main:\n    root: AlwaysSuccess\n");
     assert!(
