@@ -18,7 +18,7 @@
 
 use std::path::Path;
 
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2};
 use serde::{Deserialize, Serialize};
 
 use crate::camera::CameraModel;
@@ -435,9 +435,4 @@ fn resolve_object(
 pub fn height_range(b: &BodySpec) -> (f64, f64) {
     let (lo, hi) = parts_aabb(&b.parts, &b.pose);
     (lo.z, hi.z)
-}
-
-/// Shorthand used by tests and tools: the body's position.
-pub fn position(b: &BodySpec) -> Vector3<f64> {
-    b.pose.translation.vector
 }

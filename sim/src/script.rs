@@ -90,13 +90,20 @@ impl Default for PinchParams {
     }
 }
 
+/// Why a scripted motion could not be planned.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    #[error("the world has no object `{0}`")]
+    UnknownObject(String),
+    #[error(transparent)]
+    Unreachable(#[from] IkError),
+}
+
 /// Plan a top pinch on the body called `name`, closing across its thinner horizontal side.
-pub fn plan_top_pinch(world: &World, name: &str, p: &PinchParams) -> Result<PinchPlan, IkError> {
-    let body = world.body(name).ok_or(IkError::NotReached {
-        iterations: 0,
-        position_error: f64::INFINITY,
-        orientation_error: 0.0,
-    })?;
+pub fn plan_top_pinch(world: &World, name: &str, p: &PinchParams) -> Result<PinchPlan, PlanError> {
+    let body = world
+        .body(name)
+        .ok_or_else(|| PlanError::UnknownObject(name.to_string()))?;
     let (lo, hi) = parts_aabb(&body.parts, &body.pose);
     let centre = (lo + hi) * 0.5 + p.offset;
     // Close along the thinner horizontal extent of the body's own axes.

@@ -133,7 +133,8 @@ pub struct World {
     pub faults: Faults,
     pub(crate) camera_rng: SimRng,
     pub(crate) sensor_rng: SimRng,
-    pub(crate) frames_taken: u64,
+    /// Camera frames rendered so far.
+    pub frames_taken: u64,
 }
 
 impl World {

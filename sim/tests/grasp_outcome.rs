@@ -268,3 +268,47 @@ fn a_released_object_falls_back_to_the_table() {
         b.pose.translation.z
     );
 }
+
+#[test]
+fn the_forearm_collides_with_an_object_in_its_way() {
+    // Where the forearm will be at the ready posture, stand a tall box, then move there.
+    let probe = Simulation::new(&Scene::from_yaml("objects: []\n", "probe.yaml").unwrap(), 1);
+    let ready = rosie_sim::script::ready_posture();
+    let forearm = {
+        let w = probe.world();
+        let g = rosie_sim::robot_geometry::RobotGeometry::new(&w.truth, &ready, &w.hand.joints);
+        g.pieces[1].centre
+    };
+    let table = rosie_sim::scene::Table::default();
+    assert!(
+        forearm.z > table.height + 0.05 && table.covers(forearm.x, forearm.y),
+        "{forearm:?}"
+    );
+    let height = forearm.z - table.height + 0.1;
+    let yaml = format!(
+        "objects:\n  - {{ name: post, shape: {{ box: {{ size: [0.05, 0.05, {height}] }} }}, mass: 0.5, friction: 0.5, reflectivity: 0.5, position: [{}, {}] }}\n",
+        forearm.x, forearm.y
+    );
+    let sim = Simulation::new(&Scene::from_yaml(&yaml, "post.yaml").unwrap(), 1);
+    let start = sim.world().body("post").unwrap().pose;
+    let mut script = PathScript::new(vec![ready]);
+    let mut w = sim.world();
+    let mut arm_touched = false;
+    while !script.done() {
+        script.tick(&mut w);
+        w.step();
+        arm_touched |= w.contacts.iter().any(|c| {
+            matches!(
+                w.geometry.pieces[c.piece].kind,
+                rosie_sim::robot_geometry::PieceKind::ArmLink { .. }
+            ) && c.touched == rosie_sim::contact::Touched::Body(0)
+        });
+    }
+    assert!(arm_touched, "the forearm passed through the post");
+    let post = w.body("post").unwrap();
+    let moved = (post.pose.translation.vector - start.translation.vector).norm();
+    assert!(
+        moved > 0.02 || post.toppled > 0,
+        "the post did not give way"
+    );
+}
