@@ -116,10 +116,22 @@ pub fn cast(
     dir: &Vector3<f32>,
     max_range: f32,
 ) -> Option<Hit> {
+    cast_among(targets, 0..targets.len(), origin, dir, max_range)
+}
+
+/// [`cast`] over the targets with the given indices only.
+pub fn cast_among(
+    targets: &[Target],
+    indices: impl IntoIterator<Item = usize>,
+    origin: &Point3<f32>,
+    dir: &Vector3<f32>,
+    max_range: f32,
+) -> Option<Hit> {
     let ray = Ray::new(*origin, *dir);
     let mut best: Option<Hit> = None;
     let mut limit = max_range;
-    for (i, t) in targets.iter().enumerate() {
+    for i in indices {
+        let t = &targets[i];
         let oc = t.centre - origin.coords;
         let along = oc.dot(dir);
         if along + t.radius < 0.0 || along - t.radius > limit {
@@ -127,6 +139,15 @@ pub fn cast(
         }
         if oc.norm_squared() - along * along > t.radius * t.radius {
             continue;
+        }
+        // Long capsules (the arm's links) have loose bounding spheres: test the distance from
+        // the ray to the capsule's axis before the (iterative) exact cast.
+        if let Some(c) = t.shape.as_capsule() {
+            let (a, b) = (t.pose * c.segment.a, t.pose * c.segment.b);
+            let end = origin + dir * limit;
+            if segment_distance_squared(origin, &end, &a, &b) > c.radius * c.radius {
+                continue;
+            }
         }
         if let Some(hit) = t.shape.cast_ray_and_get_normal(&t.pose, &ray, limit, true) {
             limit = hit.time_of_impact;
@@ -138,6 +159,101 @@ pub fn cast(
         }
     }
     best
+}
+
+/// Squared distance between the segments `p1 q1` and `p2 q2` (Ericson, Real-Time Collision
+/// Detection, 5.1.9).
+fn segment_distance_squared(
+    p1: &Point3<f32>,
+    q1: &Point3<f32>,
+    p2: &Point3<f32>,
+    q2: &Point3<f32>,
+) -> f32 {
+    let (d1, d2, r) = (q1 - p1, q2 - p2, p1 - p2);
+    let (a, e, f) = (d1.norm_squared(), d2.norm_squared(), d2.dot(&r));
+    let eps = 1e-12;
+    let (s, t) = if a <= eps && e <= eps {
+        (0.0, 0.0)
+    } else if a <= eps {
+        (0.0, (f / e).clamp(0.0, 1.0))
+    } else {
+        let c = d1.dot(&r);
+        if e <= eps {
+            ((-c / a).clamp(0.0, 1.0), 0.0)
+        } else {
+            let b = d1.dot(&d2);
+            let denom = a * e - b * b;
+            let mut s = if denom > eps {
+                ((b * f - c * e) / denom).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let mut t = (b * s + f) / e;
+            if t < 0.0 {
+                t = 0.0;
+                s = (-c / a).clamp(0.0, 1.0);
+            } else if t > 1.0 {
+                t = 1.0;
+                s = ((b - c) / a).clamp(0.0, 1.0);
+            }
+            (s, t)
+        }
+    };
+    ((p1 + d1 * s) - (p2 + d2 * t)).norm_squared()
+}
+
+/// Side of an image tile (pixels) for binning targets.
+const TILE: usize = 8;
+
+/// For each `TILE` x `TILE` tile of the image, the targets whose bounding sphere may project
+/// into it: the 8 corners of the sphere's bounding cube, projected, bound its silhouette.
+fn bin_targets(
+    targets: &[Target],
+    pose: &Isometry3<f64>,
+    intr: &CameraIntrinsics,
+) -> (usize, Vec<Vec<usize>>) {
+    let (w, h) = (intr.width, intr.height);
+    let (cols, rows) = (w.div_ceil(TILE), h.div_ceil(TILE));
+    let mut tiles = vec![Vec::new(); cols * rows];
+    let (fx, fy) = intr.focal();
+    let inv = pose.inverse().cast::<f32>();
+    for (i, t) in targets.iter().enumerate() {
+        let c = inv * Point3::from(t.centre);
+        let r = t.radius;
+        if c.z + r <= 0.0 {
+            continue;
+        }
+        let (mut u0, mut u1, mut v0, mut v1) = (0usize, cols - 1, 0usize, rows - 1);
+        if c.z - r > 1e-3 {
+            let (mut umin, mut umax, mut vmin, mut vmax) = (f32::MAX, f32::MIN, f32::MAX, f32::MIN);
+            for k in 0..8 {
+                let s = |bit: usize| if k & bit == 0 { -r } else { r };
+                let (x, y, z) = (c.x + s(1), c.y + s(2), c.z + s(4));
+                let u = x / z * fx as f32 + w as f32 * 0.5 - 0.5;
+                let v = y / z * fy as f32 + h as f32 * 0.5 - 0.5;
+                umin = umin.min(u);
+                umax = umax.max(u);
+                vmin = vmin.min(v);
+                vmax = vmax.max(v);
+            }
+            if umax < -1.0 || vmax < -1.0 || umin > w as f32 || vmin > h as f32 {
+                continue;
+            }
+            let tile = |p: f32, n: usize| ((p.max(0.0) as usize) / TILE).min(n - 1);
+            (u0, u1, v0, v1) = (
+                tile(umin - 1.0, cols),
+                tile(umax + 1.0, cols),
+                tile(vmin - 1.0, rows),
+                tile(vmax + 1.0, rows),
+            );
+        }
+        for tv in v0..=v1 {
+            for tu in u0..=u1 {
+                tiles[tv * cols + tu].push(i);
+            }
+        }
+    }
+    (cols, tiles)
 }
 
 impl CameraModel {
@@ -166,13 +282,21 @@ impl CameraModel {
         let mut range = vec![f64::NAN; n];
         let mut amp = vec![0.0f64; n];
         let mut rays = Vec::with_capacity(n);
+        let (fx, fy) = intr.focal();
+        let (cols, tiles) = bin_targets(targets, pose, intr);
         for v in 0..h {
             for u in 0..w {
-                let local = intr.ray(u, v).cast::<f32>();
+                // The same pinhole ray as `CameraIntrinsics::ray`, with the focal lengths hoisted.
+                let x = (u as f64 + 0.5 - w as f64 * 0.5) / fx;
+                let y = (v as f64 + 0.5 - h as f64 * 0.5) / fy;
+                let local = Vector3::new(x, y, 1.0).normalize().cast::<f32>();
                 rays.push(local);
                 let dir = rot * local;
                 let i = v * w + u;
-                if let Some(hit) = cast(targets, &origin, &dir, intr.max_range as f32) {
+                let candidates = tiles[(v / TILE) * cols + u / TILE].iter().copied();
+                if let Some(hit) =
+                    cast_among(targets, candidates, &origin, &dir, intr.max_range as f32)
+                {
                     let cos = hit.normal.dot(&dir).abs();
                     let r = hit.range as f64;
                     let a = targets[hit.target].reflectivity as f64 * cos as f64 / (r * r);

@@ -21,6 +21,8 @@ pub struct PlacementRequest<'a> {
     pub region: [f64; 4],
     /// Objects already on the table: centre and footprint radius.
     pub avoid: Vec<(Vector3<f64>, f64)>,
+    /// Names already used in the scene; a placed object repeating one gets a numbered name.
+    pub taken_names: Vec<String>,
 }
 
 /// The part of the table in front of the robot that the arm reaches and the camera sees.
@@ -87,8 +89,14 @@ pub fn place(req: &PlacementRequest<'_>, table: &Table) -> Result<Vec<BodySpec>,
                 .all(|(c, rc)| ((c.x - x).powi(2) + (c.y - y).powi(2)).sqrt() >= rc + r + min_gap);
             if inside && clear {
                 probe.pose = resting_pose(&parts, x, y, rotation, table.height);
-                probe.name = if out.iter().any(|b| b.name == name) {
-                    format!("{name}_{k}")
+                let taken = |n: &str| {
+                    out.iter().any(|b| b.name == n) || req.taken_names.iter().any(|t| t == n)
+                };
+                probe.name = if taken(name) {
+                    (k + 1..)
+                        .map(|i| format!("{name}_{i}"))
+                        .find(|n| !taken(n))
+                        .unwrap_or_default()
                 } else {
                     name.to_string()
                 };
@@ -120,6 +128,7 @@ mod tests {
             clutter,
             region: default_region(&Table::default()),
             avoid: vec![],
+            taken_names: vec![],
         }
     }
 

@@ -312,6 +312,7 @@ impl Scene {
                     .iter()
                     .map(|b| (b.pose.translation.vector, footprint(b)))
                     .collect(),
+                taken_names: bodies.iter().map(|b| b.name.clone()).collect(),
             };
             bodies.extend(placement::place(&request, &raw.table)?);
         }

@@ -44,6 +44,9 @@ generate: { count: 6, seed: 3, clutter: true }
 ";
     let scene = Scene::from_yaml(yaml, "gen.yaml").unwrap();
     assert_eq!(scene.bodies.len(), 7);
+    // Drawing from all 15 objects again: a second iced tea would get its own name.
+    let names: std::collections::HashSet<_> = scene.bodies.iter().map(|b| &b.name).collect();
+    assert_eq!(names.len(), 7);
     let fp: Vec<_> = scene
         .bodies
         .iter()
@@ -133,4 +136,17 @@ fn nonsense_values_are_refused_with_the_entry_named() {
 fn a_missing_file_is_an_error_with_its_path() {
     let err = Scene::load(std::path::Path::new("/nonexistent/scene.yaml")).unwrap_err();
     assert!(err.to_string().contains("/nonexistent/scene.yaml"));
+}
+
+#[test]
+fn generated_objects_never_take_a_named_objects_name() {
+    for seed in 0..20 {
+        let yaml = format!(
+            "objects:\n  - {{ from: soup_box, position: [0.62, -0.05] }}\ngenerate: {{ count: 14, seed: {seed}, clutter: true, region: [0.42, -0.55, 1.1, 0.55] }}\n"
+        );
+        let scene =
+            Scene::from_yaml(&yaml, "gen.yaml").unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        assert_eq!(scene.bodies[0].name, "soup_box");
+        assert_eq!(scene.bodies.len(), 15);
+    }
 }
