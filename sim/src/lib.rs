@@ -7,7 +7,29 @@
 //! objects that slip out of a weak grasp or get knocked over. Noise is on by default and seeded.
 //!
 //! Entry point: [`Simulation`] (a world stepped at 2 ms on a [`VirtualClock`]) and its device
-//! handles [`SimArm`], [`SimHand`], [`SimPanTilt`], [`SimCamera`].
+//! handles [`SimArm`], [`SimHand`], [`SimPanTilt`], [`SimCamera`], which implement the traits of
+//! `rosie-drivers`. Scenes are YAML ([`Scene`]); the Table-I objects are in [`library`]; the arm's
+//! 500 Hz loop runs through [`Simulation::set_arm_controller`]; faults are injected through
+//! [`World::faults`] and a person's push through [`World::push`].
+//!
+//! ```
+//! use std::time::Duration;
+//! use rosie_drivers::{Hand, HandCommand, HandJoints, RangeCamera};
+//! use rosie_sim::{Scene, Simulation};
+//!
+//! let scene = Scene::from_yaml("objects:\n  - { from: soup_box, position: [0.62, -0.05] }\n", "inline")?;
+//! let sim = Simulation::new(&scene, 7);
+//! let rt = tokio::runtime::Builder::new_current_thread().build()?;
+//! // A skill awaits the devices; `drive` steps the world in virtual time meanwhile.
+//! let frame = rt.block_on(sim.drive(sim.camera().capture(), Duration::from_secs(1))).unwrap()?;
+//! assert_eq!((frame.width, frame.height), (176, 144));
+//! let close = HandCommand { target: HandJoints::pinch_closed(), force_limit: 10.0 };
+//! let hand = sim.hand();
+//! let state = rt.block_on(sim.drive(hand.move_to(close, Duration::from_secs(2)), Duration::from_secs(3)));
+//! assert!(state.unwrap()?.settled);
+//! assert!(sim.world().body("soup_box").is_some_and(|b| !b.is_held()));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 //!
 //! # parry3d and nalgebra
 //!

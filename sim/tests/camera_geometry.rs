@@ -180,3 +180,39 @@ fn a_calibration_error_shows_as_a_tilted_wall_in_the_believed_frame() {
     let lean = tilted(2.0).abs();
     assert!((0.02..0.045).contains(&lean), "lean {lean}");
 }
+
+#[test]
+fn noise_grows_at_oblique_incidence() {
+    // The same wall turned 65 degrees about the vertical, through the same point on the axis:
+    // sigma ~ 1 / sqrt(cos(incidence)). Residuals against the noise-free frame of the same scene.
+    let residual_sigma = |yaw: f64| {
+        let yaml = |noise: bool| {
+            format!(
+                "table: {{ center: [0.75, 4.0], size: [0.3, 0.3] }}
+objects:
+  - {{ name: wall, shape: {{ box: {{ size: [0.02, 6.0, 6.0] }} }}, mass: 100.0, friction: 1.0,
+      reflectivity: 0.9, position: [1.5, 0.0, -1.5], yaw_deg: {yaw} }}
+robot: {{ tilt: 0.0, calibration_error: {{ camera_rpy_deg: [0, 0, 0], camera_xyz: [0, 0, 0] }} }}
+camera: {{ noise: {noise}, flying_pixel_probability: 0.0 }}
+"
+            )
+        };
+        let noisy = frame_of(&Scene::from_yaml(&yaml(true), "w.yaml").unwrap(), 8).0;
+        let clean = frame_of(&Scene::from_yaml(&yaml(false), "w.yaml").unwrap(), 8).0;
+        // The central columns only, so the range is about the same in both.
+        let d = (0..144)
+            .flat_map(|v| (80..96).map(move |u| (u, v)))
+            .filter_map(|(u, v)| {
+                let i = noisy.index(u, v);
+                let (a, b) = (noisy.range(i), clean.range(i));
+                (a.is_finite() && b.is_finite()).then(|| (a - b) as f64)
+            });
+        stats(d).1
+    };
+    let ratio = residual_sigma(65.0) / residual_sigma(0.0);
+    // 1 / sqrt(cos 65 deg) = 1.54.
+    assert!(
+        (1.3..1.8).contains(&ratio),
+        "oblique/frontal noise ratio {ratio}"
+    );
+}
