@@ -205,7 +205,7 @@ camera: {{ noise: {noise}, flying_pixel_probability: 0.0 }}
             .filter_map(|(u, v)| {
                 let i = noisy.index(u, v);
                 let (a, b) = (noisy.range(i), clean.range(i));
-                (a.is_finite() && b.is_finite()).then(|| (a - b) as f64)
+                (a.is_finite() && b.is_finite()).then_some((a - b) as f64)
             });
         stats(d).1
     };
