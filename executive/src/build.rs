@@ -194,6 +194,8 @@ enum PlanPort {
     /// A literal whose type is only known once every key's type is (SameTypeAs ports).
     Deferred(serde_json::Value, bool, Location),
     Slot(SlotId),
+    /// A parsed expression port.
+    Expr(Expr),
 }
 
 struct Plan<'a> {
@@ -201,7 +203,6 @@ struct Plan<'a> {
     kind: &'a NodeKind,
     children: Vec<Plan<'a>>,
     ports: Vec<PlanPort>,
-    exprs: Vec<Option<Expr>>,
     guards: Option<Box<Guards>>,
     double: Option<usize>,
     location: Location,
@@ -221,8 +222,9 @@ struct Builder<'a> {
     same_type: Vec<(SlotId, SlotId, Location, Arc<str>)>,
     deferred_follow: Vec<(NodeId, usize, SlotId)>,
     library: bool,
-    /// Reused to format node paths.
+    /// Reused to format node paths and port summaries.
     path_buf: String,
+    ports_buf: String,
 }
 
 const GUARDS: [(&str, &str); 7] = [
@@ -251,6 +253,7 @@ impl<'a> Builder<'a> {
             deferred_follow: Vec::new(),
             library,
             path_buf: String::new(),
+            ports_buf: String::new(),
         }
     }
 
@@ -314,6 +317,9 @@ impl<'a> Builder<'a> {
         inputs: &[(String, serde_json::Value)],
     ) -> Option<Plan<'a>> {
         self.info = TreeInfo::new(tree.name.clone());
+        // The main tree's own nodes (subtrees add more): enough to avoid most regrowth.
+        self.info
+            .reserve(tree.root.as_ref().map_or(0, NodeDef::count));
         self.scopes.push(Scope {
             path: tree.name.clone(),
             keys: HashMap::new(),
@@ -421,7 +427,10 @@ impl<'a> Builder<'a> {
             path: path.clone(),
             category: kind.category,
             location: def.location.clone(),
-            ports: ports_text(def).into(),
+            ports: {
+                ports_text(def, &mut self.ports_buf);
+                Box::from(self.ports_buf.as_str())
+            },
             double: false,
         });
         let double = self.doubles.iter().position(|d| d.matches(&path));
@@ -449,7 +458,6 @@ impl<'a> Builder<'a> {
             kind,
             children: Vec::new(),
             ports: (0..kind.ports.len()).map(|_| PlanPort::Unset).collect(),
-            exprs: (0..kind.ports.len()).map(|_| None).collect(),
             guards: guards.map(Box::new),
             double,
             location: def.location.clone(),
@@ -518,7 +526,12 @@ impl<'a> Builder<'a> {
         any.then_some(g)
     }
 
-    fn expression(&mut self, attr: &crate::yaml::Attr, scope: usize, path: &Arc<str>) -> Option<Expr> {
+    fn expression(
+        &mut self,
+        attr: &crate::yaml::Attr,
+        scope: usize,
+        path: &Arc<str>,
+    ) -> Option<Expr> {
         let (text, plain) = match &attr.value {
             AttrValue::Literal {
                 value: serde_json::Value::String(s),
@@ -540,9 +553,7 @@ impl<'a> Builder<'a> {
                     s
                 });
                 for (s, off) in reads {
-                    self.slots[s.index()]
-                        .readers
-                        .push((at(off), path.clone()));
+                    self.slots[s.index()].readers.push((at(off), path.clone()));
                 }
                 Some(e)
             }
@@ -591,7 +602,9 @@ impl<'a> Builder<'a> {
             };
             let spec = &kind.ports[i];
             if spec.kind == PortKind::Expression {
-                plan.exprs[i] = self.expression(attr, scope, &path);
+                if let Some(e) = self.expression(attr, scope, &path) {
+                    plan.ports[i] = PlanPort::Expr(e);
+                }
                 continue;
             }
             plan.ports[i] = match &attr.value {
@@ -648,7 +661,7 @@ impl<'a> Builder<'a> {
                             Err(e) => {
                                 self.diags.push(literal_error(
                                     spec,
-                                    &kind,
+                                    kind,
                                     value,
                                     &e,
                                     &attr.value_location,
@@ -662,7 +675,7 @@ impl<'a> Builder<'a> {
             };
         }
         for (i, spec) in kind.ports.iter().enumerate() {
-            let given = !matches!(plan.ports[i], PlanPort::Unset) || plan.exprs[i].is_some();
+            let given = !matches!(plan.ports[i], PlanPort::Unset);
             if given || def.attr(spec.name).is_some() {
                 continue;
             }
@@ -715,7 +728,13 @@ impl<'a> Builder<'a> {
         }
     }
 
-    fn subtree(&mut self, def: &NodeDef, plan: &mut Plan<'a>, scope: usize, tree_name: Option<String>) {
+    fn subtree(
+        &mut self,
+        def: &NodeDef,
+        plan: &mut Plan<'a>,
+        scope: usize,
+        tree_name: Option<String>,
+    ) {
         let path = plan.path.clone();
         let Some(name) = tree_name else {
             self.diags.push(
@@ -949,18 +968,25 @@ impl<'a> Builder<'a> {
             kind,
             children,
             ports,
-            mut exprs,
             guards,
             double,
             location,
             path,
         } = plan;
-        let mut bindings = Vec::with_capacity(ports.len());
-        for (i, p) in ports.into_iter().enumerate() {
-            bindings.push(match p {
+        // Collected in place: the bindings reuse the plan's allocation, and live only until the
+        // factory has taken them.
+        let mut expressions = Vec::new();
+        let bindings: Vec<Binding> = ports
+            .into_iter()
+            .enumerate()
+            .map(|(i, p)| match p {
                 PlanPort::Unset => Binding::Unset,
                 PlanPort::Value(v) => Binding::Literal(v),
                 PlanPort::Slot(s) => Binding::Slot(s),
+                PlanPort::Expr(e) => {
+                    expressions.push((i, e));
+                    Binding::Unset
+                }
                 PlanPort::Deferred(value, plain, loc) => {
                     let ty = follow
                         .get(&(id, i))
@@ -969,11 +995,12 @@ impl<'a> Builder<'a> {
                     match convert(ty, &value, plain) {
                         Ok(v) => Binding::Literal(v),
                         Err(e) => {
+                            let why = format!("{e} (the key holds {})", ty.name);
                             self.diags.push(literal_error(
                                 &kind.ports[i],
-                                &kind,
+                                kind,
                                 &value,
-                                &format!("{e} (the key holds {})", ty.name),
+                                &why,
                                 &loc,
                                 &path,
                             ));
@@ -981,8 +1008,8 @@ impl<'a> Builder<'a> {
                         }
                     }
                 }
-            });
-        }
+            })
+            .collect();
         // Not `collect()`: that would reuse the plans' (much larger) allocation for the nodes.
         let mut nodes = Vec::with_capacity(children.len());
         for c in children {
@@ -991,13 +1018,7 @@ impl<'a> Builder<'a> {
             }
         }
         let behavior: Box<dyn crate::node::Behavior> = if let Some(d) = double {
-            self.scripted(
-                &self.doubles[d].clone(),
-                &kind,
-                &bindings,
-                slot_types,
-                &path,
-            )
+            self.scripted(&self.doubles[d].clone(), kind, &bindings, slot_types, &path)
         } else if kind.category == Category::SubTree {
             Box::new(SubTreeNode)
         } else {
@@ -1005,7 +1026,7 @@ impl<'a> Builder<'a> {
                 specs: &kind.ports,
                 children: nodes.len(),
                 bindings,
-                expressions: std::mem::take(&mut exprs),
+                expressions,
                 clock: clock.clone(),
             };
             match (kind.factory)(&mut cfg) {
@@ -1117,9 +1138,9 @@ fn literal_error(
     .expected(format!("a {} ({})", spec.ty.name, spec.description))
 }
 
-fn ports_text(def: &NodeDef) -> String {
+fn ports_text(def: &NodeDef, out: &mut String) {
     use std::fmt::Write as _;
-    let mut out = String::new();
+    out.clear();
     for a in &def.attrs {
         if !out.is_empty() {
             out.push(' ');
@@ -1132,5 +1153,4 @@ fn ports_text(def: &NodeDef) -> String {
             },
         };
     }
-    out
 }

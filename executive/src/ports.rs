@@ -237,7 +237,7 @@ pub struct NodeConfig<'a> {
     pub(crate) specs: &'a [PortSpec],
     pub(crate) children: usize,
     pub(crate) bindings: Vec<Binding>,
-    pub(crate) expressions: Vec<Option<Expr>>,
+    pub(crate) expressions: Vec<(usize, Expr)>,
     pub(crate) clock: Arc<dyn Clock>,
 }
 
@@ -334,7 +334,11 @@ impl<'a> NodeConfig<'a> {
     /// The parsed expression of an expression port.
     pub fn expression(&mut self, name: &'static str) -> Result<Option<Expr>, BuildError> {
         let i = self.index(name)?;
-        Ok(self.expressions[i].take())
+        Ok(self
+            .expressions
+            .iter()
+            .position(|(j, _)| *j == i)
+            .map(|k| self.expressions.swap_remove(k).1))
     }
 
     /// Number of children the node has.

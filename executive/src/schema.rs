@@ -26,7 +26,7 @@ pub fn schema(registry: &Registry) -> Value {
             let literal = if p.kind == PortKind::Expression {
                 json!({"type": "string"})
             } else {
-                p.ty.schema.clone()
+                (p.ty.schema)()
             };
             let value = if p.literal_only {
                 literal

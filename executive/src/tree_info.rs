@@ -102,6 +102,11 @@ impl TreeInfo {
         }
     }
 
+    pub(crate) fn reserve(&mut self, n: usize) {
+        self.nodes.reserve(n);
+        self.links.reserve(n);
+    }
+
     pub(crate) fn push(&mut self, info: NodeInfo) -> NodeId {
         let id = info.id;
         if let Some(p) = info.parent {

@@ -65,8 +65,9 @@ pub struct TypeInfo {
     pub name: &'static str,
     /// Literal conversion.
     pub parse: ParseFn,
-    /// JSON Schema of a literal of this type (`{}` when unknown).
-    pub schema: serde_json::Value,
+    /// JSON Schema of a literal of this type (`{}` when unknown), made on demand: the loader
+    /// copies type information for every key and must not copy schemas with it.
+    pub schema: fn() -> serde_json::Value,
 }
 
 fn parse_as<T: PortValue>(v: &serde_json::Value) -> Result<Box<dyn Value>, String> {
@@ -86,7 +87,7 @@ impl TypeInfo {
             id: Some(TypeId::of::<T>()),
             name: short_type_name(std::any::type_name::<T>()),
             parse: parse_as::<T>,
-            schema: default_schema::<T>(),
+            schema: default_schema::<T>,
         }
     }
 
@@ -96,7 +97,7 @@ impl TypeInfo {
             id: None,
             name: "any",
             parse: parse_any,
-            schema: serde_json::json!({}),
+            schema: || serde_json::json!({}),
         }
     }
 

@@ -27,7 +27,10 @@ fn parse_input(text: &str) -> std::result::Result<(String, serde_json::Value), S
         .ok_or_else(|| format!("`--set {text}`: expected KEY=VALUE"))?;
     let doc = format!("v: {value}");
     let node = yaml::reader::read(&doc).map_err(|e| format!("`--set {text}`: {}", e.message))?;
-    let value = node.get("v").map(yaml::node_to_json).unwrap_or(serde_json::Value::Null);
+    let value = node
+        .get("v")
+        .map(yaml::node_to_json)
+        .unwrap_or(serde_json::Value::Null);
     Ok((key.trim().to_string(), value))
 }
 

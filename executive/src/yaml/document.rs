@@ -294,7 +294,10 @@ impl Loader {
             if let Some(prev) = self.doc.tree(name) {
                 let d = Diagnostic::new(
                     location.clone(),
-                    format!("tree `{name}` is defined twice (first at {})", prev.location),
+                    format!(
+                        "tree `{name}` is defined twice (first at {})",
+                        prev.location
+                    ),
                 );
                 self.diags.push(d);
                 continue;
@@ -383,14 +386,20 @@ impl Loader {
                 Some(def)
             }
             Kind::Map(m) if !m.is_empty() => {
-                let keys: Vec<&str> = m.iter().map(|(k, _)| k.as_str().unwrap_or_default()).collect();
+                let keys: Vec<&str> = m
+                    .iter()
+                    .map(|(k, _)| k.as_str().unwrap_or_default())
+                    .collect();
                 let d = self
                     .error(
                         value,
                         format!(
                             "a node is a mapping with one key, its kind; this one has {} ({})",
                             keys.len(),
-                            keys.iter().map(|k| format!("`{k}`")).collect::<Vec<_>>().join(", ")
+                            keys.iter()
+                                .map(|k| format!("`{k}`"))
+                                .collect::<Vec<_>>()
+                                .join(", ")
                         ),
                     )
                     .expected("`Kind: { port: value, ... }`")
@@ -487,10 +496,10 @@ fn attr_value(node: &Yaml<'_>) -> AttrValue {
     match &node.kind {
         Kind::Scalar { text, .. } => {
             let t = text.trim();
-            if let Some(inner) = t.strip_prefix('{').and_then(|r| r.strip_suffix('}')) {
-                if is_key(inner) {
-                    return AttrValue::Ref(inner.to_string());
-                }
+            if let Some(inner) = t.strip_prefix('{').and_then(|r| r.strip_suffix('}'))
+                && is_key(inner)
+            {
+                return AttrValue::Ref(inner.to_string());
             }
         }
         Kind::Map(m) if m.len() == 1 => {

@@ -31,7 +31,11 @@ impl Sources {
     /// A position in one of the files.
     pub fn at(&self, source: usize, line: u32, column: u32) -> Location {
         Location {
-            file: self.files.get(source).cloned().unwrap_or_else(|| "<unknown>".into()),
+            file: self
+                .files
+                .get(source)
+                .cloned()
+                .unwrap_or_else(|| "<unknown>".into()),
             line: line as usize,
             column: column as usize,
         }

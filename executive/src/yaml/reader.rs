@@ -70,7 +70,10 @@ impl<'s> Yaml<'s> {
 
     /// A mapping's value by key.
     pub fn get(&self, key: &str) -> Option<&Yaml<'s>> {
-        self.as_map()?.iter().find(|(k, _)| k.as_str() == Some(key)).map(|(_, v)| v)
+        self.as_map()?
+            .iter()
+            .find(|(k, _)| k.as_str() == Some(key))
+            .map(|(_, v)| v)
     }
 }
 
@@ -92,6 +95,7 @@ pub fn read(src: &str) -> Result<Yaml<'_>, ReadError> {
         pos: 0,
         line: 1,
         line_start: 0,
+        ascii: src.is_ascii(),
     };
     r.skip_bom_and_directives()?;
     r.skip_blank_lines();
@@ -117,6 +121,8 @@ struct Reader<'s> {
     pos: usize,
     line: u32,
     line_start: usize,
+    /// The whole text is ASCII: columns are byte offsets.
+    ascii: bool,
 }
 
 fn scalar(text: Cow<'_, str>, plain: bool, line: u32, column: u32) -> Yaml<'_> {
@@ -146,11 +152,11 @@ impl<'s> Reader<'s> {
 
     fn column(&self) -> u32 {
         let end = self.pos.min(self.src.len());
-        let prefix = self.src.get(self.line_start.min(end)..end).unwrap_or("");
-        let n = if prefix.is_ascii() {
-            prefix.len()
+        let start = self.line_start.min(end);
+        let n = if self.ascii {
+            end - start
         } else {
-            prefix.chars().count()
+            self.src.get(start..end).map_or(0, |p| p.chars().count())
         };
         n as u32 + 1
     }
@@ -233,7 +239,9 @@ impl<'s> Reader<'s> {
         if self.rest().starts_with('%') {
             return Err(self.error("YAML directives (`%...`) are not supported"));
         }
-        if self.rest().starts_with("---") && matches!(self.peek_at(3), None | Some(b' ' | b'\n' | b'\r')) {
+        if self.rest().starts_with("---")
+            && matches!(self.peek_at(3), None | Some(b' ' | b'\n' | b'\r'))
+        {
             self.pos += 3;
             self.skip_to_eol();
         }
@@ -245,13 +253,11 @@ impl<'s> Reader<'s> {
         self.pos - self.line_start
     }
 
-    /// The next content line's indentation, without moving.
+    /// Moves to the next content (a no-op when already there) and returns its indentation.
+    /// Every caller can continue from that position, so nothing is scanned twice.
     fn next_indent(&mut self) -> Option<usize> {
-        let save = (self.pos, self.line, self.line_start);
         self.skip_blank_lines();
-        let r = (!self.at_end()).then(|| self.indent());
-        (self.pos, self.line, self.line_start) = save;
-        r
+        (!self.at_end()).then(|| self.indent())
     }
 
     fn check_unsupported(&self) -> Result<(), ReadError> {
@@ -260,7 +266,9 @@ impl<'s> Reader<'s> {
             Some(b'*') => Err(self.error("YAML aliases (`*name`) are not supported")),
             Some(b'!') => Err(self.error("YAML tags (`!tag`) are not supported")),
             Some(b'\t') => Err(self.error("tabs are not allowed in indentation")),
-            Some(b'@' | b'`') => Err(self.error("`@` and `` ` `` cannot start a plain value; quote it")),
+            Some(b'@' | b'`') => {
+                Err(self.error("`@` and `` ` `` cannot start a plain value; quote it"))
+            }
             _ => Ok(()),
         }
     }
@@ -283,23 +291,15 @@ impl<'s> Reader<'s> {
     }
 
     /// After `key:` or `-` with nothing else on the line: the value on the next lines.
-    fn block_value_below(&mut self, parent: usize, seq_at_parent: bool) -> Result<Yaml<'s>, ReadError> {
+    fn block_value_below(
+        &mut self,
+        parent: usize,
+        seq_at_parent: bool,
+    ) -> Result<Yaml<'s>, ReadError> {
         let here = self.null_here();
         match self.next_indent() {
-            Some(n) if n > parent => {
-                self.skip_blank_lines();
-                self.block_node_at(n, parent)
-            }
-            Some(n) if n == parent && seq_at_parent => {
-                let save = (self.pos, self.line, self.line_start);
-                self.skip_blank_lines();
-                if self.is_seq_entry() {
-                    self.block_seq(n)
-                } else {
-                    (self.pos, self.line, self.line_start) = save;
-                    Ok(here)
-                }
-            }
+            Some(n) if n > parent => self.block_node_at(n, parent),
+            Some(n) if n == parent && seq_at_parent && self.is_seq_entry() => self.block_seq(n),
             _ => Ok(here),
         }
     }
@@ -321,7 +321,6 @@ impl<'s> Reader<'s> {
             items.push(item);
             match self.next_indent() {
                 Some(n) if n == indent => {
-                    self.skip_blank_lines();
                     if !self.is_seq_entry() {
                         // A mapping key at the sequence's indentation: the caller's next key.
                         self.rewind_to_line_start();
@@ -329,8 +328,9 @@ impl<'s> Reader<'s> {
                     }
                 }
                 Some(n) if n > indent => {
-                    self.skip_blank_lines();
-                    return Err(self.error("bad indentation: this line is deeper than the list item above it"));
+                    return Err(self.error(
+                        "bad indentation: this line is deeper than the list item above it",
+                    ));
                 }
                 _ => break,
             }
@@ -388,7 +388,9 @@ impl<'s> Reader<'s> {
             match bytes[i] {
                 b'\n' | b'\r' => return Ok(false),
                 b'#' if i > 0 && bytes[i - 1] == b' ' => return Ok(false),
-                b':' if matches!(bytes.get(i + 1), None | Some(b' ' | b'\n' | b'\r')) => return Ok(true),
+                b':' if matches!(bytes.get(i + 1), None | Some(b' ' | b'\n' | b'\r')) => {
+                    return Ok(true);
+                }
                 _ => i += 1,
             }
         }
@@ -423,7 +425,9 @@ impl<'s> Reader<'s> {
                 self.block_value_below(indent, true)?
             } else {
                 if self.is_seq_entry() {
-                    return Err(self.error("a list cannot start on its key's line; start it on the next line"));
+                    return Err(self.error(
+                        "a list cannot start on its key's line; start it on the next line",
+                    ));
                 }
                 if self.line_has_key()? {
                     return Err(self.error("a mapping cannot start on its key's line; start it on the next line or use `{ ... }`"));
@@ -433,14 +437,12 @@ impl<'s> Reader<'s> {
             entries.push((key, value));
             match self.next_indent() {
                 Some(n) if n == indent => {
-                    self.skip_blank_lines();
                     if self.is_seq_entry() {
                         self.rewind_to_line_start();
                         break;
                     }
                 }
                 Some(n) if n > indent => {
-                    self.skip_blank_lines();
                     return Err(self.error("bad indentation: this line is deeper than the key above it (a value that continues on a second line must be quoted)"));
                 }
                 _ => break,
@@ -543,7 +545,11 @@ impl<'s> Reader<'s> {
                 }
                 '\\' => {
                     self.pos += 1;
-                    let e = self.rest().chars().next().ok_or_else(|| self.error("escape at the end of the file"))?;
+                    let e = self
+                        .rest()
+                        .chars()
+                        .next()
+                        .ok_or_else(|| self.error("escape at the end of the file"))?;
                     self.pos += e.len_utf8();
                     match e {
                         'n' => out.push('\n'),
@@ -560,7 +566,10 @@ impl<'s> Reader<'s> {
                                 'u' => 4,
                                 _ => 8,
                             };
-                            let hex = self.rest().get(..n).ok_or_else(|| self.error("short escape"))?;
+                            let hex = self
+                                .rest()
+                                .get(..n)
+                                .ok_or_else(|| self.error("short escape"))?;
                             let ch = u32::from_str_radix(hex, 16)
                                 .ok()
                                 .and_then(char::from_u32)
@@ -655,7 +664,10 @@ impl<'s> Reader<'s> {
             // At the newline ending the previous line.
             let save = (self.pos, self.line, self.line_start);
             self.newline();
-            let line_text_end = self.rest().find('\n').map_or(self.src.len(), |i| self.pos + i);
+            let line_text_end = self
+                .rest()
+                .find('\n')
+                .map_or(self.src.len(), |i| self.pos + i);
             let text = self.src[self.pos..line_text_end].trim_end_matches('\r');
             let ind = text.len() - text.trim_start_matches(' ').len();
             if text.trim().is_empty() {
@@ -675,7 +687,11 @@ impl<'s> Reader<'s> {
         while lines.last() == Some(&"") {
             lines.pop();
         }
-        let mut text = if folded { lines.join(" ") } else { lines.join("\n") };
+        let mut text = if folded {
+            lines.join(" ")
+        } else {
+            lines.join("\n")
+        };
         if chomp != '-' && !text.is_empty() {
             text.push('\n');
         }
@@ -708,7 +724,13 @@ impl<'s> Reader<'s> {
                             self.pos += 1;
                             break;
                         }
-                        None => return Err(ReadError { line, column, message: "`[` is not closed".into() }),
+                        None => {
+                            return Err(ReadError {
+                                line,
+                                column,
+                                message: "`[` is not closed".into(),
+                            });
+                        }
                         _ => {}
                     }
                     items.push(self.flow_node()?);
@@ -716,11 +738,21 @@ impl<'s> Reader<'s> {
                     match self.peek() {
                         Some(b',') => self.pos += 1,
                         Some(b']') => {}
-                        None => return Err(ReadError { line, column, message: "`[` is not closed".into() }),
+                        None => {
+                            return Err(ReadError {
+                                line,
+                                column,
+                                message: "`[` is not closed".into(),
+                            });
+                        }
                         _ => return Err(self.error("expected `,` or `]`")),
                     }
                 }
-                Ok(Yaml { kind: Kind::Seq(items), line, column })
+                Ok(Yaml {
+                    kind: Kind::Seq(items),
+                    line,
+                    column,
+                })
             }
             Some(b'{') => {
                 self.pos += 1;
@@ -732,18 +764,35 @@ impl<'s> Reader<'s> {
                             self.pos += 1;
                             break;
                         }
-                        None => return Err(ReadError { line, column, message: "`{` is not closed".into() }),
+                        None => {
+                            return Err(ReadError {
+                                line,
+                                column,
+                                message: "`{` is not closed".into(),
+                            });
+                        }
                         _ => {}
                     }
                     let key = self.flow_scalar(true)?;
                     if key.as_str().is_none() {
-                        return Err(ReadError { line: key.line, column: key.column, message: "mapping keys must be plain text".into() });
-                    }
-                    if let Some((first, _)) = entries.iter().find(|(k, _)| k.as_str() == key.as_str()) {
                         return Err(ReadError {
                             line: key.line,
                             column: key.column,
-                            message: format!("duplicate key `{}` (first at {}:{})", key.as_str().unwrap_or_default(), first.line, first.column),
+                            message: "mapping keys must be plain text".into(),
+                        });
+                    }
+                    if let Some((first, _)) =
+                        entries.iter().find(|(k, _)| k.as_str() == key.as_str())
+                    {
+                        return Err(ReadError {
+                            line: key.line,
+                            column: key.column,
+                            message: format!(
+                                "duplicate key `{}` (first at {}:{})",
+                                key.as_str().unwrap_or_default(),
+                                first.line,
+                                first.column
+                            ),
                         });
                     }
                     self.skip_flow_space();
@@ -763,11 +812,21 @@ impl<'s> Reader<'s> {
                     match self.peek() {
                         Some(b',') => self.pos += 1,
                         Some(b'}') => {}
-                        None => return Err(ReadError { line, column, message: "`{` is not closed".into() }),
+                        None => {
+                            return Err(ReadError {
+                                line,
+                                column,
+                                message: "`{` is not closed".into(),
+                            });
+                        }
                         _ => return Err(self.error("expected `,` or `}`")),
                     }
                 }
-                Ok(Yaml { kind: Kind::Map(entries), line, column })
+                Ok(Yaml {
+                    kind: Kind::Map(entries),
+                    line,
+                    column,
+                })
             }
             _ => self.flow_scalar(false),
         }
@@ -791,7 +850,9 @@ impl<'s> Reader<'s> {
             let next = bytes.get(self.pos + 1).copied();
             let stop = match b {
                 b',' | b']' | b'}' | b'[' | b'{' | b'\n' | b'\r' => true,
-                b':' => key || matches!(next, None | Some(b' ' | b',' | b']' | b'}' | b'\n' | b'\r')),
+                b':' => {
+                    key || matches!(next, None | Some(b' ' | b',' | b']' | b'}' | b'\n' | b'\r'))
+                }
                 b'#' => self.pos > start && bytes[self.pos - 1] == b' ',
                 _ => false,
             };
@@ -818,10 +879,16 @@ mod tests {
         match &y.kind {
             Kind::Scalar { text, plain: true } => text.to_string(),
             Kind::Scalar { text, plain: false } => format!("'{text}'"),
-            Kind::Seq(items) => format!("[{}]", items.iter().map(shape).collect::<Vec<_>>().join(", ")),
+            Kind::Seq(items) => format!(
+                "[{}]",
+                items.iter().map(shape).collect::<Vec<_>>().join(", ")
+            ),
             Kind::Map(m) => format!(
                 "{{{}}}",
-                m.iter().map(|(k, v)| format!("{}: {}", shape(k), shape(v))).collect::<Vec<_>>().join(", ")
+                m.iter()
+                    .map(|(k, v)| format!("{}: {}", shape(k), shape(v)))
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ),
         }
     }
@@ -832,16 +899,40 @@ mod tests {
 
     #[test]
     fn block_and_flow_structure() {
-        assert_eq!(parse("a: 1\nb:\n  c: x y\n  d: [1, 2]\n"), "{a: 1, b: {c: x y, d: [1, 2]}}");
-        assert_eq!(parse("- a\n- b: 1\n  c: 2\n-\n  - x\n"), "[a, {b: 1, c: 2}, [x]]");
+        assert_eq!(
+            parse("a: 1\nb:\n  c: x y\n  d: [1, 2]\n"),
+            "{a: 1, b: {c: x y, d: [1, 2]}}"
+        );
+        assert_eq!(
+            parse("- a\n- b: 1\n  c: 2\n-\n  - x\n"),
+            "[a, {b: 1, c: 2}, [x]]"
+        );
         assert_eq!(parse("k:\n- a\n- b\nl: 3\n"), "{k: [a, b], l: 3}");
-        assert_eq!(parse("a: { x: 1, y: [p, {q}], z: }\n"), "{a: {x: 1, y: [p, {q: }], z: }}");
+        assert_eq!(
+            parse("a: { x: 1, y: [p, {q}], z: }\n"),
+            "{a: {x: 1, y: [p, {q: }], z: }}"
+        );
         assert_eq!(parse("a: [1,\n  2, # two\n  3]\n"), "{a: [1, 2, 3]}");
-        assert_eq!(parse("# c\n---\na: 1 # note\n\n\nb: 'it''s'\n"), "{a: 1, b: 'it's'}");
-        assert_eq!(parse("a: \"x\\ty \\\"q\\\" \\u00e9\"\n"), "{a: 'x\ty \"q\" é'}");
-        assert_eq!(parse("a: |\n  one\n  two\nb: >-\n  x\n  y\n"), "{a: 'one\ntwo\n', b: 'x y'}");
-        assert_eq!(parse("a: \"{key}\"\nb: {key}\n"), "{a: '{key}', b: {key: }}");
-        assert_eq!(parse("a: http://x.y/z\nb: 1:2\n"), "{a: http://x.y/z, b: 1:2}");
+        assert_eq!(
+            parse("# c\n---\na: 1 # note\n\n\nb: 'it''s'\n"),
+            "{a: 1, b: 'it's'}"
+        );
+        assert_eq!(
+            parse("a: \"x\\ty \\\"q\\\" \\u00e9\"\n"),
+            "{a: 'x\ty \"q\" é'}"
+        );
+        assert_eq!(
+            parse("a: |\n  one\n  two\nb: >-\n  x\n  y\n"),
+            "{a: 'one\ntwo\n', b: 'x y'}"
+        );
+        assert_eq!(
+            parse("a: \"{key}\"\nb: {key}\n"),
+            "{a: '{key}', b: {key: }}"
+        );
+        assert_eq!(
+            parse("a: http://x.y/z\nb: 1:2\n"),
+            "{a: http://x.y/z, b: 1:2}"
+        );
         assert_eq!(parse(""), "");
         let _ = s("");
     }
@@ -861,7 +952,10 @@ mod tests {
         let e = |t: &str| read(t).unwrap_err();
         assert_eq!(e("a: [1, 2\n").message, "`[` is not closed");
         let d = e("a: 1\nb: 2\na: 3\n");
-        assert_eq!((d.line, d.column, d.message.as_str()), (3, 1, "duplicate key `a` (first at 1:1)"));
+        assert_eq!(
+            (d.line, d.column, d.message.as_str()),
+            (3, 1, "duplicate key `a` (first at 1:1)")
+        );
         assert!(e("a: &x 1\n").message.contains("anchors"));
         assert!(e("a: !t 1\n").message.contains("tags"));
         assert!(e("a: 1\n  b: 2\n").message.contains("bad indentation"));
