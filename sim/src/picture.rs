@@ -25,9 +25,9 @@ pub struct Viewpoint {
 impl Default for Viewpoint {
     fn default() -> Self {
         Self {
-            eye: Vector3::new(1.45, -1.05, 1.5),
-            look_at: Vector3::new(0.45, -0.1, 0.9),
-            fov_y_deg: 45.0,
+            eye: Vector3::new(1.6, -1.2, 1.6),
+            look_at: Vector3::new(0.4, -0.1, 1.0),
+            fov_y_deg: 48.0,
             width: 960,
             height: 640,
         }
@@ -43,14 +43,15 @@ fn bodywork(world: &World) -> Vec<Target> {
     let base = world.believed.world_to_base;
     let arm = world.believed.base_to_arm.translation.vector;
     let head = world.believed.base_to_pan_tilt.translation.vector;
+    let top = head.z + world.believed.tilt_height;
     let boxes = [
         (
             Vector3::new(arm.x - 0.17, 0.0, arm.z / 2.0),
             Vector3::new(0.17, 0.3, arm.z / 2.0),
         ),
         (
-            Vector3::new(head.x - 0.03, head.y, (arm.z + head.z) / 2.0),
-            Vector3::new(0.03, 0.03, (head.z - arm.z) / 2.0),
+            Vector3::new(head.x - 0.03, head.y, (arm.z + top) / 2.0),
+            Vector3::new(0.03, 0.03, (top - arm.z) / 2.0),
         ),
     ];
     boxes

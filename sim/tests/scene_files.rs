@@ -150,3 +150,18 @@ fn generated_objects_never_take_a_named_objects_name() {
         assert_eq!(scene.bodies.len(), 15);
     }
 }
+
+#[test]
+fn the_shipped_example_scenes_load() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "yaml") {
+            let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+            assert!(!scene.bodies.is_empty(), "{}", path.display());
+            n += 1;
+        }
+    }
+    assert!(n >= 2);
+}
