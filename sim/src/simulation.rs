@@ -41,7 +41,9 @@ impl Simulation {
         }
     }
 
-    /// Run `controller` once per 2 ms step, before the physics, as the arm's FRI cycle.
+    /// Run `controller` once per 2 ms step, before the physics, as the arm's FRI cycle. It runs
+    /// with the world locked: talk to the rest of the program through channels or atomics, not
+    /// through this `Simulation` (calling `world()` from inside would deadlock).
     pub fn set_arm_controller(&self, controller: impl FnMut(&mut dyn Arm) + Send + 'static) {
         *self.controller.lock().unwrap_or_else(|e| e.into_inner()) = Some(Box::new(controller));
     }

@@ -1,0 +1,73 @@
+//! Values skills put on the blackboard and into the mission log survive a serde round trip.
+
+use std::time::Duration;
+
+use rosie_drivers::{
+    ArmState, FrameId, HandJoints, HandState, JointCommand, JointVector, PanTiltState, RangeFrame,
+    RobotModel,
+};
+
+fn round_trip<T: serde::Serialize + serde::de::DeserializeOwned + PartialEq + std::fmt::Debug>(
+    v: &T,
+) {
+    let json = serde_json::to_string(v).expect("serialises");
+    let back: T = serde_json::from_str(&json).expect("deserialises");
+    assert_eq!(&back, v, "{json}");
+}
+
+#[test]
+fn joint_states_commands_and_readings_round_trip() {
+    let q = JointVector::from_column_slice(&[0.1, -0.2, 0.3, -0.4, 0.5, -0.6, 0.7]);
+    round_trip(&ArmState {
+        stamp: Duration::from_millis(1234),
+        q,
+        q_commanded: q * 1.01,
+        torque_measured: q * 10.0,
+        torque_external: -q,
+        commanding: true,
+    });
+    round_trip(&JointCommand::soft(q));
+    round_trip(&HandState {
+        stamp: Duration::from_millis(2),
+        joints: HandJoints::pinch_closed(),
+        torques: [[0.1, 1.2, 0.8]; 4],
+        blocked: [true, true, true, false],
+        settled: true,
+    });
+    round_trip(&PanTiltState {
+        stamp: Duration::ZERO,
+        pan: 0.1,
+        tilt: 0.8,
+        moving: false,
+    });
+}
+
+#[test]
+fn frames_and_the_robot_model_round_trip() {
+    let model = RobotModel::default();
+    let back: RobotModel = serde_json::from_str(&serde_json::to_string(&model).unwrap()).unwrap();
+    assert_eq!(back.arm, model.arm);
+    assert_eq!(back.hand, model.hand);
+    let tree = model.frame_tree(&JointVector::zeros(), &HandJoints::pinch_open(), 0.2, 0.7);
+    // JSON's decimal floats may move the last bit of a quaternion: compare the poses.
+    let back: rosie_drivers::FrameTree =
+        serde_json::from_str(&serde_json::to_string(&tree).unwrap()).unwrap();
+    for e in &tree.entries {
+        let (a, b) = (tree.pose(e.frame).unwrap(), back.pose(e.frame).unwrap());
+        assert!(
+            (a.to_homogeneous() - b.to_homogeneous()).norm() < 1e-12,
+            "{:?}",
+            e.frame
+        );
+    }
+    round_trip(&FrameId::Fingertip(rosie_drivers::Finger::Thumb));
+    let frame = RangeFrame {
+        stamp: Duration::from_millis(40),
+        width: 2,
+        height: 1,
+        points: vec![[0.1, 0.2, 1.0], [0.0, 0.0, 2.0]],
+        amplitude: vec![100.0, 50.0],
+        confidence: vec![0.9, 0.5],
+    };
+    round_trip(&frame);
+}
