@@ -174,7 +174,8 @@ pub struct ObjectEntry {
     pub friction: Option<f64>,
     pub reflectivity: Option<f64>,
     pub colour: Option<[u8; 3]>,
-    /// `[x, y]` to rest on the table, or `[x, y, z]` for the object frame's exact height.
+    /// `[x, y]` to rest on the table (or the floor, off the table), or `[x, y, z]` for the object
+    /// frame's exact height.
     pub position: Vec<f64>,
     pub yaw_deg: Option<f64>,
     pub rpy_deg: Option<[f64; 3]>,
@@ -404,7 +405,15 @@ fn resolve_object(
     }
     let parts = shape.parts();
     let pose = match entry.position.as_slice() {
-        [x, y] => resting_pose(&parts, *x, *y, rotation, table.height),
+        [x, y] => {
+            // On the table where it covers (x, y), else on the floor.
+            let support = if table.covers(*x, *y) {
+                table.height
+            } else {
+                0.0
+            };
+            resting_pose(&parts, *x, *y, rotation, support)
+        }
         [x, y, z] => Isometry3::from_parts(Translation3::new(*x, *y, *z), rotation),
         _ => {
             return Err(invalid(format!(
