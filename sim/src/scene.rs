@@ -279,6 +279,22 @@ impl Scene {
         raw.camera
             .check()
             .map_err(|m| invalid("camera".into(), m))?;
+        let limits = rosie_drivers::ArmLimits::lwr4();
+        let q = rosie_drivers::JointVector::from_column_slice(&raw.robot.arm_q);
+        if let Some(j) = limits.position_violation(&q) {
+            return Err(invalid(
+                "robot.arm_q".into(),
+                format!(
+                    "joint {} at {} rad is outside its limit of ±{:.3} rad",
+                    j + 1,
+                    q[j],
+                    limits.position[j]
+                ),
+            ));
+        }
+        rosie_drivers::PanTiltLimits::default()
+            .check(raw.robot.pan, raw.robot.tilt, 1.0)
+            .map_err(|e| invalid("robot.pan/tilt".into(), e.to_string()))?;
         let mut bodies = Vec::new();
         for (i, entry) in raw.objects.iter().enumerate() {
             let label = entry

@@ -125,6 +125,12 @@ fn nonsense_values_are_refused_with_the_entry_named() {
             "two objects are named",
         ),
         ("generate: { count: 80, seed: 1 }\n", "cannot place 80"),
+        (
+            "robot: { arm_q: [0, 2.5, 0, 0, 0, 0, 0] }\n",
+            "joint 2 at 2.5 rad is outside",
+        ),
+        ("robot: { tilt: 1.6 }\n", "robot.pan/tilt"),
+        ("camera: { frame_period: 0.0 }\n", "frame_period"),
     ];
     for (yaml, expected) in cases {
         let msg = Scene::from_yaml(yaml, "s.yaml").unwrap_err().to_string();
