@@ -17,6 +17,39 @@
 //!   tick's time.
 //! - **Event-driven ticks**: a finished action or an expired timer ticks the tree at once; a
 //!   maximum tick period bounds the wait otherwise.
+//!
+//! A node kind, a tree that uses it, and one tick:
+//!
+//! ```
+//! use rosie_executive::*;
+//! use std::sync::Arc;
+//!
+//! let mut registry = Registry::with_builtins();
+//! registry.register(
+//!     NodeKind::new("scale", Category::Action, "Writes factor * value to out.")
+//!         .port(PortSpec::input::<f64>("value", "Input"))
+//!         .port(PortSpec::input::<f64>("factor", "Multiplier").default(2.0.into()))
+//!         .port(PortSpec::output::<f64>("out", "Result"))
+//!         .sync_action(|cfg| {
+//!             let value: Input<f64> = cfg.input("value")?;
+//!             let factor: Input<f64> = cfg.input("factor")?;
+//!             let out: Output<f64> = cfg.output("out")?;
+//!             Ok(move |ctx: &mut TickCtx<'_>| {
+//!                 let v = ctx.get(&value)? * ctx.get(&factor)?;
+//!                 ctx.set(&out, v);
+//!                 Ok(Status::Success)
+//!             })
+//!         }),
+//! )?;
+//! let yaml = "trees:\n  main:\n    blackboard: { x: 1.5 }\n    root:\n      scale: { value: \"{x}\", out: \"{y}\" }\n";
+//! let (doc, problems) = yaml::load_str("example.yaml", yaml);
+//! assert!(problems.is_empty());
+//! let mut tree = build(&registry, &doc, BuildOptions::new(Arc::new(ManualClock::new())))?;
+//! assert_eq!(tree.tick(), Status::Success);
+//! let y = tree.blackboard().find("main", "y").unwrap();
+//! assert_eq!(tree.blackboard().get_as::<f64>(y), Ok(&3.0));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 mod blackboard;
 mod build;
