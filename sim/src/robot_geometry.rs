@@ -1,6 +1,8 @@
 //! The robot's collision geometry at one configuration: the LWR-4's upper arm, forearm and wrist
 //! as capsules, the palm as a box, each finger segment as a capsule. Each piece knows how many of
 //! the arm's joints move it, so a force on it becomes joint torques through the right Jacobian.
+//! The pieces collide with the table and the objects, not with each other or the robot's torso:
+//! self-collision is the motion controller's business and is not simulated.
 
 use nalgebra::{Isometry3, Point3, Translation3, Vector3};
 use parry3d::shape::SharedShape;
