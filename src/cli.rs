@@ -1,5 +1,6 @@
 //! The command line.
 
+use crate::commands::sim::SimCommand;
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
@@ -69,6 +70,9 @@ pub enum Command {
         #[arg(long)]
         print_blackboard: bool,
     },
+    /// Look at the simulated world: camera frames, scene pictures, a scripted pinch.
+    #[command(subcommand)]
+    Sim(SimCommand),
 }
 
 /// `RUST_LOG` wins; otherwise the level follows `-v`.

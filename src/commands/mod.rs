@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 pub mod run;
+pub mod sim;
 pub mod trees;
 
 use crate::cli::Command;
@@ -36,5 +37,9 @@ pub fn dispatch(cmd: Command) -> Result<ExitCode> {
             max_tick_ms,
             print_blackboard,
         }),
+        Command::Sim(cmd) => {
+            sim::run(cmd)?;
+            Ok(ExitCode::SUCCESS)
+        }
     }
 }
