@@ -115,3 +115,68 @@ fn a_good_file_has_no_problems_and_library_trees_may_take_inputs() {
     let yaml = "main: run\ntrees:\n  run:\n    blackboard: { v: 1.0 }\n    root: { SubTree: { tree: lib, value: \"{v}\" } }\n  lib:\n    root: { Double: { value: \"{value}\", out: \"{o}\" } }\n  unused_library:\n    root: { Double: { value: \"{given_by_caller}\", out: \"{o}\" } }\n";
     assert_eq!(w.problems(yaml), Vec::<String>::new());
 }
+
+#[test]
+fn includes_are_relative_to_the_including_file_and_report_their_own_locations() {
+    let dir = std::env::temp_dir().join(format!("rosie-include-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("lib")).unwrap();
+    std::fs::write(
+        dir.join("mission.yaml"),
+        "include: [lib/grasp.yaml, lib/common.yaml]\nmain: mission\ntrees:\n  mission:\n    root:\n      Sequence:\n        - SubTree: { tree: grasp }\n        - SubTree: { tree: wait }\n",
+    )
+    .unwrap();
+    // grasp.yaml includes common.yaml too: a diamond is read once.
+    std::fs::write(
+        dir.join("lib/grasp.yaml"),
+        "include: common.yaml\ntrees:\n  grasp:\n    root: { Count: { id: g } }\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("lib/common.yaml"),
+        "trees:\n  wait:\n    root: { Sleep: { msec: 1 } }\n",
+    )
+    .unwrap();
+    let w = World::new();
+    let (doc, diags) = rosie_executive::yaml::load_file(&dir.join("mission.yaml"));
+    assert!(diags.is_empty(), "{diags}");
+    assert_eq!(
+        doc.trees
+            .iter()
+            .map(|t| t.name.as_str())
+            .collect::<Vec<_>>(),
+        ["wait", "grasp", "mission"]
+    );
+    assert!(rosie_executive::validate(&w.registry, &doc, &[]).is_empty());
+
+    std::fs::write(
+        dir.join("lib/common.yaml"),
+        "include: missing.yaml\ntrees:\n  wait:\n    root: { Slep: { msec: 1 } }\n  grasp:\n    root: AlwaysSuccess\n",
+    )
+    .unwrap();
+    let (doc, mut diags) = rosie_executive::yaml::load_file(&dir.join("mission.yaml"));
+    diags
+        .0
+        .extend(rosie_executive::validate(&w.registry, &doc, &[]).0);
+    let text = diags.to_string();
+    let common = dir.join("lib/common.yaml").display().to_string();
+    assert!(
+        text.contains(&format!(
+            "{common}:1:10: cannot read `{}`",
+            dir.join("lib/missing.yaml").display()
+        )),
+        "{text}"
+    );
+    // common.yaml is read first (grasp.yaml includes it before its own trees).
+    let grasp = dir.join("lib/grasp.yaml").display().to_string();
+    assert!(
+        text.contains(&format!(
+            "{grasp}:3:3: tree `grasp` is defined twice (first at {common}:5:3)"
+        )),
+        "{text}"
+    );
+    assert!(
+        text.contains(&format!("{common}:4:13: unknown node kind `Slep`")),
+        "{text}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
