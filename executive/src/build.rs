@@ -22,7 +22,7 @@ use crate::tree::Tree;
 use crate::tree_info::{Category, NodeId, NodeInfo, TreeInfo};
 use crate::value::{TypeInfo, Value};
 use crate::yaml::{AttrValue, Document, NodeDef, TreeDef, json_to_display};
-use std::collections::{HashMap, HashSet};
+use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 use std::sync::Arc;
 
 /// What to build and with what.
@@ -140,7 +140,7 @@ pub fn validate(registry: &Registry, doc: &Document, doubles: &[Double]) -> Diag
 
 fn subtree_names(n: &NodeDef) -> Vec<String> {
     let mut out = Vec::new();
-    if n.kind == SUBTREE
+    if &*n.kind == SUBTREE
         && let Some(a) = n.attr("tree")
         && let AttrValue::Literal {
             value: serde_json::Value::String(s),
@@ -322,10 +322,10 @@ impl<'a> Builder<'a> {
             .reserve(tree.root.as_ref().map_or(0, NodeDef::count));
         self.scopes.push(Scope {
             path: tree.name.clone(),
-            keys: HashMap::new(),
+            keys: HashMap::default(),
             parent: None,
             autoremap: false,
-            used: HashSet::new(),
+            used: HashSet::default(),
         });
         self.stack.push(tree.name.clone());
         for (key, loc, value) in &tree.blackboard {
@@ -496,8 +496,8 @@ impl<'a> Builder<'a> {
         let mut g = Guards::default();
         let mut any = false;
         for attr in def.attrs.iter().filter(|a| a.key.starts_with('_')) {
-            let Some((_, canonical)) = GUARDS.iter().find(|(k, _)| *k == attr.key) else {
-                if is_subtree && attr.key == "_autoremap" {
+            let Some((_, canonical)) = GUARDS.iter().find(|(k, _)| *k == &*attr.key) else {
+                if is_subtree && &*attr.key == "_autoremap" {
                     continue;
                 }
                 let names = GUARDS.iter().map(|(k, _)| *k).chain(["_autoremap"]);
@@ -575,7 +575,7 @@ impl<'a> Builder<'a> {
         let kind = plan.kind;
         let path = plan.path.clone();
         for attr in def.attrs.iter().filter(|a| !a.key.starts_with('_')) {
-            let Some(i) = kind.ports.iter().position(|p| p.name == attr.key) else {
+            let Some(i) = kind.ports.iter().position(|p| p.name == &*attr.key) else {
                 let names: Vec<&str> = kind.ports.iter().map(|p| p.name).collect();
                 let expected = if names.is_empty() {
                     format!("`{}` has no ports", kind.name)
@@ -795,21 +795,21 @@ impl<'a> Builder<'a> {
         let child = self.scopes.len();
         self.scopes.push(Scope {
             path: path.to_string(),
-            keys: HashMap::new(),
+            keys: HashMap::default(),
             parent: Some(scope),
             autoremap,
-            used: HashSet::new(),
+            used: HashSet::default(),
         });
         let mut remapped = Vec::new();
         for attr in def
             .attrs
             .iter()
-            .filter(|a| !a.key.starts_with('_') && a.key != "tree")
+            .filter(|a| !a.key.starts_with('_') && &*a.key != "tree")
         {
             match &attr.value {
                 AttrValue::Ref(parent_key) => {
                     let s = self.lookup(scope, parent_key);
-                    self.scopes[child].keys.insert(attr.key.clone(), s);
+                    self.scopes[child].keys.insert(attr.key.to_string(), s);
                 }
                 AttrValue::Literal { value, plain } => {
                     let s = self.new_slot(child, &attr.key);
@@ -820,7 +820,7 @@ impl<'a> Builder<'a> {
             remapped.push(attr);
         }
         for (key, loc, value) in &tree.blackboard {
-            if remapped.iter().any(|a| &a.key == key) {
+            if remapped.iter().any(|a| *a.key == **key) {
                 continue;
             }
             let s = self.new_slot(child, key);
@@ -834,7 +834,7 @@ impl<'a> Builder<'a> {
         }
         self.stack.pop();
         for attr in remapped {
-            if !self.scopes[child].used.contains(&attr.key) {
+            if !self.scopes[child].used.contains(&*attr.key) {
                 let used: Vec<String> = self.scopes[child].used.iter().cloned().collect();
                 self.diags.push(
                     Diagnostic::new(

@@ -23,7 +23,8 @@ use super::Sources;
 use super::convert::node_to_json;
 use super::reader::{Kind, Yaml, read};
 use crate::diagnostics::{Diagnostic, Diagnostics, Location, did_you_mean};
-use std::collections::HashSet;
+use rustc_hash::FxHashSet as HashSet;
+use std::sync::Arc;
 use std::path::{Path, PathBuf};
 
 /// A port or attribute value as written.
@@ -44,7 +45,7 @@ pub enum AttrValue {
 #[derive(Debug, Clone)]
 pub struct Attr {
     /// Port or attribute name.
-    pub key: String,
+    pub key: Arc<str>,
     /// Where the key is.
     pub key_location: Location,
     /// The value.
@@ -57,7 +58,7 @@ pub struct Attr {
 #[derive(Debug, Clone)]
 pub struct NodeDef {
     /// Kind (`Sequence`, `approach`).
-    pub kind: String,
+    pub kind: Arc<str>,
     /// Where the kind is written.
     pub location: Location,
     /// `name:`.
@@ -73,7 +74,7 @@ pub struct NodeDef {
 impl NodeDef {
     /// An attribute by key.
     pub fn attr(&self, key: &str) -> Option<&Attr> {
-        self.attrs.iter().find(|a| a.key == key)
+        self.attrs.iter().find(|a| &*a.key == key)
     }
 
     /// Number of nodes in this subtree (itself included).
@@ -175,6 +176,8 @@ struct Loader {
     incomplete: bool,
     /// The file being read.
     source: usize,
+    /// Node kinds and port names, shared: a tree repeats the same few many times.
+    names: HashSet<Arc<str>>,
 }
 
 const FILE_KEYS: [&str; 3] = ["include", "main", "trees"];
@@ -203,6 +206,15 @@ impl Loader {
                     .push(Diagnostic::new(loc, format!("cannot read `{name}`: {e}")));
             }
         }
+    }
+
+    fn intern(&mut self, s: &str) -> Arc<str> {
+        if let Some(a) = self.names.get(s) {
+            return a.clone();
+        }
+        let a: Arc<str> = s.into();
+        self.names.insert(a.clone());
+        a
     }
 
     fn loc(&self, node: &Yaml<'_>) -> Location {
@@ -365,7 +377,7 @@ impl Loader {
     fn node(&mut self, value: &Yaml<'_>) -> Option<NodeDef> {
         match &value.kind {
             Kind::Scalar { text, .. } if !value.is_null() => Some(NodeDef {
-                kind: text.to_string(),
+                kind: self.intern(text),
                 location: self.loc(value),
                 name: None,
                 attrs: Vec::new(),
@@ -375,7 +387,7 @@ impl Loader {
             Kind::Map(m) if m.len() == 1 => {
                 let (kind, body) = &m[0];
                 let mut def = NodeDef {
-                    kind: kind.as_str().unwrap_or_default().to_string(),
+                    kind: self.intern(kind.as_str().unwrap_or_default()),
                     location: self.loc(kind),
                     name: None,
                     attrs: Vec::new(),
@@ -467,7 +479,7 @@ impl Loader {
                             None => def.incomplete = true,
                         },
                         k => def.attrs.push(Attr {
-                            key: k.to_string(),
+                            key: self.intern(k),
                             key_location,
                             value: attr_value(value),
                             value_location: self.loc(value),
