@@ -51,25 +51,7 @@ pub enum Command {
     /// Print the JSON Schema of tree files, for editors (yaml-language-server).
     Schema,
     /// Run a tree until its root finishes; Ctrl-C halts it and waits for every cleanup.
-    Run {
-        /// Tree file.
-        file: PathBuf,
-        /// Which tree (default: the file's main tree).
-        #[arg(long)]
-        tree: Option<String>,
-        /// Replace nodes by scripted doubles (YAML file).
-        #[arg(long)]
-        doubles: Option<PathBuf>,
-        /// Set a key of the main tree: `--set drop_pose=[0.5,-0.3,0.9]` (value in YAML).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        inputs: Vec<String>,
-        /// Longest time between ticks, in milliseconds.
-        #[arg(long, default_value_t = 100)]
-        max_tick_ms: u64,
-        /// Print the final blackboard as JSON.
-        #[arg(long)]
-        print_blackboard: bool,
-    },
+    Run(crate::commands::run::RunArgs),
     /// Look at the simulated world: camera frames, scene pictures, a scripted pinch.
     #[command(subcommand)]
     Sim(SimCommand),

@@ -22,21 +22,7 @@ pub fn dispatch(cmd: Command) -> Result<ExitCode> {
         Command::Validate { files, doubles } => trees::validate(&files, doubles.as_deref()),
         Command::Show { file, tree, format } => trees::show(&file, tree.as_deref(), format),
         Command::Schema => trees::schema(),
-        Command::Run {
-            file,
-            tree,
-            doubles,
-            inputs,
-            max_tick_ms,
-            print_blackboard,
-        } => run::run(run::RunArgs {
-            file,
-            tree,
-            doubles,
-            inputs,
-            max_tick_ms,
-            print_blackboard,
-        }),
+        Command::Run(args) => run::run(args),
         Command::Sim(cmd) => {
             sim::run(cmd)?;
             Ok(ExitCode::SUCCESS)

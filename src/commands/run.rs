@@ -11,12 +11,25 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use std::time::Duration;
 
+/// `rosie run`'s arguments.
+#[derive(clap::Args, Debug)]
 pub struct RunArgs {
+    /// Tree file.
     pub file: PathBuf,
+    /// Which tree (default: the file's main tree).
+    #[arg(long)]
     pub tree: Option<String>,
+    /// Replace nodes by scripted doubles (YAML file).
+    #[arg(long)]
     pub doubles: Option<PathBuf>,
+    /// Set a key of the main tree: `--set drop_pose=[0.5,-0.3,0.9]` (value in YAML).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
     pub inputs: Vec<String>,
+    /// Longest time between ticks, in milliseconds.
+    #[arg(long, default_value_t = 100)]
     pub max_tick_ms: u64,
+    /// Print the final blackboard as JSON.
+    #[arg(long)]
     pub print_blackboard: bool,
 }
 

@@ -3,7 +3,6 @@
 
 mod branch;
 mod decorators;
-mod fallback;
 mod leaves;
 mod loops;
 mod once;
@@ -42,7 +41,7 @@ pub(crate) fn register_builtins(r: &mut Registry) {
             "Ticks children in order; fails as soon as one fails, succeeds when all succeed. A \
              running child is resumed without re-ticking the earlier ones.",
         )
-        .behavior(|_| Ok(sequence::Sequence::new(false))),
+        .behavior(|_| Ok(sequence::Ordered::new(sequence::Order::Sequence))),
     );
     add(
         r,
@@ -52,7 +51,7 @@ pub(crate) fn register_builtins(r: &mut Registry) {
             "Like Sequence, but after a failure the next tick resumes at the failed child instead \
              of the first.",
         )
-        .behavior(|_| Ok(sequence::Sequence::new(true))),
+        .behavior(|_| Ok(sequence::Ordered::new(sequence::Order::SequenceWithMemory))),
     );
     add(
         r,
@@ -71,7 +70,7 @@ pub(crate) fn register_builtins(r: &mut Registry) {
             Control,
             "Ticks children in order until one succeeds; fails when all fail.",
         )
-        .behavior(|_| Ok(fallback::Fallback::default())),
+        .behavior(|_| Ok(sequence::Ordered::new(sequence::Order::Fallback))),
     );
     add(
         r,

@@ -24,8 +24,8 @@ use super::convert::node_to_json;
 use super::reader::{Kind, Yaml, read};
 use crate::diagnostics::{Diagnostic, Diagnostics, Location, did_you_mean};
 use rustc_hash::FxHashSet as HashSet;
-use std::sync::Arc;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// A port or attribute value as written.
 #[derive(Debug, Clone, PartialEq)]
