@@ -31,6 +31,10 @@ pub struct ArmSim {
     /// Last impedance (motor) torque and external torque.
     pub torque_motor: JointVector,
     pub torque_external: JointVector,
+    /// This cycle's sensor noise on the measured and the external torques, drawn once per step
+    /// by the world from the arm's own stream.
+    pub noise_measured: JointVector,
+    pub noise_external: JointVector,
     pub fault: Option<String>,
     last_write: Option<Duration>,
     last_command_velocity: JointVector,
@@ -47,6 +51,8 @@ impl ArmSim {
             safety_factor: 1.0,
             torque_motor: JointVector::zeros(),
             torque_external: JointVector::zeros(),
+            noise_measured: JointVector::zeros(),
+            noise_external: JointVector::zeros(),
             fault: None,
             last_write: None,
             last_command_velocity: JointVector::zeros(),

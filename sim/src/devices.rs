@@ -27,15 +27,11 @@ fn offline(device: &'static str) -> DriverError {
 }
 
 impl World {
-    /// The arm's measurement, with the controller's torque noise.
-    pub fn arm_state(&mut self) -> ArmState {
-        let (nm, ne) = (
-            self.physics.measured_torque_noise,
-            self.physics.external_torque_noise,
-        );
-        let rng = &mut self.sensor_rng;
-        let torque_measured = self.arm.torque_motor.map(|t| t + nm * rng.gaussian());
-        let torque_external = self.arm.torque_external.map(|t| t + ne * rng.gaussian());
+    /// The arm's measurement, with the controller's torque noise. Pure: the noise of a cycle is
+    /// drawn once, in [`World::step`], so reading the arm any number of times changes nothing.
+    pub fn arm_state(&self) -> ArmState {
+        let torque_measured = self.arm.torque_motor + self.arm.noise_measured;
+        let torque_external = self.arm.torque_external + self.arm.noise_external;
         ArmState {
             stamp: self.time,
             q: self.arm.q,

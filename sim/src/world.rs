@@ -131,8 +131,11 @@ pub struct World {
     /// A person pushing the hand: this force (world, N) acts at the palm while it is set.
     pub push: Option<Vector3<f64>>,
     pub faults: Faults,
+    /// One seeded stream per sensor, so that how often one sensor is read or drawn from never
+    /// shifts another's noise: camera frames, the hand's torque sensors, the arm's torques.
     pub(crate) camera_rng: SimRng,
-    pub(crate) sensor_rng: SimRng,
+    pub(crate) hand_rng: SimRng,
+    pub(crate) arm_rng: SimRng,
     /// Camera frames rendered so far.
     pub frames_taken: u64,
 }
@@ -181,7 +184,7 @@ impl World {
         let q0 = JointVector::from_column_slice(&scene.robot.arm_q);
         let hand = HandSim::new(HandJoints::pinch_open());
         let geometry = RobotGeometry::new(&truth, &q0, &hand.joints);
-        Self {
+        let mut world = Self {
             time: Duration::ZERO,
             steps: 0,
             table: scene.table.clone(),
@@ -199,9 +202,23 @@ impl World {
             believed,
             truth,
             camera_rng: SimRng::new(seed, 1),
-            sensor_rng: SimRng::new(seed, 2),
+            hand_rng: SimRng::new(seed, 2),
+            arm_rng: SimRng::new(seed, 3),
             frames_taken: 0,
-        }
+        };
+        world.sense_arm();
+        world
+    }
+
+    /// Draw this cycle's arm sensor noise (once per step, so reading the arm is pure).
+    fn sense_arm(&mut self) {
+        let (nm, ne) = (
+            self.physics.measured_torque_noise,
+            self.physics.external_torque_noise,
+        );
+        let rng = &mut self.arm_rng;
+        self.arm.noise_measured = JointVector::from_fn(|_, _| nm * rng.gaussian());
+        self.arm.noise_external = JointVector::from_fn(|_, _| ne * rng.gaussian());
     }
 
     /// The frame tree the robot believes in, at the measured joint states.
@@ -266,14 +283,10 @@ impl World {
             }
         }
 
-        self.hand.step(
-            dt,
-            &finger_torque,
-            &self.truth.hand,
-            k,
-            &mut self.sensor_rng,
-        );
+        self.hand
+            .step(dt, &finger_torque, &self.truth.hand, k, &mut self.hand_rng);
         self.arm.step(dt, &tau);
+        self.sense_arm();
         self.pan_tilt.step(dt);
 
         // The objects answer to the new hand pose.

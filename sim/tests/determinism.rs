@@ -14,6 +14,11 @@ struct Run {
 
 /// A cluttered scene, a frame before and after, and a scripted pinch on the soup box.
 fn run(seed: u64) -> Run {
+    run_reading_the_arm(seed, 0)
+}
+
+/// [`run`], reading the arm `extra_reads` more times every step.
+fn run_reading_the_arm(seed: u64, extra_reads: usize) -> Run {
     let yaml = "objects:
   - { from: soup_box, position: [0.62, -0.05] }
 generate: { count: 4, seed: 21, clutter: true }
@@ -34,6 +39,9 @@ generate: { count: 4, seed: 21, clutter: true }
     while script.phase != PinchPhase::Done {
         script.tick(&mut w);
         w.step();
+        for _ in 0..extra_reads {
+            std::hint::black_box(w.arm_state());
+        }
         arm.push(w.arm_state().q.into());
         torques.push(w.hand.torques_sensed);
         object.push(w.body("soup_box").unwrap().pose.translation.vector.into());
@@ -83,5 +91,37 @@ fn another_seed_gives_other_noise_on_the_same_world() {
             .valid_count()
             .abs_diff(b.frames[0].valid_count())
             < 200
+    );
+}
+
+#[test]
+fn reading_the_arm_more_often_leaves_the_finger_torques_bit_identical() {
+    let (a, b) = (run_reading_the_arm(42, 0), run_reading_the_arm(42, 5));
+    assert!(
+        a.torques.iter().flatten().flatten().any(|t| *t != 0.0),
+        "the hand saw no torque"
+    );
+    let bits = |r: &Run| {
+        r.torques
+            .iter()
+            .flat_map(|f| f.iter().flatten().map(|t| t.to_bits()))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(bits(&a), bits(&b), "arm reads shifted the hand's noise");
+    assert_eq!(a.arm, b.arm);
+    assert_eq!(a.frames[1].points.len(), b.frames[1].points.len());
+}
+
+#[test]
+fn reading_the_arm_is_pure_within_a_step() {
+    let scene = Scene::from_yaml("objects: []\n", "empty.yaml").unwrap();
+    let sim = Simulation::new(&scene, 3);
+    sim.step();
+    let w = sim.world();
+    let first = w.arm_state();
+    assert_eq!(first, w.arm_state(), "a second read saw other noise");
+    assert!(
+        first.torque_external.iter().any(|t| *t != 0.0),
+        "the reading carries noise"
     );
 }
