@@ -36,7 +36,11 @@ fn validate_accepts_the_shipped_trees() {
         }
         let out = run(&["validate", path.to_str().unwrap()]);
         assert!(out.status.success(), "{name}: {}", text(&out.stderr));
-        assert!(text(&out.stdout).contains(": ok ("), "{}", text(&out.stdout));
+        assert!(
+            text(&out.stdout).contains(": ok ("),
+            "{}",
+            text(&out.stdout)
+        );
     }
 }
 
@@ -76,13 +80,32 @@ fn show_prints_text_dot_and_mermaid() {
     let out = run(&["show", "trees/demo.yaml"]);
     assert!(out.status.success());
     let t = text(&out.stdout);
-    assert!(t.starts_with("Sequence \"mission\"\n  Precondition  [if=battery > 0.2]\n"), "{t}");
-    assert!(t.contains("      Sequence\n        Sleep \"perceive\"  [msec=100]\n"), "{t}");
+    assert!(
+        t.starts_with("Sequence \"mission\"\n  Precondition  [if=battery > 0.2]\n"),
+        "{t}"
+    );
+    assert!(
+        t.contains("      Sequence\n        Sleep \"perceive\"  [msec=100]\n"),
+        "{t}"
+    );
     let dot = text(&run(&["show", "trees/demo.yaml", "--format", "dot"]).stdout);
     assert!(dot.starts_with("digraph \"demo\" {"), "{dot}");
     assert!(dot.contains("n0 -> n1;"), "{dot}");
-    let mermaid = text(&run(&["show", "trees/demo.yaml", "--format", "mermaid", "--tree", "attempt"]).stdout);
-    assert!(mermaid.starts_with("flowchart TD\n  n0[\"Sequence\"]"), "{mermaid}");
+    let mermaid = text(
+        &run(&[
+            "show",
+            "trees/demo.yaml",
+            "--format",
+            "mermaid",
+            "--tree",
+            "attempt",
+        ])
+        .stdout,
+    );
+    assert!(
+        mermaid.starts_with("flowchart TD\n  n0[\"Sequence\"]"),
+        "{mermaid}"
+    );
 }
 
 #[test]
@@ -98,18 +121,33 @@ fn the_shipped_schema_is_the_generated_one() {
         "trees/rosie.schema.json is stale: run `cargo run -- schema > trees/rosie.schema.json`"
     );
     let kinds = &generated["definitions"]["node"]["anyOf"][1]["properties"];
-    for k in ["Sequence", "ReactiveSequence", "Parallel", "RetryUntilSuccessful", "SubTree"] {
+    for k in [
+        "Sequence",
+        "ReactiveSequence",
+        "Parallel",
+        "RetryUntilSuccessful",
+        "SubTree",
+    ] {
         assert!(kinds.get(k).is_some(), "{k} missing from the schema");
     }
 }
 
 #[test]
 fn run_finishes_the_demo_with_its_doubles() {
-    let out = run(&["run", "trees/demo.yaml", "--doubles", "trees/demo.doubles.yaml", "--print-blackboard"]);
+    let out = run(&[
+        "run",
+        "trees/demo.yaml",
+        "--doubles",
+        "trees/demo.doubles.yaml",
+        "--print-blackboard",
+    ]);
     assert!(out.status.success(), "{}", text(&out.stderr));
     let stdout = text(&out.stdout);
     assert!(stdout.contains("demo: success after"), "{stdout}");
-    assert!(stdout.contains("\"demo:placed_at\": [\n    0.5,\n    -0.3,\n    0.9\n  ]"), "{stdout}");
+    assert!(
+        stdout.contains("\"demo:placed_at\": [\n    0.5,\n    -0.3,\n    0.9\n  ]"),
+        "{stdout}"
+    );
 }
 
 #[test]
@@ -118,11 +156,21 @@ fn run_reports_a_failure_with_the_transitions_that_led_to_it() {
         "fail.doubles.yaml",
         "doubles:\n  - match: \"**/approach\"\n    statuses: [failure]\n    delay_ms: 5\n",
     );
-    let out = run(&["run", "trees/demo.yaml", "--doubles", doubles.to_str().unwrap(), "--set", "attempts=2"]);
+    let out = run(&[
+        "run",
+        "trees/demo.yaml",
+        "--doubles",
+        doubles.to_str().unwrap(),
+        "--set",
+        "attempts=2",
+    ]);
     assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
     let stdout = text(&out.stdout);
     assert!(stdout.contains("demo: failure after"), "{stdout}");
-    assert!(stdout.contains("demo/mission/pick  running -> failure"), "{stdout}");
+    assert!(
+        stdout.contains("demo/mission/pick  running -> failure"),
+        "{stdout}"
+    );
 }
 
 #[test]
@@ -130,7 +178,10 @@ fn run_rejects_bad_inputs_clearly() {
     let out = run(&["run", "trees/demo.yaml", "--set", "atempts=2"]);
     assert_eq!(out.status.code(), Some(1));
     let err = text(&out.stderr);
-    assert!(err.contains("input `atempts` is not a key of tree `demo`; did you mean `attempts`?"), "{err}");
+    assert!(
+        err.contains("input `atempts` is not a key of tree `demo`; did you mean `attempts`?"),
+        "{err}"
+    );
     let out = run(&["run", "trees/demo.yaml", "--set", "attempts"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(text(&out.stderr).contains("expected KEY=VALUE"));
@@ -158,11 +209,17 @@ fn ctrl_c_halts_the_tree_and_exits_130() {
         assert!(n > 0, "rosie ended early: {}", text(&seen));
         seen.extend_from_slice(&buf[..n]);
     }
-    let kill = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
     assert!(kill.success());
     let status = child.wait().unwrap();
     let mut rest = String::new();
     stderr.read_to_string(&mut rest).unwrap();
     assert_eq!(status.code(), Some(130), "{rest}");
-    assert!(rest.contains("main/Sequence/long running -> idle"), "{rest}");
+    assert!(
+        rest.contains("main/Sequence/long running -> idle"),
+        "{rest}"
+    );
 }
