@@ -4,6 +4,8 @@
 //! runs on the real robot and in the simulator; the `rosie` binary wires the backend.
 
 mod clock;
+pub mod motion;
+pub mod perception;
 
 pub use clock::DriverClock;
 

@@ -1,0 +1,170 @@
+//! Where the arm is in the world, and the spheres that stand for its body.
+//!
+//! The repellers act on the whole arm, not only on the tool: the LWR-4's upper arm, forearm and
+//! wrist are covered by spheres on the links (on the segments between joint origins, with the
+//! radii of the link capsules), and the hand by two (palm, and fingers around the grasp centre).
+//! Each sphere knows how many joints move it, so its velocity is `J_point · qd` through the
+//! drivers' `jacobian_of_point`.
+
+use nalgebra::{Isometry3, Point3, Vector3};
+use rosie_drivers::RobotModel;
+use rosie_drivers::lwr4::{ChainFrames, JOINTS};
+use serde::{Deserialize, Serialize};
+
+use super::error::{MotionError, finite, positive};
+
+/// The arm's base in the world and the hand (palm frame) on the flange.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct HandMount {
+    /// Arm base (below joint 1) in the world.
+    pub arm_base: Isometry3<f64>,
+    /// Palm frame in the flange frame: the frame the goal pose is given for.
+    pub flange_to_hand: Isometry3<f64>,
+}
+
+impl HandMount {
+    /// The mount the robot believes in (nominal calibration).
+    pub fn from_robot(model: &RobotModel) -> Self {
+        Self {
+            arm_base: model.arm_base_in_world(),
+            flange_to_hand: model.flange_to_palm,
+        }
+    }
+
+    pub fn validate(&self) -> Result<(), MotionError> {
+        finite("arm base", self.arm_base.translation.vector.iter())?;
+        finite("arm base rotation", self.arm_base.rotation.coords.iter())?;
+        finite("hand offset", self.flange_to_hand.translation.vector.iter())?;
+        finite("hand rotation", self.flange_to_hand.rotation.coords.iter())
+    }
+
+    /// The hand pose in the world for these chain frames.
+    pub fn hand(&self, chain: &ChainFrames) -> Isometry3<f64> {
+        self.arm_base * chain.flange * self.flange_to_hand
+    }
+}
+
+/// Where a body sphere sits.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum SphereAnchor {
+    /// On the segment from joint `from`'s origin to joint `to`'s origin, at `fraction` of the way
+    /// (the link between them is moved by the first `to` joints).
+    Link {
+        from: usize,
+        to: usize,
+        fraction: f64,
+    },
+    /// Fixed in the hand (palm) frame.
+    Hand(Vector3<f64>),
+}
+
+/// One sphere of the arm's body.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BodySphere {
+    pub anchor: SphereAnchor,
+    pub radius: f64,
+}
+
+/// A body sphere posed at one configuration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlacedSphere {
+    /// Centre in the world.
+    pub centre: Vector3<f64>,
+    /// Centre in the arm-base frame (for the Jacobian).
+    pub centre_in_base: Vector3<f64>,
+    pub radius: f64,
+    /// Joints that move it.
+    pub moving: usize,
+    /// True for the hand's spheres (handled by modulating the hand's velocity).
+    pub on_hand: bool,
+}
+
+/// The spheres covering the arm and hand.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ArmBody {
+    pub spheres: Vec<BodySphere>,
+}
+
+/// At most this many body spheres (the IK's extra rows are held in a fixed array).
+pub const MAX_BODY_SPHERES: usize = 16;
+
+impl Default for ArmBody {
+    /// Upper arm (joint 2 to joint 4, radius 6.5 cm), forearm (joint 4 to joint 6, 6 cm), the
+    /// wrist, and the hand: the palm and the open fingers.
+    fn default() -> Self {
+        let link = |from, to, fraction, radius| BodySphere {
+            anchor: SphereAnchor::Link { from, to, fraction },
+            radius,
+        };
+        Self {
+            spheres: vec![
+                link(1, 3, 0.5, 0.065),
+                link(1, 3, 1.0, 0.07),
+                link(3, 5, 0.5, 0.06),
+                link(3, 5, 1.0, 0.06),
+                BodySphere {
+                    anchor: SphereAnchor::Hand(Vector3::new(0.0, 0.0, -0.1)),
+                    radius: 0.05,
+                },
+                BodySphere {
+                    anchor: SphereAnchor::Hand(Vector3::new(0.0, 0.0, -0.015)),
+                    radius: 0.075,
+                },
+                BodySphere {
+                    anchor: SphereAnchor::Hand(Vector3::new(0.0, 0.0, 0.07)),
+                    radius: 0.07,
+                },
+            ],
+        }
+    }
+}
+
+impl ArmBody {
+    pub fn validate(&self) -> Result<(), MotionError> {
+        if self.spheres.len() > MAX_BODY_SPHERES {
+            return Err(MotionError::InvalidParameter {
+                what: "arm body",
+                reason: format!("{} spheres, at most {MAX_BODY_SPHERES}", self.spheres.len()),
+            });
+        }
+        for s in &self.spheres {
+            positive("body sphere radius", s.radius)?;
+            match s.anchor {
+                SphereAnchor::Link { from, to, fraction } => {
+                    if from >= to || to >= JOINTS || !(0.0..=1.0).contains(&fraction) {
+                        return Err(MotionError::InvalidParameter {
+                            what: "body sphere anchor",
+                            reason: format!("link {from}->{to} at {fraction}"),
+                        });
+                    }
+                }
+                SphereAnchor::Hand(p) => finite("body sphere offset", p.iter())?,
+            }
+        }
+        Ok(())
+    }
+
+    /// Pose sphere `i` at the chain frames `chain`.
+    pub fn place(&self, i: usize, chain: &ChainFrames, mount: &HandMount) -> PlacedSphere {
+        let s = &self.spheres[i];
+        let (in_base, moving, on_hand) = match s.anchor {
+            SphereAnchor::Link { from, to, fraction } => {
+                let a = chain.joints[from].translation.vector;
+                let b = chain.joints[to].translation.vector;
+                (a + (b - a) * fraction, to, false)
+            }
+            SphereAnchor::Hand(p) => (
+                (chain.flange * mount.flange_to_hand * Point3::from(p)).coords,
+                JOINTS,
+                true,
+            ),
+        };
+        PlacedSphere {
+            centre: (mount.arm_base * Point3::from(in_base)).coords,
+            centre_in_base: in_base,
+            radius: s.radius,
+            moving,
+            on_hand,
+        }
+    }
+}

@@ -1,0 +1,294 @@
+//! Weighted damped-least-squares inverse kinematics for the 7-DOF arm.
+//!
+//! One problem per control cycle: find the joint velocity `qd` that best gives the hand the
+//! twist the vector field asks for, while points on the links move away from obstacles, joints
+//! near their limits move little, and the arm drifts toward its preferred posture where that
+//! costs the task nothing. As one weighted least-squares problem:
+//!
+//! ```text
+//! minimise  |J qd - x|²_Wt  +  Σ_k w_k (a_k · qd - v_k)²  +  |qd - qd_posture|²_D
+//!           D = (λ² + μ) Wq
+//! ```
+//!
+//! `J` is the drivers' 6x7 geometric Jacobian (linear rows first), `Wt` the task weights, `a_k`
+//! the rows of extra one-dimensional tasks (a link point's velocity along an obstacle's normal),
+//! `Wq` the joint weights. The normal equations are a 7x7 symmetric positive-definite system,
+//! solved by a fixed-size Cholesky factorisation: no allocation, no iteration, bounded time.
+//!
+//! Why this form: in the task's null space the `D` term alone decides, so `qd_posture` acts only
+//! there (its pull on the task is of order `μ / σ²`, which the attractor closes); across the
+//! task, `λ²` is the damping. The damping rises from zero as the smallest singular value of the
+//! weighted Jacobian falls below a threshold (Maciejewski and Klein), so far from singularities
+//! the solution is exact and near them (a stretched arm) the joint speeds stay bounded.
+
+use nalgebra::{SMatrix, Vector6};
+use rosie_drivers::JointVector;
+use rosie_drivers::lwr4::Jacobian;
+use serde::{Deserialize, Serialize};
+
+use super::error::{MotionError, positive};
+use super::weights::TaskWeights;
+
+type Matrix7 = SMatrix<f64, 7, 7>;
+
+/// One extra one-dimensional task: `row · qd` should be `velocity`, with this `weight`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointRow {
+    pub row: JointVector,
+    pub velocity: f64,
+    pub weight: f64,
+}
+
+/// Damping and regularisation of the solver.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct DlsConfig {
+    /// Smallest singular value of the weighted Jacobian below which damping starts.
+    pub singular_threshold: f64,
+    /// Damping factor λ reached at an exact singularity.
+    pub max_damping: f64,
+    /// Constant regularisation μ (keeps the 7x7 system positive definite; tiny).
+    pub regularisation: f64,
+}
+
+impl Default for DlsConfig {
+    fn default() -> Self {
+        Self {
+            singular_threshold: 0.08,
+            max_damping: 0.06,
+            regularisation: 1e-5,
+        }
+    }
+}
+
+/// The answer of one solve, with what it says about the arm's conditioning.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DlsSolution {
+    /// Joint velocity (rad/s).
+    pub qd: JointVector,
+    /// Smallest singular value of the weighted Jacobian.
+    pub sigma_min: f64,
+    /// The damping factor λ used.
+    pub damping: f64,
+}
+
+/// The solver. Holds only its configuration; every call is independent.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct WeightedDls {
+    pub config: DlsConfig,
+}
+
+impl DlsConfig {
+    pub fn validate(&self) -> Result<(), MotionError> {
+        positive("singular threshold", self.singular_threshold)?;
+        positive("max damping", self.max_damping)?;
+        positive("regularisation", self.regularisation)
+    }
+}
+
+impl WeightedDls {
+    pub fn new(config: DlsConfig) -> Result<Self, MotionError> {
+        config.validate()?;
+        Ok(Self { config })
+    }
+
+    /// The damping factor for a smallest singular value `sigma`.
+    pub fn damping_for(&self, sigma: f64) -> f64 {
+        let e = self.config.singular_threshold;
+        if sigma >= e {
+            0.0
+        } else {
+            let r = sigma / e;
+            self.config.max_damping * (1.0 - r * r).max(0.0).sqrt()
+        }
+    }
+
+    /// Solve for the joint velocity. `jacobian` and `twist` in one frame (linear first);
+    /// `joint_weights` all `>= 1`; `rows` the extra tasks; `posture` the null-space wish.
+    pub fn solve(
+        &self,
+        jacobian: &Jacobian,
+        twist: &Vector6<f64>,
+        task: &TaskWeights,
+        joint_weights: &JointVector,
+        rows: &[JointRow],
+        posture: &JointVector,
+    ) -> Result<DlsSolution, MotionError> {
+        let wt = Vector6::new(
+            task.position,
+            task.position,
+            task.position,
+            task.orientation,
+            task.orientation,
+            task.orientation,
+        );
+        // Conditioning of the weighted Jacobian Wt^½ J Wq^-½.
+        let scaled = Jacobian::from_fn(|r, c| {
+            jacobian[(r, c)] * wt[r].sqrt() / joint_weights[c].max(1e-9).sqrt()
+        });
+        let jjt = scaled * scaled.transpose();
+        let smallest = jjt.symmetric_eigenvalues().min().max(0.0);
+        let sigma_min = smallest.sqrt();
+        let lambda = self.damping_for(sigma_min);
+
+        // Normal equations.
+        let wj = Jacobian::from_fn(|r, c| jacobian[(r, c)] * wt[r]);
+        let mut h: Matrix7 = jacobian.transpose() * wj;
+        let mut g: JointVector = wj.transpose() * twist;
+        for k in rows {
+            h += k.row * k.row.transpose() * k.weight;
+            g += k.row * (k.velocity * k.weight);
+        }
+        let d = lambda * lambda + self.config.regularisation;
+        for i in 0..7 {
+            let w = joint_weights[i] * d;
+            h[(i, i)] += w;
+            g[i] += w * posture[i];
+        }
+        let chol = h.cholesky().ok_or(MotionError::Singular(
+            "normal equations not positive definite",
+        ))?;
+        let qd = chol.solve(&g);
+        if qd.iter().any(|v| !v.is_finite()) {
+            return Err(MotionError::Singular("non-finite joint velocity"));
+        }
+        Ok(DlsSolution {
+            qd,
+            sigma_min,
+            damping: lambda,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rosie_drivers::Lwr4;
+
+    fn q(v: [f64; 7]) -> JointVector {
+        JointVector::from_column_slice(&v)
+    }
+
+    fn solver() -> WeightedDls {
+        WeightedDls::new(DlsConfig::default()).unwrap()
+    }
+
+    #[test]
+    fn away_from_singularities_the_twist_is_met_exactly() {
+        let arm = Lwr4::default();
+        let q0 = q([0.3, 0.6, -0.2, -1.3, 0.4, 0.8, 0.1]);
+        let j = arm.jacobian(&q0);
+        let x = Vector6::new(0.1, -0.05, 0.08, 0.2, -0.1, 0.3);
+        let s = solver()
+            .solve(
+                &j,
+                &x,
+                &TaskWeights::default(),
+                &JointVector::repeat(1.0),
+                &[],
+                &JointVector::zeros(),
+            )
+            .unwrap();
+        assert_eq!(s.damping, 0.0);
+        assert!((j * s.qd - x).norm() < 1e-3, "{}", (j * s.qd - x).norm());
+    }
+
+    #[test]
+    fn posture_acts_in_the_null_space_only() {
+        let arm = Lwr4::default();
+        let q0 = q([0.3, 0.6, -0.2, -1.3, 0.4, 0.8, 0.1]);
+        let j = arm.jacobian(&q0);
+        let pull = JointVector::repeat(0.3);
+        let s = solver()
+            .solve(
+                &j,
+                &Vector6::zeros(),
+                &TaskWeights::default(),
+                &JointVector::repeat(1.0),
+                &[],
+                &pull,
+            )
+            .unwrap();
+        assert!(s.qd.norm() > 0.01, "the null space moves");
+        assert!((j * s.qd).norm() < 1e-3, "the hand does not");
+    }
+
+    #[test]
+    fn heavy_joint_moves_less() {
+        let arm = Lwr4::default();
+        let q0 = q([0.3, 0.6, -0.2, -1.3, 0.4, 0.8, 0.1]);
+        let j = arm.jacobian(&q0);
+        let x = Vector6::new(0.1, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let mut w = JointVector::repeat(1.0);
+        let free = solver()
+            .solve(
+                &j,
+                &x,
+                &TaskWeights::default(),
+                &w,
+                &[],
+                &JointVector::zeros(),
+            )
+            .unwrap();
+        w[2] = 50.0;
+        let held = solver()
+            .solve(
+                &j,
+                &x,
+                &TaskWeights::default(),
+                &w,
+                &[],
+                &JointVector::zeros(),
+            )
+            .unwrap();
+        assert!(held.qd[2].abs() < free.qd[2].abs() * 0.5);
+        assert!((j * held.qd - x).norm() < 1e-3);
+    }
+
+    #[test]
+    fn stretched_arm_is_damped_and_bounded() {
+        let arm = Lwr4::default();
+        let q0 = q([0.0, 0.3, 0.0, 1e-4, 0.0, 0.0, 0.0]);
+        let j = arm.jacobian(&q0);
+        // Straight along the arm: the direction a stretched arm cannot move.
+        let axis = arm.forward(&q0).translation.vector - nalgebra::Vector3::new(0.0, 0.0, 0.31);
+        let dir = axis.normalize() * 0.2;
+        let x = Vector6::new(dir.x, dir.y, dir.z, 0.0, 0.0, 0.0);
+        let s = solver()
+            .solve(
+                &j,
+                &x,
+                &TaskWeights::default(),
+                &JointVector::repeat(1.0),
+                &[],
+                &JointVector::zeros(),
+            )
+            .unwrap();
+        assert!(s.damping > 0.03);
+        assert!(s.qd.amax() < 5.0, "{}", s.qd);
+    }
+
+    #[test]
+    fn an_extra_row_is_followed() {
+        let arm = Lwr4::default();
+        let q0 = q([0.3, 0.6, -0.2, -1.3, 0.4, 0.8, 0.1]);
+        let j = arm.jacobian(&q0);
+        let mut row = JointVector::zeros();
+        row[0] = 1.0;
+        let rows = [JointRow {
+            row,
+            velocity: 0.2,
+            weight: 100.0,
+        }];
+        let s = solver()
+            .solve(
+                &j,
+                &Vector6::zeros(),
+                &TaskWeights::position_only(),
+                &JointVector::repeat(1.0),
+                &rows,
+                &JointVector::zeros(),
+            )
+            .unwrap();
+        assert!(s.qd[0] > 0.1, "{}", s.qd[0]);
+    }
+}

@@ -1,0 +1,57 @@
+//! Typed motion errors. A bad goal (NaN, a negative speed) is refused where it is handed in, so
+//! the control loop itself never sees it and never panics; a hardware fault comes back as the
+//! driver's error.
+
+use rosie_drivers::DriverError;
+
+/// What can go wrong configuring or running the arm's motion controller.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MotionError {
+    /// A pose, point or vector handed to the controller has a NaN or infinite component.
+    #[error("{what} is not finite")]
+    NotFinite { what: &'static str },
+    /// A gain, speed, radius or tolerance outside its meaningful range.
+    #[error("invalid {what}: {reason}")]
+    InvalidParameter { what: &'static str, reason: String },
+    /// More repellers than the controller handles in one cycle.
+    #[error("{count} {what} repellers given, at most {max} are supported")]
+    TooManyRepellers {
+        what: &'static str,
+        count: usize,
+        max: usize,
+    },
+    /// The weighted normal equations could not be factorised (should not happen: they are
+    /// regularised; reported instead of commanding garbage).
+    #[error("inverse kinematics failed: {0}")]
+    Singular(&'static str),
+    /// The arm refused a command or stopped answering.
+    #[error(transparent)]
+    Arm(#[from] DriverError),
+    /// The real-time thread is gone (it panicked or could not be started).
+    #[error("real-time loop: {0}")]
+    Loop(String),
+}
+
+/// `Err(NotFinite)` unless every value is finite.
+pub(crate) fn finite<'a>(
+    what: &'static str,
+    values: impl IntoIterator<Item = &'a f64>,
+) -> Result<(), MotionError> {
+    if values.into_iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(MotionError::NotFinite { what })
+    }
+}
+
+/// `Err(InvalidParameter)` unless `value` is finite and `> 0`.
+pub(crate) fn positive(what: &'static str, value: f64) -> Result<(), MotionError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(MotionError::InvalidParameter {
+            what,
+            reason: format!("{value} is not a finite positive number"),
+        })
+    }
+}

@@ -1,0 +1,501 @@
+//! The vector field: at every instant, which way the hand should move.
+//!
+//! No trajectory is planned: the arm is compliant and may be pushed, so the field is evaluated
+//! afresh from wherever the arm is, every control cycle. It is made of
+//!
+//! - a **point attractor** to the goal pose (position and orientation). Its speed is
+//!   `min(gain·d, max_speed, sqrt(2·deceleration·d))`: a speed limit far away, a constant
+//!   deceleration on arrival and an exponential finish, so the hand arrives without overshoot;
+//! - **planar repellers** (the table top, walls) and **spherical repellers** (obstacles from
+//!   perception, sized from their Gaussians). For the hand they *modulate* the attractor's
+//!   velocity: near a repeller the component toward it is removed and, for a sphere, turned
+//!   tangentially, so the hand slides around the obstacle instead of stopping in front of it
+//!   (the local minimum of a plain potential field); inside the safety distance they push out.
+//!   For points on the links they give a velocity away from the repeller, which the IK follows as
+//!   extra weighted rows (see [`crate::motion::dls`]).
+//!
+//! The field is plain data: a skill builds a new one and hands it to the running controller,
+//! which switches at the start of its next cycle (reconfigurable while running).
+
+use nalgebra::{Isometry3, Matrix3, Unit, Vector3, Vector6};
+use serde::{Deserialize, Serialize};
+
+use super::error::{MotionError, finite, positive};
+
+/// At most this many repellers of each kind (the controller's per-cycle work is bounded).
+pub const MAX_REPELLERS: usize = 64;
+
+/// The point attractor to the goal pose of the hand.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Attractor {
+    /// Goal pose of the hand in the world.
+    pub goal: Isometry3<f64>,
+    /// Linear speed limit (m/s).
+    pub max_speed: f64,
+    /// Angular speed limit (rad/s).
+    pub max_angular_speed: f64,
+    /// Speed per metre of distance near the goal (1/s).
+    pub gain: f64,
+    /// Angular speed per radian near the goal (1/s).
+    pub angular_gain: f64,
+    /// Deceleration planned for the arrival (m/s²).
+    pub deceleration: f64,
+    /// Angular deceleration planned for the arrival (rad/s²).
+    pub angular_deceleration: f64,
+}
+
+impl Attractor {
+    /// An attractor to `goal` with the default speeds (a calm 0.25 m/s approach).
+    pub fn new(goal: Isometry3<f64>) -> Self {
+        Self {
+            goal,
+            max_speed: 0.25,
+            max_angular_speed: 0.8,
+            gain: 3.0,
+            angular_gain: 3.0,
+            deceleration: 0.4,
+            angular_deceleration: 1.5,
+        }
+    }
+
+    pub fn validate(&self) -> Result<(), MotionError> {
+        finite("goal position", self.goal.translation.vector.iter())?;
+        finite("goal orientation", self.goal.rotation.coords.iter())?;
+        if (self.goal.rotation.coords.norm() - 1.0).abs() > 1e-6 {
+            return Err(MotionError::InvalidParameter {
+                what: "goal orientation",
+                reason: "quaternion is not unit".into(),
+            });
+        }
+        positive("max speed", self.max_speed)?;
+        positive("max angular speed", self.max_angular_speed)?;
+        positive("attractor gain", self.gain)?;
+        positive("angular gain", self.angular_gain)?;
+        positive("deceleration", self.deceleration)?;
+        positive("angular deceleration", self.angular_deceleration)
+    }
+
+    /// The hand twist (linear, then angular; world frame) toward the goal from `hand`.
+    pub fn twist(&self, hand: &Isometry3<f64>) -> Vector6<f64> {
+        let dp = self.goal.translation.vector - hand.translation.vector;
+        let dr = (self.goal.rotation * hand.rotation.inverse()).scaled_axis();
+        let v = along(
+            &dp,
+            arrival_speed(dp.norm(), self.gain, self.max_speed, self.deceleration),
+        );
+        let w = along(
+            &dr,
+            arrival_speed(
+                dr.norm(),
+                self.angular_gain,
+                self.max_angular_speed,
+                self.angular_deceleration,
+            ),
+        );
+        Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z)
+    }
+
+    /// Distance (m) and angle (rad) from `hand` to the goal.
+    pub fn error(&self, hand: &Isometry3<f64>) -> (f64, f64) {
+        let dp = self.goal.translation.vector - hand.translation.vector;
+        let dr = (self.goal.rotation * hand.rotation.inverse()).angle();
+        (dp.norm(), dr)
+    }
+}
+
+/// The arrival profile: linear near the goal, constant deceleration, speed limit.
+pub fn arrival_speed(distance: f64, gain: f64, max: f64, deceleration: f64) -> f64 {
+    (gain * distance)
+        .min(max)
+        .min((2.0 * deceleration * distance).sqrt())
+}
+
+fn along(v: &Vector3<f64>, speed: f64) -> Vector3<f64> {
+    let n = v.norm();
+    if n < 1e-12 {
+        Vector3::zeros()
+    } else {
+        v * (speed / n)
+    }
+}
+
+/// How a repeller's influence ramps up as a body comes closer.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Influence {
+    /// Clearance (surface to surface, m) at which the repeller starts to act.
+    pub range: f64,
+    /// Clearance below which the full effect applies and the body is pushed out.
+    pub safety: f64,
+    /// Speed away from the repeller at zero clearance (m/s).
+    pub push_speed: f64,
+}
+
+impl Influence {
+    pub fn validate(&self) -> Result<(), MotionError> {
+        positive("influence range", self.range)?;
+        positive("push speed", self.push_speed)?;
+        if !(self.safety.is_finite() && self.safety >= 0.0 && self.safety < self.range) {
+            return Err(MotionError::InvalidParameter {
+                what: "safety distance",
+                reason: format!("{} must be in 0..range ({})", self.safety, self.range),
+            });
+        }
+        Ok(())
+    }
+
+    /// 0 outside the range, rising smoothly to 1 at the safety distance.
+    pub fn strength(&self, clearance: f64) -> f64 {
+        if clearance >= self.range {
+            return 0.0;
+        }
+        let x = ((self.range - clearance) / (self.range - self.safety)).clamp(0.0, 1.0);
+        x * x * (3.0 - 2.0 * x)
+    }
+
+    /// Speed away from the repeller: a gentle push across the range (so links start to yield
+    /// early), growing to `push_speed` as the clearance falls to zero inside the safety distance.
+    pub fn push(&self, clearance: f64) -> f64 {
+        let s = self.strength(clearance);
+        let inside = if clearance < self.safety {
+            ((self.safety - clearance) / self.safety.max(1e-3)).min(1.0)
+        } else {
+            0.0
+        };
+        self.push_speed * (0.3 * s + 0.7 * inside)
+    }
+}
+
+/// A plane the robot stays on the positive side of (the table top, a wall).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PlaneRepeller {
+    /// A point on the plane (world).
+    pub point: Vector3<f64>,
+    /// Unit normal toward the free side.
+    pub normal: Unit<Vector3<f64>>,
+    pub influence: Influence,
+}
+
+impl PlaneRepeller {
+    /// The table top at height `z`, free side up.
+    pub fn table(z: f64) -> Self {
+        Self {
+            point: Vector3::new(0.0, 0.0, z),
+            normal: Vector3::z_axis(),
+            influence: Influence {
+                range: 0.05,
+                safety: 0.01,
+                push_speed: 0.1,
+            },
+        }
+    }
+
+    /// Clearance of a sphere (`centre`, `radius`) from the plane and the direction away.
+    pub fn clearance(&self, centre: &Vector3<f64>, radius: f64) -> (f64, Vector3<f64>) {
+        (
+            self.normal.dot(&(centre - self.point)) - radius,
+            self.normal.into_inner(),
+        )
+    }
+
+    pub fn validate(&self) -> Result<(), MotionError> {
+        finite("plane point", self.point.iter())?;
+        finite("plane normal", self.normal.iter())?;
+        self.influence.validate()
+    }
+}
+
+/// A sphere the robot keeps out of (an obstacle).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SphereRepeller {
+    pub centre: Vector3<f64>,
+    pub radius: f64,
+    pub influence: Influence,
+}
+
+impl SphereRepeller {
+    /// Default influence for obstacles: felt from 12 cm, kept 2 cm clear.
+    pub fn new(centre: Vector3<f64>, radius: f64) -> Self {
+        Self {
+            centre,
+            radius,
+            influence: Influence {
+                range: 0.12,
+                safety: 0.02,
+                push_speed: 0.15,
+            },
+        }
+    }
+
+    /// The sphere around a perceived object: its mean, and `sigmas` standard deviations along
+    /// the covariance's largest axis (2 covers the seen points of a box-like cluster).
+    pub fn from_gaussian(
+        mean: &Vector3<f64>,
+        covariance: &Matrix3<f64>,
+        sigmas: f64,
+    ) -> Result<Self, MotionError> {
+        finite("obstacle mean", mean.iter())?;
+        finite("obstacle covariance", covariance.iter())?;
+        positive("sigmas", sigmas)?;
+        let sym = (covariance + covariance.transpose()) * 0.5;
+        let largest = sym.symmetric_eigenvalues().max();
+        if largest <= 0.0 {
+            return Err(MotionError::InvalidParameter {
+                what: "obstacle covariance",
+                reason: "not positive".into(),
+            });
+        }
+        Ok(Self::new(*mean, sigmas * largest.sqrt()))
+    }
+
+    /// Clearance of a sphere (`centre`, `radius`) from this one and the direction away.
+    pub fn clearance(&self, centre: &Vector3<f64>, radius: f64) -> (f64, Vector3<f64>) {
+        let d = centre - self.centre;
+        let n = d.norm();
+        let dir = if n > 1e-9 { d / n } else { Vector3::z() };
+        (n - self.radius - radius, dir)
+    }
+
+    pub fn validate(&self) -> Result<(), MotionError> {
+        finite("sphere centre", self.centre.iter())?;
+        positive("sphere radius", self.radius)?;
+        self.influence.validate()
+    }
+}
+
+/// The whole field: an optional goal and the repellers.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct VectorField {
+    /// Without a goal the arm brakes and holds still (repellers still push).
+    pub attractor: Option<Attractor>,
+    pub planes: Vec<PlaneRepeller>,
+    pub spheres: Vec<SphereRepeller>,
+}
+
+/// What the repellers do to one body point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Repulsion {
+    /// Direction away from the nearest active repeller.
+    pub normal: Vector3<f64>,
+    /// Speed away from it (m/s).
+    pub speed: f64,
+    /// Strength 0..1 of the nearest repeller.
+    pub strength: f64,
+    /// Smallest clearance to any repeller (m).
+    pub clearance: f64,
+}
+
+impl VectorField {
+    /// A field with this goal and no repellers.
+    pub fn to(goal: Isometry3<f64>) -> Self {
+        Self {
+            attractor: Some(Attractor::new(goal)),
+            ..Default::default()
+        }
+    }
+
+    /// Every value finite and in range, and not more repellers than one cycle handles.
+    pub fn validate(&self) -> Result<(), MotionError> {
+        if let Some(a) = &self.attractor {
+            a.validate()?;
+        }
+        for (what, count) in [
+            ("planar", self.planes.len()),
+            ("spherical", self.spheres.len()),
+        ] {
+            if count > MAX_REPELLERS {
+                return Err(MotionError::TooManyRepellers {
+                    what,
+                    count,
+                    max: MAX_REPELLERS,
+                });
+            }
+        }
+        self.planes.iter().try_for_each(PlaneRepeller::validate)?;
+        self.spheres.iter().try_for_each(SphereRepeller::validate)
+    }
+
+    /// Smallest clearance of a body sphere from every repeller (infinite with none).
+    pub fn clearance(&self, centre: &Vector3<f64>, radius: f64) -> f64 {
+        let p = self.planes.iter().map(|r| r.clearance(centre, radius).0);
+        let s = self.spheres.iter().map(|r| r.clearance(centre, radius).0);
+        p.chain(s).fold(f64::INFINITY, f64::min)
+    }
+
+    /// Modulate the hand's linear velocity `v` for one body sphere of the hand: remove the part
+    /// toward each active repeller (turning it along a sphere's surface) and push out inside the
+    /// safety distance.
+    pub fn modulate(&self, centre: &Vector3<f64>, radius: f64, v: &Vector3<f64>) -> Vector3<f64> {
+        let mut out = *v;
+        for r in &self.planes {
+            let (d, n) = r.clearance(centre, radius);
+            out = deflect(&out, &n, r.influence.strength(d), false)
+                + n * r.influence.push(d) * push_only(d, &r.influence);
+        }
+        for r in &self.spheres {
+            let (d, n) = r.clearance(centre, radius);
+            out = deflect(&out, &n, r.influence.strength(d), true)
+                + n * r.influence.push(d) * push_only(d, &r.influence);
+        }
+        out
+    }
+
+    /// The repulsion felt by a body sphere on a link: direction and speed away from the nearest
+    /// active repeller. `None` when every repeller is out of range.
+    pub fn repulsion(&self, centre: &Vector3<f64>, radius: f64) -> Option<Repulsion> {
+        let mut best: Option<Repulsion> = None;
+        let mut nearest = f64::INFINITY;
+        let mut consider = |d: f64, n: Vector3<f64>, inf: &Influence| {
+            nearest = nearest.min(d);
+            let s = inf.strength(d);
+            if s > 0.0 && best.is_none_or(|b| s > b.strength) {
+                best = Some(Repulsion {
+                    normal: n,
+                    speed: inf.push(d),
+                    strength: s,
+                    clearance: d,
+                });
+            }
+        };
+        for r in &self.planes {
+            let (d, n) = r.clearance(centre, radius);
+            consider(d, n, &r.influence);
+        }
+        for r in &self.spheres {
+            let (d, n) = r.clearance(centre, radius);
+            consider(d, n, &r.influence);
+        }
+        best.map(|mut b| {
+            b.clearance = nearest;
+            b
+        })
+    }
+}
+
+/// 1 inside the safety distance (the push-out applies), else 0.
+fn push_only(clearance: f64, inf: &Influence) -> f64 {
+    if clearance < inf.safety { 1.0 } else { 0.0 }
+}
+
+/// Remove `strength` of the component of `v` along `-n` (toward the repeller); with `turn`,
+/// give it back along the tangent so the speed is kept and the body goes around.
+fn deflect(v: &Vector3<f64>, n: &Vector3<f64>, strength: f64, turn: bool) -> Vector3<f64> {
+    let vn = v.dot(n);
+    if vn >= 0.0 || strength <= 0.0 {
+        return *v;
+    }
+    let removed = -vn * strength;
+    let mut out = v + n * removed;
+    if turn {
+        let tangential = v - n * vn;
+        let t = if tangential.norm() > 1e-6 * v.norm().max(1e-9) {
+            tangential.normalize()
+        } else {
+            // Heading straight at the centre: go over it (up), or sideways if the normal is
+            // vertical.
+            let up = Vector3::z() - n * n.z;
+            if up.norm() > 1e-3 {
+                up.normalize()
+            } else {
+                n.cross(&Vector3::x()).normalize()
+            }
+        };
+        out += t * removed;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Translation3, UnitQuaternion};
+
+    fn pose(x: f64, y: f64, z: f64) -> Isometry3<f64> {
+        Isometry3::from_parts(Translation3::new(x, y, z), UnitQuaternion::identity())
+    }
+
+    #[test]
+    fn attractor_speed_is_limited_and_vanishes_at_the_goal() {
+        let a = Attractor::new(pose(1.0, 0.0, 0.0));
+        let far = a.twist(&pose(0.0, 0.0, 0.0));
+        assert!((far.fixed_rows::<3>(0).norm() - a.max_speed).abs() < 1e-9);
+        let near = a.twist(&pose(0.999, 0.0, 0.0));
+        assert!(near.norm() < 0.01);
+        assert!(a.twist(&pose(1.0, 0.0, 0.0)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn arrival_profile_is_monotonic_and_continuous() {
+        let mut last = 0.0;
+        for i in 0..1000 {
+            let d = i as f64 * 1e-3;
+            let s = arrival_speed(d, 3.0, 0.25, 0.4);
+            assert!(s >= last && s - last < 0.01);
+            last = s;
+        }
+    }
+
+    #[test]
+    fn sphere_turns_the_velocity_around_instead_of_stopping() {
+        let f = VectorField {
+            attractor: None,
+            planes: vec![],
+            spheres: vec![SphereRepeller::new(Vector3::new(0.2, 0.0, 0.0), 0.05)],
+        };
+        // Heading straight at it, at the safety distance.
+        let p = Vector3::new(0.2 - 0.05 - 0.02 - 0.03, 0.0, 0.0);
+        let v = f.modulate(&p, 0.03, &Vector3::new(0.2, 0.0, 0.0));
+        assert!(v.x <= 1e-9, "no speed toward the sphere: {v}");
+        assert!(v.norm() > 0.15, "speed kept: {v}");
+        // Far away: untouched.
+        let v = f.modulate(
+            &Vector3::new(-1.0, 0.0, 0.0),
+            0.03,
+            &Vector3::new(0.2, 0.0, 0.0),
+        );
+        assert_eq!(v, Vector3::new(0.2, 0.0, 0.0));
+    }
+
+    #[test]
+    fn plane_removes_the_downward_part_only() {
+        let f = VectorField {
+            attractor: None,
+            planes: vec![PlaneRepeller::table(0.75)],
+            spheres: vec![],
+        };
+        let v = f.modulate(
+            &Vector3::new(0.5, 0.0, 0.79), // at the safety distance
+            0.03,
+            &Vector3::new(0.1, 0.0, -0.1),
+        );
+        assert!(v.z > -1e-9 && (v.x - 0.1).abs() < 1e-12, "{v}");
+    }
+
+    #[test]
+    fn link_repulsion_points_away() {
+        let f = VectorField {
+            attractor: None,
+            planes: vec![],
+            spheres: vec![SphereRepeller::new(Vector3::zeros(), 0.1)],
+        };
+        let r = f.repulsion(&Vector3::new(0.0, 0.15, 0.0), 0.03).unwrap();
+        assert!(r.normal.y > 0.99 && r.speed > 0.0);
+        assert!(f.repulsion(&Vector3::new(0.0, 1.0, 0.0), 0.03).is_none());
+    }
+
+    #[test]
+    fn bad_goal_is_refused() {
+        let mut f = VectorField::to(pose(f64::NAN, 0.0, 0.0));
+        assert!(matches!(f.validate(), Err(MotionError::NotFinite { .. })));
+        f.attractor = Some(Attractor::new(pose(0.5, 0.0, 0.5)));
+        assert!(f.validate().is_ok());
+        f.spheres = vec![SphereRepeller::new(Vector3::zeros(), -1.0)];
+        assert!(f.validate().is_err());
+    }
+
+    #[test]
+    fn gaussian_sphere_is_sized_by_the_largest_axis() {
+        let cov = Matrix3::from_diagonal(&Vector3::new(0.0004, 0.0001, 0.0009));
+        let s = SphereRepeller::from_gaussian(&Vector3::zeros(), &cov, 2.0).unwrap();
+        assert!((s.radius - 0.06).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,32 @@
+//! Arm motion: the seed robot's vector-field controller and weighted damped-least-squares IK.
+//!
+//! The robot never plans a trajectory. A [`VectorField`](field::VectorField) says, at every
+//! instant, which way the hand should move — drawn to the goal, pushed away from the table and
+//! from every obstacle — and a weighted damped-least-squares IK ([`dls`]) turns that into joint
+//! velocities, at 240 Hz, which are shaped to the controller's limits ([`limits`]) and integrated
+//! into joint positions for the compliant arm every 2 ms ([`control_loop`]). Because the arm may
+//! be pushed by a person or a contact at any moment, the controller simply keeps heading for the
+//! goal from wherever the arm is.
+//!
+//! Skills do not compute joint commands: they hand a goal and repellers to the loop and read its
+//! progress back ([`MotionHandle`](control_loop::MotionHandle)), through lock-free buffers
+//! ([`channel`]). On the robot the loop runs on its own periodic thread with absolute deadlines
+//! ([`realtime`]); in the simulator the same [`MotionDriver`](control_loop::MotionDriver) runs on
+//! the virtual clock through `Simulation::set_arm_controller`. [`reach`] answers the grasp
+//! planner's question "can the hand get to this pose, and with which joints?".
+//!
+//! Frames: goals, repellers and progress are in the world frame; the arm's kinematics are in its
+//! base frame, placed by [`HandMount`](body::HandMount).
+
+pub mod body;
+pub mod dls;
+pub mod error;
+pub mod field;
+pub mod limits;
+pub mod weights;
+
+pub use dls::{DlsConfig, DlsSolution, JointRow, WeightedDls};
+pub use error::MotionError;
+pub use field::{Attractor, Influence, PlaneRepeller, SphereRepeller, VectorField};
+pub use limits::{JointMotionLimits, LimitFractions};
+pub use weights::{JointLimitWeighting, PreferredPosture, TaskWeights};
