@@ -8,14 +8,24 @@
 //! the deflection honest (it depends only on stiffness) and the step cheap.
 //!
 //! Like the real controller, a command that leaves the position limits, or whose velocity or
-//! acceleration (from consecutive commands) exceeds the limits scaled by the safety factor, stops
-//! the arm: it brakes where it is and refuses commands until recovered.
+//! acceleration exceeds the limits scaled by the safety factor, stops the arm: it brakes where it
+//! is and refuses commands until recovered. The controller knows only its own cycle, so velocity
+//! and acceleration are the differences between this cycle's command and the last one accepted,
+//! divided by the fixed 2 ms cycle, never by the wall time since the last write: a remote that
+//! misses cycles and then catches up along its trajectory makes a jump, and is stopped for it.
+//! Once commanding (from the first accepted write until `recover`), a remote that misses
+//! [`DEFAULT_MISSED_CYCLE_LIMIT`] cycles in a row loses command mode as the FRI controller's
+//! communication check would, and the arm stops the same way.
 
-use std::time::Duration;
-
-use rosie_drivers::{DriverError, JointCommand, JointVector, Lwr4};
+use rosie_drivers::{ARM_CYCLE, DriverError, JointCommand, JointVector, Lwr4};
 
 const DEVICE: &str = "arm";
+
+/// Consecutive missed command cycles after which the simulated controller stops the arm:
+/// 10 cycles (20 ms), an estimate of how fast the KRC's communication quality falls below what
+/// command mode accepts (the FRI documents the quality levels, not this count). Scenes set it as
+/// `robot.missed_cycle_limit`.
+pub const DEFAULT_MISSED_CYCLE_LIMIT: u32 = 10;
 
 /// The arm's simulated state.
 #[derive(Debug, Clone)]
@@ -36,7 +46,18 @@ pub struct ArmSim {
     pub noise_measured: JointVector,
     pub noise_external: JointVector,
     pub fault: Option<String>,
-    last_write: Option<Duration>,
+    /// Consecutive cycles without a command, while commanding, that stop the arm (at least 1).
+    pub missed_cycle_limit: u32,
+    /// Consecutive cycles missed so far.
+    pub missed_cycles: u32,
+    /// True from the first accepted command until `recover`.
+    pub commanding: bool,
+    /// A command arrived in the current cycle.
+    written: bool,
+    /// The command accepted by the end of the last cycle, and its velocity: what this cycle's
+    /// command is checked against (a second write in one cycle replaces the first).
+    cycle_q: JointVector,
+    cycle_velocity: JointVector,
     last_command_velocity: JointVector,
 }
 
@@ -54,7 +75,12 @@ impl ArmSim {
             noise_measured: JointVector::zeros(),
             noise_external: JointVector::zeros(),
             fault: None,
-            last_write: None,
+            missed_cycle_limit: DEFAULT_MISSED_CYCLE_LIMIT,
+            missed_cycles: 0,
+            commanding: false,
+            written: false,
+            cycle_q: q,
+            cycle_velocity: JointVector::zeros(),
             last_command_velocity: JointVector::zeros(),
         }
     }
@@ -65,10 +91,12 @@ impl ArmSim {
         self.qd = JointVector::zeros();
         self.command.q = self.q;
         self.last_command_velocity = JointVector::zeros();
+        self.cycle_q = self.q;
+        self.cycle_velocity = JointVector::zeros();
     }
 
-    /// Accept one cycle's command at time `now`, checking it as the controller does.
-    pub fn write(&mut self, cmd: &JointCommand, now: Duration) -> Result<(), DriverError> {
+    /// Accept this cycle's command, checking it as the controller does.
+    pub fn write(&mut self, cmd: &JointCommand) -> Result<(), DriverError> {
         if let Some(reason) = &self.fault {
             return Err(DriverError::Faulted {
                 device: DEVICE,
@@ -88,13 +116,9 @@ impl ArmSim {
             self.stop(e.to_string());
             return Err(e);
         }
-        let dt = self
-            .last_write
-            .map(|t| now.saturating_sub(t).as_secs_f64())
-            .unwrap_or(0.0)
-            .max(rosie_drivers::ARM_CYCLE.as_secs_f64());
-        let v = (cmd.q - self.command.q) / dt;
-        let a = (v - self.last_command_velocity) / dt;
+        let dt = ARM_CYCLE.as_secs_f64();
+        let v = (cmd.q - self.cycle_q) / dt;
+        let a = (v - self.cycle_velocity) / dt;
         for j in 0..7 {
             let (vl, al) = (
                 lim.velocity[j] * self.safety_factor,
@@ -121,21 +145,49 @@ impl ArmSim {
         }
         self.command = cmd.clone();
         self.last_command_velocity = v;
-        self.last_write = Some(now);
+        self.written = true;
+        self.commanding = true;
         Ok(())
     }
 
-    /// Leave the fault state, holding the current position.
+    /// Leave the fault state (and command mode), holding the current position.
     pub fn recover(&mut self) {
         self.fault = None;
         self.command.q = self.q;
         self.qd = JointVector::zeros();
         self.last_command_velocity = JointVector::zeros();
-        self.last_write = None;
+        self.cycle_q = self.q;
+        self.cycle_velocity = JointVector::zeros();
+        self.commanding = false;
+        self.missed_cycles = 0;
+        self.written = false;
     }
 
-    /// Advance by `dt` under the external torques `tau_ext` (Nm).
+    /// Close the current command cycle: count it as missed if it brought no command while
+    /// commanding, and stop the arm once too many were missed in a row.
+    fn end_cycle(&mut self) {
+        if self.fault.is_none() && self.commanding {
+            if self.written {
+                self.missed_cycles = 0;
+            } else {
+                self.missed_cycles += 1;
+                if self.missed_cycles >= self.missed_cycle_limit.max(1) {
+                    let reason = format!(
+                        "no command for {} consecutive cycles: command mode lost",
+                        self.missed_cycles
+                    );
+                    self.stop(reason);
+                }
+            }
+        }
+        self.written = false;
+        self.cycle_q = self.command.q;
+        self.cycle_velocity = self.last_command_velocity;
+    }
+
+    /// Advance one cycle of `dt` under the external torques `tau_ext` (Nm).
     pub fn step(&mut self, dt: f64, tau_ext: &JointVector) {
+        self.end_cycle();
         self.torque_external = *tau_ext;
         if self.fault.is_some() {
             self.torque_motor = -tau_ext;
@@ -167,26 +219,23 @@ impl ArmSim {
 mod tests {
     use super::*;
 
-    fn ms(n: u64) -> Duration {
-        Duration::from_millis(n)
-    }
-
     #[test]
     fn tracks_a_command_through_the_spring() {
         let mut arm = ArmSim::new(Lwr4::default(), JointVector::zeros());
         let mut cmd = JointCommand::soft(JointVector::zeros());
-        let mut t = 0;
         // Ramp joint 2 to 0.1 rad within the velocity and acceleration limits.
         for i in 1..=250u64 {
             let s = (i as f64 / 250.0).min(1.0);
             cmd.q[1] = 0.1 * (3.0 * s * s - 2.0 * s * s * s);
-            t += 2;
-            arm.write(&cmd, ms(t)).unwrap();
+            arm.write(&cmd).unwrap();
             arm.step(0.002, &JointVector::zeros());
         }
+        // Keep commanding the goal every cycle, as the FRI remote must.
         for _ in 0..500 {
+            arm.write(&cmd).unwrap();
             arm.step(0.002, &JointVector::zeros());
         }
+        assert!(arm.fault.is_none());
         assert!((arm.q[1] - 0.1).abs() < 1e-3, "q2 = {}", arm.q[1]);
     }
 
@@ -207,7 +256,7 @@ mod tests {
         let mut arm = ArmSim::new(Lwr4::default(), JointVector::zeros());
         let mut cmd = JointCommand::soft(JointVector::zeros());
         cmd.q[3] = 0.2; // 0.2 rad in one 2 ms cycle = 100 rad/s
-        let err = arm.write(&cmd, ms(2)).unwrap_err();
+        let err = arm.write(&cmd).unwrap_err();
         assert!(
             matches!(
                 err,
@@ -220,11 +269,11 @@ mod tests {
             "{err}"
         );
         assert!(matches!(
-            arm.write(&JointCommand::soft(JointVector::zeros()), ms(4)),
+            arm.write(&JointCommand::soft(JointVector::zeros())),
             Err(DriverError::Faulted { .. })
         ));
         arm.recover();
-        arm.write(&JointCommand::soft(JointVector::zeros()), ms(6))
+        arm.write(&JointCommand::soft(JointVector::zeros()))
             .unwrap();
     }
 
@@ -236,11 +285,98 @@ mod tests {
         let mut cmd = JointCommand::soft(q);
         cmd.q[1] = 2.0950;
         assert!(matches!(
-            arm.write(&cmd, ms(2)),
+            arm.write(&cmd),
             Err(DriverError::LimitViolation {
                 what: "position",
                 ..
             })
         ));
+    }
+
+    /// A ramp of joint 4 at `speed` rad/s, one command per cycle, skipping the cycles in `skip`.
+    fn ramp(
+        arm: &mut ArmSim,
+        speed: f64,
+        cycles: u32,
+        skip: std::ops::Range<u32>,
+    ) -> Result<(), DriverError> {
+        for i in 1..=cycles {
+            if !skip.contains(&i) {
+                let mut q = JointVector::zeros();
+                q[3] = speed * 0.002 * i as f64;
+                arm.write(&JointCommand::soft(q))?;
+            }
+            arm.step(0.002, &JointVector::zeros());
+        }
+        Ok(())
+    }
+
+    #[test]
+    fn catching_up_after_missed_cycles_is_a_velocity_jump() {
+        // 1.5 rad/s on joint 4 (limit 160 deg/s = 2.79 rad/s), accelerated gently.
+        let speed = 1.5;
+        let mut arm = ArmSim::new(Lwr4::default(), JointVector::zeros());
+        arm.last_command_velocity[3] = speed;
+        arm.cycle_velocity[3] = speed;
+        ramp(&mut arm, speed, 20, 0..0).expect("a steady ramp passes");
+        // Miss cycles 21 and 22: the command for 23 is three cycles' travel in one cycle.
+        let mut arm2 = ArmSim::new(Lwr4::default(), JointVector::zeros());
+        arm2.last_command_velocity[3] = speed;
+        arm2.cycle_velocity[3] = speed;
+        let err = ramp(&mut arm2, speed, 30, 21..23).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                DriverError::LimitViolation {
+                    joint: 3,
+                    what: "velocity",
+                    ..
+                }
+            ),
+            "{err}"
+        );
+        assert!(arm2.fault.is_some());
+    }
+
+    #[test]
+    fn missing_cycles_while_commanding_stops_the_arm_until_recovered() {
+        let mut arm = ArmSim::new(Lwr4::default(), JointVector::zeros());
+        arm.missed_cycle_limit = 3;
+        // Not yet commanding: no commands, no fault.
+        for _ in 0..50 {
+            arm.step(0.002, &JointVector::zeros());
+        }
+        assert!(arm.fault.is_none());
+        let hold = JointCommand::soft(JointVector::zeros());
+        arm.write(&hold).unwrap();
+        arm.step(0.002, &JointVector::zeros());
+        // Two misses are tolerated, and a command resets the count.
+        for _ in 0..2 {
+            arm.step(0.002, &JointVector::zeros());
+        }
+        arm.write(&hold).unwrap();
+        for _ in 0..3 {
+            arm.step(0.002, &JointVector::zeros());
+        }
+        assert!(
+            arm.fault.is_none(),
+            "stopped after {} misses",
+            arm.missed_cycles
+        );
+        arm.step(0.002, &JointVector::zeros());
+        assert!(
+            arm.fault.is_some(),
+            "three missed cycles should stop the arm"
+        );
+        assert!(matches!(arm.write(&hold), Err(DriverError::Faulted { .. })));
+        arm.recover();
+        for _ in 0..10 {
+            arm.step(0.002, &JointVector::zeros());
+        }
+        assert!(
+            arm.fault.is_none(),
+            "after recover the arm is out of command mode"
+        );
+        arm.write(&hold).unwrap();
     }
 }

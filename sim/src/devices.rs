@@ -106,8 +106,7 @@ impl Arm for ArmPort<'_> {
         Ok(self.world.arm_state())
     }
     fn write(&mut self, command: &JointCommand) -> Result<(), DriverError> {
-        let now = self.world.time;
-        self.world.arm.write(command, now)
+        self.world.arm.write(command)
     }
     fn recover(&mut self) -> Result<(), DriverError> {
         self.world.arm.recover();
@@ -130,9 +129,7 @@ impl Arm for SimArm {
         Ok(lock(&self.world).arm_state())
     }
     fn write(&mut self, command: &JointCommand) -> Result<(), DriverError> {
-        let mut w = lock(&self.world);
-        let now = w.time;
-        w.arm.write(command, now)
+        lock(&self.world).arm.write(command)
     }
     fn recover(&mut self) -> Result<(), DriverError> {
         lock(&self.world).arm.recover();

@@ -131,6 +131,9 @@ pub struct RobotSetup {
     /// Positive tilt looks down; the default looks at the middle of the table.
     pub tilt: f64,
     pub calibration_error: CalibrationError,
+    /// Consecutive missed 2 ms command cycles after which the arm controller stops the arm
+    /// (see [`crate::arm::DEFAULT_MISSED_CYCLE_LIMIT`]).
+    pub missed_cycle_limit: u32,
 }
 
 impl Default for RobotSetup {
@@ -140,6 +143,7 @@ impl Default for RobotSetup {
             pan: 0.0,
             tilt: 0.85,
             calibration_error: CalibrationError::default(),
+            missed_cycle_limit: crate::arm::DEFAULT_MISSED_CYCLE_LIMIT,
         }
     }
 }
@@ -290,6 +294,12 @@ impl Scene {
                     q[j],
                     limits.position[j]
                 ),
+            ));
+        }
+        if raw.robot.missed_cycle_limit == 0 {
+            return Err(invalid(
+                "robot.missed_cycle_limit".into(),
+                "must be at least 1 cycle".into(),
             ));
         }
         rosie_drivers::PanTiltLimits::default()

@@ -184,13 +184,15 @@ impl World {
         let q0 = JointVector::from_column_slice(&scene.robot.arm_q);
         let hand = HandSim::new(HandJoints::pinch_open());
         let geometry = RobotGeometry::new(&truth, &q0, &hand.joints);
+        let mut arm = ArmSim::new(truth.arm.clone(), q0);
+        arm.missed_cycle_limit = scene.robot.missed_cycle_limit;
         let mut world = Self {
             time: Duration::ZERO,
             steps: 0,
             table: scene.table.clone(),
             table_geometry,
             bodies,
-            arm: ArmSim::new(truth.arm.clone(), q0),
+            arm,
             hand,
             pan_tilt: PanTiltSim::new(scene.robot.pan, scene.robot.tilt),
             camera: scene.camera.clone(),

@@ -220,3 +220,98 @@ fn a_push_on_the_hand_deflects_the_arm_and_it_springs_back() {
         palm() - rest
     );
 }
+
+/// An arm controller following joint 1 along a ramp (10 rad/s² up to 1.5 rad/s, under the
+/// 120 deg/s limit) on its own cycle count, silent in the cycles of `skip` and after `stop`.
+/// Returns the errors its writes met, by cycle.
+fn ramp_controller(
+    sim: &Simulation,
+    skip: std::ops::Range<u32>,
+    stop: u32,
+) -> Arc<Mutex<Vec<(u32, DriverError)>>> {
+    let errors = Arc::new(Mutex::new(Vec::new()));
+    let seen = errors.clone();
+    let (mut cycle, mut q0) = (0u32, None);
+    sim.set_arm_controller(move |arm: &mut dyn Arm| {
+        let state = arm.read().expect("measurement");
+        let start = *q0.get_or_insert(state.q_commanded);
+        cycle += 1;
+        if skip.contains(&cycle) || cycle > stop {
+            return;
+        }
+        let t = cycle as f64 * 0.002;
+        let (a, v) = (10.0, 1.5);
+        let t_ramp = v / a;
+        let travel = if t < t_ramp {
+            0.5 * a * t * t
+        } else {
+            0.5 * a * t_ramp * t_ramp + v * (t - t_ramp)
+        };
+        let mut q = start;
+        q[0] += travel;
+        if let Err(e) = arm.write(&JointCommand::soft(q)) {
+            seen.lock().unwrap().push((cycle, e));
+        }
+    });
+    errors
+}
+
+#[test]
+fn catching_up_after_missed_cycles_trips_the_velocity_check() {
+    // The same ramp without a gap is within the limits.
+    let sim = sim();
+    let errors = ramp_controller(&sim, 0..0, 120);
+    sim.run_for(Duration::from_millis(240));
+    assert!(
+        errors.lock().unwrap().is_empty(),
+        "{:?}",
+        errors.lock().unwrap()
+    );
+    // Cycles 100 and 101 missed: cycle 102's command is three cycles of travel in one.
+    let sim = self::sim();
+    let errors = ramp_controller(&sim, 100..102, 120);
+    sim.run_for(Duration::from_millis(240));
+    let errors = errors.lock().unwrap();
+    assert!(
+        matches!(
+            errors.first(),
+            Some((
+                102,
+                DriverError::LimitViolation {
+                    joint: 0,
+                    what: "velocity",
+                    ..
+                }
+            ))
+        ),
+        "{errors:?}"
+    );
+    assert!(
+        !sim.arm().read().unwrap().commanding,
+        "the arm should be stopped"
+    );
+}
+
+#[test]
+fn a_silent_remote_loses_command_mode_after_the_missed_cycle_limit() {
+    let yaml = "robot: { missed_cycle_limit: 4 }\nobjects: [{ from: assam_tea_box, position: [0.62, -0.05] }]\n";
+    let sim = Simulation::new(&Scene::from_yaml(yaml, "silent.yaml").unwrap(), 1);
+    let errors = ramp_controller(&sim, 0..0, 30);
+    sim.run_for(Duration::from_millis(2 * 33));
+    assert!(
+        sim.arm().read().unwrap().commanding,
+        "3 missed cycles are tolerated"
+    );
+    sim.step();
+    let mut arm = sim.arm();
+    assert!(
+        !arm.read().unwrap().commanding,
+        "4 missed cycles stop the arm"
+    );
+    let hold = JointCommand::soft(arm.read().unwrap().q);
+    assert!(matches!(arm.write(&hold), Err(DriverError::Faulted { .. })));
+    arm.recover().unwrap();
+    arm.write(&hold)
+        .expect("commands are accepted after recover");
+    assert!(errors.lock().unwrap().is_empty());
+}
