@@ -5,6 +5,11 @@
 //! - **Range noise** from the returned amplitude `A ~ rho cos(theta) / r^2` (reflectivity,
 //!   incidence, range): `sigma = sigma_ref sqrt(A_ref / A)`, with `sigma_ref` = 4 mm for a bright
 //!   (rho 0.9), frontal surface at 1.3 m. Noise thus grows with range, darkness and grazing.
+//! - **Range bias**: the datasheet's absolute accuracy is about ±10 mm, so every simulated unit
+//!   has its own offset, drawn once from the seed with a magnitude in `unit_range_bias` (5 to
+//!   10 mm by default) and a random sign, plus a small offset shared by all pixels of one frame
+//!   and redrawn each frame (`frame_range_bias_sigma`, 1.5 mm): averaging many pixels of one frame,
+//!   or many frames, does not average the error away. `range_bias` adds a fixed offset on top.
 //! - **No return** beyond the unambiguous range, at incidence beyond `max_incidence_deg`, or where
 //!   the amplitude falls under the threshold.
 //! - **Flying pixels**: where a pixel's neighbour jumps in depth, the pixel sees both surfaces
@@ -34,8 +39,15 @@ pub struct CameraModel {
     pub reference_range: f64,
     /// Reflectivity of the reference surface.
     pub reference_reflectivity: f64,
-    /// Constant range offset (m): the camera's absolute accuracy (±10 mm in the datasheet).
+    /// Fixed range offset (m), on top of the unit's drawn one.
     pub range_bias: f64,
+    /// Bounds `[min, max]` (m) of the magnitude of this unit's own range offset, drawn once per
+    /// camera from the seed with a random sign (the datasheet's absolute accuracy is ±10 mm).
+    /// `[0, 0]` for none. Part of the noise: off with `noise: false`.
+    pub unit_range_bias: [f64; 2],
+    /// 1 sigma (m) of a range offset common to all pixels of a frame and redrawn every frame.
+    /// Part of the noise: off with `noise: false`.
+    pub frame_range_bias_sigma: f64,
     /// Steepest incidence (deg from the surface normal) that still returns.
     pub max_incidence_deg: f64,
     /// Weakest return, as a fraction of the reference amplitude.
@@ -57,6 +69,8 @@ impl Default for CameraModel {
             reference_range: 1.3,
             reference_reflectivity: 0.9,
             range_bias: 0.0,
+            unit_range_bias: [0.005, 0.010],
+            frame_range_bias_sigma: 0.0015,
             max_incidence_deg: 82.0,
             min_relative_amplitude: 0.01,
             flying_pixel_jump: 0.04,
@@ -78,6 +92,15 @@ impl CameraModel {
         }
         if !(self.range_sigma >= 0.0 && self.reference_range > 0.0 && i.max_range > 0.0) {
             return Err("noise and ranges must be positive".into());
+        }
+        let [b0, b1] = self.unit_range_bias;
+        if !(b0.is_finite() && b1.is_finite() && 0.0 <= b0 && b0 <= b1 && b1 <= 0.1) {
+            return Err("unit_range_bias must be [min, max] with 0 <= min <= max <= 0.1 m".into());
+        }
+        if !(self.frame_range_bias_sigma.is_finite()
+            && (0.0..=0.1).contains(&self.frame_range_bias_sigma))
+        {
+            return Err("frame_range_bias_sigma must be in 0..0.1 m".into());
         }
         if !(0.0..=1.0).contains(&self.flying_pixel_probability) {
             return Err("flying_pixel_probability must be in 0..1".into());
@@ -257,6 +280,20 @@ fn bin_targets(
 }
 
 impl CameraModel {
+    /// The model of one physical unit: its own range offset drawn from `rng` and folded into
+    /// `range_bias` (so the returned model says what this camera's offset is).
+    pub fn unit(&self, rng: &mut SimRng) -> CameraModel {
+        let mut unit = self.clone();
+        if self.noise {
+            let [lo, hi] = self.unit_range_bias;
+            let magnitude = rng.range(lo, hi);
+            let sign = if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
+            unit.range_bias += sign * magnitude;
+        }
+        unit.unit_range_bias = [0.0, 0.0];
+        unit
+    }
+
     fn reference_amplitude(&self) -> f64 {
         self.reference_reflectivity / (self.reference_range * self.reference_range)
     }
@@ -341,6 +378,11 @@ impl CameraModel {
                 }
             }
         }
+        let bias = if self.noise {
+            self.range_bias + self.frame_range_bias_sigma * rng.gaussian()
+        } else {
+            self.range_bias
+        };
         let mut points = vec![[f32::NAN; 3]; n];
         let mut amplitude = vec![0.0f32; n];
         let mut confidence = vec![0.0f32; n];
@@ -352,9 +394,9 @@ impl CameraModel {
             let a = amp[i];
             let measured = if self.noise {
                 let sigma = self.range_sigma * (a_ref / a).sqrt();
-                r + self.range_bias + sigma * rng.gaussian()
+                r + bias + sigma * rng.gaussian()
             } else {
-                r + self.range_bias
+                r + bias
             };
             if measured <= 0.0 || measured > intr.max_range {
                 continue;

@@ -67,8 +67,10 @@ impl Table {
 
 /// The mounts' calibration error: how far the true mounts are from what the robot believes.
 /// Camera angles are roll, pitch, yaw about the camera's forward, left and up axes (positive
-/// pitch looks further down); offsets are in metres along those axes. The seed paper's calibration leaves under a centimetre; the default is of that
-/// order, set it to zero for an ideal robot or to one or two degrees for a badly calibrated one.
+/// pitch looks further down); offsets are in metres along those axes. The default camera mount
+/// is off by about 1.2 degrees and half a centimetre, the "degree or two" of a real head
+/// calibration (issue 3): enough that a table seen 1.5 m away appears tilted by a couple of
+/// centimetres across the view. [`CalibrationError::none`] is the ideal robot, for geometry tests.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CalibrationError {
@@ -81,7 +83,7 @@ pub struct CalibrationError {
 impl Default for CalibrationError {
     fn default() -> Self {
         Self {
-            camera_rpy_deg: [0.25, 0.4, -0.3],
+            camera_rpy_deg: [0.5, 0.9, -0.6],
             camera_xyz: [0.003, -0.002, 0.004],
             pan_tilt_rpy_deg: [0.0; 3],
             arm_base_xyz: [0.0; 3],

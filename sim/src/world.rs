@@ -124,6 +124,8 @@ pub struct World {
     pub arm: ArmSim,
     pub hand: HandSim,
     pub pan_tilt: PanTiltSim,
+    /// This unit's camera model: the scene's, with the unit's own range offset drawn from the
+    /// seed and folded into `range_bias`.
     pub camera: CameraModel,
     pub physics: Physics,
     pub contacts: Vec<Contact>,
@@ -195,7 +197,7 @@ impl World {
             arm,
             hand,
             pan_tilt: PanTiltSim::new(scene.robot.pan, scene.robot.tilt),
-            camera: scene.camera.clone(),
+            camera: scene.camera.unit(&mut SimRng::new(seed, 4)),
             physics: Physics::default(),
             contacts: Vec::new(),
             geometry,

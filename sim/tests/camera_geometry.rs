@@ -36,9 +36,24 @@ fn stats(v: impl Iterator<Item = f64>) -> (f64, f64, usize) {
     (mean, var.sqrt(), n)
 }
 
+/// Random noise on, the range offsets (the unit's and the per-frame one) off.
+const UNBIASED: &str = "unit_range_bias: [0, 0], frame_range_bias_sigma: 0";
+
+/// Range error of each returned pixel of a frame of a wall `expected` m ahead along z.
+fn range_errors(frame: &RangeFrame, expected: f64) -> impl Iterator<Item = f64> + '_ {
+    frame
+        .points
+        .iter()
+        .filter(|p| p[2].is_finite())
+        .map(move |p| {
+            let r = (p[0] as f64).hypot(p[1] as f64).hypot(p[2] as f64);
+            r - expected * r / p[2] as f64
+        })
+}
+
 #[test]
 fn a_wall_at_a_known_distance_is_measured_within_the_noise() {
-    let scene = wall_scene(1.5, 0.9, "", "");
+    let scene = wall_scene(1.5, 0.9, "", UNBIASED);
     let (frame, cam_x) = frame_of(&scene, 1);
     let expected = 1.5 - cam_x;
     // Every pixel sees the wall.
@@ -51,6 +66,43 @@ fn a_wall_at_a_known_distance_is_measured_within_the_noise() {
         mean.abs() < 4.0 * sigma / (n as f64).sqrt() + 1e-4,
         "mean error {mean}"
     );
+}
+
+#[test]
+fn each_camera_unit_has_its_own_range_offset_and_each_frame_a_small_one() {
+    let scene = wall_scene(1.5, 0.9, "", "");
+    let mut biases = Vec::new();
+    for seed in 1..=6 {
+        let sim = Simulation::new(&scene, seed);
+        let mut w = sim.world();
+        let bias = w.camera.range_bias;
+        assert!(
+            (0.005..=0.010).contains(&bias.abs()),
+            "seed {seed}: unit bias {bias}"
+        );
+        let expected = 1.5 - w.true_camera_pose().translation.x;
+        // Over a whole frame the random noise averages out (sigma / sqrt(25000) ~ 0.03 mm), the
+        // offsets do not: the mean error is the unit's bias plus this frame's (1.5 mm, 1 sigma).
+        let means: Vec<f64> = (0..8)
+            .map(|_| stats(range_errors(&w.capture(), expected)).0)
+            .collect();
+        for m in &means {
+            assert!(
+                (m - bias).abs() < 4.0 * 0.0015,
+                "seed {seed}: mean {m}, bias {bias}"
+            );
+        }
+        let (_, frame_to_frame, _) = stats(means.iter().copied());
+        assert!(
+            (0.0003..0.004).contains(&frame_to_frame),
+            "frame offsets spread {frame_to_frame}"
+        );
+        biases.push(bias);
+    }
+    assert!(biases.iter().any(|b| *b > 0.0) && biases.iter().any(|b| *b < 0.0));
+    // The offsets are part of the noise: a noise-free camera has none.
+    let clean = wall_scene(1.5, 0.9, "", "noise: false");
+    assert_eq!(Simulation::new(&clean, 1).world().camera.range_bias, 0.0);
 }
 
 #[test]
