@@ -26,7 +26,9 @@ pub struct ArmState {
     pub q: JointVector,
     /// The position the controller is currently commanded to (cmdJntPos + FRI offset).
     pub q_commanded: JointVector,
-    /// Measured joint torques (msrJntTrq, without the gravity the controller compensates).
+    /// Measured joint torques (msrJntTrq): what the joint torque sensors read, so it includes the
+    /// torque that holds the arm and the hand up against gravity (tens of Nm on joints 2 and 4)
+    /// and depends on the pose. To detect a contact, threshold `torque_external`, not this.
     pub torque_measured: JointVector,
     /// The controller's estimate of external joint torques (estExtJntTrq): what a contact or a
     /// push does to the arm.

@@ -2,9 +2,12 @@
 //!
 //! The controller tracks the commanded position through a spring-damper per joint,
 //! `tau = K (q_cmd - q) - D qdot` with `D = 2 zeta sqrt(K I)`, on top of its own gravity
-//! compensation (so gravity is not simulated, but the weight of a held object and every contact
-//! force are: they enter as external torques `J^T F` and deflect the arm as much as the low
-//! stiffness lets them). Joint inertias are constant and diagonal: a simplification that keeps
+//! compensation (so gravity does not move the arm, but the weight of a held object and every
+//! contact force do: they enter as external torques `J^T F` and deflect the arm as much as the
+//! low stiffness lets them). The joint torque sensors see the compensation all the same: the
+//! measured torque (FRI's `msrJntTrq`) is the impedance torque plus the torque that holds the
+//! links and the hand up, from the estimated masses of [`MassModel`], as on the real arm; only
+//! the external torque estimate (`estExtJntTrq`) has gravity taken out. Joint inertias are constant and diagonal: a simplification that keeps
 //! the deflection honest (it depends only on stiffness) and the step cheap.
 //!
 //! Like the real controller, a command that leaves the position limits, or whose velocity or
@@ -17,6 +20,8 @@
 //! [`DEFAULT_MISSED_CYCLE_LIMIT`] cycles in a row loses command mode as the FRI controller's
 //! communication check would, and the arm stops the same way.
 
+use nalgebra::{Isometry3, Point3, Vector3};
+use rosie_drivers::lwr4::ChainFrames;
 use rosie_drivers::{ARM_CYCLE, DriverError, JointCommand, JointVector, Lwr4};
 
 const DEVICE: &str = "arm";
@@ -26,6 +31,68 @@ const DEVICE: &str = "arm";
 /// command mode accepts (the FRI documents the quality levels, not this count). Scenes set it as
 /// `robot.missed_cycle_limit`.
 pub const DEFAULT_MISSED_CYCLE_LIMIT: u32 = 10;
+
+/// The masses that load the arm's joint torque sensors. **Estimates**, not identified values:
+/// KUKA gives the LWR-4 as about 16 kg in all; the moving links get 14.4 kg of it, apportioned by
+/// size (2.7 kg each for the four big links, 1.7, 1.6 and 0.3 kg for the wrist), with each centre
+/// of mass put 0.1 m from the joint along the link (the link's half of the 0.40 m upper arm or the
+/// 0.39 m forearm), the wrist's at the wrist point and the flange's 5 cm out. The DLR-HIT hand is
+/// taken as 1.5 kg, 4 cm behind the palm surface. Replace these with an identified model (e.g.
+/// the controller's own `gravity[7]`) when one is at hand; a skill should threshold the external
+/// torque estimate, which does not depend on them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MassModel {
+    /// Mass of link `i` (moved by joints 1..=i+1), kg.
+    pub link_mass: [f64; 7],
+    /// Centre of mass of link `i` in joint `i`'s frame (the chain's `joints[i]`), m.
+    pub link_com: [Vector3<f64>; 7],
+    /// The hand's mass (kg) and centre of mass in the palm frame (m).
+    pub hand_mass: f64,
+    pub hand_com: Vector3<f64>,
+}
+
+impl Default for MassModel {
+    fn default() -> Self {
+        Self {
+            link_mass: [2.7, 2.7, 2.7, 2.7, 1.7, 1.6, 0.3],
+            link_com: [
+                Vector3::new(0.0, 0.0, -0.1),
+                Vector3::new(0.0, 0.1, 0.0),
+                Vector3::new(0.0, 0.0, -0.1),
+                Vector3::new(0.0, -0.1, 0.0),
+                Vector3::new(0.0, 0.0, -0.1),
+                Vector3::zeros(),
+                Vector3::new(0.0, 0.0, 0.05),
+            ],
+            hand_mass: 1.5,
+            hand_com: Vector3::new(0.0, 0.0, -0.04),
+        }
+    }
+}
+
+impl MassModel {
+    /// The joint torques that hold the links and the hand against gravity (what the gravity
+    /// compensation adds to the motor torques), for the chain posed in the arm base, the arm
+    /// base and the palm in the world, and gravity `g` (m/s², world -z).
+    pub fn holding_torque(
+        &self,
+        chain: &ChainFrames,
+        arm_base: &Isometry3<f64>,
+        palm: &Isometry3<f64>,
+        g: f64,
+    ) -> JointVector {
+        let up = arm_base.inverse().rotation * Vector3::z();
+        let mut tau = JointVector::zeros();
+        for (i, frame) in chain.joints.iter().enumerate() {
+            let com = frame * Point3::from(self.link_com[i]);
+            let j = Lwr4::jacobian_of_point(chain, &com.coords, i + 1);
+            tau += j.fixed_rows::<3>(0).transpose() * (up * (self.link_mass[i] * g));
+        }
+        let hand = arm_base.inverse() * (palm * Point3::from(self.hand_com));
+        let j = Lwr4::jacobian_of_point(chain, &hand.coords, 7);
+        tau + j.fixed_rows::<3>(0).transpose() * (up * (self.hand_mass * g))
+    }
+}
 
 /// The arm's simulated state.
 #[derive(Debug, Clone)]
@@ -41,6 +108,9 @@ pub struct ArmSim {
     /// Last impedance (motor) torque and external torque.
     pub torque_motor: JointVector,
     pub torque_external: JointVector,
+    /// The gravity compensation's share of the motor torques (see [`MassModel`]).
+    pub torque_gravity: JointVector,
+    pub masses: MassModel,
     /// This cycle's sensor noise on the measured and the external torques, drawn once per step
     /// by the world from the arm's own stream.
     pub noise_measured: JointVector,
@@ -72,6 +142,8 @@ impl ArmSim {
             safety_factor: 1.0,
             torque_motor: JointVector::zeros(),
             torque_external: JointVector::zeros(),
+            torque_gravity: JointVector::zeros(),
+            masses: MassModel::default(),
             noise_measured: JointVector::zeros(),
             noise_external: JointVector::zeros(),
             fault: None,

@@ -30,7 +30,8 @@ impl World {
     /// The arm's measurement, with the controller's torque noise. Pure: the noise of a cycle is
     /// drawn once, in [`World::step`], so reading the arm any number of times changes nothing.
     pub fn arm_state(&self) -> ArmState {
-        let torque_measured = self.arm.torque_motor + self.arm.noise_measured;
+        let torque_measured =
+            self.arm.torque_motor + self.arm.torque_gravity + self.arm.noise_measured;
         let torque_external = self.arm.torque_external + self.arm.noise_external;
         ArmState {
             stamp: self.time,

@@ -210,8 +210,19 @@ impl World {
             arm_rng: SimRng::new(seed, 3),
             frames_taken: 0,
         };
+        world.hold_up_arm();
         world.sense_arm();
         world
+    }
+
+    /// The gravity compensation's torques at the current pose (needs `geometry` posed).
+    fn hold_up_arm(&mut self) {
+        self.arm.torque_gravity = self.arm.masses.holding_torque(
+            &self.geometry.chain,
+            &self.geometry.arm_base,
+            &self.geometry.palm,
+            GRAVITY,
+        );
     }
 
     /// Draw this cycle's arm sensor noise (once per step, so reading the arm is pure).
@@ -290,11 +301,12 @@ impl World {
         self.hand
             .step(dt, &finger_torque, &self.truth.hand, k, &mut self.hand_rng);
         self.arm.step(dt, &tau);
-        self.sense_arm();
         self.pan_tilt.step(dt);
 
         // The objects answer to the new hand pose.
         self.geometry = RobotGeometry::new(&self.truth, &self.arm.q, &self.hand.joints);
+        self.hold_up_arm();
+        self.sense_arm();
         self.update_bodies(dt);
 
         self.steps += 1;

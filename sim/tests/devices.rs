@@ -315,3 +315,44 @@ fn a_silent_remote_loses_command_mode_after_the_missed_cycle_limit() {
         .expect("commands are accepted after recover");
     assert!(errors.lock().unwrap().is_empty());
 }
+
+#[test]
+fn the_measured_torques_carry_gravity_and_the_external_estimate_does_not() {
+    // The arm stretched out horizontally from joint 2, in the air above the table.
+    let yaml = "robot: { arm_q: [0, 1.5708, 0, 0, 0, 0, 0] }\nobjects: []\n";
+    let sim = Simulation::new(&Scene::from_yaml(yaml, "stretched.yaml").unwrap(), 1);
+    sim.run_for(Duration::from_millis(200));
+    let state = sim.arm().read().unwrap();
+    let m = sim.world().arm.masses.clone();
+    // Worked by hand along the straight arm: distance of each centre of mass from joint 2's axis
+    // (links 2..7: 0.1, 0.40 - 0.1, 0.40 + 0.1, 0.79 - 0.1, 0.79, 0.79 + 0.05; the hand
+    // 0.79 + 0.078 + 0.095 - 0.04), from joint 4's (less 0.40) and from joint 6's (less 0.79).
+    let d = [0.1, 0.3, 0.5, 0.69, 0.79, 0.84];
+    let d_hand = 0.923;
+    let about = |axis: f64, from: usize| {
+        9.81 * (d[from - 1..]
+            .iter()
+            .zip(&m.link_mass[from..])
+            .map(|(d, m)| m * (d - axis))
+            .sum::<f64>()
+            + m.hand_mass * (d_hand - axis))
+    };
+    let expected = [(1, about(0.0, 1)), (3, about(0.40, 3)), (5, about(0.79, 5))];
+    assert!(expected[0].1 > 40.0, "joint 2 holds {} Nm", expected[0].1);
+    for (j, e) in expected {
+        assert!(
+            (state.torque_measured[j].abs() - e).abs() < 0.5,
+            "joint {}: measured {} Nm, gravity {e} Nm",
+            j + 1,
+            state.torque_measured[j]
+        );
+    }
+    // Joint 1 turns about the vertical: gravity has no moment about it.
+    assert!(state.torque_measured[0].abs() < 0.5);
+    // The external estimate has gravity taken out: only its noise (0.3 Nm, 1 sigma) is left.
+    assert!(
+        state.torque_external.amax() < 1.5,
+        "external {:?}",
+        state.torque_external
+    );
+}
