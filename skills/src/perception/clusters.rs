@@ -1,0 +1,223 @@
+//! Euclidean clustering: two candidate points belong to one object when a chain of candidates
+//! links them with steps shorter than the tolerance.
+//!
+//! On an organised frame the steps are looked for among the pixels of a `(2r+1)^2` window, which
+//! holds every point within the tolerance on a surface seen from the camera (at 1 m an SR4000
+//! pixel is 4 mm wide, so r = 2 covers a centimetre and bridges a dropped pixel). Unorganised
+//! clouds use a hash of voxels one tolerance wide, whose 27 neighbours hold every point within
+//! it.
+
+use std::collections::HashMap;
+
+/// Label of a point in no cluster.
+pub const UNLABELLED: u32 = u32::MAX;
+
+/// How pixels of an organised frame link.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GridLinks {
+    /// Half-width of the pixel window searched.
+    pub radius: usize,
+    /// Largest step between linked points (m).
+    pub tolerance: f64,
+    /// The camera's optical centre, in the points' frame.
+    pub viewpoint: [f32; 3],
+    /// Two pixels do not link when their difference lies within this angle (rad) of the
+    /// viewing ray: that is a step across a depth discontinuity, and the mixed ("flying")
+    /// pixels the jump-edge test leaves in the middle of a 4-5 cm jump would otherwise bridge
+    /// two objects standing a few centimetres apart. Surface neighbours differ across the ray.
+    pub min_angle: f64,
+}
+
+/// Clusters of the `candidate` pixels of an organised `width` x `height` frame. Returns the
+/// pixel indices of each cluster with at least `min_size` and at most `max_size` points.
+pub fn grid_clusters(
+    points: &[[f32; 3]],
+    candidate: &[bool],
+    width: usize,
+    height: usize,
+    links: &GridLinks,
+    min_size: usize,
+    max_size: usize,
+) -> Vec<Vec<u32>> {
+    let (radius, tolerance) = (links.radius, links.tolerance);
+    let o = links.viewpoint;
+    let cos = links.min_angle.cos() as f32;
+    let cos2 = cos * cos;
+    let tol2 = (tolerance * tolerance) as f32;
+    let r = radius as isize;
+    let mut seen = vec![false; points.len()];
+    let mut out = Vec::new();
+    let mut stack: Vec<u32> = Vec::new();
+    for start in 0..points.len() {
+        if !candidate[start] || seen[start] {
+            continue;
+        }
+        seen[start] = true;
+        stack.push(start as u32);
+        let mut members = Vec::new();
+        while let Some(i) = stack.pop() {
+            members.push(i);
+            let i = i as usize;
+            let (u, v) = ((i % width) as isize, (i / width) as isize);
+            let p = points[i];
+            let ray = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
+            let rr = ray[0] * ray[0] + ray[1] * ray[1] + ray[2] * ray[2];
+            for dv in -r..=r {
+                let vv = v + dv;
+                if vv < 0 || vv >= height as isize {
+                    continue;
+                }
+                for du in -r..=r {
+                    let uu = u + du;
+                    if uu < 0 || uu >= width as isize {
+                        continue;
+                    }
+                    let j = vv as usize * width + uu as usize;
+                    if seen[j] || !candidate[j] {
+                        continue;
+                    }
+                    let q = points[j];
+                    let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
+                    let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                    if dd < tol2 {
+                        let along = ray[0] * d[0] + ray[1] * d[1] + ray[2] * d[2];
+                        if along * along <= cos2 * rr * dd {
+                            seen[j] = true;
+                            stack.push(j as u32);
+                        }
+                    }
+                }
+            }
+        }
+        if (min_size..=max_size).contains(&members.len()) {
+            members.sort_unstable();
+            out.push(members);
+        }
+    }
+    out
+}
+
+/// Clusters of the `candidate` points of an unorganised cloud, through a voxel hash.
+pub fn voxel_clusters(
+    points: &[[f32; 3]],
+    candidate: &[bool],
+    tolerance: f64,
+    min_size: usize,
+    max_size: usize,
+) -> Vec<Vec<u32>> {
+    let cell = tolerance.max(1e-6) as f32;
+    let key = |p: &[f32; 3]| {
+        [
+            (p[0] / cell).floor() as i32,
+            (p[1] / cell).floor() as i32,
+            (p[2] / cell).floor() as i32,
+        ]
+    };
+    let mut grid: HashMap<[i32; 3], Vec<u32>> = HashMap::new();
+    for (i, p) in points.iter().enumerate() {
+        if candidate[i] {
+            grid.entry(key(p)).or_default().push(i as u32);
+        }
+    }
+    let tol2 = cell * cell;
+    let mut seen = vec![false; points.len()];
+    let mut out = Vec::new();
+    let mut stack = Vec::new();
+    for start in 0..points.len() {
+        if !candidate[start] || seen[start] {
+            continue;
+        }
+        seen[start] = true;
+        stack.push(start as u32);
+        let mut members = Vec::new();
+        while let Some(i) = stack.pop() {
+            members.push(i);
+            let p = points[i as usize];
+            let k = key(&p);
+            for dx in -1..=1 {
+                for dy in -1..=1 {
+                    for dz in -1..=1 {
+                        let Some(cell) = grid.get(&[k[0] + dx, k[1] + dy, k[2] + dz]) else {
+                            continue;
+                        };
+                        for &j in cell {
+                            if seen[j as usize] {
+                                continue;
+                            }
+                            let q = points[j as usize];
+                            let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
+                            if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < tol2 {
+                                seen[j as usize] = true;
+                                stack.push(j);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        if (min_size..=max_size).contains(&members.len()) {
+            members.sort_unstable();
+            out.push(members);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn links() -> GridLinks {
+        GridLinks {
+            radius: 2,
+            tolerance: 0.02,
+            viewpoint: [0.0, 0.0, 0.0],
+            min_angle: 15f64.to_radians(),
+        }
+    }
+
+    /// Two 10 x 10 patches at 1 m, 5 mm pixels, 3 cm apart on a 40 x 10 grid.
+    fn two_patches() -> (Vec<[f32; 3]>, Vec<bool>) {
+        let (w, h) = (40, 10);
+        let mut pts = vec![[f32::NAN; 3]; w * h];
+        let mut cand = vec![false; w * h];
+        for v in 0..h {
+            for u in 0..w {
+                let i = v * w + u;
+                pts[i] = [u as f32 * 0.005, v as f32 * 0.005, 1.0];
+                cand[i] = !(10..16).contains(&u);
+            }
+        }
+        (pts, cand)
+    }
+
+    #[test]
+    fn patches_three_centimetres_apart_are_two_clusters_on_the_grid_and_in_voxels() {
+        let (pts, cand) = two_patches();
+        let g = grid_clusters(&pts, &cand, 40, 10, &links(), 30, 10_000);
+        assert_eq!(g.iter().map(Vec::len).collect::<Vec<_>>(), [100, 240]);
+        let v = voxel_clusters(&pts, &cand, 0.02, 30, 10_000);
+        let mut sizes: Vec<usize> = v.iter().map(Vec::len).collect();
+        sizes.sort();
+        assert_eq!(sizes, [100, 240]);
+    }
+
+    #[test]
+    fn small_clusters_are_dropped_and_a_bridge_joins() {
+        let (pts, mut cand) = two_patches();
+        cand[10..16].fill(true);
+        let g = grid_clusters(&pts, &cand, 40, 10, &links(), 30, 10_000);
+        assert_eq!(g.len(), 1);
+        assert_eq!(g[0].len(), 346);
+        assert!(grid_clusters(&pts, &cand, 40, 10, &links(), 400, 10_000).is_empty());
+    }
+
+    #[test]
+    fn a_point_between_two_surfaces_along_the_ray_does_not_bridge_them() {
+        // Three pixels in a row seen from the origin at 1.000, 1.012 (mixed) and 1.024 m.
+        // Each step (12 mm) is under the tolerance, but it runs along the ray.
+        let pts = [[0.0f32, 0.0, 1.0], [0.002, 0.0, 1.012], [0.004, 0.0, 1.024]];
+        let g = grid_clusters(&pts, &[true; 3], 3, 1, &links(), 1, 10);
+        assert_eq!(g.len(), 3);
+    }
+}

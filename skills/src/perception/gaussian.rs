@@ -1,0 +1,165 @@
+//! One Gaussian point distribution per cluster (seed paper, section IV): the mean and the 1/N
+//! covariance of its points, "an approximated hull of the object" in 12 numbers, plus what the
+//! grasp planner and the supervisor need to trust it: the point count, the frame, and whether the
+//! cluster was cut by the image border or hidden behind something nearer (its extent is then
+//! larger than it looks, and the approach is watched more closely).
+
+use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+use rosie_drivers::FrameId;
+use serde::{Deserialize, Serialize};
+
+/// A perceived object.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ObjectGaussian {
+    /// Centre of the points (m), in `frame`.
+    pub mean: Vector3<f64>,
+    /// Covariance of the points with 1/N normalisation (m^2), in `frame`.
+    pub covariance: Matrix3<f64>,
+    /// Points in the cluster.
+    pub count: usize,
+    /// The frame of `mean` and `covariance` (the robot base).
+    pub frame: FrameId,
+    /// A cluster pixel lies on the image border: the object may go on outside the view.
+    pub touches_border: bool,
+    /// A cluster pixel borders something nearer to the camera: part of the object is hidden.
+    pub occluded: bool,
+}
+
+impl ObjectGaussian {
+    /// The Gaussian of `points` (robot frame) at `indices`; `None` for an empty set.
+    pub fn of_points(points: &[[f32; 3]], indices: &[u32], frame: FrameId) -> Option<Self> {
+        let first = points.get(*indices.first()? as usize)?;
+        let o = Vector3::new(first[0] as f64, first[1] as f64, first[2] as f64);
+        let (mut s1, mut s2) = (Vector3::zeros(), Matrix3::zeros());
+        for &i in indices {
+            let p = points[i as usize];
+            let d = Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64) - o;
+            s1 += d;
+            s2 += d * d.transpose();
+        }
+        let n = indices.len() as f64;
+        let m = s1 / n;
+        Some(Self {
+            mean: o + m,
+            covariance: s2 / n - m * m.transpose(),
+            count: indices.len(),
+            frame,
+            touches_border: false,
+            occluded: false,
+        })
+    }
+
+    /// Whether the extent is uncertain (cut by the border or occluded).
+    pub fn extent_uncertain(&self) -> bool {
+        self.touches_border || self.occluded
+    }
+
+    /// Standard deviations along the principal axes, smallest first, with the axes (columns).
+    pub fn principal_axes(&self) -> (Vector3<f64>, Matrix3<f64>) {
+        let e = SymmetricEigen::new(self.covariance);
+        let mut order = [0usize, 1, 2];
+        order.sort_by(|&a, &b| e.eigenvalues[a].total_cmp(&e.eigenvalues[b]));
+        let sd = Vector3::from_fn(|k, _| e.eigenvalues[order[k]].max(0.0).sqrt());
+        let axes = Matrix3::from_fn(|r, c| e.eigenvectors[(r, order[c])]);
+        (sd, axes)
+    }
+}
+
+/// Border and occlusion flags of a cluster on an organised frame. `range` is each pixel's
+/// distance from the camera (NaN without return), `label` its cluster; a boundary pixel of
+/// cluster `me` is occluded when a pixel of something else within `window` pixels is nearer by
+/// more than `jump` (m).
+#[allow(clippy::too_many_arguments)]
+pub fn edge_flags(
+    members: &[u32],
+    me: u32,
+    label: &[u32],
+    range: &[f32],
+    width: usize,
+    height: usize,
+    window: usize,
+    jump: f64,
+) -> (bool, bool) {
+    let mut border = false;
+    let mut occluded = false;
+    let w = window as isize;
+    for &i in members {
+        let i = i as usize;
+        let (u, v) = (i % width, i / width);
+        if u == 0 || v == 0 || u + 1 == width || v + 1 == height {
+            border = true;
+        }
+        if occluded {
+            continue;
+        }
+        let inside = |j: usize| label[j] == me;
+        let interior = u > 0
+            && v > 0
+            && u + 1 < width
+            && v + 1 < height
+            && inside(i - 1)
+            && inside(i + 1)
+            && inside(i - width)
+            && inside(i + width);
+        if interior {
+            continue;
+        }
+        let limit = range[i] - jump as f32;
+        'window: for dv in -w..=w {
+            let vv = v as isize + dv;
+            if vv < 0 || vv >= height as isize {
+                continue;
+            }
+            for du in -w..=w {
+                let uu = u as isize + du;
+                if uu < 0 || uu >= width as isize {
+                    continue;
+                }
+                let j = vv as usize * width + uu as usize;
+                if label[j] != me && range[j] < limit {
+                    occluded = true;
+                    break 'window;
+                }
+            }
+        }
+        if border && occluded {
+            break;
+        }
+    }
+    (border, occluded)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mean_and_one_over_n_covariance_of_a_known_set() {
+        let pts = [
+            [1.0f32, 0.0, 0.0],
+            [-1.0, 0.0, 0.0],
+            [0.0, 2.0, 0.0],
+            [0.0, -2.0, 0.0],
+        ];
+        let g = ObjectGaussian::of_points(&pts, &[0, 1, 2, 3], FrameId::RobotBase).unwrap();
+        assert!(g.mean.norm() < 1e-12);
+        // 1/N: var x = (1 + 1) / 4, var y = (4 + 4) / 4.
+        assert!((g.covariance[(0, 0)] - 0.5).abs() < 1e-12);
+        assert!((g.covariance[(1, 1)] - 2.0).abs() < 1e-12);
+        assert!(g.covariance[(0, 1)].abs() < 1e-12);
+        let (sd, axes) = g.principal_axes();
+        assert!((sd[2] - 2f64.sqrt()).abs() < 1e-9 && axes[(1, 2)].abs() > 0.99);
+        assert!(ObjectGaussian::of_points(&pts, &[], FrameId::RobotBase).is_none());
+    }
+
+    #[test]
+    fn a_cluster_next_to_a_nearer_one_is_occluded_and_the_nearer_is_not() {
+        // 6 x 1 row: pixels 0..3 far (cluster 0, 2 m), 3..6 near (cluster 1, 1 m).
+        let label = [0u32, 0, 0, 1, 1, 1];
+        let range = [2.0f32, 2.0, 2.0, 1.0, 1.0, 1.0];
+        let (b0, o0) = edge_flags(&[0, 1, 2], 0, &label, &range, 6, 1, 2, 0.03);
+        let (b1, o1) = edge_flags(&[3, 4, 5], 1, &label, &range, 6, 1, 2, 0.03);
+        assert!(o0 && !o1);
+        assert!(b0 && b1, "a one-row image is all border");
+    }
+}

@@ -1,0 +1,430 @@
+//! The perception pipeline with the seed robot's parameters (hardware.md, "Reference parameters
+//! from the seed robot's software"): drop invalid and jump-edge pixels, move the points into the
+//! robot frame, find the table by RANSAC, keep what stands on it inside its outline, cluster,
+//! and give one Gaussian per cluster.
+//!
+//! Where our defaults differ from the seed's, the field says why. Nothing is downsampled: every
+//! pixel of the 176 x 144 frame is used.
+
+use nalgebra::{Isometry3, Point3, Vector3};
+use rosie_drivers::{FrameId, RangeFrame};
+use serde::{Deserialize, Serialize};
+
+use super::clusters::{GridLinks, UNLABELLED, grid_clusters, voxel_clusters};
+use super::error::PerceptionError;
+use super::gaussian::{ObjectGaussian, edge_flags};
+use super::jump_edges::{drop_low_confidence, finite, valid_mask};
+use super::outline::Outline;
+use super::plane::{self, PlaneFit, RansacSettings};
+
+/// Label of a pixel without a return or on a jump edge.
+pub const LABEL_INVALID: u32 = u32::MAX;
+/// Label of a pixel on the table plane.
+pub const LABEL_TABLE: u32 = u32::MAX - 1;
+/// Label of a valid pixel in no object (below the table, outside its outline, too small a
+/// cluster).
+pub const LABEL_NONE: u32 = u32::MAX - 2;
+
+/// Perception settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PerceptionConfig {
+    /// Jump-edge test: a neighbour pair whose difference is within this angle of the viewing
+    /// ray is a depth discontinuity (hardware.md: keep 10..170 degrees).
+    pub jump_edge_min_angle_deg: f64,
+    /// Mixed-pixel test: a pixel whose confidence is under this fraction of its best
+    /// neighbour's is dropped (0 turns it off; see `jump_edges::drop_low_confidence`).
+    pub min_relative_confidence: f64,
+    /// RANSAC inlier distance (m). The seed used 0.03 m, 0.01-0.02 for a clean frame; 0.02 is
+    /// 4 sigma of the SR4000's noise at table range and keeps the lowest centimetre of objects
+    /// out of the plane.
+    pub plane_threshold: f64,
+    pub ransac_iterations: usize,
+    /// Points each RANSAC hypothesis is scored on (the winner is refined on all of them).
+    pub ransac_score_sample: usize,
+    /// Horizontal prior: the plane's normal may tilt this far from the robot's z axis.
+    pub max_plane_tilt_deg: f64,
+    /// Fewest inliers for a plane to count as the table.
+    pub min_plane_inliers: usize,
+    pub seed: u64,
+    /// Points are objects from this height above the plane (m); the seed kept 0.01-0.03 m.
+    pub min_height: f64,
+    /// ... up to this height (m).
+    pub max_height: f64,
+    /// Keep only clusters over the table's outline (the hull of the plane's inliers).
+    pub table_outline: bool,
+    /// Growth of the outline (m).
+    pub outline_margin: f64,
+    /// A cluster is an object on the table when at least this fraction of its points is over
+    /// the outline.
+    pub outline_min_fraction: f64,
+    /// A cluster on the image border may instead come this close to the outline (m): the table
+    /// in front of it can be out of view.
+    pub outline_border_margin: f64,
+    /// Clustering tolerance (m). The seed used 0.03 m with a radius search over unorganised
+    /// points; on the pixel grid neighbours on a surface are 4-8 mm apart, so 0.02 m holds an
+    /// object together and leaves a noise margin below a 3 cm gap between objects.
+    pub cluster_tolerance: f64,
+    /// Neighbours on an organised frame link only when their difference is further than this
+    /// from the viewing ray (see `clusters::GridLinks::min_angle`).
+    pub link_min_angle_deg: f64,
+    /// Half-width of the pixel window searched for neighbours (organised frames).
+    pub grid_radius: usize,
+    /// Fewest points of an object (seed: 30).
+    pub min_cluster_size: usize,
+    pub max_cluster_size: usize,
+    /// Occlusion flag: a pixel of something else within this many pixels ...
+    pub occlusion_window: usize,
+    /// ... nearer to the camera by more than this (m).
+    pub occlusion_jump: f64,
+}
+
+impl Default for PerceptionConfig {
+    fn default() -> Self {
+        Self {
+            jump_edge_min_angle_deg: 10.0,
+            min_relative_confidence: 0.5,
+            link_min_angle_deg: 15.0,
+            plane_threshold: 0.02,
+            ransac_iterations: 200,
+            ransac_score_sample: 1000,
+            max_plane_tilt_deg: 15.0,
+            min_plane_inliers: 500,
+            seed: 1,
+            min_height: 0.015,
+            max_height: 0.6,
+            table_outline: true,
+            outline_margin: 0.02,
+            outline_min_fraction: 0.1,
+            outline_border_margin: 0.1,
+            cluster_tolerance: 0.02,
+            grid_radius: 2,
+            min_cluster_size: 30,
+            max_cluster_size: 176 * 144,
+            occlusion_window: 3,
+            occlusion_jump: 0.03,
+        }
+    }
+}
+
+impl PerceptionConfig {
+    /// The first unusable setting.
+    pub fn check(&self) -> Result<(), PerceptionError> {
+        let bad = |field: &'static str, reason: &str| {
+            Err(PerceptionError::BadConfig {
+                field,
+                reason: reason.to_string(),
+            })
+        };
+        let pos = |v: f64| v.is_finite() && v > 0.0;
+        if !(0.0..90.0).contains(&self.jump_edge_min_angle_deg) {
+            return bad("jump_edge_min_angle_deg", "must be in 0..90");
+        }
+        if !pos(self.plane_threshold) {
+            return bad("plane_threshold", "must be positive");
+        }
+        if self.ransac_iterations == 0 || self.ransac_score_sample < 3 {
+            return bad(
+                "ransac_iterations",
+                "needs at least one iteration on 3 points",
+            );
+        }
+        if !(0.0..90.0).contains(&self.max_plane_tilt_deg) {
+            return bad("max_plane_tilt_deg", "must be in 0..90");
+        }
+        if !(self.min_height.is_finite() && self.max_height > self.min_height) {
+            return bad("min_height", "must be finite and below max_height");
+        }
+        if !pos(self.cluster_tolerance) {
+            return bad("cluster_tolerance", "must be positive");
+        }
+        if self.grid_radius == 0 || self.grid_radius > 10 {
+            return bad("grid_radius", "must be 1..10 pixels");
+        }
+        if self.min_cluster_size == 0 || self.max_cluster_size < self.min_cluster_size {
+            return bad(
+                "min_cluster_size",
+                "must be at least 1 and at most max_cluster_size",
+            );
+        }
+        if !(self.outline_margin.is_finite() && self.occlusion_jump.is_finite()) {
+            return bad("outline_margin", "must be finite");
+        }
+        Ok(())
+    }
+}
+
+/// A cloud to perceive: organised (`height > 1`, row-major pixels) or not (`height == 1`).
+/// Points are in the camera frame (NaN where there is no return).
+#[derive(Debug, Clone, Copy)]
+pub struct CloudView<'a> {
+    pub points: &'a [[f32; 3]],
+    /// Per-point confidence (0..1), when the cloud has it.
+    pub confidence: Option<&'a [f32]>,
+    pub width: usize,
+    pub height: usize,
+}
+
+impl<'a> CloudView<'a> {
+    pub fn of_frame(frame: &'a RangeFrame) -> Self {
+        Self {
+            points: &frame.points,
+            confidence: Some(&frame.confidence),
+            width: frame.width,
+            height: frame.height,
+        }
+    }
+
+    pub fn organised(&self) -> bool {
+        self.height > 1 && self.width > 1
+    }
+}
+
+/// What perception found.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Perception {
+    pub plane: PlaneFit,
+    /// One Gaussian per object, in the robot base frame, in image order.
+    pub objects: Vec<ObjectGaussian>,
+    /// Per input point: the index of its object, or [`LABEL_TABLE`], [`LABEL_NONE`],
+    /// [`LABEL_INVALID`].
+    pub labels: Vec<u32>,
+    /// Points kept after the validity and jump-edge tests.
+    pub valid_points: usize,
+}
+
+/// Perceive one camera frame. `camera_pose` is the camera's optical frame in the robot base.
+pub fn perceive(
+    frame: &RangeFrame,
+    camera_pose: &Isometry3<f64>,
+    config: &PerceptionConfig,
+) -> Result<Perception, PerceptionError> {
+    perceive_cloud(CloudView::of_frame(frame), camera_pose, config)
+}
+
+/// Perceive a cloud (organised or not).
+pub fn perceive_cloud(
+    cloud: CloudView<'_>,
+    camera_pose: &Isometry3<f64>,
+    config: &PerceptionConfig,
+) -> Result<Perception, PerceptionError> {
+    config.check()?;
+    let n = cloud.points.len();
+    if cloud.width * cloud.height != n {
+        return Err(PerceptionError::SizeMismatch {
+            width: cloud.width,
+            height: cloud.height,
+            len: n,
+        });
+    }
+    let pose_ok = camera_pose.translation.vector.iter().all(|v| v.is_finite())
+        && camera_pose.rotation.coords.iter().all(|v| v.is_finite());
+    if !pose_ok {
+        return Err(PerceptionError::BadPose);
+    }
+    let organised = cloud.organised();
+    let valid = if organised {
+        let mut keep = valid_mask(
+            cloud.points,
+            cloud.width,
+            cloud.height,
+            config.jump_edge_min_angle_deg.to_radians(),
+        );
+        if let Some(c) = cloud.confidence {
+            drop_low_confidence(
+                &mut keep,
+                c,
+                cloud.width,
+                cloud.height,
+                config.min_relative_confidence,
+            );
+        }
+        keep
+    } else {
+        cloud.points.iter().map(finite).collect()
+    };
+
+    // Into the robot frame.
+    let pose = camera_pose.cast::<f32>();
+    let mut base = vec![[f32::NAN; 3]; n];
+    let mut indices = Vec::with_capacity(n);
+    for i in 0..n {
+        if valid[i] {
+            let p = cloud.points[i];
+            let q = pose * Point3::new(p[0], p[1], p[2]);
+            base[i] = [q.x, q.y, q.z];
+            indices.push(i as u32);
+        }
+    }
+
+    let settings = RansacSettings {
+        threshold: config.plane_threshold,
+        iterations: config.ransac_iterations,
+        score_sample: config.ransac_score_sample,
+        max_tilt: config.max_plane_tilt_deg.to_radians(),
+        min_inliers: config.min_plane_inliers,
+        seed: config.seed,
+    };
+    let fit = plane::fit(&base, &indices, &settings).map_err(|best| PerceptionError::NoPlane {
+        valid: indices.len(),
+        best_inliers: best,
+        needed: config.min_plane_inliers,
+    })?;
+    let pl = fit.plane;
+    let (nx, ny, nz, d) = (
+        pl.normal.x as f32,
+        pl.normal.y as f32,
+        pl.normal.z as f32,
+        pl.offset as f32,
+    );
+    let thr = config.plane_threshold as f32;
+    let mut labels = vec![LABEL_INVALID; n];
+    let mut height = vec![f32::NAN; n];
+    for &i in &indices {
+        let p = base[i as usize];
+        let h = nx * p[0] + ny * p[1] + nz * p[2] + d;
+        height[i as usize] = h;
+        labels[i as usize] = if h.abs() < thr {
+            LABEL_TABLE
+        } else {
+            LABEL_NONE
+        };
+    }
+
+    // The table's outline.
+    let outline = config.table_outline.then(|| {
+        let v3 = |p: [f32; 3]| Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64);
+        if organised {
+            let mut ends = Vec::with_capacity(2 * cloud.height);
+            for v in 0..cloud.height {
+                let row = v * cloud.width..(v + 1) * cloud.width;
+                let first = row.clone().find(|&i| labels[i] == LABEL_TABLE);
+                let last = row.rev().find(|&i| labels[i] == LABEL_TABLE);
+                ends.extend(first.map(|i| v3(base[i])));
+                ends.extend(last.map(|i| v3(base[i])));
+            }
+            Outline::from_points(&pl, ends.into_iter())
+        } else {
+            Outline::from_points(
+                &pl,
+                indices
+                    .iter()
+                    .filter(|&&i| labels[i as usize] == LABEL_TABLE)
+                    .map(|&i| v3(base[i as usize])),
+            )
+        }
+    });
+
+    let (hmin, hmax) = (config.min_height as f32, config.max_height as f32);
+    let mut candidate = vec![false; n];
+    for &i in &indices {
+        let h = height[i as usize];
+        candidate[i as usize] = h > hmin && h < hmax;
+    }
+
+    let mut clusters = if organised {
+        grid_clusters(
+            &base,
+            &candidate,
+            cloud.width,
+            cloud.height,
+            &GridLinks {
+                radius: config.grid_radius,
+                tolerance: config.cluster_tolerance,
+                viewpoint: {
+                    let t = camera_pose.translation.vector;
+                    [t.x as f32, t.y as f32, t.z as f32]
+                },
+                min_angle: config.link_min_angle_deg.to_radians(),
+            },
+            config.min_cluster_size,
+            config.max_cluster_size,
+        )
+    } else {
+        voxel_clusters(
+            &base,
+            &candidate,
+            config.cluster_tolerance,
+            config.min_cluster_size,
+            config.max_cluster_size,
+        )
+    };
+    // A cluster stands on the table when a good part of it is over the outline. The test is per
+    // cluster, not per point: the table behind an object at the far edge or at the image border
+    // is hidden by the object itself, so the visible outline cuts through such objects.
+    if let Some(o) = &outline {
+        let (w, h) = (cloud.width, cloud.height);
+        clusters.retain(|members| {
+            let over = |margin: f64| {
+                members
+                    .iter()
+                    .filter(|&&i| {
+                        let p = base[i as usize];
+                        o.contains(&Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64), margin)
+                    })
+                    .count()
+            };
+            if over(config.outline_margin) as f64
+                >= config.outline_min_fraction * members.len() as f64
+            {
+                return true;
+            }
+            // Cut by the image border, the table in front of the object may be out of view:
+            // then it is enough to reach the outline's neighbourhood.
+            let on_border = organised
+                && members.iter().any(|&i| {
+                    let (u, v) = (i as usize % w, i as usize / w);
+                    u == 0 || v == 0 || u + 1 == w || v + 1 == h
+                });
+            on_border && over(config.outline_border_margin) > 0
+        });
+    }
+    for (k, members) in clusters.iter().enumerate() {
+        for &i in members {
+            labels[i as usize] = k as u32;
+        }
+    }
+    debug_assert!(clusters.len() < UNLABELLED as usize - 3);
+
+    let range: Vec<f32> = if organised {
+        cloud
+            .points
+            .iter()
+            .zip(&valid)
+            .map(|(p, ok)| {
+                if *ok {
+                    (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt()
+                } else {
+                    f32::NAN
+                }
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let mut objects = Vec::with_capacity(clusters.len());
+    for (k, members) in clusters.iter().enumerate() {
+        let Some(mut g) = ObjectGaussian::of_points(&base, members, FrameId::RobotBase) else {
+            continue;
+        };
+        if organised {
+            (g.touches_border, g.occluded) = edge_flags(
+                members,
+                k as u32,
+                &labels,
+                &range,
+                cloud.width,
+                cloud.height,
+                config.occlusion_window,
+                config.occlusion_jump,
+            );
+        }
+        objects.push(g);
+    }
+    Ok(Perception {
+        plane: fit,
+        objects,
+        labels,
+        valid_points: indices.len(),
+    })
+}
