@@ -1,8 +1,9 @@
 //! How objects answer the robot: the grasp outcome, pushes, topples and falls.
 //!
 //! - **Held**: the thumb's contacts and the other fingers' contacts oppose each other inside the
-//!   friction cone (their normals within `2 atan(mu)` of anti-parallel), and friction can carry
-//!   the weight: `2 mu N >= m g`, where the squeeze `N` is the smaller of the two sides' normal
+//!   friction cone (the grasp axis, from the thumb's contact centroid to the other fingers',
+//!   within `atan(mu)` of every contact normal: for two point contacts, the line between them
+//!   inside both cones), and friction can carry the weight: `2 mu N >= m g`, where the squeeze `N` is the smaller of the two sides' normal
 //!   forces (the excess on one side would only push the object); and the weight's moment about
 //!   the grasp axis (through the two sides' contact centroids) is within what the finger pads'
 //!   torsional friction carries (`2 mu N r`, pads of radius `r` = 1 cm), so an object pinched far
@@ -177,26 +178,52 @@ fn squeeze(contacts: &[FingerForce], friction: f64) -> f64 {
     sides[0].0.min(sides[1].0)
 }
 
-/// Per side (thumb, other fingers): the normal force of the contacts opposed by the other side
-/// inside the friction cone, and their force-weighted centroid.
+/// Per side (thumb, other fingers): the normal force of the contacts that squeeze the object
+/// against the other side inside their friction cones, and their force-weighted centroid.
+///
+/// The squeeze runs along the grasp axis, from one side's contact centroid to the other's (for
+/// the three-finger pinch, from the thumb to the resultant of fore and middle finger). A contact
+/// takes part when that axis lies within `atan(mu)` of its normal (which points into the object):
+/// for one contact a side, the line between the two contact points must lie inside both cones.
+/// Opposed normals alone are not enough: two anti-parallel pads offset sideways push past each
+/// other and turn the object out. The axis is found again from the contacts that take part
+/// until no more drop out.
 fn opposed_sides(contacts: &[FingerForce], friction: f64) -> [(f64, Vector3<f64>); 2] {
-    let cone = 2.0 * friction.atan();
-    let opposed = |a: &FingerForce| {
-        contacts
-            .iter()
-            .any(|b| b.thumb != a.thumb && a.normal.angle(&-b.normal) <= cone)
-    };
-    [true, false].map(|thumb| {
+    let half = friction.atan();
+    let mut taking_part: Vec<bool> = contacts.iter().map(|c| c.force > 0.05).collect();
+    let side = |thumb: bool, taking_part: &[bool]| {
         let (mut n, mut p) = (0.0, Vector3::zeros());
-        for c in contacts
+        for (c, _) in contacts
             .iter()
-            .filter(|c| c.thumb == thumb && c.force > 0.05 && opposed(c))
+            .zip(taking_part)
+            .filter(|(c, t)| **t && c.thumb == thumb)
         {
             n += c.force;
             p += c.point * c.force;
         }
         (n, if n > 0.0 { p / n } else { p })
-    })
+    };
+    // Each round only drops contacts, so this ends within `contacts.len()` rounds.
+    loop {
+        let (thumb, fingers) = (side(true, &taking_part), side(false, &taking_part));
+        let axis = fingers.1 - thumb.1;
+        if thumb.0 <= 0.0 || fingers.0 <= 0.0 || axis.norm() < 1e-9 {
+            return [(0.0, thumb.1), (0.0, fingers.1)];
+        }
+        let next: Vec<bool> = contacts
+            .iter()
+            .zip(&taking_part)
+            .map(|(c, t)| {
+                let toward = if c.thumb { axis } else { -axis };
+                *t && c.normal.angle(&toward) <= half
+            })
+            .collect();
+        if next == taking_part {
+            break;
+        }
+        taking_part = next;
+    }
+    [side(true, &taking_part), side(false, &taking_part)]
 }
 
 /// Tip `body` over the footprint edge along `dir` and lay it on the support.
@@ -273,5 +300,44 @@ mod tests {
             f(false, [-1.0, 0.0, 0.0], 10.0),
         ];
         assert!(!holds(&c, 1.0, 0.01, &Vector3::zeros()));
+    }
+
+    #[test]
+    fn anti_parallel_normals_offset_sideways_do_not_hold() {
+        let at = |thumb: bool, p: [f64; 3], n: [f64; 3]| FingerForce {
+            thumb,
+            point: Vector3::from(p),
+            normal: Vector3::from(n),
+            force: 10.0,
+        };
+        // Pads 6 cm apart across the object, facing each other exactly, but 4 cm apart sideways:
+        // the line between them is atan(4/6) = 34 deg off the normals, outside the cone of
+        // mu = 0.5 (26.6 deg): they shear past each other.
+        let offset = [
+            at(true, [-0.03, -0.02, 0.0], [1.0, 0.0, 0.0]),
+            at(false, [0.03, 0.02, 0.0], [-1.0, 0.0, 0.0]),
+        ];
+        assert!(!holds(&offset, 0.5, 0.01, &Vector3::zeros()));
+        // Offset vertically, the same.
+        let vertical = [
+            at(true, [-0.03, 0.0, -0.02], [1.0, 0.0, 0.0]),
+            at(false, [0.03, 0.0, 0.02], [-1.0, 0.0, 0.0]),
+        ];
+        assert!(!holds(&vertical, 0.5, 0.01, &Vector3::zeros()));
+        // A 1 cm offset (9.5 deg) is inside the cone and holds; with mu = 0.1 (5.7 deg) it does not.
+        let small = [
+            at(true, [-0.03, -0.005, 0.0], [1.0, 0.0, 0.0]),
+            at(false, [0.03, 0.005, 0.0], [-1.0, 0.0, 0.0]),
+        ];
+        assert!(holds(&small, 0.5, 0.01, &Vector3::zeros()));
+        assert!(!holds(&small, 0.1, 0.01, &Vector3::zeros()));
+        // The three-finger pinch: the thumb between fore and middle, each 1.75 cm aside. Their
+        // resultant faces the thumb, so even a slippery object is squeezed.
+        let pinch = [
+            at(true, [-0.015, 0.0, 0.0], [1.0, 0.0, 0.0]),
+            at(false, [0.015, 0.0175, 0.0], [-1.0, 0.0, 0.0]),
+            at(false, [0.015, -0.0175, 0.0], [-1.0, 0.0, 0.0]),
+        ];
+        assert!(holds(&pinch, 0.12, 0.01, &Vector3::zeros()));
     }
 }
