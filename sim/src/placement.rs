@@ -1,8 +1,13 @@
 //! The seeded scene generator: N library objects on the table, without overlap, either spread
 //! over a region or in clutter (each new object a few centimetres from one already placed).
-//! Footprints are circles about each object's frame, so "no overlap" is conservative.
+//!
+//! Gaps are measured between the real shapes at their resting poses (parry's exact distance
+//! between every pair of parts), not between circles around them: a circle about a 17 cm bottle
+//! would keep its neighbours 5 cm further off its flat faces than "a few centimetres", and a
+//! cluttered scene must put faces a few centimetres apart, as the hand meets them.
 
-use nalgebra::{Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+use parry3d::query::ClosestPoints;
 
 use crate::error::SimError;
 use crate::library;
@@ -19,8 +24,8 @@ pub struct PlacementRequest<'a> {
     pub clutter: bool,
     /// `[x_min, y_min, x_max, y_max]` for the objects' centres.
     pub region: [f64; 4],
-    /// Objects already on the table: centre and footprint radius.
-    pub avoid: Vec<(Vector3<f64>, f64)>,
+    /// Objects already on the table, to keep clear of.
+    pub avoid: Vec<BodySpec>,
     /// Names already used in the scene; a placed object repeating one gets a numbered name.
     pub taken_names: Vec<String>,
 }
@@ -38,8 +43,44 @@ pub fn default_region(table: &Table) -> [f64; 4] {
 }
 
 /// Gaps between neighbours: spread-out objects keep at least 4 cm, clutter 1 to 4 cm.
-const SPREAD_GAP: f64 = 0.04;
-const CLUTTER_GAP: (f64, f64) = (0.01, 0.04);
+pub const SPREAD_GAP: f64 = 0.04;
+pub const CLUTTER_GAP: (f64, f64) = (0.01, 0.04);
+
+/// The smallest distance (m) between the shapes of two bodies at their poses; 0 when they touch
+/// or overlap.
+pub fn gap(a: &BodySpec, b: &BodySpec) -> f64 {
+    let mut best = f64::INFINITY;
+    for pa in &a.parts {
+        let ia = (a.pose * pa.local).cast::<f32>();
+        for pb in &b.parts {
+            let ib = (b.pose * pb.local).cast::<f32>();
+            // Every shape the library builds (boxes, cylinders, spheres, their compounds' parts)
+            // is convex, which parry's closest points support; anything else counts as touching.
+            // Not `query::distance`: for two cuboids parry 0.25's SAT shortcut overestimates the
+            // gap, depending on the argument order (dimforge/parry#431).
+            let d = match parry3d::query::closest_points(
+                &ia,
+                pa.shape.as_ref(),
+                &ib,
+                pb.shape.as_ref(),
+                f32::MAX,
+            ) {
+                Ok(ClosestPoints::WithinMargin(p, q)) => f64::from((p - q).norm()),
+                _ => 0.0,
+            };
+            best = best.min(d);
+        }
+    }
+    best
+}
+
+/// The body moved to `(x, y)` on the table along its frame, at rest.
+fn at(body: &BodySpec, x: f64, y: f64, table: &Table) -> BodySpec {
+    BodySpec {
+        pose: resting_pose(&body.parts, x, y, body.pose.rotation, table.height),
+        ..body.clone()
+    }
+}
 
 /// Place the objects; fails when they do not fit after a bounded number of tries.
 pub fn place(req: &PlacementRequest<'_>, table: &Table) -> Result<Vec<BodySpec>, SimError> {
@@ -50,7 +91,7 @@ pub fn place(req: &PlacementRequest<'_>, table: &Table) -> Result<Vec<BodySpec>,
         let j = (rng.next_u64() % (i as u64 + 1)) as usize;
         order.swap(i, j);
     }
-    let mut placed: Vec<(Vector3<f64>, f64)> = req.avoid.clone();
+    let mut placed: Vec<BodySpec> = req.avoid.clone();
     let mut out: Vec<BodySpec> = Vec::new();
     let [x0, y0, x1, y1] = req.region;
     for k in 0..req.count {
@@ -64,31 +105,42 @@ pub fn place(req: &PlacementRequest<'_>, table: &Table) -> Result<Vec<BodySpec>,
         for _ in 0..2000 {
             let yaw = rng.range(-std::f64::consts::PI, std::f64::consts::PI);
             let rotation = UnitQuaternion::from_euler_angles(0.0, 0.0, yaw);
-            let mut probe = BodySpec {
+            let upright = BodySpec {
                 name: String::new(),
                 parts: parts.clone(),
                 mass: lib.mass,
                 friction: lib.friction,
                 reflectivity: lib.reflectivity,
                 colour: lib.colour,
-                pose: nalgebra::Isometry3::from_parts(Translation3::identity(), rotation),
+                pose: Isometry3::from_parts(Translation3::identity(), rotation),
             };
-            let r = footprint(&probe);
-            let (x, y, min_gap) = if req.clutter && !placed.is_empty() {
-                let (c, rc) = placed[(rng.next_u64() % placed.len() as u64) as usize];
-                let gap = rng.range(CLUTTER_GAP.0, CLUTTER_GAP.1);
+            let (mut probe, min_gap) = if req.clutter && !placed.is_empty() {
+                let neighbour = &placed[(rng.next_u64() % placed.len() as u64) as usize];
+                let want = rng.range(CLUTTER_GAP.0, CLUTTER_GAP.1);
                 let a = rng.range(-std::f64::consts::PI, std::f64::consts::PI);
-                let d = rc + r + gap;
-                (c.x + d * a.cos(), c.y + d * a.sin(), CLUTTER_GAP.0 * 0.999)
+                let (c, (ca, sa)) = (neighbour.pose.translation.vector, (a.cos(), a.sin()));
+                let along = |d: f64| at(&upright, c.x + d * ca, c.y + d * sa, table);
+                // Out along the direction, the gap grows from 0 (overlapping) to at least `want`
+                // at the circumscribed distance: bisect for the distance that leaves `want`.
+                let (mut lo, mut hi) = (0.0, footprint(neighbour) + footprint(&upright) + want);
+                for _ in 0..24 {
+                    let mid = 0.5 * (lo + hi);
+                    if gap(&along(mid), neighbour) < want {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                (along(hi), CLUTTER_GAP.0 * 0.999)
             } else {
-                (rng.range(x0, x1), rng.range(y0, y1), SPREAD_GAP)
+                (
+                    at(&upright, rng.range(x0, x1), rng.range(y0, y1), table),
+                    SPREAD_GAP,
+                )
             };
+            let (x, y) = (probe.pose.translation.x, probe.pose.translation.y);
             let inside = x >= x0 && x <= x1 && y >= y0 && y <= y1 && table.covers(x, y);
-            let clear = placed
-                .iter()
-                .all(|(c, rc)| ((c.x - x).powi(2) + (c.y - y).powi(2)).sqrt() >= rc + r + min_gap);
-            if inside && clear {
-                probe.pose = resting_pose(&parts, x, y, rotation, table.height);
+            if inside && placed.iter().all(|b| gap(&probe, b) >= min_gap) {
                 let taken = |n: &str| {
                     out.iter().any(|b| b.name == n) || req.taken_names.iter().any(|t| t == n)
                 };
@@ -100,7 +152,7 @@ pub fn place(req: &PlacementRequest<'_>, table: &Table) -> Result<Vec<BodySpec>,
                 } else {
                     name.to_string()
                 };
-                placed.push((probe.pose.translation.vector, r));
+                placed.push(probe.clone());
                 out.push(probe);
                 done = true;
                 break;
@@ -136,10 +188,7 @@ mod tests {
         let mut g = f64::INFINITY;
         for (i, a) in bodies.iter().enumerate() {
             for b in &bodies[i + 1..] {
-                let d = (a.pose.translation.vector - b.pose.translation.vector)
-                    .xy()
-                    .norm();
-                g = g.min(d - footprint(a) - footprint(b));
+                g = g.min(gap(a, b));
             }
         }
         g
@@ -168,17 +217,85 @@ mod tests {
         assert!((0.0..0.05).contains(&g), "closest pair {g} m apart");
         // Every object has a neighbour within the clutter gap.
         for (i, a) in bodies.iter().enumerate() {
-            let near = bodies.iter().enumerate().any(|(j, b)| {
-                j != i
-                    && (a.pose.translation.vector - b.pose.translation.vector)
-                        .xy()
-                        .norm()
-                        - footprint(a)
-                        - footprint(b)
-                        <= CLUTTER_GAP.1 + 1e-9
-            });
+            let near = bodies
+                .iter()
+                .enumerate()
+                .any(|(j, b)| j != i && gap(a, b) <= CLUTTER_GAP.1 + 1e-4);
             assert!(near, "{} is alone", a.name);
         }
+    }
+
+    #[test]
+    fn the_gap_is_the_distance_between_the_faces() {
+        let block = |x: f64, y: f64, yaw_deg: f64, size: [f64; 3]| {
+            let parts = crate::shape::ShapeSpec::Box { size }.parts();
+            let rotation = UnitQuaternion::from_euler_angles(0.0, 0.0, yaw_deg.to_radians());
+            BodySpec {
+                name: String::new(),
+                pose: resting_pose(&parts, x, y, rotation, 0.75),
+                parts,
+                mass: 1.0,
+                friction: 0.5,
+                reflectivity: 0.5,
+                colour: [0; 3],
+            }
+        };
+        // A long box beside a tall one, 1.5 cm face to face; their circles would overlap.
+        let (long, tall) = (
+            block(0.6, 0.0, 0.0, [0.22, 0.07, 0.04]),
+            block(0.6, 0.1, 0.0, [0.10, 0.10, 0.27]),
+        );
+        for (a, b) in [(&long, &tall), (&tall, &long)] {
+            assert!((gap(a, b) - 0.015).abs() < 1e-5, "gap {}", gap(a, b));
+        }
+        // Turned 90 degrees, the long box's end faces the tall one: 0.1 - 0.11 - 0.05 < 0.
+        let turned = block(0.6, 0.0, 90.0, [0.22, 0.07, 0.04]);
+        assert_eq!(gap(&turned, &tall), 0.0);
+        // Corner to corner, diagonally: sqrt(2) * 0.02.
+        let (a, b) = (
+            block(0.5, 0.0, 0.0, [0.1, 0.1, 0.1]),
+            block(0.62, 0.12, 0.0, [0.1, 0.1, 0.1]),
+        );
+        assert!((gap(&a, &b) - 0.02 * 2f64.sqrt()).abs() < 1e-5);
+    }
+
+    #[test]
+    fn clutter_gaps_are_measured_face_to_face_over_many_seeds() {
+        let (mut below_circles, mut pairs) = (0, 0);
+        for seed in 0..40 {
+            let bodies = place(&request(seed, true, 6), &Table::default()).unwrap();
+            for (i, a) in bodies.iter().enumerate() {
+                // Its closest neighbour, between the real shapes: 1 to 4 cm, never touching.
+                let (closest, circles) = bodies
+                    .iter()
+                    .enumerate()
+                    .filter(|(j, _)| *j != i)
+                    .map(|(_, b)| {
+                        let centres = (a.pose.translation.vector - b.pose.translation.vector)
+                            .xy()
+                            .norm();
+                        (gap(a, b), centres - footprint(a) - footprint(b))
+                    })
+                    .fold(
+                        (f64::INFINITY, 0.0),
+                        |best, g| if g.0 < best.0 { g } else { best },
+                    );
+                assert!(
+                    (CLUTTER_GAP.0 - 1e-3..=CLUTTER_GAP.1 + 1e-3).contains(&closest),
+                    "seed {seed}: {} is {closest} m from its nearest neighbour",
+                    a.name
+                );
+                pairs += 1;
+                // The circles about the frames overlap where the faces are a few cm apart.
+                if circles < 0.0 {
+                    below_circles += 1;
+                }
+            }
+        }
+        assert!(
+            below_circles * 4 > pairs,
+            "only {below_circles} of {pairs} neighbours closer than their circles allow"
+        );
     }
 
     #[test]

@@ -337,10 +337,7 @@ impl Scene {
                 seed: g.seed,
                 clutter: g.clutter,
                 region,
-                avoid: bodies
-                    .iter()
-                    .map(|b| (b.pose.translation.vector, footprint(b)))
-                    .collect(),
+                avoid: bodies.clone(),
                 taken_names: bodies.iter().map(|b| b.name.clone()).collect(),
             };
             bodies.extend(placement::place(&request, &raw.table)?);
@@ -363,7 +360,8 @@ impl Scene {
     }
 }
 
-/// Radius of a body's footprint about its frame's vertical axis.
+/// Radius of a circle about the body's frame's vertical axis that covers its footprint (a bound
+/// for searches; gaps between bodies are measured on the shapes, [`placement::gap`]).
 pub fn footprint(b: &BodySpec) -> f64 {
     let (lo, hi) = parts_aabb(
         &b.parts,

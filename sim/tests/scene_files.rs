@@ -47,20 +47,11 @@ generate: { count: 6, seed: 3, clutter: true }
     // Drawing from all 15 objects again: a second iced tea would get its own name.
     let names: std::collections::HashSet<_> = scene.bodies.iter().map(|b| &b.name).collect();
     assert_eq!(names.len(), 7);
-    let fp: Vec<_> = scene
-        .bodies
-        .iter()
-        .map(|b| (b.pose.translation.vector, rosie_sim::scene::footprint(b)))
-        .collect();
-    for i in 0..fp.len() {
-        for j in i + 1..fp.len() {
-            let d = (fp[i].0 - fp[j].0).xy().norm();
-            assert!(
-                d >= fp[i].1 + fp[j].1,
-                "{} overlaps {}",
-                scene.bodies[i].name,
-                scene.bodies[j].name
-            );
+    // Measured between the real shapes: the clutter gap (1 cm at least) everywhere.
+    for (i, a) in scene.bodies.iter().enumerate() {
+        for b in &scene.bodies[i + 1..] {
+            let g = rosie_sim::placement::gap(a, b);
+            assert!(g >= 0.0099, "{} is {g} m from {}", a.name, b.name);
         }
     }
 }
