@@ -12,6 +12,12 @@ use std::time::Duration;
 
 use rosie_drivers::Clock;
 
+/// `t` in nanoseconds, saturating at `u64::MAX` (584 years): a deadline further off than that is
+/// "never", not a wrapped-around time in the past.
+fn nanos(t: Duration) -> u64 {
+    u64::try_from(t.as_nanos()).unwrap_or(u64::MAX)
+}
+
 #[derive(Debug, Default)]
 struct Inner {
     /// Virtual time in nanoseconds.
@@ -35,8 +41,7 @@ impl VirtualClock {
 
     /// Move time forward to `t` (never backward) and wake every sleeper whose deadline passed.
     pub fn advance_to(&self, t: Duration) {
-        let t = t.as_nanos() as u64;
-        self.inner.now.fetch_max(t, Ordering::SeqCst);
+        self.inner.now.fetch_max(nanos(t), Ordering::SeqCst);
         let now = self.inner.now.load(Ordering::SeqCst);
         let due: Vec<Waker> = {
             let mut sleepers = self
@@ -44,7 +49,10 @@ impl VirtualClock {
                 .sleepers
                 .lock()
                 .unwrap_or_else(|e| e.into_inner());
-            let later = sleepers.split_off(&(now + 1, 0));
+            let later = match now.checked_add(1) {
+                Some(next) => sleepers.split_off(&(next, 0)),
+                None => BTreeMap::new(),
+            };
             std::mem::replace(&mut *sleepers, later)
                 .into_values()
                 .collect()
@@ -56,7 +64,7 @@ impl VirtualClock {
 
     /// Move time forward by `dt`.
     pub fn advance(&self, dt: Duration) {
-        self.advance_to(self.now() + dt);
+        self.advance_to(self.now().saturating_add(dt));
     }
 
     /// Number of futures waiting on this clock.
@@ -73,7 +81,7 @@ impl Clock for VirtualClock {
     fn sleep_until(&self, deadline: Duration) -> Pin<Box<dyn Future<Output = ()> + Send>> {
         Box::pin(Sleep {
             inner: self.inner.clone(),
-            deadline: deadline.as_nanos() as u64,
+            deadline: nanos(deadline),
             key: None,
         })
     }
@@ -149,6 +157,26 @@ mod tests {
         );
         clock.advance(Duration::from_millis(2));
         assert_eq!(task.await.unwrap(), Duration::from_millis(10));
+        assert_eq!(clock.sleeper_count(), 0);
+    }
+
+    #[tokio::test]
+    async fn a_deadline_beyond_u64_nanoseconds_saturates_instead_of_wrapping() {
+        let clock = VirtualClock::new();
+        let c = clock.clone();
+        // One second past the last u64 nanosecond: truncated to 64 bits it would be 1 s after
+        // the start, and the sleeper would wake within the hour.
+        let far = Duration::from_nanos(u64::MAX) + Duration::from_secs(1);
+        let task = tokio::spawn(async move { c.sleep_until(far).await });
+        tokio::task::yield_now().await;
+        clock.advance(Duration::from_secs(3600));
+        tokio::task::yield_now().await;
+        assert!(!task.is_finished(), "woke 584 years early");
+        // Time itself saturates: moving to the end of time neither panics nor wraps.
+        clock.advance_to(Duration::MAX);
+        clock.advance(Duration::from_secs(1));
+        assert_eq!(clock.now(), Duration::from_nanos(u64::MAX));
+        task.await.unwrap();
         assert_eq!(clock.sleeper_count(), 0);
     }
 

@@ -166,7 +166,7 @@ impl rosie_drivers::Hand for SimHand {
     fn move_to(&self, command: HandCommand, timeout: Duration) -> DriverFuture<'_, HandState> {
         Box::pin(async move {
             self.command(&command)?;
-            let deadline = self.clock.now() + timeout;
+            let deadline = self.clock.now().saturating_add(timeout);
             // Wait at least one step so the fingers have moved under the new target.
             self.clock.sleep_until(self.clock.now() + STEP).await;
             loop {

@@ -27,6 +27,13 @@ pub enum SimError {
     /// The placement generator could not fit the objects on the table.
     #[error("cannot place {count} objects without overlap on the table region (placed {placed})")]
     Placement { count: usize, placed: usize },
+    /// A number given to a tool (a command-line option) outside what makes sense.
+    #[error("{what} must be {expected}, got {value}")]
+    OutOfRange {
+        what: &'static str,
+        value: f64,
+        expected: String,
+    },
     #[error("{path}: {source}")]
     Io {
         path: PathBuf,

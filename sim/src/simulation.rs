@@ -68,7 +68,7 @@ impl Simulation {
 
     /// Advance by `duration` (rounded up to whole steps) without yielding.
     pub fn run_for(&self, duration: Duration) {
-        let end = self.clock.now() + duration;
+        let end = self.clock.now().saturating_add(duration);
         while self.clock.now() < end {
             self.step();
         }
@@ -77,7 +77,7 @@ impl Simulation {
     /// Run `future` (a skill awaiting the devices) while stepping the world, for at most `limit`
     /// of virtual time. `None` when the limit passed first.
     pub async fn drive<F: Future>(&self, future: F, limit: Duration) -> Option<F::Output> {
-        let end = self.clock.now() + limit;
+        let end = self.clock.now().saturating_add(limit);
         let mut future = std::pin::pin!(future);
         loop {
             tokio::select! {

@@ -39,6 +39,13 @@ pub fn save_frame(
     format: CloudFormat,
     scale: usize,
 ) -> Result<FrameFiles, SimError> {
+    if !(1..=8).contains(&scale) {
+        return Err(SimError::OutOfRange {
+            what: "the PNG scale",
+            value: scale as f64,
+            expected: "1 to 8".into(),
+        });
+    }
     std::fs::create_dir_all(dir).map_err(|e| SimError::io(dir, e))?;
     let frame = capture(scene, seed);
     let ext = match format {
@@ -52,7 +59,7 @@ pub fn save_frame(
         valid_pixels: frame.valid_count(),
     };
     export::write_cloud(&frame, &files.cloud, format)?;
-    export::write_frame_images(&frame, &files.depth, &files.amplitude, scale.clamp(1, 8))?;
+    export::write_frame_images(&frame, &files.depth, &files.amplitude, scale)?;
     Ok(files)
 }
 
@@ -91,8 +98,11 @@ pub struct PinchOutcome {
     pub cpu: f64,
 }
 
+/// Longest hold [`pinch`] accepts (s): ten minutes of virtual time, well under a minute of CPU.
+pub const MAX_HOLD: f64 = 600.0;
+
 /// Run the scripted top pinch on `object` in `scene` (approach, close at `force` N, lift, hold
-/// `hold` s) and save a picture of the end to `picture` if given.
+/// `hold` s, at most [`MAX_HOLD`]) and save a picture of the end to `picture` if given.
 pub fn pinch(
     scene: &Scene,
     seed: u64,
@@ -102,6 +112,21 @@ pub fn pinch(
     picture: Option<(&Path, &Viewpoint)>,
 ) -> Result<PinchOutcome, Box<dyn std::error::Error>> {
     use crate::script::{PinchParams, PinchPhase, PinchScript, plan_top_pinch};
+    if !(hold.is_finite() && (0.0..=MAX_HOLD).contains(&hold)) {
+        return Err(Box::new(SimError::OutOfRange {
+            what: "the hold time (s)",
+            value: hold,
+            expected: format!("in 0..={MAX_HOLD} s"),
+        }));
+    }
+    let max_force = rosie_drivers::HandLimits::default().max_force;
+    if !(force.is_finite() && force > 0.0 && force <= max_force) {
+        return Err(Box::new(SimError::OutOfRange {
+            what: "the fingertip force (N)",
+            value: force,
+            expected: format!("in (0, {max_force}] N"),
+        }));
+    }
     let sim = Simulation::new(scene, seed);
     let mut w = sim.world();
     let z0 = w
@@ -171,5 +196,35 @@ mod tests {
         save_picture(&scene, 1, &pic, true, &view).unwrap();
         assert!(std::fs::metadata(&pic).unwrap().len() > 100);
         std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn nonsense_numbers_are_refused_at_once_not_run() {
+        let scene = scene_from(None, Some("soup_box")).unwrap();
+        let start = std::time::Instant::now();
+        for (force, hold) in [
+            (10.0, 1e12),
+            (10.0, f64::NAN),
+            (10.0, -1.0),
+            (0.0, 1.0),
+            (1e3, 1.0),
+        ] {
+            let err = pinch(&scene, 1, "soup_box", force, hold, None).unwrap_err();
+            let e = err.downcast_ref::<SimError>().expect("a SimError");
+            assert!(matches!(e, SimError::OutOfRange { .. }), "{e}");
+        }
+        assert!(start.elapsed().as_secs_f64() < 1.0, "a refused pinch ran");
+        let msg = pinch(&scene, 1, "soup_box", 10.0, 1e12, None)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            msg.contains("hold") && msg.contains("1000000000000"),
+            "{msg}"
+        );
+        let dir = std::env::temp_dir().join(format!("rosie-sim-scale-{}", std::process::id()));
+        assert!(matches!(
+            save_frame(&scene, 1, &dir, "x", CloudFormat::Ply, 0),
+            Err(SimError::OutOfRange { .. })
+        ));
     }
 }

@@ -310,7 +310,7 @@ impl World {
         self.update_bodies(dt);
 
         self.steps += 1;
-        self.time = STEP * self.steps as u32;
+        self.time = self.time.saturating_add(STEP);
     }
 
     fn joint_torque(

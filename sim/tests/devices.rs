@@ -356,3 +356,20 @@ fn the_measured_torques_carry_gravity_and_the_external_estimate_does_not() {
         state.torque_external
     );
 }
+
+#[tokio::test(flavor = "current_thread")]
+async fn an_endless_timeout_or_limit_neither_panics_nor_hangs() {
+    let sim = sim();
+    let hand = sim.hand();
+    let open = HandCommand {
+        target: HandJoints::pinch_open(),
+        force_limit: 10.0,
+    };
+    // The fingers are already open: settled after a step, whatever the timeout.
+    let state = sim
+        .drive(hand.move_to(open, Duration::MAX), Duration::MAX)
+        .await
+        .expect("finished")
+        .expect("settled");
+    assert!(state.settled);
+}
