@@ -4,6 +4,7 @@
 //! runs on the real robot and in the simulator; the `rosie` binary wires the backend.
 
 mod clock;
+pub mod grasp;
 pub mod motion;
 pub mod perception;
 

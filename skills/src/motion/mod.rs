@@ -19,14 +19,22 @@
 //! base frame, placed by [`HandMount`](body::HandMount).
 
 pub mod body;
+pub mod channel;
+pub mod control_loop;
 pub mod dls;
 pub mod error;
 pub mod field;
 pub mod limits;
+pub mod progress;
 pub mod weights;
 
+pub use body::{ArmBody, HandMount};
+pub use control_loop::{
+    MotionConfig, MotionController, MotionDriver, MotionHandle, MotionTarget, motion_loop,
+};
 pub use dls::{DlsConfig, DlsSolution, JointRow, WeightedDls};
 pub use error::MotionError;
 pub use field::{Attractor, Influence, PlaneRepeller, SphereRepeller, VectorField};
 pub use limits::{JointMotionLimits, LimitFractions};
+pub use progress::{MotionProgress, MotionStatus, ProgressConfig};
 pub use weights::{JointLimitWeighting, PreferredPosture, TaskWeights};

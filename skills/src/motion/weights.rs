@@ -5,9 +5,13 @@
 //!
 //! - **task weights** say how much the hand's position matters against its orientation (an
 //!   approach far from the object cares about position; the last centimetres care about both);
-//! - **joint weights** grow as a joint nears its limit while moving toward it (Chan and Dubey's
-//!   weighted least norm), so the redundant arm finds the same hand motion with other joints and
-//!   the limit is approached gently rather than hit by the limiter;
+//! - **joint weights** grow as a joint nears its limit (a weighted least norm, after Chan and
+//!   Dubey), so the redundant arm finds the same hand motion with other joints and the limit is
+//!   approached gently rather than hit by the limiter. Unlike Chan and Dubey the weight depends on
+//!   the position only, not on the direction of motion: a direction-dependent weight switches
+//!   every cycle when the joint's velocity changes sign, and on a compliant arm that chatter in
+//!   the null space shows up as hand error. Leaving the limit is the posture pull's job, which
+//!   also pushes away from limits;
 //! - a **preferred posture** pulls the arm, inside the null space of the task, toward a
 //!   comfortable configuration (elbow away from its limits), so the one redundant degree of
 //!   freedom does not drift.
@@ -75,24 +79,19 @@ impl JointLimitWeighting {
         positive("joint-limit gain", self.gain)
     }
 
-    /// The joint weights at `q`, given the joint velocity of the last solution: a joint only
-    /// gets heavy while it moves toward its limit (moving away stays cheap, so it can leave).
-    pub fn weights(
-        &self,
-        q: &JointVector,
-        moving: &JointVector,
-        limits: &JointMotionLimits,
-    ) -> JointVector {
+    /// How deep joint `i` is in its limit zone: 0 outside, 1 at the limit; negative on the low
+    /// side.
+    pub fn depth(&self, q: &JointVector, limits: &JointMotionLimits, i: usize) -> f64 {
+        let high = limits.position_high[i] - q[i];
+        let low = q[i] - limits.position_low[i];
+        let x = |to_limit: f64| (1.0 - to_limit.max(0.0) / self.zone).clamp(0.0, 1.0);
+        if high < low { x(high) } else { -x(low) }
+    }
+
+    /// The joint weights at `q`: 1 outside the zone, rising smoothly to `1 + gain` at a limit.
+    pub fn weights(&self, q: &JointVector, limits: &JointMotionLimits) -> JointVector {
         JointVector::from_fn(|i, _| {
-            let (to_limit, toward) = if q[i] >= 0.0 {
-                (limits.position_high[i] - q[i], moving[i] >= 0.0)
-            } else {
-                (q[i] - limits.position_low[i], moving[i] <= 0.0)
-            };
-            if !toward || to_limit >= self.zone {
-                return 1.0;
-            }
-            let x = (1.0 - to_limit.max(0.0) / self.zone).clamp(0.0, 1.0);
+            let x = self.depth(q, limits, i);
             1.0 + self.gain * x * x
         })
     }
@@ -110,13 +109,15 @@ pub struct PreferredPosture {
 }
 
 impl Default for PreferredPosture {
-    /// Elbow bent to the middle of its range, upper-arm roll and wrist centred: far from the
-    /// stretched singularity and from every limit.
+    /// The ready posture facing the table (+x of the arm base): upper arm leaning forward, elbow
+    /// bent by 1.5 rad, wrist centred, far from the stretched singularity and from every limit.
+    /// The null space cannot change the elbow's branch (the sign of joint 4): an arm bent the
+    /// other way keeps its branch and is only pulled along its self-motion.
     fn default() -> Self {
         Self {
-            q: JointVector::from_column_slice(&[0.0, 0.5, 0.0, -1.4, 0.0, 0.7, 0.0]),
+            q: JointVector::from_column_slice(&[0.0, -0.4, 0.0, 1.5, 0.0, -1.0, 0.0]),
             gain: 0.8,
-            max_speed: 0.3,
+            max_speed: 0.2,
         }
     }
 }
@@ -133,10 +134,17 @@ impl PreferredPosture {
         positive("posture speed", self.max_speed)
     }
 
-    /// The joint velocity that pulls `q` toward the posture.
-    pub fn pull(&self, q: &JointVector) -> JointVector {
+    /// The joint velocity that pulls `q` toward the posture and, inside a joint's limit zone,
+    /// away from the limit.
+    pub fn pull(
+        &self,
+        q: &JointVector,
+        weighting: &JointLimitWeighting,
+        limits: &JointMotionLimits,
+    ) -> JointVector {
         JointVector::from_fn(|i, _| {
-            (self.gain * (self.q[i] - q[i])).clamp(-self.max_speed, self.max_speed)
+            let away = -weighting.depth(q, limits, i) * self.max_speed;
+            (self.gain * (self.q[i] - q[i]) + away).clamp(-self.max_speed, self.max_speed)
         })
     }
 }
@@ -148,23 +156,30 @@ mod tests {
     use rosie_drivers::ArmLimits;
 
     #[test]
-    fn weight_rises_only_toward_a_close_limit() {
+    fn weight_rises_near_a_limit_only() {
         let l = JointMotionLimits::new(&ArmLimits::lwr4(), &LimitFractions::default()).unwrap();
         let w = JointLimitWeighting::default();
         let mut q = JointVector::zeros();
         q[1] = l.position_high[1] - 0.05;
-        let toward = JointVector::repeat(0.1);
-        let away = JointVector::repeat(-0.1);
-        let wt = w.weights(&q, &toward, &l);
-        assert!(wt[1] > 30.0, "{}", wt[1]);
+        q[2] = l.position_low[2] + 0.05;
+        let wt = w.weights(&q, &l);
+        assert!(wt[1] > 30.0 && wt[2] > 30.0, "{wt}");
         assert_eq!(wt[0], 1.0);
-        assert_eq!(w.weights(&q, &away, &l)[1], 1.0);
     }
 
     #[test]
-    fn posture_pull_is_capped() {
+    fn posture_pull_is_capped_and_leaves_limits() {
+        let l = JointMotionLimits::new(&ArmLimits::lwr4(), &LimitFractions::default()).unwrap();
         let p = PreferredPosture::default();
-        let v = p.pull(&JointVector::repeat(3.0));
+        let v = p.pull(
+            &JointVector::repeat(3.0),
+            &JointLimitWeighting::default(),
+            &l,
+        );
         assert!(v.amax() <= p.max_speed + 1e-12);
+        let mut q = p.q;
+        q[0] = l.position_low[0] + 0.01;
+        let v = p.pull(&q, &JointLimitWeighting::default(), &l);
+        assert!(v[0] > 0.0);
     }
 }

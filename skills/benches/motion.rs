@@ -1,0 +1,86 @@
+//! One cycle of the arm's motion controller: the vector field with 20 spherical repellers and
+//! the table plane, evaluated on the arm's body spheres, and the weighted DLS IK (the 240 Hz
+//! step); and the full 2 ms cycle (IK when due, limits, integration). Target: under 20 us.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use rosie_drivers::{ArmState, JointVector, RobotModel};
+use rosie_skills::motion::{
+    Attractor, MotionConfig, MotionController, MotionTarget, PlaneRepeller, SphereRepeller,
+    TaskWeights, VectorField,
+};
+
+fn target() -> MotionTarget {
+    let goal = Isometry3::from_parts(
+        Translation3::new(0.55, -0.1, 0.95),
+        UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.3),
+    );
+    // 20 obstacles scattered over the table, several close to the arm so rows are active.
+    let spheres = (0..20)
+        .map(|i| {
+            let a = i as f64 * 0.7;
+            SphereRepeller::new(
+                Vector3::new(
+                    0.45 + 0.2 * a.cos(),
+                    -0.25 + 0.3 * a.sin(),
+                    0.82 + 0.01 * i as f64,
+                ),
+                0.04,
+            )
+        })
+        .collect();
+    MotionTarget {
+        id: 1,
+        field: VectorField {
+            attractor: Some(Attractor::new(goal)),
+            planes: vec![PlaneRepeller::table(0.75)],
+            spheres,
+        },
+        task: TaskWeights::default(),
+    }
+}
+
+fn bench(c: &mut Criterion) {
+    let robot = RobotModel::default();
+    let mut controller =
+        MotionController::new(robot.arm.clone(), MotionConfig::for_robot(&robot)).unwrap();
+    let target = target();
+    let q = JointVector::from_column_slice(&[-0.6, 0.6, 0.1, -1.4, 0.1, 0.8, 0.0]);
+    c.bench_function(
+        "motion: field (20 spheres + table) + weighted DLS IK",
+        |b| {
+            b.iter(|| {
+                controller
+                    .ik_step(black_box(&q), black_box(&target))
+                    .unwrap()
+            })
+        },
+    );
+
+    let mut state = ArmState {
+        stamp: Duration::ZERO,
+        q,
+        q_commanded: q,
+        torque_measured: JointVector::zeros(),
+        torque_external: JointVector::zeros(),
+        commanding: true,
+    };
+    c.bench_function(
+        "motion: one 2 ms cycle (IK at 240 Hz, limits, integration)",
+        |b| {
+            b.iter(|| {
+                state.stamp += Duration::from_millis(2);
+                let cmd = controller.cycle(black_box(&state), &target).unwrap();
+                state.q = cmd.q;
+                state.q_commanded = cmd.q;
+                cmd
+            })
+        },
+    );
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,524 @@
+//! The arm's control loop: field and IK at 240 Hz, joint commands integrated every 2 ms.
+//!
+//! Each 2 ms FRI cycle the [`MotionController`] gets the arm's measurement and returns one joint
+//! command. About every 4.2 ms (240 Hz, on the measurement's own clock, so the virtual clock of
+//! the simulator and the real one behave alike) it re-evaluates the vector field at the
+//! *measured* pose and solves the weighted DLS for a joint velocity; every cycle it shapes that
+//! velocity to the joint limits and integrates it into the commanded positions. The arm is in
+//! joint impedance, so the commanded positions pull it along a spring; when a person or a contact
+//! holds it back, the commanded positions are kept within a leash of the measured ones (no
+//! wind-up that would snap the arm forward on release), and the field simply starts again from
+//! wherever the arm is.
+//!
+//! The first command after engaging repeats the arm's `q_commanded`, as FRI requires; after a
+//! fault the controller disengages, mirrors the arm, and waits for `recover`.
+//!
+//! [`motion_loop`] splits the controller into the two halves that live on different threads: the
+//! [`MotionHandle`] the async skill keeps (set a goal, read progress, recover) and the
+//! [`MotionDriver`] that runs one cycle per call on the loop's thread — the real-time thread of
+//! [`crate::motion::realtime`], or the simulator's arm hook. They talk through lock-free triple
+//! buffers only.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Duration;
+
+use nalgebra::{Vector3, Vector6};
+use rosie_drivers::lwr4::Jacobian;
+use rosie_drivers::{ARM_CYCLE, Arm, ArmState, Clock, JointCommand, JointVector, Lwr4, RobotModel};
+use serde::{Deserialize, Serialize};
+
+use super::body::{ArmBody, HandMount, MAX_BODY_SPHERES};
+use super::channel::{TripleReader, TripleWriter, triple_buffer};
+use super::dls::{DlsConfig, JointRow, WeightedDls};
+use super::error::{MotionError, finite, positive};
+use super::field::VectorField;
+use super::limits::{JointMotionLimits, LimitFractions};
+use super::progress::{MotionProgress, MotionStatus, ProgressConfig, ProgressMonitor};
+use super::weights::{JointLimitWeighting, PreferredPosture, TaskWeights};
+
+/// Everything that tunes the controller.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MotionConfig {
+    pub mount: HandMount,
+    pub body: ArmBody,
+    pub dls: DlsConfig,
+    pub limits: LimitFractions,
+    pub joint_weighting: JointLimitWeighting,
+    pub posture: PreferredPosture,
+    pub progress: ProgressConfig,
+    /// Rate of the field and IK (Hz).
+    pub ik_rate: f64,
+    /// The arm's command cycle.
+    pub cycle: Duration,
+    /// Largest lead of the commanded over the measured position a joint may build up (rad).
+    pub max_lead: f64,
+    /// Acceleration of the hand's commanded twist (m/s², rad/s²): a smooth start.
+    pub linear_acceleration: f64,
+    pub angular_acceleration: f64,
+    /// Weight of a link sphere's repulsion row at full strength (against 1 for the hand task).
+    pub link_weight: f64,
+    /// Joint stiffness (Nm/rad) and normalised damping of every command.
+    pub stiffness: JointVector,
+    pub damping: JointVector,
+}
+
+impl MotionConfig {
+    /// The defaults for the robot as modelled (mount from its nominal calibration).
+    pub fn for_robot(model: &RobotModel) -> Self {
+        let soft = JointCommand::soft(JointVector::zeros());
+        Self {
+            mount: HandMount::from_robot(model),
+            body: ArmBody::default(),
+            dls: DlsConfig::default(),
+            limits: LimitFractions::default(),
+            joint_weighting: JointLimitWeighting::default(),
+            posture: PreferredPosture::default(),
+            progress: ProgressConfig::default(),
+            ik_rate: 240.0,
+            cycle: ARM_CYCLE,
+            max_lead: 0.25,
+            linear_acceleration: 1.5,
+            angular_acceleration: 5.0,
+            link_weight: 4.0,
+            stiffness: soft.stiffness,
+            damping: soft.damping,
+        }
+    }
+
+    pub fn validate(&self) -> Result<(), MotionError> {
+        self.mount.validate()?;
+        self.body.validate()?;
+        self.dls.validate()?;
+        self.joint_weighting.validate()?;
+        self.posture.validate()?;
+        self.progress.validate()?;
+        positive("IK rate", self.ik_rate)?;
+        positive("cycle", self.cycle.as_secs_f64())?;
+        positive("max lead", self.max_lead)?;
+        positive("linear acceleration", self.linear_acceleration)?;
+        positive("angular acceleration", self.angular_acceleration)?;
+        positive("link weight", self.link_weight)?;
+        finite("stiffness", self.stiffness.iter())?;
+        finite("damping", self.damping.iter())
+    }
+}
+
+/// A goal for the loop: the field to follow and how to weigh the hand's task.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MotionTarget {
+    /// Identifies the goal in progress reports (0: none set yet).
+    pub id: u64,
+    pub field: VectorField,
+    pub task: TaskWeights,
+}
+
+impl MotionTarget {
+    /// No goal, no repellers: hold still.
+    pub fn hold(id: u64) -> Self {
+        Self {
+            id,
+            field: VectorField::default(),
+            task: TaskWeights::default(),
+        }
+    }
+
+    pub fn validate(&self) -> Result<(), MotionError> {
+        self.field.validate()?;
+        self.task.validate()
+    }
+}
+
+/// The controller proper: one call per 2 ms cycle.
+#[derive(Debug, Clone)]
+pub struct MotionController {
+    model: Lwr4,
+    config: MotionConfig,
+    limits: JointMotionLimits,
+    dls: WeightedDls,
+    monitor: ProgressMonitor,
+    target_id: u64,
+    engaged: bool,
+    q_cmd: JointVector,
+    v_cmd: JointVector,
+    v_ik: JointVector,
+    twist: Vector6<f64>,
+    next_ik: Duration,
+    rows: [JointRow; MAX_BODY_SPHERES],
+}
+
+/// What one field + IK step found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IkStep {
+    /// Joint velocity wanted (rad/s), before the limits.
+    pub qd: JointVector,
+    /// Distance and angle to the goal, if there is one.
+    pub goal_error: Option<(f64, f64)>,
+    pub clearance: f64,
+    pub sigma_min: f64,
+}
+
+impl MotionController {
+    pub fn new(model: Lwr4, config: MotionConfig) -> Result<Self, MotionError> {
+        config.validate()?;
+        let limits = JointMotionLimits::new(&model.limits, &config.limits)?;
+        let dls = WeightedDls::new(config.dls)?;
+        Ok(Self {
+            model,
+            limits,
+            dls,
+            monitor: ProgressMonitor::new(config.progress),
+            config,
+            target_id: 0,
+            engaged: false,
+            q_cmd: JointVector::zeros(),
+            v_cmd: JointVector::zeros(),
+            v_ik: JointVector::zeros(),
+            twist: Vector6::zeros(),
+            next_ik: Duration::ZERO,
+            rows: [JointRow {
+                row: JointVector::zeros(),
+                velocity: 0.0,
+                weight: 0.0,
+            }; MAX_BODY_SPHERES],
+        })
+    }
+
+    pub fn config(&self) -> &MotionConfig {
+        &self.config
+    }
+
+    pub fn limits(&self) -> &JointMotionLimits {
+        &self.limits
+    }
+
+    /// The latest progress report.
+    pub fn progress(&self) -> MotionProgress {
+        self.monitor.last()
+    }
+
+    /// The commanded position and velocity of the last cycle.
+    pub fn commanded(&self) -> (JointVector, JointVector) {
+        (self.q_cmd, self.v_cmd)
+    }
+
+    /// The joint velocity the last IK step asked for (before the limits).
+    pub fn ik_velocity(&self) -> JointVector {
+        self.v_ik
+    }
+
+    /// One 2 ms cycle: the command for this measurement, following `target`.
+    pub fn cycle(
+        &mut self,
+        state: &ArmState,
+        target: &MotionTarget,
+    ) -> Result<JointCommand, MotionError> {
+        finite("measured joint position", state.q.iter())?;
+        finite("commanded joint position", state.q_commanded.iter())?;
+        if target.id != self.target_id {
+            self.target_id = target.id;
+            self.monitor.retarget(target.id, state.stamp);
+        }
+        let dt = self.config.cycle.as_secs_f64();
+        self.monitor.torque(&state.torque_external, dt);
+        if !state.commanding || !self.engaged {
+            // Mirror the controller: the first command repeats what it is commanded to.
+            self.engaged = state.commanding;
+            self.q_cmd = state.q_commanded;
+            self.v_cmd = JointVector::zeros();
+            self.v_ik = JointVector::zeros();
+            self.twist = Vector6::zeros();
+            self.next_ik = state.stamp;
+            if !state.commanding {
+                self.monitor.fault(state.stamp);
+            }
+            return Ok(self.command());
+        }
+        let lead = (self.q_cmd - state.q).amax();
+        if state.stamp >= self.next_ik {
+            let period = Duration::from_secs_f64(1.0 / self.config.ik_rate);
+            self.next_ik = (self.next_ik + period).max(state.stamp);
+            let step = self.ik_step(&state.q, target)?;
+            self.v_ik = step.qd;
+            self.monitor.update(
+                state.stamp,
+                step.goal_error,
+                step.clearance,
+                step.sigma_min,
+                lead,
+            );
+        }
+        // Leash: no joint runs further ahead of the measured arm than `max_lead`.
+        let mut wanted = self.v_ik;
+        for i in 0..7 {
+            let ahead = self.q_cmd[i] - state.q[i];
+            if ahead.abs() > self.config.max_lead && wanted[i] * ahead > 0.0 {
+                wanted[i] = 0.0;
+            }
+        }
+        self.v_cmd = self.limits.shape(&self.q_cmd, &self.v_cmd, &wanted, dt);
+        self.q_cmd += self.v_cmd * dt;
+        Ok(self.command())
+    }
+
+    /// The arm stopped itself: disengage until it commands again.
+    pub fn fault(&mut self, now: Duration) {
+        self.engaged = false;
+        self.monitor.fault(now);
+    }
+
+    fn command(&self) -> JointCommand {
+        JointCommand {
+            q: self.q_cmd,
+            stiffness: self.config.stiffness,
+            damping: self.config.damping,
+        }
+    }
+
+    /// One field + IK step at the measured joints `q`: the joint velocity the field asks for.
+    /// Public so that it can be benchmarked and inspected; [`cycle`](Self::cycle) calls it at
+    /// the IK rate.
+    pub fn ik_step(
+        &mut self,
+        q: &JointVector,
+        target: &MotionTarget,
+    ) -> Result<IkStep, MotionError> {
+        let mount = &self.config.mount;
+        let chain = self.model.chain(q);
+        let hand = mount.hand(&chain);
+        let field = &target.field;
+        let dt = 1.0 / self.config.ik_rate;
+
+        // The attractor's twist, with a smooth start.
+        let wanted = field
+            .attractor
+            .as_ref()
+            .map_or_else(Vector6::zeros, |a| a.twist(&hand));
+        let dv = wanted - self.twist;
+        let lin = limit_norm(
+            &dv.fixed_rows::<3>(0).into_owned(),
+            self.config.linear_acceleration * dt,
+        );
+        let ang = limit_norm(
+            &dv.fixed_rows::<3>(3).into_owned(),
+            self.config.angular_acceleration * dt,
+        );
+        self.twist += Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z);
+
+        // Repellers: modulate the hand's velocity, rows for the links.
+        let mut v_hand = self.twist.fixed_rows::<3>(0).into_owned();
+        let mut clearance = f64::INFINITY;
+        let mut n_rows = 0;
+        let base_rot_inv = mount.arm_base.rotation.inverse();
+        for i in 0..self.config.body.spheres.len() {
+            let s = self.config.body.place(i, &chain, mount);
+            if s.on_hand {
+                clearance = clearance.min(field.clearance(&s.centre, s.radius));
+                v_hand = field.modulate(&s.centre, s.radius, &v_hand);
+            } else if let Some(r) = field.repulsion(&s.centre, s.radius) {
+                clearance = clearance.min(r.clearance);
+                let jp = Lwr4::jacobian_of_point(&chain, &s.centre_in_base, s.moving);
+                let n = base_rot_inv * r.normal;
+                self.rows[n_rows] = JointRow {
+                    row: jp.fixed_rows::<3>(0).transpose() * n,
+                    velocity: r.speed,
+                    weight: self.config.link_weight * r.strength,
+                };
+                n_rows += 1;
+            } else {
+                clearance = clearance.min(field.clearance(&s.centre, s.radius));
+            }
+        }
+        let mut twist = self.twist;
+        twist.fixed_rows_mut::<3>(0).copy_from(&v_hand);
+
+        // The hand's Jacobian in the world frame.
+        let hand_in_base = mount.arm_base.inverse() * hand;
+        let jb = Lwr4::jacobian_of_point(&chain, &hand_in_base.translation.vector, 7);
+        let r = mount.arm_base.rotation.to_rotation_matrix();
+        let mut jw = Jacobian::zeros();
+        jw.fixed_rows_mut::<3>(0)
+            .copy_from(&(r.matrix() * jb.fixed_rows::<3>(0)));
+        jw.fixed_rows_mut::<3>(3)
+            .copy_from(&(r.matrix() * jb.fixed_rows::<3>(3)));
+
+        let weights = self.config.joint_weighting.weights(q, &self.limits);
+        let posture = if field.attractor.is_some() {
+            self.config
+                .posture
+                .pull(q, &self.config.joint_weighting, &self.limits)
+        } else {
+            JointVector::zeros()
+        };
+        let solution = self.dls.solve(
+            &jw,
+            &twist,
+            &target.task,
+            &weights,
+            &self.rows[..n_rows],
+            &posture,
+        )?;
+        Ok(IkStep {
+            qd: solution.qd,
+            goal_error: field.attractor.as_ref().map(|a| a.error(&hand)),
+            clearance,
+            sigma_min: solution.sigma_min,
+        })
+    }
+}
+
+fn limit_norm(v: &Vector3<f64>, max: f64) -> Vector3<f64> {
+    let n = v.norm();
+    if n > max { v * (max / n) } else { *v }
+}
+
+/// The loop's half: runs one cycle per call on the loop's thread.
+pub struct MotionDriver {
+    controller: MotionController,
+    targets: TripleReader<MotionTarget>,
+    progress: TripleWriter<MotionProgress>,
+    recover: Arc<AtomicU64>,
+    recovered: u64,
+}
+
+/// The skill's half: set goals, read progress, acknowledge faults.
+pub struct MotionHandle {
+    targets: TripleWriter<MotionTarget>,
+    progress: TripleReader<MotionProgress>,
+    recover: Arc<AtomicU64>,
+    next_id: u64,
+}
+
+/// A controller split into the skill's [`MotionHandle`] and the loop's [`MotionDriver`].
+pub fn motion_loop(
+    model: Lwr4,
+    config: MotionConfig,
+) -> Result<(MotionHandle, MotionDriver), MotionError> {
+    let controller = MotionController::new(model, config)?;
+    let (tw, tr) = triple_buffer(MotionTarget::hold(0));
+    let (pw, pr) = triple_buffer(MotionProgress::idle());
+    let recover = Arc::new(AtomicU64::new(0));
+    Ok((
+        MotionHandle {
+            targets: tw,
+            progress: pr,
+            recover: recover.clone(),
+            next_id: 1,
+        },
+        MotionDriver {
+            controller,
+            targets: tr,
+            progress: pw,
+            recover,
+            recovered: 0,
+        },
+    ))
+}
+
+impl MotionDriver {
+    /// One 2 ms cycle on `arm`: read, compute, write, report. Never blocks beyond the arm's own
+    /// `read`; a fault is reported as [`MotionStatus::Faulted`] and returned.
+    pub fn run_cycle(&mut self, arm: &mut dyn Arm) -> Result<MotionProgress, MotionError> {
+        let wanted = self.recover.load(Ordering::Acquire);
+        if wanted != self.recovered {
+            self.recovered = wanted;
+            arm.recover()?;
+        }
+        let result = self.cycle(arm);
+        let progress = match &result {
+            Ok(()) => self.controller.progress(),
+            Err(_) => self.controller.progress_faulted(),
+        };
+        self.progress.write(progress);
+        result.map(|()| progress)
+    }
+
+    fn cycle(&mut self, arm: &mut dyn Arm) -> Result<(), MotionError> {
+        let state = arm.read()?;
+        let (target, _) = self.targets.read();
+        let command = match self.controller.cycle(&state, target) {
+            Ok(c) => c,
+            Err(e) => {
+                self.controller.fault(state.stamp);
+                return Err(e);
+            }
+        };
+        if let Err(e) = arm.write(&command) {
+            self.controller.fault(state.stamp);
+            return Err(e.into());
+        }
+        Ok(())
+    }
+
+    pub fn controller(&self) -> &MotionController {
+        &self.controller
+    }
+}
+
+impl MotionController {
+    fn progress_faulted(&self) -> MotionProgress {
+        let mut p = self.monitor.last();
+        p.status = MotionStatus::Faulted;
+        p
+    }
+}
+
+impl MotionHandle {
+    /// Follow `field` from the next cycle on (the field may be changed at any time). Returns the
+    /// id progress reports will carry. An invalid field (a NaN goal, a negative radius) is
+    /// refused and the loop keeps its current goal.
+    pub fn move_to(&mut self, field: VectorField, task: TaskWeights) -> Result<u64, MotionError> {
+        let target = MotionTarget {
+            id: self.next_id,
+            field,
+            task,
+        };
+        target.validate()?;
+        self.next_id += 1;
+        let id = target.id;
+        self.targets.write(target);
+        Ok(id)
+    }
+
+    /// Drop the goal and the repellers: the arm brakes and holds.
+    pub fn hold(&mut self) -> u64 {
+        let id = self.next_id;
+        self.next_id += 1;
+        self.targets.write(MotionTarget::hold(id));
+        id
+    }
+
+    /// The newest progress report.
+    pub fn progress(&mut self) -> MotionProgress {
+        *self.progress.read().0
+    }
+
+    /// Acknowledge a fault: the loop recovers the arm at its next cycle.
+    pub fn recover(&self) {
+        self.recover.fetch_add(1, Ordering::AcqRel);
+    }
+
+    /// Wait (polling every `poll` on `clock`) until the report for goal `id` satisfies `done`,
+    /// for at most `timeout`. `None` on timeout.
+    pub async fn wait_for(
+        &mut self,
+        clock: &dyn Clock,
+        id: u64,
+        poll: Duration,
+        timeout: Duration,
+        mut done: impl FnMut(&MotionProgress) -> bool,
+    ) -> Option<MotionProgress> {
+        let end = clock.now() + timeout;
+        loop {
+            let p = self.progress();
+            if p.target == id && done(&p) {
+                return Some(p);
+            }
+            let now = clock.now();
+            if now >= end {
+                return None;
+            }
+            clock.sleep_until((now + poll).min(end)).await;
+        }
+    }
+}

@@ -1,0 +1,412 @@
+//! The arm's motion controller in the simulator, noise models on (torque noise, calibration
+//! error of the mounts), on the virtual clock through `Simulation::set_arm_controller`: the same
+//! `MotionDriver` the real-time thread runs on the robot.
+//!
+//! Accuracy is measured on the *true* hand pose of the simulated world, limits on every command
+//! the controller sent (against the hardware limits, not the controller's own fractions), and
+//! avoidance on the world's contacts.
+
+use std::f64::consts::{FRAC_PI_2, PI};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use proptest::prelude::*;
+use rosie_drivers::{
+    Arm, ArmLimits, ArmState, DriverError, JointCommand, JointVector, Lwr4, RobotModel,
+};
+use rosie_sim::contact::Touched;
+use rosie_sim::{Scene, Simulation};
+use rosie_skills::motion::{
+    Attractor, MotionConfig, MotionHandle, MotionProgress, MotionStatus, PlaneRepeller,
+    SphereRepeller, TaskWeights, VectorField, motion_loop,
+};
+
+const TABLE: f64 = 0.75;
+
+/// Everything the controller sent and every fault it met.
+#[derive(Default)]
+struct Log {
+    commands: Vec<JointVector>,
+    errors: Vec<String>,
+}
+
+/// The arm as the controller sees it, recording the commands on their way.
+struct Recording<'a> {
+    arm: &'a mut dyn Arm,
+    log: &'a Mutex<Log>,
+}
+
+impl Arm for Recording<'_> {
+    fn model(&self) -> &Lwr4 {
+        self.arm.model()
+    }
+    fn read(&mut self) -> Result<ArmState, DriverError> {
+        self.arm.read()
+    }
+    fn write(&mut self, command: &JointCommand) -> Result<(), DriverError> {
+        self.log.lock().unwrap().commands.push(command.q);
+        self.arm.write(command)
+    }
+    fn recover(&mut self) -> Result<(), DriverError> {
+        self.arm.recover()
+    }
+}
+
+struct Rig {
+    sim: Simulation,
+    handle: MotionHandle,
+    log: Arc<Mutex<Log>>,
+}
+
+impl Rig {
+    fn new(yaml: &str, seed: u64) -> Self {
+        let scene = Scene::from_yaml(yaml, "inline").unwrap();
+        let sim = Simulation::new(&scene, seed);
+        let robot: RobotModel = sim.world().believed.clone();
+        let (handle, mut driver) =
+            motion_loop(robot.arm.clone(), MotionConfig::for_robot(&robot)).unwrap();
+        let log = Arc::new(Mutex::new(Log::default()));
+        let l = log.clone();
+        sim.set_arm_controller(move |arm| {
+            let mut rec = Recording { arm, log: &l };
+            if let Err(e) = driver.run_cycle(&mut rec) {
+                l.lock().unwrap().errors.push(e.to_string());
+            }
+        });
+        Self { sim, handle, log }
+    }
+
+    fn true_hand(&self) -> Isometry3<f64> {
+        self.sim.world().geometry.palm
+    }
+
+    /// Run until the goal `id` is reported arrived (then `settle` more), or `limit` passes.
+    /// `each` sees the world after every 10 ms.
+    fn run_until_arrived(
+        &mut self,
+        id: u64,
+        limit: Duration,
+        settle: Duration,
+        mut each: impl FnMut(&Simulation, &MotionProgress),
+    ) -> MotionProgress {
+        let end = self.sim.clock().now_duration() + limit;
+        loop {
+            self.sim.run_for(Duration::from_millis(10));
+            let p = self.handle.progress();
+            each(&self.sim, &p);
+            if p.target == id && p.status == MotionStatus::Arrived {
+                self.sim.run_for(settle);
+                return self.handle.progress();
+            }
+            if self.sim.clock().now_duration() >= end {
+                return p;
+            }
+        }
+    }
+
+    /// Every command within the hardware's position, velocity and acceleration limits, and no
+    /// fault.
+    fn assert_within_limits(&self) {
+        let log = self.log.lock().unwrap();
+        assert!(log.errors.is_empty(), "faults: {:?}", log.errors);
+        assert!(self.sim.world().arm.fault.is_none());
+        let lim = ArmLimits::lwr4();
+        let dt = 0.002;
+        let mut prev_v = JointVector::zeros();
+        for (k, w) in log.commands.windows(2).enumerate() {
+            let v = (w[1] - w[0]) / dt;
+            let a = (v - prev_v) / dt;
+            for i in 0..7 {
+                assert!(
+                    w[1][i].abs() <= lim.position[i],
+                    "cycle {k} joint {i} position"
+                );
+                assert!(
+                    v[i].abs() <= lim.velocity[i],
+                    "cycle {k} joint {i} velocity {}",
+                    v[i]
+                );
+                assert!(
+                    a[i].abs() <= lim.acceleration[i],
+                    "cycle {k} joint {i} accel {}",
+                    a[i]
+                );
+            }
+            prev_v = v;
+        }
+    }
+}
+
+trait Now {
+    fn now_duration(&self) -> Duration;
+}
+impl Now for rosie_sim::VirtualClock {
+    fn now_duration(&self) -> Duration {
+        rosie_drivers::Clock::now(self)
+    }
+}
+
+/// Hand pose: position, and approach from the top (palm z down) or the side (palm z along +x),
+/// with the palm's y axis to the left as in the ready posture, turned by `yaw` about the world's
+/// vertical.
+fn goal(x: f64, y: f64, z: f64, top: bool, yaw: f64) -> Isometry3<f64> {
+    let tilt = if top { PI } else { FRAC_PI_2 };
+    let approach = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), tilt);
+    let turn = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw);
+    Isometry3::from_parts(Translation3::new(x, y, z), turn * approach)
+}
+
+fn field(goal: Isometry3<f64>) -> VectorField {
+    VectorField {
+        attractor: Some(Attractor::new(goal)),
+        planes: vec![PlaneRepeller::table(TABLE)],
+        spheres: vec![],
+    }
+}
+
+fn errors(a: &Isometry3<f64>, b: &Isometry3<f64>) -> (f64, f64) {
+    (
+        (a.translation.vector - b.translation.vector).norm(),
+        (a.rotation.inverse() * b.rotation).angle(),
+    )
+}
+
+/// The arm starts in its ready posture facing the table (the scene's default start is folded
+/// beside the table on the other elbow branch, which a Cartesian field cannot switch).
+const EMPTY: &str = "objects: []\nrobot: { arm_q: [0.0, -0.4, 0.0, 1.5, 0.0, -1.0, 0.0] }\n";
+
+#[test]
+fn reaches_goals_across_the_workspace() {
+    let mut rig = Rig::new(EMPTY, 11);
+    let goals = [
+        goal(0.50, -0.10, 1.00, true, 0.0),
+        goal(0.70, -0.35, 0.95, true, 0.6),
+        goal(0.45, 0.10, 1.05, true, -0.5),
+        goal(0.75, -0.30, 1.00, false, 0.0),
+        goal(0.70, -0.50, 0.92, false, -0.4),
+        goal(0.80, 0.00, 1.15, false, 0.3),
+        goal(0.45, -0.15, 1.20, true, 0.5),
+    ];
+    for g in goals {
+        let id = rig
+            .handle
+            .move_to(field(g), TaskWeights::default())
+            .unwrap();
+        let p = rig.run_until_arrived(
+            id,
+            Duration::from_secs(10),
+            Duration::from_millis(300),
+            |_, _| {},
+        );
+        let (dp, da) = errors(&rig.true_hand(), &g);
+        println!(
+            "goal {:.2}: {:.2} mm, {:.3} deg at {:?}",
+            g.translation.vector.transpose(),
+            dp * 1e3,
+            da.to_degrees(),
+            p.stamp
+        );
+        assert!(
+            dp < 0.005 && da < 2f64.to_radians(),
+            "goal {}: {:.1} mm, {:.2} deg off (report {p:?}) q {}",
+            g.translation.vector.transpose(),
+            dp * 1e3,
+            da.to_degrees(),
+            rig.sim.world().arm.q.transpose()
+        );
+    }
+    rig.assert_within_limits();
+}
+
+/// A ball floats between the start and the goal; the hand goes around it without touching, and
+/// arrives.
+#[test]
+fn goes_around_a_sphere_without_touching() {
+    let start = goal(0.45, -0.40, 1.00, true, 0.0);
+    let end = goal(0.45, 0.15, 1.00, true, 0.0);
+    let centre = Vector3::new(0.45, -0.125, 1.00);
+    let radius = 0.05;
+    let yaml = format!(
+        "robot: {{ arm_q: [0.0, -0.4, 0.0, 1.5, 0.0, -1.0, 0.0] }}\nobjects:\n  - name: ball\n    shape: {{ sphere: {{ radius: {radius} }} }}\n    mass: 0.1\n    friction: 0.5\n    reflectivity: 0.6\n    position: [{}, {}, {}]\n",
+        centre.x, centre.y, centre.z
+    );
+    let mut rig = Rig::new(&yaml, 5);
+    // First to the start, with the ball known.
+    let mut f = field(start);
+    f.spheres.push(SphereRepeller::new(centre, radius + 0.01));
+    let id = rig
+        .handle
+        .move_to(f.clone(), TaskWeights::default())
+        .unwrap();
+    rig.run_until_arrived(id, Duration::from_secs(10), Duration::ZERO, |_, _| {});
+    let ball = rig
+        .sim
+        .world()
+        .bodies
+        .iter()
+        .position(|b| b.name == "ball")
+        .unwrap();
+    f.attractor = Some(Attractor::new(end));
+    let id = rig.handle.move_to(f, TaskWeights::default()).unwrap();
+    let mut touches = 0;
+    let mut closest = f64::INFINITY;
+    let mut detour: f64 = 0.0;
+    let p = rig.run_until_arrived(
+        id,
+        Duration::from_secs(12),
+        Duration::from_millis(300),
+        |sim, p| {
+            let w = sim.world();
+            touches += w
+                .contacts
+                .iter()
+                .filter(|c| c.touched == Touched::Body(ball))
+                .count();
+            closest = closest.min(p.clearance);
+            let h = w.geometry.palm.translation.vector;
+            detour = detour.max((h - centre).xz().norm());
+        },
+    );
+    assert_eq!(touches, 0, "the arm touched the ball");
+    assert!(closest > 0.0, "clearance to the ball {closest}");
+    assert!(detour > 0.05, "went around it ({detour} m off the line)");
+    let (dp, da) = errors(&rig.true_hand(), &end);
+    assert!(
+        dp < 0.005 && da < 2f64.to_radians(),
+        "{dp} m {da} rad ({p:?})"
+    );
+    assert!(rig.sim.world().body("ball").unwrap().toppled == 0);
+    rig.assert_within_limits();
+}
+
+/// Stretched arm: a goal beyond reach along the arm keeps everything bounded (no fault, commands
+/// in limits) and the hand still heads outward; a goal back inside is then reached.
+#[test]
+fn stays_bounded_and_moving_near_the_stretched_singularity() {
+    let yaml = "objects: []\nrobot: { arm_q: [-0.3, 1.2, 0.0, 0.01, 0.0, 0.3, 0.0] }\n";
+    let mut rig = Rig::new(yaml, 3);
+    let start = rig.true_hand();
+    let shoulder = Vector3::new(0.05, -0.25, 1.11);
+    let out = (start.translation.vector - shoulder).normalize();
+    let far = Isometry3::from_parts(Translation3::from(shoulder + out * 1.3), start.rotation);
+    let id = rig
+        .handle
+        .move_to(field(far), TaskWeights::default())
+        .unwrap();
+    let mut sigma: f64 = f64::INFINITY;
+    let p = rig.run_until_arrived(id, Duration::from_secs(2), Duration::ZERO, |_, p| {
+        sigma = sigma.min(p.sigma_min);
+    });
+    assert!(sigma < 0.08, "it went near the singularity (sigma {sigma})");
+    assert!(p.distance.is_finite() && p.distance < 0.5);
+    rig.assert_within_limits();
+    let inside = goal(0.55, -0.25, 1.0, true, 0.0);
+    let before = errors(&rig.true_hand(), &inside).0;
+    let id = rig
+        .handle
+        .move_to(field(inside), TaskWeights::default())
+        .unwrap();
+    let p = rig.run_until_arrived(
+        id,
+        Duration::from_secs(10),
+        Duration::from_millis(300),
+        |_, _| {},
+    );
+    let (dp, da) = errors(&rig.true_hand(), &inside);
+    assert!(before > 0.1, "the inside goal is a real move ({before} m)");
+    assert!(
+        dp < 0.005 && da < 2f64.to_radians(),
+        "{dp} m {da} rad ({p:?})"
+    );
+    rig.assert_within_limits();
+}
+
+/// A person pushes the hand sideways mid-way; the controller is deflected, reports the contact,
+/// and resumes toward the goal once released.
+#[test]
+fn resumes_toward_the_goal_after_a_push() {
+    let mut rig = Rig::new(EMPTY, 9);
+    let a = goal(0.45, -0.35, 1.0, true, 0.0);
+    let id = rig
+        .handle
+        .move_to(field(a), TaskWeights::default())
+        .unwrap();
+    rig.run_until_arrived(id, Duration::from_secs(10), Duration::ZERO, |_, _| {});
+    let b = goal(0.65, 0.05, 1.0, true, 0.0);
+    let id = rig
+        .handle
+        .move_to(field(b), TaskWeights::default())
+        .unwrap();
+    rig.sim.run_for(Duration::from_millis(600));
+    let before = rig.true_hand().translation.vector;
+    rig.sim.world().push = Some(Vector3::new(0.0, 0.0, 60.0));
+    let mut blocked = false;
+    for _ in 0..80 {
+        rig.sim.run_for(Duration::from_millis(10));
+        blocked |= rig.handle.progress().status == MotionStatus::BlockedByContact;
+    }
+    let pushed = rig.true_hand().translation.vector;
+    rig.sim.world().push = None;
+    assert!(blocked, "the push was reported as a contact");
+    assert!(
+        pushed.z - before.z > 0.01,
+        "the push moved the hand up ({} m)",
+        pushed.z - before.z
+    );
+    let p = rig.run_until_arrived(
+        id,
+        Duration::from_secs(10),
+        Duration::from_millis(300),
+        |_, _| {},
+    );
+    let (dp, da) = errors(&rig.true_hand(), &b);
+    assert!(
+        dp < 0.005 && da < 2f64.to_radians(),
+        "{dp} m {da} rad ({p:?})"
+    );
+    rig.assert_within_limits();
+}
+
+#[test]
+fn a_nan_goal_is_refused_and_the_arm_holds() {
+    let mut rig = Rig::new(EMPTY, 1);
+    let bad = Isometry3::translation(f64::NAN, 0.0, 1.0);
+    assert!(
+        rig.handle
+            .move_to(field(bad), TaskWeights::default())
+            .is_err()
+    );
+    let q0 = rig.sim.world().arm.q;
+    rig.sim.run_for(Duration::from_millis(500));
+    assert!((rig.sim.world().arm.q - q0).amax() < 1e-3);
+    rig.assert_within_limits();
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 6, ..ProptestConfig::default() })]
+
+    /// Random goals, some out of reach or below the table: whatever the field asks, no command
+    /// leaves the joint position, velocity or acceleration limits.
+    #[test]
+    fn no_command_ever_exceeds_a_joint_limit(
+        goals in prop::collection::vec(
+            (-0.4f64..1.2, -1.0f64..0.8, 0.6f64..1.9, any::<bool>(), -PI..PI, 0.2f64..1.0),
+            3,
+        ),
+        seed in 0u64..1000,
+    ) {
+        let mut rig = Rig::new(EMPTY, seed);
+        for (x, y, z, top, yaw, speed) in goals {
+            let mut f = field(goal(x, y, z, top, yaw));
+            if let Some(a) = f.attractor.as_mut() {
+                a.max_speed = speed;
+                a.max_angular_speed = 3.0 * speed;
+                a.deceleration = 2.0;
+            }
+            let id = rig.handle.move_to(f, TaskWeights::default()).unwrap();
+            rig.run_until_arrived(id, Duration::from_millis(1500), Duration::ZERO, |_, _| {});
+        }
+        rig.assert_within_limits();
+    }
+}
