@@ -80,33 +80,79 @@ impl Default for CameraModel {
     }
 }
 
+/// A camera setting that cannot be used: which field and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InvalidSetting {
+    /// The field as a scene file spells it, e.g. `reference_reflectivity` or `intrinsics.fov_x`.
+    pub field: &'static str,
+    pub message: String,
+}
+
 impl CameraModel {
-    /// Why the settings are unusable, if they are.
-    pub fn check(&self) -> Result<(), String> {
+    /// Which setting is unusable, if one is. NaN and infinities fail every check.
+    pub fn check(&self) -> Result<(), InvalidSetting> {
+        let fail = |field: &'static str, message: &str| {
+            Err(InvalidSetting {
+                field,
+                message: message.to_string(),
+            })
+        };
+        let within = |v: f64, lo: f64, hi: f64| v.is_finite() && v >= lo && v <= hi;
         let i = &self.intrinsics;
         if i.width == 0 || i.height == 0 || i.width > 4096 || i.height > 4096 {
-            return Err("resolution must be 1..4096 pixels a side".into());
+            return fail("intrinsics.width/height", "must be 1..4096 pixels a side");
         }
-        if !(i.fov_x > 0.0 && i.fov_x < 3.0 && i.fov_y > 0.0 && i.fov_y < 3.0) {
-            return Err("field of view must be in (0, 3) rad".into());
+        for (field, fov) in [("intrinsics.fov_x", i.fov_x), ("intrinsics.fov_y", i.fov_y)] {
+            if !(fov.is_finite() && fov > 0.0 && fov < 3.0) {
+                return fail(field, "must be in (0, 3) rad");
+            }
         }
-        if !(self.range_sigma >= 0.0 && self.reference_range > 0.0 && i.max_range > 0.0) {
-            return Err("noise and ranges must be positive".into());
+        if !(i.max_range.is_finite() && i.max_range > 0.0) {
+            return fail("intrinsics.max_range", "must be a positive range (m)");
+        }
+        if !within(self.range_sigma, 0.0, 1.0) {
+            return fail("range_sigma", "must be in 0..1 m");
+        }
+        if !(self.reference_range.is_finite() && self.reference_range > 0.0) {
+            return fail("reference_range", "must be a positive range (m)");
+        }
+        // The noise model divides by the reference amplitude: zero reflectivity has none.
+        if !(self.reference_reflectivity.is_finite()
+            && self.reference_reflectivity > 0.0
+            && self.reference_reflectivity <= 1.0)
+        {
+            return fail("reference_reflectivity", "must be in (0, 1]");
+        }
+        if !within(self.range_bias, -0.1, 0.1) {
+            return fail("range_bias", "must be within ±0.1 m");
         }
         let [b0, b1] = self.unit_range_bias;
-        if !(b0.is_finite() && b1.is_finite() && 0.0 <= b0 && b0 <= b1 && b1 <= 0.1) {
-            return Err("unit_range_bias must be [min, max] with 0 <= min <= max <= 0.1 m".into());
+        if !(within(b0, 0.0, 0.1) && within(b1, b0, 0.1)) {
+            return fail(
+                "unit_range_bias",
+                "must be [min, max] with 0 <= min <= max <= 0.1 m",
+            );
         }
-        if !(self.frame_range_bias_sigma.is_finite()
-            && (0.0..=0.1).contains(&self.frame_range_bias_sigma))
+        if !within(self.frame_range_bias_sigma, 0.0, 0.1) {
+            return fail("frame_range_bias_sigma", "must be in 0..0.1 m");
+        }
+        if !(self.max_incidence_deg.is_finite()
+            && self.max_incidence_deg > 0.0
+            && self.max_incidence_deg <= 90.0)
         {
-            return Err("frame_range_bias_sigma must be in 0..0.1 m".into());
+            return fail("max_incidence_deg", "must be in (0, 90] degrees");
         }
-        if !(0.0..=1.0).contains(&self.flying_pixel_probability) {
-            return Err("flying_pixel_probability must be in 0..1".into());
+        if !within(self.min_relative_amplitude, 0.0, 1.0) {
+            return fail("min_relative_amplitude", "must be in 0..1");
         }
-        if !(self.frame_period > 0.0 && self.frame_period < 10.0) {
-            return Err("frame_period must be in (0, 10) s".into());
+        if !(self.flying_pixel_jump.is_finite() && self.flying_pixel_jump > 0.0) {
+            return fail("flying_pixel_jump", "must be a positive distance (m)");
+        }
+        if !within(self.flying_pixel_probability, 0.0, 1.0) {
+            return fail("flying_pixel_probability", "must be in 0..1");
+        }
+        if !(self.frame_period.is_finite() && self.frame_period > 0.0 && self.frame_period < 10.0) {
+            return fail("frame_period", "must be in (0, 10) s");
         }
         Ok(())
     }

@@ -270,21 +270,46 @@ impl Scene {
             message,
         };
         let t = &raw.table;
-        let table_ok = t.size.iter().all(|s| s.is_finite() && *s > 0.05)
-            && t.height.is_finite()
-            && t.height > 0.0
-            && t.thickness > 0.0
-            && t.friction >= 0.0
-            && (0.0..=1.0).contains(&t.reflectivity);
-        if !table_ok {
-            return Err(invalid(
-                "table".into(),
-                "size and height must be positive, friction >= 0, reflectivity in 0..1".into(),
-            ));
+        let table_checks = [
+            (
+                "table.center",
+                t.center.iter().all(|c| c.is_finite() && c.abs() <= 100.0),
+                "must be finite, within 100 m of the origin",
+            ),
+            (
+                "table.size",
+                t.size
+                    .iter()
+                    .all(|s| s.is_finite() && (0.05..=100.0).contains(s)),
+                "must be 0.05..100 m a side",
+            ),
+            (
+                "table.height",
+                t.height.is_finite() && t.height > 0.0 && t.height <= 10.0,
+                "must be in (0, 10] m",
+            ),
+            (
+                "table.thickness",
+                t.thickness.is_finite() && t.thickness > 0.0 && t.thickness <= t.height,
+                "must be positive and no more than the height (m)",
+            ),
+            (
+                "table.friction",
+                t.friction.is_finite() && (0.0..=3.0).contains(&t.friction),
+                "must be in 0..3",
+            ),
+            (
+                "table.reflectivity",
+                (0.0..=1.0).contains(&t.reflectivity),
+                "must be in 0..1",
+            ),
+        ];
+        if let Some((field, _, message)) = table_checks.iter().find(|c| !c.1) {
+            return Err(invalid(field.to_string(), message.to_string()));
         }
         raw.camera
             .check()
-            .map_err(|m| invalid("camera".into(), m))?;
+            .map_err(|e| invalid(format!("camera.{}", e.field), e.message))?;
         let limits = rosie_drivers::ArmLimits::lwr4();
         let q = rosie_drivers::JointVector::from_column_slice(&raw.robot.arm_q);
         if let Some(j) = limits.position_violation(&q) {

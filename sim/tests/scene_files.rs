@@ -130,6 +130,67 @@ fn nonsense_values_are_refused_with_the_entry_named() {
 }
 
 #[test]
+fn unusable_camera_and_table_numbers_are_refused_with_file_and_field() {
+    let cases = [
+        (
+            "camera: { reference_reflectivity: 0 }\n",
+            "camera.reference_reflectivity",
+        ),
+        (
+            "camera: { reference_reflectivity: .nan }\n",
+            "camera.reference_reflectivity",
+        ),
+        ("camera: { range_bias: .nan }\n", "camera.range_bias"),
+        ("camera: { range_bias: .inf }\n", "camera.range_bias"),
+        (
+            "camera: { max_incidence_deg: 95 }\n",
+            "camera.max_incidence_deg",
+        ),
+        (
+            "camera: { max_incidence_deg: -5 }\n",
+            "camera.max_incidence_deg",
+        ),
+        (
+            "camera: { max_incidence_deg: .nan }\n",
+            "camera.max_incidence_deg",
+        ),
+        ("camera: { range_sigma: .nan }\n", "camera.range_sigma"),
+        (
+            "camera: { min_relative_amplitude: .nan }\n",
+            "camera.min_relative_amplitude",
+        ),
+        (
+            "camera: { flying_pixel_jump: .nan }\n",
+            "camera.flying_pixel_jump",
+        ),
+        (
+            "camera: { unit_range_bias: [0.01, 0.005] }\n",
+            "camera.unit_range_bias",
+        ),
+        (
+            "camera: { frame_range_bias_sigma: -1 }\n",
+            "camera.frame_range_bias_sigma",
+        ),
+        ("camera: { frame_period: .nan }\n", "camera.frame_period"),
+        ("table: { center: [.nan, 0] }\n", "table.center"),
+        ("table: { center: [0.7, .inf] }\n", "table.center"),
+        ("table: { thickness: .inf }\n", "table.thickness"),
+        ("table: { thickness: 0 }\n", "table.thickness"),
+        ("table: { friction: .nan }\n", "table.friction"),
+        ("table: { reflectivity: .nan }\n", "table.reflectivity"),
+        ("table: { height: .inf }\n", "table.height"),
+    ];
+    for (yaml, field) in cases {
+        let err = Scene::from_yaml(yaml, "bad.yaml").expect_err(yaml);
+        assert!(
+            matches!(&err, rosie_sim::SimError::SceneInvalid { file, place, .. }
+                if file == "bad.yaml" && place == field),
+            "for {yaml:?}: {err}"
+        );
+    }
+}
+
+#[test]
 fn a_missing_file_is_an_error_with_its_path() {
     let err = Scene::load(std::path::Path::new("/nonexistent/scene.yaml")).unwrap_err();
     assert!(err.to_string().contains("/nonexistent/scene.yaml"));
