@@ -1,0 +1,75 @@
+//! Which parameters and obstacles the search considers: the table rule (9) and the obstacle
+//! relevance test (10)-(11).
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::hand_model::HandModel;
+
+/// Table rule (9): an object whose centre is less than half a palm width above the table is
+/// grasped from the top (alpha = pi/2 only).
+pub fn top_only(mean: &Vector3<f64>, table_z: f64, hand: &HandModel) -> bool {
+    mean.z - table_z < hand.palm_width / 2.0
+}
+
+/// The second half of (9), "delta > z_table + fingerlength", in our coordinates: a top grasp
+/// keeps every hand point above the table. A point at hand z `z_i` sits at height
+/// `mu_z + delta - z_i`, so delta must reach `z_table - mu_z + max z_i`.
+pub fn top_delta_min(mean: &Vector3<f64>, table_z: f64, hand: &HandModel) -> f64 {
+    table_z - mean.z + hand.reach_past_centre()
+}
+
+/// Obstacle relevance (10)-(11): obstacle `j` counts when it is tall enough to reach the hand,
+/// `mu_z - mu_z^j < s_z^j`, and far enough not to be inside the grasp,
+/// `sqrt((mu_x - mu_x^j)^2 + (mu_y - mu_y^j)^2) > fingerlength`. `s_z^j` is the obstacle's
+/// vertical extent, taken as the standard deviation `sqrt(Sigma_j[z, z])` (eq. 4 names the
+/// diagonal of Sigma; (8) and (10) compare it with lengths).
+pub fn obstacle_relevant(
+    target: &Vector3<f64>,
+    obstacle: &Vector3<f64>,
+    obstacle_cov: &Matrix3<f64>,
+    hand: &HandModel,
+) -> bool {
+    let s_z = obstacle_cov[(2, 2)].max(0.0).sqrt();
+    let tall = target.z - obstacle.z < s_z;
+    let far = (target.xy() - obstacle.xy()).norm() > hand.finger_length;
+    tall && far
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn low_obstacles_and_obstacles_inside_the_grasp_do_not_count() {
+        let h = HandModel::default();
+        let t = Vector3::new(0.6, 0.0, 0.85);
+        let cov = Matrix3::from_diagonal(&Vector3::new(4e-4, 4e-4, 1e-3));
+        assert!(obstacle_relevant(
+            &t,
+            &Vector3::new(0.6, 0.2, 0.85),
+            &cov,
+            &h
+        ));
+        // Centre 10 cm lower than the target's, vertical sd 3 cm: cannot reach the hand.
+        assert!(!obstacle_relevant(
+            &t,
+            &Vector3::new(0.6, 0.2, 0.75),
+            &cov,
+            &h
+        ));
+        // 5 cm beside the target: inside the grasp.
+        assert!(!obstacle_relevant(
+            &t,
+            &Vector3::new(0.6, 0.05, 0.85),
+            &cov,
+            &h
+        ));
+    }
+
+    #[test]
+    fn a_small_object_near_the_table_is_top_only() {
+        let h = HandModel::default();
+        assert!(top_only(&Vector3::new(0.6, 0.0, 0.77), 0.75, &h));
+        assert!(!top_only(&Vector3::new(0.6, 0.0, 0.85), 0.75, &h));
+    }
+}

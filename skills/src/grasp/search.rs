@@ -1,0 +1,502 @@
+//! The search over (alpha, beta, delta) and the ranked, reachability-checked candidates.
+//!
+//! The paper: "the optimization process should best start at a beta corresponding to the
+//! smallest extension of the object and at the smallest possible distance delta, searching for
+//! the first local minimum". [`SearchMode::FirstLocalMinimum`] does that on the seed's grid
+//! (beta stepped by about 0.087 pi over half a turn, delta in 20 steps) by steepest descent from
+//! that start, once per allowed alpha; [`SearchMode::Global`] evaluates a finer grid everywhere,
+//! for comparison. The start beta turns the hand's closing axis (its x, thumb to fingers) across
+//! the object's smallest horizontal extension.
+//!
+//! Candidates are ranked by cost, each with its terms; the first one the [`Reachability`] check
+//! accepts is chosen. When every local minimum is out of reach, the whole grid is tried in order
+//! of cost ("can look for other grasp positions until it finds an appropriate one").
+//!
+//! Contacts felt during an approach join the obstacles with a fixed covariance (eq. 13: "the
+//! added Q_j would be the finger position at the time of collision and Sigma_j the uncertainty of
+//! the hand obstacle relation at this time, which we assumed constant"). They skip the relevance
+//! test: a contact is evidence of material exactly where the hand went.
+
+use std::f64::consts::{FRAC_PI_2, PI};
+
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector2, Vector3};
+use rosie_drivers::JointVector;
+use serde::{Deserialize, Serialize};
+
+use super::cost::{CostTerms, CostWeights, Density, hand_axes, hand_point};
+use super::error::GraspError;
+use super::hand_model::HandModel;
+use super::params::{GraspParams, wrap_beta};
+use super::relevance::{obstacle_relevant, top_delta_min, top_only};
+use crate::perception::ObjectGaussian;
+
+/// Is a palm pose reachable, and with which arm joints. The motion code implements it with the
+/// arm's inverse kinematics; the planner only asks.
+pub trait Reachability {
+    /// `palm` is the palm frame (drivers' hand convention) in the robot base.
+    fn reach(&self, palm: &Isometry3<f64>) -> Option<JointVector>;
+}
+
+/// Every pose is reachable (planning without an arm, tests).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct AnyPose;
+
+impl Reachability for AnyPose {
+    fn reach(&self, _palm: &Isometry3<f64>) -> Option<JointVector> {
+        Some(JointVector::zeros())
+    }
+}
+
+/// How to search.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SearchMode {
+    /// The paper's: descend from the start to the first local minimum.
+    FirstLocalMinimum,
+    /// Every point of the fine grid.
+    Global,
+}
+
+/// A contact point felt during an approach (robot base frame).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Contact {
+    pub point: Vector3<f64>,
+}
+
+/// Planner settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct GraspConfig {
+    pub hand: HandModel,
+    /// Enclosure reward factor (the seed implementation's 60).
+    pub enclosure_weight: f64,
+    /// a_delta per hand point and metre of delta.
+    pub delta_charge: f64,
+    /// beta steps over half a turn (12: pi/12 = 0.083 pi, the seed's "about 0.087 pi").
+    pub beta_steps: usize,
+    /// delta steps (seed: 20).
+    pub delta_steps: usize,
+    /// The grid of [`SearchMode::Global`].
+    pub fine_beta_steps: usize,
+    pub fine_delta_steps: usize,
+    pub mode: SearchMode,
+    /// Horizontal direction (robot base, x and y) from the object toward where the hand comes
+    /// from: the planning frame's y axis, so beta in [-pi/2, pi/2) keeps side approaches on the
+    /// robot's side. Default: from the robot (-x).
+    pub approach_from: [f64; 2],
+    /// Standard deviation of a contact obstacle (m), the same in every direction.
+    pub contact_sigma: f64,
+    /// Most candidates given to the reachability check before giving up.
+    pub max_reach_checks: usize,
+}
+
+impl Default for GraspConfig {
+    fn default() -> Self {
+        Self {
+            hand: HandModel::default(),
+            enclosure_weight: 60.0,
+            delta_charge: 10.0,
+            beta_steps: 12,
+            delta_steps: 20,
+            fine_beta_steps: 72,
+            fine_delta_steps: 60,
+            mode: SearchMode::FirstLocalMinimum,
+            approach_from: [-1.0, 0.0],
+            contact_sigma: 0.01,
+            max_reach_checks: 64,
+        }
+    }
+}
+
+/// One evaluated grasp.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Candidate {
+    pub params: GraspParams,
+    pub terms: CostTerms,
+    /// The hand centre (where the object should end up), robot base.
+    pub hand_centre: Vector3<f64>,
+    /// The palm frame (drivers' hand convention) in the robot base: the goal for the arm.
+    pub palm_pose: Isometry3<f64>,
+    /// `Some(true)` with `joints` once the reachability check accepted it.
+    pub reachable: Option<bool>,
+    pub joints: Option<JointVector>,
+}
+
+/// The planner's answer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GraspPlan {
+    pub chosen: Candidate,
+    /// Candidates in order of cost (the chosen one among them).
+    pub candidates: Vec<Candidate>,
+    /// Indices (into the obstacles given) of the obstacles that passed (10)-(11).
+    pub relevant_obstacles: Vec<usize>,
+    /// Whether the table rule (9) forced a top grasp.
+    pub top_only: bool,
+    /// Grasps whose cost was evaluated.
+    pub evaluations: usize,
+}
+
+/// The grasp planner.
+#[derive(Debug, Clone, Default)]
+pub struct GraspPlanner {
+    pub config: GraspConfig,
+}
+
+/// A prepared problem in the planning frame.
+struct Problem<'a> {
+    hand: &'a HandModel,
+    objects: Vec<Density>,
+    weights: CostWeights,
+    /// Base <- planning rotation.
+    rotation: Rotation3<f64>,
+    q: Vector3<f64>,
+}
+
+impl Problem<'_> {
+    /// Costs of one (alpha, beta) for every delta, with (3) written as `b_i + delta u` so each
+    /// density is `exp` of a quadratic in delta.
+    fn row(&self, alpha: f64, beta: f64, deltas: &[f64]) -> Vec<CostTerms> {
+        let (u, x, y) = hand_axes(alpha, beta);
+        let mut out = vec![CostTerms::default(); deltas.len()];
+        for h in &self.hand.points {
+            let b = self.q - u * h.z + x * h.x + y * h.y;
+            for (j, o) in self.objects.iter().enumerate() {
+                let a = b - o.mean;
+                let sa = o.inverse * a;
+                let su = o.inverse * u;
+                let (ca, cb, cc) = (a.dot(&sa), u.dot(&sa), u.dot(&su));
+                for (k, d) in deltas.iter().enumerate() {
+                    let m = ca + 2.0 * cb * d + cc * d * d;
+                    if m < 80.0 {
+                        let f = o.scale * (-0.5 * m).exp();
+                        if j == 0 {
+                            out[k].target_collision += f;
+                        } else {
+                            out[k].obstacle_collision += f;
+                        }
+                    }
+                }
+            }
+        }
+        let t = &self.objects[0];
+        let cu = u.dot(&(t.inverse * u));
+        let n = self.hand.points.len() as f64;
+        for (k, d) in deltas.iter().enumerate() {
+            let c = &mut out[k];
+            c.enclosure = self.weights.enclosure * t.scale * (-0.5 * cu * d * d).exp();
+            c.delta_charge = self.weights.delta_charge * n * d;
+            c.total = c.target_collision + c.obstacle_collision - c.enclosure + c.delta_charge;
+        }
+        out
+    }
+
+    fn candidate(&self, params: GraspParams, terms: CostTerms) -> Candidate {
+        let (u, x, y) = hand_axes(params.alpha, params.beta);
+        let r = self.rotation;
+        let centre = r * hand_point(&Vector3::zeros(), &params, &self.q);
+        let palm = r * hand_point(&self.hand.points[0], &params, &self.q);
+        let m = Matrix3::from_columns(&[r * x, r * y, -(r * u)]);
+        let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m));
+        Candidate {
+            params,
+            terms,
+            hand_centre: centre,
+            palm_pose: Isometry3::from_parts(Translation3::from(palm), rot),
+            reachable: None,
+            joints: None,
+        }
+    }
+}
+
+/// `n` values from `lo` to `hi`.
+fn steps(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    if n <= 1 {
+        return vec![lo];
+    }
+    (0..n)
+        .map(|k| lo + (hi - lo) * k as f64 / (n - 1) as f64)
+        .collect()
+}
+
+impl GraspPlanner {
+    pub fn new(config: GraspConfig) -> Self {
+        Self { config }
+    }
+
+    fn check(&self) -> Result<(), GraspError> {
+        let c = &self.config;
+        let bad = |field: &'static str, reason: &str| {
+            Err(GraspError::BadConfig {
+                field,
+                reason: reason.to_string(),
+            })
+        };
+        if c.beta_steps < 2 || c.delta_steps < 2 || c.fine_beta_steps < 2 || c.fine_delta_steps < 2
+        {
+            return bad("beta_steps", "every grid needs at least 2 steps a side");
+        }
+        if !(c.enclosure_weight.is_finite() && c.delta_charge.is_finite()) {
+            return bad("enclosure_weight", "weights must be finite");
+        }
+        if !(c.contact_sigma.is_finite() && c.contact_sigma > 0.0) {
+            return bad("contact_sigma", "must be positive");
+        }
+        let a = Vector2::from(c.approach_from);
+        if !(a.norm() > 1e-9 && a.iter().all(|v| v.is_finite())) {
+            return bad("approach_from", "must be a non-zero horizontal direction");
+        }
+        Ok(())
+    }
+
+    /// Plan a grasp of `target` among `obstacles` (robot base frame) on a table at height
+    /// `table_z`, with the contacts felt so far, keeping the first candidate `reach` accepts.
+    pub fn plan(
+        &self,
+        target: &ObjectGaussian,
+        obstacles: &[ObjectGaussian],
+        contacts: &[Contact],
+        table_z: f64,
+        reach: &dyn Reachability,
+    ) -> Result<GraspPlan, GraspError> {
+        self.check()?;
+        let c = &self.config;
+        let hand = &c.hand;
+        let a = Vector2::from(c.approach_from).normalize();
+        let y_p = Vector3::new(a.x, a.y, 0.0);
+        let x_p = y_p.cross(&Vector3::z());
+        let rotation =
+            Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x_p, y_p, Vector3::z()]));
+        let to_plan = |m: &Vector3<f64>, s: &Matrix3<f64>| {
+            let r = rotation.matrix();
+            (r.transpose() * m, r.transpose() * s * r)
+        };
+        let (q, sigma) = to_plan(&target.mean, &target.covariance);
+        let t = Density::new(&q, &sigma).ok_or(GraspError::NotFinite {
+            what: "mean or covariance",
+        })?;
+        if !table_z.is_finite() {
+            return Err(GraspError::NotFinite {
+                what: "table height",
+            });
+        }
+        let mut objects = vec![t];
+        let mut relevant = Vec::new();
+        for (k, o) in obstacles.iter().enumerate() {
+            if !obstacle_relevant(&target.mean, &o.mean, &o.covariance, hand) {
+                continue;
+            }
+            let (m, s) = to_plan(&o.mean, &o.covariance);
+            if let Some(d) = Density::new(&m, &s) {
+                objects.push(d);
+                relevant.push(k);
+            }
+        }
+        let contact_cov = Matrix3::identity() * (c.contact_sigma * c.contact_sigma);
+        for ct in contacts {
+            let (m, s) = to_plan(&ct.point, &contact_cov);
+            if let Some(d) = Density::new(&m, &s) {
+                objects.push(d);
+            }
+        }
+        let problem = Problem {
+            hand,
+            objects,
+            weights: CostWeights {
+                enclosure: c.enclosure_weight,
+                delta_charge: c.delta_charge,
+            },
+            rotation,
+            q,
+        };
+
+        // The ranges: delta from the smallest extent to the largest plus the finger length
+        // (extents as standard deviations along the axes, sqrt of Sigma's diagonal).
+        let s = Vector3::from_fn(|i, _| sigma[(i, i)].max(0.0).sqrt());
+        let top = top_only(&target.mean, table_z, hand);
+        let alphas: Vec<f64> = if top {
+            vec![FRAC_PI_2]
+        } else {
+            vec![0.0, FRAC_PI_2]
+        };
+        let delta_range = |alpha: f64| {
+            let mut lo = s.min();
+            let mut hi = s.max() + hand.finger_length;
+            if top && alpha == FRAC_PI_2 {
+                lo = lo.max(top_delta_min(&target.mean, table_z, hand));
+                hi = hi.max(lo + hand.finger_length);
+            }
+            (lo, hi)
+        };
+        // Start beta: the hand's x (closing) axis across the smallest horizontal extension.
+        let h2 = sigma.fixed_view::<2, 2>(0, 0).into_owned();
+        let e = nalgebra::SymmetricEigen::new(h2);
+        let minor = e.eigenvectors.column(e.eigenvalues.imin()).into_owned();
+        // X = [cos b, -sin b]: beta = atan2(-X_y, X_x).
+        let beta0 = wrap_beta((-minor.y).atan2(minor.x));
+
+        let (nb, nd) = match c.mode {
+            SearchMode::FirstLocalMinimum => (c.beta_steps, c.delta_steps),
+            SearchMode::Global => (c.fine_beta_steps, c.fine_delta_steps),
+        };
+        let mut betas: Vec<f64> = (0..nb)
+            .map(|k| wrap_beta(beta0 + PI * k as f64 / nb as f64))
+            .collect();
+        betas.sort_by(f64::total_cmp);
+        let start_b = betas
+            .iter()
+            .position(|b| (b - beta0).abs() < 1e-9)
+            .unwrap_or(0);
+
+        let mut evaluations = 0;
+        let mut minima: Vec<Candidate> = Vec::new();
+        let mut grid: Vec<Candidate> = Vec::new();
+        for &alpha in &alphas {
+            let (lo, hi) = delta_range(alpha);
+            let deltas = steps(lo, hi, nd);
+            let params = |bi: usize, di: usize| GraspParams {
+                alpha,
+                beta: betas[bi],
+                delta: deltas[di],
+            };
+            match c.mode {
+                SearchMode::FirstLocalMinimum => {
+                    let mut rows: Vec<Option<Vec<CostTerms>>> = vec![None; nb];
+                    let mut row = |bi: usize, evaluations: &mut usize| -> Vec<CostTerms> {
+                        rows[bi]
+                            .get_or_insert_with(|| {
+                                *evaluations += nd;
+                                problem.row(alpha, betas[bi], &deltas)
+                            })
+                            .clone()
+                    };
+                    let (mut bi, mut di) = (start_b, 0usize);
+                    loop {
+                        let here = row(bi, &mut evaluations)[di].total;
+                        let mut best = (here, bi, di);
+                        let mut look = |b: usize, d: usize, evaluations: &mut usize| {
+                            let v = row(b, evaluations)[d].total;
+                            if v < best.0 {
+                                best = (v, b, d);
+                            }
+                        };
+                        if bi > 0 {
+                            look(bi - 1, di, &mut evaluations);
+                        }
+                        if bi + 1 < nb {
+                            look(bi + 1, di, &mut evaluations);
+                        }
+                        if di > 0 {
+                            look(bi, di - 1, &mut evaluations);
+                        }
+                        if di + 1 < nd {
+                            look(bi, di + 1, &mut evaluations);
+                        }
+                        if (best.1, best.2) == (bi, di) {
+                            break;
+                        }
+                        (bi, di) = (best.1, best.2);
+                    }
+                    let terms = row(bi, &mut evaluations)[di];
+                    minima.push(problem.candidate(params(bi, di), terms));
+                }
+                SearchMode::Global => {
+                    let all: Vec<Vec<CostTerms>> = (0..nb)
+                        .map(|bi| problem.row(alpha, betas[bi], &deltas))
+                        .collect();
+                    evaluations += nb * nd;
+                    for bi in 0..nb {
+                        for di in 0..nd {
+                            let v = all[bi][di].total;
+                            let mut lower = [(0isize, 1isize), (0, -1), (1, 0), (-1, 0)]
+                                .iter()
+                                .filter_map(|(db, dd)| {
+                                    let (b, d) = (bi as isize + db, di as isize + dd);
+                                    (b >= 0 && d >= 0 && (b as usize) < nb && (d as usize) < nd)
+                                        .then(|| all[b as usize][d as usize].total)
+                                });
+                            let cand = problem.candidate(params(bi, di), all[bi][di]);
+                            if lower.all(|w| w >= v) {
+                                minima.push(cand.clone());
+                            }
+                            grid.push(cand);
+                        }
+                    }
+                }
+            }
+        }
+        let by_cost = |a: &Candidate, b: &Candidate| a.terms.total.total_cmp(&b.terms.total);
+        minima.sort_by(by_cost);
+        let best_cost = minima.first().map_or(f64::INFINITY, |m| m.terms.total);
+        let mut checked = 0;
+        let mut candidates = minima;
+        if let Some(k) = accept(&mut candidates, reach, &mut checked, c.max_reach_checks) {
+            let chosen = candidates[k].clone();
+            return Ok(GraspPlan {
+                chosen,
+                candidates,
+                relevant_obstacles: relevant,
+                top_only: top,
+                evaluations,
+            });
+        }
+        // Every local minimum is out of reach: try the coarse grid in order of cost.
+        if grid.is_empty() {
+            for &alpha in &alphas {
+                let (lo, hi) = delta_range(alpha);
+                let deltas = steps(lo, hi, c.delta_steps);
+                let betas: Vec<f64> = (0..c.beta_steps)
+                    .map(|k| wrap_beta(beta0 + PI * k as f64 / c.beta_steps as f64))
+                    .collect();
+                for &beta in &betas {
+                    let row = problem.row(alpha, beta, &deltas);
+                    evaluations += deltas.len();
+                    for (di, terms) in row.into_iter().enumerate() {
+                        let p = GraspParams {
+                            alpha,
+                            beta,
+                            delta: deltas[di],
+                        };
+                        grid.push(problem.candidate(p, terms));
+                    }
+                }
+            }
+        }
+        grid.sort_by(by_cost);
+        candidates.extend(grid);
+        if let Some(k) = accept(&mut candidates, reach, &mut checked, c.max_reach_checks) {
+            let chosen = candidates[k].clone();
+            return Ok(GraspPlan {
+                chosen,
+                candidates,
+                relevant_obstacles: relevant,
+                top_only: top,
+                evaluations,
+            });
+        }
+        Err(GraspError::Unreachable { checked, best_cost })
+    }
+}
+
+/// Check candidates in order until one is reachable; its index.
+fn accept(
+    candidates: &mut [Candidate],
+    reach: &dyn Reachability,
+    checked: &mut usize,
+    limit: usize,
+) -> Option<usize> {
+    for (k, cand) in candidates.iter_mut().enumerate() {
+        if cand.reachable.is_some() {
+            continue;
+        }
+        if *checked >= limit {
+            return None;
+        }
+        *checked += 1;
+        cand.joints = reach.reach(&cand.palm_pose);
+        cand.reachable = Some(cand.joints.is_some());
+        if cand.joints.is_some() {
+            return Some(k);
+        }
+    }
+    None
+}
