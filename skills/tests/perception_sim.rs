@@ -204,28 +204,31 @@ fn score_frame(scene: &Scene, seed: u64, s: &mut Score) {
     }
     s.spurious += owner.iter().filter(|o| o.is_none()).count();
     exact &= owner.iter().all(|o| o.is_some());
+    // A cluster holding k objects merged k - 1 pairs: the links of the minimum spanning tree of
+    // their gaps (a chain cup - box - cup merges two close pairs, not the far cup pair).
     for h in &holds {
-        for (a, x) in h.iter().enumerate() {
-            for y in &h[a + 1..] {
-                if let (Some(p), Some(q)) = (truth.points.get(x), truth.points.get(y)) {
-                    let g = min_gap(p, q);
-                    s.merges[if g < 0.01 {
-                        0
-                    } else if g < 0.03 {
-                        1
-                    } else {
-                        2
-                    }] += 1;
-                    if std::env::var_os("PERCEPTION_DEBUG").is_some() {
-                        println!(
-                            "  seed {seed}: merged {} and {}, visible gap {:.1} mm",
-                            truth.names[*x as usize],
-                            truth.names[*y as usize],
-                            g * 1000.0
-                        );
+        let pts: Vec<&Vec<Vector3<f64>>> = h.iter().filter_map(|x| truth.points.get(x)).collect();
+        if pts.len() < 2 {
+            continue;
+        }
+        exact = false;
+        let mut inside = vec![false; pts.len()];
+        inside[0] = true;
+        for _ in 1..pts.len() {
+            let mut best = (f64::INFINITY, 0);
+            for a in (0..pts.len()).filter(|&a| inside[a]) {
+                for b in (0..pts.len()).filter(|&b| !inside[b]) {
+                    let g = min_gap(pts[a], pts[b]);
+                    if g < best.0 {
+                        best = (g, b);
                     }
-                    exact = false;
                 }
+            }
+            inside[best.1] = true;
+            let g = best.0;
+            s.merges[if g < 0.01 { 0 } else if g < 0.03 { 1 } else { 2 }] += 1;
+            if std::env::var_os("PERCEPTION_DEBUG").is_some() {
+                println!("  seed {seed}: merged a pair {:.1} mm apart", g * 1000.0);
             }
         }
     }
