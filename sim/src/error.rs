@@ -34,6 +34,12 @@ pub enum SimError {
         value: f64,
         expected: String,
     },
+    /// A scripted motion could not be planned (no such object, or out of the arm's reach).
+    #[error("cannot plan the motion: {0}")]
+    Plan(#[from] crate::script::PlanError),
+    /// The simulated device refused a scripted command, as the real one would.
+    #[error("the script's command was refused: {0}")]
+    Device(#[from] rosie_drivers::DriverError),
     #[error("{path}: {source}")]
     Io {
         path: PathBuf,

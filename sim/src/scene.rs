@@ -136,6 +136,25 @@ pub struct RobotSetup {
     /// Consecutive missed 2 ms command cycles after which the arm controller stops the arm
     /// (see [`crate::arm::DEFAULT_MISSED_CYCLE_LIMIT`]).
     pub missed_cycle_limit: u32,
+    /// Pan and tilt ranges, `[min, max]` (rad). hardware.md gives ±1.57 and ±1.3 rad as
+    /// *unverified*: the default, for a head whose real stops may differ.
+    pub pan_range: [f64; 2],
+    pub tilt_range: [f64; 2],
+    /// Finger segment lengths, proximal, middle, distal (m). hardware.md gives about 0.068 and
+    /// 0.030 m (finger ~0.1 m overall) as *unverified*: the default. Both the robot's model and the
+    /// simulated hand use them (a wrong length is a model error, not a calibration error).
+    pub finger_segments: [f64; 3],
+}
+
+impl RobotSetup {
+    /// The head's limits with this setup's ranges.
+    pub fn pan_tilt_limits(&self) -> rosie_drivers::PanTiltLimits {
+        rosie_drivers::PanTiltLimits {
+            pan: (self.pan_range[0], self.pan_range[1]),
+            tilt: (self.tilt_range[0], self.tilt_range[1]),
+            ..Default::default()
+        }
+    }
 }
 
 impl Default for RobotSetup {
@@ -146,6 +165,15 @@ impl Default for RobotSetup {
             tilt: 0.85,
             calibration_error: CalibrationError::default(),
             missed_cycle_limit: crate::arm::DEFAULT_MISSED_CYCLE_LIMIT,
+            pan_range: {
+                let (lo, hi) = rosie_drivers::PanTiltLimits::default().pan;
+                [lo, hi]
+            },
+            tilt_range: {
+                let (lo, hi) = rosie_drivers::PanTiltLimits::default().tilt;
+                [lo, hi]
+            },
+            finger_segments: rosie_drivers::hand_kinematics::HandKinematics::default().segment,
         }
     }
 }
@@ -329,7 +357,31 @@ impl Scene {
                 "must be at least 1 cycle".into(),
             ));
         }
-        rosie_drivers::PanTiltLimits::default()
+        for (field, [lo, hi]) in [
+            ("robot.pan_range", raw.robot.pan_range),
+            ("robot.tilt_range", raw.robot.tilt_range),
+        ] {
+            let pi = std::f64::consts::PI;
+            if !(lo.is_finite() && hi.is_finite() && -pi <= lo && lo < hi && hi <= pi) {
+                return Err(invalid(
+                    field.into(),
+                    format!("must be [min, max] with -pi <= min < max <= pi rad, got [{lo}, {hi}]"),
+                ));
+            }
+        }
+        if !raw
+            .robot
+            .finger_segments
+            .iter()
+            .all(|s| s.is_finite() && (0.005..=0.2).contains(s))
+        {
+            return Err(invalid(
+                "robot.finger_segments".into(),
+                "each segment must be 0.005..0.2 m".into(),
+            ));
+        }
+        raw.robot
+            .pan_tilt_limits()
             .check(raw.robot.pan, raw.robot.tilt, 1.0)
             .map_err(|e| invalid("robot.pan/tilt".into(), e.to_string()))?;
         let mut bodies = Vec::new();

@@ -13,7 +13,7 @@ use std::future::Future;
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
 
-use rosie_drivers::{Arm, Clock, FrameTree, HandLimits, PanTiltLimits};
+use rosie_drivers::{Arm, Clock, FrameTree, HandLimits};
 
 use crate::clock::VirtualClock;
 use crate::devices::{ArmPort, SharedWorld, SimArm, SimCamera, SimHand, SimPanTilt, lock};
@@ -126,7 +126,7 @@ impl Simulation {
         SimPanTilt {
             world: self.world.clone(),
             clock: self.clock.clone(),
-            limits: PanTiltLimits::default(),
+            limits: self.world().pan_tilt_limits.clone(),
         }
     }
 

@@ -110,28 +110,28 @@ pub fn pinch(
     force: f64,
     hold: f64,
     picture: Option<(&Path, &Viewpoint)>,
-) -> Result<PinchOutcome, Box<dyn std::error::Error>> {
-    use crate::script::{PinchParams, PinchPhase, PinchScript, plan_top_pinch};
+) -> Result<PinchOutcome, SimError> {
+    use crate::script::{PinchParams, PinchPhase, PinchScript, PlanError, plan_top_pinch};
     if !(hold.is_finite() && (0.0..=MAX_HOLD).contains(&hold)) {
-        return Err(Box::new(SimError::OutOfRange {
+        return Err(SimError::OutOfRange {
             what: "the hold time (s)",
             value: hold,
             expected: format!("in 0..={MAX_HOLD} s"),
-        }));
+        });
     }
     let max_force = rosie_drivers::HandLimits::default().max_force;
     if !(force.is_finite() && force > 0.0 && force <= max_force) {
-        return Err(Box::new(SimError::OutOfRange {
+        return Err(SimError::OutOfRange {
             what: "the fingertip force (N)",
             value: force,
             expected: format!("in (0, {max_force}] N"),
-        }));
+        });
     }
     let sim = Simulation::new(scene, seed);
     let mut w = sim.world();
     let z0 = w
         .body(object)
-        .ok_or_else(|| format!("the scene has no object `{object}`"))?
+        .ok_or_else(|| PlanError::UnknownObject(object.to_string()))?
         .pose
         .translation
         .z;
@@ -149,9 +149,12 @@ pub fn pinch(
     }
     let cpu = start.elapsed().as_secs_f64();
     if let Some(e) = script.error {
-        return Err(Box::new(e));
+        return Err(e.into());
     }
-    let body = w.body(object).ok_or("object vanished")?;
+    // Bodies are never removed from a world, so the object found above is still there.
+    let body = w
+        .body(object)
+        .ok_or_else(|| PlanError::UnknownObject(object.to_string()))?;
     let outcome = PinchOutcome {
         held: body.is_held(),
         lifted: body.pose.translation.z - z0,
@@ -209,8 +212,7 @@ mod tests {
             (0.0, 1.0),
             (1e3, 1.0),
         ] {
-            let err = pinch(&scene, 1, "soup_box", force, hold, None).unwrap_err();
-            let e = err.downcast_ref::<SimError>().expect("a SimError");
+            let e = pinch(&scene, 1, "soup_box", force, hold, None).unwrap_err();
             assert!(matches!(e, SimError::OutOfRange { .. }), "{e}");
         }
         assert!(start.elapsed().as_secs_f64() < 1.0, "a refused pinch ran");
@@ -221,6 +223,20 @@ mod tests {
             msg.contains("hold") && msg.contains("1000000000000"),
             "{msg}"
         );
+        assert!(matches!(
+            pinch(&scene, 1, "teapot", 10.0, 1.0, None),
+            Err(SimError::Plan(crate::script::PlanError::UnknownObject(_)))
+        ));
+        // Far beyond the arm's reach, on the floor.
+        let far = Scene::from_yaml(
+            "objects: [{ from: soup_box, position: [3.0, 2.0] }]\n",
+            "far.yaml",
+        )
+        .unwrap();
+        assert!(matches!(
+            pinch(&far, 1, "soup_box", 10.0, 1.0, None),
+            Err(SimError::Plan(crate::script::PlanError::Unreachable(_)))
+        ));
         let dir = std::env::temp_dir().join(format!("rosie-sim-scale-{}", std::process::id()));
         assert!(matches!(
             save_frame(&scene, 1, &dir, "x", CloudFormat::Ply, 0),

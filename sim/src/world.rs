@@ -133,6 +133,8 @@ pub struct World {
     /// A person pushing the hand: this force (world, N) acts at the palm while it is set.
     pub push: Option<Vector3<f64>>,
     pub faults: Faults,
+    /// The head's ranges (the scene's `robot.pan_range`, `robot.tilt_range`).
+    pub pan_tilt_limits: rosie_drivers::PanTiltLimits,
     /// One seeded stream per sensor, so that how often one sensor is read or drawn from never
     /// shifts another's noise: camera frames, the hand's torque sensors, the arm's torques.
     pub(crate) camera_rng: SimRng,
@@ -178,7 +180,8 @@ impl World {
                 }
             })
             .collect();
-        let believed = RobotModel::default();
+        let mut believed = RobotModel::default();
+        believed.hand.segment = scene.robot.finger_segments;
         let mut truth = believed.clone();
         truth.calibration = believed
             .calibration
@@ -203,6 +206,7 @@ impl World {
             geometry,
             push: None,
             faults: Faults::default(),
+            pan_tilt_limits: scene.robot.pan_tilt_limits(),
             believed,
             truth,
             camera_rng: SimRng::new(seed, 1),

@@ -373,3 +373,50 @@ async fn an_endless_timeout_or_limit_neither_panics_nor_hangs() {
         .expect("settled");
     assert!(state.settled);
 }
+
+#[tokio::test(flavor = "current_thread")]
+async fn the_unverified_head_range_and_finger_lengths_are_set_by_the_scene() {
+    let yaml = "robot: { pan_range: [-0.6, 0.6], tilt_range: [-0.2, 1.0], finger_segments: [0.06, 0.035, 0.025] }
+objects: []
+";
+    let sim = Simulation::new(&Scene::from_yaml(yaml, "robot.yaml").unwrap(), 1);
+    let head = sim.pan_tilt();
+    assert_eq!(
+        (head.limits().pan, head.limits().tilt),
+        ((-0.6, 0.6), (-0.2, 1.0))
+    );
+    let r = sim
+        .drive(head.move_to(0.8, 0.5, 0.5), Duration::from_secs(1))
+        .await;
+    assert!(
+        matches!(r, Some(Err(DriverError::LimitViolation { joint: 0, .. }))),
+        "{r:?}"
+    );
+    // The fingers, straight, are as long as their segments in the model and in the world.
+    let w = sim.world();
+    assert_eq!(w.believed.hand.segment, [0.06, 0.035, 0.025]);
+    assert_eq!(w.truth.hand.segment, [0.06, 0.035, 0.025]);
+    let straight = rosie_drivers::FingerJoints::from_array([0.0; 3]);
+    let chain = w
+        .truth
+        .hand
+        .finger(rosie_drivers::Finger::Middle, &straight, 0.0);
+    let length = (chain.tip() - chain.origin[0]).norm();
+    assert!((length - 0.12).abs() < 1e-9, "finger {length} m");
+    // The defaults are hardware.md's.
+    let d = Scene::from_yaml("objects: []\n", "d.yaml").unwrap();
+    assert_eq!(d.robot.pan_range, [-1.57, 1.57]);
+    assert_eq!(d.robot.tilt_range, [-1.3, 1.3]);
+    assert_eq!(d.robot.finger_segments, [0.068, 0.030, 0.030]);
+    // And nonsense is refused where it is.
+    let bad = Scene::from_yaml("robot: { pan_range: [1, -1] }\n", "bad.yaml").unwrap_err();
+    assert!(
+        bad.to_string().contains("bad.yaml: robot.pan_range"),
+        "{bad}"
+    );
+    let bad = Scene::from_yaml("robot: { tilt_range: [-0.5, 0.5] }\n", "bad.yaml").unwrap_err();
+    assert!(
+        bad.to_string().contains("robot.pan/tilt"),
+        "default tilt 0.85 outside: {bad}"
+    );
+}
