@@ -104,3 +104,68 @@ fn frame_tree_composes_mounts_joints_and_calibration() {
         tree.transform(FrameId::Flange, FrameId::World).unwrap() * nalgebra::Point3::from(expected);
     assert!(p.coords.norm() < 1e-9);
 }
+
+/// Worked by hand: at q = 0 the axes are J1 +z, J2 -y, J3 +z, J4 +y, J5 +z, J6 -y, J7 +z
+/// (each Rx(alpha) turns the next z). Rotations about the y axes leave the y axes alone, so
+/// bends of J2, J4 and J6 compose in the x-z plane.
+#[test]
+fn shoulder_and_elbow_bent_together_fold_the_forearm_back_up() {
+    // J2 +90: upper arm along -x, elbow at (-0.40, 0, 0.31). J4 (axis still +y) +90 turns the
+    // forearm back by as much: Ry(-90) Ry(+90) = I, so the forearm points straight up.
+    let arm = Lwr4::default();
+    let qv = q([0.0, FRAC_PI_2, 0.0, FRAC_PI_2, 0.0, 0.0, 0.0]);
+    let chain = arm.chain(&qv);
+    assert_close(
+        chain.joints[3].translation.vector,
+        Vector3::new(-0.40, 0.0, 0.31),
+        "elbow",
+    );
+    assert_close(
+        chain.joints[5].translation.vector,
+        Vector3::new(-0.40, 0.0, 0.70),
+        "wrist",
+    );
+    let f = arm.forward(&qv);
+    assert_close(
+        f.translation.vector,
+        Vector3::new(-0.40, 0.0, 0.778),
+        "flange",
+    );
+    assert!(f.rotation.angle() < 1e-12, "the flange is upright again");
+}
+
+#[test]
+fn shoulder_elbow_and_wrist_bent_point_the_flange_forward() {
+    // As above, then J6 (axis -y) by -90: Ry(+90) turns the flange's z from +z to +x, 0.078 m
+    // out from the wrist at (-0.40, 0, 0.70).
+    let f = Lwr4::default().forward(&q([0.0, FRAC_PI_2, 0.0, FRAC_PI_2, 0.0, -FRAC_PI_2, 0.0]));
+    assert_close(
+        f.translation.vector,
+        Vector3::new(-0.322, 0.0, 0.70),
+        "flange",
+    );
+    assert_close(f.rotation * Vector3::z(), Vector3::x(), "flange z");
+    assert_close(f.rotation * Vector3::y(), Vector3::y(), "flange y");
+}
+
+#[test]
+fn four_joints_at_once_out_of_the_plane() {
+    // Without J1: J2 +90 lays the upper arm along -x, so J3's axis is -x. J3 +90 about -x turns
+    // J4's axis from +y to Rx(-90) y = -z. J4 +90 about -z swings the forearm from -x to
+    // Rz(-90) (-x) = +y: wrist at (-0.40, 0.39, 0.31), flange 0.078 further along +y. Then J1 +90
+    // turns it all about z: (x, y) -> (-y, x).
+    let arm = Lwr4::default();
+    let qv = q([FRAC_PI_2, FRAC_PI_2, FRAC_PI_2, FRAC_PI_2, 0.0, 0.0, 0.0]);
+    assert_close(
+        arm.chain(&qv).joints[5].translation.vector,
+        Vector3::new(-0.39, -0.40, 0.31),
+        "wrist",
+    );
+    let f = arm.forward(&qv);
+    assert_close(
+        f.translation.vector,
+        Vector3::new(-0.468, -0.40, 0.31),
+        "flange",
+    );
+    assert_close(f.rotation * Vector3::z(), -Vector3::x(), "flange z");
+}
