@@ -268,3 +268,62 @@ camera: {{ noise: {noise}, flying_pixel_probability: 0.0 }}
         "oblique/frontal noise ratio {ratio}"
     );
 }
+
+#[test]
+fn a_plane_covering_part_of_the_view_returns_the_pixels_its_outline_predicts() {
+    // The camera's true pose with an ideal mount, level: optical axis along world +x.
+    let probe = wall_scene(1.5, 0.9, "", "noise: false");
+    let cam = Simulation::new(&probe, 1)
+        .world()
+        .true_camera_pose()
+        .translation
+        .vector;
+    // A 0.4 m wide, 0.3 m tall panel, centred on the axis, its front face D = 1.5 m ahead.
+    let (d, half_w, half_h) = (1.5, 0.2, 0.15);
+    let panel = |camera: &str| {
+        let yaml = format!(
+            "table: {{ center: [0.75, 4.0], size: [0.3, 0.3] }}
+objects:
+  - {{ name: panel, shape: {{ box: {{ size: [0.02, {w}, {h}] }} }}, mass: 1.0, friction: 1.0,
+      reflectivity: 0.9, position: [{x}, {y}, {z}] }}
+robot: {{ tilt: 0.0, calibration_error: {{ camera_rpy_deg: [0, 0, 0], camera_xyz: [0, 0, 0] }} }}
+camera: {{ {camera} }}
+",
+            w = 2.0 * half_w,
+            h = 2.0 * half_h,
+            x = cam.x + d + 0.01,
+            y = cam.y,
+            z = cam.z - half_h,
+        );
+        Scene::from_yaml(&yaml, "panel.yaml").unwrap()
+    };
+    // Predicted from hardware.md's SR4000 alone: 176 x 144 pixels over 43.6 x 34.6 deg, pinhole
+    // focal lengths f = (n / 2) / tan(fov / 2) (220.0 and 231.2 px). Pixel centre `i` looks at
+    // (i + 0.5 - n / 2) / f, and meets the panel where that times D is within its half size.
+    let covered = |n: usize, fov_deg: f64, half: f64| {
+        let f = n as f64 * 0.5 / (fov_deg.to_radians() * 0.5).tan();
+        (0..n)
+            .filter(|&i| ((i as f64 + 0.5 - n as f64 * 0.5) / f * d).abs() <= half)
+            .count()
+    };
+    let (nu, nv) = (covered(176, 43.6, half_w), covered(144, 34.6, half_h));
+    assert_eq!(
+        (nu, nv),
+        (58, 46),
+        "worked by hand: 2 x 29.3 and 2 x 23.1 pixels"
+    );
+    let on_panel = |f: &RangeFrame| {
+        f.points
+            .iter()
+            .filter(|p| p[2].is_finite() && (p[2] as f64 - d).abs() < 0.05)
+            .count()
+    };
+    let clean = frame_of(&panel("noise: false"), 1).0;
+    assert_eq!(on_panel(&clean), nu * nv, "noise-free pixel count");
+    // With the noise on, only the outline's pixels can turn into flying pixels (or stay).
+    let noisy = frame_of(&panel(""), 1).0;
+    let border = 2 * (nu + nv);
+    let n = on_panel(&noisy);
+    assert!(n.abs_diff(nu * nv) <= border, "{n} of {} pixels", nu * nv);
+    assert!(n + border / 4 >= nu * nv, "too many pixels lost: {n}");
+}
