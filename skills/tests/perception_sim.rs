@@ -226,7 +226,13 @@ fn score_frame(scene: &Scene, seed: u64, s: &mut Score) {
             }
             inside[best.1] = true;
             let g = best.0;
-            s.merges[if g < 0.01 { 0 } else if g < 0.03 { 1 } else { 2 }] += 1;
+            s.merges[if g < 0.01 {
+                0
+            } else if g < 0.03 {
+                1
+            } else {
+                2
+            }] += 1;
             if std::env::var_os("PERCEPTION_DEBUG").is_some() {
                 println!("  seed {seed}: merged a pair {:.1} mm apart", g * 1000.0);
             }
