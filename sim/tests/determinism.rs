@@ -125,3 +125,98 @@ fn reading_the_arm_is_pure_within_a_step() {
         "the reading carries noise"
     );
 }
+
+/// What one mission under tokio recorded: every arm measurement the 500 Hz controller read,
+/// the frames and hand states the awaiting skill got.
+#[derive(PartialEq, Debug)]
+struct Mission {
+    arm: Vec<rosie_drivers::ArmState>,
+    frames: Vec<(Vec<u32>, Vec<f32>)>,
+    hand: Vec<rosie_drivers::HandState>,
+    head: rosie_drivers::PanTiltState,
+}
+
+/// A mission as a skill runs it: the arm's cycle through `set_arm_controller` (swinging joint 1
+/// out and back), and, awaited under `drive` on a current-thread runtime, a head move, frames
+/// before and after, and the fingers closing (in the air, beside the table) while the arm moves.
+fn mission(seed: u64) -> Mission {
+    use rosie_drivers::{
+        Arm, Clock, Hand, HandCommand, HandJoints, JointCommand, PanTilt, RangeCamera,
+    };
+    use std::sync::{Arc, Mutex};
+    use std::time::Duration;
+    let scene = Scene::from_yaml(
+        "objects:\n  - { from: soup_box, position: [0.62, -0.05] }\n",
+        "mission.yaml",
+    )
+    .unwrap();
+    let sim = Simulation::new(&scene, seed);
+    let arm_log = Arc::new(Mutex::new(Vec::new()));
+    let log = arm_log.clone();
+    let mut cycle = 0u32;
+    sim.set_arm_controller(move |arm: &mut dyn Arm| {
+        let state = arm.read().expect("measurement");
+        cycle += 1;
+        let t = cycle as f64 * 0.002;
+        let mut q = JointCommand::soft(state.q_commanded);
+        // Out and back over two seconds, smoothly (0.3 sin(pi t) rad/s).
+        if t < 2.0 {
+            q.q[0] += 0.3 * (std::f64::consts::PI * t).sin() * 0.002;
+        }
+        log.lock().unwrap().push(state);
+        arm.write(&q).expect("within limits");
+    });
+    let rt = tokio::runtime::Builder::new_current_thread()
+        .build()
+        .unwrap();
+    let (camera, hand, head) = (sim.camera(), sim.hand(), sim.pan_tilt());
+    let skill = async {
+        let bits = |f: rosie_drivers::RangeFrame| {
+            let p = f.points.iter().flat_map(|p| p.map(f32::to_bits)).collect();
+            (p, f.amplitude)
+        };
+        let mut frames = vec![bits(camera.capture().await.unwrap())];
+        let head = head.move_to(0.1, 0.9, 0.5).await.unwrap();
+        let close = HandCommand {
+            target: HandJoints::pinch_closed(),
+            force_limit: 10.0,
+        };
+        let mut hand_log = vec![hand.move_to(close, Duration::from_secs(2)).await.unwrap()];
+        for _ in 0..50 {
+            hand_log.push(hand.state().unwrap());
+            sim.clock()
+                .sleep_until(sim.clock().now() + Duration::from_millis(2))
+                .await;
+        }
+        frames.push(bits(camera.capture().await.unwrap()));
+        (frames, hand_log, head)
+    };
+    let (frames, hand, head) = rt
+        .block_on(sim.drive(skill, Duration::from_secs(10)))
+        .expect("the mission finished");
+    sim.run_for(Duration::from_secs(1));
+    let arm = arm_log.lock().unwrap().clone();
+    Mission {
+        arm,
+        frames,
+        hand,
+        head,
+    }
+}
+
+#[test]
+fn the_same_seed_gives_the_same_mission_under_tokio_and_the_arm_controller() {
+    let (a, b) = (mission(9), mission(9));
+    assert!(a.arm.len() > 1000, "{} arm cycles", a.arm.len());
+    // The fingers close in the air: their torques are sensor noise, which must repeat too.
+    assert!(
+        a.hand
+            .iter()
+            .all(|h| h.torques.iter().flatten().any(|t| *t != 0.0))
+    );
+    // Equal, value for value (points compared as bits, so NaNs too).
+    assert_eq!(a, b);
+    let c = mission(10);
+    assert_ne!(a.arm, c.arm, "the arm's torque noise ignores the seed");
+    assert_ne!(a.frames, c.frames);
+}
