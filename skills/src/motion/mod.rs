@@ -26,6 +26,8 @@ pub mod error;
 pub mod field;
 pub mod limits;
 pub mod progress;
+pub mod reach;
+pub mod realtime;
 pub mod weights;
 
 pub use body::{ArmBody, HandMount};
@@ -37,4 +39,6 @@ pub use error::MotionError;
 pub use field::{Attractor, Influence, PlaneRepeller, SphereRepeller, VectorField};
 pub use limits::{JointMotionLimits, LimitFractions};
 pub use progress::{MotionProgress, MotionStatus, ProgressConfig};
+pub use reach::{Reach, ReachConfig, ReachQuery};
+pub use realtime::{JitterStats, PeriodicConfig, PeriodicThread, spawn_arm_loop};
 pub use weights::{JointLimitWeighting, PreferredPosture, TaskWeights};
