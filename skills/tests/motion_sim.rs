@@ -201,8 +201,10 @@ fn reaches_goals_across_the_workspace() {
         );
         let (dp, da) = errors(&rig.true_hand(), &g);
         println!(
-            "goal {:.2}: {:.2} mm, {:.3} deg at {:?}",
-            g.translation.vector.transpose(),
+            "goal ({:.2}, {:.2}, {:.2}): {:.2} mm, {:.3} deg at {:?}",
+            g.translation.x,
+            g.translation.y,
+            g.translation.z,
             dp * 1e3,
             da.to_degrees(),
             p.stamp
