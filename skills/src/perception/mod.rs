@@ -14,6 +14,7 @@
 //! radius search would return on a surface seen from the camera, and it costs a constant per
 //! pixel with no tree to build. Unorganised clouds (from files) fall back to a voxel hash.
 
+pub mod cloud_io;
 pub mod clusters;
 pub mod error;
 pub mod gaussian;
@@ -21,8 +22,11 @@ pub mod jump_edges;
 pub mod outline;
 pub mod pipeline;
 pub mod plane;
+pub mod pose;
 
+pub use cloud_io::{CloudFile, CloudIoError, read_cloud, write_labelled_ply};
 pub use error::PerceptionError;
 pub use gaussian::ObjectGaussian;
 pub use pipeline::{CloudView, Perception, PerceptionConfig, perceive, perceive_cloud};
 pub use plane::{PlaneFit, TablePlane};
+pub use pose::{camera_pose, nominal_camera_pose, pose_parts};
