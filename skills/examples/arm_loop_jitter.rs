@@ -9,16 +9,20 @@
 //! cargo run --release -p rosie-skills --example arm_loop_jitter -- --seconds 60 --hz 500 [--spin-us 0]
 //! ```
 //!
-//! Prints wake-up lateness p50, p99, p99.9 and max, missed deadlines, and the controller's
-//! progress at the end.
+//! Prints wake-up lateness p50, p99, p99.9 and max, missed deadlines, and how many of the goals
+//! were reached within their 3 s (counted on the reports *about that goal*, by id). The scene is
+//! in `support/jitter_scene.rs`, shared with `tests/motion_jitter_scene.rs`, which checks on the
+//! virtual clock that every goal is reachable in 3 s: here, fewer arrivals than goals means the
+//! loop itself fell behind.
+
+#[path = "support/jitter_scene.rs"]
+mod scene;
 
 use std::time::{Duration, Instant};
 
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use rosie_drivers::{Arm, ArmState, DriverError, JointCommand, JointVector, Lwr4, RobotModel};
 use rosie_skills::motion::{
-    Attractor, MotionConfig, PeriodicConfig, PlaneRepeller, SphereRepeller, TaskWeights,
-    VectorField, motion_loop, spawn_arm_loop,
+    MotionConfig, MotionStatus, PeriodicConfig, TaskWeights, motion_loop, spawn_arm_loop,
 };
 
 /// An arm whose measured position is its last command: the loop's timing without hardware.
@@ -63,23 +67,6 @@ fn arg(args: &[String], name: &str, default: f64) -> Result<f64, String> {
     }
 }
 
-fn field(goal: Isometry3<f64>) -> VectorField {
-    let spheres = (0..20)
-        .map(|i| {
-            let a = i as f64 * 0.7;
-            SphereRepeller::new(
-                Vector3::new(0.55 + 0.25 * a.cos(), -0.25 + 0.35 * a.sin(), 0.80),
-                0.03,
-            )
-        })
-        .collect();
-    VectorField {
-        attractor: Some(Attractor::new(goal)),
-        planes: vec![PlaneRepeller::table(0.75)],
-        spheres,
-    }
-}
-
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
     let seconds = arg(&args, "--seconds", 60.0)?;
@@ -92,7 +79,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (mut handle, driver) = motion_loop(robot.arm.clone(), MotionConfig::for_robot(&robot))?;
     let arm = LoopbackArm {
         model: robot.arm.clone(),
-        q: JointVector::from_column_slice(&[0.0, -0.4, 0.0, 1.5, 0.0, -1.0, 0.0]),
+        q: scene::start(),
         origin: Instant::now(),
     };
     let config = PeriodicConfig {
@@ -101,24 +88,27 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ..Default::default()
     };
     let thread = spawn_arm_loop(arm, driver, config)?;
-    let top = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::PI);
-    let goals = [
-        Isometry3::from_parts(Translation3::new(0.50, -0.10, 1.00), top),
-        Isometry3::from_parts(Translation3::new(0.70, -0.40, 0.95), top),
-    ];
+    let goals = scene::goals();
     let start = Instant::now();
     let mut n = 0;
     let mut arrivals = 0;
+    let mut stalls = 0;
     while start.elapsed().as_secs_f64() < seconds && thread.is_running() {
-        handle.move_to(field(goals[n % 2]), TaskWeights::default())?;
+        let id = handle.move_to(scene::field(goals[n % 2]), TaskWeights::default())?;
         n += 1;
         let until = Instant::now() + Duration::from_secs(3);
         let mut arrived = false;
+        let mut stalled = false;
         while Instant::now() < until && start.elapsed().as_secs_f64() < seconds {
             std::thread::sleep(Duration::from_millis(20));
-            arrived |= handle.progress().status == rosie_skills::motion::MotionStatus::Arrived;
+            let p = handle.progress();
+            if p.target == id {
+                arrived |= p.status == MotionStatus::Arrived;
+                stalled |= p.status == MotionStatus::Stalled;
+            }
         }
         arrivals += arrived as u32;
+        stalls += stalled as u32;
     }
     let last = handle.progress();
     let stats = thread.stop()?;
@@ -136,7 +126,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         stats.missed
     );
     println!(
-        "goals set: {n}, arrived within 3 s: {arrivals}; last report: {:?} at {:.1} mm",
+        "goals set: {n}, reached within 3 s: {arrivals}/{n}, stalled: {stalls}; last report: {:?} at {:.1} mm",
         last.status,
         last.distance * 1e3
     );

@@ -217,7 +217,10 @@ impl MotionController {
         finite("commanded joint position", state.q_commanded.iter())?;
         if target.id != self.target_id {
             self.target_id = target.id;
-            self.monitor.retarget(target.id, state.stamp);
+            self.monitor
+                .retarget(target.id, state.stamp, target.field.attractor.is_some());
+            // Measure the new goal at once rather than at the next 240 Hz tick.
+            self.next_ik = state.stamp;
         }
         let dt = self.config.cycle.as_secs_f64();
         self.monitor.torque(&state.torque_external, dt);

@@ -141,12 +141,22 @@ impl ProgressMonitor {
         }
     }
 
-    /// A new goal: progress is measured afresh.
-    pub fn retarget(&mut self, id: u64, now: Duration) {
+    /// A new goal (`has_goal`: it has an attractor): progress is measured afresh, and the
+    /// report about it starts as `Moving` (or `Idle`), never with the previous goal's `Arrived`
+    /// or `Stalled`.
+    pub fn retarget(&mut self, id: u64, now: Duration, has_goal: bool) {
         self.best = f64::INFINITY;
         self.improved_at = now;
         self.contact_since = None;
         self.last.target = id;
+        self.last.stamp = now;
+        if self.last.status != MotionStatus::Faulted {
+            self.last.status = if has_goal {
+                MotionStatus::Moving
+            } else {
+                MotionStatus::Idle
+            };
+        }
     }
 
     /// Feed one cycle's external torque estimate (every 2 ms).
@@ -234,7 +244,7 @@ mod tests {
     #[test]
     fn no_progress_becomes_a_stall_and_progress_clears_it() {
         let mut m = ProgressMonitor::new(ProgressConfig::default());
-        m.retarget(1, ms(0));
+        m.retarget(1, ms(0), true);
         assert_eq!(
             m.update(ms(0), Some((0.3, 0.0)), 1.0, 0.2, 0.0).status,
             MotionStatus::Moving
@@ -255,9 +265,22 @@ mod tests {
     }
 
     #[test]
+    fn a_new_goal_never_inherits_the_previous_arrival() {
+        let mut m = ProgressMonitor::new(ProgressConfig::default());
+        m.retarget(1, ms(0), true);
+        m.update(ms(10), Some((0.001, 0.001)), 1.0, 0.2, 0.0);
+        assert_eq!(m.last().status, MotionStatus::Arrived);
+        m.retarget(2, ms(20), true);
+        assert_eq!(m.last().target, 2);
+        assert_eq!(m.last().status, MotionStatus::Moving);
+        m.retarget(3, ms(30), false);
+        assert_eq!(m.last().status, MotionStatus::Idle);
+    }
+
+    #[test]
     fn a_lasting_torque_is_a_contact_a_blip_is_not() {
         let mut m = ProgressMonitor::new(ProgressConfig::default());
-        m.retarget(1, ms(0));
+        m.retarget(1, ms(0), true);
         let push = JointVector::repeat(20.0);
         m.torque(&push, 0.002);
         let s = m.update(ms(2), Some((0.3, 0.0)), 1.0, 0.2, 0.0);
