@@ -52,6 +52,9 @@ pub enum Command {
     Schema,
     /// Run a tree until its root finishes; Ctrl-C halts it and waits for every cleanup.
     Run(crate::commands::run::RunArgs),
+    /// Run perception on a point-cloud file (PCD or PLY): the table plane and the objects as
+    /// Gaussians, printed as JSON.
+    Perceive(crate::commands::perceive::PerceiveArgs),
     /// Look at the simulated world: camera frames, scene pictures, a scripted pinch.
     #[command(subcommand)]
     Sim(SimCommand),

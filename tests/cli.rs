@@ -223,3 +223,62 @@ fn ctrl_c_halts_the_tree_and_exits_130() {
         "{rest}"
     );
 }
+
+#[test]
+fn a_simulated_frame_saved_by_rosie_sim_is_perceived_by_rosie_perceive() {
+    let dir = std::env::temp_dir().join(format!("rosie-cli-perceive-{}", std::process::id()));
+    let out = run(&[
+        "sim",
+        "frame",
+        "--object",
+        "can_of_peas",
+        "--format",
+        "pcd",
+        "--out",
+        dir.to_str().unwrap(),
+        "--name",
+        "peas",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let cloud = dir.join("peas.pcd");
+    let clusters = dir.join("clusters.ply");
+    // The camera pose comes from the file's VIEWPOINT, written by the simulator.
+    let out = run(&[
+        "perceive",
+        cloud.to_str().unwrap(),
+        "--clusters",
+        clusters.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let result: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let objects = result["objects"].as_array().unwrap();
+    assert_eq!(objects.len(), 1, "{result}");
+    let mean: Vec<f64> = objects[0]["mean"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    // The default scene puts the can at (0.62, -0.05) on the table; the camera mount is off by
+    // about a degree, which moves the estimate by a centimetre or two.
+    assert!(
+        (mean[0] - 0.62).abs() < 0.04 && (mean[1] + 0.05).abs() < 0.04,
+        "{mean:?}"
+    );
+    assert!(std::fs::metadata(&clusters).unwrap().len() > 0);
+    let broken = temp_file("broken.pcd", "VERSION 0.7\nFIELDS x y\nWIDTH 2\n");
+    let out = run(&[
+        "perceive",
+        broken.to_str().unwrap(),
+        "--pan-tilt",
+        "0",
+        "0.9",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("broken.pcd"),
+        "{}",
+        text(&out.stderr)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

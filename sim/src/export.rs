@@ -16,8 +16,15 @@ pub enum CloudFormat {
     Pcd,
 }
 
-/// Write `frame` as a point cloud.
-pub fn write_cloud(frame: &RangeFrame, path: &Path, format: CloudFormat) -> Result<(), SimError> {
+/// Write `frame` as a point cloud. `viewpoint` is where the robot believes the camera is (its
+/// optical frame in the robot base); PCD stores it as `VIEWPOINT`, so `rosie perceive` can
+/// place the points without being told the pose.
+pub fn write_cloud(
+    frame: &RangeFrame,
+    viewpoint: Option<&nalgebra::Isometry3<f64>>,
+    path: &Path,
+    format: CloudFormat,
+) -> Result<(), SimError> {
     let mut out = String::with_capacity(frame.points.len() * 40);
     match format {
         CloudFormat::Ply => {
@@ -37,10 +44,18 @@ pub fn write_cloud(frame: &RangeFrame, path: &Path, format: CloudFormat) -> Resu
             }
         }
         CloudFormat::Pcd => {
+            let viewpoint = match viewpoint {
+                Some(v) => {
+                    let (t, q) = (v.translation.vector, v.rotation.quaternion());
+                    format!("{} {} {} {} {} {} {}", t.x, t.y, t.z, q.w, q.i, q.j, q.k)
+                }
+                None => "0 0 0 1 0 0 0".to_string(),
+            };
             out.push_str(&format!(
-                "# .PCD v0.7 - rosie-sim SR4000 frame, camera optical frame\nVERSION 0.7\n\
+                "# .PCD v0.7 - rosie-sim SR4000 frame, camera optical frame; VIEWPOINT: the \
+                 camera in the robot base, as the robot believes it\nVERSION 0.7\n\
                  FIELDS x y z intensity confidence\nSIZE 4 4 4 4 4\nTYPE F F F F F\nCOUNT 1 1 1 1 1\n\
-                 WIDTH {}\nHEIGHT {}\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS {}\nDATA ascii\n",
+                 WIDTH {}\nHEIGHT {}\nVIEWPOINT {viewpoint}\nPOINTS {}\nDATA ascii\n",
                 frame.width,
                 frame.height,
                 frame.points.len()

@@ -47,7 +47,12 @@ pub fn save_frame(
         });
     }
     std::fs::create_dir_all(dir).map_err(|e| SimError::io(dir, e))?;
-    let frame = capture(scene, seed);
+    let sim = Simulation::new(scene, seed);
+    let frame = sim.world().capture();
+    let viewpoint = sim
+        .frames()
+        .pose(rosie_drivers::frames::FrameId::Camera)
+        .ok();
     let ext = match format {
         CloudFormat::Ply => "ply",
         CloudFormat::Pcd => "pcd",
@@ -58,7 +63,7 @@ pub fn save_frame(
         amplitude: dir.join(format!("{stem}-amplitude.png")),
         valid_pixels: frame.valid_count(),
     };
-    export::write_cloud(&frame, &files.cloud, format)?;
+    export::write_cloud(&frame, viewpoint.as_ref(), &files.cloud, format)?;
     export::write_frame_images(&frame, &files.depth, &files.amplitude, scale)?;
     Ok(files)
 }

@@ -1,5 +1,6 @@
 //! One module per subcommand.
 
+pub mod perceive;
 pub mod run;
 pub mod sim;
 pub mod trees;
@@ -23,6 +24,7 @@ pub fn dispatch(cmd: Command) -> Result<ExitCode> {
         Command::Show { file, tree, format } => trees::show(&file, tree.as_deref(), format),
         Command::Schema => trees::schema(),
         Command::Run(args) => run::run(args),
+        Command::Perceive(args) => perceive::run(args),
         Command::Sim(cmd) => {
             sim::run(cmd)?;
             Ok(ExitCode::SUCCESS)
