@@ -40,6 +40,7 @@ fn target() -> MotionTarget {
             spheres,
         },
         task: TaskWeights::default(),
+        joints: None,
     }
 }
 

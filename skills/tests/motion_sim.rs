@@ -18,8 +18,8 @@ use rosie_drivers::{
 use rosie_sim::contact::Touched;
 use rosie_sim::{Scene, Simulation};
 use rosie_skills::motion::{
-    Attractor, MotionConfig, MotionHandle, MotionProgress, MotionStatus, PlaneRepeller,
-    SphereRepeller, TaskWeights, VectorField, motion_loop,
+    Attractor, JointGoal, MotionConfig, MotionHandle, MotionPhase, MotionProgress, MotionStatus,
+    PlaneRepeller, SphereRepeller, TaskWeights, VectorField, motion_loop,
 };
 
 const TABLE: f64 = 0.75;
@@ -172,8 +172,11 @@ fn errors(a: &Isometry3<f64>, b: &Isometry3<f64>) -> (f64, f64) {
     )
 }
 
-/// The arm starts in its ready posture facing the table (the scene's default start is folded
-/// beside the table on the other elbow branch, which a Cartesian field cannot switch).
+/// The scene's default start: the arm folded beside the table, elbow bent the other way (joint 4
+/// negative), as real missions start.
+const FOLDED: &str = "objects: []\n";
+
+/// The arm starts in its ready posture facing the table.
 const EMPTY: &str = "objects: []\nrobot: { arm_q: [0.0, -0.4, 0.0, 1.5, 0.0, -1.0, 0.0] }\n";
 
 #[test]
@@ -218,6 +221,116 @@ fn reaches_goals_across_the_workspace() {
             rig.sim.world().arm.q.transpose()
         );
     }
+    rig.assert_within_limits();
+}
+
+/// From the folded start, goals across the workspace: the first goal takes the arm to the ready
+/// posture in joint space (the field alone cannot flip the elbow), then the field finishes; the
+/// arm never touches the table on the way and every command is inside the limits.
+#[test]
+fn reaches_goals_across_the_workspace_from_the_folded_start() {
+    let mut rig = Rig::new(FOLDED, 21);
+    assert!(
+        rig.sim.world().arm.q[3] < -1.0,
+        "the scene starts folded on the other elbow branch"
+    );
+    let goals = [
+        goal(0.70, -0.35, 0.95, true, 0.6),
+        goal(0.45, 0.10, 1.05, true, -0.5),
+        goal(0.75, -0.30, 1.00, false, 0.0),
+        goal(0.50, -0.10, 1.00, true, 0.0),
+    ];
+    let mut table_contacts = 0;
+    let mut went_via_ready = false;
+    for (k, g) in goals.into_iter().enumerate() {
+        let id = rig
+            .handle
+            .move_to(field(g), TaskWeights::default())
+            .unwrap();
+        let p = rig.run_until_arrived(
+            id,
+            Duration::from_secs(15),
+            Duration::from_millis(300),
+            |sim, p| {
+                table_contacts += sim
+                    .world()
+                    .contacts
+                    .iter()
+                    .filter(|c| c.touched == Touched::Table)
+                    .count();
+                went_via_ready |= k == 0 && p.phase == MotionPhase::ToReady;
+            },
+        );
+        let (dp, da) = errors(&rig.true_hand(), &g);
+        assert!(
+            dp < 0.005 && da < 2f64.to_radians(),
+            "goal {k} {}: {:.1} mm, {:.2} deg off (report {p:?}) q {}",
+            g.translation.vector.transpose(),
+            dp * 1e3,
+            da.to_degrees(),
+            rig.sim.world().arm.q.transpose()
+        );
+    }
+    assert!(went_via_ready, "the first goal went by the ready posture");
+    assert_eq!(table_contacts, 0, "the arm touched the table");
+    rig.assert_within_limits();
+}
+
+/// The joint move on its own: from the folded start to the ready posture, reporting its joint
+/// error as it goes; pushed aside mid-way it reports the contact and resumes; held, it stops.
+#[test]
+fn joint_move_to_ready_is_compliant_haltable_and_reports_progress() {
+    let mut rig = Rig::new(FOLDED, 4);
+    let ready = MotionConfig::for_robot(&rig.sim.world().believed).ready;
+    let id = rig.handle.move_to_ready();
+    rig.sim.run_for(Duration::from_millis(300));
+    let first = rig.handle.progress();
+    assert_eq!((first.target, first.phase), (id, MotionPhase::Joint));
+    assert_eq!(first.status, MotionStatus::Moving);
+    rig.sim.run_for(Duration::from_millis(500));
+    let later = rig.handle.progress();
+    assert!(
+        later.joint_error < first.joint_error - 0.1,
+        "the joint error falls ({} -> {})",
+        first.joint_error,
+        later.joint_error
+    );
+    // Push the hand: contact reported, then the move resumes from where the arm was pushed to.
+    rig.sim.world().push = Some(Vector3::new(0.0, 60.0, 0.0));
+    let mut blocked = false;
+    for _ in 0..60 {
+        rig.sim.run_for(Duration::from_millis(10));
+        blocked |= rig.handle.progress().status == MotionStatus::BlockedByContact;
+    }
+    rig.sim.world().push = None;
+    assert!(blocked, "the push was reported as a contact");
+    let p = rig.run_until_arrived(id, Duration::from_secs(10), Duration::ZERO, |_, _| {});
+    assert_eq!(p.status, MotionStatus::Arrived, "{p:?}");
+    assert!(
+        (rig.sim.world().arm.q - ready.q).amax() < 0.02,
+        "at ready: {}",
+        rig.sim.world().arm.q.transpose()
+    );
+    // Halt mid-way back to the folded posture: the arm brakes to a stop and stays.
+    let folded = JointVector::from_column_slice(&[-0.9, 0.35, 0.0, -1.75, 0.0, 0.9, 0.0]);
+    rig.handle.move_joints(JointGoal::new(folded)).unwrap();
+    rig.sim.run_for(Duration::from_millis(700));
+    rig.handle.hold();
+    rig.sim.run_for(Duration::from_millis(500));
+    let stopped = rig.sim.world().arm.q;
+    rig.sim.run_for(Duration::from_millis(500));
+    assert!(
+        (rig.sim.world().arm.q - stopped).amax() < 2e-3,
+        "held still after the halt"
+    );
+    assert!(
+        (stopped - ready.q).amax() > 0.1,
+        "it had moved off before the halt"
+    );
+    // A joint goal outside the limits is refused.
+    let mut bad = ready.q;
+    bad[1] = 2.5;
+    assert!(rig.handle.move_joints(JointGoal::new(bad)).is_err());
     rig.assert_within_limits();
 }
 

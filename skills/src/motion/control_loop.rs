@@ -13,6 +13,19 @@
 //! The first command after engaging repeats the arm's `q_commanded`, as FRI requires; after a
 //! fault the controller disengages, mirrors the arm, and waits for `recover`.
 //!
+//! **Joint moves and the ready posture.** Besides the field, the loop follows joint-space goals
+//! ([`crate::motion::joint_move`]; `MotionHandle::move_joints`, `move_to_ready`), with the same
+//! shaping, leash and progress reports. It also takes the way by the ready posture *on its own*
+//! when a Cartesian goal is set while joint 4 is bent the other way from the ready posture's
+//! (the folded start beside the table), reporting [`MotionPhase::ToReady`], and hands over to the
+//! field once within `ready_handover` of it. This is the controller's decision, not the skill's,
+//! because only the loop sees the measured joints (skills see distances and a status), the
+//! branch can change under it (a push, a previous joint move), and every skill that sets a goal
+//! would otherwise have to remember the same precondition; a skill that wants the arm out of
+//! the way still calls `move_to_ready` itself. After a stall with a joint deep in its limit zone
+//! (a local minimum of the field: the wrist held at its limit for some goal orientations), it
+//! retries once by the same way (`reseed_on_stall`); a second stall is reported and stays.
+//!
 //! [`motion_loop`] splits the controller into the two halves that live on different threads: the
 //! [`MotionHandle`] the async skill keeps (set a goal, read progress, recover) and the
 //! [`MotionDriver`] that runs one cycle per call on the loop's thread — the real-time thread of
@@ -33,8 +46,9 @@ use super::channel::{TripleReader, TripleWriter, triple_buffer};
 use super::dls::{DlsConfig, JointRow, WeightedDls};
 use super::error::{MotionError, finite, positive};
 use super::field::VectorField;
+use super::joint_move::JointGoal;
 use super::limits::{JointMotionLimits, LimitFractions};
-use super::progress::{MotionProgress, MotionStatus, ProgressConfig, ProgressMonitor};
+use super::progress::{MotionPhase, MotionProgress, MotionStatus, ProgressConfig, ProgressMonitor};
 use super::weights::{JointLimitWeighting, PreferredPosture, TaskWeights};
 
 /// Everything that tunes the controller.
@@ -61,6 +75,19 @@ pub struct MotionConfig {
     /// Joint stiffness (Nm/rad) and normalised damping of every command.
     pub stiffness: JointVector,
     pub damping: JointVector,
+    /// The joint move to the ready posture (`MotionHandle::move_to_ready`, and the way there
+    /// before a Cartesian goal when the elbow is on the other branch or after a stall).
+    pub ready: JointGoal,
+    /// Go to the ready posture first when a Cartesian goal is set with joint 4 bent the other
+    /// way from the preferred posture's by more than this (rad): the field cannot flip the
+    /// elbow. `None`: never.
+    pub elbow_flip: Option<f64>,
+    /// The Cartesian goal is taken up once every joint is within this of the ready posture (rad).
+    pub ready_handover: f64,
+    /// After a stall with a joint this deep in its limit zone (0..1,
+    /// [`JointLimitWeighting::depth`]), go to the ready posture once and try the goal again from
+    /// there. `None`: report the stall and stay.
+    pub reseed_on_stall: Option<f64>,
 }
 
 impl MotionConfig {
@@ -83,6 +110,10 @@ impl MotionConfig {
             link_weight: 4.0,
             stiffness: soft.stiffness,
             damping: soft.damping,
+            ready: JointGoal::new(PreferredPosture::default().q),
+            elbow_flip: Some(0.15),
+            ready_handover: 0.1,
+            reseed_on_stall: Some(0.5),
         }
     }
 
@@ -100,17 +131,34 @@ impl MotionConfig {
         positive("angular acceleration", self.angular_acceleration)?;
         positive("link weight", self.link_weight)?;
         finite("stiffness", self.stiffness.iter())?;
-        finite("damping", self.damping.iter())
+        finite("damping", self.damping.iter())?;
+        if let Some(t) = self.elbow_flip {
+            positive("elbow flip threshold", t)?;
+        }
+        positive("ready handover", self.ready_handover)?;
+        if let Some(d) = self.reseed_on_stall
+            && !(d > 0.0 && d <= 1.0)
+        {
+            return Err(MotionError::InvalidParameter {
+                what: "reseed depth",
+                reason: format!("{d} is not in (0, 1]"),
+            });
+        }
+        Ok(())
     }
 }
 
-/// A goal for the loop: the field to follow and how to weigh the hand's task.
+/// A goal for the loop: the field to follow and how to weigh the hand's task, or a joint move.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MotionTarget {
     /// Identifies the goal in progress reports (0: none set yet).
     pub id: u64,
     pub field: VectorField,
     pub task: TaskWeights,
+    /// A joint-space move: when set, the loop follows it and the field's attractor is not used
+    /// (its repellers only count for the reported clearance).
+    #[serde(default)]
+    pub joints: Option<JointGoal>,
 }
 
 impl MotionTarget {
@@ -120,12 +168,26 @@ impl MotionTarget {
             id,
             field: VectorField::default(),
             task: TaskWeights::default(),
+            joints: None,
         }
     }
 
-    pub fn validate(&self) -> Result<(), MotionError> {
+    /// A joint move to `goal`.
+    pub fn joints(id: u64, goal: JointGoal) -> Self {
+        Self {
+            joints: Some(goal),
+            ..Self::hold(id)
+        }
+    }
+
+    /// Everything finite and in range; a joint goal inside `limits`.
+    pub fn validate(&self, limits: &JointMotionLimits) -> Result<(), MotionError> {
         self.field.validate()?;
-        self.task.validate()
+        self.task.validate()?;
+        if let Some(g) = &self.joints {
+            g.validate(limits)?;
+        }
+        Ok(())
     }
 }
 
@@ -145,6 +207,9 @@ pub struct MotionController {
     twist: Vector6<f64>,
     next_ik: Duration,
     rows: [JointRow; MAX_BODY_SPHERES],
+    phase: MotionPhase,
+    /// The current goal has been retried from the ready posture after a stall.
+    reseeded: bool,
 }
 
 /// What one field + IK step found.
@@ -162,6 +227,7 @@ impl MotionController {
     pub fn new(model: Lwr4, config: MotionConfig) -> Result<Self, MotionError> {
         config.validate()?;
         let limits = JointMotionLimits::new(&model.limits, &config.limits)?;
+        config.ready.validate(&limits)?;
         let dls = WeightedDls::new(config.dls)?;
         Ok(Self {
             model,
@@ -181,6 +247,8 @@ impl MotionController {
                 velocity: 0.0,
                 weight: 0.0,
             }; MAX_BODY_SPHERES],
+            phase: MotionPhase::Cartesian,
+            reseeded: false,
         })
     }
 
@@ -217,8 +285,16 @@ impl MotionController {
         finite("commanded joint position", state.q_commanded.iter())?;
         if target.id != self.target_id {
             self.target_id = target.id;
-            self.monitor
-                .retarget(target.id, state.stamp, target.field.attractor.is_some());
+            let has_goal = target.joints.is_some() || target.field.attractor.is_some();
+            self.monitor.retarget(target.id, state.stamp, has_goal);
+            self.reseeded = false;
+            self.phase = if target.joints.is_some() {
+                MotionPhase::Joint
+            } else if target.field.attractor.is_some() && self.needs_elbow_flip(&state.q) {
+                MotionPhase::ToReady
+            } else {
+                MotionPhase::Cartesian
+            };
             // Measure the new goal at once rather than at the next 240 Hz tick.
             self.next_ik = state.stamp;
         }
@@ -241,15 +317,7 @@ impl MotionController {
         if state.stamp >= self.next_ik {
             let period = Duration::from_secs_f64(1.0 / self.config.ik_rate);
             self.next_ik = (self.next_ik + period).max(state.stamp);
-            let step = self.ik_step(&state.q, target)?;
-            self.v_ik = step.qd;
-            self.monitor.update(
-                state.stamp,
-                step.goal_error,
-                step.clearance,
-                step.sigma_min,
-                lead,
-            );
+            self.v_ik = self.tick(state, target, lead)?;
         }
         // Leash: no joint runs further ahead of the measured arm than `max_lead`.
         let mut wanted = self.v_ik;
@@ -262,6 +330,93 @@ impl MotionController {
         self.v_cmd = self.limits.shape(&self.q_cmd, &self.v_cmd, &wanted, dt);
         self.q_cmd += self.v_cmd * dt;
         Ok(self.command())
+    }
+
+    /// One 240 Hz tick: the joint velocity wanted, by phase, and the progress report.
+    fn tick(
+        &mut self,
+        state: &ArmState,
+        target: &MotionTarget,
+        lead: f64,
+    ) -> Result<JointVector, MotionError> {
+        let now = state.stamp;
+        if self.phase == MotionPhase::ToReady
+            && self.config.ready.error(&state.q) <= self.config.ready_handover
+        {
+            // Ready: take up the Cartesian goal, with a full stall time and a smooth start.
+            self.phase = MotionPhase::Cartesian;
+            self.twist = Vector6::zeros();
+            self.monitor.restart(now);
+        }
+        let goal = match self.phase {
+            MotionPhase::Joint => target.joints,
+            MotionPhase::ToReady => Some(self.config.ready),
+            MotionPhase::Cartesian => None,
+        };
+        if let Some(goal) = goal {
+            let (clearance, hand) = self.body_clearance(&state.q, &target.field);
+            let cartesian = target.field.attractor.as_ref().map(|a| a.error(&hand));
+            let sigma = self.monitor.last().sigma_min;
+            self.monitor.update_joint(
+                now,
+                self.phase,
+                goal.error(&state.q),
+                goal.tolerance,
+                cartesian,
+                clearance,
+                sigma,
+                lead,
+            );
+            return Ok(goal.velocity(&state.q));
+        }
+        let step = self.ik_step(&state.q, target)?;
+        let p = self
+            .monitor
+            .update(now, step.goal_error, step.clearance, step.sigma_min, lead);
+        if p.status == MotionStatus::Stalled && self.should_reseed(&state.q) {
+            // A local minimum with a joint held at its limit: retry once from the ready posture,
+            // whose wrist and elbow are centred (see `reseed_on_stall`).
+            self.reseeded = true;
+            self.phase = MotionPhase::ToReady;
+            self.monitor.restart(now);
+            return self.tick(state, target, lead);
+        }
+        Ok(step.qd)
+    }
+
+    /// Joint 4 is bent the other way from the ready posture's: the field cannot get there.
+    fn needs_elbow_flip(&self, q: &JointVector) -> bool {
+        let ready = self.config.ready.q[3];
+        self.config
+            .elbow_flip
+            .is_some_and(|t| q[3] * ready.signum() < -t)
+    }
+
+    /// Stalled with a joint deep in its limit zone, not retried yet, and not at ready already.
+    fn should_reseed(&self, q: &JointVector) -> bool {
+        let Some(depth) = self.config.reseed_on_stall else {
+            return false;
+        };
+        !self.reseeded
+            && self.config.ready.error(q) > self.config.ready_handover
+            && (0..7).any(|i| self.config.joint_weighting.depth(q, &self.limits, i).abs() >= depth)
+    }
+
+    /// Smallest clearance of the body spheres to the field's repellers, and the hand pose.
+    fn body_clearance(
+        &self,
+        q: &JointVector,
+        field: &VectorField,
+    ) -> (f64, nalgebra::Isometry3<f64>) {
+        let mount = &self.config.mount;
+        let chain = self.model.chain(q);
+        let clearance = (0..self.config.body.spheres.len())
+            .map(|i| {
+                let s = self.config.body.place(i, &chain, mount);
+                field.clearance(&s.centre, s.radius)
+            })
+            .fold(f64::INFINITY, f64::min);
+        (clearance, mount.hand(&chain))
     }
 
     /// The arm stopped itself: disengage until it commands again.
@@ -386,6 +541,8 @@ pub struct MotionDriver {
 
 /// The skill's half: set goals, read progress, acknowledge faults.
 pub struct MotionHandle {
+    limits: JointMotionLimits,
+    ready: JointGoal,
     targets: TripleWriter<MotionTarget>,
     progress: TripleReader<MotionProgress>,
     recover: Arc<AtomicU64>,
@@ -398,11 +555,15 @@ pub fn motion_loop(
     config: MotionConfig,
 ) -> Result<(MotionHandle, MotionDriver), MotionError> {
     let controller = MotionController::new(model, config)?;
+    let limits = controller.limits().clone();
+    let ready = controller.config().ready;
     let (tw, tr) = triple_buffer(MotionTarget::hold(0));
     let (pw, pr) = triple_buffer(MotionProgress::idle());
     let recover = Arc::new(AtomicU64::new(0));
     Ok((
         MotionHandle {
+            limits,
+            ready,
             targets: tw,
             progress: pr,
             recover: recover.clone(),
@@ -471,12 +632,31 @@ impl MotionHandle {
     /// id progress reports will carry. An invalid field (a NaN goal, a negative radius) is
     /// refused and the loop keeps its current goal.
     pub fn move_to(&mut self, field: VectorField, task: TaskWeights) -> Result<u64, MotionError> {
-        let target = MotionTarget {
+        self.send(MotionTarget {
             id: self.next_id,
             field,
             task,
-        };
-        target.validate()?;
+            joints: None,
+        })
+    }
+
+    /// Move in joint space to `goal` (see [`crate::motion::joint_move`]); `Arrived` once every
+    /// joint is within its tolerance. A goal outside the joint limits (less the driver's margin)
+    /// or not finite is refused and the loop keeps its current goal.
+    pub fn move_joints(&mut self, goal: JointGoal) -> Result<u64, MotionError> {
+        self.send(MotionTarget::joints(self.next_id, goal))
+    }
+
+    /// Move in joint space to the ready posture (`MotionConfig::ready`).
+    pub fn move_to_ready(&mut self) -> u64 {
+        let target = MotionTarget::joints(self.next_id, self.ready);
+        self.next_id += 1;
+        self.targets.write(target);
+        self.next_id - 1
+    }
+
+    fn send(&mut self, target: MotionTarget) -> Result<u64, MotionError> {
+        target.validate(&self.limits)?;
         self.next_id += 1;
         let id = target.id;
         self.targets.write(target);

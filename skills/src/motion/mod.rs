@@ -12,7 +12,9 @@
 //! progress back ([`MotionHandle`](control_loop::MotionHandle)), through lock-free buffers
 //! ([`channel`]). On the robot the loop runs on its own periodic thread with absolute deadlines
 //! ([`realtime`]); in the simulator the same [`MotionDriver`](control_loop::MotionDriver) runs on
-//! the virtual clock through `Simulation::set_arm_controller`. [`reach`] answers the grasp
+//! the virtual clock through `Simulation::set_arm_controller`. Where the field cannot go (the
+//! elbow on the other branch, as in the folded start), a joint-space move ([`joint_move`]) takes
+//! the arm to the ready posture first. [`reach`] answers the grasp
 //! planner's question "can the hand get to this pose, and with which joints?".
 //!
 //! Frames: goals, repellers and progress are in the world frame; the arm's kinematics are in its
@@ -24,6 +26,7 @@ pub mod control_loop;
 pub mod dls;
 pub mod error;
 pub mod field;
+pub mod joint_move;
 pub mod limits;
 pub mod progress;
 pub mod reach;
@@ -37,8 +40,9 @@ pub use control_loop::{
 pub use dls::{DlsConfig, DlsSolution, JointRow, WeightedDls};
 pub use error::MotionError;
 pub use field::{Attractor, Influence, PlaneRepeller, SphereRepeller, VectorField};
+pub use joint_move::JointGoal;
 pub use limits::{JointMotionLimits, LimitFractions};
-pub use progress::{MotionProgress, MotionStatus, ProgressConfig};
+pub use progress::{MotionPhase, MotionProgress, MotionStatus, ProgressConfig};
 pub use reach::{Reach, ReachConfig, ReachQuery};
 pub use realtime::{JitterStats, PeriodicConfig, PeriodicThread, spawn_arm_loop};
 pub use weights::{JointLimitWeighting, PreferredPosture, TaskWeights};

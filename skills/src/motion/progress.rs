@@ -32,6 +32,19 @@ pub enum MotionStatus {
     Faulted,
 }
 
+/// What the loop is following.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum MotionPhase {
+    /// The Cartesian vector field toward the hand goal (or holding without one).
+    #[default]
+    Cartesian,
+    /// A joint-space move the skill asked for (`MotionHandle::move_joints`).
+    Joint,
+    /// On the way to the ready posture before following the Cartesian goal: the elbow was on
+    /// the other branch, or the field stalled with a joint at its limit.
+    ToReady,
+}
+
 /// One progress report.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MotionProgress {
@@ -52,6 +65,12 @@ pub struct MotionProgress {
     pub external_torque: f64,
     /// Largest lead of the commanded over the measured position (rad).
     pub lead: f64,
+    /// What the loop is following.
+    #[serde(default)]
+    pub phase: MotionPhase,
+    /// Largest joint error to the joint goal being followed (rad; 0 in the Cartesian phase).
+    #[serde(default)]
+    pub joint_error: f64,
 }
 
 impl MotionProgress {
@@ -67,6 +86,8 @@ impl MotionProgress {
             sigma_min: 0.0,
             external_torque: 0.0,
             lead: 0.0,
+            phase: MotionPhase::Cartesian,
+            joint_error: 0.0,
         }
     }
 }
@@ -82,6 +103,8 @@ pub struct ProgressConfig {
     pub stall_time: Duration,
     /// Improvement that counts as progress (m; the angle counts at `0.1 m/rad`).
     pub stall_progress: f64,
+    /// Improvement of the largest joint error that counts as progress in a joint move (rad).
+    pub stall_joint_progress: f64,
     /// External torque (filtered, Nm) that means contact.
     pub contact_torque: f64,
     /// Command lead (rad) that means the arm is held back.
@@ -99,6 +122,7 @@ impl Default for ProgressConfig {
             arrival_angle: 0.01,
             stall_time: Duration::from_millis(1500),
             stall_progress: 0.003,
+            stall_joint_progress: 0.01,
             contact_torque: 5.0,
             contact_lead: 0.12,
             contact_time: Duration::from_millis(150),
@@ -112,6 +136,7 @@ impl ProgressConfig {
         positive("arrival distance", self.arrival_distance)?;
         positive("arrival angle", self.arrival_angle)?;
         positive("stall progress", self.stall_progress)?;
+        positive("stall joint progress", self.stall_joint_progress)?;
         positive("contact torque", self.contact_torque)?;
         positive("contact lead", self.contact_lead)?;
         positive("torque filter", self.torque_filter.as_secs_f64())
@@ -172,8 +197,18 @@ impl ProgressMonitor {
         self.last
     }
 
-    /// Update from one control step. `goal` is `None` without an attractor.
-    #[allow(clippy::too_many_arguments)]
+    /// Progress is measured afresh without a new goal (the loop changed how it heads for the
+    /// same goal, e.g. after reaching the ready posture): a full `stall_time` from `now`.
+    pub fn restart(&mut self, now: Duration) {
+        self.best = f64::INFINITY;
+        self.improved_at = now;
+        if matches!(self.last.status, MotionStatus::Stalled) {
+            self.last.status = MotionStatus::Moving;
+        }
+    }
+
+    /// Update from one control step of the Cartesian field. `goal` (distance, angle) is `None`
+    /// without an attractor.
     pub fn update(
         &mut self,
         now: Duration,
@@ -182,38 +217,100 @@ impl ProgressMonitor {
         sigma_min: f64,
         lead: f64,
     ) -> MotionProgress {
+        let c = self.config;
+        let (distance, angle, status) = match goal {
+            None => {
+                self.contact(now, lead);
+                (0.0, 0.0, MotionStatus::Idle)
+            }
+            Some((d, a)) => {
+                let arrived = d <= c.arrival_distance && a <= c.arrival_angle;
+                let status = self.judge(now, d + 0.1 * a, c.stall_progress, arrived, lead);
+                (d, a, status)
+            }
+        };
+        self.report(now, status, distance, angle, clearance, sigma_min, lead);
+        self.last.phase = MotionPhase::Cartesian;
+        self.last.joint_error = 0.0;
+        self.last
+    }
+
+    /// Update from one step of a joint move (`phase` `Joint` or `ToReady`): progress is the
+    /// largest joint error, arrival within `tolerance` (a `ToReady` move never arrives: the
+    /// Cartesian goal follows). `goal` is the hand's distance and angle to the Cartesian goal,
+    /// if there is one, for the report.
+    #[allow(clippy::too_many_arguments)]
+    pub fn update_joint(
+        &mut self,
+        now: Duration,
+        phase: MotionPhase,
+        joint_error: f64,
+        tolerance: f64,
+        goal: Option<(f64, f64)>,
+        clearance: f64,
+        sigma_min: f64,
+        lead: f64,
+    ) -> MotionProgress {
+        let arrived = phase == MotionPhase::Joint && joint_error <= tolerance;
+        let step = self.config.stall_joint_progress;
+        let status = self.judge(now, joint_error, step, arrived, lead);
+        let (d, a) = goal.unwrap_or((0.0, 0.0));
+        self.report(now, status, d, a, clearance, sigma_min, lead);
+        self.last.phase = phase;
+        self.last.joint_error = joint_error;
+        self.last
+    }
+
+    /// Contact: the external torque or the command lead has been high for `contact_time`.
+    fn contact(&mut self, now: Duration, lead: f64) -> bool {
         let c = &self.config;
-        let torque = self.torque.amax();
-        let pushed = torque > c.contact_torque || lead > c.contact_lead;
+        let pushed = self.torque.amax() > c.contact_torque || lead > c.contact_lead;
         if pushed {
             self.contact_since.get_or_insert(now);
         } else {
             self.contact_since = None;
         }
-        let in_contact = self
-            .contact_since
-            .is_some_and(|t| now.saturating_sub(t) >= c.contact_time);
-        let (distance, angle, status) = match goal {
-            None => (0.0, 0.0, MotionStatus::Idle),
-            Some((d, a)) => {
-                let score = d + 0.1 * a;
-                if score < self.best - c.stall_progress {
-                    self.best = score;
-                    self.improved_at = now;
-                }
-                let status = if d <= c.arrival_distance && a <= c.arrival_angle {
-                    self.improved_at = now;
-                    MotionStatus::Arrived
-                } else if in_contact {
-                    MotionStatus::BlockedByContact
-                } else if now.saturating_sub(self.improved_at) >= c.stall_time {
-                    MotionStatus::Stalled
-                } else {
-                    MotionStatus::Moving
-                };
-                (d, a, status)
-            }
-        };
+        self.contact_since
+            .is_some_and(|t| now.saturating_sub(t) >= c.contact_time)
+    }
+
+    /// The status from a progress score (smaller is better) that must improve by `step`.
+    fn judge(
+        &mut self,
+        now: Duration,
+        score: f64,
+        step: f64,
+        arrived: bool,
+        lead: f64,
+    ) -> MotionStatus {
+        let in_contact = self.contact(now, lead);
+        if score < self.best - step {
+            self.best = score;
+            self.improved_at = now;
+        }
+        if arrived {
+            self.improved_at = now;
+            MotionStatus::Arrived
+        } else if in_contact {
+            MotionStatus::BlockedByContact
+        } else if now.saturating_sub(self.improved_at) >= self.config.stall_time {
+            MotionStatus::Stalled
+        } else {
+            MotionStatus::Moving
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn report(
+        &mut self,
+        now: Duration,
+        status: MotionStatus,
+        distance: f64,
+        angle: f64,
+        clearance: f64,
+        sigma_min: f64,
+        lead: f64,
+    ) {
         self.last = MotionProgress {
             stamp: now,
             target: self.last.target,
@@ -222,10 +319,11 @@ impl ProgressMonitor {
             angle,
             clearance,
             sigma_min,
-            external_torque: torque,
+            external_torque: self.torque.amax(),
             lead,
+            phase: self.last.phase,
+            joint_error: self.last.joint_error,
         };
-        self.last
     }
 
     pub fn last(&self) -> MotionProgress {
