@@ -395,8 +395,10 @@ fn goes_around_a_sphere_without_touching() {
     rig.assert_within_limits();
 }
 
-/// Stretched arm: a goal beyond reach along the arm keeps everything bounded (no fault, commands
-/// in limits) and the hand still heads outward; a goal back inside is then reached.
+/// Stretched arm: goals beyond reach, along the arm and off to the side, keep the arm at (and
+/// then swinging round with) the stretched singularity. Everything stays bounded (no fault,
+/// commands in limits, the hand's speed within the attractor's) and the hand keeps moving the
+/// way it still can, toward the goal; a goal back inside is then reached.
 #[test]
 fn stays_bounded_and_moving_near_the_stretched_singularity() {
     let yaml = "objects: []\nrobot: { arm_q: [-0.3, 1.2, 0.0, 0.01, 0.0, 0.3, 0.0] }\n";
@@ -404,17 +406,67 @@ fn stays_bounded_and_moving_near_the_stretched_singularity() {
     let start = rig.true_hand();
     let shoulder = Vector3::new(0.05, -0.25, 1.11);
     let out = (start.translation.vector - shoulder).normalize();
-    let far = Isometry3::from_parts(Translation3::from(shoulder + out * 1.3), start.rotation);
-    let id = rig
-        .handle
-        .move_to(field(far), TaskWeights::default())
-        .unwrap();
-    let mut sigma: f64 = f64::INFINITY;
-    let p = rig.run_until_arrived(id, Duration::from_secs(2), Duration::ZERO, |_, p| {
-        sigma = sigma.min(p.sigma_min);
-    });
-    assert!(sigma < 0.08, "it went near the singularity (sigma {sigma})");
-    assert!(p.distance.is_finite() && p.distance < 0.5);
+    // Straight out along the arm, then 40 degrees round to the side and a little up: the hand
+    // must swing round while stretched.
+    let side = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.7) * out
+        + Vector3::new(0.0, 0.0, 0.1);
+    for (k, dir) in [out, side.normalize()].into_iter().enumerate() {
+        let far = Isometry3::from_parts(Translation3::from(shoulder + dir * 1.3), start.rotation);
+        let id = rig
+            .handle
+            .move_to(field(far), TaskWeights::default())
+            .unwrap();
+        let d0 = errors(&rig.true_hand(), &far).0;
+        let mut sigma: f64 = f64::INFINITY;
+        let mut near_singular = 0;
+        let mut travelled_near_singular = 0.0;
+        let mut fastest: f64 = 0.0;
+        let mut last = rig.true_hand().translation.vector;
+        let p = rig.run_until_arrived(id, Duration::from_secs(3), Duration::ZERO, |sim, p| {
+            sigma = sigma.min(p.sigma_min);
+            let h = sim.world().geometry.palm.translation.vector;
+            let moved = (h - last).norm();
+            fastest = fastest.max(moved / 0.01);
+            if p.sigma_min < 0.08 {
+                near_singular += 1;
+                travelled_near_singular += moved;
+            }
+            last = h;
+        });
+        let d1 = errors(&rig.true_hand(), &far).0;
+        println!(
+            "far goal {k}: sigma_min {sigma:.4}, {near_singular} x 10 ms near the singularity, \
+             moved {:.3} m there, fastest {fastest:.3} m/s, distance {d0:.3} -> {d1:.3} m",
+            travelled_near_singular
+        );
+        assert!(
+            sigma < 0.08,
+            "goal {k}: went near the singularity ({sigma})"
+        );
+        assert!(
+            near_singular >= 20,
+            "goal {k}: stayed near it ({near_singular})"
+        );
+        // Straight out it cannot get closer (it is as far out as it goes): it must not back off.
+        assert!(
+            p.distance.is_finite() && d1 < d0 + 0.005,
+            "goal {k}: did not back off ({d0} -> {d1})"
+        );
+        assert!(
+            fastest < 0.35,
+            "goal {k}: hand speed bounded ({fastest} m/s)"
+        );
+        if k == 1 {
+            assert!(
+                travelled_near_singular > 0.1,
+                "goal {k}: kept moving while stretched ({travelled_near_singular} m)"
+            );
+            assert!(
+                d0 - d1 > 0.2,
+                "goal {k}: swung round toward it ({d0} -> {d1})"
+            );
+        }
+    }
     rig.assert_within_limits();
     let inside = goal(0.55, -0.25, 1.0, true, 0.0);
     let before = errors(&rig.true_hand(), &inside).0;
@@ -437,49 +489,91 @@ fn stays_bounded_and_moving_near_the_stretched_singularity() {
     rig.assert_within_limits();
 }
 
-/// A person pushes the hand sideways mid-way; the controller is deflected, reports the contact,
-/// and resumes toward the goal once released.
+/// Distance of `p` from the segment `a`-`b`.
+fn off_line(p: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+    let ab = b - a;
+    let t = ((p - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
+    (p - (a + ab * t)).norm()
+}
+
+/// A person pushes the hand off its path mid-way, up and then sideways: the controller is
+/// deflected (centimetres off the straight line), reports the contact, does not wind up (the
+/// command's lead over the arm stays on its leash), and once released heads back toward the goal
+/// at once and reaches it.
 #[test]
 fn resumes_toward_the_goal_after_a_push() {
     let mut rig = Rig::new(EMPTY, 9);
-    let a = goal(0.45, -0.35, 1.0, true, 0.0);
-    let id = rig
-        .handle
-        .move_to(field(a), TaskWeights::default())
-        .unwrap();
-    rig.run_until_arrived(id, Duration::from_secs(10), Duration::ZERO, |_, _| {});
-    let b = goal(0.65, 0.05, 1.0, true, 0.0);
-    let id = rig
-        .handle
-        .move_to(field(b), TaskWeights::default())
-        .unwrap();
-    rig.sim.run_for(Duration::from_millis(600));
-    let before = rig.true_hand().translation.vector;
-    rig.sim.world().push = Some(Vector3::new(0.0, 0.0, 60.0));
-    let mut blocked = false;
-    for _ in 0..80 {
-        rig.sim.run_for(Duration::from_millis(10));
-        blocked |= rig.handle.progress().status == MotionStatus::BlockedByContact;
+    let max_lead = MotionConfig::for_robot(&rig.sim.world().believed).max_lead;
+    for (k, (from, to, force)) in [
+        (
+            goal(0.45, -0.35, 1.0, true, 0.0),
+            goal(0.65, 0.05, 1.0, true, 0.0),
+            Vector3::new(0.0, 0.0, 60.0),
+        ),
+        (
+            goal(0.65, 0.05, 1.0, true, 0.0),
+            goal(0.45, -0.35, 1.0, true, 0.0),
+            // Horizontal, square to the path.
+            Vector3::new(54.0, -27.0, 0.0),
+        ),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let id = rig
+            .handle
+            .move_to(field(from), TaskWeights::default())
+            .unwrap();
+        rig.run_until_arrived(id, Duration::from_secs(10), Duration::ZERO, |_, _| {});
+        let (a, b) = (from.translation.vector, to.translation.vector);
+        let id = rig
+            .handle
+            .move_to(field(to), TaskWeights::default())
+            .unwrap();
+        rig.sim.run_for(Duration::from_millis(600));
+        rig.sim.world().push = Some(force);
+        let mut blocked = false;
+        let mut lead: f64 = 0.0;
+        for _ in 0..80 {
+            rig.sim.run_for(Duration::from_millis(10));
+            let p = rig.handle.progress();
+            blocked |= p.status == MotionStatus::BlockedByContact;
+            lead = lead.max(p.lead);
+        }
+        let pushed = rig.true_hand().translation.vector;
+        let off = off_line(&pushed, &a, &b);
+        let d_release = (b - pushed).norm();
+        rig.sim.world().push = None;
+        assert!(blocked, "push {k}: reported as a contact");
+        println!("push {k}: {off:.3} m off the path, lead {lead:.3} rad, {d_release:.3} m to go");
+        assert!(
+            off > 0.012,
+            "push {k}: the hand was pushed off its path ({off} m)"
+        );
+        assert!(
+            lead <= max_lead + 0.05,
+            "push {k}: no wind-up (lead {lead} rad)"
+        );
+        // Released: heading back toward the goal at once. (The first few centimetres are the
+        // joint spring giving back the push's deflection: bounded by the lead checked above.)
+        rig.sim.run_for(Duration::from_millis(400));
+        let d_after = (b - rig.true_hand().translation.vector).norm();
+        assert!(
+            d_after < d_release - 0.05,
+            "push {k}: heading back ({d_release} -> {d_after} m in 0.4 s)"
+        );
+        let p = rig.run_until_arrived(
+            id,
+            Duration::from_secs(10),
+            Duration::from_millis(300),
+            |_, _| {},
+        );
+        let (dp, da) = errors(&rig.true_hand(), &to);
+        assert!(
+            dp < 0.005 && da < 2f64.to_radians(),
+            "push {k}: {dp} m {da} rad ({p:?})"
+        );
     }
-    let pushed = rig.true_hand().translation.vector;
-    rig.sim.world().push = None;
-    assert!(blocked, "the push was reported as a contact");
-    assert!(
-        pushed.z - before.z > 0.01,
-        "the push moved the hand up ({} m)",
-        pushed.z - before.z
-    );
-    let p = rig.run_until_arrived(
-        id,
-        Duration::from_secs(10),
-        Duration::from_millis(300),
-        |_, _| {},
-    );
-    let (dp, da) = errors(&rig.true_hand(), &b);
-    assert!(
-        dp < 0.005 && da < 2f64.to_radians(),
-        "{dp} m {da} rad ({p:?})"
-    );
     rig.assert_within_limits();
 }
 
@@ -498,30 +592,72 @@ fn a_nan_goal_is_refused_and_the_arm_holds() {
     rig.assert_within_limits();
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig { cases: 6, ..ProptestConfig::default() })]
+/// One step of the property test's random missions.
+#[derive(Debug, Clone)]
+enum Step {
+    /// A Cartesian goal (x, y, z, from the top, yaw) at a speed, some out of reach or below the
+    /// table.
+    Hand(f64, f64, f64, bool, f64, f64),
+    /// A joint move to fractions (-1..1) of each joint's range, at a speed.
+    Joints([f64; 7], f64),
+    /// Halt mid-way.
+    Hold,
+}
 
-    /// Random goals, some out of reach or below the table: whatever the field asks, no command
-    /// leaves the joint position, velocity or acceleration limits.
+fn step() -> impl Strategy<Value = Step> {
+    prop_oneof![
+        6 => (-0.4f64..1.2, -1.0f64..0.8, 0.6f64..1.9, any::<bool>(), -PI..PI, 0.2f64..1.0)
+            .prop_map(|(x, y, z, t, w, v)| Step::Hand(x, y, z, t, w, v)),
+        2 => (prop::array::uniform7(-0.95f64..0.95), 0.3f64..3.0)
+            .prop_map(|(q, v)| Step::Joints(q, v)),
+        1 => Just(Step::Hold),
+    ]
+}
+
+proptest! {
+    // 48 random missions of 4 steps (about 190 goals), each step given 1.2 s: a second of CPU.
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    /// Random missions from the folded or the ready start: Cartesian goals (some out of reach or
+    /// below the table, at up to 1 m/s), joint moves anywhere in the range (at up to 3 rad/s,
+    /// beyond the joints' limits), halts, and pushes: whatever is asked, no command leaves the
+    /// joint position, velocity or acceleration limits, and the arm never faults.
     #[test]
     fn no_command_ever_exceeds_a_joint_limit(
-        goals in prop::collection::vec(
-            (-0.4f64..1.2, -1.0f64..0.8, 0.6f64..1.9, any::<bool>(), -PI..PI, 0.2f64..1.0),
-            3,
-        ),
+        folded in any::<bool>(),
+        steps in prop::collection::vec((step(), prop::option::weighted(0.3, -60.0f64..60.0)), 4),
         seed in 0u64..1000,
     ) {
-        let mut rig = Rig::new(EMPTY, seed);
-        for (x, y, z, top, yaw, speed) in goals {
-            let mut f = field(goal(x, y, z, top, yaw));
-            if let Some(a) = f.attractor.as_mut() {
-                a.max_speed = speed;
-                a.max_angular_speed = 3.0 * speed;
-                a.deceleration = 2.0;
+        let mut rig = Rig::new(if folded { FOLDED } else { EMPTY }, seed);
+        let lim = ArmLimits::lwr4();
+        for (step, push) in steps {
+            let id = match step {
+                Step::Hand(x, y, z, top, yaw, speed) => {
+                    let mut f = field(goal(x, y, z, top, yaw));
+                    if let Some(a) = f.attractor.as_mut() {
+                        a.max_speed = speed;
+                        a.max_angular_speed = 3.0 * speed;
+                        a.deceleration = 2.0;
+                    }
+                    rig.handle.move_to(f, TaskWeights::default()).unwrap()
+                }
+                Step::Joints(fr, speed) => {
+                    let q = JointVector::from_fn(|i, _| fr[i] * (lim.position[i] - lim.position_margin));
+                    let mut g = JointGoal::new(q);
+                    g.max_speed = speed;
+                    g.deceleration = 20.0;
+                    rig.handle.move_joints(g).unwrap()
+                }
+                Step::Hold => rig.handle.hold(),
+            };
+            if let Some(f) = push {
+                rig.sim.world().push = Some(Vector3::new(f, -f, 0.5 * f));
             }
-            let id = rig.handle.move_to(f, TaskWeights::default()).unwrap();
-            rig.run_until_arrived(id, Duration::from_millis(1500), Duration::ZERO, |_, _| {});
+            rig.run_until_arrived(id, Duration::from_millis(1200), Duration::ZERO, |_, _| {});
+            rig.sim.world().push = None;
         }
+        let n = rig.log.lock().unwrap().commands.len();
+        prop_assert!(n > 2000, "the missions ran ({n} commands)");
         rig.assert_within_limits();
     }
 }

@@ -138,11 +138,15 @@ impl WeightedDls {
             h += k.row * k.row.transpose() * k.weight;
             g += k.row * (k.velocity * k.weight);
         }
-        let d = lambda * lambda + self.config.regularisation;
+        // Damping λ² pulls toward rest; only the constant regularisation μ carries the posture
+        // wish. (Pulling the damping toward the posture too would make the posture fight the
+        // task whenever λ > 0: near a singularity the hand then settled centimetres short of
+        // its goal, its attractor balanced by the posture pull.)
+        let mu = self.config.regularisation;
+        let d = lambda * lambda + mu;
         for i in 0..7 {
-            let w = joint_weights[i] * d;
-            h[(i, i)] += w;
-            g[i] += w * posture[i];
+            h[(i, i)] += joint_weights[i] * d;
+            g[i] += joint_weights[i] * mu * posture[i];
         }
         let chol = h.cholesky().ok_or(MotionError::Singular(
             "normal equations not positive definite",
@@ -265,6 +269,25 @@ mod tests {
             .unwrap();
         assert!(s.damping > 0.03);
         assert!(s.qd.amax() < 5.0, "{}", s.qd);
+    }
+
+    #[test]
+    fn damped_near_a_singularity_the_posture_does_not_move_the_hand() {
+        let arm = Lwr4::default();
+        let q0 = q([0.0, 0.3, 0.0, 0.02, 0.0, 0.0, 0.0]);
+        let j = arm.jacobian(&q0);
+        let s = solver()
+            .solve(
+                &j,
+                &Vector6::zeros(),
+                &TaskWeights::default(),
+                &JointVector::repeat(1.0),
+                &[],
+                &JointVector::repeat(0.2),
+            )
+            .unwrap();
+        assert!(s.damping > 0.0);
+        assert!((j * s.qd).norm() < 1e-3, "hand moved {}", (j * s.qd).norm());
     }
 
     #[test]
