@@ -22,9 +22,17 @@
 //! because only the loop sees the measured joints (skills see distances and a status), the
 //! branch can change under it (a push, a previous joint move), and every skill that sets a goal
 //! would otherwise have to remember the same precondition; a skill that wants the arm out of
-//! the way still calls `move_to_ready` itself. After a stall with a joint deep in its limit zone
-//! (a local minimum of the field: the wrist held at its limit for some goal orientations), it
-//! retries once by the same way (`reseed_on_stall`); a second stall is reported and stays.
+//! the way still calls `move_to_ready` itself.
+//!
+//! **Local minima are reported, not resolved.** For some goal orientations (e.g. a side
+//! approach turned by about ±2.75 rad, the palm facing back toward the robot) the field drives
+//! the wrist against its limit and the hand stops a few centimetres short: `Stalled`. Retrying
+//! from the ready posture was tried and does not help (the field falls into the same minimum
+//! from there), nor would a larger posture weight (the posture is the ready one). The fix with
+//! a chance is a joint move to a configuration the reach query ([`crate::motion::reach`], which
+//! tries several upper-arm rolls) finds for the goal, then the field for the last centimetres;
+//! its ~1 ms of IK iterations would have to run off the real-time thread (in the skill, which
+//! then calls `move_joints`) or be spread over cycles.
 //!
 //! [`motion_loop`] splits the controller into the two halves that live on different threads: the
 //! [`MotionHandle`] the async skill keeps (set a goal, read progress, recover) and the
@@ -84,10 +92,6 @@ pub struct MotionConfig {
     pub elbow_flip: Option<f64>,
     /// The Cartesian goal is taken up once every joint is within this of the ready posture (rad).
     pub ready_handover: f64,
-    /// After a stall with a joint this deep in its limit zone (0..1,
-    /// [`JointLimitWeighting::depth`]), go to the ready posture once and try the goal again from
-    /// there. `None`: report the stall and stay.
-    pub reseed_on_stall: Option<f64>,
 }
 
 impl MotionConfig {
@@ -113,7 +117,6 @@ impl MotionConfig {
             ready: JointGoal::new(PreferredPosture::default().q),
             elbow_flip: Some(0.15),
             ready_handover: 0.1,
-            reseed_on_stall: Some(0.5),
         }
     }
 
@@ -135,16 +138,7 @@ impl MotionConfig {
         if let Some(t) = self.elbow_flip {
             positive("elbow flip threshold", t)?;
         }
-        positive("ready handover", self.ready_handover)?;
-        if let Some(d) = self.reseed_on_stall
-            && !(d > 0.0 && d <= 1.0)
-        {
-            return Err(MotionError::InvalidParameter {
-                what: "reseed depth",
-                reason: format!("{d} is not in (0, 1]"),
-            });
-        }
-        Ok(())
+        positive("ready handover", self.ready_handover)
     }
 }
 
@@ -208,8 +202,6 @@ pub struct MotionController {
     next_ik: Duration,
     rows: [JointRow; MAX_BODY_SPHERES],
     phase: MotionPhase,
-    /// The current goal has been retried from the ready posture after a stall.
-    reseeded: bool,
 }
 
 /// What one field + IK step found.
@@ -248,7 +240,6 @@ impl MotionController {
                 weight: 0.0,
             }; MAX_BODY_SPHERES],
             phase: MotionPhase::Cartesian,
-            reseeded: false,
         })
     }
 
@@ -287,7 +278,6 @@ impl MotionController {
             self.target_id = target.id;
             let has_goal = target.joints.is_some() || target.field.attractor.is_some();
             self.monitor.retarget(target.id, state.stamp, has_goal);
-            self.reseeded = false;
             self.phase = if target.joints.is_some() {
                 MotionPhase::Joint
             } else if target.field.attractor.is_some() && self.needs_elbow_flip(&state.q) {
@@ -370,17 +360,8 @@ impl MotionController {
             return Ok(goal.velocity(&state.q));
         }
         let step = self.ik_step(&state.q, target)?;
-        let p = self
-            .monitor
+        self.monitor
             .update(now, step.goal_error, step.clearance, step.sigma_min, lead);
-        if p.status == MotionStatus::Stalled && self.should_reseed(&state.q) {
-            // A local minimum with a joint held at its limit: retry once from the ready posture,
-            // whose wrist and elbow are centred (see `reseed_on_stall`).
-            self.reseeded = true;
-            self.phase = MotionPhase::ToReady;
-            self.monitor.restart(now);
-            return self.tick(state, target, lead);
-        }
         Ok(step.qd)
     }
 
@@ -390,16 +371,6 @@ impl MotionController {
         self.config
             .elbow_flip
             .is_some_and(|t| q[3] * ready.signum() < -t)
-    }
-
-    /// Stalled with a joint deep in its limit zone, not retried yet, and not at ready already.
-    fn should_reseed(&self, q: &JointVector) -> bool {
-        let Some(depth) = self.config.reseed_on_stall else {
-            return false;
-        };
-        !self.reseeded
-            && self.config.ready.error(q) > self.config.ready_handover
-            && (0..7).any(|i| self.config.joint_weighting.depth(q, &self.limits, i).abs() >= depth)
     }
 
     /// Smallest clearance of the body spheres to the field's repellers, and the hand pose.
