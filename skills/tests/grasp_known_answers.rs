@@ -1,13 +1,11 @@
 //! Known answers of the grasp pose optimiser (issue 4, "Must show"): what the method must choose
 //! for shapes whose right grasp is not in doubt.
 
-use std::f64::consts::FRAC_PI_2;
-
-use nalgebra::{Isometry3, Matrix3, Rotation3, Vector3};
+use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Vector3};
 use rosie_drivers::{FrameId, JointVector};
 use rosie_skills::grasp::cost::hand_point;
 use rosie_skills::grasp::{
-    AnyPose, Contact, GraspConfig, GraspError, GraspPlanner, Reachability, SearchMode,
+    AnyPose, Candidate, Contact, GraspConfig, GraspError, GraspPlanner, Reachability, SearchMode,
 };
 use rosie_skills::perception::ObjectGaussian;
 
@@ -105,54 +103,220 @@ fn a_small_object_near_the_table_is_grasped_from_the_top_above_the_table() {
     }
 }
 
-/// With the seed's enclosure weight (60) a single neighbour 15 cm away costs less than turning
-/// the hand off the target's long axis (collision 3.8k against a loss of 5.2k of reward here),
-/// so this test weighs the enclosure at 10, where the collision sums and the reward are of one
-/// order. The approach then leaves the obstacle's side: beta turns, or alpha goes to the top.
-#[test]
-fn an_obstacle_beside_the_target_turns_beta_away_from_it() {
-    let planner = || {
-        GraspPlanner::new(GraspConfig {
-            enclosure_weight: 10.0,
-            ..Default::default()
-        })
-    };
-    // A box standing on its long side, 20 x 8 x 14 cm: grasped from the side, along its length.
-    let bottle = boxed(0.6, 0.0, [0.20, 0.08, 0.14], 0.0);
-    let free = planner().plan(&bottle, &[], &[], TABLE, &AnyPose).unwrap();
-    assert!(free.chosen.params.is_side(), "{:?}", free.chosen.params);
-    // Where the free grasp's hand is, 15 cm out, stands another bottle.
-    let out = (free.chosen.hand_centre - bottle.mean).xy().normalize() * 0.15;
-    let other = cylinder(0.6 + out.x, out.y, 0.035, 0.16);
-    let p = planner()
-        .plan(&bottle, std::slice::from_ref(&other), &[], TABLE, &AnyPose)
-        .unwrap();
-    assert_eq!(p.relevant_obstacles, [0]);
-    let dir = |c: &rosie_skills::grasp::Candidate| (c.hand_centre - bottle.mean).xy();
-    let towards = out.normalize();
-    let angle = |v: nalgebra::Vector2<f64>| {
-        if v.norm() < 1e-6 {
-            FRAC_PI_2
-        } else {
-            v.normalize().dot(&towards).clamp(-1.0, 1.0).acos()
+/// The green teapot of Table I (22 x 17 x 12 cm) as a box, its 22 cm face turned toward the
+/// target: `toward` is the horizontal unit direction from the target to it.
+fn teapot_beside(
+    target: &ObjectGaussian,
+    toward: &Vector3<f64>,
+    half: f64,
+    gap: f64,
+) -> ObjectGaussian {
+    let d = toward * (half + 0.085 + gap);
+    boxed(
+        target.mean.x + d.x,
+        target.mean.y + d.y,
+        [0.17, 0.22, 0.12],
+        toward.y.atan2(toward.x),
+    )
+}
+
+/// The iced-tea carton of Table I (10 x 10 x 27 cm) standing beside the target.
+fn iced_tea_beside(
+    target: &ObjectGaussian,
+    toward: &Vector3<f64>,
+    half: f64,
+    gap: f64,
+) -> ObjectGaussian {
+    let d = toward * (half + 0.05 + gap);
+    boxed(
+        target.mean.x + d.x,
+        target.mean.y + d.y,
+        [0.10, 0.10, 0.27],
+        toward.y.atan2(toward.x),
+    )
+}
+
+/// A target's footprint on the table, for placing a neighbour at a given gap from its surface.
+enum Footprint {
+    Round(f64),
+    /// Width and depth (m), turned by a yaw.
+    Box([f64; 2], f64),
+}
+
+/// The free grasp's closing axis (thumb to fingers) in the table plane, and the target's
+/// half-width along it.
+fn fingers_side(footprint: &Footprint, c: &Candidate) -> (Vector3<f64>, f64) {
+    let x = c.palm_pose.rotation * Vector3::x();
+    let d = Vector3::new(x.x, x.y, 0.0).normalize();
+    let half = match footprint {
+        Footprint::Round(r) => *r,
+        Footprint::Box([w, depth], yaw) => {
+            let (s, c) = yaw.sin_cos();
+            (d.x * c + d.y * s).abs() * w / 2.0 + (-d.x * s + d.y * c).abs() * depth / 2.0
         }
     };
-    let before = angle(dir(&free.chosen));
-    let after = angle(dir(&p.chosen));
-    assert!(
-        p.chosen.params.is_top() || after > before + 0.5,
-        "beta {} -> {}",
-        free.chosen.params.beta,
-        p.chosen.params.beta
-    );
-    assert!(p.chosen.terms.obstacle_collision < 0.1 * p.chosen.terms.enclosure);
-    // A low obstacle (a tape roll) at the same spot does not count (10).
-    let low = cylinder(0.6 + out.x, out.y, 0.025, 0.04);
-    let q = planner()
-        .plan(&bottle, &[low], &[], TABLE, &AnyPose)
-        .unwrap();
-    assert!(q.relevant_obstacles.is_empty());
-    assert_eq!(q.chosen.params, free.chosen.params);
+    (d, half)
+}
+
+/// Angle (rad, 0..pi/2) between a grasp's closing axis and the horizontal direction `d`.
+fn closing_angle(c: &Candidate, d: &Vector3<f64>) -> f64 {
+    let x = c.palm_pose.rotation * Vector3::x();
+    Vector3::new(x.x, x.y, 0.0)
+        .normalize()
+        .dot(d)
+        .abs()
+        .clamp(0.0, 1.0)
+        .acos()
+}
+
+/// Horizontal distance from the obstacle's centre to the nearest hand point.
+fn nearest_hand_point(c: &Candidate, o: &ObjectGaussian) -> f64 {
+    let hand = planner().config.hand;
+    hand.points
+        .iter()
+        .map(|h| {
+            ((c.palm_pose * Point3::from(h + hand.centre_in_palm)).coords - o.mean)
+                .xy()
+                .norm()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Issue 4: "an obstacle beside the target turns beta away from it", with the DEFAULT
+/// configuration (enclosure weight 60, the seed's) and neighbours at the project's clutter gaps
+/// (3-5 cm between surfaces) on the side where the free grasp's fingers (or thumb) would go.
+///
+/// Why only top grasps and only these neighbours (cost terms measured at the default weights):
+/// - The enclosure reward is 60 x the target's density at the hand centre, with delta starting at
+///   the smallest standard deviation: 1.2e5 (the assam tea box) to 3.4e5 (the can of peas). It
+///   changes by 1e4-1e5 between approach directions (top against side, and over beta for a side
+///   grasp: 80.7e3 to 104e3 for the assam box), while a neighbour 3-5 cm away adds at most ~250 to
+///   the collision sum at the chosen grasp (up to ~9e3 at the worst side grasp). So a neighbour can
+///   never change alpha or a side grasp's beta; every Table-I target here is grasped from the top
+///   anyway (the enclosure prefers the axis where the target reaches farthest, or the table rule).
+/// - For a top grasp the approach is vertical, the reward does not depend on beta, and beta is
+///   decided by the collision sums alone (target 18-830, neighbour 0-300): there a neighbour
+///   turns the hand. A round or thin target (the can, the shower gel, the cup) costs nothing to
+///   turn (target term 56.1, 38.0 and 18.4 at both betas), so the fingers swing 75-90 deg off
+///   the line to the neighbour (its term at the turned grasp 0.1-27) and the nearest hand point
+///   ends 4-6 cm farther from the neighbour's centre. An elongated target does not turn: see
+///   the next test.
+/// - Eq. (11) counts a neighbour only when its centre is farther than fingerlength (12.76 cm for
+///   the DLR-HIT pinch) from the target's: another can of peas, an assam box or the iced-tea
+///   carton 3-4 cm away (centres 9.5-12.5 cm apart) are "inside the grasp" and ignored. So the
+///   neighbours here are the big ones of Table I: the teapot (3-5 cm) and the iced tea (5 cm).
+#[test]
+fn an_obstacle_beside_the_target_turns_beta_away_from_it() {
+    for (target, footprint) in [
+        // The can of peas, 7 cm across, 11 cm tall.
+        (cylinder(0.6, 0.0, 0.035, 0.11), Footprint::Round(0.035)),
+        // The shower gel, 17 x 8 x 3 cm, standing (8 wide, 3 deep), turned a little.
+        (
+            boxed(0.6, 0.05, [0.08, 0.03, 0.17], -0.4),
+            Footprint::Box([0.08, 0.03], -0.4),
+        ),
+        // The white porcelain cup, 6 x 6 x 4 cm (top only by the table rule).
+        (cylinder(0.62, -0.05, 0.03, 0.04), Footprint::Round(0.03)),
+    ] {
+        let free = planner().plan(&target, &[], &[], TABLE, &AnyPose).unwrap();
+        assert!(free.chosen.params.is_top(), "{:?}", free.chosen.params);
+        let (fingers, half) = fingers_side(&footprint, &free.chosen);
+        let mut scenes = Vec::new();
+        for gap in [0.03, 0.04, 0.05] {
+            scenes.push((fingers, teapot_beside(&target, &fingers, half, gap)));
+            scenes.push((-fingers, teapot_beside(&target, &-fingers, half, gap)));
+        }
+        scenes.push((fingers, iced_tea_beside(&target, &fingers, half, 0.05)));
+        for (toward, other) in &scenes {
+            let p = planner()
+                .plan(&target, std::slice::from_ref(other), &[], TABLE, &AnyPose)
+                .unwrap();
+            let what = format!(
+                "target at {:?}, neighbour at {:?}: beta {:+.3} -> {:+.3}",
+                target.mean.xy(),
+                other.mean.xy(),
+                free.chosen.params.beta,
+                p.chosen.params.beta
+            );
+            assert_eq!(p.relevant_obstacles, [0], "{what}");
+            assert!(p.chosen.params.is_top(), "{what}");
+            // The free grasp's fingers point at the neighbour; the new one's are turned at
+            // least 60 deg away from it (75-90 deg on the seed's 15 deg grid).
+            assert!(closing_angle(&free.chosen, toward) < 1e-6, "{what}");
+            let turned = closing_angle(&p.chosen, toward);
+            assert!(
+                turned > 60f64.to_radians(),
+                "{what}: turned {:.0} deg",
+                turned.to_degrees()
+            );
+            // And the hand keeps farther from the neighbour than the free grasp would.
+            assert!(
+                nearest_hand_point(&p.chosen, other)
+                    > nearest_hand_point(&free.chosen, other) + 0.03,
+                "{what}"
+            );
+            // Removing the neighbour brings the free grasp back.
+            let back = planner().plan(&target, &[], &[], TABLE, &AnyPose).unwrap();
+            assert_eq!(back.chosen.params, free.chosen.params);
+        }
+        // (11): the iced tea 3 cm away (centres 11-12 cm apart, under fingerlength) is "inside
+        // the grasp" and does not count: the grasp stays the free one.
+        let near = iced_tea_beside(&target, &fingers, half, 0.03);
+        let fingerlength = planner().config.hand.finger_length;
+        assert!((near.mean - target.mean).xy().norm() < fingerlength);
+        let q = planner()
+            .plan(&target, &[near], &[], TABLE, &AnyPose)
+            .unwrap();
+        assert!(q.relevant_obstacles.is_empty());
+        assert_eq!(q.chosen.params, free.chosen.params);
+    }
+}
+
+/// What the method does with an elongated target (the assam tea box, 7 x 10 x 17 cm, standing)
+/// when the teapot stands 3-5 cm beside it on the fingers' side: its top grasp does NOT turn.
+/// Turning the closing axis off the box's 7 cm width costs more target collision (130.3 at the
+/// free beta, 149.8 at 15 deg off, 831 at 90 deg) than the neighbour adds (84.9 at a 3 cm gap,
+/// 36.4 at 5 cm). The paper's search (first local minimum from the smallest extension) keeps the
+/// free grasp exactly; the global search finds the cheaper pose of the same axis, the hand turned
+/// half a turn (beta +1.527 for -1.571) so the single thumb, not the two fingers, faces the
+/// neighbour (neighbour term 84.9 -> 44.0 at 3 cm).
+#[test]
+fn an_elongated_target_keeps_its_closing_axis_beside_an_obstacle() {
+    let assam = boxed(0.6, 0.0, [0.07, 0.10, 0.17], 0.0);
+    let free = planner().plan(&assam, &[], &[], TABLE, &AnyPose).unwrap();
+    assert!(free.chosen.params.is_top());
+    let (fingers, half) = fingers_side(&Footprint::Box([0.07, 0.10], 0.0), &free.chosen);
+    let global = GraspPlanner::new(GraspConfig {
+        mode: SearchMode::Global,
+        ..Default::default()
+    });
+    let hand = planner().config.hand;
+    for gap in [0.03, 0.05] {
+        let pot = teapot_beside(&assam, &fingers, half, gap);
+        let p = planner()
+            .plan(&assam, std::slice::from_ref(&pot), &[], TABLE, &AnyPose)
+            .unwrap();
+        assert_eq!(p.relevant_obstacles, [0]);
+        assert_eq!(p.chosen.params, free.chosen.params);
+        assert!(p.chosen.terms.obstacle_collision > 10.0);
+        let g = global
+            .plan(&assam, std::slice::from_ref(&pot), &[], TABLE, &AnyPose)
+            .unwrap();
+        assert!(g.chosen.params.is_top());
+        assert!(
+            closing_angle(&g.chosen, &fingers) < 5f64.to_radians(),
+            "{:?}",
+            g.chosen.params
+        );
+        assert!(g.chosen.terms.obstacle_collision < 0.6 * p.chosen.terms.obstacle_collision);
+        // The thumb tip (P3) now sits on the neighbour's side, the fingertips (P6, P9) away.
+        let at = |c: &Candidate, i: usize| {
+            (c.palm_pose * Point3::from(hand.points[i] + hand.centre_in_palm)).coords
+        };
+        let side = |c: &Candidate, i: usize| (at(c, i) - assam.mean).dot(&fingers);
+        assert!(side(&g.chosen, 3) > 0.0 && side(&g.chosen, 6) < 0.0 && side(&g.chosen, 9) < 0.0);
+        assert!(side(&p.chosen, 3) < 0.0 && side(&p.chosen, 6) > 0.0);
+    }
 }
 
 #[test]
