@@ -125,6 +125,15 @@ struct Reader<'s> {
     ascii: bool,
 }
 
+fn not_closed(close: u8, line: u32, column: u32) -> ReadError {
+    let open = if close == b']' { '[' } else { '{' };
+    ReadError {
+        line,
+        column,
+        message: format!("`{open}` is not closed"),
+    }
+}
+
 fn scalar(text: Cow<'_, str>, plain: bool, line: u32, column: u32) -> Yaml<'_> {
     Yaml {
         kind: Kind::Scalar { text, plain },
@@ -717,36 +726,9 @@ impl<'s> Reader<'s> {
             Some(b'[') => {
                 self.pos += 1;
                 let mut items = Vec::new();
-                loop {
-                    self.skip_flow_space();
-                    match self.peek() {
-                        Some(b']') => {
-                            self.pos += 1;
-                            break;
-                        }
-                        None => {
-                            return Err(ReadError {
-                                line,
-                                column,
-                                message: "`[` is not closed".into(),
-                            });
-                        }
-                        _ => {}
-                    }
+                while !self.flow_closed(b']', line, column)? {
                     items.push(self.flow_node()?);
-                    self.skip_flow_space();
-                    match self.peek() {
-                        Some(b',') => self.pos += 1,
-                        Some(b']') => {}
-                        None => {
-                            return Err(ReadError {
-                                line,
-                                column,
-                                message: "`[` is not closed".into(),
-                            });
-                        }
-                        _ => return Err(self.error("expected `,` or `]`")),
-                    }
+                    self.flow_separator(b']', line, column)?;
                 }
                 Ok(Yaml {
                     kind: Kind::Seq(items),
@@ -757,22 +739,7 @@ impl<'s> Reader<'s> {
             Some(b'{') => {
                 self.pos += 1;
                 let mut entries: Vec<(Yaml<'s>, Yaml<'s>)> = Vec::new();
-                loop {
-                    self.skip_flow_space();
-                    match self.peek() {
-                        Some(b'}') => {
-                            self.pos += 1;
-                            break;
-                        }
-                        None => {
-                            return Err(ReadError {
-                                line,
-                                column,
-                                message: "`{` is not closed".into(),
-                            });
-                        }
-                        _ => {}
-                    }
+                while !self.flow_closed(b'}', line, column)? {
                     let key = self.flow_scalar(true)?;
                     if key.as_str().is_none() {
                         return Err(ReadError {
@@ -808,19 +775,7 @@ impl<'s> Reader<'s> {
                         self.null_here()
                     };
                     entries.push((key, value));
-                    self.skip_flow_space();
-                    match self.peek() {
-                        Some(b',') => self.pos += 1,
-                        Some(b'}') => {}
-                        None => {
-                            return Err(ReadError {
-                                line,
-                                column,
-                                message: "`{` is not closed".into(),
-                            });
-                        }
-                        _ => return Err(self.error("expected `,` or `}`")),
-                    }
+                    self.flow_separator(b'}', line, column)?;
                 }
                 Ok(Yaml {
                     kind: Kind::Map(entries),
@@ -829,6 +784,34 @@ impl<'s> Reader<'s> {
                 })
             }
             _ => self.flow_scalar(false),
+        }
+    }
+
+    /// Before an item of a flow collection opened at (`line`, `column`): true (and consumed)
+    /// at its `close`, an error at the end of the text.
+    fn flow_closed(&mut self, close: u8, line: u32, column: u32) -> Result<bool, ReadError> {
+        self.skip_flow_space();
+        match self.peek() {
+            Some(c) if c == close => {
+                self.pos += 1;
+                Ok(true)
+            }
+            None => Err(not_closed(close, line, column)),
+            _ => Ok(false),
+        }
+    }
+
+    /// After an item: a `,`, or the `close` (left for [`Reader::flow_closed`]).
+    fn flow_separator(&mut self, close: u8, line: u32, column: u32) -> Result<(), ReadError> {
+        self.skip_flow_space();
+        match self.peek() {
+            Some(b',') => {
+                self.pos += 1;
+                Ok(())
+            }
+            Some(c) if c == close => Ok(()),
+            None => Err(not_closed(close, line, column)),
+            _ => Err(self.error(&format!("expected `,` or `{}`", close as char))),
         }
     }
 
