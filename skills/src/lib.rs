@@ -3,11 +3,13 @@
 //! Skills reach the robot only through the driver traits (`rosie-drivers`), so the same skill
 //! runs on the real robot and in the simulator; the `rosie` binary wires the backend.
 
+mod arm_reach;
 mod clock;
 pub mod grasp;
 pub mod motion;
 pub mod perception;
 
+pub use arm_reach::ArmReachability;
 pub use clock::DriverClock;
 
 use rosie_executive::Registry;
