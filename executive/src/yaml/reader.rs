@@ -125,6 +125,8 @@ struct Reader<'s> {
     ascii: bool,
 }
 
+const UNCLOSED_QUOTE: &str = "a quoted value is not closed";
+
 fn not_closed(close: u8, line: u32, column: u32) -> ReadError {
     let open = if close == b']' { '[' } else { '{' };
     ReadError {
@@ -544,7 +546,7 @@ impl<'s> Reader<'s> {
                 return Err(ReadError {
                     line,
                     column,
-                    message: "a quoted value is not closed".into(),
+                    message: UNCLOSED_QUOTE.into(),
                 });
             };
             match c {
@@ -617,7 +619,7 @@ impl<'s> Reader<'s> {
                 return Err(ReadError {
                     line,
                     column,
-                    message: "a quoted value is not closed".into(),
+                    message: UNCLOSED_QUOTE.into(),
                 });
             };
             match c {
