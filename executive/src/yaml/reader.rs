@@ -923,6 +923,15 @@ mod tests {
     }
 
     #[test]
+    fn crlf_comments_and_blank_lines_between_items() {
+        let text = "k:\r\n  # note\r\n\r\n  - a   \r\n    # deeper note\r\n  - b: 1\r\n    c: [x,\r\n      y]\r\n";
+        assert_eq!(parse(text), "{k: [a, {b: 1, c: [x, y]}]}");
+        let y = read(text).unwrap();
+        let items = y.get("k").unwrap().as_seq().unwrap();
+        assert_eq!((items[1].line, items[1].column), (6, 5));
+    }
+
+    #[test]
     fn positions_are_one_based_characters() {
         let y = read("trees:\n  é: { Sleep: x }\n").unwrap();
         let (k, v) = &y.get("trees").unwrap().as_map().unwrap()[0];
