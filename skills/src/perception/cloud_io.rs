@@ -1,5 +1,5 @@
-//! Point-cloud files for `rosie perceive`: PCD (v0.7, organised or not, `ascii` and `binary`
-//! data) and PLY (`ascii`, `binary_little_endian`, `binary_big_endian`), read into points in the
+//! Point-cloud files for `rosie perceive`: PCD (v0.7, organised or not, `ascii`, `binary` and
+//! `binary_compressed` data) and PLY (`ascii`, `binary_little_endian`, `binary_big_endian`), read into points in the
 //! sensor frame with the sensor pose when the file has one (PCD `VIEWPOINT`); and a coloured PLY
 //! writer for the clusters. Every error says where (line, or byte offset) and what was expected.
 //!
@@ -300,15 +300,13 @@ fn parse_pcd(bytes: &[u8], path: &str) -> Result<CloudFile, CloudIoError> {
         "ascii" => ascii_records(data, &layout, n, path, lines.len())?,
         "binary" => binary_records(data, &layout, n, false, path)?,
         "binary_compressed" => {
-            return Err(herr(
-                last_line,
-                "DATA binary_compressed is not supported (save as binary or ascii)".into(),
-            ));
+            let rows = uncompress_pcd(data, &layout, n, path)?;
+            binary_records(&rows, &layout, n, false, path)?
         }
         other => {
             return Err(herr(
                 last_line,
-                format!("unknown DATA format `{other}` (ascii or binary)"),
+                format!("unknown DATA format `{other}` (ascii, binary or binary_compressed)"),
             ));
         }
     };
@@ -458,6 +456,77 @@ fn ascii_records(
     Ok(out)
 }
 
+/// `DATA binary_compressed`: two little-endian u32 (compressed and expanded sizes), then LZF
+/// data that expands to the fields one after another (all x, then all y, ...), turned back here
+/// into one record per point.
+fn uncompress_pcd(
+    data: &[u8],
+    layout: &Layout,
+    n: usize,
+    path: &str,
+) -> Result<Vec<u8>, CloudIoError> {
+    let derr = |place: String, message: String| CloudIoError::Data {
+        path: path.to_string(),
+        point: 0,
+        place,
+        message,
+    };
+    let word = |i: usize| -> Result<usize, CloudIoError> {
+        data.get(i..i + 4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
+            .ok_or_else(|| {
+                derr(
+                    format!("byte {i} of the data"),
+                    "the compressed block's sizes are missing".into(),
+                )
+            })
+    };
+    let (packed, expanded) = (word(0)?, word(4)?);
+    let rb = layout.record_bytes();
+    if expanded != n * rb {
+        return Err(derr(
+            "byte 4 of the data".into(),
+            format!(
+                "the block expands to {expanded} bytes, {n} points of {rb} bytes need {}",
+                n * rb
+            ),
+        ));
+    }
+    let block = data.get(8..8 + packed).ok_or_else(|| {
+        derr(
+            "byte 8 of the data".into(),
+            format!(
+                "the compressed block is {packed} bytes, the file holds {}",
+                data.len().saturating_sub(8)
+            ),
+        )
+    })?;
+    let soa = super::lzf::decompress(block, expanded)
+        .map_err(|e| derr("the compressed block".into(), e.to_string()))?;
+    if soa.len() != expanded {
+        return Err(derr(
+            "the compressed block".into(),
+            format!(
+                "expands to {} bytes, the header announced {expanded}",
+                soa.len()
+            ),
+        ));
+    }
+    let mut rows = vec![0u8; expanded];
+    let (mut field_start, mut in_record) = (0, 0);
+    for f in &layout.fields {
+        let w = f.count * f.scalar.size();
+        for k in 0..n {
+            let src = field_start + k * w;
+            let dst = k * rb + in_record;
+            rows[dst..dst + w].copy_from_slice(&soa[src..src + w]);
+        }
+        field_start += w * n;
+        in_record += w;
+    }
+    Ok(rows)
+}
+
 fn binary_records(
     data: &[u8],
     layout: &Layout,
@@ -604,6 +673,37 @@ mod tests {
         assert_eq!(read_cloud(&tmp("b.pcd", &pcd)).unwrap().points, pts);
         let c = read_cloud(&tmp("b.ply", &ply)).unwrap();
         assert_eq!((c.points.clone(), c.height), (pts.to_vec(), 1));
+    }
+
+    #[test]
+    fn a_binary_compressed_pcd_reads_like_the_binary_one() {
+        let pts = [[0.5f32, -0.25, 1.0], [1.5, 2.0, -3.0], [0.5, -0.25, 1.0]];
+        // Fields one after another: all x, all y, all z (4 bytes each).
+        let mut soa = Vec::new();
+        for axis in 0..3 {
+            for p in &pts {
+                soa.extend_from_slice(&p[axis].to_le_bytes());
+            }
+        }
+        // LZF: each field's first 8 bytes as literals, its last 4 bytes a back-reference to its
+        // first point (8 bytes back), as a compressor would find.
+        let mut packed = Vec::new();
+        for field in soa.chunks(12) {
+            packed.push(7);
+            packed.extend_from_slice(&field[..8]);
+            packed.extend_from_slice(&[2 << 5, 7]);
+        }
+        let mut pcd = b"VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA binary_compressed\n".to_vec();
+        pcd.extend_from_slice(&(packed.len() as u32).to_le_bytes());
+        pcd.extend_from_slice(&(soa.len() as u32).to_le_bytes());
+        pcd.extend_from_slice(&packed);
+        assert_eq!(read_cloud(&tmp("z.pcd", &pcd)).unwrap().points, pts);
+        let cut = &pcd[..pcd.len() - 5];
+        let e = read_cloud(&tmp("zc.pcd", cut)).unwrap_err().to_string();
+        assert!(
+            e.contains("zc.pcd") && e.contains("compressed block"),
+            "{e}"
+        );
     }
 
     #[test]

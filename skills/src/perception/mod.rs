@@ -19,6 +19,7 @@ pub mod clusters;
 pub mod error;
 pub mod gaussian;
 pub mod jump_edges;
+pub mod lzf;
 pub mod outline;
 pub mod pipeline;
 pub mod plane;
