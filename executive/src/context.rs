@@ -115,36 +115,25 @@ impl<'a> TickCtx<'a> {
         if let Some(slot) = port.slot {
             self.flush();
             self.bb.set_as(slot, value);
-            notify_write(
-                self.observers,
-                self.info,
-                self.now,
-                Some(self.current),
-                self.bb,
-                slot,
-            );
+            self.notify(slot);
         }
     }
 
     /// Writes an untyped output port.
     pub fn set_value(&mut self, port: &AnyOutput, value: Box<dyn Value>) {
         if let Some(slot) = port.slot {
-            self.flush();
-            self.bb.set_boxed(slot, value);
-            notify_write(
-                self.observers,
-                self.info,
-                self.now,
-                Some(self.current),
-                self.bb,
-                slot,
-            );
+            self.set_slot(slot, value);
         }
     }
 
     pub(crate) fn set_slot(&mut self, slot: SlotId, value: Box<dyn Value>) {
         self.flush();
         self.bb.set_boxed(slot, value);
+        self.notify(slot);
+    }
+
+    /// Tells the observers the current node wrote `slot`.
+    fn notify(&mut self, slot: SlotId) {
         notify_write(
             self.observers,
             self.info,

@@ -81,6 +81,16 @@ impl Rig {
         self.sim.world().geometry.palm
     }
 
+    /// Moves the hand to `goal` (table repeller only) and runs until it arrives (then 0.3 s more
+    /// to settle) or `limit` passes.
+    fn arrive(&mut self, goal: Isometry3<f64>, limit: Duration) -> MotionProgress {
+        let id = self
+            .handle
+            .move_to(field(goal), TaskWeights::default())
+            .unwrap();
+        self.run_until_arrived(id, limit, Duration::from_millis(300), |_, _| {})
+    }
+
     /// Run until the goal `id` is reported arrived (then `settle` more), or `limit` passes.
     /// `each` sees the world after every 10 ms.
     fn run_until_arrived(
@@ -192,16 +202,7 @@ fn reaches_goals_across_the_workspace() {
         goal(0.45, -0.15, 1.20, true, 0.5),
     ];
     for g in goals {
-        let id = rig
-            .handle
-            .move_to(field(g), TaskWeights::default())
-            .unwrap();
-        let p = rig.run_until_arrived(
-            id,
-            Duration::from_secs(10),
-            Duration::from_millis(300),
-            |_, _| {},
-        );
+        let p = rig.arrive(g, Duration::from_secs(10));
         let (dp, da) = errors(&rig.true_hand(), &g);
         println!(
             "goal ({:.2}, {:.2}, {:.2}): {:.2} mm, {:.3} deg at {:?}",
@@ -470,16 +471,7 @@ fn stays_bounded_and_moving_near_the_stretched_singularity() {
     rig.assert_within_limits();
     let inside = goal(0.55, -0.25, 1.0, true, 0.0);
     let before = errors(&rig.true_hand(), &inside).0;
-    let id = rig
-        .handle
-        .move_to(field(inside), TaskWeights::default())
-        .unwrap();
-    let p = rig.run_until_arrived(
-        id,
-        Duration::from_secs(10),
-        Duration::from_millis(300),
-        |_, _| {},
-    );
+    let p = rig.arrive(inside, Duration::from_secs(10));
     let (dp, da) = errors(&rig.true_hand(), &inside);
     assert!(before > 0.1, "the inside goal is a real move ({before} m)");
     assert!(

@@ -429,18 +429,9 @@ impl GraspPlanner {
         let best_cost = minima.first().map_or(f64::INFINITY, |m| m.terms.total);
         let mut checked = 0;
         let mut candidates = minima;
-        if let Some(k) = accept(&mut candidates, reach, &mut checked, c.max_reach_checks) {
-            let chosen = candidates[k].clone();
-            return Ok(GraspPlan {
-                chosen,
-                candidates,
-                relevant_obstacles: relevant,
-                top_only: top,
-                evaluations,
-            });
-        }
+        let mut found = accept(&mut candidates, reach, &mut checked, c.max_reach_checks);
         // Every local minimum is out of reach: try the coarse grid in order of cost.
-        if grid.is_empty() {
+        if found.is_none() && grid.is_empty() {
             for &alpha in &alphas {
                 let (lo, hi) = delta_range(alpha);
                 let deltas = steps(lo, hi, c.delta_steps);
@@ -461,9 +452,12 @@ impl GraspPlanner {
                 }
             }
         }
-        grid.sort_by(by_cost);
-        candidates.extend(grid);
-        if let Some(k) = accept(&mut candidates, reach, &mut checked, c.max_reach_checks) {
+        if found.is_none() {
+            grid.sort_by(by_cost);
+            candidates.extend(grid);
+            found = accept(&mut candidates, reach, &mut checked, c.max_reach_checks);
+        }
+        if let Some(k) = found {
             let chosen = candidates[k].clone();
             return Ok(GraspPlan {
                 chosen,

@@ -172,6 +172,20 @@ mod tests {
         JointVector::from_column_slice(&v)
     }
 
+    /// Default task and joint weights, no extra rows, no posture pull.
+    fn plain(j: &Jacobian, x: &Vector6<f64>) -> DlsSolution {
+        solver()
+            .solve(
+                j,
+                x,
+                &TaskWeights::default(),
+                &JointVector::repeat(1.0),
+                &[],
+                &JointVector::zeros(),
+            )
+            .unwrap()
+    }
+
     fn solver() -> WeightedDls {
         WeightedDls::new(DlsConfig::default()).unwrap()
     }
@@ -182,16 +196,7 @@ mod tests {
         let q0 = q([0.3, 0.6, -0.2, -1.3, 0.4, 0.8, 0.1]);
         let j = arm.jacobian(&q0);
         let x = Vector6::new(0.1, -0.05, 0.08, 0.2, -0.1, 0.3);
-        let s = solver()
-            .solve(
-                &j,
-                &x,
-                &TaskWeights::default(),
-                &JointVector::repeat(1.0),
-                &[],
-                &JointVector::zeros(),
-            )
-            .unwrap();
+        let s = plain(&j, &x);
         assert_eq!(s.damping, 0.0);
         assert!((j * s.qd - x).norm() < 1e-3, "{}", (j * s.qd - x).norm());
     }
@@ -257,16 +262,7 @@ mod tests {
         let axis = arm.forward(&q0).translation.vector - nalgebra::Vector3::new(0.0, 0.0, 0.31);
         let dir = axis.normalize() * 0.2;
         let x = Vector6::new(dir.x, dir.y, dir.z, 0.0, 0.0, 0.0);
-        let s = solver()
-            .solve(
-                &j,
-                &x,
-                &TaskWeights::default(),
-                &JointVector::repeat(1.0),
-                &[],
-                &JointVector::zeros(),
-            )
-            .unwrap();
+        let s = plain(&j, &x);
         assert!(s.damping > 0.03);
         assert!(s.qd.amax() < 5.0, "{}", s.qd);
     }

@@ -45,56 +45,37 @@ pub fn grid_clusters(
     let cos2 = cos * cos;
     let tol2 = (tolerance * tolerance) as f32;
     let r = radius as isize;
-    let mut seen = vec![false; points.len()];
-    let mut out = Vec::new();
-    let mut stack: Vec<u32> = Vec::new();
-    for start in 0..points.len() {
-        if !candidate[start] || seen[start] {
-            continue;
-        }
-        seen[start] = true;
-        stack.push(start as u32);
-        let mut members = Vec::new();
-        while let Some(i) = stack.pop() {
-            members.push(i);
-            let i = i as usize;
-            let (u, v) = ((i % width) as isize, (i / width) as isize);
-            let p = points[i];
-            let ray = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
-            let rr = ray[0] * ray[0] + ray[1] * ray[1] + ray[2] * ray[2];
-            for dv in -r..=r {
-                let vv = v + dv;
-                if vv < 0 || vv >= height as isize {
+    flood_fill(candidate, min_size, max_size, |i, fill| {
+        let (u, v) = ((i % width) as isize, (i / width) as isize);
+        let p = points[i];
+        let ray = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
+        let rr = ray[0] * ray[0] + ray[1] * ray[1] + ray[2] * ray[2];
+        for dv in -r..=r {
+            let vv = v + dv;
+            if vv < 0 || vv >= height as isize {
+                continue;
+            }
+            for du in -r..=r {
+                let uu = u + du;
+                if uu < 0 || uu >= width as isize {
                     continue;
                 }
-                for du in -r..=r {
-                    let uu = u + du;
-                    if uu < 0 || uu >= width as isize {
-                        continue;
-                    }
-                    let j = vv as usize * width + uu as usize;
-                    if seen[j] || !candidate[j] {
-                        continue;
-                    }
-                    let q = points[j];
-                    let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
-                    let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                    if dd < tol2 {
-                        let along = ray[0] * d[0] + ray[1] * d[1] + ray[2] * d[2];
-                        if along * along <= cos2 * rr * dd {
-                            seen[j] = true;
-                            stack.push(j as u32);
-                        }
+                let j = vv as usize * width + uu as usize;
+                if !fill.open(j) {
+                    continue;
+                }
+                let q = points[j];
+                let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
+                let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                if dd < tol2 {
+                    let along = ray[0] * d[0] + ray[1] * d[1] + ray[2] * d[2];
+                    if along * along <= cos2 * rr * dd {
+                        fill.take(j);
                     }
                 }
             }
         }
-        if (min_size..=max_size).contains(&members.len()) {
-            members.sort_unstable();
-            out.push(members);
-        }
-    }
-    out
+    })
 }
 
 /// Clusters of the `candidate` points of an unorganised cloud, through a voxel hash.
@@ -120,40 +101,78 @@ pub fn voxel_clusters(
         }
     }
     let tol2 = cell * cell;
-    let mut seen = vec![false; points.len()];
-    let mut out = Vec::new();
-    let mut stack = Vec::new();
-    for start in 0..points.len() {
-        if !candidate[start] || seen[start] {
-            continue;
-        }
-        seen[start] = true;
-        stack.push(start as u32);
-        let mut members = Vec::new();
-        while let Some(i) = stack.pop() {
-            members.push(i);
-            let p = points[i as usize];
-            let k = key(&p);
-            for dx in -1..=1 {
-                for dy in -1..=1 {
-                    for dz in -1..=1 {
-                        let Some(cell) = grid.get(&[k[0] + dx, k[1] + dy, k[2] + dz]) else {
+    flood_fill(candidate, min_size, max_size, |i, fill| {
+        let p = points[i];
+        let k = key(&p);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    let Some(cell) = grid.get(&[k[0] + dx, k[1] + dy, k[2] + dz]) else {
+                        continue;
+                    };
+                    for &j in cell {
+                        let j = j as usize;
+                        if !fill.open(j) {
                             continue;
-                        };
-                        for &j in cell {
-                            if seen[j as usize] {
-                                continue;
-                            }
-                            let q = points[j as usize];
-                            let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
-                            if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < tol2 {
-                                seen[j as usize] = true;
-                                stack.push(j);
-                            }
+                        }
+                        let q = points[j];
+                        let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
+                        if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < tol2 {
+                            fill.take(j);
                         }
                     }
                 }
             }
+        }
+    })
+}
+
+/// The visiting state of a flood fill, handed to the neighbour search.
+struct Fill<'a> {
+    candidate: &'a [bool],
+    seen: Vec<bool>,
+    stack: Vec<u32>,
+}
+
+impl Fill<'_> {
+    /// A candidate not yet in any cluster?
+    #[inline]
+    fn open(&self, j: usize) -> bool {
+        !self.seen[j] && self.candidate[j]
+    }
+
+    /// Puts `j` into the cluster being grown.
+    #[inline]
+    fn take(&mut self, j: usize) {
+        self.seen[j] = true;
+        self.stack.push(j as u32);
+    }
+}
+
+/// Grows one cluster from every candidate not yet clustered: `neighbours(i, fill)` calls
+/// `fill.take(j)` for each open point `j` linked to `i`. Keeps clusters of `min_size` to
+/// `max_size` points, each sorted.
+fn flood_fill(
+    candidate: &[bool],
+    min_size: usize,
+    max_size: usize,
+    mut neighbours: impl FnMut(usize, &mut Fill<'_>),
+) -> Vec<Vec<u32>> {
+    let mut fill = Fill {
+        candidate,
+        seen: vec![false; candidate.len()],
+        stack: Vec::new(),
+    };
+    let mut out = Vec::new();
+    for start in 0..candidate.len() {
+        if !fill.open(start) {
+            continue;
+        }
+        fill.take(start);
+        let mut members = Vec::new();
+        while let Some(i) = fill.stack.pop() {
+            members.push(i);
+            neighbours(i as usize, &mut fill);
         }
         if (min_size..=max_size).contains(&members.len()) {
             members.sort_unstable();
