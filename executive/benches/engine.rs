@@ -416,6 +416,29 @@ fn load(c: &mut Criterion) {
             BatchSize::SmallInput,
         )
     });
+    // The phases apart, to see where the time goes: the YAML reader alone, reader plus tree
+    // definitions (`load_str`), and validation plus construction from a parsed document.
+    g.bench_function("phase/read", |b| {
+        b.iter(|| rosie_executive::yaml::reader::read(black_box(&yaml)).map(|_| ()))
+    });
+    g.bench_function("phase/load_str", |b| {
+        b.iter(|| {
+            rosie_executive::yaml::load_str("bench.yaml", black_box(&yaml))
+                .1
+                .len()
+        })
+    });
+    let (doc, _) = rosie_executive::yaml::load_str("bench.yaml", &yaml);
+    g.bench_function("phase/build", |b| {
+        b.iter_batched(
+            || Arc::new(ManualClock::new()) as Arc<dyn rosie_executive::Clock>,
+            |clock| match rosie_executive::build(&reg, black_box(&doc), BuildOptions::new(clock)) {
+                Ok(t) => t,
+                Err(d) => panic!("{d:?}"),
+            },
+            BatchSize::SmallInput,
+        )
+    });
     g.finish();
 }
 

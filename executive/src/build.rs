@@ -198,15 +198,15 @@ enum PlanPort {
     Expr(Expr),
 }
 
+/// What pass one decided for a node; kept in a flat list indexed by [`NodeId`] (the children are
+/// the node's children in [`TreeInfo`], its ports a range of [`Builder::plan_ports`]), so
+/// planning allocates nothing per node.
 struct Plan<'a> {
-    id: NodeId,
     kind: &'a NodeKind,
-    children: Vec<Plan<'a>>,
-    ports: Vec<PlanPort>,
+    /// First of the node's `kind.ports.len()` entries in `plan_ports`.
+    ports: usize,
     guards: Option<Box<Guards>>,
     double: Option<usize>,
-    location: Location,
-    path: Arc<str>,
 }
 
 struct Builder<'a> {
@@ -222,9 +222,15 @@ struct Builder<'a> {
     same_type: Vec<(SlotId, SlotId, Location, Arc<str>)>,
     deferred_follow: Vec<(NodeId, usize, SlotId)>,
     library: bool,
+    /// One plan per node, by id.
+    plans: Vec<Plan<'a>>,
+    /// Every node's ports, in node order.
+    plan_ports: Vec<PlanPort>,
     /// Reused to format node paths and port summaries.
     path_buf: String,
     ports_buf: String,
+    /// Reused for the bindings handed to each node factory.
+    bindings_buf: Vec<Binding>,
 }
 
 const GUARDS: [(&str, &str); 7] = [
@@ -252,8 +258,11 @@ impl<'a> Builder<'a> {
             same_type: Vec::new(),
             deferred_follow: Vec::new(),
             library,
+            plans: Vec::new(),
+            plan_ports: Vec::new(),
             path_buf: String::new(),
             ports_buf: String::new(),
+            bindings_buf: Vec::new(),
         }
     }
 
@@ -288,7 +297,16 @@ impl<'a> Builder<'a> {
         self.new_slot(scope, key)
     }
 
-    fn unify(&mut self, slot: SlotId, ty: &TypeInfo, loc: &Location, what: &str, path: &str) {
+    /// Gives a slot its type, or reports a conflict; `what` names the user of the type (only
+    /// formatted when it is needed).
+    fn unify(
+        &mut self,
+        slot: SlotId,
+        ty: &TypeInfo,
+        loc: &Location,
+        what: &dyn std::fmt::Display,
+        path: &str,
+    ) {
         let meta = &mut self.slots[slot.index()];
         match &meta.ty {
             None => {
@@ -311,15 +329,17 @@ impl<'a> Builder<'a> {
         }
     }
 
+    /// Pass one over a tree; the root's id when it could be planned.
     fn plan_tree(
         &mut self,
-        tree: &TreeDef,
+        tree: &'a TreeDef,
         inputs: &[(String, serde_json::Value)],
-    ) -> Option<Plan<'a>> {
+    ) -> Option<NodeId> {
         self.info = TreeInfo::new(tree.name.clone());
         // The main tree's own nodes (subtrees add more): enough to avoid most regrowth.
-        self.info
-            .reserve(tree.root.as_ref().map_or(0, NodeDef::count));
+        let nodes = tree.root.as_ref().map_or(0, NodeDef::count);
+        self.info.reserve(nodes);
+        self.plans.reserve(nodes);
         self.scopes.push(Scope {
             path: tree.name.clone(),
             keys: HashMap::default(),
@@ -360,25 +380,31 @@ impl<'a> Builder<'a> {
         root
     }
 
-    fn segment(def: &NodeDef, index: Option<usize>, label: &str) -> String {
+    /// A node's path segment: its name, else `index:label` (`label` alone for a root).
+    fn push_segment(out: &mut String, def: &NodeDef, index: Option<usize>, label: &str) {
         match (&def.name, index) {
-            (Some(n), _) => n.clone(),
-            (None, Some(i)) => format!("{i}:{label}"),
-            (None, None) => label.to_string(),
+            (Some(n), _) => out.push_str(n),
+            (None, Some(i)) => {
+                push_decimal(out, i);
+                out.push(':');
+                out.push_str(label);
+            }
+            (None, None) => out.push_str(label),
         }
     }
 
     fn node(
         &mut self,
-        def: &NodeDef,
+        def: &'a NodeDef,
         scope: usize,
         parent: Option<NodeId>,
         parent_path: &str,
         index: Option<usize>,
-    ) -> Option<Plan<'a>> {
+    ) -> Option<NodeId> {
         let reg = self.reg;
         let Some(kind) = reg.get(&def.kind) else {
-            let path = format!("{parent_path}/{}", Self::segment(def, index, &def.kind));
+            let mut path = format!("{parent_path}/");
+            Self::push_segment(&mut path, def, index, &def.kind);
             let mut d = Diagnostic::new(
                 def.location.clone(),
                 format!("unknown node kind `{}`", def.kind),
@@ -406,16 +432,11 @@ impl<'a> Builder<'a> {
         };
         let label: &str = tree_name.as_deref().unwrap_or(&def.kind);
         let path: Arc<str> = {
-            use std::fmt::Write as _;
             let p = &mut self.path_buf;
             p.clear();
             p.push_str(parent_path);
             p.push('/');
-            let _ = match (&def.name, index) {
-                (Some(n), _) => write!(p, "{n}"),
-                (None, Some(i)) => write!(p, "{i}:{label}"),
-                (None, None) => write!(p, "{label}"),
-            };
+            Self::push_segment(p, def, index, label);
             Arc::from(p.as_str())
         };
         let id = self.info.next_id();
@@ -452,28 +473,26 @@ impl<'a> Builder<'a> {
                 .at_node(&path),
             );
         }
-        let guards = self.guards(def, scope, &path, is_subtree);
-        let mut plan = Plan {
-            id,
+        let guards = self.guards(def, scope, &path, is_subtree).map(Box::new);
+        let ports = self.plan_ports.len();
+        self.plan_ports
+            .extend((0..kind.ports.len()).map(|_| PlanPort::Unset));
+        debug_assert_eq!(self.plans.len(), id.index());
+        self.plans.push(Plan {
             kind,
-            children: Vec::new(),
-            ports: (0..kind.ports.len()).map(|_| PlanPort::Unset).collect(),
-            guards: guards.map(Box::new),
+            ports,
+            guards,
             double,
-            location: def.location.clone(),
-            path: path.clone(),
-        };
+        });
         if is_subtree {
-            self.subtree(def, &mut plan, scope, tree_name);
-            return Some(plan);
+            self.subtree(def, id, &path, scope, tree_name);
+            return Some(id);
         }
-        self.ports(def, &mut plan, scope);
+        self.ports(def, id, &path, scope);
         for (i, c) in def.children.iter().enumerate() {
-            if let Some(p) = self.node(c, scope, Some(id), &path, Some(i)) {
-                plan.children.push(p);
-            }
+            self.node(c, scope, Some(id), &path, Some(i));
         }
-        Some(plan)
+        Some(id)
     }
 
     fn subtree_name(&mut self, def: &NodeDef) -> Option<String> {
@@ -493,6 +512,9 @@ impl<'a> Builder<'a> {
         path: &Arc<str>,
         is_subtree: bool,
     ) -> Option<Guards> {
+        if !def.attrs.iter().any(|a| a.key.starts_with('_')) {
+            return None;
+        }
         let mut g = Guards::default();
         let mut any = false;
         for attr in def.attrs.iter().filter(|a| a.key.starts_with('_')) {
@@ -571,9 +593,10 @@ impl<'a> Builder<'a> {
         }
     }
 
-    fn ports(&mut self, def: &NodeDef, plan: &mut Plan<'a>, scope: usize) {
-        let kind = plan.kind;
-        let path = plan.path.clone();
+    fn ports(&mut self, def: &'a NodeDef, id: NodeId, path: &Arc<str>, scope: usize) {
+        let kind = self.plans[id.index()].kind;
+        let base = self.plans[id.index()].ports;
+        let path = path.clone();
         for attr in def.attrs.iter().filter(|a| !a.key.starts_with('_')) {
             let Some(i) = kind.ports.iter().position(|p| p.name == &*attr.key) else {
                 let names: Vec<&str> = kind.ports.iter().map(|p| p.name).collect();
@@ -603,11 +626,11 @@ impl<'a> Builder<'a> {
             let spec = &kind.ports[i];
             if spec.kind == PortKind::Expression {
                 if let Some(e) = self.expression(attr, scope, &path) {
-                    plan.ports[i] = PlanPort::Expr(e);
+                    self.plan_ports[base + i] = PlanPort::Expr(e);
                 }
                 continue;
             }
-            plan.ports[i] = match &attr.value {
+            self.plan_ports[base + i] = match &attr.value {
                 AttrValue::Ref(key) => {
                     if spec.literal_only {
                         self.diags.push(
@@ -633,7 +656,7 @@ impl<'a> Builder<'a> {
                         meta.written = true;
                     }
                     if spec.ty.id.is_some() && !matches!(spec.kind, PortKind::SameTypeAs(_)) {
-                        let what = format!("port `{}` of `{}`", spec.name, kind.name);
+                        let what = PortOf(spec.name, &kind.name);
                         self.unify(slot, &spec.ty, &attr.value_location, &what, &path);
                     }
                     PlanPort::Slot(slot)
@@ -675,13 +698,13 @@ impl<'a> Builder<'a> {
             };
         }
         for (i, spec) in kind.ports.iter().enumerate() {
-            let given = !matches!(plan.ports[i], PlanPort::Unset);
+            let given = !matches!(self.plan_ports[base + i], PlanPort::Unset);
             if given || def.attr(spec.name).is_some() {
                 continue;
             }
             if let Some(default) = &spec.default {
                 match convert(&spec.ty, default, false) {
-                    Ok(v) => plan.ports[i] = PlanPort::Value(v),
+                    Ok(v) => self.plan_ports[base + i] = PlanPort::Value(v),
                     Err(e) => self.diags.push(
                         Diagnostic::new(
                             def.location.clone(),
@@ -715,13 +738,13 @@ impl<'a> Builder<'a> {
             let Some(j) = kind.ports.iter().position(|p| p.name == other) else {
                 continue;
             };
-            if let PlanPort::Slot(target) = plan.ports[j] {
-                match &plan.ports[i] {
+            if let PlanPort::Slot(target) = self.plan_ports[base + j] {
+                match &self.plan_ports[base + i] {
                     PlanPort::Slot(s) => {
                         self.same_type
                             .push((*s, target, def.location.clone(), path.clone()))
                     }
-                    PlanPort::Deferred(..) => self.deferred_follow.push((plan.id, i, target)),
+                    PlanPort::Deferred(..) => self.deferred_follow.push((id, i, target)),
                     _ => {}
                 }
             }
@@ -730,12 +753,13 @@ impl<'a> Builder<'a> {
 
     fn subtree(
         &mut self,
-        def: &NodeDef,
-        plan: &mut Plan<'a>,
+        def: &'a NodeDef,
+        id: NodeId,
+        path: &Arc<str>,
         scope: usize,
         tree_name: Option<String>,
     ) {
-        let path = plan.path.clone();
+        let path = path.clone();
         let Some(name) = tree_name else {
             self.diags.push(
                 Diagnostic::new(def.location.clone(), "`SubTree` needs the name of a tree")
@@ -827,10 +851,8 @@ impl<'a> Builder<'a> {
             self.slots[s.index()].initial = Some((value.clone(), loc.clone(), false));
         }
         self.stack.push(name.clone());
-        if let Some(root) = &tree.root
-            && let Some(p) = self.node(root, child, Some(plan.id), &path, None)
-        {
-            plan.children.push(p);
+        if let Some(root) = &tree.root {
+            self.node(root, child, Some(id), &path, None);
         }
         self.stack.pop();
         for attr in remapped {
@@ -915,7 +937,7 @@ impl<'a> Builder<'a> {
         }
     }
 
-    fn finish(&mut self, plan: Plan<'a>, clock: Arc<dyn Clock>) -> Result<Tree, Diagnostics> {
+    fn finish(&mut self, root: NodeId, clock: Arc<dyn Clock>) -> Result<Tree, Diagnostics> {
         let mut bb = Blackboard::default();
         let mut slot_types = Vec::with_capacity(self.slots.len());
         for meta in &self.slots {
@@ -946,7 +968,7 @@ impl<'a> Builder<'a> {
             .iter()
             .map(|&(n, p, s)| ((n, p), s))
             .collect();
-        let root = self.instantiate(plan, &slot_types, &follow, &clock);
+        let root = self.instantiate(root, &slot_types, &follow, &clock);
         if !self.diags.is_empty() {
             self.diags.sort_dedup();
             return Err(std::mem::take(&mut self.diags));
@@ -958,28 +980,33 @@ impl<'a> Builder<'a> {
 
     fn instantiate(
         &mut self,
-        plan: Plan<'a>,
+        id: NodeId,
         slot_types: &[TypeInfo],
         follow: &HashMap<(NodeId, usize), SlotId>,
         clock: &Arc<dyn Clock>,
     ) -> Option<Node> {
         let Plan {
-            id,
             kind,
-            children,
             ports,
-            guards,
             double,
-            location,
-            path,
-        } = plan;
-        // Collected in place: the bindings reuse the plan's allocation, and live only until the
-        // factory has taken them.
+            ..
+        } = self.plans[id.index()];
+        let guards = self.plans[id.index()].guards.take();
+        // Children first: they reuse the bindings buffer this node fills next.
+        let mut nodes = Vec::with_capacity(self.info.child_count(id));
+        let mut child = self.info.first_child(id);
+        while let Some(c) = child {
+            if let Some(n) = self.instantiate(c, slot_types, follow, clock) {
+                nodes.push(n);
+            }
+            child = self.info.next_sibling(c);
+        }
+        let mut bindings = std::mem::take(&mut self.bindings_buf);
+        bindings.clear();
         let mut expressions = Vec::new();
-        let bindings: Vec<Binding> = ports
-            .into_iter()
-            .enumerate()
-            .map(|(i, p)| match p {
+        for i in 0..kind.ports.len() {
+            let binding = match std::mem::replace(&mut self.plan_ports[ports + i], PlanPort::Unset)
+            {
                 PlanPort::Unset => Binding::Unset,
                 PlanPort::Value(v) => Binding::Literal(v),
                 PlanPort::Slot(s) => Binding::Slot(s),
@@ -996,51 +1023,46 @@ impl<'a> Builder<'a> {
                         Ok(v) => Binding::Literal(v),
                         Err(e) => {
                             let why = format!("{e} (the key holds {})", ty.name);
-                            self.diags.push(literal_error(
-                                &kind.ports[i],
-                                kind,
-                                &value,
-                                &why,
-                                &loc,
-                                &path,
-                            ));
+                            let path = &self.info.node(id).path;
+                            let d = literal_error(&kind.ports[i], kind, &value, &why, &loc, path);
+                            self.diags.push(d);
                             Binding::Unset
                         }
                     }
                 }
-            })
-            .collect();
-        // Not `collect()`: that would reuse the plans' (much larger) allocation for the nodes.
-        let mut nodes = Vec::with_capacity(children.len());
-        for c in children {
-            if let Some(n) = self.instantiate(c, slot_types, follow, clock) {
-                nodes.push(n);
-            }
+            };
+            bindings.push(binding);
         }
-        let behavior: Box<dyn crate::node::Behavior> = if let Some(d) = double {
-            self.scripted(&self.doubles[d].clone(), kind, &bindings, slot_types, &path)
+        let behavior = if let Some(d) = double {
+            let doubles = self.doubles;
+            let path = self.info.node(id).path.clone();
+            Some(self.scripted(&doubles[d], kind, &bindings, slot_types, &path))
         } else if kind.category == Category::SubTree {
-            Box::new(SubTreeNode)
+            Some(Box::new(SubTreeNode) as Box<dyn crate::node::Behavior>)
         } else {
             let mut cfg = NodeConfig {
                 specs: &kind.ports,
                 children: nodes.len(),
-                bindings,
+                bindings: &mut bindings,
                 expressions,
-                clock: clock.clone(),
+                clock,
             };
             match (kind.factory)(&mut cfg) {
-                Ok(b) => b,
+                Ok(b) => Some(b),
                 Err(e) => {
-                    self.diags.push(
-                        Diagnostic::new(location, format!("`{}`: {e}", kind.name)).at_node(&path),
-                    );
-                    return None;
+                    let info = self.info.node(id);
+                    let d = Diagnostic::new(info.location.clone(), format!("`{}`: {e}", kind.name))
+                        .at_node(&info.path);
+                    self.diags.push(d);
+                    None
                 }
             }
         };
+        // Literals the factory did not take are dropped here; the buffer is kept.
+        bindings.clear();
+        self.bindings_buf = bindings;
         let nodes = if double.is_some() { Vec::new() } else { nodes };
-        let mut node = Node::new(id, behavior, nodes);
+        let mut node = Node::new(id, behavior?, nodes);
         node.guards = guards;
         Some(node)
     }
@@ -1095,6 +1117,15 @@ impl<'a> Builder<'a> {
     }
 }
 
+/// "port `goal` of `approach`", formatted only when a message needs it.
+struct PortOf<'a>(&'static str, &'a str);
+
+impl std::fmt::Display for PortOf<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "port `{}` of `{}`", self.0, self.1)
+    }
+}
+
 /// Converts a literal to a type; an unquoted scalar that fails may still be the text it reads.
 fn convert(
     ty: &TypeInfo,
@@ -1138,6 +1169,7 @@ fn literal_error(
     .expected(format!("a {} ({})", spec.ty.name, spec.description))
 }
 
+/// `goal={grasp} speed=0.1`: a node's ports as written, for display.
 fn ports_text(def: &NodeDef, out: &mut String) {
     use std::fmt::Write as _;
     out.clear();
@@ -1145,12 +1177,38 @@ fn ports_text(def: &NodeDef, out: &mut String) {
         if !out.is_empty() {
             out.push(' ');
         }
-        let _ = match &a.value {
-            AttrValue::Ref(k) => write!(out, "{}={{{k}}}", a.key),
-            AttrValue::Literal { value, .. } => match value {
-                serde_json::Value::String(t) => write!(out, "{}={t}", a.key),
-                other => write!(out, "{}={other}", a.key),
-            },
-        };
+        out.push_str(&a.key);
+        out.push('=');
+        match &a.value {
+            AttrValue::Ref(k) => {
+                out.push('{');
+                out.push_str(k);
+                out.push('}');
+            }
+            AttrValue::Literal {
+                value: serde_json::Value::String(t),
+                ..
+            } => out.push_str(t),
+            AttrValue::Literal { value, .. } => {
+                let _ = write!(out, "{value}");
+            }
+        }
+    }
+}
+
+/// Appends `n` in decimal (a path segment's index, without the formatting machinery).
+fn push_decimal(out: &mut String, mut n: usize) {
+    let mut digits = [0u8; 20];
+    let mut start = digits.len();
+    loop {
+        start -= 1;
+        digits[start] = b'0' + (n % 10) as u8;
+        n /= 10;
+        if n == 0 {
+            break;
+        }
+    }
+    for &d in &digits[start..] {
+        out.push(char::from(d));
     }
 }

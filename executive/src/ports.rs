@@ -236,9 +236,9 @@ pub struct AnyOutput {
 pub struct NodeConfig<'a> {
     pub(crate) specs: &'a [PortSpec],
     pub(crate) children: usize,
-    pub(crate) bindings: Vec<Binding>,
+    pub(crate) bindings: &'a mut [Binding],
     pub(crate) expressions: Vec<(usize, Expr)>,
-    pub(crate) clock: Arc<dyn Clock>,
+    pub(crate) clock: &'a Arc<dyn Clock>,
 }
 
 impl<'a> NodeConfig<'a> {

@@ -130,6 +130,18 @@ impl TreeInfo {
         NodeId(self.nodes.len() as u32)
     }
 
+    pub(crate) fn first_child(&self, id: NodeId) -> Option<NodeId> {
+        self.links[id.index()].first
+    }
+
+    pub(crate) fn next_sibling(&self, id: NodeId) -> Option<NodeId> {
+        self.links[id.index()].next
+    }
+
+    pub(crate) fn child_count(&self, id: NodeId) -> usize {
+        self.children(id).count()
+    }
+
     pub(crate) fn node_mut(&mut self, id: NodeId) -> &mut NodeInfo {
         &mut self.nodes[id.index()]
     }
