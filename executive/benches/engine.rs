@@ -419,7 +419,10 @@ fn load(c: &mut Criterion) {
     // The phases apart, to see where the time goes: the YAML reader alone, reader plus tree
     // definitions (`load_str`), and validation plus construction from a parsed document.
     g.bench_function("phase/read", |b| {
-        b.iter(|| rosie_executive::yaml::reader::read(black_box(&yaml)).map(|_| ()))
+        b.iter(|| {
+            let arena = rosie_executive::yaml::reader::Arena::for_text(yaml.len());
+            rosie_executive::yaml::reader::read(black_box(&yaml), &arena).map(|y| y.line)
+        })
     });
     g.bench_function("phase/load_str", |b| {
         b.iter(|| {

@@ -80,7 +80,7 @@ pub fn build(
         if !b.double_used[i] {
             b.diags.push(
                 Diagnostic::new(
-                    d.location.clone(),
+                    d.location,
                     format!("double `{}` matches no node", d.pattern),
                 )
                 .suggest(closest_path(&d.pattern, &b.info)),
@@ -311,7 +311,7 @@ impl<'a> Builder<'a> {
         match &meta.ty {
             None => {
                 meta.ty = Some(ty.clone());
-                meta.ty_at = Some((loc.clone(), what.to_string()));
+                meta.ty_at = Some((*loc, what.to_string()));
             }
             Some(t) if t.same(ty) => {}
             Some(t) => {
@@ -321,7 +321,7 @@ impl<'a> Builder<'a> {
                     meta.name, ty.name, t.name
                 );
                 self.diags.push(
-                    Diagnostic::new(loc.clone(), msg)
+                    Diagnostic::new(*loc, msg)
                         .at_node(path)
                         .expected("one type per blackboard key"),
                 );
@@ -350,7 +350,7 @@ impl<'a> Builder<'a> {
         self.stack.push(tree.name.clone());
         for (key, loc, value) in &tree.blackboard {
             let s = self.new_slot(0, key);
-            self.slots[s.index()].initial = Some((value.clone(), loc.clone(), false));
+            self.slots[s.index()].initial = Some((value.clone(), *loc, false));
         }
         let root = tree
             .root
@@ -405,12 +405,9 @@ impl<'a> Builder<'a> {
         let Some(kind) = reg.get(&def.kind) else {
             let mut path = format!("{parent_path}/");
             Self::push_segment(&mut path, def, index, &def.kind);
-            let mut d = Diagnostic::new(
-                def.location.clone(),
-                format!("unknown node kind `{}`", def.kind),
-            )
-            .at_node(&path)
-            .suggest(did_you_mean(&def.kind, self.reg.names()));
+            let mut d = Diagnostic::new(def.location, format!("unknown node kind `{}`", def.kind))
+                .at_node(&path)
+                .suggest(did_you_mean(&def.kind, self.reg.names()));
             if d.suggestion.is_none() && self.doc.tree(&def.kind).is_some() {
                 d = d.suggest(Some(format!(
                     "`{}` is a tree: run it with `SubTree: {{ tree: {} }}`",
@@ -447,7 +444,7 @@ impl<'a> Builder<'a> {
             name: def.name.as_deref().map(Into::into),
             path: path.clone(),
             category: kind.category,
-            location: def.location.clone(),
+            location: def.location,
             ports: {
                 ports_text(def, &mut self.ports_buf);
                 Box::from(self.ports_buf.as_str())
@@ -462,7 +459,7 @@ impl<'a> Builder<'a> {
         if !is_subtree && !def.incomplete && !kind.children.accepts(def.children.len()) {
             self.diags.push(
                 Diagnostic::new(
-                    def.location.clone(),
+                    def.location,
                     format!(
                         "`{}` takes {}, it has {}",
                         def.kind,
@@ -525,7 +522,7 @@ impl<'a> Builder<'a> {
                 let names = GUARDS.iter().map(|(k, _)| *k).chain(["_autoremap"]);
                 self.diags.push(
                     Diagnostic::new(
-                        attr.key_location.clone(),
+                        attr.key_location,
                         format!("unknown attribute `{}`", attr.key),
                     )
                     .at_node(path)
@@ -564,7 +561,7 @@ impl<'a> Builder<'a> {
         };
         let at = |offset: usize| Location {
             column: attr.value_location.column + offset + usize::from(!plain),
-            ..attr.value_location.clone()
+            ..attr.value_location
         };
         match Expr::parse(&text) {
             Ok(mut e) => {
@@ -614,7 +611,7 @@ impl<'a> Builder<'a> {
                 };
                 self.diags.push(
                     Diagnostic::new(
-                        attr.key_location.clone(),
+                        attr.key_location,
                         format!("unknown port `{}` of `{}`", attr.key, kind.name),
                     )
                     .at_node(&path)
@@ -635,7 +632,7 @@ impl<'a> Builder<'a> {
                     if spec.literal_only {
                         self.diags.push(
                             Diagnostic::new(
-                                attr.value_location.clone(),
+                                attr.value_location,
                                 format!(
                                     "port `{}` of `{}` must be a literal, not a blackboard key",
                                     spec.name, kind.name
@@ -649,8 +646,7 @@ impl<'a> Builder<'a> {
                     let slot = self.lookup(scope, key);
                     let meta = &mut self.slots[slot.index()];
                     if spec.direction.reads() {
-                        meta.readers
-                            .push((attr.value_location.clone(), path.clone()));
+                        meta.readers.push((attr.value_location, path.clone()));
                     }
                     if spec.direction.writes() {
                         meta.written = true;
@@ -665,7 +661,7 @@ impl<'a> Builder<'a> {
                     if spec.direction == crate::ports::Direction::Out {
                         self.diags.push(
                             Diagnostic::new(
-                                attr.value_location.clone(),
+                                attr.value_location,
                                 format!(
                                     "output port `{}` of `{}` needs a blackboard key",
                                     spec.name, kind.name
@@ -677,7 +673,7 @@ impl<'a> Builder<'a> {
                         continue;
                     }
                     if matches!(spec.kind, PortKind::SameTypeAs(_)) || spec.ty.id.is_none() {
-                        PlanPort::Deferred(value.clone(), *plain, attr.value_location.clone())
+                        PlanPort::Deferred(value.clone(), *plain, attr.value_location)
                     } else {
                         match convert(&spec.ty, value, *plain) {
                             Ok(v) => PlanPort::Value(v),
@@ -707,7 +703,7 @@ impl<'a> Builder<'a> {
                     Ok(v) => self.plan_ports[base + i] = PlanPort::Value(v),
                     Err(e) => self.diags.push(
                         Diagnostic::new(
-                            def.location.clone(),
+                            def.location,
                             format!("default of port `{}` is invalid: {e}", spec.name),
                         )
                         .at_node(&path),
@@ -716,7 +712,7 @@ impl<'a> Builder<'a> {
             } else if spec.required {
                 self.diags.push(
                     Diagnostic::new(
-                        def.location.clone(),
+                        def.location,
                         format!(
                             "`{}` is missing its required port `{}`",
                             kind.name, spec.name
@@ -742,7 +738,7 @@ impl<'a> Builder<'a> {
                 match &self.plan_ports[base + i] {
                     PlanPort::Slot(s) => {
                         self.same_type
-                            .push((*s, target, def.location.clone(), path.clone()))
+                            .push((*s, target, def.location, path.clone()))
                     }
                     PlanPort::Deferred(..) => self.deferred_follow.push((id, i, target)),
                     _ => {}
@@ -762,7 +758,7 @@ impl<'a> Builder<'a> {
         let path = path.clone();
         let Some(name) = tree_name else {
             self.diags.push(
-                Diagnostic::new(def.location.clone(), "`SubTree` needs the name of a tree")
+                Diagnostic::new(def.location, "`SubTree` needs the name of a tree")
                     .at_node(&path)
                     .expected("`SubTree: { tree: <name> }`"),
             );
@@ -771,8 +767,8 @@ impl<'a> Builder<'a> {
         let Some(tree) = self.doc.tree(&name) else {
             let loc = def
                 .attr("tree")
-                .map(|a| a.value_location.clone())
-                .unwrap_or(def.location.clone());
+                .map(|a| a.value_location)
+                .unwrap_or(def.location);
             self.diags.push(
                 Diagnostic::new(loc, format!("no tree named `{name}`"))
                     .at_node(&path)
@@ -793,7 +789,7 @@ impl<'a> Builder<'a> {
                 .collect::<Vec<_>>()
                 .join(" -> ");
             self.diags.push(
-                Diagnostic::new(def.location.clone(), format!("subtree cycle: {cycle}"))
+                Diagnostic::new(def.location, format!("subtree cycle: {cycle}"))
                     .at_node(&path)
                     .expected("trees that do not include themselves"),
             );
@@ -808,7 +804,7 @@ impl<'a> Builder<'a> {
             Some(_) => {
                 let loc = def
                     .attr("_autoremap")
-                    .map(|a| a.value_location.clone())
+                    .map(|a| a.value_location)
                     .unwrap_or_default();
                 self.diags.push(
                     Diagnostic::new(loc, "`_autoremap` must be true or false").at_node(&path),
@@ -838,7 +834,7 @@ impl<'a> Builder<'a> {
                 AttrValue::Literal { value, plain } => {
                     let s = self.new_slot(child, &attr.key);
                     self.slots[s.index()].initial =
-                        Some((value.clone(), attr.value_location.clone(), *plain));
+                        Some((value.clone(), attr.value_location, *plain));
                 }
             }
             remapped.push(attr);
@@ -848,7 +844,7 @@ impl<'a> Builder<'a> {
                 continue;
             }
             let s = self.new_slot(child, key);
-            self.slots[s.index()].initial = Some((value.clone(), loc.clone(), false));
+            self.slots[s.index()].initial = Some((value.clone(), *loc, false));
         }
         self.stack.push(name.clone());
         if let Some(root) = &tree.root {
@@ -860,7 +856,7 @@ impl<'a> Builder<'a> {
                 let used: Vec<String> = self.scopes[child].used.iter().cloned().collect();
                 self.diags.push(
                     Diagnostic::new(
-                        attr.key_location.clone(),
+                        attr.key_location,
                         format!("tree `{name}` has no key `{}`", attr.key),
                     )
                     .at_node(&path)
@@ -954,7 +950,7 @@ impl<'a> Builder<'a> {
                 match convert(&slot_types[i], value, *plain) {
                     Ok(v) => bb.set_boxed(SlotId(i as u32), v),
                     Err(e) => self.diags.push(Diagnostic::new(
-                        loc.clone(),
+                        *loc,
                         format!(
                             "value of `{}` is not a {}: {e}",
                             meta.name, slot_types[i].name
@@ -1051,7 +1047,7 @@ impl<'a> Builder<'a> {
                 Ok(b) => Some(b),
                 Err(e) => {
                     let info = self.info.node(id);
-                    let d = Diagnostic::new(info.location.clone(), format!("`{}`: {e}", kind.name))
+                    let d = Diagnostic::new(info.location, format!("`{}`: {e}", kind.name))
                         .at_node(&info.path);
                     self.diags.push(d);
                     None
@@ -1089,21 +1085,18 @@ impl<'a> Builder<'a> {
                     .map(|p| p.name)
                     .collect();
                 self.diags.push(
-                    Diagnostic::new(
-                        loc.clone(),
-                        format!("`{}` has no output port `{port}`", kind.name),
-                    )
-                    .at_node(path)
-                    .suggest(did_you_mean(port, outs)),
+                    Diagnostic::new(*loc, format!("`{}` has no output port `{port}`", kind.name))
+                        .at_node(path)
+                        .suggest(did_you_mean(port, outs)),
                 );
                 continue;
             };
             if let Binding::Slot(s) = &bindings[i] {
                 match convert(&slot_types[s.index()], value, true) {
                     Ok(v) => outputs.push((*s, v)),
-                    Err(e) => self.diags.push(
-                        Diagnostic::new(loc.clone(), format!("output `{port}`: {e}")).at_node(path),
-                    ),
+                    Err(e) => self
+                        .diags
+                        .push(Diagnostic::new(*loc, format!("output `{port}`: {e}")).at_node(path)),
                 }
             }
         }
@@ -1157,7 +1150,7 @@ fn literal_error(
     path: &str,
 ) -> Diagnostic {
     Diagnostic::new(
-        loc.clone(),
+        *loc,
         format!(
             "`{}` is not a valid value for port `{}` of `{}`: {err}",
             json_to_display(value),

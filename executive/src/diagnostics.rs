@@ -2,14 +2,14 @@
 //! what was expected, and a suggestion where one exists. The loader collects every error in a
 //! file before it gives up, so a user fixes them all in one pass.
 
+pub use crate::file_name::FileName;
 use std::fmt;
-use std::sync::Arc;
 
-/// A place in a tree file (line and column are 1-based).
-#[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
+/// A place in a tree file (line and column are 1-based). Plain data: copying one is free.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
 pub struct Location {
     /// File as it was named (relative paths stay relative).
-    pub file: Arc<str>,
+    pub file: FileName,
     /// 1-based line.
     pub line: usize,
     /// 1-based column.
@@ -111,7 +111,7 @@ impl Diagnostics {
     }
     /// Sorts by location and drops exact duplicates (a subtree used twice reports once).
     pub fn sort_dedup(&mut self) {
-        self.0.sort_by(|a, b| a.location.cmp(&b.location));
+        self.0.sort_by_key(|a| a.location);
         self.0
             .dedup_by(|a, b| a.location == b.location && a.message == b.message);
     }

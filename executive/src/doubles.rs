@@ -20,7 +20,7 @@ use crate::node::{Behavior, HaltResult, Node};
 use crate::nodes::timer::Timer;
 use crate::status::Status;
 use crate::value::Value;
-use crate::yaml::reader::{Kind, Yaml, read};
+use crate::yaml::reader::{Arena, Kind, Yaml, read};
 use crate::yaml::{Sources, node_to_json};
 use std::path::Path;
 use std::time::Duration;
@@ -58,7 +58,7 @@ impl Double {
 
     /// Adds an output literal.
     pub fn output(mut self, port: &str, value: serde_json::Value) -> Double {
-        let loc = self.location.clone();
+        let loc = self.location;
         self.outputs.push((port.to_string(), value, loc));
         self
     }
@@ -91,7 +91,8 @@ pub fn parse_doubles(name: &str, text: &str) -> Result<Vec<Double>, Diagnostics>
     let src = sources.add(name);
     let mut diags = Diagnostics::default();
     let at = |y: &Yaml<'_>| sources.at(src, y.line, y.column);
-    let root = read(text).map_err(|e| {
+    let arena = Arena::for_text(text.len());
+    let root = read(text, &arena).map_err(|e| {
         Diagnostics(vec![Diagnostic::new(
             sources.at(src, e.line, e.column),
             format!("YAML syntax error: {}", e.message),
@@ -117,7 +118,7 @@ pub fn parse_doubles(name: &str, text: &str) -> Result<Vec<Double>, Diagnostics>
             statuses: Vec::new(),
             delay: Duration::ZERO,
             outputs: Vec::new(),
-            location: loc.clone(),
+            location: loc,
         };
         for (k, v) in map {
             let vloc = at(v);

@@ -39,7 +39,9 @@ fn parse_input(text: &str) -> std::result::Result<(String, serde_json::Value), S
         .split_once('=')
         .ok_or_else(|| format!("`--set {text}`: expected KEY=VALUE"))?;
     let doc = format!("v: {value}");
-    let node = yaml::reader::read(&doc).map_err(|e| format!("`--set {text}`: {}", e.message))?;
+    let arena = yaml::reader::Arena::new();
+    let node =
+        yaml::reader::read(&doc, &arena).map_err(|e| format!("`--set {text}`: {}", e.message))?;
     let value = node
         .get("v")
         .map(yaml::node_to_json)

@@ -69,7 +69,8 @@ mod tests {
 
     fn conv(text: &str) -> serde_json::Value {
         let doc = format!("v: {text}");
-        let n = super::super::reader::read(&doc).unwrap();
+        let arena = super::super::reader::Arena::new();
+        let n = super::super::reader::read(&doc, &arena).unwrap();
         node_to_json(n.get("v").unwrap())
     }
 

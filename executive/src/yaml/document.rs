@@ -21,7 +21,7 @@
 
 use super::Sources;
 use super::convert::node_to_json;
-use super::reader::{Kind, Yaml, read};
+use super::reader::{Arena, Kind, Yaml, read};
 use crate::diagnostics::{Diagnostic, Diagnostics, Location, did_you_mean};
 use rustc_hash::FxHashSet as HashSet;
 use std::path::{Path, PathBuf};
@@ -123,7 +123,7 @@ impl Document {
             return self.tree(name).ok_or_else(|| {
                 let names = self.trees.iter().map(|t| t.name.as_str());
                 Box::new(
-                    Diagnostic::new(loc.clone(), format!("`main: {name}` names no tree"))
+                    Diagnostic::new(*loc, format!("`main: {name}` names no tree"))
                         .expected("the name of a tree under `trees:`")
                         .suggest(did_you_mean(name, names)),
                 )
@@ -228,7 +228,8 @@ impl Loader {
     fn text(&mut self, name: &str, text: &str, dir: &Path, top: bool) {
         let source = self.doc.sources.add(name);
         let outer = std::mem::replace(&mut self.source, source);
-        match read(text) {
+        let arena = Arena::for_text(text.len());
+        match read(text, &arena) {
             Ok(root) => self.file_body(&root, dir, top),
             Err(e) => self.diags.push(Diagnostic::new(
                 self.doc.sources.at(source, e.line, e.column),
@@ -305,7 +306,7 @@ impl Loader {
             let name = name_node.as_str().unwrap_or_default();
             if let Some(prev) = self.doc.tree(name) {
                 let d = Diagnostic::new(
-                    location.clone(),
+                    location,
                     format!(
                         "tree `{name}` is defined twice (first at {})",
                         prev.location
@@ -322,7 +323,7 @@ impl Loader {
     fn tree(&mut self, name: &str, location: Location, body: &Yaml<'_>) -> TreeDef {
         let mut tree = TreeDef {
             name: name.to_string(),
-            location: location.clone(),
+            location,
             description: None,
             blackboard: Vec::new(),
             root: None,
@@ -460,7 +461,7 @@ impl Loader {
                 def.incomplete = std::mem::take(&mut self.incomplete);
             }
             Kind::Map(m) => {
-                for (key, value) in m {
+                for (key, value) in m.iter() {
                     let key_location = self.loc(key);
                     match key.as_str().unwrap_or_default() {
                         "name" => match value.as_str() {

@@ -13,13 +13,12 @@ pub mod reader;
 pub use convert::{json_to_display, node_to_json};
 pub use document::{Attr, AttrValue, Document, NodeDef, TreeDef, load_file, load_str};
 
-use crate::diagnostics::Location;
-use std::sync::Arc;
+use crate::diagnostics::{FileName, Location};
 
-/// The files of one load, indexed by marked-yaml's source id.
+/// The files of one load, indexed by the order they were read in.
 #[derive(Debug, Default, Clone)]
 pub struct Sources {
-    files: Vec<Arc<str>>,
+    files: Vec<FileName>,
 }
 
 impl Sources {
@@ -34,7 +33,7 @@ impl Sources {
             file: self
                 .files
                 .get(source)
-                .cloned()
+                .copied()
                 .unwrap_or_else(|| "<unknown>".into()),
             line: line as usize,
             column: column as usize,
@@ -44,7 +43,7 @@ impl Sources {
     /// Location at the start of a file.
     pub fn file_start(&self, source: usize) -> Location {
         Location {
-            file: self.files[source].clone(),
+            file: self.files[source],
             line: 1,
             column: 1,
         }

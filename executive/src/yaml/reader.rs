@@ -5,14 +5,33 @@
 //! mapping. This reader covers the YAML a tree file needs: block mappings and sequences (with
 //! compact `- key: value` items and sequences at their key's indentation), flow `{...}` and
 //! `[...]` over several lines, plain, single- and double-quoted scalars, `|` and `>` block
-//! scalars, comments and a leading `---`. It borrows plain scalars from the text, and it says
-//! clearly what it does not support (anchors, aliases, tags, multi-line plain scalars) instead of
-//! misreading them. Every error has a line and column.
+//! scalars, comments and a leading `---`. It says clearly what it does not support (anchors,
+//! aliases, tags, multi-line plain scalars) instead of misreading them. Every error has a line and
+//! column.
+//!
+//! The nodes live in an [`Arena`] the caller provides: plain scalars borrow the text, and every
+//! list, mapping and unescaped string is one bump allocation, so reading a file costs a few
+//! allocations instead of one per list, and dropping the nodes costs nothing.
 
-use std::borrow::Cow;
+/// Where [`read`] puts the nodes; they live as long as it does.
+#[derive(Default)]
+pub struct Arena(bumpalo::Bump);
+
+impl Arena {
+    /// An empty arena.
+    pub fn new() -> Arena {
+        Arena::default()
+    }
+
+    /// An arena sized for the nodes of a `text_len`-byte file (about one node per 15 bytes,
+    /// 32 bytes each), so reading one rarely needs a second chunk.
+    pub fn for_text(text_len: usize) -> Arena {
+        Arena(bumpalo::Bump::with_capacity(text_len * 2 + 256))
+    }
+}
 
 /// A YAML node and where it starts (1-based line and column, in characters).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Yaml<'s> {
     /// What it is.
     pub kind: Kind<'s>,
@@ -23,25 +42,25 @@ pub struct Yaml<'s> {
 }
 
 /// The three kinds of YAML node.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Kind<'s> {
     /// A scalar; `plain` when unquoted (so `1.5` is a number and `"1.5"` text).
     Scalar {
         /// The text, unescaped.
-        text: Cow<'s, str>,
+        text: &'s str,
         /// Unquoted?
         plain: bool,
     },
     /// A sequence.
-    Seq(Vec<Yaml<'s>>),
+    Seq(&'s [Yaml<'s>]),
     /// A mapping with scalar keys, in order.
-    Map(Vec<(Yaml<'s>, Yaml<'s>)>),
+    Map(&'s [(Yaml<'s>, Yaml<'s>)]),
 }
 
 impl<'s> Yaml<'s> {
     /// The scalar text, if this is a scalar.
-    pub fn as_str(&self) -> Option<&str> {
-        match &self.kind {
+    pub fn as_str(&self) -> Option<&'s str> {
+        match self.kind {
             Kind::Scalar { text, .. } => Some(text),
             _ => None,
         }
@@ -49,27 +68,27 @@ impl<'s> Yaml<'s> {
 
     /// A plain empty scalar, `~` or `null`.
     pub fn is_null(&self) -> bool {
-        matches!(&self.kind, Kind::Scalar { text, plain: true } if matches!(text.as_ref(), "" | "~" | "null" | "Null" | "NULL"))
+        matches!(self.kind, Kind::Scalar { text, plain: true } if matches!(text, "" | "~" | "null" | "Null" | "NULL"))
     }
 
     /// The entries, if this is a mapping.
-    pub fn as_map(&self) -> Option<&[(Yaml<'s>, Yaml<'s>)]> {
-        match &self.kind {
+    pub fn as_map(&self) -> Option<&'s [(Yaml<'s>, Yaml<'s>)]> {
+        match self.kind {
             Kind::Map(m) => Some(m),
             _ => None,
         }
     }
 
     /// The items, if this is a sequence.
-    pub fn as_seq(&self) -> Option<&[Yaml<'s>]> {
-        match &self.kind {
+    pub fn as_seq(&self) -> Option<&'s [Yaml<'s>]> {
+        match self.kind {
             Kind::Seq(s) => Some(s),
             _ => None,
         }
     }
 
     /// A mapping's value by key.
-    pub fn get(&self, key: &str) -> Option<&Yaml<'s>> {
+    pub fn get(&self, key: &str) -> Option<&'s Yaml<'s>> {
         self.as_map()?
             .iter()
             .find(|(k, _)| k.as_str() == Some(key))
@@ -88,14 +107,17 @@ pub struct ReadError {
     pub message: String,
 }
 
-/// Reads one YAML document.
-pub fn read(src: &str) -> Result<Yaml<'_>, ReadError> {
+/// Reads one YAML document into `arena`.
+pub fn read<'s>(src: &'s str, arena: &'s Arena) -> Result<Yaml<'s>, ReadError> {
     let mut r = Reader {
         src,
         pos: 0,
         line: 1,
         line_start: 0,
         ascii: src.is_ascii(),
+        arena: &arena.0,
+        items: Vec::new(),
+        entries: Vec::new(),
     };
     r.skip_bom_and_directives()?;
     r.skip_blank_lines();
@@ -123,6 +145,12 @@ struct Reader<'s> {
     line_start: usize,
     /// The whole text is ASCII: columns are byte offsets.
     ascii: bool,
+    arena: &'s bumpalo::Bump,
+    /// The items of the lists being read, innermost last; each list moves its own into the
+    /// arena when it ends.
+    items: Vec<Yaml<'s>>,
+    /// The same for mappings.
+    entries: Vec<(Yaml<'s>, Yaml<'s>)>,
 }
 
 const UNCLOSED_QUOTE: &str = "a quoted value is not closed";
@@ -136,7 +164,7 @@ fn not_closed(close: u8, line: u32, column: u32) -> ReadError {
     }
 }
 
-fn scalar(text: Cow<'_, str>, plain: bool, line: u32, column: u32) -> Yaml<'_> {
+fn scalar(text: &str, plain: bool, line: u32, column: u32) -> Yaml<'_> {
     Yaml {
         kind: Kind::Scalar { text, plain },
         line,
@@ -181,7 +209,7 @@ impl<'s> Reader<'s> {
     }
 
     fn null_here(&self) -> Yaml<'s> {
-        scalar(Cow::Borrowed(""), true, self.line, self.column())
+        scalar("", true, self.line, self.column())
     }
 
     fn newline(&mut self) {
@@ -317,7 +345,7 @@ impl<'s> Reader<'s> {
 
     fn block_seq(&mut self, indent: usize) -> Result<Yaml<'s>, ReadError> {
         let (line, column) = (self.line, self.column());
-        let mut items = Vec::new();
+        let first = self.items.len();
         loop {
             // At '-'.
             self.pos += 1;
@@ -329,7 +357,7 @@ impl<'s> Reader<'s> {
                 let col = self.indent();
                 self.block_node_at(col, indent)?
             };
-            items.push(item);
+            self.items.push(item);
             match self.next_indent() {
                 Some(n) if n == indent => {
                     if !self.is_seq_entry() {
@@ -347,10 +375,44 @@ impl<'s> Reader<'s> {
             }
         }
         Ok(Yaml {
-            kind: Kind::Seq(items),
+            kind: Kind::Seq(self.take_items(first)),
             line,
             column,
         })
+    }
+
+    /// Moves the items from `first` on into the arena.
+    fn take_items(&mut self, first: usize) -> &'s [Yaml<'s>] {
+        let items = self.arena.alloc_slice_copy(&self.items[first..]);
+        self.items.truncate(first);
+        items
+    }
+
+    /// Moves the entries from `first` on into the arena.
+    fn take_entries(&mut self, first: usize) -> &'s [(Yaml<'s>, Yaml<'s>)] {
+        let entries = self.arena.alloc_slice_copy(&self.entries[first..]);
+        self.entries.truncate(first);
+        entries
+    }
+
+    /// A duplicate-key error when the mapping whose entries start at `first` has `key`.
+    fn check_duplicate(&self, first: usize, key: &Yaml<'s>) -> Result<(), ReadError> {
+        match self.entries[first..]
+            .iter()
+            .find(|(k, _)| k.as_str() == key.as_str())
+        {
+            Some((prev, _)) => Err(ReadError {
+                line: key.line,
+                column: key.column,
+                message: format!(
+                    "duplicate key `{}` (first at {}:{})",
+                    key.as_str().unwrap_or_default(),
+                    prev.line,
+                    prev.column
+                ),
+            }),
+            None => Ok(()),
+        }
     }
 
     fn skip_to_eol_if_comment(&mut self) {
@@ -410,22 +472,11 @@ impl<'s> Reader<'s> {
 
     fn block_map(&mut self, indent: usize) -> Result<Yaml<'s>, ReadError> {
         let (line, column) = (self.line, self.column());
-        let mut entries: Vec<(Yaml<'s>, Yaml<'s>)> = Vec::new();
+        let first = self.entries.len();
         loop {
             self.check_unsupported()?;
             let key = self.key()?;
-            if let Some((first, _)) = entries.iter().find(|(k, _)| k.as_str() == key.as_str()) {
-                return Err(ReadError {
-                    line: key.line,
-                    column: key.column,
-                    message: format!(
-                        "duplicate key `{}` (first at {}:{})",
-                        key.as_str().unwrap_or_default(),
-                        first.line,
-                        first.column
-                    ),
-                });
-            }
+            self.check_duplicate(first, &key)?;
             if self.peek() != Some(b':') {
                 return Err(self.error("expected `:` after the key"));
             }
@@ -445,7 +496,7 @@ impl<'s> Reader<'s> {
                 }
                 self.inline_value(indent)?
             };
-            entries.push((key, value));
+            self.entries.push((key, value));
             match self.next_indent() {
                 Some(n) if n == indent => {
                     if self.is_seq_entry() {
@@ -460,7 +511,7 @@ impl<'s> Reader<'s> {
             }
         }
         Ok(Yaml {
-            kind: Kind::Map(entries),
+            kind: Kind::Map(self.take_entries(first)),
             line,
             column,
         })
@@ -489,7 +540,7 @@ impl<'s> Reader<'s> {
                     self.pos += 1;
                 }
                 let text = self.src[start..self.pos].trim_end();
-                Ok(scalar(Cow::Borrowed(text), true, line, column))
+                Ok(scalar(text, true, line, column))
             }
         }
     }
@@ -516,7 +567,7 @@ impl<'s> Reader<'s> {
                     self.pos += 1;
                 }
                 let text = self.src[start..self.pos].trim_end();
-                scalar(Cow::Borrowed(text), true, line, column)
+                scalar(text, true, line, column)
             }
         };
         self.skip_to_eol();
@@ -526,7 +577,7 @@ impl<'s> Reader<'s> {
         Ok(node)
     }
 
-    fn double_quoted(&mut self) -> Result<Cow<'s, str>, ReadError> {
+    fn double_quoted(&mut self) -> Result<&'s str, ReadError> {
         let (line, column) = (self.line, self.column());
         self.pos += 1;
         let start = self.pos;
@@ -538,7 +589,7 @@ impl<'s> Reader<'s> {
         }
         if bytes.get(i) == Some(&b'"') {
             self.pos = i + 1;
-            return Ok(Cow::Borrowed(&self.src[start..i]));
+            return Ok(&self.src[start..i]);
         }
         let mut out = String::new();
         loop {
@@ -552,7 +603,7 @@ impl<'s> Reader<'s> {
             match c {
                 '"' => {
                     self.pos += 1;
-                    return Ok(Cow::Owned(out));
+                    return Ok(self.arena.alloc_str(&out));
                 }
                 '\\' => {
                     self.pos += 1;
@@ -609,7 +660,7 @@ impl<'s> Reader<'s> {
         }
     }
 
-    fn single_quoted(&mut self) -> Result<Cow<'s, str>, ReadError> {
+    fn single_quoted(&mut self) -> Result<&'s str, ReadError> {
         let (line, column) = (self.line, self.column());
         self.pos += 1;
         let start = self.pos;
@@ -632,8 +683,8 @@ impl<'s> Reader<'s> {
                     let end = self.pos;
                     self.pos += 1;
                     return Ok(match out {
-                        Some(s) => Cow::Owned(s),
-                        None => Cow::Borrowed(&self.src[start..end]),
+                        Some(s) => self.arena.alloc_str(&s),
+                        None => &self.src[start..end],
                     });
                 }
                 '\n' => {
@@ -706,7 +757,7 @@ impl<'s> Reader<'s> {
         if chomp != '-' && !text.is_empty() {
             text.push('\n');
         }
-        Ok(scalar(Cow::Owned(text), false, line, column))
+        Ok(scalar(self.arena.alloc_str(&text), false, line, column))
     }
 
     fn skip_flow_space(&mut self) {
@@ -727,20 +778,21 @@ impl<'s> Reader<'s> {
         match self.peek() {
             Some(b'[') => {
                 self.pos += 1;
-                let mut items = Vec::new();
+                let first = self.items.len();
                 while !self.flow_closed(b']', line, column)? {
-                    items.push(self.flow_node()?);
+                    let item = self.flow_node()?;
+                    self.items.push(item);
                     self.flow_separator(b']', line, column)?;
                 }
                 Ok(Yaml {
-                    kind: Kind::Seq(items),
+                    kind: Kind::Seq(self.take_items(first)),
                     line,
                     column,
                 })
             }
             Some(b'{') => {
                 self.pos += 1;
-                let mut entries: Vec<(Yaml<'s>, Yaml<'s>)> = Vec::new();
+                let first = self.entries.len();
                 while !self.flow_closed(b'}', line, column)? {
                     let key = self.flow_scalar(true)?;
                     if key.as_str().is_none() {
@@ -750,20 +802,7 @@ impl<'s> Reader<'s> {
                             message: "mapping keys must be plain text".into(),
                         });
                     }
-                    if let Some((first, _)) =
-                        entries.iter().find(|(k, _)| k.as_str() == key.as_str())
-                    {
-                        return Err(ReadError {
-                            line: key.line,
-                            column: key.column,
-                            message: format!(
-                                "duplicate key `{}` (first at {}:{})",
-                                key.as_str().unwrap_or_default(),
-                                first.line,
-                                first.column
-                            ),
-                        });
-                    }
+                    self.check_duplicate(first, &key)?;
                     self.skip_flow_space();
                     let value = if self.peek() == Some(b':') {
                         self.pos += 1;
@@ -776,11 +815,11 @@ impl<'s> Reader<'s> {
                     } else {
                         self.null_here()
                     };
-                    entries.push((key, value));
+                    self.entries.push((key, value));
                     self.flow_separator(b'}', line, column)?;
                 }
                 Ok(Yaml {
-                    kind: Kind::Map(entries),
+                    kind: Kind::Map(self.take_entries(first)),
                     line,
                     column,
                 })
@@ -847,17 +886,13 @@ impl<'s> Reader<'s> {
             self.pos += 1;
         }
         let text = self.src[start..self.pos].trim_end();
-        Ok(scalar(Cow::Borrowed(text), true, line, column))
+        Ok(scalar(text, true, line, column))
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn s(text: &str) -> Yaml<'static> {
-        scalar(Cow::Owned(text.to_string()), true, 0, 0)
-    }
 
     /// The node without positions, as JSON-ish text, for comparisons.
     fn shape(y: &Yaml<'_>) -> String {
@@ -879,7 +914,12 @@ mod tests {
     }
 
     fn parse(text: &str) -> String {
-        shape(&read(text).unwrap_or_else(|e| panic!("{e:?} in\n{text}")))
+        let arena = Arena::new();
+        shape(&read(text, &arena).unwrap_or_else(|e| panic!("{e:?} in\n{text}")))
+    }
+
+    fn read_err(text: &str) -> ReadError {
+        read(text, &Arena::new()).unwrap_err()
     }
 
     #[test]
@@ -919,21 +959,22 @@ mod tests {
             "{a: http://x.y/z, b: 1:2}"
         );
         assert_eq!(parse(""), "");
-        let _ = s("");
     }
 
     #[test]
     fn crlf_comments_and_blank_lines_between_items() {
         let text = "k:\r\n  # note\r\n\r\n  - a   \r\n    # deeper note\r\n  - b: 1\r\n    c: [x,\r\n      y]\r\n";
         assert_eq!(parse(text), "{k: [a, {b: 1, c: [x, y]}]}");
-        let y = read(text).unwrap();
+        let arena = Arena::new();
+        let y = read(text, &arena).unwrap();
         let items = y.get("k").unwrap().as_seq().unwrap();
         assert_eq!((items[1].line, items[1].column), (6, 5));
     }
 
     #[test]
     fn positions_are_one_based_characters() {
-        let y = read("trees:\n  é: { Sleep: x }\n").unwrap();
+        let arena = Arena::new();
+        let y = read("trees:\n  é: { Sleep: x }\n", &arena).unwrap();
         let (k, v) = &y.get("trees").unwrap().as_map().unwrap()[0];
         assert_eq!((k.line, k.column), (2, 3));
         assert_eq!((v.line, v.column), (2, 6));
@@ -943,7 +984,7 @@ mod tests {
 
     #[test]
     fn errors_say_where_and_what() {
-        let e = |t: &str| read(t).unwrap_err();
+        let e = read_err;
         assert_eq!(e("a: [1, 2\n").message, "`[` is not closed");
         let d = e("a: 1\nb: 2\na: 3\n");
         assert_eq!(
