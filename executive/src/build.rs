@@ -157,25 +157,18 @@ fn subtree_names(n: &NodeDef) -> Vec<String> {
 
 fn closest_path(pattern: &str, info: &TreeInfo) -> Option<String> {
     let last = pattern.rsplit('/').next().unwrap_or(pattern);
-    let names: Vec<String> = info
-        .nodes()
-        .iter()
-        .map(|n| {
-            n.name
-                .as_deref()
-                .map(str::to_string)
-                .unwrap_or_else(|| n.kind.to_string())
-        })
-        .collect();
-    did_you_mean(last, names.iter().map(String::as_str))
+    let names = info.nodes().iter().map(|n| n.name().unwrap_or(&n.kind));
+    did_you_mean(last, names)
 }
 
-struct SlotMeta {
+struct SlotMeta<'a> {
     name: String,
     scope: usize,
     ty: Option<TypeInfo>,
-    ty_at: Option<(Location, String)>,
-    readers: Vec<(Location, Arc<str>)>,
+    /// Where and by whom the type was first given.
+    ty_at: Option<(Location, TypedBy<'a>)>,
+    /// Where the key is read, and by which node.
+    readers: Vec<(Location, NodeId)>,
     written: bool,
     initial: Option<(serde_json::Value, Location, bool)>,
 }
@@ -216,10 +209,10 @@ struct Builder<'a> {
     double_used: Vec<bool>,
     diags: Diagnostics,
     info: TreeInfo,
-    slots: Vec<SlotMeta>,
+    slots: Vec<SlotMeta<'a>>,
     scopes: Vec<Scope>,
     stack: Vec<String>,
-    same_type: Vec<(SlotId, SlotId, Location, Arc<str>)>,
+    same_type: Vec<(SlotId, SlotId, Location, NodeId)>,
     deferred_follow: Vec<(NodeId, usize, SlotId)>,
     library: bool,
     /// One plan per node, by id.
@@ -297,32 +290,36 @@ impl<'a> Builder<'a> {
         self.new_slot(scope, key)
     }
 
-    /// Gives a slot its type, or reports a conflict; `what` names the user of the type (only
-    /// formatted when it is needed).
+    /// Gives a slot its type, or reports a conflict; `what` names the user of the type.
     fn unify(
         &mut self,
         slot: SlotId,
         ty: &TypeInfo,
         loc: &Location,
-        what: &dyn std::fmt::Display,
-        path: &str,
+        what: TypedBy<'a>,
+        node: NodeId,
     ) {
         let meta = &mut self.slots[slot.index()];
         match &meta.ty {
             None => {
                 meta.ty = Some(ty.clone());
-                meta.ty_at = Some((*loc, what.to_string()));
+                meta.ty_at = Some((*loc, what));
             }
             Some(t) if t.same(ty) => {}
             Some(t) => {
-                let (at, by) = meta.ty_at.clone().unwrap_or_default();
-                let msg = format!(
-                    "key `{{{}}}` is used as a {} here, but as a {} by {by} at {at}",
-                    meta.name, ty.name, t.name
-                );
+                let msg = match &meta.ty_at {
+                    Some((at, by)) => format!(
+                        "key `{{{}}}` is used as a {} here, but as a {} by {by} at {at}",
+                        meta.name, ty.name, t.name
+                    ),
+                    None => format!(
+                        "key `{{{}}}` is used as a {} here, but holds a {}",
+                        meta.name, ty.name, t.name
+                    ),
+                };
                 self.diags.push(
                     Diagnostic::new(*loc, msg)
-                        .at_node(path)
+                        .at_node(self.info.node(node).path())
                         .expected("one type per blackboard key"),
                 );
             }
@@ -352,10 +349,9 @@ impl<'a> Builder<'a> {
             let s = self.new_slot(0, key);
             self.slots[s.index()].initial = Some((value.clone(), *loc, false));
         }
-        let root = tree
-            .root
-            .as_ref()
-            .and_then(|r| self.node(r, 0, None, &tree.name, None));
+        self.path_buf.clear();
+        self.path_buf.push_str(&tree.name);
+        let root = tree.root.as_ref().and_then(|r| self.node(r, 0, None, None));
         for (key, value) in inputs {
             let loc = Location {
                 file: "--set".into(),
@@ -393,20 +389,22 @@ impl<'a> Builder<'a> {
         }
     }
 
+    /// Plans a node and its children. `path_buf` holds the parent's path (the tree's name for a
+    /// root) and is restored before returning.
     fn node(
         &mut self,
         def: &'a NodeDef,
         scope: usize,
         parent: Option<NodeId>,
-        parent_path: &str,
         index: Option<usize>,
     ) -> Option<NodeId> {
         let reg = self.reg;
+        let parent_len = self.path_buf.len();
+        self.path_buf.push('/');
         let Some(kind) = reg.get(&def.kind) else {
-            let mut path = format!("{parent_path}/");
-            Self::push_segment(&mut path, def, index, &def.kind);
+            Self::push_segment(&mut self.path_buf, def, index, &def.kind);
             let mut d = Diagnostic::new(def.location, format!("unknown node kind `{}`", def.kind))
-                .at_node(&path)
+                .at_node(&self.path_buf)
                 .suggest(did_you_mean(&def.kind, self.reg.names()));
             if d.suggestion.is_none() && self.doc.tree(&def.kind).is_some() {
                 d = d.suggest(Some(format!(
@@ -417,8 +415,9 @@ impl<'a> Builder<'a> {
             self.diags
                 .push(d.expected("a registered node kind (`rosie schema` lists them)"));
             for (i, c) in def.children.iter().enumerate() {
-                self.node(c, scope, None, &path, Some(i));
+                self.node(c, scope, None, Some(i));
             }
+            self.path_buf.truncate(parent_len);
             return None;
         };
         let is_subtree = kind.category == Category::SubTree;
@@ -428,30 +427,20 @@ impl<'a> Builder<'a> {
             None
         };
         let label: &str = tree_name.as_deref().unwrap_or(&def.kind);
-        let path: Arc<str> = {
-            let p = &mut self.path_buf;
-            p.clear();
-            p.push_str(parent_path);
-            p.push('/');
-            Self::push_segment(p, def, index, label);
-            Arc::from(p.as_str())
-        };
+        Self::push_segment(&mut self.path_buf, def, index, label);
         let id = self.info.next_id();
-        self.info.push(NodeInfo {
+        ports_text(def, &mut self.ports_buf);
+        self.info.push(NodeInfo::new(
             id,
             parent,
-            kind: kind.name.clone(),
-            name: def.name.as_deref().map(Into::into),
-            path: path.clone(),
-            category: kind.category,
-            location: def.location,
-            ports: {
-                ports_text(def, &mut self.ports_buf);
-                Box::from(self.ports_buf.as_str())
-            },
-            double: false,
-        });
-        let double = self.doubles.iter().position(|d| d.matches(&path));
+            kind.name.clone(),
+            kind.category,
+            def.location,
+            &self.path_buf,
+            def.name.as_deref(),
+            &self.ports_buf,
+        ));
+        let double = self.doubles.iter().position(|d| d.matches(&self.path_buf));
         if let Some(i) = double {
             self.double_used[i] = true;
             self.info.node_mut(id).double = true;
@@ -467,10 +456,10 @@ impl<'a> Builder<'a> {
                         def.children.len()
                     ),
                 )
-                .at_node(&path),
+                .at_node(&self.path_buf),
             );
         }
-        let guards = self.guards(def, scope, &path, is_subtree).map(Box::new);
+        let guards = self.guards(def, scope, id, is_subtree).map(Box::new);
         let ports = self.plan_ports.len();
         self.plan_ports
             .extend((0..kind.ports.len()).map(|_| PlanPort::Unset));
@@ -482,13 +471,14 @@ impl<'a> Builder<'a> {
             double,
         });
         if is_subtree {
-            self.subtree(def, id, &path, scope, tree_name);
-            return Some(id);
+            self.subtree(def, id, scope, tree_name);
+        } else {
+            self.ports(def, id, scope);
+            for (i, c) in def.children.iter().enumerate() {
+                self.node(c, scope, Some(id), Some(i));
+            }
         }
-        self.ports(def, id, &path, scope);
-        for (i, c) in def.children.iter().enumerate() {
-            self.node(c, scope, Some(id), &path, Some(i));
-        }
+        self.path_buf.truncate(parent_len);
         Some(id)
     }
 
@@ -506,7 +496,7 @@ impl<'a> Builder<'a> {
         &mut self,
         def: &NodeDef,
         scope: usize,
-        path: &Arc<str>,
+        node: NodeId,
         is_subtree: bool,
     ) -> Option<Guards> {
         if !def.attrs.iter().any(|a| a.key.starts_with('_')) {
@@ -525,13 +515,13 @@ impl<'a> Builder<'a> {
                         attr.key_location,
                         format!("unknown attribute `{}`", attr.key),
                     )
-                    .at_node(path)
+                    .at_node(self.info.node(node).path())
                     .expected("`_skip_if`, `_success_if`, `_failure_if` or `_while`")
                     .suggest(did_you_mean(&attr.key, names)),
                 );
                 continue;
             };
-            let Some(e) = self.expression(attr, scope, path) else {
+            let Some(e) = self.expression(attr, scope, node) else {
                 continue;
             };
             any = true;
@@ -545,12 +535,7 @@ impl<'a> Builder<'a> {
         any.then_some(g)
     }
 
-    fn expression(
-        &mut self,
-        attr: &crate::yaml::Attr,
-        scope: usize,
-        path: &Arc<str>,
-    ) -> Option<Expr> {
+    fn expression(&mut self, attr: &crate::yaml::Attr, scope: usize, node: NodeId) -> Option<Expr> {
         let (text, plain) = match &attr.value {
             AttrValue::Literal {
                 value: serde_json::Value::String(s),
@@ -572,7 +557,7 @@ impl<'a> Builder<'a> {
                     s
                 });
                 for (s, off) in reads {
-                    self.slots[s.index()].readers.push((at(off), path.clone()));
+                    self.slots[s.index()].readers.push((at(off), node));
                 }
                 Some(e)
             }
@@ -582,7 +567,7 @@ impl<'a> Builder<'a> {
                         at(err.offset),
                         format!("in expression `{text}`: {}", err.message),
                     )
-                    .at_node(path)
+                    .at_node(self.info.node(node).path())
                     .expected("an expression like `battery > 0.2 && mode == 'pick'`"),
                 );
                 None
@@ -590,10 +575,9 @@ impl<'a> Builder<'a> {
         }
     }
 
-    fn ports(&mut self, def: &'a NodeDef, id: NodeId, path: &Arc<str>, scope: usize) {
+    fn ports(&mut self, def: &'a NodeDef, id: NodeId, scope: usize) {
         let kind = self.plans[id.index()].kind;
         let base = self.plans[id.index()].ports;
-        let path = path.clone();
         for attr in def.attrs.iter().filter(|a| !a.key.starts_with('_')) {
             let Some(i) = kind.ports.iter().position(|p| p.name == &*attr.key) else {
                 let names: Vec<&str> = kind.ports.iter().map(|p| p.name).collect();
@@ -614,7 +598,7 @@ impl<'a> Builder<'a> {
                         attr.key_location,
                         format!("unknown port `{}` of `{}`", attr.key, kind.name),
                     )
-                    .at_node(&path)
+                    .at_node(self.info.node(id).path())
                     .expected(expected)
                     .suggest(did_you_mean(&attr.key, names)),
                 );
@@ -622,7 +606,7 @@ impl<'a> Builder<'a> {
             };
             let spec = &kind.ports[i];
             if spec.kind == PortKind::Expression {
-                if let Some(e) = self.expression(attr, scope, &path) {
+                if let Some(e) = self.expression(attr, scope, id) {
                     self.plan_ports[base + i] = PlanPort::Expr(e);
                 }
                 continue;
@@ -638,7 +622,7 @@ impl<'a> Builder<'a> {
                                     spec.name, kind.name
                                 ),
                             )
-                            .at_node(&path)
+                            .at_node(self.info.node(id).path())
                             .expected(format!("a {} literal", spec.ty.name)),
                         );
                         continue;
@@ -646,14 +630,14 @@ impl<'a> Builder<'a> {
                     let slot = self.lookup(scope, key);
                     let meta = &mut self.slots[slot.index()];
                     if spec.direction.reads() {
-                        meta.readers.push((attr.value_location, path.clone()));
+                        meta.readers.push((attr.value_location, id));
                     }
                     if spec.direction.writes() {
                         meta.written = true;
                     }
                     if spec.ty.id.is_some() && !matches!(spec.kind, PortKind::SameTypeAs(_)) {
-                        let what = PortOf(spec.name, &kind.name);
-                        self.unify(slot, &spec.ty, &attr.value_location, &what, &path);
+                        let what = TypedBy::Port(spec.name, &kind.name);
+                        self.unify(slot, &spec.ty, &attr.value_location, what, id);
                     }
                     PlanPort::Slot(slot)
                 }
@@ -667,7 +651,7 @@ impl<'a> Builder<'a> {
                                     spec.name, kind.name
                                 ),
                             )
-                            .at_node(&path)
+                            .at_node(self.info.node(id).path())
                             .expected(format!("`{}: \"{{key}}\"`", spec.name)),
                         );
                         continue;
@@ -684,7 +668,7 @@ impl<'a> Builder<'a> {
                                     value,
                                     &e,
                                     &attr.value_location,
-                                    &path,
+                                    self.info.node(id).path(),
                                 ));
                                 continue;
                             }
@@ -706,7 +690,7 @@ impl<'a> Builder<'a> {
                             def.location,
                             format!("default of port `{}` is invalid: {e}", spec.name),
                         )
-                        .at_node(&path),
+                        .at_node(self.info.node(id).path()),
                     ),
                 }
             } else if spec.required {
@@ -718,7 +702,7 @@ impl<'a> Builder<'a> {
                             kind.name, spec.name
                         ),
                     )
-                    .at_node(&path)
+                    .at_node(self.info.node(id).path())
                     .expected(format!(
                         "`{}: <{}>` ({})",
                         spec.name, spec.ty.name, spec.description
@@ -736,10 +720,7 @@ impl<'a> Builder<'a> {
             };
             if let PlanPort::Slot(target) = self.plan_ports[base + j] {
                 match &self.plan_ports[base + i] {
-                    PlanPort::Slot(s) => {
-                        self.same_type
-                            .push((*s, target, def.location, path.clone()))
-                    }
+                    PlanPort::Slot(s) => self.same_type.push((*s, target, def.location, id)),
                     PlanPort::Deferred(..) => self.deferred_follow.push((id, i, target)),
                     _ => {}
                 }
@@ -747,15 +728,8 @@ impl<'a> Builder<'a> {
         }
     }
 
-    fn subtree(
-        &mut self,
-        def: &'a NodeDef,
-        id: NodeId,
-        path: &Arc<str>,
-        scope: usize,
-        tree_name: Option<String>,
-    ) {
-        let path = path.clone();
+    fn subtree(&mut self, def: &'a NodeDef, id: NodeId, scope: usize, tree_name: Option<String>) {
+        let path = self.info.node(id).path().to_string();
         let Some(name) = tree_name else {
             self.diags.push(
                 Diagnostic::new(def.location, "`SubTree` needs the name of a tree")
@@ -848,7 +822,7 @@ impl<'a> Builder<'a> {
         }
         self.stack.push(name.clone());
         if let Some(root) = &tree.root {
-            self.node(root, child, Some(id), &path, None);
+            self.node(root, child, Some(id), None);
         }
         self.stack.pop();
         for attr in remapped {
@@ -879,7 +853,7 @@ impl<'a> Builder<'a> {
         let mut changed = true;
         while changed {
             changed = false;
-            for (a, b, loc, path) in self.same_type.clone() {
+            for (a, b, loc, node) in self.same_type.clone() {
                 let (ta, tb) = (
                     self.slots[a.index()].ty.clone(),
                     self.slots[b.index()].ty.clone(),
@@ -894,8 +868,8 @@ impl<'a> Builder<'a> {
                         changed = true;
                     }
                     (Some(x), Some(y)) if !x.same(&y) => {
-                        let what = format!("`{{{}}}`", self.slots[b.index()].name);
-                        self.unify(a, &y, &loc, &what, &path);
+                        let what = TypedBy::Key(self.slots[b.index()].name.clone());
+                        self.unify(a, &y, &loc, what, node);
                     }
                     _ => {}
                 }
@@ -917,11 +891,11 @@ impl<'a> Builder<'a> {
                 .collect();
             let suggestion = did_you_mean(&meta.name, written);
             let scope_is_root = self.scopes[meta.scope].parent.is_none();
-            for (loc, path) in meta.readers.clone() {
+            for (loc, node) in meta.readers.clone() {
                 let name = &self.slots[i].name;
                 self.diags.push(
                     Diagnostic::new(loc, format!("key `{{{name}}}` is read here but nothing writes it"))
-                        .at_node(path)
+                        .at_node(self.info.node(node).path())
                         .expected(if scope_is_root {
                             format!("an output port connected to `{{{name}}}`, a `blackboard:` value, or an input (`--set {name}=...`)")
                         } else {
@@ -1019,7 +993,7 @@ impl<'a> Builder<'a> {
                         Ok(v) => Binding::Literal(v),
                         Err(e) => {
                             let why = format!("{e} (the key holds {})", ty.name);
-                            let path = &self.info.node(id).path;
+                            let path = self.info.node(id).path();
                             let d = literal_error(&kind.ports[i], kind, &value, &why, &loc, path);
                             self.diags.push(d);
                             Binding::Unset
@@ -1031,7 +1005,7 @@ impl<'a> Builder<'a> {
         }
         let behavior = if let Some(d) = double {
             let doubles = self.doubles;
-            let path = self.info.node(id).path.clone();
+            let path = self.info.node(id).path().to_string();
             Some(self.scripted(&doubles[d], kind, &bindings, slot_types, &path))
         } else if kind.category == Category::SubTree {
             Some(Box::new(SubTreeNode) as Box<dyn crate::node::Behavior>)
@@ -1048,7 +1022,7 @@ impl<'a> Builder<'a> {
                 Err(e) => {
                     let info = self.info.node(id);
                     let d = Diagnostic::new(info.location, format!("`{}`: {e}", kind.name))
-                        .at_node(&info.path);
+                        .at_node(info.path());
                     self.diags.push(d);
                     None
                 }
@@ -1110,12 +1084,21 @@ impl<'a> Builder<'a> {
     }
 }
 
-/// "port `goal` of `approach`", formatted only when a message needs it.
-struct PortOf<'a>(&'static str, &'a str);
+/// Who gave a key its type, named in the message when another user disagrees; formatted only
+/// then.
+enum TypedBy<'a> {
+    /// "port `goal` of `approach`".
+    Port(&'static str, &'a str),
+    /// "`{key}`" (a key whose type a SetBlackboard-like port copies).
+    Key(String),
+}
 
-impl std::fmt::Display for PortOf<'_> {
+impl std::fmt::Display for TypedBy<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "port `{}` of `{}`", self.0, self.1)
+        match self {
+            TypedBy::Port(port, kind) => write!(f, "port `{port}` of `{kind}`"),
+            TypedBy::Key(key) => write!(f, "`{{{key}}}`"),
+        }
     }
 }
 

@@ -179,7 +179,7 @@ impl Observer for ConsoleObserver {
             time = t.time.as_secs_f64(),
             node = t.node.id.index(),
             "{} {} -> {}",
-            t.node.path,
+            t.node.path(),
             t.from,
             t.to
         );
@@ -198,11 +198,15 @@ impl Observer for ConsoleObserver {
                 time,
                 node,
                 message,
-            } => tracing::warn!(time = time.as_secs_f64(), "{} failed: {message}", node.path),
+            } => tracing::warn!(
+                time = time.as_secs_f64(),
+                "{} failed: {message}",
+                node.path()
+            ),
             Notice::HaltTimeout { time, node, bound } => tracing::warn!(
                 time = time.as_secs_f64(),
                 "{}: cleanup after halt did not finish within {bound:?}; dropped",
-                node.path
+                node.path()
             ),
         }
     }

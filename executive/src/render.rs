@@ -34,9 +34,9 @@ pub fn render(info: &TreeInfo, format: Format) -> String {
                     crate::Category::SubTree => "box, style=bold",
                 };
                 let mut label = n.label();
-                if !n.ports.is_empty() {
+                if !n.ports().is_empty() {
                     label.push_str("\\n");
-                    label.push_str(&escape(&n.ports));
+                    label.push_str(&escape(n.ports()));
                 }
                 let _ = writeln!(
                     out,
@@ -54,9 +54,9 @@ pub fn render(info: &TreeInfo, format: Format) -> String {
             out.push_str("flowchart TD\n");
             for n in info.nodes() {
                 let mut label = n.label().replace('"', "'");
-                if !n.ports.is_empty() {
+                if !n.ports().is_empty() {
                     label.push_str("<br/>");
-                    label.push_str(&n.ports.replace('"', "'"));
+                    label.push_str(&n.ports().replace('"', "'"));
                 }
                 let _ = writeln!(out, "  n{}[\"{}\"]", n.id.index(), label);
                 if let Some(p) = n.parent {
@@ -71,8 +71,8 @@ pub fn render(info: &TreeInfo, format: Format) -> String {
 fn text(info: &TreeInfo, id: NodeId, depth: usize, out: &mut String) {
     let n = info.node(id);
     let _ = write!(out, "{:indent$}{}", "", n.label(), indent = depth * 2);
-    if !n.ports.is_empty() {
-        let _ = write!(out, "  [{}]", n.ports);
+    if !n.ports().is_empty() {
+        let _ = write!(out, "  [{}]", n.ports());
     }
     if n.double {
         out.push_str("  (double)");

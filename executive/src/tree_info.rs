@@ -53,24 +53,72 @@ pub struct NodeInfo {
     pub parent: Option<NodeId>,
     /// Node kind (`Sequence`, `approach`).
     pub kind: Arc<str>,
-    /// The `name:` given in YAML, if any.
-    pub name: Option<Box<str>>,
-    /// Path in the tree: `main/Sequence/2:Fallback/0:approach` (a named node uses its name).
-    pub path: Arc<str>,
     /// Classification.
     pub category: Category,
     /// Where the node is written.
     pub location: Location,
-    /// The node's ports as written (`goal={grasp}`), for display.
-    pub ports: Box<str>,
     /// Set when a test double replaced this node's behaviour.
     pub double: bool,
+    /// Path, name and ports, one after the other in one allocation (a tree has thousands of
+    /// nodes and is built on every load).
+    text: Box<str>,
+    /// Lengths of the path and of the name in `text`.
+    path_len: u32,
+    name_len: Option<u32>,
 }
 
 impl NodeInfo {
+    /// A node's description; `path`, `name` and `ports` are copied.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn new(
+        id: NodeId,
+        parent: Option<NodeId>,
+        kind: Arc<str>,
+        category: Category,
+        location: Location,
+        path: &str,
+        name: Option<&str>,
+        ports: &str,
+    ) -> NodeInfo {
+        let name_text = name.unwrap_or_default();
+        let mut text = String::with_capacity(path.len() + name_text.len() + ports.len());
+        text.push_str(path);
+        text.push_str(name_text);
+        text.push_str(ports);
+        let len = |s: &str| u32::try_from(s.len()).expect("node text shorter than 4 GiB");
+        NodeInfo {
+            id,
+            parent,
+            kind,
+            category,
+            location,
+            double: false,
+            text: text.into_boxed_str(),
+            path_len: len(path),
+            name_len: name.map(len),
+        }
+    }
+
+    /// Path in the tree: `main/Sequence/2:Fallback/0:approach` (a named node uses its name).
+    pub fn path(&self) -> &str {
+        &self.text[..self.path_len as usize]
+    }
+
+    /// The `name:` given in YAML, if any.
+    pub fn name(&self) -> Option<&str> {
+        let start = self.path_len as usize;
+        self.name_len.map(|n| &self.text[start..start + n as usize])
+    }
+
+    /// The node's ports as written (`goal={grasp}`), for display.
+    pub fn ports(&self) -> &str {
+        let start = self.path_len as usize + self.name_len.unwrap_or(0) as usize;
+        &self.text[start..]
+    }
+
     /// Kind, plus the name in quotes when there is one.
     pub fn label(&self) -> String {
-        match &self.name {
+        match self.name() {
             Some(n) => format!("{} \"{}\"", self.kind, n),
             None => self.kind.to_string(),
         }
@@ -178,6 +226,6 @@ impl TreeInfo {
 
     /// The first node whose path is `path`.
     pub fn find(&self, path: &str) -> Option<&NodeInfo> {
-        self.nodes.iter().find(|n| &*n.path == path)
+        self.nodes.iter().find(|n| n.path() == path)
     }
 }

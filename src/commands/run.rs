@@ -131,7 +131,7 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
                         println!(
                             "  {:>9.3}s  {}  {from} -> {to}",
                             time.as_secs_f64(),
-                            tree.info().node(*node).path
+                            tree.info().node(*node).path()
                         );
                     }
                 }

@@ -287,7 +287,7 @@ pub fn transitions(tree: &Tree, r: &Recorder) -> Vec<String> {
         .into_iter()
         .filter_map(|e| match e {
             Recorded::Transition { node, from, to, .. } => {
-                Some(format!("{} {from}->{to}", tree.info().node(node).path))
+                Some(format!("{} {from}->{to}", tree.info().node(node).path()))
             }
             _ => None,
         })
