@@ -140,7 +140,7 @@ pub fn validate(registry: &Registry, doc: &Document, doubles: &[Double]) -> Diag
 
 fn subtree_names(n: &NodeDef) -> Vec<String> {
     let mut out = Vec::new();
-    if &*n.kind == SUBTREE
+    if n.kind == SUBTREE
         && let Some(a) = n.attr("tree")
         && let AttrValue::Literal {
             value: serde_json::Value::String(s),
@@ -401,12 +401,12 @@ impl<'a> Builder<'a> {
         let reg = self.reg;
         let parent_len = self.path_buf.len();
         self.path_buf.push('/');
-        let Some(kind) = reg.get(&def.kind) else {
-            Self::push_segment(&mut self.path_buf, def, index, &def.kind);
+        let Some(kind) = reg.get(def.kind) else {
+            Self::push_segment(&mut self.path_buf, def, index, def.kind);
             let mut d = Diagnostic::new(def.location, format!("unknown node kind `{}`", def.kind))
                 .at_node(&self.path_buf)
-                .suggest(did_you_mean(&def.kind, self.reg.names()));
-            if d.suggestion.is_none() && self.doc.tree(&def.kind).is_some() {
+                .suggest(did_you_mean(def.kind, self.reg.names()));
+            if d.suggestion.is_none() && self.doc.tree(def.kind).is_some() {
                 d = d.suggest(Some(format!(
                     "`{}` is a tree: run it with `SubTree: {{ tree: {} }}`",
                     def.kind, def.kind
@@ -426,7 +426,7 @@ impl<'a> Builder<'a> {
         } else {
             None
         };
-        let label: &str = tree_name.as_deref().unwrap_or(&def.kind);
+        let label: &str = tree_name.as_deref().unwrap_or(def.kind);
         Self::push_segment(&mut self.path_buf, def, index, label);
         let id = self.info.next_id();
         ports_text(def, &mut self.ports_buf);
@@ -506,7 +506,7 @@ impl<'a> Builder<'a> {
         let mut any = false;
         for attr in def.attrs.iter().filter(|a| a.key.starts_with('_')) {
             let Some((_, canonical)) = GUARDS.iter().find(|(k, _)| *k == &*attr.key) else {
-                if is_subtree && &*attr.key == "_autoremap" {
+                if is_subtree && attr.key == "_autoremap" {
                     continue;
                 }
                 let names = GUARDS.iter().map(|(k, _)| *k).chain(["_autoremap"]);
@@ -517,7 +517,7 @@ impl<'a> Builder<'a> {
                     )
                     .at_node(self.info.node(node).path())
                     .expected("`_skip_if`, `_success_if`, `_failure_if` or `_while`")
-                    .suggest(did_you_mean(&attr.key, names)),
+                    .suggest(did_you_mean(attr.key, names)),
                 );
                 continue;
             };
@@ -600,7 +600,7 @@ impl<'a> Builder<'a> {
                     )
                     .at_node(self.info.node(id).path())
                     .expected(expected)
-                    .suggest(did_you_mean(&attr.key, names)),
+                    .suggest(did_you_mean(attr.key, names)),
                 );
                 continue;
             };
@@ -798,7 +798,7 @@ impl<'a> Builder<'a> {
         for attr in def
             .attrs
             .iter()
-            .filter(|a| !a.key.starts_with('_') && &*a.key != "tree")
+            .filter(|a| !a.key.starts_with('_') && a.key != "tree")
         {
             match &attr.value {
                 AttrValue::Ref(parent_key) => {
@@ -806,7 +806,7 @@ impl<'a> Builder<'a> {
                     self.scopes[child].keys.insert(attr.key.to_string(), s);
                 }
                 AttrValue::Literal { value, plain } => {
-                    let s = self.new_slot(child, &attr.key);
+                    let s = self.new_slot(child, attr.key);
                     self.slots[s.index()].initial =
                         Some((value.clone(), attr.value_location, *plain));
                 }
@@ -826,7 +826,7 @@ impl<'a> Builder<'a> {
         }
         self.stack.pop();
         for attr in remapped {
-            if !self.scopes[child].used.contains(&*attr.key) {
+            if !self.scopes[child].used.contains(attr.key) {
                 let used: Vec<String> = self.scopes[child].used.iter().cloned().collect();
                 self.diags.push(
                     Diagnostic::new(
@@ -841,7 +841,7 @@ impl<'a> Builder<'a> {
                         u.sort();
                         format!("one of its keys: {}", u.join(", "))
                     })
-                    .suggest(did_you_mean(&attr.key, used.iter().map(String::as_str))),
+                    .suggest(did_you_mean(attr.key, used.iter().map(String::as_str))),
                 );
             }
         }
@@ -1153,7 +1153,7 @@ fn ports_text(def: &NodeDef, out: &mut String) {
         if !out.is_empty() {
             out.push(' ');
         }
-        out.push_str(&a.key);
+        out.push_str(a.key);
         out.push('=');
         match &a.value {
             AttrValue::Ref(k) => {

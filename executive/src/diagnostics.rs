@@ -2,7 +2,7 @@
 //! what was expected, and a suggestion where one exists. The loader collects every error in a
 //! file before it gives up, so a user fixes them all in one pass.
 
-pub use crate::file_name::FileName;
+pub use crate::interned::FileName;
 use std::fmt;
 
 /// A place in a tree file (line and column are 1-based). Plain data: copying one is free.

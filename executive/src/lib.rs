@@ -59,7 +59,7 @@ mod diagnostics;
 mod doubles;
 mod error;
 pub mod expr;
-mod file_name;
+mod interned;
 mod leaf;
 mod node;
 mod nodes;

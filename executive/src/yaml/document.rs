@@ -25,7 +25,6 @@ use super::reader::{Arena, Kind, Yaml, read};
 use crate::diagnostics::{Diagnostic, Diagnostics, Location, did_you_mean};
 use rustc_hash::FxHashSet as HashSet;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 /// A port or attribute value as written.
 #[derive(Debug, Clone, PartialEq)]
@@ -44,8 +43,8 @@ pub enum AttrValue {
 /// One `key: value` of a node.
 #[derive(Debug, Clone)]
 pub struct Attr {
-    /// Port or attribute name.
-    pub key: Arc<str>,
+    /// Port or attribute name (interned: the same few names repeat in every tree).
+    pub key: &'static str,
     /// Where the key is.
     pub key_location: Location,
     /// The value.
@@ -57,8 +56,8 @@ pub struct Attr {
 /// A node as written.
 #[derive(Debug, Clone)]
 pub struct NodeDef {
-    /// Kind (`Sequence`, `approach`).
-    pub kind: Arc<str>,
+    /// Kind (`Sequence`, `approach`; interned, like port names).
+    pub kind: &'static str,
     /// Where the kind is written.
     pub location: Location,
     /// `name:`.
@@ -74,7 +73,7 @@ pub struct NodeDef {
 impl NodeDef {
     /// An attribute by key.
     pub fn attr(&self, key: &str) -> Option<&Attr> {
-        self.attrs.iter().find(|a| &*a.key == key)
+        self.attrs.iter().find(|a| a.key == key)
     }
 
     /// Number of nodes in this subtree (itself included).
@@ -177,7 +176,7 @@ struct Loader {
     /// The file being read.
     source: usize,
     /// Node kinds and port names, shared: a tree repeats the same few many times.
-    names: HashSet<Arc<str>>,
+    names: HashSet<&'static str>,
 }
 
 const FILE_KEYS: [&str; 3] = ["include", "main", "trees"];
@@ -208,12 +207,12 @@ impl Loader {
         }
     }
 
-    fn intern(&mut self, s: &str) -> Arc<str> {
-        if let Some(a) = self.names.get(s) {
-            return a.clone();
+    fn intern(&mut self, s: &str) -> &'static str {
+        if let Some(&a) = self.names.get(s) {
+            return a;
         }
-        let a: Arc<str> = s.into();
-        self.names.insert(a.clone());
+        let a = crate::interned::intern(s);
+        self.names.insert(a);
         a
     }
 
@@ -472,7 +471,12 @@ impl Loader {
                             }
                         },
                         "children" => {
-                            def.children.extend(self.children(value));
+                            let children = self.children(value);
+                            if def.children.is_empty() {
+                                def.children = children;
+                            } else {
+                                def.children.extend(children);
+                            }
                             def.incomplete |= std::mem::take(&mut self.incomplete);
                         }
                         "child" => match self.node(value) {

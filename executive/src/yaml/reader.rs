@@ -23,10 +23,10 @@ impl Arena {
         Arena::default()
     }
 
-    /// An arena sized for the nodes of a `text_len`-byte file (about one node per 15 bytes,
-    /// 32 bytes each), so reading one rarely needs a second chunk.
+    /// An arena sized for the nodes of a `text_len`-byte file, so that reading it rarely needs
+    /// a second chunk: a mission-like tree file takes 2.8 bytes of nodes per byte of text.
     pub fn for_text(text_len: usize) -> Arena {
-        Arena(bumpalo::Bump::with_capacity(text_len * 2 + 256))
+        Arena(bumpalo::Bump::with_capacity(text_len * 3 + 1024))
     }
 }
 

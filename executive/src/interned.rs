@@ -1,11 +1,13 @@
-//! Interned file names, so that a [`crate::Location`] is a few plain integers.
+//! Interned names: file names, node kinds and port names, stored once per process.
 //!
-//! Every node, port and value of a loaded tree carries a location, and every diagnostic, node
-//! info and blackboard reader copies one. With the file name as an `Arc<str>` each of those
-//! copies was an atomic reference-count update, and a 1000-node load spent more time counting
-//! references than checking ports. A file name is now an index into one process-wide table of
-//! names: copying a location is copying integers. A name is stored once however often its file is
-//! loaded, so the table holds as many names as distinct tree files the process ever read.
+//! Every node, port and value of a loaded tree carries a location, and every node a kind and its
+//! ports a name; diagnostics, node infos and blackboard readers copy them. As `Arc<str>` each copy
+//! was an atomic reference-count update (and each drop another), and a 1000-node load spent more
+//! time counting references than checking ports. These names now live in one process-wide table:
+//! a file name is an index into it ([`FileName`], so a location is plain integers), a kind or port
+//! name a `&'static str` ([`intern`]). The vocabulary is small and repeats (the same few kinds,
+//! ports and files in every load), and a name is stored once however often it is loaded, so the
+//! table holds the distinct names the process ever read: a few kilobytes, never freed.
 
 use rustc_hash::FxHashMap;
 use std::cmp::Ordering;
@@ -28,22 +30,35 @@ static TABLE: LazyLock<RwLock<Table>> = LazyLock::new(|| {
     })
 });
 
+/// The table's id of `name`, adding it the first time.
+fn id_of(name: &str) -> u32 {
+    if let Some(&id) = read_table().ids.get(name) {
+        return id;
+    }
+    let mut table = TABLE.write().unwrap_or_else(|e| e.into_inner());
+    if let Some(&id) = table.ids.get(name) {
+        return id;
+    }
+    // Leaked on purpose: names live as long as the process (see the module docs).
+    let name: &'static str = Box::leak(name.to_owned().into_boxed_str());
+    let id = u32::try_from(table.names.len()).expect("fewer than 2^32 distinct names");
+    table.names.push(name);
+    table.ids.insert(name, id);
+    id
+}
+
+/// `name`, stored once for the whole process (see the module docs). Callers that intern many
+/// names keep a local set of what they already have, so the table's lock is taken once per
+/// distinct name, not per occurrence.
+pub fn intern(name: &str) -> &'static str {
+    let id = id_of(name);
+    read_table().names[id as usize]
+}
+
 impl FileName {
     /// The name's id, adding it to the table the first time.
     pub fn intern(name: &str) -> FileName {
-        if let Some(&id) = read_table().ids.get(name) {
-            return FileName(id);
-        }
-        let mut table = TABLE.write().unwrap_or_else(|e| e.into_inner());
-        if let Some(&id) = table.ids.get(name) {
-            return FileName(id);
-        }
-        // Leaked on purpose: names live as long as the process (see the module docs).
-        let name: &'static str = Box::leak(name.to_owned().into_boxed_str());
-        let id = u32::try_from(table.names.len()).expect("fewer than 2^32 distinct file names");
-        table.names.push(name);
-        table.ids.insert(name, id);
-        FileName(id)
+        FileName(id_of(name))
     }
 
     /// The name as it was given.
@@ -101,7 +116,15 @@ impl fmt::Debug for FileName {
 
 #[cfg(test)]
 mod tests {
-    use super::FileName;
+    use super::{FileName, intern};
+
+    #[test]
+    fn a_name_is_stored_once() {
+        let a = intern(&String::from("approach_interned_once"));
+        let b = intern("approach_interned_once");
+        assert!(std::ptr::eq(a, b));
+        assert_eq!(FileName::intern(a).as_str().as_ptr(), a.as_ptr());
+    }
 
     #[test]
     fn same_name_same_id_and_ordered_by_name() {
