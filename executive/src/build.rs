@@ -157,7 +157,7 @@ fn subtree_names(n: &NodeDef) -> Vec<String> {
 
 fn closest_path(pattern: &str, info: &TreeInfo) -> Option<String> {
     let last = pattern.rsplit('/').next().unwrap_or(pattern);
-    let names = info.nodes().iter().map(|n| n.name().unwrap_or(&n.kind));
+    let names = info.nodes().iter().map(|n| n.name().unwrap_or(n.kind));
     did_you_mean(last, names)
 }
 
@@ -175,10 +175,17 @@ struct SlotMeta<'a> {
 
 struct Scope {
     path: String,
-    keys: HashMap<String, SlotId>,
+    /// Every key of the scope (its own, remapped and auto-remapped ones).
+    keys: HashMap<String, ScopeKey>,
     parent: Option<usize>,
     autoremap: bool,
-    used: HashSet<String>,
+}
+
+#[derive(Clone, Copy)]
+struct ScopeKey {
+    slot: SlotId,
+    /// A node of the scope reads or writes it (a remap nothing uses is an error).
+    used: bool,
 }
 
 enum PlanPort {
@@ -270,24 +277,31 @@ impl<'a> Builder<'a> {
             written: false,
             initial: None,
         });
-        self.scopes[scope].keys.insert(name.to_string(), id);
+        self.scopes[scope].keys.insert(
+            name.to_string(),
+            ScopeKey {
+                slot: id,
+                used: false,
+            },
+        );
         id
     }
 
-    /// The slot a key names in a scope, following auto-remapping, creating it if needed.
+    /// The slot a key names in a scope, following auto-remapping, creating it if needed; marks
+    /// the key used.
     fn lookup(&mut self, scope: usize, key: &str) -> SlotId {
-        if !self.scopes[scope].used.contains(key) {
-            self.scopes[scope].used.insert(key.to_string());
+        if let Some(k) = self.scopes[scope].keys.get_mut(key) {
+            k.used = true;
+            return k.slot;
         }
-        if let Some(&s) = self.scopes[scope].keys.get(key) {
-            return s;
-        }
-        if let (true, Some(parent)) = (self.scopes[scope].autoremap, self.scopes[scope].parent) {
-            let s = self.lookup(parent, key);
-            self.scopes[scope].keys.insert(key.to_string(), s);
-            return s;
-        }
-        self.new_slot(scope, key)
+        let slot = match (self.scopes[scope].autoremap, self.scopes[scope].parent) {
+            (true, Some(parent)) => self.lookup(parent, key),
+            _ => self.new_slot(scope, key),
+        };
+        self.scopes[scope]
+            .keys
+            .insert(key.to_string(), ScopeKey { slot, used: true });
+        slot
     }
 
     /// Gives a slot its type, or reports a conflict; `what` names the user of the type.
@@ -342,7 +356,6 @@ impl<'a> Builder<'a> {
             keys: HashMap::default(),
             parent: None,
             autoremap: false,
-            used: HashSet::default(),
         });
         self.stack.push(tree.name.clone());
         for (key, loc, value) in &tree.blackboard {
@@ -358,7 +371,7 @@ impl<'a> Builder<'a> {
                 line: 1,
                 column: 1,
             };
-            match self.scopes[0].keys.get(key).copied() {
+            match self.scopes[0].keys.get(key).map(|k| k.slot) {
                 Some(s) => self.slots[s.index()].initial = Some((value.clone(), loc, true)),
                 None => {
                     let keys: Vec<String> = self.scopes[0].keys.keys().cloned().collect();
@@ -433,7 +446,7 @@ impl<'a> Builder<'a> {
         self.info.push(NodeInfo::new(
             id,
             parent,
-            kind.name.clone(),
+            kind.name,
             kind.category,
             def.location,
             &self.path_buf,
@@ -636,7 +649,7 @@ impl<'a> Builder<'a> {
                         meta.written = true;
                     }
                     if spec.ty.id.is_some() && !matches!(spec.kind, PortKind::SameTypeAs(_)) {
-                        let what = TypedBy::Port(spec.name, &kind.name);
+                        let what = TypedBy::Port(spec.name, kind.name);
                         self.unify(slot, &spec.ty, &attr.value_location, what, id);
                     }
                     PlanPort::Slot(slot)
@@ -792,7 +805,6 @@ impl<'a> Builder<'a> {
             keys: HashMap::default(),
             parent: Some(scope),
             autoremap,
-            used: HashSet::default(),
         });
         let mut remapped = Vec::new();
         for attr in def
@@ -803,7 +815,11 @@ impl<'a> Builder<'a> {
             match &attr.value {
                 AttrValue::Ref(parent_key) => {
                     let s = self.lookup(scope, parent_key);
-                    self.scopes[child].keys.insert(attr.key.to_string(), s);
+                    let remap = ScopeKey {
+                        slot: s,
+                        used: false,
+                    };
+                    self.scopes[child].keys.insert(attr.key.to_string(), remap);
                 }
                 AttrValue::Literal { value, plain } => {
                     let s = self.new_slot(child, attr.key);
@@ -826,8 +842,17 @@ impl<'a> Builder<'a> {
         }
         self.stack.pop();
         for attr in remapped {
-            if !self.scopes[child].used.contains(attr.key) {
-                let used: Vec<String> = self.scopes[child].used.iter().cloned().collect();
+            if !self.scopes[child]
+                .keys
+                .get(attr.key)
+                .is_some_and(|k| k.used)
+            {
+                let used: Vec<String> = self.scopes[child]
+                    .keys
+                    .iter()
+                    .filter(|(_, k)| k.used)
+                    .map(|(name, _)| name.clone())
+                    .collect();
                 self.diags.push(
                     Diagnostic::new(
                         attr.key_location,

@@ -7,7 +7,7 @@ use crate::leaf::{AsyncAction, AsyncLeaf, Condition, ConditionLeaf, SyncAction, 
 use crate::node::Behavior;
 use crate::ports::{NodeConfig, PortSpec};
 use crate::tree_info::Category;
-use std::collections::BTreeMap;
+use rustc_hash::FxHashMap;
 use std::sync::Arc;
 
 /// Builds the behaviour of one node from its resolved ports.
@@ -62,8 +62,8 @@ fn plural(n: usize) -> &'static str {
 /// One registered node kind.
 #[derive(Clone)]
 pub struct NodeKind {
-    /// Name as written in YAML.
-    pub name: Arc<str>,
+    /// Name as written in YAML (interned: node infos and tree files share it).
+    pub name: &'static str,
     /// Classification.
     pub category: Category,
     /// One paragraph for the schema and docs.
@@ -99,7 +99,7 @@ impl NodeKind {
             Category::Control => Children::MANY,
         };
         KindBuilder {
-            name: name.into(),
+            name: crate::interned::intern(name),
             category,
             description,
             ports: Vec::new(),
@@ -115,7 +115,7 @@ impl NodeKind {
 
 /// Declares a kind's ports and children, then its behaviour.
 pub struct KindBuilder {
-    name: Arc<str>,
+    name: &'static str,
     category: Category,
     description: &'static str,
     ports: Vec<PortSpec>,
@@ -185,9 +185,13 @@ impl KindBuilder {
 pub struct DuplicateKind(pub String);
 
 /// The set of node kinds a loader accepts.
+///
+/// Kinds are kept in name order (for the schema and suggestions) with a hash index beside them:
+/// the loader looks up every node's kind, and a 1000-node tree is a thousand lookups.
 #[derive(Clone, Debug, Default)]
 pub struct Registry {
-    kinds: BTreeMap<Arc<str>, NodeKind>,
+    kinds: Vec<NodeKind>,
+    index: FxHashMap<&'static str, usize>,
 }
 
 impl Registry {
@@ -205,30 +209,42 @@ impl Registry {
 
     /// Adds a kind.
     pub fn register(&mut self, kind: NodeKind) -> Result<(), DuplicateKind> {
-        if self.kinds.contains_key(&kind.name) {
+        if self.index.contains_key(kind.name) {
             return Err(DuplicateKind(kind.name.to_string()));
         }
-        self.kinds.insert(kind.name.clone(), kind);
+        self.replace(kind);
         Ok(())
     }
 
     /// Adds or replaces a kind.
     pub fn replace(&mut self, kind: NodeKind) {
-        self.kinds.insert(kind.name.clone(), kind);
+        match self.kinds.binary_search_by(|k| k.name.cmp(kind.name)) {
+            Ok(i) => self.kinds[i] = kind,
+            Err(i) => {
+                self.kinds.insert(i, kind);
+                // Registration is rare and a registry small: re-index everything.
+                self.index = self
+                    .kinds
+                    .iter()
+                    .enumerate()
+                    .map(|(i, k)| (k.name, i))
+                    .collect();
+            }
+        }
     }
 
     /// A kind by name.
     pub fn get(&self, name: &str) -> Option<&NodeKind> {
-        self.kinds.get(name)
+        self.index.get(name).map(|&i| &self.kinds[i])
     }
 
     /// All kinds, by name.
     pub fn kinds(&self) -> impl Iterator<Item = &NodeKind> {
-        self.kinds.values()
+        self.kinds.iter()
     }
 
-    /// All names.
+    /// All names, in order.
     pub fn names(&self) -> impl Iterator<Item = &str> {
-        self.kinds.keys().map(|k| &**k)
+        self.kinds.iter().map(|k| k.name)
     }
 }

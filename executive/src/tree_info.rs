@@ -2,7 +2,6 @@
 //! from. Observers, `rosie show` and error messages read these; the hot tick path never does.
 
 use crate::diagnostics::Location;
-use std::sync::Arc;
 
 /// Index of a node in its tree, stable for the tree's life (pre-order).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
@@ -52,7 +51,7 @@ pub struct NodeInfo {
     /// Parent node (`None` for the root).
     pub parent: Option<NodeId>,
     /// Node kind (`Sequence`, `approach`).
-    pub kind: Arc<str>,
+    pub kind: &'static str,
     /// Classification.
     pub category: Category,
     /// Where the node is written.
@@ -73,7 +72,7 @@ impl NodeInfo {
     pub(crate) fn new(
         id: NodeId,
         parent: Option<NodeId>,
-        kind: Arc<str>,
+        kind: &'static str,
         category: Category,
         location: Location,
         path: &str,
