@@ -92,7 +92,14 @@ pub fn build(
         b.diags.sort_dedup();
         return Err(b.diags);
     }
-    let plan = plan.expect("a plan exists when there are no diagnostics");
+    let Some(plan) = plan else {
+        // Without diagnostics, only a tree with no root has no plan: the loader reports that,
+        // and a caller that builds regardless hears it again instead of a panic.
+        return Err(Diagnostics(vec![
+            Diagnostic::new(root.location, format!("tree `{}` has no `root`", root.name))
+                .expected("`root:` with the tree's top node"),
+        ]));
+    };
     b.finish(plan, opts.clock)
 }
 
@@ -266,7 +273,8 @@ impl<'a> Builder<'a> {
         }
     }
 
-    fn new_slot(&mut self, scope: usize, name: &str) -> SlotId {
+    /// A new key of a scope (`used` when a node of the scope is what asks for it).
+    fn new_slot(&mut self, scope: usize, name: &str, used: bool) -> SlotId {
         let id = SlotId(self.slots.len() as u32);
         self.slots.push(SlotMeta {
             name: name.to_string(),
@@ -277,13 +285,9 @@ impl<'a> Builder<'a> {
             written: false,
             initial: None,
         });
-        self.scopes[scope].keys.insert(
-            name.to_string(),
-            ScopeKey {
-                slot: id,
-                used: false,
-            },
-        );
+        self.scopes[scope]
+            .keys
+            .insert(name.to_string(), ScopeKey { slot: id, used });
         id
     }
 
@@ -294,14 +298,16 @@ impl<'a> Builder<'a> {
             k.used = true;
             return k.slot;
         }
-        let slot = match (self.scopes[scope].autoremap, self.scopes[scope].parent) {
-            (true, Some(parent)) => self.lookup(parent, key),
-            _ => self.new_slot(scope, key),
-        };
-        self.scopes[scope]
-            .keys
-            .insert(key.to_string(), ScopeKey { slot, used: true });
-        slot
+        match (self.scopes[scope].autoremap, self.scopes[scope].parent) {
+            (true, Some(parent)) => {
+                let slot = self.lookup(parent, key);
+                self.scopes[scope]
+                    .keys
+                    .insert(key.to_string(), ScopeKey { slot, used: true });
+                slot
+            }
+            _ => self.new_slot(scope, key, true),
+        }
     }
 
     /// Gives a slot its type, or reports a conflict; `what` names the user of the type.
@@ -359,7 +365,7 @@ impl<'a> Builder<'a> {
         });
         self.stack.push(tree.name.clone());
         for (key, loc, value) in &tree.blackboard {
-            let s = self.new_slot(0, key);
+            let s = self.new_slot(0, key, false);
             self.slots[s.index()].initial = Some((value.clone(), *loc, false));
         }
         self.path_buf.clear();
@@ -822,7 +828,7 @@ impl<'a> Builder<'a> {
                     self.scopes[child].keys.insert(attr.key.to_string(), remap);
                 }
                 AttrValue::Literal { value, plain } => {
-                    let s = self.new_slot(child, attr.key);
+                    let s = self.new_slot(child, attr.key, false);
                     self.slots[s.index()].initial =
                         Some((value.clone(), attr.value_location, *plain));
                 }
@@ -833,7 +839,7 @@ impl<'a> Builder<'a> {
             if remapped.iter().any(|a| *a.key == **key) {
                 continue;
             }
-            let s = self.new_slot(child, key);
+            let s = self.new_slot(child, key, false);
             self.slots[s.index()].initial = Some((value.clone(), *loc, false));
         }
         self.stack.push(name.clone());

@@ -111,7 +111,10 @@ impl Diagnostics {
     }
     /// Sorts by location and drops exact duplicates (a subtree used twice reports once).
     pub fn sort_dedup(&mut self) {
-        self.0.sort_by_key(|a| a.location);
+        // By message too, so that the copies of a subtree's problems end up side by side.
+        self.0.sort_by(|a, b| {
+            (a.location, &a.message, &a.node_path).cmp(&(b.location, &b.message, &b.node_path))
+        });
         self.0
             .dedup_by(|a, b| a.location == b.location && a.message == b.message);
     }
@@ -140,7 +143,9 @@ pub fn did_you_mean<'a>(
         let score = strsim::jaro_winkler(&lower, &c.to_ascii_lowercase());
         let distance = strsim::levenshtein(&lower, &c.to_ascii_lowercase());
         let close = score > 0.85 || distance <= (word.len().max(3) / 3);
-        if close && best.is_none_or(|(s, _)| score > s) {
+        // Ties go to the first in name order, so the suggestion does not depend on the order
+        // the candidates come in (often a hash map's).
+        if close && best.is_none_or(|(s, b)| score > s || (score == s && c < b)) {
             best = Some((score, c));
         }
     }
@@ -163,6 +168,39 @@ mod tests {
             Some("did you mean `Sequence`?")
         );
         assert_eq!(did_you_mean("zzzzzz", kinds), None);
+        assert_eq!(
+            did_you_mean("q", ["f", "e", "a"]).as_deref(),
+            Some("did you mean `a`?"),
+            "equally close: the first by name, whatever the order given"
+        );
+    }
+
+    #[test]
+    fn sorted_by_file_name_line_column_and_deduplicated() {
+        // Interned in the opposite order of their names: the order is by name, not by id.
+        let z = FileName::intern("z_sorted_second.yaml");
+        let a = FileName::intern("a_sorted_first.yaml");
+        let at = |file, line, column| Location { file, line, column };
+        let d = |loc, msg: &str, node: &str| Diagnostic::new(loc, msg).at_node(node);
+        let mut all = Diagnostics(vec![
+            d(at(z, 1, 2), "second", "main/x"),
+            d(at(z, 1, 1), "first", "main/0:t/y"),
+            d(at(z, 1, 1), "other", "main/0:t/y"),
+            d(at(a, 9, 9), "earliest", "main"),
+            d(at(z, 1, 1), "first", "main/1:t/y"),
+            d(at(z, 1, 1), "other", "main/1:t/y"),
+        ]);
+        all.sort_dedup();
+        let got: Vec<String> = all.iter().map(ToString::to_string).collect();
+        assert_eq!(
+            got,
+            [
+                "a_sorted_first.yaml:9:9: earliest (in main)",
+                "z_sorted_second.yaml:1:1: first (in main/0:t/y)",
+                "z_sorted_second.yaml:1:1: other (in main/0:t/y)",
+                "z_sorted_second.yaml:1:2: second (in main/x)",
+            ]
+        );
     }
 
     #[test]

@@ -248,3 +248,47 @@ impl Registry {
         self.kinds.iter().map(|k| k.name)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::context::TickCtx;
+    use crate::error::NodeError;
+    use crate::status::Status;
+
+    struct Done;
+
+    impl SyncAction for Done {
+        fn tick(&mut self, _ctx: &mut TickCtx<'_>) -> Result<Status, NodeError> {
+            Ok(Status::Success)
+        }
+    }
+
+    fn kind(name: &str, description: &'static str) -> NodeKind {
+        NodeKind::new(name, Category::Action, description).sync_action(|_| Ok(Done))
+    }
+
+    #[test]
+    fn kinds_are_found_by_name_and_listed_in_name_order() {
+        let mut r = Registry::empty();
+        for name in ["b", "a", "c"] {
+            r.register(kind(name, "first")).unwrap();
+        }
+        assert_eq!(r.names().collect::<Vec<_>>(), ["a", "b", "c"]);
+        for name in ["a", "b", "c"] {
+            assert_eq!(r.get(name).map(|k| k.name), Some(name));
+        }
+        assert!(r.get("d").is_none());
+
+        r.replace(kind("b", "second"));
+        assert_eq!(r.names().collect::<Vec<_>>(), ["a", "b", "c"]);
+        assert_eq!(r.get("b").map(|k| k.description), Some("second"));
+        assert_eq!(
+            r.register(kind("a", "again")),
+            Err(DuplicateKind("a".into()))
+        );
+        r.replace(kind("aa", "new"));
+        assert_eq!(r.names().collect::<Vec<_>>(), ["a", "aa", "b", "c"]);
+        assert_eq!(r.get("c").map(|k| k.description), Some("first"));
+    }
+}

@@ -44,7 +44,7 @@ impl Category {
 }
 
 /// One node's static description.
-#[derive(Clone, Debug)]
+#[derive(Clone)]
 pub struct NodeInfo {
     /// Pre-order id.
     pub id: NodeId,
@@ -64,6 +64,22 @@ pub struct NodeInfo {
     /// Lengths of the path and of the name in `text`.
     path_len: u32,
     name_len: Option<u32>,
+}
+
+impl std::fmt::Debug for NodeInfo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("NodeInfo")
+            .field("id", &self.id)
+            .field("parent", &self.parent)
+            .field("kind", &self.kind)
+            .field("path", &self.path())
+            .field("name", &self.name())
+            .field("ports", &self.ports())
+            .field("category", &self.category)
+            .field("location", &self.location)
+            .field("double", &self.double)
+            .finish()
+    }
 }
 
 impl NodeInfo {

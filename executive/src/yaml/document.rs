@@ -179,6 +179,9 @@ struct Loader {
     names: HashSet<&'static str>,
 }
 
+/// The longest node kind or port name kept whole (longer text cannot be either).
+const MAX_NAME: usize = 64;
+
 const FILE_KEYS: [&str; 3] = ["include", "main", "trees"];
 const TREE_KEYS: [&str; 3] = ["description", "blackboard", "root"];
 
@@ -207,11 +210,23 @@ impl Loader {
         }
     }
 
+    /// A node kind or port name, interned (see `crate::interned`). The table keeps what it is
+    /// given for the life of the process, so text too long to be a name (a stray scalar where a
+    /// node was expected) is cut to its first [`MAX_NAME`] bytes, which is all an error message
+    /// about it needs.
     fn intern(&mut self, s: &str) -> &'static str {
         if let Some(&a) = self.names.get(s) {
             return a;
         }
-        let a = crate::interned::intern(s);
+        let a = if s.len() <= MAX_NAME {
+            crate::interned::intern(s)
+        } else {
+            let mut end = MAX_NAME;
+            while !s.is_char_boundary(end) {
+                end -= 1;
+            }
+            crate::interned::intern(&format!("{}...", &s[..end]))
+        };
         self.names.insert(a);
         a
     }

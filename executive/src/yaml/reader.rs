@@ -781,6 +781,7 @@ impl<'s> Reader<'s> {
                 let first = self.items.len();
                 while !self.flow_closed(b']', line, column)? {
                     let item = self.flow_node()?;
+                    let item = self.flow_pair(item)?;
                     self.items.push(item);
                     self.flow_separator(b']', line, column)?;
                 }
@@ -826,6 +827,30 @@ impl<'s> Reader<'s> {
             }
             _ => self.flow_scalar(false),
         }
+    }
+
+    /// After an item of a flow sequence: `key: value` there is a mapping of that one pair
+    /// (`[ Sleep: { msec: 5 }, AlwaysSuccess ]`); anything else is the item itself.
+    fn flow_pair(&mut self, key: Yaml<'s>) -> Result<Yaml<'s>, ReadError> {
+        self.skip_flow_space();
+        if self.peek() != Some(b':') {
+            return Ok(key);
+        }
+        if key.as_str().is_none() {
+            return Err(self.error("mapping keys must be plain text"));
+        }
+        self.pos += 1;
+        self.skip_flow_space();
+        let value = if matches!(self.peek(), Some(b',' | b']')) {
+            self.null_here()
+        } else {
+            self.flow_node()?
+        };
+        Ok(Yaml {
+            kind: Kind::Map(self.arena.alloc_slice_copy(&[(key, value)])),
+            line: key.line,
+            column: key.column,
+        })
     }
 
     /// Before an item of a flow collection opened at (`line`, `column`): true (and consumed)
@@ -939,6 +964,10 @@ mod tests {
         );
         assert_eq!(parse("a: [1,\n  2, # two\n  3]\n"), "{a: [1, 2, 3]}");
         assert_eq!(
+            parse("a: [ Sleep: { msec: 5 }, b, \"c\": 1, d: , e:f ]\n"),
+            "{a: [{Sleep: {msec: 5}}, b, {'c': 1}, {d: }, e:f]}"
+        );
+        assert_eq!(
             parse("# c\n---\na: 1 # note\n\n\nb: 'it''s'\n"),
             "{a: 1, b: 'it's'}"
         );
@@ -959,6 +988,35 @@ mod tests {
             "{a: http://x.y/z, b: 1:2}"
         );
         assert_eq!(parse(""), "");
+    }
+
+    #[test]
+    fn nested_collections_keep_their_own_items_and_keys() {
+        assert_eq!(
+            parse("a:\n  x: 1\n  y: [1, {x: 2}]\nx: 3\n"),
+            "{a: {x: 1, y: [1, {x: 2}]}, x: 3}"
+        );
+        assert_eq!(
+            parse("- - a\n  - b\n- c\n- - - d\n    - e\n  - f\n"),
+            "[[a, b], c, [[d, e], f]]"
+        );
+        // A duplicate is a key seen before in the same mapping, not in an inner or outer one.
+        let dup = |t: &str| {
+            let e = read_err(t);
+            (e.line, e.column, e.message)
+        };
+        assert_eq!(
+            dup("a:\n  b: 1\nc: 2\na: 3\n"),
+            (4, 1, "duplicate key `a` (first at 1:1)".to_string())
+        );
+        assert_eq!(
+            dup("k: {a: {b: 1, b: 2}}\n"),
+            (1, 15, "duplicate key `b` (first at 1:9)".to_string())
+        );
+        assert_eq!(
+            dup("k: {a: {a: 1, b: 2}, b: {a: 3}, c: [a, {a: 1}], a: 4}\n"),
+            (1, 49, "duplicate key `a` (first at 1:5)".to_string())
+        );
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! Load-time validation: every mistake in a file at once, each with where, what and a fix.
 
 use crate::harness::*;
+use rosie_executive::{BuildOptions, Clock, ManualClock, build, yaml};
 
 #[test]
 fn reports_every_mistake_with_location_path_and_suggestion() {
@@ -179,4 +180,160 @@ fn includes_are_relative_to_the_including_file_and_report_their_own_locations() 
         "{text}"
     );
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn node_paths_run_through_unknown_kinds_names_and_subtrees() {
+    let w = World::new();
+    let yaml = "\
+trees:
+  main:
+    root:
+      Sequence:
+        - Sequnce:
+            - Sleep: { msec: x }
+            - Sleep: { msec: 1, name: nap, bogus: 2 }
+        - Sleep: { msec: y }
+        - SubTree: { tree: t, name: call }
+  t:
+    root:
+      Sequence: [ Sleep: { msec: z }, SubTree: { tree: t } ]
+";
+    let paths: Vec<String> = w
+        .problems(yaml)
+        .iter()
+        .map(|p| {
+            let start = p.find("(in ").expect("every problem names its node") + 4;
+            p[start..start + p[start..].find(')').unwrap()].to_string()
+        })
+        .collect();
+    assert_eq!(
+        paths,
+        [
+            "main/Sequence/0:Sequnce",
+            "main/Sequence/0:Sequnce/0:Sleep",
+            "main/Sequence/0:Sequnce/nap",
+            "main/Sequence/1:Sleep",
+            "main/Sequence/call/Sequence/0:Sleep",
+            "main/Sequence/call/Sequence/1:t",
+        ]
+    );
+    assert!(
+        w.problems(yaml)[5].contains("subtree cycle: main -> t -> t"),
+        "{:?}",
+        w.problems(yaml)
+    );
+}
+
+#[test]
+fn a_remap_must_name_a_key_the_subtree_uses_even_through_autoremap() {
+    let w = World::new();
+    let p = w.problems(
+        "\
+trees:
+  main:
+    blackboard: { v: 1 }
+    root:
+      Sequence:
+        - SubTree: { tree: a, k: \"{v}\", unused: \"{v}\", lit: 3 }
+        - Sleep: { msec: \"{out}\" }
+  a:
+    root: { SubTree: { tree: b, _autoremap: true, j: \"{k}\" } }
+  b:
+    root:
+      Sequence:
+        - Sleep: { msec: \"{k}\" }
+        - Sleep: { msec: \"{lit}\" }
+        - SetBlackboard: { value: 2, output_key: \"{out}\" }
+",
+    );
+    assert_eq!(
+        p,
+        [
+            "test.yaml:6:41: tree `a` has no key `unused` (in main/Sequence/0:a); \
+             expected one of its keys: k, lit, out",
+            // `out` is written in `a`'s scope (through `b`'s auto-remap), not in main's.
+            "test.yaml:7:26: key `{out}` is read here but nothing writes it \
+             (in main/Sequence/1:Sleep); expected an output port connected to `{out}`, a \
+             `blackboard:` value, or an input (`--set out=...`)",
+            "test.yaml:9:51: tree `b` has no key `j` (in main/Sequence/0:a/b); \
+             expected one of its keys: k, lit, out; did you mean `k`?",
+        ]
+    );
+}
+
+#[test]
+fn suggestions_among_equally_close_keys_are_the_same_every_time() {
+    let w = World::new();
+    let yaml = "\
+trees:
+  main:
+    root: { SubTree: { tree: t, q: 1 } }
+  t:
+    blackboard: { f: 1, e: 1, d: 1, c: 1, b: 1, a: 1 }
+    root:
+      Sequence:
+        - Sleep: { msec: \"{f}\" }
+        - Sleep: { msec: \"{e}\" }
+        - Sleep: { msec: \"{d}\" }
+        - Sleep: { msec: \"{c}\" }
+        - Sleep: { msec: \"{b}\" }
+        - Sleep: { msec: \"{a}\" }
+";
+    let p = w.problems(yaml);
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert!(p[0].ends_with("did you mean `a`?"), "{p:?}");
+}
+
+#[test]
+fn a_type_copied_between_keys_conflicts_clearly() {
+    let w = World::new();
+    let p = w.problems(
+        "\
+trees:
+  main:
+    blackboard: { x: 5 }
+    root:
+      Sequence:
+        - Sleep: { msec: \"{x}\" }
+        - SetBlackboard: { value: \"{x}\", output_key: \"{y}\" }
+        - SetBlackboard: { value: \"{y}\", output_key: \"{z}\" }
+        - RetryUntilSuccessful: { num_attempts: \"{z}\", child: AlwaysSuccess }
+",
+    );
+    assert_eq!(
+        p,
+        [
+            "test.yaml:8:11: key `{y}` is used as a i64 here, but holds a u64 \
+          (in main/Sequence/2:SetBlackboard); expected one type per blackboard key"
+        ]
+    );
+}
+
+#[test]
+fn building_a_tree_without_root_is_an_error_not_a_panic() {
+    let w = World::new();
+    let (doc, diags) = yaml::load_str("test.yaml", "trees:\n  main:\n    roottput_: x\n");
+    assert!(!diags.is_empty());
+    let clock: std::sync::Arc<dyn Clock> = std::sync::Arc::new(ManualClock::new());
+    let err = match build(&w.registry, &doc, BuildOptions::new(clock)) {
+        Ok(_) => panic!("a tree without root must not build"),
+        Err(e) => e,
+    };
+    assert_eq!(
+        err.iter().map(ToString::to_string).collect::<Vec<_>>(),
+        ["test.yaml:2:3: tree `main` has no `root`; expected `root:` with the tree's top node"]
+    );
+}
+
+#[test]
+fn text_too_long_for_a_kind_is_cut_in_the_message() {
+    let w = World::new();
+    let long = "word ".repeat(40);
+    let p = w.problems(&format!(
+        "trees:\n  main:\n    root:\n      Sequence:\n        - \"{long}\"\n"
+    ));
+    assert_eq!(p.len(), 1, "{p:?}");
+    let kind = format!("`{}...`", &long[..64]);
+    assert!(p[0].contains(&kind), "{p:?}");
 }
