@@ -4,10 +4,10 @@
 //! millisecond on a 1000-node tree, more than the whole load budget, allocating a hash map per
 //! mapping. This reader covers the YAML a tree file needs: block mappings and sequences (with
 //! compact `- key: value` items and sequences at their key's indentation), flow `{...}` and
-//! `[...]` over several lines, plain, single- and double-quoted scalars, `|` and `>` block
-//! scalars, comments and a leading `---`. It says clearly what it does not support (anchors,
-//! aliases, tags, multi-line plain scalars) instead of misreading them. Every error has a line and
-//! column.
+//! `[...]` over several lines (one-pair mappings as list items too: `[ Sleep: { msec: 5 } ]`),
+//! plain, single- and double-quoted scalars, `|` and `>` block scalars, comments and a leading
+//! `---`. It says clearly what it does not support (anchors, aliases, tags, multi-line plain
+//! scalars) instead of misreading them. Every error has a line and column.
 //!
 //! The nodes live in an [`Arena`] the caller provides: plain scalars borrow the text, and every
 //! list, mapping and unescaped string is one bump allocation, so reading a file costs a few
