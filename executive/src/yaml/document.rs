@@ -451,7 +451,8 @@ impl Loader {
         match &value.kind {
             Kind::Seq(seq) => {
                 let before = self.diags.len();
-                let out: Vec<NodeDef> = seq.iter().filter_map(|c| self.node(c)).collect();
+                let mut out = Vec::with_capacity(seq.len());
+                out.extend(seq.iter().filter_map(|c| self.node(c)));
                 if out.len() < seq.len() || self.diags.len() > before {
                     self.incomplete = true;
                 }
@@ -475,6 +476,7 @@ impl Loader {
                 def.incomplete = std::mem::take(&mut self.incomplete);
             }
             Kind::Map(m) => {
+                def.attrs.reserve_exact(m.len());
                 for (key, value) in m.iter() {
                     let key_location = self.loc(key);
                     match key.as_str().unwrap_or_default() {
