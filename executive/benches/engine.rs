@@ -10,7 +10,8 @@
 //!   100),
 //! - `load`: parse, validate and build a 1000-node YAML tree,
 //! - memory: bytes retained by a built 10,000-node tree, per node (printed, not timed: criterion
-//!   cannot measure memory; a counting global allocator does).
+//!   cannot measure memory; a counting global allocator does), and the allocations one load of
+//!   the `load` tree makes.
 //!
 //! Every ticked tree has two observers attached, as a real run has: `ConsoleObserver` (no tracing
 //! subscriber is installed, so its DEBUG events are filtered out) and [`LogObserver`], which
@@ -44,11 +45,16 @@ struct Counting;
 
 static COUNTING: AtomicBool = AtomicBool::new(false);
 static ALLOCATED: AtomicIsize = AtomicIsize::new(0);
+/// Allocations (and reallocations) made while counting.
+static ALLOCATIONS: AtomicIsize = AtomicIsize::new(0);
 
 #[inline]
 fn count(delta: isize) {
     if COUNTING.load(Ordering::Relaxed) {
         ALLOCATED.fetch_add(delta, Ordering::Relaxed);
+        if delta > 0 {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
     }
 }
 
@@ -84,6 +90,9 @@ unsafe impl GlobalAlloc for Counting {
         let p = unsafe { System.realloc(ptr, layout, new_size) };
         if !p.is_null() {
             count(new_size as isize - layout.size() as isize);
+            if new_size <= layout.size() && COUNTING.load(Ordering::Relaxed) {
+                ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+            }
         }
         p
     }
@@ -470,8 +479,36 @@ fn retained_per_node(reg: &Registry, yaml: &str) -> (usize, usize, f64) {
     (bytes, nodes, bytes as f64 / nodes as f64)
 }
 
+/// What the load bench loads, and the allocations one load makes (printed, not timed).
+fn load_allocations(reg: &Registry) {
+    let yaml = mixed_yaml(111);
+    let clock: Arc<dyn rosie_executive::Clock> = Arc::new(ManualClock::new());
+    COUNTING.store(true, Ordering::SeqCst);
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let (doc, diags) = rosie_executive::yaml::load_str("bench.yaml", &yaml);
+    let parsed = ALLOCATIONS.load(Ordering::SeqCst);
+    let tree = match rosie_executive::build(reg, &doc, BuildOptions::new(clock)) {
+        Ok(t) => t,
+        Err(d) => panic!("{d:?}"),
+    };
+    let built = ALLOCATIONS.load(Ordering::SeqCst);
+    COUNTING.store(false, Ordering::SeqCst);
+    assert!(diags.is_empty());
+    let nodes = tree.info().len() as f64;
+    println!(
+        "load_1000: {} bytes of YAML, {nodes} nodes; allocations per node: {:.2} to read and \
+         define ({} in all), {:.2} to validate and build ({})",
+        yaml.len(),
+        (parsed - before) as f64 / nodes,
+        parsed - before,
+        (built - parsed) as f64 / nodes,
+        built - parsed,
+    );
+}
+
 fn memory() {
     let reg = registry();
+    load_allocations(&reg);
     // One throwaway build first, so lazily initialised statics are not counted.
     retained_per_node(&reg, &mixed_yaml(10));
     let (bytes, nodes, per) = retained_per_node(&reg, &mixed_yaml(1111));

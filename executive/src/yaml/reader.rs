@@ -24,7 +24,8 @@ impl Arena {
     }
 
     /// An arena sized for the nodes of a `text_len`-byte file, so that reading it rarely needs
-    /// a second chunk: a mission-like tree file takes 2.8 bytes of nodes per byte of text.
+    /// a second chunk: a mission-like tree file takes under 3 bytes of nodes per byte of text
+    /// (a test checks that one fits).
     pub fn for_text(text_len: usize) -> Arena {
         Arena(bumpalo::Bump::with_capacity(text_len * 3 + 1024))
     }
@@ -1016,6 +1017,35 @@ mod tests {
         assert_eq!(
             dup("k: {a: {a: 1, b: 2}, b: {a: 3}, c: [a, {a: 1}], a: 4}\n"),
             (1, 49, "duplicate key `a` (first at 1:5)".to_string())
+        );
+    }
+
+    #[test]
+    fn a_tree_file_is_read_into_one_arena_chunk() {
+        // A mission-like file: groups of a named fallback, a condition, a sequence of actions
+        // with flow-style ports, and a decorator.
+        let mut text = String::from("main: m\ntrees:\n  m:\n    root:\n      Sequence:\n");
+        for g in 0..100 {
+            text.push_str(&format!(
+                "        - Fallback:\n            name: group_{g}\n            children:\n\
+                 \u{20}             - Holds\n              - Sequence:\n\
+                 \u{20}                 - AddOne: {{ input: \"{{x}}\", output: \"{{y{g}}}\" }}\n\
+                 \u{20}                 - AddOne: {{ name: step_{g}, input: 2.5, output: \"{{z}}\" }}\n\
+                 \u{20}             - RetryUntilSuccessful:\n                  num_attempts: 3\n\
+                 \u{20}                 child: Succeed\n"
+            ));
+        }
+        let arena = Arena::for_text(text.len());
+        let chunk = arena.0.allocated_bytes();
+        let root = read(&text, &arena).unwrap();
+        assert_eq!(
+            root.get("trees").and_then(|t| t.get("m")).map(|m| m.line),
+            Some(4)
+        );
+        assert_eq!(
+            arena.0.allocated_bytes(),
+            chunk,
+            "the arena needed a second chunk"
         );
     }
 
