@@ -400,7 +400,7 @@ impl<'a> Builder<'a> {
         match (&def.name, index) {
             (Some(n), _) => out.push_str(n),
             (None, Some(i)) => {
-                push_decimal(out, i);
+                out.push_str(itoa::Buffer::new().format(i));
                 out.push(':');
                 out.push_str(label);
             }
@@ -1200,22 +1200,5 @@ fn ports_text(def: &NodeDef, out: &mut String) {
                 let _ = write!(out, "{value}");
             }
         }
-    }
-}
-
-/// Appends `n` in decimal (a path segment's index, without the formatting machinery).
-fn push_decimal(out: &mut String, mut n: usize) {
-    let mut digits = [0u8; 20];
-    let mut start = digits.len();
-    loop {
-        start -= 1;
-        digits[start] = b'0' + (n % 10) as u8;
-        n /= 10;
-        if n == 0 {
-            break;
-        }
-    }
-    for &d in &digits[start..] {
-        out.push(char::from(d));
     }
 }

@@ -7,12 +7,20 @@ use crate::ports::Input;
 use crate::status::Status;
 use std::time::Duration;
 
-fn read_ms(ctx: &mut TickCtx<'_>, port: &Input<u64>) -> Option<Duration> {
+/// Arms `timer` for the milliseconds `port` holds, unless it is armed already. False (with the
+/// error reported) when the port cannot be read.
+fn arm_from(timer: &mut Timer, ctx: &mut TickCtx<'_>, port: &Input<u64>) -> bool {
+    if timer.is_armed() {
+        return true;
+    }
     match ctx.get(port) {
-        Ok(ms) => Some(Duration::from_millis(ms)),
+        Ok(ms) => {
+            timer.arm(ctx, Duration::from_millis(ms));
+            true
+        }
         Err(e) => {
             ctx.report(&e);
-            None
+            false
         }
     }
 }
@@ -30,11 +38,8 @@ impl Behavior for Timeout {
         if let Some(s) = self.deferred.take() {
             return s;
         }
-        if !self.timer.is_armed() {
-            let Some(d) = read_ms(ctx, &self.msec) else {
-                return Status::Failure;
-            };
-            self.timer.arm(ctx, d);
+        if !arm_from(&mut self.timer, ctx, &self.msec) {
+            return Status::Failure;
         }
         if self.timer.expired(ctx) {
             self.timer.disarm();
@@ -68,11 +73,8 @@ pub(crate) struct Delay {
 impl Behavior for Delay {
     fn tick(&mut self, ctx: &mut TickCtx<'_>, children: &mut [Node]) -> Status {
         if !self.waited {
-            if !self.timer.is_armed() {
-                let Some(d) = read_ms(ctx, &self.delay_msec) else {
-                    return Status::Failure;
-                };
-                self.timer.arm(ctx, d);
+            if !arm_from(&mut self.timer, ctx, &self.delay_msec) {
+                return Status::Failure;
             }
             if !self.timer.expired(ctx) {
                 return Status::Running;
@@ -106,11 +108,8 @@ pub(crate) struct SleepNode {
 
 impl Behavior for SleepNode {
     fn tick(&mut self, ctx: &mut TickCtx<'_>, _children: &mut [Node]) -> Status {
-        if !self.timer.is_armed() {
-            let Some(d) = read_ms(ctx, &self.msec) else {
-                return Status::Failure;
-            };
-            self.timer.arm(ctx, d);
+        if !arm_from(&mut self.timer, ctx, &self.msec) {
+            return Status::Failure;
         }
         if self.timer.expired(ctx) {
             self.timer.disarm();

@@ -594,13 +594,7 @@ impl<'s> Reader<'s> {
         }
         let mut out = String::new();
         loop {
-            let Some(c) = self.rest().chars().next() else {
-                return Err(ReadError {
-                    line,
-                    column,
-                    message: UNCLOSED_QUOTE.into(),
-                });
-            };
+            let c = self.quoted_char(line, column)?;
             match c {
                 '"' => {
                     self.pos += 1;
@@ -661,19 +655,23 @@ impl<'s> Reader<'s> {
         }
     }
 
+    /// The next character inside a quoted scalar opened at (`line`, `column`); the end of the
+    /// text there is an unclosed quote.
+    fn quoted_char(&self, line: u32, column: u32) -> Result<char, ReadError> {
+        self.rest().chars().next().ok_or_else(|| ReadError {
+            line,
+            column,
+            message: UNCLOSED_QUOTE.into(),
+        })
+    }
+
     fn single_quoted(&mut self) -> Result<&'s str, ReadError> {
         let (line, column) = (self.line, self.column());
         self.pos += 1;
         let start = self.pos;
         let mut out: Option<String> = None;
         loop {
-            let Some(c) = self.rest().chars().next() else {
-                return Err(ReadError {
-                    line,
-                    column,
-                    message: UNCLOSED_QUOTE.into(),
-                });
-            };
+            let c = self.quoted_char(line, column)?;
             match c {
                 '\'' if self.peek_at(1) == Some(b'\'') => {
                     let s = out.get_or_insert_with(|| self.src[start..self.pos].to_string());

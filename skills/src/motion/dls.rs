@@ -174,15 +174,18 @@ mod tests {
 
     /// Default task and joint weights, no extra rows, no posture pull.
     fn plain(j: &Jacobian, x: &Vector6<f64>) -> DlsSolution {
+        weighted(j, x, &JointVector::repeat(1.0), &JointVector::zeros())
+    }
+
+    /// Default task weights and no extra rows, with joint weights `w` and posture pull `pull`.
+    fn weighted(
+        j: &Jacobian,
+        x: &Vector6<f64>,
+        w: &JointVector,
+        pull: &JointVector,
+    ) -> DlsSolution {
         solver()
-            .solve(
-                j,
-                x,
-                &TaskWeights::default(),
-                &JointVector::repeat(1.0),
-                &[],
-                &JointVector::zeros(),
-            )
+            .solve(j, x, &TaskWeights::default(), w, &[], pull)
             .unwrap()
     }
 
@@ -207,16 +210,7 @@ mod tests {
         let q0 = q([0.3, 0.6, -0.2, -1.3, 0.4, 0.8, 0.1]);
         let j = arm.jacobian(&q0);
         let pull = JointVector::repeat(0.3);
-        let s = solver()
-            .solve(
-                &j,
-                &Vector6::zeros(),
-                &TaskWeights::default(),
-                &JointVector::repeat(1.0),
-                &[],
-                &pull,
-            )
-            .unwrap();
+        let s = weighted(&j, &Vector6::zeros(), &JointVector::repeat(1.0), &pull);
         assert!(s.qd.norm() > 0.01, "the null space moves");
         assert!((j * s.qd).norm() < 1e-3, "the hand does not");
     }
@@ -228,27 +222,9 @@ mod tests {
         let j = arm.jacobian(&q0);
         let x = Vector6::new(0.1, 0.0, 0.0, 0.0, 0.0, 0.0);
         let mut w = JointVector::repeat(1.0);
-        let free = solver()
-            .solve(
-                &j,
-                &x,
-                &TaskWeights::default(),
-                &w,
-                &[],
-                &JointVector::zeros(),
-            )
-            .unwrap();
+        let free = weighted(&j, &x, &w, &JointVector::zeros());
         w[2] = 50.0;
-        let held = solver()
-            .solve(
-                &j,
-                &x,
-                &TaskWeights::default(),
-                &w,
-                &[],
-                &JointVector::zeros(),
-            )
-            .unwrap();
+        let held = weighted(&j, &x, &w, &JointVector::zeros());
         assert!(held.qd[2].abs() < free.qd[2].abs() * 0.5);
         assert!((j * held.qd - x).norm() < 1e-3);
     }
@@ -272,16 +248,12 @@ mod tests {
         let arm = Lwr4::default();
         let q0 = q([0.0, 0.3, 0.0, 0.02, 0.0, 0.0, 0.0]);
         let j = arm.jacobian(&q0);
-        let s = solver()
-            .solve(
-                &j,
-                &Vector6::zeros(),
-                &TaskWeights::default(),
-                &JointVector::repeat(1.0),
-                &[],
-                &JointVector::repeat(0.2),
-            )
-            .unwrap();
+        let s = weighted(
+            &j,
+            &Vector6::zeros(),
+            &JointVector::repeat(1.0),
+            &JointVector::repeat(0.2),
+        );
         assert!(s.damping > 0.0);
         assert!((j * s.qd).norm() < 1e-3, "hand moved {}", (j * s.qd).norm());
     }
