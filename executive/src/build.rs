@@ -21,7 +21,8 @@ use crate::registry::{NodeKind, Registry};
 use crate::tree::Tree;
 use crate::tree_info::{Category, NodeId, NodeInfo, TreeInfo};
 use crate::value::{TypeInfo, Value};
-use crate::yaml::{AttrValue, Document, NodeDef, TreeDef, json_to_display};
+use crate::yaml::{AttrValue, Document, NodeDef, TreeDef, YamlValue};
+use rosie_yaml::DeError;
 use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 use std::sync::Arc;
 
@@ -32,7 +33,7 @@ pub struct BuildOptions<'a> {
     /// Test doubles to apply.
     pub doubles: &'a [Double],
     /// Inputs that set or override root keys (`--set key=value`).
-    pub inputs: Vec<(String, serde_json::Value)>,
+    pub inputs: Vec<(String, YamlValue)>,
     /// The clock the tree runs on.
     pub clock: Arc<dyn Clock>,
 }
@@ -149,12 +150,10 @@ fn subtree_names(n: &NodeDef) -> Vec<String> {
     let mut out = Vec::new();
     if n.kind == SUBTREE
         && let Some(a) = n.attr("tree")
-        && let AttrValue::Literal {
-            value: serde_json::Value::String(s),
-            ..
-        } = &a.value
+        && let AttrValue::Literal(v) = &a.value
+        && let Some(s) = v.as_str()
     {
-        out.push(s.clone());
+        out.push(s.to_string());
     }
     for c in &n.children {
         out.extend(subtree_names(c));
@@ -177,7 +176,7 @@ struct SlotMeta<'a> {
     /// Where the key is read, and by which node.
     readers: Vec<(Location, NodeId)>,
     written: bool,
-    initial: Option<(serde_json::Value, Location, bool)>,
+    initial: Option<(YamlValue, Location)>,
 }
 
 struct Scope {
@@ -199,7 +198,7 @@ enum PlanPort {
     Unset,
     Value(Box<dyn Value>),
     /// A literal whose type is only known once every key's type is (SameTypeAs ports).
-    Deferred(serde_json::Value, bool, Location),
+    Deferred(YamlValue, Location),
     Slot(SlotId),
     /// A parsed expression port.
     Expr(Expr),
@@ -350,7 +349,7 @@ impl<'a> Builder<'a> {
     fn plan_tree(
         &mut self,
         tree: &'a TreeDef,
-        inputs: &[(String, serde_json::Value)],
+        inputs: &[(String, YamlValue)],
     ) -> Option<NodeId> {
         self.info = TreeInfo::new(tree.name.clone());
         // The main tree's own nodes (subtrees add more): enough to avoid most regrowth.
@@ -366,7 +365,7 @@ impl<'a> Builder<'a> {
         self.stack.push(tree.name.clone());
         for (key, loc, value) in &tree.blackboard {
             let s = self.new_slot(0, key, false);
-            self.slots[s.index()].initial = Some((value.clone(), *loc, false));
+            self.slots[s.index()].initial = Some((value.clone(), *loc));
         }
         self.path_buf.clear();
         self.path_buf.push_str(&tree.name);
@@ -378,7 +377,7 @@ impl<'a> Builder<'a> {
                 column: 1,
             };
             match self.scopes[0].keys.get(key).map(|k| k.slot) {
-                Some(s) => self.slots[s.index()].initial = Some((value.clone(), loc, true)),
+                Some(s) => self.slots[s.index()].initial = Some((value.clone(), loc)),
                 None => {
                     let keys: Vec<String> = self.scopes[0].keys.keys().cloned().collect();
                     self.diags.push(
@@ -503,10 +502,7 @@ impl<'a> Builder<'a> {
 
     fn subtree_name(&mut self, def: &NodeDef) -> Option<String> {
         match def.attr("tree").map(|a| &a.value) {
-            Some(AttrValue::Literal {
-                value: serde_json::Value::String(s),
-                ..
-            }) => Some(s.clone()),
+            Some(AttrValue::Literal(v)) => v.as_str().map(str::to_string),
             _ => None,
         }
     }
@@ -556,11 +552,7 @@ impl<'a> Builder<'a> {
 
     fn expression(&mut self, attr: &crate::yaml::Attr, scope: usize, node: NodeId) -> Option<Expr> {
         let (text, plain) = match &attr.value {
-            AttrValue::Literal {
-                value: serde_json::Value::String(s),
-                plain,
-            } => (s.clone(), *plain),
-            AttrValue::Literal { value, .. } => (json_to_display(value), true),
+            AttrValue::Literal(v) => (v.to_string(), v.is_plain()),
             AttrValue::Ref(k) => (format!("{{{k}}}"), true),
         };
         let at = |offset: usize| Location {
@@ -660,7 +652,7 @@ impl<'a> Builder<'a> {
                     }
                     PlanPort::Slot(slot)
                 }
-                AttrValue::Literal { value, plain } => {
+                AttrValue::Literal(value) => {
                     if spec.direction == crate::ports::Direction::Out {
                         self.diags.push(
                             Diagnostic::new(
@@ -676,9 +668,9 @@ impl<'a> Builder<'a> {
                         continue;
                     }
                     if matches!(spec.kind, PortKind::SameTypeAs(_)) || spec.ty.id.is_none() {
-                        PlanPort::Deferred(value.clone(), *plain, attr.value_location)
+                        PlanPort::Deferred(value.clone(), attr.value_location)
                     } else {
-                        match convert(&spec.ty, value, *plain) {
+                        match (spec.ty.parse)(value) {
                             Ok(v) => PlanPort::Value(v),
                             Err(e) => {
                                 self.diags.push(literal_error(
@@ -701,8 +693,8 @@ impl<'a> Builder<'a> {
             if given || def.attr(spec.name).is_some() {
                 continue;
             }
-            if let Some(default) = &spec.default {
-                match convert(&spec.ty, default, false) {
+            if let Some(default) = &spec.default_literal {
+                match (spec.ty.parse)(default) {
                     Ok(v) => self.plan_ports[base + i] = PlanPort::Value(v),
                     Err(e) => self.diags.push(
                         Diagnostic::new(
@@ -790,10 +782,9 @@ impl<'a> Builder<'a> {
         }
         let autoremap = match def.attr("_autoremap").map(|a| &a.value) {
             None => false,
-            Some(AttrValue::Literal {
-                value: serde_json::Value::Bool(b),
-                ..
-            }) => *b,
+            Some(AttrValue::Literal(v)) if rosie_yaml::from_value::<bool>(v).is_ok() => {
+                rosie_yaml::from_value::<bool>(v).unwrap_or_default()
+            }
             Some(_) => {
                 let loc = def
                     .attr("_autoremap")
@@ -827,10 +818,9 @@ impl<'a> Builder<'a> {
                     };
                     self.scopes[child].keys.insert(attr.key.to_string(), remap);
                 }
-                AttrValue::Literal { value, plain } => {
+                AttrValue::Literal(value) => {
                     let s = self.new_slot(child, attr.key, false);
-                    self.slots[s.index()].initial =
-                        Some((value.clone(), attr.value_location, *plain));
+                    self.slots[s.index()].initial = Some((value.clone(), attr.value_location));
                 }
             }
             remapped.push(attr);
@@ -840,7 +830,7 @@ impl<'a> Builder<'a> {
                 continue;
             }
             let s = self.new_slot(child, key, false);
-            self.slots[s.index()].initial = Some((value.clone(), *loc, false));
+            self.slots[s.index()].initial = Some((value.clone(), *loc));
         }
         self.stack.push(name.clone());
         if let Some(root) = &tree.root {
@@ -951,11 +941,11 @@ impl<'a> Builder<'a> {
             slot_types.push(ty);
         }
         for (i, meta) in self.slots.iter().enumerate() {
-            if let Some((value, loc, plain)) = &meta.initial {
-                match convert(&slot_types[i], value, *plain) {
+            if let Some((value, loc)) = &meta.initial {
+                match (slot_types[i].parse)(value) {
                     Ok(v) => bb.set_boxed(SlotId(i as u32), v),
                     Err(e) => self.diags.push(Diagnostic::new(
-                        *loc,
+                        innermost(loc, &e),
                         format!(
                             "value of `{}` is not a {}: {e}",
                             meta.name, slot_types[i].name
@@ -1015,17 +1005,17 @@ impl<'a> Builder<'a> {
                     expressions.push((i, e));
                     Binding::Unset
                 }
-                PlanPort::Deferred(value, plain, loc) => {
+                PlanPort::Deferred(value, loc) => {
                     let ty = follow
                         .get(&(id, i))
                         .map(|s| &slot_types[s.index()])
                         .unwrap_or(&kind.ports[i].ty);
-                    match convert(ty, &value, plain) {
+                    match (ty.parse)(&value) {
                         Ok(v) => Binding::Literal(v),
-                        Err(e) => {
-                            let why = format!("{e} (the key holds {})", ty.name);
+                        Err(mut e) => {
+                            e.message = format!("{} (the key holds {})", e.message, ty.name);
                             let path = self.info.node(id).path();
-                            let d = literal_error(&kind.ports[i], kind, &value, &why, &loc, path);
+                            let d = literal_error(&kind.ports[i], kind, &value, &e, &loc, path);
                             self.diags.push(d);
                             Binding::Unset
                         }
@@ -1097,7 +1087,7 @@ impl<'a> Builder<'a> {
                 continue;
             };
             if let Binding::Slot(s) = &bindings[i] {
-                match convert(&slot_types[s.index()], value, true) {
+                match (slot_types[s.index()].parse)(&YamlValue::from_json(value)) {
                     Ok(v) => outputs.push((*s, v)),
                     Err(e) => self
                         .diags
@@ -1133,43 +1123,32 @@ impl std::fmt::Display for TypedBy<'_> {
     }
 }
 
-/// Converts a literal to a type; an unquoted scalar that fails may still be the text it reads.
-fn convert(
-    ty: &TypeInfo,
-    value: &serde_json::Value,
-    plain: bool,
-) -> Result<Box<dyn Value>, String> {
-    match (ty.parse)(value) {
-        Ok(v) => Ok(v),
-        Err(e) => {
-            if plain
-                && !value.is_string()
-                && !value.is_array()
-                && !value.is_object()
-                && let Ok(v) = (ty.parse)(&serde_json::Value::String(json_to_display(value)))
-            {
-                return Ok(v);
-            }
-            Err(e)
-        }
+/// Where a conversion error is: at the innermost node of the literal when it has a position (an
+/// element of a list), else where the literal is.
+fn innermost(loc: &Location, e: &DeError) -> Location {
+    if e.line == 0 {
+        return *loc;
+    }
+    Location {
+        line: e.line as usize,
+        column: e.column as usize,
+        ..*loc
     }
 }
 
 fn literal_error(
     spec: &PortSpec,
     kind: &NodeKind,
-    value: &serde_json::Value,
-    err: &str,
+    value: &YamlValue,
+    err: &DeError,
     loc: &Location,
     path: &str,
 ) -> Diagnostic {
     Diagnostic::new(
-        *loc,
+        innermost(loc, err),
         format!(
-            "`{}` is not a valid value for port `{}` of `{}`: {err}",
-            json_to_display(value),
-            spec.name,
-            kind.name
+            "`{value}` is not a valid value for port `{}` of `{}`: {err}",
+            spec.name, kind.name
         ),
     )
     .at_node(path)
@@ -1192,11 +1171,7 @@ fn ports_text(def: &NodeDef, out: &mut String) {
                 out.push_str(k);
                 out.push('}');
             }
-            AttrValue::Literal {
-                value: serde_json::Value::String(t),
-                ..
-            } => out.push_str(t),
-            AttrValue::Literal { value, .. } => {
+            AttrValue::Literal(value) => {
                 let _ = write!(out, "{value}");
             }
         }

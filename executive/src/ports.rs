@@ -11,6 +11,7 @@ use crate::clock::Clock;
 use crate::error::BuildError;
 use crate::expr::Expr;
 use crate::value::{PortValue, TypeInfo, Value};
+use rosie_yaml::YamlValue;
 use std::marker::PhantomData;
 use std::sync::Arc;
 
@@ -69,6 +70,8 @@ pub struct PortSpec {
     pub ty: TypeInfo,
     /// Default literal, used when the port is not written.
     pub default: Option<serde_json::Value>,
+    /// The default as a literal, converted once.
+    pub(crate) default_literal: Option<YamlValue>,
     /// Must the tree give it (an input without a default)?
     pub required: bool,
     /// Must it be a literal (it configures the node at build time)?
@@ -91,6 +94,7 @@ impl PortSpec {
             direction,
             ty,
             default: None,
+            default_literal: None,
             required: direction == Direction::In || direction == Direction::InOut,
             literal_only: false,
             kind: PortKind::Value,
@@ -132,6 +136,7 @@ impl PortSpec {
 
     /// Gives a default (and so makes the port optional).
     pub fn default(mut self, v: serde_json::Value) -> Self {
+        self.default_literal = Some(YamlValue::from_json(&v));
         self.default = Some(v);
         self.required = false;
         self

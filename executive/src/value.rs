@@ -4,6 +4,7 @@
 //! is loaded. At run time a value is a `Box<dyn Value>` that a typed port downcasts without
 //! copying, and that the mission log serialises without knowing the type.
 
+use rosie_yaml::{DeError, YamlValue};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use std::any::{Any, TypeId};
@@ -52,8 +53,8 @@ impl Clone for Box<dyn Value> {
     }
 }
 
-/// Converts a JSON literal into a boxed value of one type.
-pub type ParseFn = fn(&serde_json::Value) -> Result<Box<dyn Value>, String>;
+/// Converts a literal into a boxed value of one type; the error names the innermost node.
+pub type ParseFn = fn(&YamlValue) -> Result<Box<dyn Value>, DeError>;
 
 /// Everything the loader knows about a port's type: its identity, its name, how to convert a
 /// literal into it, and a JSON Schema for editors.
@@ -70,14 +71,13 @@ pub struct TypeInfo {
     pub schema: fn() -> serde_json::Value,
 }
 
-fn parse_as<T: PortValue>(v: &serde_json::Value) -> Result<Box<dyn Value>, String> {
-    T::deserialize(v)
-        .map(|t| Box::new(t) as Box<dyn Value>)
-        .map_err(|e| e.to_string())
+fn parse_as<T: PortValue>(v: &YamlValue) -> Result<Box<dyn Value>, DeError> {
+    rosie_yaml::from_value::<T>(v).map(|t| Box::new(t) as Box<dyn Value>)
 }
 
-fn parse_any(v: &serde_json::Value) -> Result<Box<dyn Value>, String> {
-    Ok(Box::new(v.clone()))
+/// An untyped key holds JSON, read by the core schema.
+fn parse_any(v: &YamlValue) -> Result<Box<dyn Value>, DeError> {
+    Ok(Box::new(v.to_json()))
 }
 
 impl TypeInfo {
@@ -174,13 +174,14 @@ mod tests {
     #[test]
     fn literal_conversion_reports_the_expected_type() {
         let info = TypeInfo::of::<[f64; 3]>();
-        let ok = (info.parse)(&serde_json::json!([0.5, -0.3, 0.9])).unwrap();
+        let lit = |j| YamlValue::from_json(&j);
+        let ok = (info.parse)(&lit(serde_json::json!([0.5, -0.3, 0.9]))).unwrap();
         assert_eq!(
             ok.as_any().downcast_ref::<[f64; 3]>(),
             Some(&[0.5, -0.3, 0.9])
         );
-        let err = (info.parse)(&serde_json::json!([0.5, "x", 0.9])).unwrap_err();
-        assert!(err.contains("expected f64"), "{err}");
+        let err = (info.parse)(&lit(serde_json::json!([0.5, "x", 0.9]))).unwrap_err();
+        assert!(err.message.contains("expected f64"), "{err}");
     }
 
     #[test]

@@ -34,18 +34,14 @@ pub struct RunArgs {
 }
 
 /// `key=value` with the value read as YAML (`3`, `pick`, `[0.5, 0, 1]`).
-fn parse_input(text: &str) -> std::result::Result<(String, serde_json::Value), String> {
+fn parse_input(text: &str) -> std::result::Result<(String, yaml::YamlValue), String> {
     let (key, value) = text
         .split_once('=')
         .ok_or_else(|| format!("`--set {text}`: expected KEY=VALUE"))?;
-    let doc = format!("v: {value}");
-    let arena = yaml::reader::Arena::new();
-    let node =
-        yaml::reader::read(&doc, &arena).map_err(|e| format!("`--set {text}`: {}", e.message))?;
-    let value = node
-        .get("v")
-        .map(yaml::node_to_json)
-        .unwrap_or(serde_json::Value::Null);
+    let value = yaml::read_value("--set", value, &yaml::YamlLimits::default()).map_err(|d| {
+        let problems: Vec<String> = d.iter().map(|d| d.to_string()).collect();
+        format!("`--set {text}`: {}", problems.join("; "))
+    })?;
     Ok((key.trim().to_string(), value))
 }
 

@@ -20,9 +20,8 @@
 //! ports. A port takes a literal or a blackboard reference, written `"{key}"` or `{key}`.
 
 use super::Sources;
-use super::convert::node_to_json;
-use super::reader::{Arena, Kind, Yaml, read};
 use crate::diagnostics::{Diagnostic, Diagnostics, Location, did_you_mean};
+use rosie_yaml::{Arena, Kind, Limits, Yaml, YamlValue};
 use rustc_hash::FxHashSet as HashSet;
 use std::path::{Path, PathBuf};
 
@@ -31,13 +30,8 @@ use std::path::{Path, PathBuf};
 pub enum AttrValue {
     /// `{key}`: a blackboard reference.
     Ref(String),
-    /// Any other YAML value; `plain` when it was an unquoted scalar.
-    Literal {
-        /// The value.
-        value: serde_json::Value,
-        /// An unquoted scalar (so `1` may still be read as the text "1").
-        plain: bool,
-    },
+    /// Any other YAML value, converted to the port's type once that is known.
+    Literal(YamlValue),
 }
 
 /// One `key: value` of a node.
@@ -92,7 +86,7 @@ pub struct TreeDef {
     /// `description:`.
     pub description: Option<String>,
     /// `blackboard:` initial values, in order.
-    pub blackboard: Vec<(String, Location, serde_json::Value)>,
+    pub blackboard: Vec<(String, Location, YamlValue)>,
     /// `root:`.
     pub root: Option<NodeDef>,
 }
@@ -151,7 +145,12 @@ impl Document {
 /// Reads a tree file and everything it includes. Returns the document and every problem found
 /// (the document holds what could be read even when there are problems).
 pub fn load_file(path: &Path) -> (Document, Diagnostics) {
-    let mut loader = Loader::default();
+    load_file_with(path, &Limits::default())
+}
+
+/// [`load_file`] with other limits.
+pub fn load_file_with(path: &Path, limits: &Limits) -> (Document, Diagnostics) {
+    let mut loader = Loader::new(limits);
     loader.doc.path = path.display().to_string();
     loader.file(path, None);
     (loader.doc, loader.diags)
@@ -160,17 +159,25 @@ pub fn load_file(path: &Path) -> (Document, Diagnostics) {
 /// Reads tree YAML from a string; `name` is used in locations, includes are relative to the
 /// current directory.
 pub fn load_str(name: &str, text: &str) -> (Document, Diagnostics) {
-    let mut loader = Loader::default();
+    load_str_with(name, text, &Limits::default())
+}
+
+/// [`load_str`] with other limits.
+pub fn load_str_with(name: &str, text: &str, limits: &Limits) -> (Document, Diagnostics) {
+    let mut loader = Loader::new(limits);
     loader.doc.path = name.to_string();
     loader.text(name, text, Path::new("."), true);
     (loader.doc, loader.diags)
 }
 
-#[derive(Default)]
 struct Loader {
     doc: Document,
     diags: Diagnostics,
+    limits: Limits,
+    /// Every file read, so a file included twice (a diamond) is read once.
     seen: HashSet<PathBuf>,
+    /// The files being read, outermost first: an include of one of them is a cycle.
+    reading: Vec<(PathBuf, String)>,
     /// Set by `children` when one could not be read; taken by the parent.
     incomplete: bool,
     /// The file being read.
@@ -186,17 +193,48 @@ const FILE_KEYS: [&str; 3] = ["include", "main", "trees"];
 const TREE_KEYS: [&str; 3] = ["description", "blackboard", "root"];
 
 impl Loader {
+    fn new(limits: &Limits) -> Loader {
+        Loader {
+            doc: Document::default(),
+            diags: Diagnostics::default(),
+            limits: *limits,
+            seen: HashSet::default(),
+            reading: Vec::new(),
+            incomplete: false,
+            source: 0,
+            names: HashSet::default(),
+        }
+    }
+
+    /// Reads a file (the top file, or an include written at `included_from`). Includes are
+    /// trusted like the file that names them: any path the user can read, relative to the
+    /// including file's directory or absolute.
     fn file(&mut self, path: &Path, included_from: Option<Location>) {
+        let name = path.display().to_string();
         let canonical = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
-        if !self.seen.insert(canonical) {
+        if let Some(i) = self.reading.iter().position(|(p, _)| *p == canonical) {
+            let cycle: Vec<&str> = self.reading[i..]
+                .iter()
+                .map(|(_, n)| n.as_str())
+                .chain([name.as_str()])
+                .collect();
+            let loc = included_from.unwrap_or_default();
+            self.diags.push(
+                Diagnostic::new(loc, format!("include cycle: {}", cycle.join(" -> ")))
+                    .expected("files that include each other without a cycle"),
+            );
             return;
         }
-        let name = path.display().to_string();
-        match std::fs::read_to_string(path) {
+        if !self.seen.insert(canonical.clone()) {
+            return;
+        }
+        match rosie_yaml::read_file(path, self.limits.max_file_bytes) {
             Ok(text) => {
                 let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
                 let top = included_from.is_none();
+                self.reading.push((canonical, name.clone()));
                 self.text(&name, &text, &dir, top);
+                self.reading.pop();
             }
             Err(e) => {
                 let loc = included_from.unwrap_or(Location {
@@ -204,8 +242,7 @@ impl Loader {
                     line: 1,
                     column: 1,
                 });
-                self.diags
-                    .push(Diagnostic::new(loc, format!("cannot read `{name}`: {e}")));
+                self.diags.push(Diagnostic::new(loc, e.to_string()));
             }
         }
     }
@@ -243,11 +280,17 @@ impl Loader {
         let source = self.doc.sources.add(name);
         let outer = std::mem::replace(&mut self.source, source);
         let arena = Arena::for_text(text.len());
-        match read(text, &arena) {
-            Ok(root) => self.file_body(&root, dir, top),
+        match rosie_yaml::read(text, &arena, &self.limits) {
+            Ok(read) => {
+                for p in read.problems {
+                    let loc = self.doc.sources.at(source, p.line, p.column);
+                    self.diags.push(Diagnostic::new(loc, p.message));
+                }
+                self.file_body(&read.root, dir, top);
+            }
             Err(e) => self.diags.push(Diagnostic::new(
                 self.doc.sources.at(source, e.line, e.column),
-                format!("YAML syntax error: {}", e.message),
+                e.message,
             )),
         }
         self.source = outer;
@@ -359,7 +402,7 @@ impl Loader {
                         for (k, v) in m {
                             let loc = self.loc(v);
                             let k = k.as_str().unwrap_or_default().to_string();
-                            tree.blackboard.push((k, loc, node_to_json(v)));
+                            tree.blackboard.push((k, loc, YamlValue::from_yaml(v)));
                         }
                     }
                     None => {
@@ -545,10 +588,7 @@ fn attr_value(node: &Yaml<'_>) -> AttrValue {
         }
         _ => {}
     }
-    AttrValue::Literal {
-        value: node_to_json(node),
-        plain: matches!(node.kind, Kind::Scalar { plain: true, .. }),
-    }
+    AttrValue::Literal(YamlValue::from_yaml(node))
 }
 
 fn is_key(s: &str) -> bool {

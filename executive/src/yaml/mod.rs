@@ -1,19 +1,17 @@
 //! Reading tree files: YAML with a position on every node, so each error can say
 //! `file:line:column`.
 //!
-//! Trees are read by [`reader`], not `serde_yaml`: serde_yaml's `Value` forgets where each node
-//! was written and its deserializer stops at the first error, while the validator must report
-//! every mistake in a file, each at its own line and column, and load a 1000-node tree well
-//! under a millisecond.
+//! The YAML itself is read by [`rosie_yaml`] (a maintained YAML 1.2 parser's event stream, with
+//! aliases, merge keys, the core schema and limits); this module turns its nodes into tree and
+//! node definitions and follows `include`s. Literals stay [`YamlValue`]s until the type of their
+//! port is known, so `1.50` can still be text for a `String` port.
 
-mod convert;
 mod document;
-pub mod reader;
 
-pub use convert::{json_to_display, node_to_json};
-pub use document::{Attr, AttrValue, Document, NodeDef, TreeDef, load_file, load_str};
+pub use document::{Attr, AttrValue, Document, NodeDef, TreeDef, load_file, load_file_with, load_str, load_str_with};
+pub use rosie_yaml::{Arena, Kind, Limits as YamlLimits, Yaml, YamlNode, YamlValue};
 
-use crate::diagnostics::{FileName, Location};
+use crate::diagnostics::{Diagnostic, FileName, Location};
 
 /// The files of one load, indexed by the order they were read in.
 #[derive(Debug, Default, Clone)]
@@ -42,10 +40,50 @@ impl Sources {
 
     /// Location at the start of a file.
     pub fn file_start(&self, source: usize) -> Location {
-        Location {
-            file: self.files[source],
-            line: 1,
-            column: 1,
+        self.at(source, 1, 1)
+    }
+}
+
+/// Reads one YAML text that is not a tree file (a doubles file, a `--set` value): its top node
+/// as an owned value, or every problem found, located in `name`.
+pub fn read_value(name: &str, text: &str, limits: &YamlLimits) -> Result<YamlValue, Vec<Diagnostic>> {
+    let file: FileName = name.into();
+    let at = |line: u32, column: u32| Location {
+        file,
+        line: line as usize,
+        column: column as usize,
+    };
+    let arena = Arena::for_text(text.len());
+    match rosie_yaml::read(text, &arena, limits) {
+        Ok(r) if r.problems.is_empty() => Ok(YamlValue::from_yaml(&r.root)),
+        Ok(r) => Err(r
+            .problems
+            .into_iter()
+            .map(|p| Diagnostic::new(at(p.line, p.column), p.message))
+            .collect()),
+        Err(e) => Err(vec![Diagnostic::new(at(e.line, e.column), e.message)]),
+    }
+}
+
+/// Temporary: the doubles reader's old entry points, until it reads [`YamlValue`]s.
+pub mod reader {
+    pub use rosie_yaml::{Arena, Kind, ReadError, Yaml};
+
+    /// Reads one document; the first problem is the error.
+    pub fn read<'s>(text: &'s str, arena: &'s Arena) -> Result<Yaml<'s>, ReadError> {
+        let r = rosie_yaml::read(text, arena, &rosie_yaml::Limits::default())?;
+        match r.problems.into_iter().next() {
+            Some(p) => Err(ReadError {
+                line: p.line,
+                column: p.column,
+                message: p.message,
+            }),
+            None => Ok(r.root),
         }
     }
+}
+
+/// Temporary: a node as JSON, for the doubles reader.
+pub fn node_to_json(node: &Yaml<'_>) -> serde_json::Value {
+    YamlValue::from_yaml(node).to_json()
 }

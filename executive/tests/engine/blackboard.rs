@@ -122,7 +122,7 @@ fn inputs_from_outside_are_typed() {
 
     let (doc, _) = yaml::load_str("t.yaml", yaml);
     let mut opts = BuildOptions::new(manual());
-    opts.inputs = vec![("x".into(), serde_json::json!(3))];
+    opts.inputs = vec![("x".into(), yaml::YamlValue::plain("3"))];
     let mut t = build(&w.registry, &doc, opts).unwrap();
     t.tick();
     let bb = t.blackboard();

@@ -42,7 +42,11 @@ fn yaml_syntax_errors_and_structure_errors_have_locations() {
     let w = World::new();
     let p = w.problems("trees:\n  main:\n    root:\n      Sequence: [a, b\n");
     assert_eq!(p.len(), 1, "{p:?}");
-    assert_eq!(p[0], "test.yaml:4:17: YAML syntax error: `[` is not closed");
+    assert_eq!(
+        p[0],
+        "test.yaml:5:1: YAML syntax error: while parsing a flow sequence, expected ',' or ']'; \
+         the collection opened at line 4, column 17 is not closed"
+    );
 
     let p = w.problems("tres:\n  main:\n    root: AlwaysSuccess\n");
     assert!(
