@@ -53,14 +53,17 @@
 
 mod blackboard;
 mod build;
+mod check;
 mod clock;
 mod context;
+mod count;
 mod diagnostics;
 mod doubles;
 mod error;
 pub mod expr;
 mod interned;
 mod leaf;
+mod limits;
 mod node;
 mod nodes;
 mod observer;
@@ -76,13 +79,16 @@ mod value;
 pub mod yaml;
 
 pub use blackboard::{Blackboard, BlackboardError, KeyInfo, SlotId};
-pub use build::{BuildOptions, build, validate};
+pub use build::{BuildOptions, build};
+pub use check::{validate, validate_with};
 pub use clock::{Clock, ManualClock, Sleep, TokioClock};
 pub use context::{ActionFuture, TickCtx};
+pub use count::{Count, NotACount};
 pub use diagnostics::{Diagnostic, Diagnostics, FileName, Location, did_you_mean};
 pub use doubles::{Double, load_doubles, parse_doubles, pattern_matches};
 pub use error::{BuildError, NodeError};
 pub use leaf::{ActionHandle, AsyncAction, Condition, Halted, SyncAction};
+pub use limits::Limits;
 pub use node::{Behavior, Deferred, HaltResult, Node, halt_all, halt_all_but, tick_child};
 pub use nodes::SUBTREE;
 pub use observer::{
@@ -91,7 +97,9 @@ pub use observer::{
 pub use ports::{
     AnyInput, AnyOutput, Binding, Direction, Input, NodeConfig, Output, PortKind, PortSpec,
 };
-pub use registry::{Children, DuplicateKind, Factory, KindBuilder, NodeKind, Registry};
+pub use registry::{
+    Check, CheckCtx, Children, DuplicateKind, Factory, KindBuilder, NodeKind, Registry,
+};
 pub use runner::{RunOptions, RunOutcome, run};
 pub use status::Status;
 pub use tree::{SetError, Tree};
@@ -104,10 +112,10 @@ pub fn load(
     path: &std::path::Path,
     opts: BuildOptions<'_>,
 ) -> Result<Tree, Diagnostics> {
-    let (doc, diags) = yaml::load_file(path);
+    let (doc, diags) = yaml::load_file_with(path, &opts.limits.yaml);
     if !diags.is_empty() {
         let mut all = diags;
-        all.0.extend(validate(registry, &doc, opts.doubles).0);
+        all.0.extend(validate_with(registry, &doc, opts.doubles, &opts.limits).0);
         all.sort_dedup();
         return Err(all);
     }

@@ -2,17 +2,67 @@
 //! factory that builds it. The JSON Schema, `rosie show` and the validator all read it, so a
 //! kind registered once is checked, documented and completed in editors everywhere.
 
+use crate::check::PlanPort;
 use crate::error::BuildError;
 use crate::leaf::{AsyncAction, AsyncLeaf, Condition, ConditionLeaf, SyncAction, SyncLeaf};
 use crate::node::Behavior;
 use crate::ports::{NodeConfig, PortSpec};
 use crate::tree_info::Category;
+use crate::value::{PortValue, TypeInfo};
 use rustc_hash::FxHashMap;
 use std::sync::Arc;
 
 /// Builds the behaviour of one node from its resolved ports.
 pub type Factory =
     Arc<dyn Fn(&mut NodeConfig<'_>) -> Result<Box<dyn Behavior>, BuildError> + Send + Sync>;
+
+/// A kind's own checks of a node's literals and children, run when the tree is checked (by
+/// `rosie validate` too, which has no robot), before any factory.
+pub type Check = Arc<dyn Fn(&CheckCtx<'_>) -> Result<(), BuildError> + Send + Sync>;
+
+/// What a kind's [`Check`] sees of a node: its literals, converted to the ports' types, and its
+/// number of children.
+pub struct CheckCtx<'a> {
+    pub(crate) specs: &'a [PortSpec],
+    pub(crate) ports: &'a [PlanPort],
+    pub(crate) children: usize,
+}
+
+impl CheckCtx<'_> {
+    fn index(&self, name: &str) -> Result<usize, BuildError> {
+        self.specs
+            .iter()
+            .position(|p| p.name == name)
+            .ok_or_else(|| BuildError::UndeclaredPort(name.to_string()))
+    }
+
+    /// The literal a port was given (or its default); `None` when it reads a key or is unset.
+    pub fn literal<T: PortValue>(&self, name: &str) -> Result<Option<&T>, BuildError> {
+        let i = self.index(name)?;
+        let spec = &self.specs[i];
+        if spec.ty.id.is_some() && !spec.ty.same(&TypeInfo::of::<T>()) {
+            return Err(BuildError::PortType {
+                port: name.to_string(),
+                declared: spec.ty.name,
+                requested: TypeInfo::of::<T>().name,
+            });
+        }
+        Ok(match &self.ports[i] {
+            PlanPort::Value(v) => v.as_any().downcast_ref::<T>(),
+            _ => None,
+        })
+    }
+
+    /// Does the port read or write a blackboard key?
+    pub fn is_key(&self, name: &str) -> Result<bool, BuildError> {
+        Ok(matches!(self.ports[self.index(name)?], PlanPort::Slot(_)))
+    }
+
+    /// Number of children.
+    pub fn children(&self) -> usize {
+        self.children
+    }
+}
 
 /// How many children a kind takes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -72,6 +122,7 @@ pub struct NodeKind {
     pub ports: Vec<PortSpec>,
     /// Children rule.
     pub children: Children,
+    pub(crate) check: Option<Check>,
     pub(crate) factory: Factory,
 }
 
@@ -104,6 +155,7 @@ impl NodeKind {
             description,
             ports: Vec::new(),
             children,
+            check: None,
         }
     }
 
@@ -120,9 +172,20 @@ pub struct KindBuilder {
     description: &'static str,
     ports: Vec<PortSpec>,
     children: Children,
+    check: Option<Check>,
 }
 
 impl KindBuilder {
+    /// Adds the kind's own checks of a node's literals and children (run by `rosie validate`,
+    /// without a robot). A factory may assume they passed.
+    pub fn check<F>(mut self, f: F) -> Self
+    where
+        F: Fn(&CheckCtx<'_>) -> Result<(), BuildError> + Send + Sync + 'static,
+    {
+        self.check = Some(Arc::new(f));
+        self
+    }
+
     /// Adds a port.
     pub fn port(mut self, p: PortSpec) -> Self {
         self.ports.push(p);
@@ -147,6 +210,7 @@ impl KindBuilder {
             description: self.description,
             ports: self.ports,
             children: self.children,
+            check: self.check,
             factory: Arc::new(move |cfg| Ok(Box::new(f(cfg)?) as Box<dyn Behavior>)),
         }
     }

@@ -152,6 +152,8 @@ fn default_schema<T: 'static>() -> serde_json::Value {
     .contains(&t)
     {
         json!({"type": "integer", "minimum": 0})
+    } else if t == TypeId::of::<crate::count::Count>() {
+        json!({"type": "integer", "minimum": -1})
     } else if t == TypeId::of::<bool>() {
         json!({"type": "boolean"})
     } else if t == TypeId::of::<String>() {

@@ -1,6 +1,7 @@
 //! `Repeat` and `RetryUntilSuccessful`: run the child again after it succeeds or fails.
 
 use crate::context::TickCtx;
+use crate::count::Count;
 use crate::error::BuildError;
 use crate::node::{Behavior, HaltResult, Node, halt_all, tick_child};
 use crate::ports::{Input, NodeConfig};
@@ -15,10 +16,10 @@ use crate::status::Status;
 /// BehaviorTree.CPP it loops inside one tick, which hangs with -1) and halts reach it between
 /// runs. The count is exact: the child runs `n` times, never `n + 1`.
 pub(crate) struct Loop {
-    limit: Input<i64>,
+    limit: Input<Count>,
     /// The child status that ends the loop early and is passed up (Failure for Repeat).
     stop_on: Status,
-    runs: i64,
+    runs: u64,
 }
 
 impl Loop {
@@ -27,16 +28,8 @@ impl Loop {
         port: &'static str,
         stop_on: Status,
     ) -> Result<Loop, BuildError> {
-        let limit: Input<i64> = cfg.input(port)?;
-        if let Some(&n) = limit.literal()
-            && n < -1
-        {
-            return Err(BuildError::Invalid(format!(
-                "`{port}: {n}`: use a count of 0 or more, or -1 for no limit"
-            )));
-        }
         Ok(Loop {
-            limit,
+            limit: cfg.input(port)?,
             stop_on,
             runs: 0,
         })
@@ -58,7 +51,7 @@ impl Behavior for Loop {
         } else {
             Status::Failure
         };
-        if limit == 0 {
+        if limit == Count::Limited(0) {
             return exhausted;
         }
         let child = &mut children[0];
@@ -80,7 +73,7 @@ impl Behavior for Loop {
             _ => {
                 child.halt(ctx);
                 self.runs += 1;
-                if limit >= 0 && self.runs >= limit {
+                if limit.reached(self.runs) {
                     self.runs = 0;
                     exhausted
                 } else {

@@ -15,6 +15,7 @@ mod timing;
 
 pub(crate) use leaves::SubTreeNode;
 
+use crate::count::Count;
 use crate::error::BuildError;
 use crate::ports::{Direction, PortSpec};
 use crate::registry::{Children, NodeKind, Registry};
@@ -26,6 +27,13 @@ use timer::Timer;
 
 /// Name of the subtree node kind, handled by the builder itself.
 pub const SUBTREE: &str = "SubTree";
+
+/// `Precondition`'s `else`: the status it returns when the condition is false.
+fn precondition_else(text: &str) -> Result<Status, BuildError> {
+    Status::parse(text)
+        .filter(|s| s.is_completed())
+        .ok_or_else(|| BuildError::Invalid(format!("`else: {text}` is not success, failure or skipped")))
+}
 
 fn add(r: &mut Registry, kind: NodeKind) {
     r.replace(kind);
@@ -100,6 +108,7 @@ pub(crate) fn register_builtins(r: &mut Registry) {
         .port(
             PortSpec::input::<i64>("failure_count", "Failures that make it fail").default(json!(1)),
         )
+        .check(parallel::Parallel::check)
         .behavior(parallel::Parallel::build),
     );
     add(
@@ -148,6 +157,7 @@ pub(crate) fn register_builtins(r: &mut Registry) {
                 .literal_only(),
         )
         .children(Children::Range { min: 1, max: None })
+        .check(switch::Switch::check)
         .behavior(switch::Switch::build),
     );
     for (name, mapping, doc) in [
@@ -185,7 +195,7 @@ pub(crate) fn register_builtins(r: &mut Registry) {
             "Runs the child num_cycles times while it succeeds (-1: forever); fails when it \
              fails. One run per tick.",
         )
-        .port(PortSpec::input::<i64>(
+        .port(PortSpec::input::<Count>(
             "num_cycles",
             "How many successful runs (-1: no limit)",
         ))
@@ -199,7 +209,7 @@ pub(crate) fn register_builtins(r: &mut Registry) {
             "Runs the child until it succeeds, at most num_attempts times (-1: no limit). One \
              attempt per tick.",
         )
-        .port(PortSpec::input::<i64>(
+        .port(PortSpec::input::<Count>(
             "num_attempts",
             "Most attempts (-1: no limit)",
         ))
@@ -273,18 +283,18 @@ pub(crate) fn register_builtins(r: &mut Registry) {
                 .default(json!("failure"))
                 .literal_only(),
         )
+        .check(|cfg| {
+            if let Some(text) = cfg.literal::<String>("else")? {
+                precondition_else(text)?;
+            }
+            Ok(())
+        })
         .behavior(|cfg| {
             let condition = cfg
                 .expression("if")?
                 .ok_or_else(|| BuildError::Invalid("`if` is required".into()))?;
             let text: String = cfg.literal("else")?.unwrap_or_else(|| "failure".into());
-            let otherwise = Status::parse(&text)
-                .filter(|s| s.is_completed())
-                .ok_or_else(|| {
-                    BuildError::Invalid(format!(
-                        "`else: {text}` is not success, failure or skipped"
-                    ))
-                })?;
+            let otherwise = precondition_else(&text)?;
             Ok(once::Precondition {
                 condition,
                 otherwise,

@@ -4,6 +4,7 @@ use crate::context::TickCtx;
 use crate::error::BuildError;
 use crate::node::{Behavior, Deferred, HaltResult, Node, halt_all, tick_child};
 use crate::ports::{Input, NodeConfig};
+use crate::registry::CheckCtx;
 use crate::status::Status;
 
 /// BehaviorTree.CPP v4 `Parallel`.
@@ -21,25 +22,28 @@ pub(crate) struct Parallel {
 }
 
 impl Parallel {
-    pub(crate) fn build(cfg: &mut NodeConfig<'_>) -> Result<Parallel, BuildError> {
+    /// Literal thresholds must fit the children (keys are checked when read).
+    pub(crate) fn check(cfg: &CheckCtx<'_>) -> Result<(), BuildError> {
         let n = cfg.children() as i64;
-        let p = Parallel {
+        for port in ["success_count", "failure_count"] {
+            if let Some(&v) = cfg.literal::<i64>(port)?
+                && threshold(v, n).is_none()
+            {
+                return Err(BuildError::Invalid(format!(
+                    "`{port}: {v}` does not fit {n} children (use 1..={n} or -1..=-{n})"
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    pub(crate) fn build(cfg: &mut NodeConfig<'_>) -> Result<Parallel, BuildError> {
+        Ok(Parallel {
             success_count: cfg.input("success_count")?,
             failure_count: cfg.input("failure_count")?,
             done: vec![Status::Idle; cfg.children()],
             deferred: Deferred::default(),
-        };
-        for port in [&p.success_count, &p.failure_count] {
-            if let Some(&v) = port.literal()
-                && threshold(v, n).is_none()
-            {
-                return Err(BuildError::Invalid(format!(
-                    "`{}: {v}` does not fit {n} children (use 1..={n} or -1..=-{n})",
-                    port.name
-                )));
-            }
-        }
-        Ok(p)
+        })
     }
 }
 

@@ -4,6 +4,7 @@ use crate::context::TickCtx;
 use crate::error::BuildError;
 use crate::node::{Behavior, HaltResult, Node, halt_all, tick_child};
 use crate::ports::{AnyInput, NodeConfig};
+use crate::registry::CheckCtx;
 use crate::status::Status;
 
 /// BehaviorTree.CPP v4's `Switch2`..`Switch6` as one node: `cases` lists the values, children are
@@ -17,17 +18,25 @@ pub(crate) struct Switch {
 }
 
 impl Switch {
-    pub(crate) fn build(cfg: &mut NodeConfig<'_>) -> Result<Switch, BuildError> {
-        let cases: Vec<serde_json::Value> = cfg.literal("cases")?.unwrap_or_default();
-        if cfg.children() != cases.len() + 1 {
+    /// One child per case, then the default.
+    pub(crate) fn check(cfg: &CheckCtx<'_>) -> Result<(), BuildError> {
+        let cases = cfg
+            .literal::<Vec<serde_json::Value>>("cases")?
+            .map_or(0, Vec::len);
+        if cfg.children() != cases + 1 {
             return Err(BuildError::Invalid(format!(
                 "Switch with {} case{} needs {} children (one per case, then the default), it has {}",
-                cases.len(),
-                if cases.len() == 1 { "" } else { "s" },
-                cases.len() + 1,
+                cases,
+                if cases == 1 { "" } else { "s" },
+                cases + 1,
                 cfg.children()
             )));
         }
+        Ok(())
+    }
+
+    pub(crate) fn build(cfg: &mut NodeConfig<'_>) -> Result<Switch, BuildError> {
+        let cases: Vec<serde_json::Value> = cfg.literal("cases")?.unwrap_or_default();
         Ok(Switch {
             variable: cfg.input_any("variable")?,
             cases,

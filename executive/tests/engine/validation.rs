@@ -89,7 +89,7 @@ fn subtree_cycles_and_bad_remaps_are_found() {
     );
     assert!(
         p.iter()
-            .any(|e| e.contains("subtree cycle: main -> a -> b -> a")),
+            .any(|e| e.contains("subtree cycle: a -> b -> a")),
         "{p:?}"
     );
     assert!(
@@ -223,7 +223,7 @@ trees:
         ]
     );
     assert!(
-        w.problems(yaml)[5].contains("subtree cycle: main -> t -> t"),
+        w.problems(yaml)[5].contains("subtree cycle: t -> t"),
         "{:?}",
         w.problems(yaml)
     );
@@ -308,7 +308,7 @@ trees:
     assert_eq!(
         p,
         [
-            "test.yaml:8:11: key `{y}` is used as a i64 here, but holds a u64 \
+            "test.yaml:8:11: key `{y}` is used as a Count here, but holds a u64 \
           (in main/Sequence/2:SetBlackboard); expected one type per blackboard key"
         ]
     );
