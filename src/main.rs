@@ -2,6 +2,7 @@
 
 mod cli;
 mod commands;
+mod output;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -9,8 +10,14 @@ use std::process::ExitCode;
 fn main() -> ExitCode {
     let cli = cli::Cli::parse();
     cli::init_logging(cli.verbose);
-    match commands::dispatch(cli.command) {
+    let result = commands::dispatch(cli.command).and_then(|code| {
+        output::flush()?;
+        Ok(code)
+    });
+    match result {
         Ok(code) => code,
+        // The reader closed stdout (`rosie show t.yaml | head -1`): it has what it wanted.
+        Err(e) if output::is_closed(&*e) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::from(2)

@@ -425,12 +425,24 @@ fn load(c: &mut Criterion) {
             BatchSize::SmallInput,
         )
     });
-    // The phases apart, to see where the time goes: the YAML reader alone, reader plus tree
-    // definitions (`load_str`), and validation plus construction from a parsed document.
+    // The phases apart, to see where the time goes: the parser's events alone, events into
+    // positioned nodes (`read`), reader plus tree definitions (`load_str`), and checking plus
+    // construction from a parsed document (`build`).
+    g.bench_function("phase/events", |b| {
+        b.iter(|| {
+            let mut parser = saphyr_parser::Parser::new_from_str(black_box(&yaml));
+            let mut n = 0usize;
+            while let Some(Ok(_)) = parser.next_event() {
+                n += 1;
+            }
+            n
+        })
+    });
     g.bench_function("phase/read", |b| {
         b.iter(|| {
-            let arena = rosie_executive::yaml::reader::Arena::for_text(yaml.len());
-            rosie_executive::yaml::reader::read(black_box(&yaml), &arena).map(|y| y.line)
+            let arena = rosie_yaml::Arena::for_text(yaml.len());
+            rosie_yaml::read(black_box(&yaml), &arena, &rosie_yaml::Limits::default())
+                .map(|r| r.root.line)
         })
     });
     g.bench_function("phase/load_str", |b| {

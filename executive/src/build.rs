@@ -111,7 +111,7 @@ impl<'a> Builder<'a> {
                 bb.set_boxed(slot, v);
             }
         }
-        let root = self.instantiate(self.checked.root, &clock);
+        let root = self.checked.root.and_then(|r| self.instantiate(r, &clock));
         if !self.diags.is_empty() {
             self.diags.sort_dedup();
             return Err(self.diags);

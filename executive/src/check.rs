@@ -80,11 +80,8 @@ pub fn validate_with(
             continue;
         }
         let mut c = Checker::new(registry, doc, &[], true, limits);
-        if let Some(root) = c.plan_tree(t, &[]) {
-            c.finish(root);
-        } else {
-            c.check_dataflow();
-        }
+        let root = c.plan_tree(t, &[]);
+        c.finish(root);
         for d in c.diags.0 {
             if seen.insert((d.location, d.message.clone())) {
                 all.push(d);
@@ -117,20 +114,15 @@ pub(crate) fn check_tree<'a>(
             );
         }
     }
-    let Some(root) = root else {
-        c.check_dataflow();
-        if c.diags.is_empty() {
-            // Without diagnostics, only a tree with no root has no plan: the loader reports that,
-            // and a caller that builds regardless hears it again instead of a panic.
-            c.diags.push(
-                Diagnostic::new(tree.location, format!("tree `{}` has no `root`", tree.name))
-                    .expected("`root:` with the tree's top node"),
-            );
-        }
-        c.diags.sort_dedup();
-        return Err(c.diags);
-    };
     let checked = c.finish(root);
+    if root.is_none() && c.diags.is_empty() {
+        // Without diagnostics, only a tree with no root has no plan: the loader reports that,
+        // and a caller that builds regardless hears it again instead of a panic.
+        c.diags.push(
+            Diagnostic::new(tree.location, format!("tree `{}` has no `root`", tree.name))
+                .expected("`root:` with the tree's top node"),
+        );
+    }
     if !c.diags.is_empty() {
         c.diags.sort_dedup();
         return Err(c.diags);
@@ -141,7 +133,8 @@ pub(crate) fn check_tree<'a>(
 /// A tree that passed every check: what the builder instantiates. Every port is resolved (a
 /// converted literal, a slot, an expression) and every key typed.
 pub(crate) struct Checked<'a> {
-    pub(crate) root: NodeId,
+    /// The root (`None` only when there were problems).
+    pub(crate) root: Option<NodeId>,
     pub(crate) info: TreeInfo,
     pub(crate) plans: Vec<Plan<'a>>,
     pub(crate) plan_ports: Vec<PlanPort>,
@@ -210,8 +203,11 @@ pub(crate) struct Plan<'a> {
     pub(crate) ports: usize,
     pub(crate) guards: Option<Box<Guards>>,
     /// The test double that replaces the node, with its outputs converted.
-    pub(crate) double: Option<(&'a Double, Vec<(SlotId, Box<dyn Value>)>)>,
+    pub(crate) double: Option<(&'a Double, Outputs)>,
 }
+
+/// A double's outputs: the slots it writes and the values, of the slots' types.
+pub(crate) type Outputs = Vec<(SlotId, Box<dyn Value>)>;
 
 struct Checker<'a> {
     reg: &'a Registry,
@@ -355,11 +351,7 @@ impl<'a> Checker<'a> {
     }
 
     /// Pass one over a tree; the root's id when it could be planned.
-    fn plan_tree(
-        &mut self,
-        tree: &'a TreeDef,
-        inputs: &[(String, YamlValue)],
-    ) -> Option<NodeId> {
+    fn plan_tree(&mut self, tree: &'a TreeDef, inputs: &[(String, YamlValue)]) -> Option<NodeId> {
         self.info = TreeInfo::new(tree.name.clone());
         // The main tree's own nodes (subtrees add more): enough to avoid most regrowth.
         let nodes = tree.root.as_ref().map_or(0, NodeDef::count);
@@ -986,7 +978,7 @@ impl<'a> Checker<'a> {
     /// The checks of the whole tree: data flow, then every literal that waited for its key's
     /// type, every key's initial value, each kind's own checks and the doubles' outputs. Reports
     /// into `diags` and returns the resolved tree (only meaningful when `diags` is empty).
-    fn finish(&mut self, root: NodeId) -> Checked<'a> {
+    fn finish(&mut self, root: Option<NodeId>) -> Checked<'a> {
         self.check_dataflow();
         let types: Vec<TypeInfo> = self
             .slots
@@ -995,18 +987,19 @@ impl<'a> Checker<'a> {
             .collect();
         let mut keys = Vec::with_capacity(self.slots.len());
         for (i, meta) in self.slots.iter().enumerate() {
-            let initial = meta.initial.as_ref().and_then(|(value, loc)| {
-                match (types[i].parse)(value) {
-                    Ok(v) => Some(v),
-                    Err(e) => {
-                        self.diags.push(Diagnostic::new(
-                            innermost(loc, &e),
-                            format!("value of `{}` is not a {}: {e}", meta.name, types[i].name),
-                        ));
-                        None
-                    }
-                }
-            });
+            let initial =
+                meta.initial
+                    .as_ref()
+                    .and_then(|(value, loc)| match (types[i].parse)(value) {
+                        Ok(v) => Some(v),
+                        Err(e) => {
+                            self.diags.push(Diagnostic::new(
+                                innermost(loc, &e),
+                                format!("value of `{}` is not a {}: {e}", meta.name, types[i].name),
+                            ));
+                            None
+                        }
+                    });
             keys.push(CheckedKey {
                 name: meta.name.clone(),
                 scope: self.scopes[meta.scope].path.clone(),
@@ -1098,7 +1091,7 @@ impl<'a> Checker<'a> {
                 continue;
             };
             if let PlanPort::Slot(s) = &self.plan_ports[ports + i] {
-                match (types[s.index()].parse)(&YamlValue::from_json(value)) {
+                match (types[s.index()].parse)(value) {
                     Ok(v) => outputs.push((*s, v)),
                     Err(e) => self
                         .diags

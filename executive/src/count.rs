@@ -40,7 +40,9 @@ impl TryFrom<i64> for Count {
     fn try_from(n: i64) -> Result<Count, NotACount> {
         match n {
             -1 => Ok(Count::Unlimited),
-            n => u64::try_from(n).map(Count::Limited).map_err(|_| NotACount(n)),
+            n => u64::try_from(n)
+                .map(Count::Limited)
+                .map_err(|_| NotACount(n)),
         }
     }
 }

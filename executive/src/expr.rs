@@ -3,6 +3,10 @@
 //! Names are blackboard keys (as in BehaviorTree.CPP scripts; `{key}` is accepted too). The text
 //! is parsed when the tree loads, so a syntax error is a load error with its column, and every
 //! key an expression reads counts in the static data-flow check.
+//!
+//! Parsing, resolution, evaluation and even dropping an expression recurse over its syntax tree,
+//! so the tree's depth is bounded when it is parsed ([`MAX_DEPTH`]): a file with ten thousand
+//! nested parentheses or a thirty-thousand-term sum is a load error, not a stack overflow.
 
 use crate::blackboard::{Blackboard, SlotId};
 use std::fmt;
@@ -15,6 +19,17 @@ pub struct ParseError {
     /// What is wrong.
     pub message: String,
 }
+
+/// How deeply an expression may nest. A literal or a key is one level; each parenthesis, `!`,
+/// unary `-` and binary operator adds one over its deepest operand, so `a + b + c` is three (the
+/// parser builds chains left-deep, `(a + b) + c`).
+///
+/// Real preconditions nest a handful of levels (`!(a > 1 && (b || c))` is six) and chain a few
+/// conditions; 64 is ten times that. The bound is what keeps the recursions cheap: the parser
+/// spends a few KiB of stack per level (an expression at the limit parses in a 256 KiB stack,
+/// measured in the dev profile), an eighth of the 2 MiB of a test thread or a tokio worker, and
+/// the parse may run deep inside the loader's own recursion over the tree.
+pub const MAX_DEPTH: usize = 64;
 
 /// Binary operators, by precedence group.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -78,8 +93,12 @@ pub struct Expr {
 impl Expr {
     /// Parses `text`; names stay unresolved until [`Expr::resolve`].
     pub fn parse(text: &str) -> Result<Expr, ParseError> {
-        let mut p = Parser { src: text, pos: 0 };
-        let ast = p.or()?;
+        let mut p = Parser {
+            src: text,
+            pos: 0,
+            open: 0,
+        };
+        let (ast, _) = p.or()?;
         p.skip_ws();
         if p.pos < text.len() {
             return Err(p.err("unexpected text after the expression"));
@@ -230,7 +249,13 @@ fn compare(op: BinOp, a: f64, b: f64) -> bool {
 struct Parser<'a> {
     src: &'a str,
     pos: usize,
+    /// Parentheses and unary operators open around the current position: bounds the parser's own
+    /// recursion before any tree is built.
+    open: usize,
 }
+
+/// A parsed subexpression and its depth ([`MAX_DEPTH`] counts the same levels).
+type Parsed = Result<(Ast, usize), ParseError>;
 
 impl<'a> Parser<'a> {
     fn err(&self, msg: &str) -> ParseError {
@@ -238,6 +263,34 @@ impl<'a> Parser<'a> {
             offset: self.pos,
             message: msg.to_string(),
         }
+    }
+
+    fn too_deep(&self) -> ParseError {
+        self.err(&format!("expression nests deeper than {MAX_DEPTH} levels"))
+    }
+
+    /// A binary node over two parsed operands, refused past [`MAX_DEPTH`].
+    fn bin(&self, op: BinOp, (l, dl): (Ast, usize), (r, dr): (Ast, usize)) -> Parsed {
+        let depth = dl.max(dr) + 1;
+        if depth > MAX_DEPTH {
+            return Err(self.too_deep());
+        }
+        Ok((Ast::Bin(op, Box::new(l), Box::new(r)), depth))
+    }
+
+    /// Enters a parenthesis or a unary operator: one more level, refused past [`MAX_DEPTH`].
+    fn nested(&mut self, inner: impl FnOnce(&mut Self) -> Parsed) -> Parsed {
+        if self.open + 1 > MAX_DEPTH {
+            return Err(self.too_deep());
+        }
+        self.open += 1;
+        let r = inner(self);
+        self.open -= 1;
+        let (ast, depth) = r?;
+        if depth + 1 > MAX_DEPTH {
+            return Err(self.too_deep());
+        }
+        Ok((ast, depth + 1))
     }
 
     fn skip_ws(&mut self) {
@@ -264,25 +317,25 @@ impl<'a> Parser<'a> {
         }
     }
 
-    fn or(&mut self) -> Result<Ast, ParseError> {
+    fn or(&mut self) -> Parsed {
         let mut l = self.and()?;
         while self.eat("||") {
             let r = self.and()?;
-            l = Ast::Bin(BinOp::Or, Box::new(l), Box::new(r));
+            l = self.bin(BinOp::Or, l, r)?;
         }
         Ok(l)
     }
 
-    fn and(&mut self) -> Result<Ast, ParseError> {
+    fn and(&mut self) -> Parsed {
         let mut l = self.equality()?;
         while self.eat("&&") {
             let r = self.equality()?;
-            l = Ast::Bin(BinOp::And, Box::new(l), Box::new(r));
+            l = self.bin(BinOp::And, l, r)?;
         }
         Ok(l)
     }
 
-    fn equality(&mut self) -> Result<Ast, ParseError> {
+    fn equality(&mut self) -> Parsed {
         let l = self.relation()?;
         let op = if self.eat("==") {
             BinOp::Eq
@@ -292,10 +345,10 @@ impl<'a> Parser<'a> {
             return Ok(l);
         };
         let r = self.relation()?;
-        Ok(Ast::Bin(op, Box::new(l), Box::new(r)))
+        self.bin(op, l, r)
     }
 
-    fn relation(&mut self) -> Result<Ast, ParseError> {
+    fn relation(&mut self) -> Parsed {
         let l = self.sum()?;
         let op = if self.eat("<=") {
             BinOp::Le
@@ -309,10 +362,10 @@ impl<'a> Parser<'a> {
             return Ok(l);
         };
         let r = self.sum()?;
-        Ok(Ast::Bin(op, Box::new(l), Box::new(r)))
+        self.bin(op, l, r)
     }
 
-    fn sum(&mut self) -> Result<Ast, ParseError> {
+    fn sum(&mut self) -> Parsed {
         let mut l = self.product()?;
         loop {
             let op = if self.eat("+") {
@@ -323,11 +376,11 @@ impl<'a> Parser<'a> {
                 return Ok(l);
             };
             let r = self.product()?;
-            l = Ast::Bin(op, Box::new(l), Box::new(r));
+            l = self.bin(op, l, r)?;
         }
     }
 
-    fn product(&mut self) -> Result<Ast, ParseError> {
+    fn product(&mut self) -> Parsed {
         let mut l = self.unary()?;
         loop {
             let op = if self.eat("*") {
@@ -338,38 +391,47 @@ impl<'a> Parser<'a> {
                 return Ok(l);
             };
             let r = self.unary()?;
-            l = Ast::Bin(op, Box::new(l), Box::new(r));
+            l = self.bin(op, l, r)?;
         }
     }
 
-    fn unary(&mut self) -> Result<Ast, ParseError> {
+    fn unary(&mut self) -> Parsed {
         self.skip_ws();
         if self.src[self.pos..].starts_with("!=") {
             return Err(self.err("expected a value before `!=`"));
         }
         if self.eat("!") {
-            return Ok(Ast::Not(Box::new(self.unary()?)));
+            return self.nested(|p| p.unary().map(|(a, d)| (Ast::Not(Box::new(a)), d)));
         }
         if self.eat("-") {
-            return Ok(Ast::Neg(Box::new(self.unary()?)));
+            return self.nested(|p| p.unary().map(|(a, d)| (Ast::Neg(Box::new(a)), d)));
         }
         self.primary()
     }
 
-    fn primary(&mut self) -> Result<Ast, ParseError> {
+    /// A parenthesised expression (one level deeper) or an atom.
+    fn primary(&mut self) -> Parsed {
+        self.skip_ws();
+        if self.peek() == Some('(') {
+            self.pos += 1;
+            return self.nested(|p| {
+                let e = p.or()?;
+                if !p.eat(")") {
+                    return Err(p.err("expected `)`"));
+                }
+                Ok(e)
+            });
+        }
+        self.atom().map(|a| (a, 1))
+    }
+
+    /// A literal or a key.
+    fn atom(&mut self) -> Result<Ast, ParseError> {
         self.skip_ws();
         let start = self.pos;
         let Some(c) = self.peek() else {
             return Err(self.err("expected a value, found the end of the expression"));
         };
-        if c == '(' {
-            self.pos += 1;
-            let e = self.or()?;
-            if !self.eat(")") {
-                return Err(self.err("expected `)`"));
-            }
-            return Ok(e);
-        }
         if c == '\'' || c == '"' {
             self.pos += 1;
             let body_start = self.pos;
@@ -491,5 +553,73 @@ mod tests {
             Expr::parse("a && b.c > 1").unwrap().keys(),
             vec![("a".to_string(), 0), ("b.c".to_string(), 5)]
         );
+    }
+
+    /// Runs `f` on a thread with the 2 MiB stack a test thread gets by default (what CI uses), so
+    /// a recursion the depth limit does not bound overflows here as it would there.
+    fn on_test_stack<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> T {
+        std::thread::Builder::new()
+            .stack_size(2 << 20)
+            .spawn(f)
+            .unwrap()
+            .join()
+            .unwrap()
+    }
+
+    fn sum_of(terms: usize) -> String {
+        vec!["count"; terms].join(" + ")
+    }
+
+    #[test]
+    fn deep_nesting_is_a_parse_error_not_a_crash() {
+        let too_deep = format!("expression nests deeper than {MAX_DEPTH} levels");
+        let inputs = [
+            format!("{}count{}", "(".repeat(10_000), ")".repeat(10_000)),
+            format!("{}true", "!".repeat(10_000)),
+            format!("{}count < 0", "-".repeat(10_000)),
+            format!("{} > 0", sum_of(30_000)),
+            format!("{} > 0", vec!["count"; 30_000].join(" * ")),
+            vec!["true"; 30_000].join(" && "),
+            vec!["!(true"; 10_000].join(" || ") + &")".repeat(10_000),
+        ];
+        for text in inputs {
+            let head: String = text.chars().take(20).collect();
+            let message =
+                on_test_stack(move || Expr::parse(&text).map(|_| ()).unwrap_err().message);
+            assert_eq!(message, too_deep, "for `{head}...`");
+        }
+    }
+
+    #[test]
+    fn expressions_at_the_depth_limit_parse_resolve_evaluate_and_drop() {
+        // Each string is exactly MAX_DEPTH levels deep; one level more is refused.
+        let at_limit = |extra: usize| {
+            [
+                // A left-deep sum of n terms is n levels; the comparison adds one.
+                format!("{} > 0", sum_of(MAX_DEPTH - 1 + extra)),
+                // `count > 0` is two levels, each parenthesis one more.
+                format!(
+                    "{}count > 0{}",
+                    "(".repeat(MAX_DEPTH - 2 + extra),
+                    ")".repeat(MAX_DEPTH - 2 + extra)
+                ),
+                format!("{}true", "!".repeat(MAX_DEPTH - 1 + extra)),
+            ]
+        };
+        for text in at_limit(0) {
+            let result = on_test_stack(move || {
+                let e = Expr::parse(&text).map_err(|e| e.message)?;
+                assert_eq!(e.keys().len(), text.matches("count").count());
+                drop(e);
+                check(&text)
+            });
+            assert!(result.is_ok(), "{result:?}");
+        }
+        for text in at_limit(1) {
+            assert!(
+                Expr::parse(&text).is_err(),
+                "one level over the limit parses"
+            );
+        }
     }
 }

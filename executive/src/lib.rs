@@ -115,7 +115,8 @@ pub fn load(
     let (doc, diags) = yaml::load_file_with(path, &opts.limits.yaml);
     if !diags.is_empty() {
         let mut all = diags;
-        all.0.extend(validate_with(registry, &doc, opts.doubles, &opts.limits).0);
+        all.0
+            .extend(validate_with(registry, &doc, opts.doubles, &opts.limits).0);
         all.sort_dedup();
         return Err(all);
     }

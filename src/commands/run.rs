@@ -1,11 +1,21 @@
-//! `rosie run`: run a tree on tokio with the console observer; Ctrl-C halts it and waits for
-//! every cleanup.
+//! `rosie run`: run a tree on tokio with the console observer; SIGINT (Ctrl-C), SIGTERM and
+//! SIGHUP halt it and wait for every cleanup, then exit 130, 143 or 129 (128 + the signal's
+//! number, what a shell shows for a process the signal killed). A second signal during the
+//! cleanup exits at once.
+//!
+//! The handlers are installed before the tree is built: until a handler exists the signal's
+//! default disposition applies, and it kills the process with no halt and no cleanup (an arm
+//! left moving). `tokio::signal::ctrl_c()` installs its handler only when first polled, which a
+//! tree that loops before its first wait never did.
 
 use super::{Result, registry};
+use crate::output::outln;
 use rosie_executive::{
     BuildOptions, ConsoleObserver, Recorded, Recorder, RunOptions, RunOutcome, Status, TokioClock,
     load, load_doubles, yaml,
 };
+use std::cell::Cell;
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -45,7 +55,92 @@ fn parse_input(text: &str) -> std::result::Result<(String, yaml::YamlValue), Str
     Ok((key.trim().to_string(), value))
 }
 
+/// A signal that stops a run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(not(unix), allow(dead_code))]
+enum StopSignal {
+    Interrupt,
+    Terminate,
+    Hangup,
+}
+
+impl StopSignal {
+    fn name(self) -> &'static str {
+        match self {
+            StopSignal::Interrupt => "SIGINT",
+            StopSignal::Terminate => "SIGTERM",
+            StopSignal::Hangup => "SIGHUP",
+        }
+    }
+
+    /// 128 + the signal's number.
+    fn exit_code(self) -> u8 {
+        match self {
+            StopSignal::Interrupt => 130,
+            StopSignal::Terminate => 143,
+            StopSignal::Hangup => 129,
+        }
+    }
+}
+
+/// The installed handlers; a signal that comes before [`StopSignals::next`] is polled is kept.
+#[cfg(unix)]
+struct StopSignals {
+    interrupt: tokio::signal::unix::Signal,
+    terminate: tokio::signal::unix::Signal,
+    hangup: tokio::signal::unix::Signal,
+}
+
+#[cfg(unix)]
+impl StopSignals {
+    /// Installs the three handlers (inside the runtime).
+    fn install() -> std::io::Result<StopSignals> {
+        use tokio::signal::unix::{SignalKind, signal};
+        Ok(StopSignals {
+            interrupt: signal(SignalKind::interrupt())?,
+            terminate: signal(SignalKind::terminate())?,
+            hangup: signal(SignalKind::hangup())?,
+        })
+    }
+
+    /// The next signal.
+    async fn next(&mut self) -> StopSignal {
+        tokio::select! {
+            _ = self.interrupt.recv() => StopSignal::Interrupt,
+            _ = self.terminate.recv() => StopSignal::Terminate,
+            _ = self.hangup.recv() => StopSignal::Hangup,
+        }
+    }
+}
+
+/// Elsewhere only Ctrl-C, through tokio's portable handler.
+#[cfg(not(unix))]
+struct StopSignals;
+
+#[cfg(not(unix))]
+impl StopSignals {
+    fn install() -> std::io::Result<StopSignals> {
+        Ok(StopSignals)
+    }
+
+    async fn next(&mut self) -> StopSignal {
+        if tokio::signal::ctrl_c().await.is_err() {
+            std::future::pending::<()>().await;
+        }
+        StopSignal::Interrupt
+    }
+}
+
 pub fn run(args: RunArgs) -> Result<ExitCode> {
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()?;
+    // First of all, before anything can run: see the module doc.
+    let mut signals = {
+        let _in_runtime = runtime.enter();
+        StopSignals::install()?
+    };
     let reg = registry();
     let doubles = match args.doubles.as_deref().map(load_doubles).transpose() {
         Ok(d) => d.unwrap_or_default(),
@@ -64,10 +159,6 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
             }
         }
     }
-    let runtime = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()?;
     runtime.block_on(async move {
         let clock = Arc::new(TokioClock::new());
         let mut opts = BuildOptions::new(clock);
@@ -88,34 +179,50 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
             max_tick_period: Duration::from_millis(args.max_tick_ms.max(1)),
             max_ticks: None,
         };
-        let stop = async {
-            if tokio::signal::ctrl_c().await.is_err() {
-                std::future::pending::<()>().await;
+        let received = Cell::new(None);
+        let stop = {
+            let received = &received;
+            async move {
+                let signal = signals.next().await;
+                received.set(Some(signal));
+                tracing::warn!(
+                    "interrupted ({}): halting the tree and waiting for cleanup; again to exit at once",
+                    signal.name()
+                );
+                // The cleanup is awaited; a second signal while it runs exits at once.
+                tokio::spawn(async move {
+                    let again = signals.next().await;
+                    // Not `eprintln!`: it panics when stderr is closed, and the exit must happen.
+                    let _ = writeln!(
+                        std::io::stderr(),
+                        "interrupted again: exiting without waiting for cleanup"
+                    );
+                    std::process::exit(again.exit_code().into());
+                });
             }
-            tracing::warn!("interrupted: halting the tree and waiting for cleanup");
         };
         let outcome = rosie_executive::run(&mut tree, &run_opts, stop).await;
         if args.print_blackboard {
-            println!(
+            outln!(
                 "{}",
                 serde_json::to_string_pretty(&tree.blackboard().snapshot())?
-            );
+            )?;
         }
         Ok(match outcome {
             RunOutcome::Finished(Status::Success) => {
-                println!(
+                outln!(
                     "{}: success after {} ticks",
                     tree.info().name(),
                     tree.ticks()
-                );
+                )?;
                 ExitCode::SUCCESS
             }
             RunOutcome::Finished(s) => {
-                println!(
+                outln!(
                     "{}: {s} after {} ticks; last transitions:",
                     tree.info().name(),
                     tree.ticks()
-                );
+                )?;
                 for e in recorder.events().iter().rev().take(12).rev() {
                     if let Recorded::Transition {
                         time,
@@ -124,18 +231,18 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
                         to,
                     } = e
                     {
-                        println!(
+                        outln!(
                             "  {:>9.3}s  {}  {from} -> {to}",
                             time.as_secs_f64(),
                             tree.info().node(*node).path()
-                        );
+                        )?;
                     }
                 }
                 ExitCode::FAILURE
             }
             RunOutcome::Stopped | RunOutcome::TickLimit => {
-                println!("{}: halted", tree.info().name());
-                ExitCode::from(130)
+                outln!("{}: halted", tree.info().name())?;
+                ExitCode::from(received.get().map_or(130, StopSignal::exit_code))
             }
         })
     })

@@ -2,6 +2,7 @@
 
 use super::{Result, registry};
 use crate::cli::ShowFormat;
+use crate::output::{out, outln};
 use rosie_executive::render::{Format, render};
 use rosie_executive::{BuildOptions, ManualClock, build, load_doubles, validate as check, yaml};
 use std::path::Path;
@@ -27,12 +28,12 @@ pub fn validate(files: &[std::path::PathBuf], doubles: Option<&Path>) -> Result<
         }
         problems += diags.len();
         if diags.is_empty() {
-            println!(
+            outln!(
                 "{}: ok ({} tree{})",
                 file.display(),
                 doc.trees.len(),
                 if doc.trees.len() == 1 { "" } else { "s" }
-            );
+            )?;
         }
     }
     if problems > 0 {
@@ -62,7 +63,7 @@ pub fn show(file: &Path, tree: Option<&str>, format: ShowFormat) -> Result<ExitC
                 ShowFormat::Dot => Format::Dot,
                 ShowFormat::Mermaid => Format::Mermaid,
             };
-            print!("{}", render(t.info(), format));
+            out!("{}", render(t.info(), format))?;
             Ok(ExitCode::SUCCESS)
         }
         Err(diags) => {
@@ -74,6 +75,6 @@ pub fn show(file: &Path, tree: Option<&str>, format: ShowFormat) -> Result<ExitC
 
 pub fn schema() -> Result<ExitCode> {
     let s = rosie_executive::schema::schema(&registry());
-    println!("{}", serde_json::to_string_pretty(&s)?);
+    outln!("{}", serde_json::to_string_pretty(&s)?)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -32,7 +32,9 @@ pub const SUBTREE: &str = "SubTree";
 fn precondition_else(text: &str) -> Result<Status, BuildError> {
     Status::parse(text)
         .filter(|s| s.is_completed())
-        .ok_or_else(|| BuildError::Invalid(format!("`else: {text}` is not success, failure or skipped")))
+        .ok_or_else(|| {
+            BuildError::Invalid(format!("`else: {text}` is not success, failure or skipped"))
+        })
 }
 
 fn add(r: &mut Registry, kind: NodeKind) {

@@ -8,7 +8,9 @@
 
 mod document;
 
-pub use document::{Attr, AttrValue, Document, NodeDef, TreeDef, load_file, load_file_with, load_str, load_str_with};
+pub use document::{
+    Attr, AttrValue, Document, NodeDef, TreeDef, load_file, load_file_with, load_str, load_str_with,
+};
 pub use rosie_yaml::{Arena, Kind, Limits as YamlLimits, Yaml, YamlNode, YamlValue};
 
 use crate::diagnostics::{Diagnostic, FileName, Location};
@@ -46,7 +48,11 @@ impl Sources {
 
 /// Reads one YAML text that is not a tree file (a doubles file, a `--set` value): its top node
 /// as an owned value, or every problem found, located in `name`.
-pub fn read_value(name: &str, text: &str, limits: &YamlLimits) -> Result<YamlValue, Vec<Diagnostic>> {
+pub fn read_value(
+    name: &str,
+    text: &str,
+    limits: &YamlLimits,
+) -> Result<YamlValue, Vec<Diagnostic>> {
     let file: FileName = name.into();
     let at = |line: u32, column: u32| Location {
         file,
@@ -63,27 +69,4 @@ pub fn read_value(name: &str, text: &str, limits: &YamlLimits) -> Result<YamlVal
             .collect()),
         Err(e) => Err(vec![Diagnostic::new(at(e.line, e.column), e.message)]),
     }
-}
-
-/// Temporary: the doubles reader's old entry points, until it reads [`YamlValue`]s.
-pub mod reader {
-    pub use rosie_yaml::{Arena, Kind, ReadError, Yaml};
-
-    /// Reads one document; the first problem is the error.
-    pub fn read<'s>(text: &'s str, arena: &'s Arena) -> Result<Yaml<'s>, ReadError> {
-        let r = rosie_yaml::read(text, arena, &rosie_yaml::Limits::default())?;
-        match r.problems.into_iter().next() {
-            Some(p) => Err(ReadError {
-                line: p.line,
-                column: p.column,
-                message: p.message,
-            }),
-            None => Ok(r.root),
-        }
-    }
-}
-
-/// Temporary: a node as JSON, for the doubles reader.
-pub fn node_to_json(node: &Yaml<'_>) -> serde_json::Value {
-    YamlValue::from_yaml(node).to_json()
 }

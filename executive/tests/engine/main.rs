@@ -3,6 +3,7 @@
 
 mod blackboard;
 mod composites;
+mod corpus;
 mod decorators;
 mod doubles;
 mod halts;

@@ -88,8 +88,7 @@ fn subtree_cycles_and_bad_remaps_are_found() {
         "trees:\n  main:\n    root: { SubTree: { tree: a } }\n  a:\n    root: { SubTree: { tree: b, inpt: 1 } }\n  b:\n    root:\n      Sequence:\n        - Double: { value: \"{input}\", out: \"{o}\" }\n        - SubTree: { tree: a }\n",
     );
     assert!(
-        p.iter()
-            .any(|e| e.contains("subtree cycle: a -> b -> a")),
+        p.iter().any(|e| e.contains("subtree cycle: a -> b -> a")),
         "{p:?}"
     );
     assert!(

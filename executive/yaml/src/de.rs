@@ -112,16 +112,18 @@ impl<'de> de::Deserializer<'de> for &'de YamlValue {
 
     fn deserialize_f64<V: Visitor<'de>>(self, visitor: V) -> Res<V::Value> {
         if let Some(Resolved::Int(i)) = self.resolved() {
-            return visitor.visit_f64(i as f64).map_err(|e: DeError| e.or_at(self));
+            return visitor
+                .visit_f64(i as f64)
+                .map_err(|e: DeError| e.or_at(self));
         }
         self.deserialize_any(visitor)
     }
 
     fn deserialize_str<V: Visitor<'de>>(self, visitor: V) -> Res<V::Value> {
         match &self.node {
-            YamlNode::Scalar { text, .. } => {
-                visitor.visit_borrowed_str(text).map_err(|e: DeError| e.or_at(self))
-            }
+            YamlNode::Scalar { text, .. } => visitor
+                .visit_borrowed_str(text)
+                .map_err(|e: DeError| e.or_at(self)),
             _ => self.deserialize_any(visitor),
         }
     }
@@ -151,7 +153,9 @@ impl<'de> de::Deserializer<'de> for &'de YamlValue {
         _name: &'static str,
         visitor: V,
     ) -> Res<V::Value> {
-        visitor.visit_newtype_struct(self).map_err(|e: DeError| e.or_at(self))
+        visitor
+            .visit_newtype_struct(self)
+            .map_err(|e: DeError| e.or_at(self))
     }
 
     fn deserialize_enum<V: Visitor<'de>>(
@@ -195,7 +199,10 @@ impl<'de> SeqAccess<'de> for Items<'de> {
 
     fn next_element_seed<T: DeserializeSeed<'de>>(&mut self, seed: T) -> Res<Option<T::Value>> {
         match self.0.next() {
-            Some(v) => seed.deserialize(v).map(Some).map_err(|e: DeError| e.or_at(v)),
+            Some(v) => seed
+                .deserialize(v)
+                .map(Some)
+                .map_err(|e: DeError| e.or_at(v)),
             None => Ok(None),
         }
     }
@@ -217,7 +224,9 @@ impl<'de> MapAccess<'de> for Entries<'de> {
         match self.iter.next() {
             Some((k, v)) => {
                 self.value = Some(v);
-                seed.deserialize(k).map(Some).map_err(|e: DeError| e.or_at(k))
+                seed.deserialize(k)
+                    .map(Some)
+                    .map_err(|e: DeError| e.or_at(k))
             }
             None => Ok(None),
         }
@@ -246,7 +255,9 @@ impl<'de> EnumAccess<'de> for Variant<'de> {
     type Variant = &'de YamlValue;
 
     fn variant_seed<V: DeserializeSeed<'de>>(self, seed: V) -> Res<(V::Value, Self::Variant)> {
-        let v = seed.deserialize(self.key).map_err(|e: DeError| e.or_at(self.key))?;
+        let v = seed
+            .deserialize(self.key)
+            .map_err(|e: DeError| e.or_at(self.key))?;
         Ok((v, self.value))
     }
 }
@@ -318,7 +329,12 @@ mod tests {
         assert_eq!(s.name, "1.50");
         assert_eq!(s.objects[1].shape, Shape::Sphere(2.0));
         assert_eq!(s.objects[1].at, [0.0, 0.0, 0.5]);
-        assert_eq!(s.objects[2].shape, Shape::Box { size: [1.0, 2.0, 3.0] });
+        assert_eq!(
+            s.objects[2].shape,
+            Shape::Box {
+                size: [1.0, 2.0, 3.0]
+            }
+        );
         assert_eq!(s.seed, None);
     }
 

@@ -295,7 +295,9 @@ impl<'s> Builder<'s, '_> {
             return plain;
         };
         // `! text`: the non-specific tag, a string.
-        if (tag.handle == "!" && tag.suffix.is_empty()) || (tag.handle.is_empty() && tag.suffix == "!") {
+        if (tag.handle == "!" && tag.suffix.is_empty())
+            || (tag.handle.is_empty() && tag.suffix == "!")
+        {
             return false;
         }
         if !tag.is_yaml_core_schema() {
@@ -346,7 +348,13 @@ impl<'s> Builder<'s, '_> {
             FrameKind::Seq => self.items.push(node),
             FrameKind::Map => match frame.key.take() {
                 None => {
-                    if matches!(node.kind, Kind::Scalar { text: "<<", plain: true }) {
+                    if matches!(
+                        node.kind,
+                        Kind::Scalar {
+                            text: "<<",
+                            plain: true
+                        }
+                    ) {
                         frame.merges = true;
                     }
                     frame.key = Some(node);
@@ -428,7 +436,14 @@ impl<'s> Builder<'s, '_> {
 }
 
 fn is_merge_key(k: &Yaml<'_>, merges: bool) -> bool {
-    merges && matches!(k.kind, Kind::Scalar { text: "<<", plain: true })
+    merges
+        && matches!(
+            k.kind,
+            Kind::Scalar {
+                text: "<<",
+                plain: true
+            }
+        )
 }
 
 /// The entries whose scalar key an earlier entry already has, each with that first entry's index.
@@ -436,7 +451,11 @@ fn is_merge_key(k: &Yaml<'_>, merges: bool) -> bool {
 fn duplicates(entries: &[(Yaml<'_>, Yaml<'_>)], merges: bool) -> Vec<(usize, usize)> {
     let key = |i: usize| {
         let k = &entries[i].0;
-        if is_merge_key(k, merges) { None } else { k.as_str() }
+        if is_merge_key(k, merges) {
+            None
+        } else {
+            k.as_str()
+        }
     };
     let mut out = Vec::new();
     if entries.len() <= 16 {
@@ -516,10 +535,16 @@ mod tests {
     #[test]
     fn block_scalars_follow_the_spec() {
         assert_eq!(ok("a: |+\n  x\n\n\nb: 1\n"), "{a: \"x\\n\\n\\n\", b: 1}");
-        assert_eq!(ok("a: >\n  one\n  two\n\n  three\n"), "{a: \"one two\\nthree\\n\"}");
+        assert_eq!(
+            ok("a: >\n  one\n  two\n\n  three\n"),
+            "{a: \"one two\\nthree\\n\"}"
+        );
         assert_eq!(ok("a: |2\n    x\n"), "{a: \"  x\\n\"}");
         assert_eq!(ok("a: \"one\n  two\"\n"), "{a: \"one two\"}");
-        assert_eq!(ok("a: 'x'\r\nb: \"y\r\n  z\"\r\n"), "{a: \"x\", b: \"y z\"}");
+        assert_eq!(
+            ok("a: 'x'\r\nb: \"y\r\n  z\"\r\n"),
+            "{a: \"x\", b: \"y z\"}"
+        );
         assert_eq!(ok("a: 1\rb: 2\r"), "{a: 1, b: 2}");
     }
 
@@ -555,14 +580,22 @@ mod tests {
 
     #[test]
     fn fatal_problems_name_themselves() {
-        assert!(err("a: 1\n---\nb: 2\n").message.contains("second YAML document"));
+        assert!(
+            err("a: 1\n---\nb: 2\n")
+                .message
+                .contains("second YAML document")
+        );
         let flow = "[".repeat(200_000);
         assert!(err(&flow).message.contains("limit on nesting"));
         let block = "- ".repeat(200_000);
         assert!(err(&block).message.contains("limit on nesting"));
         let mut bomb = String::from("a: &a [x, x, x, x, x, x, x, x, x, x]\n");
         for i in 0..9 {
-            let p = if i == 0 { "a".to_string() } else { format!("l{i}") };
+            let p = if i == 0 {
+                "a".to_string()
+            } else {
+                format!("l{i}")
+            };
             bomb.push_str(&format!(
                 "l{}: &l{} [*{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}]\n",
                 i + 1,
@@ -572,12 +605,19 @@ mod tests {
         assert!(err(&bomb).message.contains("limit on alias expansion"));
         let e = err("a: [1, 2\nb: 3\n");
         assert!(e.message.starts_with("YAML syntax error"), "{e:?}");
-        assert!(err("a: *nothing\n").message.starts_with("YAML syntax error"));
+        assert!(
+            err("a: *nothing\n")
+                .message
+                .starts_with("YAML syntax error")
+        );
     }
 
     #[test]
     fn tags_of_the_core_schema() {
-        assert_eq!(ok("a: !!str 1\nb: !!int \"3\"\nc: ! x\n"), "{a: \"1\", b: 3, c: \"x\"}");
+        assert_eq!(
+            ok("a: !!str 1\nb: !!int \"3\"\nc: ! x\n"),
+            "{a: \"1\", b: 3, c: \"x\"}"
+        );
         let p = problems("a: !custom 1\nb: !!int x\n");
         assert_eq!(p.len(), 2, "{p:?}");
         assert!(p[0].contains("tag `!custom` is not supported"));

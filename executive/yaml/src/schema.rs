@@ -56,11 +56,15 @@ pub fn resolve(text: &str) -> Resolved<'_> {
     if !unsigned.is_empty() && unsigned.bytes().all(|b| b.is_ascii_digit()) {
         return match text.parse::<i128>() {
             Ok(i) => Resolved::Int(i),
-            Err(_) => text.parse::<f64>().map_or(Resolved::Str(text), Resolved::Float),
+            Err(_) => text
+                .parse::<f64>()
+                .map_or(Resolved::Str(text), Resolved::Float),
         };
     }
     if is_float(bytes) {
-        return text.parse::<f64>().map_or(Resolved::Str(text), Resolved::Float);
+        return text
+            .parse::<f64>()
+            .map_or(Resolved::Str(text), Resolved::Float);
     }
     Resolved::Str(text)
 }
@@ -148,7 +152,9 @@ mod tests {
         assert_eq!(resolve(".inf"), Resolved::Float(f64::INFINITY));
         assert_eq!(resolve("-.Inf"), Resolved::Float(f64::NEG_INFINITY));
         assert!(matches!(resolve(".nan"), Resolved::Float(f) if f.is_nan()));
-        for text in ["inf", "nan", "infinity", "1e", "e3", ".", "-", "+.", "1.2.3", "0x", "0o8"] {
+        for text in [
+            "inf", "nan", "infinity", "1e", "e3", ".", "-", "+.", "1.2.3", "0x", "0o8",
+        ] {
             assert_eq!(resolve(text), Resolved::Str(text), "{text}");
         }
         assert!(matches!(

@@ -1,0 +1,1 @@
+# expect: ok# Lines ending in CR alone.trees:  main: # a comment    root:      Sequence:        - AlwaysSuccess        - Sleep: { msec: 1 }

@@ -1,0 +1,5 @@
+# expect: ok
+include: [diamond_shared.lib.yaml]
+trees:
+  right:
+    root: { SubTree: { tree: shared } }

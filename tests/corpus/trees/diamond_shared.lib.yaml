@@ -1,0 +1,4 @@
+# expect: ok
+trees:
+  shared:
+    root: AlwaysSuccess

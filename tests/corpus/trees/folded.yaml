@@ -1,0 +1,9 @@
+# expect: ok
+trees:
+  main:
+    description: >
+      one
+      two
+
+      three
+    root: AlwaysSuccess

@@ -1,0 +1,5 @@
+# expect: include cycle: 
+include: [include_cycle_b.yaml]
+trees:
+  main:
+    root: AlwaysSuccess

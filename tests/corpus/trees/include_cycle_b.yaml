@@ -1,0 +1,5 @@
+# expect: include cycle: 
+include: [include_cycle_a.yaml]
+trees:
+  lib:
+    root: AlwaysSuccess

@@ -1,0 +1,5 @@
+# expect: not a regular file
+include: [/dev/zero]
+trees:
+  main:
+    root: AlwaysSuccess

@@ -1,0 +1,4 @@
+# expect: a recursive alias
+trees:
+  main:
+    root: &r { Sequence: [ *r ] }

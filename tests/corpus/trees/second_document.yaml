@@ -1,0 +1,6 @@
+# expect: a second YAML document starts here
+trees:
+  main:
+    root: AlwaysSuccess
+---
+trees: {}

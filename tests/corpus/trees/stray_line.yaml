@@ -1,0 +1,8 @@
+# expect: YAML syntax error
+trees:
+  main:
+    root:
+      Sequence:
+        - AlwaysSuccess
+      stray
+    description: x

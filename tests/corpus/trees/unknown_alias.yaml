@@ -1,0 +1,4 @@
+# expect: YAML syntax error
+trees:
+  main:
+    root: *nowhere
