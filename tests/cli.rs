@@ -282,3 +282,48 @@ fn a_simulated_frame_saved_by_rosie_sim_is_perceived_by_rosie_perceive() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_negative_count_given_through_a_key_is_a_located_error_not_an_endless_retry() {
+    let f = temp_file(
+        "count.yaml",
+        "trees:\n  main:\n    blackboard: { n: 2 }\n    root:\n      RetryUntilSuccessful: { num_attempts: \"{n}\", child: AlwaysFailure }\n",
+    );
+    let out = run(&["run", f.to_str().unwrap(), "--set", "n=-5"]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("--set:1:1: value of `n` is not a Count: `-5` is not a count"),
+        "{}",
+        text(&out.stderr)
+    );
+    let out = run(&["run", f.to_str().unwrap(), "--set", "n=2"]);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "two failed attempts fail the tree"
+    );
+}
+
+/// `rosie validate` and `rosie run` agree: no file of the tests' corpus validates and then fails
+/// to build (`rosie show` loads and builds exactly as `run` does, without running).
+#[test]
+fn validate_and_run_agree_on_every_corpus_file() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/corpus/trees");
+    let mut checked = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let file = path.to_str().unwrap();
+        let validated = run(&["validate", file]).status.success();
+        let shown = run(&["show", file]);
+        let no_main = text(&shown.stderr).contains("no main tree");
+        if validated && !no_main {
+            assert!(
+                shown.status.success(),
+                "{file} validates but does not build: {}",
+                text(&shown.stderr)
+            );
+        }
+        checked += 1;
+    }
+    assert!(checked >= 20);
+}

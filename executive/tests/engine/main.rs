@@ -8,5 +8,6 @@ mod decorators;
 mod doubles;
 mod halts;
 mod harness;
+mod limits;
 mod loader_fuzz;
 mod validation;

@@ -41,6 +41,19 @@ pub enum FileError {
     },
 }
 
+/// Opens for reading without blocking: opening a FIFO waits for a writer, and a FIFO given as a
+/// tree file must be refused at once, not hang the loader.
+fn open_without_waiting(path: &Path) -> std::io::Result<std::fs::File> {
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        options.custom_flags(libc::O_NONBLOCK);
+    }
+    options.open(path)
+}
+
 /// Reads a text file of at most `limit` bytes.
 pub fn read_file(path: &Path, limit: u64) -> Result<String, FileError> {
     let name = || path.display().to_string();
@@ -48,7 +61,7 @@ pub fn read_file(path: &Path, limit: u64) -> Result<String, FileError> {
         path: name(),
         source,
     };
-    let file = std::fs::File::open(path).map_err(io)?;
+    let file = open_without_waiting(path).map_err(io)?;
     if !file.metadata().map_err(io)?.is_file() {
         return Err(FileError::NotAFile { path: name() });
     }
@@ -82,6 +95,16 @@ mod tests {
             read_file(Path::new("/"), 1 << 20),
             Err(FileError::NotAFile { .. })
         ));
+        #[cfg(unix)]
+        {
+            let fifo = std::env::temp_dir().join(format!("rosie-yaml-fifo-{}", std::process::id()));
+            let c = std::ffi::CString::new(fifo.as_os_str().as_encoded_bytes()).unwrap();
+            // SAFETY: a valid NUL-terminated path; mkfifo only creates a file.
+            assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+            let refused = read_file(&fifo, 1 << 20);
+            std::fs::remove_file(&fifo).unwrap();
+            assert!(matches!(refused, Err(FileError::NotAFile { .. })), "{refused:?}");
+        }
         let dir = std::env::temp_dir().join(format!("rosie-yaml-file-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let f = dir.join("big.yaml");
