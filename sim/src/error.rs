@@ -5,10 +5,14 @@ use std::path::PathBuf;
 
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
-    /// The YAML does not parse or does not match the scene schema; the parser's message carries
-    /// the line and column.
-    #[error("{file}: {message}")]
-    SceneSyntax { file: String, message: String },
+    /// The YAML does not parse or does not match the scene schema, at a line and column.
+    #[error("{file}:{line}:{column}: {message}")]
+    SceneSyntax {
+        file: String,
+        line: u32,
+        column: u32,
+        message: String,
+    },
     /// A scene entry that parses but does not make sense.
     #[error("{file}: {place}: {message}")]
     SceneInvalid {

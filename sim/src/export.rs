@@ -1,8 +1,10 @@
 //! Saving what the robot sees, so a person can look at it: a frame as a point cloud (PLY or
-//! PCD, readable by MeshLab, CloudCompare, PCL and Foxglove) and as depth and amplitude PNGs.
+//! PCD through `rosie-cloud`, readable by MeshLab, CloudCompare, PCL, Foxglove and
+//! `rosie perceive`) and as depth and amplitude PNGs.
 
 use std::path::Path;
 
+use rosie_cloud::{Column, PointTable, Values};
 use rosie_drivers::RangeFrame;
 
 use crate::error::SimError;
@@ -10,7 +12,7 @@ use crate::error::SimError;
 /// Point cloud file formats.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CloudFormat {
-    /// ASCII PLY with the valid points only (x y z amplitude confidence).
+    /// ASCII PLY with the valid points only (x y z intensity confidence).
     Ply,
     /// ASCII PCD, organised (176 x 144, NaN where there is no return).
     Pcd,
@@ -25,54 +27,35 @@ pub fn write_cloud(
     path: &Path,
     format: CloudFormat,
 ) -> Result<(), SimError> {
-    let mut out = String::with_capacity(frame.points.len() * 40);
-    match format {
+    let columns = [
+        Column {
+            name: "intensity",
+            values: Values::F32(&frame.amplitude),
+        },
+        Column {
+            name: "confidence",
+            values: Values::F32(&frame.confidence),
+        },
+    ];
+    let mut table = PointTable {
+        width: frame.width,
+        height: frame.height,
+        points: &frame.points,
+        columns: &columns,
+        comment: "",
+    };
+    let written = match format {
         CloudFormat::Ply => {
-            let n = frame.valid_count();
-            out.push_str(&format!(
-                "ply\nformat ascii 1.0\ncomment rosie-sim SR4000 frame, camera optical frame (z forward, y down)\n\
-                 element vertex {n}\nproperty float x\nproperty float y\nproperty float z\n\
-                 property float intensity\nproperty float confidence\nend_header\n"
-            ));
-            for (i, p) in frame.points.iter().enumerate() {
-                if p[2].is_finite() {
-                    out.push_str(&format!(
-                        "{} {} {} {} {}\n",
-                        p[0], p[1], p[2], frame.amplitude[i], frame.confidence[i]
-                    ));
-                }
-            }
+            table.comment = "rosie-sim SR4000 frame, camera optical frame (z forward, y down)";
+            rosie_cloud::write_ply(path, &table)
         }
         CloudFormat::Pcd => {
-            let viewpoint = match viewpoint {
-                Some(v) => {
-                    let (t, q) = (v.translation.vector, v.rotation.quaternion());
-                    format!("{} {} {} {} {} {} {}", t.x, t.y, t.z, q.w, q.i, q.j, q.k)
-                }
-                None => "0 0 0 1 0 0 0".to_string(),
-            };
-            out.push_str(&format!(
-                "# .PCD v0.7 - rosie-sim SR4000 frame, camera optical frame; VIEWPOINT: the \
-                 camera in the robot base, as the robot believes it\nVERSION 0.7\n\
-                 FIELDS x y z intensity confidence\nSIZE 4 4 4 4 4\nTYPE F F F F F\nCOUNT 1 1 1 1 1\n\
-                 WIDTH {}\nHEIGHT {}\nVIEWPOINT {viewpoint}\nPOINTS {}\nDATA ascii\n",
-                frame.width,
-                frame.height,
-                frame.points.len()
-            ));
-            for (i, p) in frame.points.iter().enumerate() {
-                if p[2].is_finite() {
-                    out.push_str(&format!(
-                        "{} {} {} {} {}\n",
-                        p[0], p[1], p[2], frame.amplitude[i], frame.confidence[i]
-                    ));
-                } else {
-                    out.push_str("nan nan nan 0 0\n");
-                }
-            }
+            table.comment = "rosie-sim SR4000 frame, camera optical frame; VIEWPOINT: the \
+                             camera in the robot base, as the robot believes it";
+            rosie_cloud::write_pcd(path, &table, viewpoint)
         }
-    }
-    std::fs::write(path, out).map_err(|e| SimError::io(path, e))
+    };
+    written.map_err(|e| SimError::io(e.path, e.source))
 }
 
 /// Write an 8-bit RGB image.

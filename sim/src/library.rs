@@ -37,7 +37,7 @@ pub fn table1() -> &'static [LibraryObject] {
     static LIB: OnceLock<Vec<LibraryObject>> = OnceLock::new();
     LIB.get_or_init(|| {
         // The file is part of the crate and checked by the tests; an error here is a build bug.
-        serde_yaml::from_str::<LibraryFile>(LIBRARY_YAML)
+        rosie_yaml::from_str::<LibraryFile>(LIBRARY_YAML, &rosie_yaml::Limits::default())
             .map(|f| f.objects)
             .unwrap_or_else(|e| panic!("data/table1_library.yaml is broken: {e}"))
     })

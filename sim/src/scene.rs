@@ -264,16 +264,25 @@ pub fn resting_pose(
 impl Scene {
     /// Parse a scene from YAML text; `file` names it in errors.
     pub fn from_yaml(text: &str, file: &str) -> Result<Self, SimError> {
-        let raw: SceneFile = serde_yaml::from_str(text).map_err(|e| SimError::SceneSyntax {
-            file: file.to_string(),
-            message: e.to_string(),
-        })?;
+        let raw: SceneFile = rosie_yaml::from_str(text, &rosie_yaml::Limits::default())
+            .map_err(|e| SimError::SceneSyntax {
+                file: file.to_string(),
+                line: e.line,
+                column: e.column,
+                message: e.message,
+            })?;
         Self::resolve(raw, file)
     }
 
     /// Read and parse a scene file.
     pub fn load(path: &Path) -> Result<Self, SimError> {
-        let text = std::fs::read_to_string(path).map_err(|e| SimError::io(path, e))?;
+        let limit = rosie_yaml::Limits::default().max_file_bytes;
+        let text = rosie_yaml::read_file(path, limit).map_err(|e| SimError::SceneSyntax {
+            file: path.display().to_string(),
+            line: 1,
+            column: 1,
+            message: e.to_string(),
+        })?;
         Self::from_yaml(&text, &path.display().to_string())
     }
 

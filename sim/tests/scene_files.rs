@@ -63,7 +63,7 @@ fn a_syntax_error_names_the_file_line_and_column() {
     let msg = err.to_string();
     assert!(matches!(err, SimError::SceneSyntax { .. }), "{msg}");
     assert!(
-        msg.starts_with("broken.yaml: ") && msg.contains("line"),
+        msg.starts_with("broken.yaml:3:") && msg.contains("YAML syntax error"),
         "{msg}"
     );
 }
@@ -73,7 +73,7 @@ fn an_unknown_field_is_reported_where_it_is() {
     let yaml = "objects:\n  - { from: soup_box, position: [0.6, 0.0], colour_name: red }\n";
     let msg = Scene::from_yaml(yaml, "s.yaml").unwrap_err().to_string();
     assert!(
-        msg.contains("colour_name") && msg.contains("line 2"),
+        msg.starts_with("s.yaml:2:45: unknown field `colour_name`"),
         "{msg}"
     );
 }
@@ -241,4 +241,14 @@ fn the_default_camera_mount_is_off_by_a_degree_or_two_and_none_is_ideal() {
     let truth = sim.world().true_camera_pose();
     let off = believed.rotation.angle_to(&truth.rotation).to_degrees();
     assert!((1.0..=1.5).contains(&off), "believed camera {off} deg off");
+}
+
+#[test]
+fn scenes_read_the_same_yaml_as_trees_anchors_merge_keys_and_duplicate_keys() {
+    let yaml = "objects:\n  - &can { from: soup_box, position: [0.6, 0.0] }\n  - { <<: *can, name: second_box, position: [0.6, 0.2] }\n";
+    let scene = Scene::from_yaml(yaml, "s.yaml").unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(scene.bodies.len(), 2);
+    let yaml = "objects:\n  - { from: soup_box, position: [0.6, 0.0], position: [0.5, 0.0] }\n";
+    let msg = Scene::from_yaml(yaml, "s.yaml").unwrap_err().to_string();
+    assert!(msg.starts_with("s.yaml:2:45: duplicate key `position`"), "{msg}");
 }

@@ -1,7 +1,9 @@
 //! `rosie perceive FILE`: the perception of `rosie-skills` on a point-cloud file (PCD, organised
-//! or not, ascii or binary; PLY), so users can try it on their own captures and compare it with
-//! other tools. Prints the table plane and one Gaussian per object as JSON on stdout; with
-//! `--clusters OUT.ply`, writes the points coloured by cluster (table grey).
+//! or not, ascii, binary or binary_compressed; PLY), so users can try it on their own captures
+//! and compare it with other tools. Prints the table plane and one Gaussian per object as JSON on
+//! stdout; with `--clusters OUT.ply`, writes the points coloured by cluster (table grey). Files
+//! larger than `--max-bytes` (1 GiB) are refused, as is anything that is not a regular file
+//! (`/dev/zero`, a FIFO), with an error rather than a wait or a full memory.
 //!
 //! The camera pose (the sensor frame in the robot base) comes from `--pose`, from `--pan-tilt`
 //! (the nominal robot's head at those angles), or from the file (PCD `VIEWPOINT`), in that order.
@@ -10,8 +12,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use rosie_skills::perception::{
-    CloudView, PerceptionConfig, camera_pose, nominal_camera_pose, perceive_cloud, pose_parts,
-    read_cloud, write_labelled_ply,
+    CloudIoError, CloudView, PerceptionConfig, ReadOptions, camera_pose, nominal_camera_pose,
+    perceive_cloud, pose_parts, write_labelled_ply,
 };
 
 /// Arguments of `rosie perceive`.
@@ -40,6 +42,9 @@ pub struct PerceiveArgs {
     /// Plane distance threshold (m), overriding the config.
     #[arg(long)]
     pub plane_threshold: Option<f64>,
+    /// Refuse cloud files larger than this many bytes.
+    #[arg(long, default_value_t = ReadOptions::default().max_bytes)]
+    pub max_bytes: u64,
 }
 
 /// Run `rosie perceive`.
@@ -60,7 +65,13 @@ pub fn run(args: PerceiveArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
     if let Some(v) = args.plane_threshold {
         config.plane_threshold = v;
     }
-    let cloud = read_cloud(&args.file)?;
+    let options = ReadOptions {
+        max_bytes: args.max_bytes,
+    };
+    let cloud = options.read(&args.file).map_err(|e| match e {
+        CloudIoError::TooLarge { .. } => format!("{e} (--max-bytes raises the limit)").into(),
+        e => Box::<dyn std::error::Error>::from(e),
+    })?;
     let (pose, source) = match (&args.pose, &args.pan_tilt, &cloud.viewpoint) {
         (Some(p), _, _) => (
             camera_pose([p[0], p[1], p[2]], [p[3], p[4], p[5], p[6]])?,

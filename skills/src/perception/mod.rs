@@ -7,7 +7,7 @@
 //! the table is not an object), [`clusters`] (euclidean clustering on the pixel grid),
 //! [`gaussian`] (mean, 1/N covariance, border and occlusion flags); [`pipeline`] strings them
 //! together with the seed robot's parameters. [`cloud_io`] reads PCD and PLY files for
-//! `rosie perceive`.
+//! `rosie perceive` (through `rosie-cloud`) and writes the clusters.
 //!
 //! Why the pixel grid and not a kd-tree: the SR4000 frame is organised, so the points near a
 //! pixel are the pixels near it. Looking at a 5 x 5 window is exact for every neighbour a kd-tree
@@ -19,13 +19,12 @@ pub mod clusters;
 pub mod error;
 pub mod gaussian;
 pub mod jump_edges;
-pub mod lzf;
 pub mod outline;
 pub mod pipeline;
 pub mod plane;
 pub mod pose;
 
-pub use cloud_io::{CloudFile, CloudIoError, read_cloud, write_labelled_ply};
+pub use cloud_io::{CloudFile, CloudIoError, ReadOptions, read_cloud, write_labelled_ply};
 pub use error::PerceptionError;
 pub use gaussian::ObjectGaussian;
 pub use pipeline::{CloudView, Perception, PerceptionConfig, perceive, perceive_cloud};
