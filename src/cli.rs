@@ -50,7 +50,8 @@ pub enum Command {
     },
     /// Print the JSON Schema of tree files, for editors (yaml-language-server).
     Schema,
-    /// Run a tree until its root finishes; Ctrl-C halts it and waits for every cleanup.
+    /// Run a tree until its root finishes; SIGINT (Ctrl-C), SIGTERM or SIGHUP halts it and waits
+    /// for every cleanup (exit 130, 143, 129).
     Run(crate::commands::run::RunArgs),
     /// Run perception on a point-cloud file (PCD or PLY): the table plane and the objects as
     /// Gaussians, printed as JSON.

@@ -5,6 +5,7 @@ mod commands;
 mod output;
 
 use clap::Parser;
+use output::errln;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
@@ -19,7 +20,7 @@ fn main() -> ExitCode {
         // The reader closed stdout (`rosie show t.yaml | head -1`): it has what it wanted.
         Err(e) if output::is_closed(&*e) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
             ExitCode::from(2)
         }
     }

@@ -66,4 +66,13 @@ macro_rules! outln {
     };
 }
 
-pub(crate) use {out, outln};
+/// `eprintln!` that cannot panic: a closed stderr (`rosie validate x 2>&1 | head -1`) leaves
+/// nowhere to report to, so the message is dropped and the command goes on to its exit code.
+macro_rules! errln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr().lock(), $($arg)*);
+    }};
+}
+
+pub(crate) use {errln, out, outln};

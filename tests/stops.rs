@@ -304,3 +304,23 @@ fn every_command_ends_quietly_when_stdout_is_closed_from_the_start() {
         assert_eq!(status.code(), Some(0), "{args:?}: {stderr}");
     }
 }
+
+/// A closed stderr (`rosie validate bad.yaml 2>&1 | head -1` once the reader is gone) leaves the
+/// problems nowhere to go: the command still ends with its own exit code, never a panic.
+#[test]
+fn a_closed_stderr_keeps_the_exit_code_and_never_panics() {
+    let bad = std::env::temp_dir().join(format!("rosie-stops-bad-{}.yaml", std::process::id()));
+    std::fs::write(&bad, "trees:\n  main:\n    root: { Slep: { msec: 1 } }\n").unwrap();
+    let mut child = rosie()
+        .args(["validate", bad.to_str().unwrap()])
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("rosie starts");
+    drop(child.stderr.take());
+    let status = child.wait().expect("rosie ends");
+    std::fs::remove_file(&bad).unwrap();
+    // 101 is a panic's exit code; a validation failure is 1.
+    assert_eq!(status.code(), Some(1), "{status:?}");
+}

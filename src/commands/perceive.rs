@@ -8,6 +8,7 @@
 //! The camera pose (the sensor frame in the robot base) comes from `--pose`, from `--pan-tilt`
 //! (the nominal robot's head at those angles), or from the file (PCD `VIEWPOINT`), in that order.
 
+use crate::output::outln;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -134,6 +135,6 @@ pub fn run(args: PerceiveArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
             "occluded": g.occluded,
         })).collect::<Vec<_>>(),
     });
-    println!("{}", serde_json::to_string_pretty(&json)?);
+    outln!("{}", serde_json::to_string_pretty(&json)?)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -9,7 +9,7 @@
 //! tree that loops before its first wait never did.
 
 use super::{Result, registry};
-use crate::output::outln;
+use crate::output::{errln, outln};
 use rosie_executive::{
     BuildOptions, ConsoleObserver, Recorded, Recorder, RunOptions, RunOutcome, Status, TokioClock,
     load, load_doubles, yaml,
@@ -145,7 +145,7 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
     let doubles = match args.doubles.as_deref().map(load_doubles).transpose() {
         Ok(d) => d.unwrap_or_default(),
         Err(diags) => {
-            eprintln!("{diags}");
+            errln!("{diags}");
             return Ok(ExitCode::FAILURE);
         }
     };
@@ -154,7 +154,7 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
         match parse_input(i) {
             Ok(kv) => inputs.push(kv),
             Err(e) => {
-                eprintln!("error: {e}");
+                errln!("error: {e}");
                 return Ok(ExitCode::from(2));
             }
         }
@@ -168,7 +168,7 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
         let mut tree = match load(&reg, &args.file, opts) {
             Ok(t) => t,
             Err(diags) => {
-                eprintln!("{diags}");
+                errln!("{diags}");
                 return Ok(ExitCode::FAILURE);
             }
         };

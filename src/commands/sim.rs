@@ -7,6 +7,7 @@
 //!   reporting whether it held, with a picture of the end.
 //! - `rosie sim objects`: the Table-I library that scenes can name.
 
+use crate::output::outln;
 use std::path::PathBuf;
 
 use rosie_sim::export::CloudFormat;
@@ -103,14 +104,14 @@ pub fn run(cmd: SimCommand) -> Result<(), Box<dyn std::error::Error>> {
                 Format::Pcd => CloudFormat::Pcd,
             };
             let files = tools::save_frame(&scene, source.seed, &out, &stem, format, scale)?;
-            println!(
+            outln!(
                 "{} ({} of {} pixels returned)\n{}\n{}",
                 files.cloud.display(),
                 files.valid_pixels,
                 176 * 144,
                 files.depth.display(),
                 files.amplitude.display()
-            );
+            )?;
         }
         SimCommand::Scene {
             source,
@@ -129,7 +130,7 @@ pub fn run(cmd: SimCommand) -> Result<(), Box<dyn std::error::Error>> {
                 ..Viewpoint::default()
             };
             tools::save_picture(&scene, source.seed, &out, with_frame, &view)?;
-            println!("{}", out.display());
+            outln!("{}", out.display())?;
         }
         SimCommand::Pinch {
             source,
@@ -152,20 +153,20 @@ pub fn run(cmd: SimCommand) -> Result<(), Box<dyn std::error::Error>> {
                 hold,
                 picture.as_deref().map(|p| (p, &view)),
             )?;
-            println!(
+            outln!(
                 "{target}: {} (lifted {:.3} m); {:.1} s simulated in {:.2} s of CPU",
                 if outcome.held { "held" } else { "not held" },
                 outcome.lifted,
                 outcome.simulated,
                 outcome.cpu
-            );
+            )?;
         }
         SimCommand::Objects => {
             for o in rosie_sim::library::table1() {
-                println!(
+                outln!(
                     "{:22} mass {:5.2} kg  friction {:4.2}  reflectivity {:4.2}",
                     o.name, o.mass, o.friction, o.reflectivity
-                );
+                )?;
             }
         }
     }

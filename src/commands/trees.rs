@@ -2,7 +2,7 @@
 
 use super::{Result, registry};
 use crate::cli::ShowFormat;
-use crate::output::{out, outln};
+use crate::output::{errln, out, outln};
 use rosie_executive::render::{Format, render};
 use rosie_executive::{BuildOptions, ManualClock, build, load_doubles, validate as check, yaml};
 use std::path::Path;
@@ -14,7 +14,7 @@ pub fn validate(files: &[std::path::PathBuf], doubles: Option<&Path>) -> Result<
     let doubles = match doubles.map(load_doubles).transpose() {
         Ok(d) => d.unwrap_or_default(),
         Err(diags) => {
-            eprintln!("{diags}");
+            errln!("{diags}");
             return Ok(ExitCode::FAILURE);
         }
     };
@@ -24,7 +24,7 @@ pub fn validate(files: &[std::path::PathBuf], doubles: Option<&Path>) -> Result<
         diags.0.extend(check(&reg, &doc, &doubles).0);
         diags.sort_dedup();
         for d in diags.iter() {
-            eprintln!("{d}");
+            errln!("{d}");
         }
         problems += diags.len();
         if diags.is_empty() {
@@ -37,7 +37,7 @@ pub fn validate(files: &[std::path::PathBuf], doubles: Option<&Path>) -> Result<
         }
     }
     if problems > 0 {
-        eprintln!(
+        errln!(
             "{problems} problem{} found",
             if problems == 1 { "" } else { "s" }
         );
@@ -51,7 +51,7 @@ pub fn show(file: &Path, tree: Option<&str>, format: ShowFormat) -> Result<ExitC
     let reg = registry();
     let (doc, diags) = yaml::load_file(file);
     if !diags.is_empty() {
-        eprintln!("{diags}");
+        errln!("{diags}");
         return Ok(ExitCode::FAILURE);
     }
     let mut opts = BuildOptions::new(Arc::new(ManualClock::new()));
@@ -67,7 +67,7 @@ pub fn show(file: &Path, tree: Option<&str>, format: ShowFormat) -> Result<ExitC
             Ok(ExitCode::SUCCESS)
         }
         Err(diags) => {
-            eprintln!("{diags}");
+            errln!("{diags}");
             Ok(ExitCode::FAILURE)
         }
     }
