@@ -6,7 +6,8 @@
 //! Never a panic, an abort or an allocation out of proportion to the input (a tracking
 //! allocator checks every case).
 //!
-//! `PROPTEST_CASES` sets the number of cases (default 32768, under a second in the dev profile).
+//! `PROPTEST_CASES` sets the number of cases (default 32768, about a second in the dev profile).
+//! An input that takes more than 10 s fails as a hang.
 //! Inputs that once failed are kept in `tests/corpus/` and read first.
 
 mod common;
@@ -325,6 +326,9 @@ proptest! {
     #![proptest_config(ProptestConfig {
         cases: cases(),
         failure_persistence: None,
+        // The per-input time limit: each case runs on its own thread, and one that takes longer
+        // fails as a hang (a bound for hangs, far above any real read's time; not a benchmark).
+        timeout: 10_000,
         ..ProptestConfig::default()
     })]
 
