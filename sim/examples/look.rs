@@ -4,6 +4,11 @@
 #[path = "../../src/commands/sim.rs"]
 mod sim_command;
 
+/// The binary's stdout handling, which the commands print through (only part of it is used here).
+#[allow(dead_code, unused_imports, unused_macros)]
+#[path = "../../src/output.rs"]
+mod output;
+
 use clap::Parser;
 
 #[derive(Parser, Debug)]

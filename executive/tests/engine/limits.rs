@@ -136,8 +136,10 @@ fn a_tree_at_the_depth_limit_ticks_halts_renders_and_drops_on_a_small_stack() {
 
 #[test]
 fn a_tree_that_expands_past_the_node_limit_is_an_error_that_names_it() {
-    let mut limits = Limits::default();
-    limits.max_nodes = 1000;
+    let limits = Limits {
+        max_nodes: 1000,
+        ..Limits::default()
+    };
     let mut yaml = String::from("trees:\n");
     for i in 0..12 {
         yaml.push_str(&format!(

@@ -103,7 +103,10 @@ mod tests {
             assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
             let refused = read_file(&fifo, 1 << 20);
             std::fs::remove_file(&fifo).unwrap();
-            assert!(matches!(refused, Err(FileError::NotAFile { .. })), "{refused:?}");
+            assert!(
+                matches!(refused, Err(FileError::NotAFile { .. })),
+                "{refused:?}"
+            );
         }
         let dir = std::env::temp_dir().join(format!("rosie-yaml-file-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
