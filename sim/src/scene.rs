@@ -264,12 +264,14 @@ pub fn resting_pose(
 impl Scene {
     /// Parse a scene from YAML text; `file` names it in errors.
     pub fn from_yaml(text: &str, file: &str) -> Result<Self, SimError> {
-        let raw: SceneFile = rosie_yaml::from_str(text, &rosie_yaml::Limits::default())
-            .map_err(|e| SimError::SceneSyntax {
-                file: file.to_string(),
-                line: e.line,
-                column: e.column,
-                message: e.message,
+        let raw: SceneFile =
+            rosie_yaml::from_str(text, &rosie_yaml::Limits::default()).map_err(|e| {
+                SimError::SceneSyntax {
+                    file: file.to_string(),
+                    line: e.line,
+                    column: e.column,
+                    message: e.message,
+                }
             })?;
         Self::resolve(raw, file)
     }

@@ -250,5 +250,8 @@ fn scenes_read_the_same_yaml_as_trees_anchors_merge_keys_and_duplicate_keys() {
     assert_eq!(scene.bodies.len(), 2);
     let yaml = "objects:\n  - { from: soup_box, position: [0.6, 0.0], position: [0.5, 0.0] }\n";
     let msg = Scene::from_yaml(yaml, "s.yaml").unwrap_err().to_string();
-    assert!(msg.starts_with("s.yaml:2:45: duplicate key `position`"), "{msg}");
+    assert!(
+        msg.starts_with("s.yaml:2:45: duplicate key `position`"),
+        "{msg}"
+    );
 }

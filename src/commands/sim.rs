@@ -165,7 +165,10 @@ pub fn run(cmd: SimCommand) -> Result<(), Box<dyn std::error::Error>> {
             for o in rosie_sim::library::table1() {
                 outln!(
                     "{:22} mass {:5.2} kg  friction {:4.2}  reflectivity {:4.2}",
-                    o.name, o.mass, o.friction, o.reflectivity
+                    o.name,
+                    o.mass,
+                    o.friction,
+                    o.reflectivity
                 )?;
             }
         }
