@@ -546,6 +546,10 @@ mod tests {
             "{a: \"x\", b: \"y z\"}"
         );
         assert_eq!(ok("a: 1\rb: 2\r"), "{a: 1, b: 2}");
+        assert_eq!(
+            ok("a: |\r  x\r# note\rb: 2 # two\rc: 3\r"),
+            "{a: \"x\\n\", b: 2, c: 3}"
+        );
     }
 
     #[test]
