@@ -74,5 +74,8 @@ pub fn init_logging(verbose: u8) {
         .with_env_filter(filter)
         .with_target(false)
         .with_writer(std::io::stderr)
+        // A closed stderr must not panic the logger (it reports its own write errors by
+        // `eprint!`, which panics then).
+        .log_internal_errors(false)
         .try_init();
 }

@@ -324,3 +324,33 @@ fn a_closed_stderr_keeps_the_exit_code_and_never_panics() {
     // 101 is a panic's exit code; a validation failure is 1.
     assert_eq!(status.code(), Some(1), "{status:?}");
 }
+
+/// A stop that comes while the runner waits for a cleanup the tree itself started (a `Timeout`
+/// that fired) is seen at once: the first signal halts, the second exits.
+#[test]
+fn signals_reach_the_run_while_it_waits_for_a_cleanup_the_tree_started() {
+    let tree = temp_file(
+        "settle",
+        "settle.yaml",
+        "trees:\n  main:\n    root:\n      Timeout: { msec: 100, child: { Sleep: { msec: 3600000, name: arm } } }\n",
+    );
+    let doubles = temp_file(
+        "settle",
+        "settle.doubles.yaml",
+        "doubles:\n  - match: arm\n    statuses: [running]\n    delay_ms: 50\n    halt_ms: 600000\n",
+    );
+    let mut cmd = rosie();
+    cmd.arg("run")
+        .arg(&tree)
+        .arg("--doubles")
+        .arg(&doubles)
+        .env("RUST_LOG", "info,rosie_executive::doubles=debug");
+    let mut run = Running::spawn(cmd, Stdout::Read);
+    run.wait_for("arm` halted; its cleanup takes 600s");
+    run.signal(libc::SIGINT);
+    run.wait_for("interrupted (SIGINT)");
+    run.signal(libc::SIGINT);
+    run.wait_for("interrupted again: exiting without waiting for cleanup");
+    let (status, stderr, _) = run.finish();
+    assert_eq!(status.code(), Some(130), "{stderr}");
+}

@@ -29,7 +29,7 @@ use crate::registry::{CheckCtx, NodeKind, Registry};
 use crate::tree_info::{Category, NodeId, NodeInfo, TreeInfo};
 use crate::value::{TypeInfo, Value};
 use crate::yaml::{AttrValue, Document, NodeDef, TreeDef, YamlValue};
-use rosie_yaml::DeError;
+
 use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 
 /// Checks a whole document: the main tree as a mission (with `doubles`, each of which must match
@@ -59,11 +59,8 @@ pub fn validate_with(
             }
             for d in doubles {
                 all.push(
-                    Diagnostic::new(
-                        d.location,
-                        format!("double `{}` matches no node", d.pattern),
-                    )
-                    .expected("a file with a main tree for the doubles to replace nodes of"),
+                    unmatched_double(d)
+                        .expected("a file with a main tree for the doubles to replace nodes of"),
                 );
             }
         }
@@ -75,13 +72,19 @@ pub fn validate_with(
         .map(|d| (d.location, d.message.clone()))
         .collect();
     let main_name = main.as_ref().ok().map(|t| t.name.as_str());
+    let mut budget = Budget::of(limits, true);
     for t in &doc.trees {
         if Some(t.name.as_str()) == main_name {
             continue;
         }
+        if budget.nodes == 0 || budget.text == 0 {
+            break;
+        }
         let mut c = Checker::new(registry, doc, &[], true, limits);
+        c.budget = budget;
         let root = c.plan_tree(t, &[]);
         c.finish(root);
+        budget = c.budget;
         for d in c.diags.0 {
             if seen.insert((d.location, d.message.clone())) {
                 all.push(d);
@@ -105,13 +108,8 @@ pub(crate) fn check_tree<'a>(
     let root = c.plan_tree(tree, inputs);
     for (i, d) in doubles.iter().enumerate() {
         if !c.double_used[i] {
-            c.diags.push(
-                Diagnostic::new(
-                    d.location,
-                    format!("double `{}` matches no node", d.pattern),
-                )
-                .suggest(closest_path(&d.pattern, &c.info)),
-            );
+            c.diags
+                .push(unmatched_double(d).suggest(closest_path(&d.pattern, &c.info)));
         }
     }
     let checked = c.finish(root);
@@ -147,6 +145,39 @@ pub(crate) struct CheckedKey {
     pub(crate) scope: String,
     pub(crate) ty: TypeInfo,
     pub(crate) initial: Option<Box<dyn Value>>,
+}
+
+/// What checking may still spend: node instances and bytes of node text (paths, names, ports as
+/// written: a literal copied into every instance of a subtree costs its length each time). A
+/// mission's check has its own; the library trees of one validation share one, so a file of many
+/// trees costs at most one budget more than its mission.
+#[derive(Clone, Copy, Debug)]
+struct Budget {
+    nodes: usize,
+    text: usize,
+    /// Shared by the library trees of a validation (the message says so).
+    shared: bool,
+}
+
+impl Budget {
+    fn of(limits: &Limits, shared: bool) -> Budget {
+        Budget {
+            nodes: limits.max_nodes,
+            text: limits.max_text_bytes,
+            shared,
+        }
+    }
+}
+
+/// Name comparisons one check spends on suggestions (about a second's worth at most).
+const MAX_SUGGESTION_COMPARISONS: usize = 1_000_000;
+
+/// "double `x` matches no node".
+fn unmatched_double(d: &Double) -> Diagnostic {
+    Diagnostic::new(
+        d.location,
+        format!("double `{}` matches no node", d.pattern),
+    )
 }
 
 fn closest_path(pattern: &str, info: &TreeInfo) -> Option<String> {
@@ -204,6 +235,8 @@ pub(crate) struct Plan<'a> {
     pub(crate) guards: Option<Box<Guards>>,
     /// The test double that replaces the node, with its outputs converted.
     pub(crate) double: Option<(&'a Double, Outputs)>,
+    /// Children as written (some may not have been checked: an unknown kind, a limit).
+    pub(crate) children_written: usize,
 }
 
 /// A double's outputs: the slots it writes and the values, of the slots' types.
@@ -234,6 +267,10 @@ struct Checker<'a> {
     depth: usize,
     /// The node-count limit was reported (expansion stopped).
     over_limit: bool,
+    /// What the walk may still spend.
+    budget: Budget,
+    /// Name comparisons left for "did you mean" suggestions.
+    suggestions_left: std::cell::Cell<usize>,
 }
 
 const GUARDS: [(&str, &str); 7] = [
@@ -274,6 +311,8 @@ impl<'a> Checker<'a> {
             limits: *limits,
             depth: 0,
             over_limit: false,
+            budget: Budget::of(limits, false),
+            suggestions_left: std::cell::Cell::new(MAX_SUGGESTION_COMPARISONS),
         }
     }
 
@@ -417,21 +456,11 @@ impl<'a> Checker<'a> {
         parent: Option<NodeId>,
         index: Option<usize>,
     ) -> Option<NodeId> {
-        if self.info.nodes().len() >= self.limits.max_nodes {
+        if self.budget.nodes == 0 || self.budget.text == 0 {
             if !self.over_limit {
                 self.over_limit = true;
-                self.diags.push(
-                    Diagnostic::new(
-                        def.location,
-                        format!(
-                            "tree `{}` expands to more than {} nodes, subtrees included (the \
-                             limit on node instances); the nodes past it are not checked",
-                            self.info.name(),
-                            self.limits.max_nodes
-                        ),
-                    )
-                    .expected("fewer subtree calls, or a higher limit"),
-                );
+                let d = self.over_budget(def);
+                self.diags.push(d);
             }
             return None;
         }
@@ -453,6 +482,32 @@ impl<'a> Checker<'a> {
         let id = self.node_within_limits(def, scope, parent, index);
         self.depth -= 1;
         id
+    }
+
+    /// The message when the walk ran out of budget at `def`.
+    fn over_budget(&self, def: &NodeDef) -> Diagnostic {
+        let what = if self.budget.nodes == 0 {
+            format!("{} node instances", self.limits.max_nodes)
+        } else {
+            format!(
+                "{} bytes of node paths and port texts",
+                self.limits.max_text_bytes
+            )
+        };
+        let message = if self.budget.shared {
+            format!(
+                "the library trees of this file expand to more than {what} in all, subtrees \
+                 included (the limit on checking); from tree `{}` on they are not checked",
+                self.info.name()
+            )
+        } else {
+            format!(
+                "tree `{}` expands to more than {what}, subtrees included (the limit on tree \
+                 size); the nodes past it are not checked",
+                self.info.name()
+            )
+        };
+        Diagnostic::new(def.location, message).expected("fewer subtree calls, or a higher limit")
     }
 
     fn node_within_limits(
@@ -478,8 +533,8 @@ impl<'a> Checker<'a> {
             }
             self.diags
                 .push(d.expected("a registered node kind (`rosie schema` lists them)"));
-            for (i, c) in def.children.iter().enumerate() {
-                self.node(c, scope, None, Some(i));
+            for c in &def.children {
+                self.node(c, scope, None, Some(c.index));
             }
             self.path_buf.truncate(parent_len);
             return None;
@@ -494,6 +549,10 @@ impl<'a> Checker<'a> {
         Self::push_segment(&mut self.path_buf, def, index, label);
         let id = self.info.next_id();
         ports_text(def, &mut self.ports_buf);
+        self.budget.nodes -= 1;
+        let text =
+            self.path_buf.len() + self.ports_buf.len() + def.name.as_ref().map_or(0, String::len);
+        self.budget.text = self.budget.text.saturating_sub(text);
         self.info.push(NodeInfo::new(
             id,
             parent,
@@ -510,6 +569,13 @@ impl<'a> Checker<'a> {
             self.info.node_mut(id).double = true;
         }
         let double = double.map(|i| (&self.doubles[i], Vec::new()));
+        if is_subtree && !def.children.is_empty() {
+            self.diags.push(
+                Diagnostic::new(def.children[0].location, "`SubTree` takes no children")
+                    .at_node(&self.path_buf)
+                    .expected("the subtree's nodes in the tree it names"),
+            );
+        }
         if !is_subtree && !def.incomplete && !kind.children.accepts(def.children.len()) {
             self.diags.push(
                 Diagnostic::new(
@@ -534,13 +600,14 @@ impl<'a> Checker<'a> {
             ports,
             guards,
             double,
+            children_written: def.children.len(),
         });
         if is_subtree {
             self.subtree(def, id, scope, tree_name);
         } else {
             self.ports(def, id, scope);
-            for (i, c) in def.children.iter().enumerate() {
-                self.node(c, scope, Some(id), Some(i));
+            for c in &def.children {
+                self.node(c, scope, Some(id), Some(c.index));
             }
         }
         self.path_buf.truncate(parent_len);
@@ -602,8 +669,16 @@ impl<'a> Checker<'a> {
             AttrValue::Literal(v) => (v.to_string(), v.is_plain()),
             AttrValue::Ref(k) => (format!("{{{k}}}"), true),
         };
+        // A column inside the value only where the text is as written: one line, no escapes
+        // (else the value's start). Offsets are bytes, columns characters.
+        let as_written = !text.contains(['\n', '\\', '\'', '"']);
         let at = |offset: usize| Location {
-            column: attr.value_location.column + offset + usize::from(!plain),
+            column: if as_written {
+                let chars = text.get(..offset).map_or(0, |t| t.chars().count());
+                attr.value_location.column + chars + usize::from(!plain)
+            } else {
+                attr.value_location.column
+            },
             ..attr.value_location
         };
         match Expr::parse(&text) {
@@ -805,10 +880,7 @@ impl<'a> Checker<'a> {
                 Diagnostic::new(loc, format!("no tree named `{name}`"))
                     .at_node(&path)
                     .expected("the name of a tree under `trees:`")
-                    .suggest(did_you_mean(
-                        &name,
-                        self.doc.trees.iter().map(|t| t.name.as_str()),
-                    )),
+                    .suggest(self.suggest(&name, self.doc.trees.iter().map(|t| t.name.as_str()))),
             );
             return;
         };
@@ -829,9 +901,7 @@ impl<'a> Checker<'a> {
         }
         let autoremap = match def.attr("_autoremap").map(|a| &a.value) {
             None => false,
-            Some(AttrValue::Literal(v)) if rosie_yaml::from_value::<bool>(v).is_ok() => {
-                rosie_yaml::from_value::<bool>(v).unwrap_or_default()
-            }
+            Some(AttrValue::Literal(v)) if let Ok(b) = rosie_yaml::from_value::<bool>(v) => b,
             Some(_) => {
                 let loc = def
                     .attr("_autoremap")
@@ -909,7 +979,7 @@ impl<'a> Checker<'a> {
                         u.sort();
                         format!("one of its keys: {}", u.join(", "))
                     })
-                    .suggest(did_you_mean(attr.key, used.iter().map(String::as_str))),
+                    .suggest(self.suggest(attr.key, used.iter().map(String::as_str))),
                 );
             }
         }
@@ -918,46 +988,65 @@ impl<'a> Checker<'a> {
     /// Unifies the types of keys related by SetBlackboard-like ports, then checks that every key
     /// that is read is also written somewhere.
     fn check_dataflow(&mut self) {
-        let mut changed = true;
-        while changed {
-            changed = false;
-            for (a, b, loc, node) in self.same_type.clone() {
-                let (ta, tb) = (
-                    self.slots[a.index()].ty.clone(),
-                    self.slots[b.index()].ty.clone(),
+        // Types flow along the relations from every typed key (a worklist: each relation is
+        // looked at once per end that gets a type, so a long chain costs its length).
+        let mut by_slot: Vec<Vec<usize>> = vec![Vec::new(); self.slots.len()];
+        for (e, &(a, b, ..)) in self.same_type.iter().enumerate() {
+            by_slot[a.index()].push(e);
+            by_slot[b.index()].push(e);
+        }
+        // First in, first out from the first key: the type written first wins, and a conflict is
+        // reported where the two types meet.
+        let mut work: std::collections::VecDeque<usize> = (0..self.slots.len())
+            .filter(|&s| self.slots[s].ty.is_some() && !by_slot[s].is_empty())
+            .collect();
+        let mut reported = vec![false; self.same_type.len()];
+        while let Some(s) = work.pop_front() {
+            for &e in &by_slot[s] {
+                let (a, b, loc, node) = self.same_type[e];
+                let other = if a.index() == s { b } else { a };
+                let (ts, to) = (
+                    self.slots[s].ty.clone(),
+                    self.slots[other.index()].ty.clone(),
                 );
-                match (ta, tb) {
+                match (ts, to) {
                     (Some(t), None) => {
-                        self.slots[b.index()].ty = Some(t);
-                        changed = true;
+                        self.slots[other.index()].ty = Some(t);
+                        work.push_back(other.index());
                     }
-                    (None, Some(t)) => {
-                        self.slots[a.index()].ty = Some(t);
-                        changed = true;
-                    }
-                    (Some(x), Some(y)) if !x.same(&y) => {
+                    (Some(x), Some(y)) if !x.same(&y) && !reported[e] => {
+                        reported[e] = true;
+                        let tb = self.slots[b.index()]
+                            .ty
+                            .clone()
+                            .unwrap_or_else(TypeInfo::any);
                         let what = TypedBy::Key(self.slots[b.index()].name.clone());
-                        self.unify(a, &y, &loc, what, node);
+                        self.unify(a, &tb, &loc, what, node);
                     }
                     _ => {}
                 }
             }
         }
-        for i in 0..self.slots.len() {
-            let meta = &self.slots[i];
+        // The keys each scope gives a value, for suggestions.
+        let mut given: HashMap<usize, Vec<&str>> = HashMap::default();
+        for m in &self.slots {
+            if m.written || m.initial.is_some() {
+                given.entry(m.scope).or_default().push(m.name.as_str());
+            }
+        }
+        let mut unread = Vec::new();
+        for (i, meta) in self.slots.iter().enumerate() {
             if meta.readers.is_empty() || meta.written || meta.initial.is_some() {
                 continue;
             }
             if self.library && meta.scope == 0 {
                 continue;
             }
-            let written: Vec<&str> = self
-                .slots
-                .iter()
-                .filter(|m| m.scope == meta.scope && (m.written || m.initial.is_some()))
-                .map(|m| m.name.as_str())
-                .collect();
-            let suggestion = did_you_mean(&meta.name, written);
+            let names = given.get(&meta.scope).map_or(&[][..], Vec::as_slice);
+            unread.push((i, self.suggest(&meta.name, names.iter().copied())));
+        }
+        for (i, suggestion) in unread {
+            let meta = &self.slots[i];
             let scope_is_root = self.scopes[meta.scope].parent.is_none();
             for (loc, node) in meta.readers.clone() {
                 let name = &self.slots[i].name;
@@ -973,6 +1062,23 @@ impl<'a> Checker<'a> {
                 );
             }
         }
+    }
+
+    /// [`did_you_mean`] within the walk's budget of comparisons: a file with thousands of
+    /// mistakes against thousands of names gets suggestions for the first of them only.
+    fn suggest<'c>(
+        &self,
+        word: &str,
+        candidates: impl IntoIterator<Item = &'c str>,
+    ) -> Option<String> {
+        let left = self.suggestions_left.get();
+        let mut taken = 0;
+        let found = did_you_mean(
+            word,
+            candidates.into_iter().take(left).inspect(|_| taken += 1),
+        );
+        self.suggestions_left.set(left - taken);
+        found
     }
 
     /// The checks of the whole tree: data flow, then every literal that waited for its key's
@@ -1048,8 +1154,18 @@ impl<'a> Checker<'a> {
 
     /// The node kind's own checks of its literals and children.
     fn kind_checks(&mut self, node: NodeId) {
-        let Plan { kind, ports, .. } = self.plans[node.index()];
+        let Plan {
+            kind,
+            ports,
+            children_written,
+            ..
+        } = self.plans[node.index()];
         let Some(check) = &kind.check else { return };
+        if self.info.child_count(node) != children_written {
+            // A child that could not be checked is reported already; counting without it would
+            // only add a false problem.
+            return;
+        }
         let ctx = CheckCtx {
             specs: &kind.ports,
             ports: &self.plan_ports[ports..ports + kind.ports.len()],
@@ -1125,7 +1241,7 @@ impl std::fmt::Display for TypedBy<'_> {
 
 /// Where a conversion error is: at the innermost node of the literal when it has a position (an
 /// element of a list), else where the literal is.
-fn innermost(loc: &Location, e: &DeError) -> Location {
+fn innermost(loc: &Location, e: &rosie_yaml::Error) -> Location {
     if e.line == 0 {
         return *loc;
     }
@@ -1140,7 +1256,7 @@ fn literal_error(
     spec: &PortSpec,
     kind: &NodeKind,
     value: &YamlValue,
-    err: &DeError,
+    err: &rosie_yaml::Error,
     loc: &Location,
     path: &str,
 ) -> Diagnostic {

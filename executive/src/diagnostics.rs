@@ -132,14 +132,21 @@ impl fmt::Display for Diagnostics {
     }
 }
 
+/// The longest word [`did_you_mean`] compares.
+const MAX_SUGGESTED: usize = 64;
+
 /// `did you mean `x`?` for the candidate closest to `word`, when one is close enough.
 pub fn did_you_mean<'a>(
     word: &str,
     candidates: impl IntoIterator<Item = &'a str>,
 ) -> Option<String> {
+    // Names are short; comparing long text costs its length squared and suggests nothing.
+    if word.len() > MAX_SUGGESTED {
+        return None;
+    }
     let lower = word.to_ascii_lowercase();
     let mut best: Option<(f64, &str)> = None;
-    for c in candidates {
+    for c in candidates.into_iter().filter(|c| c.len() <= MAX_SUGGESTED) {
         let score = strsim::jaro_winkler(&lower, &c.to_ascii_lowercase());
         let distance = strsim::levenshtein(&lower, &c.to_ascii_lowercase());
         let close = score > 0.85 || distance <= (word.len().max(3) / 3);

@@ -173,14 +173,14 @@ pub fn parse_doubles(name: &str, text: &str) -> Result<Vec<Double>, Diagnostics>
                         }
                     }
                 }
-                "delay_ms" => match v.as_str().and_then(|s| s.parse::<u64>().ok()) {
+                "delay_ms" => match rosie_yaml::from_value::<u64>(&YamlValue::from_yaml(v)).ok() {
                     Some(ms) => d.delay = Duration::from_millis(ms),
                     None => diags.push(
                         Diagnostic::new(vloc, "`delay_ms` must be whole milliseconds")
                             .expected("a number like 200"),
                     ),
                 },
-                "halt_ms" => match v.as_str().and_then(|s| s.parse::<u64>().ok()) {
+                "halt_ms" => match rosie_yaml::from_value::<u64>(&YamlValue::from_yaml(v)).ok() {
                     Some(ms) => d.halt = Duration::from_millis(ms),
                     None => diags.push(
                         Diagnostic::new(vloc, "`halt_ms` must be whole milliseconds")

@@ -16,6 +16,12 @@ pub struct Limits {
     /// holds two copies of it). At about 260 bytes a node, 100,000 nodes are 26 MB; the mission
     /// trees this project ships have a few hundred.
     pub max_nodes: usize,
+    /// Most bytes of node text a tree may expand to: each node's path, name and ports as written
+    /// (shown by `rosie show` and in errors). A literal or a long name is copied into every
+    /// instance of its subtree, so this bounds the memory and time those copies cost. A path
+    /// grows with its depth: the 1000-node bench tree has 60 KB, a 100,000-node tree 30 levels
+    /// deep about 75 MB.
+    pub max_text_bytes: usize,
 }
 
 impl Default for Limits {
@@ -24,6 +30,7 @@ impl Default for Limits {
             yaml: rosie_yaml::Limits::default(),
             max_tree_depth: 256,
             max_nodes: 100_000,
+            max_text_bytes: 64 << 20,
         }
     }
 }

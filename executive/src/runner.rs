@@ -62,6 +62,12 @@ pub async fn run<S: Future<Output = ()>>(
     let clock = tree.clock().clone();
     let wake = tree.wake.clone();
     loop {
+        // Before every tick, the first included: the re-tick path below never waits, so no
+        // `select!` would see the stop there.
+        if stopped(&mut stop).await {
+            tree.halt_and_wait().await;
+            return RunOutcome::Stopped;
+        }
         if opts.max_ticks.is_some_and(|m| tree.ticks() >= m) {
             tree.halt_and_wait().await;
             return RunOutcome::TickLimit;
@@ -69,9 +75,14 @@ pub async fn run<S: Future<Output = ()>>(
         let tick_time = clock.now();
         let status = tree.tick();
         if tree.has_pending_halts() {
-            // Cleanups are bounded; a stop that comes meanwhile is seen right after.
-            tree.settle_halts().await;
-            if stopped(&mut stop).await {
+            // Cleanups are bounded; a stop that comes meanwhile ends the wait and halts the
+            // whole tree, which still awaits every cleanup.
+            let stop_came = tokio::select! {
+                biased;
+                _ = &mut stop => true,
+                _ = tree.settle_halts() => false,
+            };
+            if stop_came {
                 tree.halt_and_wait().await;
                 return RunOutcome::Stopped;
             }
@@ -81,11 +92,6 @@ pub async fn run<S: Future<Output = ()>>(
             return RunOutcome::Finished(status);
         }
         if tree.wants_retick() || tree.is_woken() {
-            // No wait on this path, so no `select!` sees the stop: poll it here.
-            if stopped(&mut stop).await {
-                tree.halt_and_wait().await;
-                return RunOutcome::Stopped;
-            }
             tokio::task::yield_now().await;
             continue;
         }

@@ -4,7 +4,7 @@
 //! is loaded. At run time a value is a `Box<dyn Value>` that a typed port downcasts without
 //! copying, and that the mission log serialises without knowing the type.
 
-use rosie_yaml::{DeError, YamlValue};
+use rosie_yaml::YamlValue;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use std::any::{Any, TypeId};
@@ -54,7 +54,7 @@ impl Clone for Box<dyn Value> {
 }
 
 /// Converts a literal into a boxed value of one type; the error names the innermost node.
-pub type ParseFn = fn(&YamlValue) -> Result<Box<dyn Value>, DeError>;
+pub type ParseFn = fn(&YamlValue) -> Result<Box<dyn Value>, rosie_yaml::Error>;
 
 /// Everything the loader knows about a port's type: its identity, its name, how to convert a
 /// literal into it, and a JSON Schema for editors.
@@ -71,12 +71,12 @@ pub struct TypeInfo {
     pub schema: fn() -> serde_json::Value,
 }
 
-fn parse_as<T: PortValue>(v: &YamlValue) -> Result<Box<dyn Value>, DeError> {
+fn parse_as<T: PortValue>(v: &YamlValue) -> Result<Box<dyn Value>, rosie_yaml::Error> {
     rosie_yaml::from_value::<T>(v).map(|t| Box::new(t) as Box<dyn Value>)
 }
 
 /// An untyped key holds JSON, read by the core schema.
-fn parse_any(v: &YamlValue) -> Result<Box<dyn Value>, DeError> {
+fn parse_any(v: &YamlValue) -> Result<Box<dyn Value>, rosie_yaml::Error> {
     Ok(Box::new(v.to_json()))
 }
 

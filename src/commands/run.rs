@@ -1,7 +1,8 @@
 //! `rosie run`: run a tree on tokio with the console observer; SIGINT (Ctrl-C), SIGTERM and
 //! SIGHUP halt it and wait for every cleanup, then exit 130, 143 or 129 (128 + the signal's
 //! number, what a shell shows for a process the signal killed). A second signal during the
-//! cleanup exits at once.
+//! cleanup exits at once, and so does a signal that comes before the tree runs (while the file
+//! loads: nothing has moved yet).
 //!
 //! The handlers are installed before the tree is built: until a handler exists the signal's
 //! default disposition applies, and it kills the process with no halt and no cleanup (an arm
@@ -19,6 +20,7 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 /// `rosie run`'s arguments.
@@ -136,11 +138,37 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
         .worker_threads(2)
         .enable_all()
         .build()?;
-    // First of all, before anything can run: see the module doc.
+    // First of all, before anything can run: see the module doc. A watcher on a worker thread
+    // takes every signal: before the tree runs (while loading) one exits at once, since nothing
+    // ran that needs cleaning up; once it runs, the first halts the tree and a second exits.
     let mut signals = {
         let _in_runtime = runtime.enter();
         StopSignals::install()?
     };
+    let running = Arc::new(AtomicBool::new(false));
+    let (first_tx, first_rx) = tokio::sync::oneshot::channel::<StopSignal>();
+    {
+        let running = running.clone();
+        runtime.spawn(async move {
+            let first = signals.next().await;
+            if !running.load(Ordering::SeqCst) {
+                let _ = writeln!(
+                    std::io::stderr(),
+                    "interrupted ({}) before the tree ran: exiting",
+                    first.name()
+                );
+                std::process::exit(first.exit_code().into());
+            }
+            let _ = first_tx.send(first);
+            let again = signals.next().await;
+            // Not `eprintln!`: it panics when stderr is closed, and the exit must happen.
+            let _ = writeln!(
+                std::io::stderr(),
+                "interrupted again: exiting without waiting for cleanup"
+            );
+            std::process::exit(again.exit_code().into());
+        });
+    }
     let reg = registry();
     let doubles = match args.doubles.as_deref().map(load_doubles).transpose() {
         Ok(d) => d.unwrap_or_default(),
@@ -183,24 +211,17 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
         let stop = {
             let received = &received;
             async move {
-                let signal = signals.next().await;
+                let Ok(signal) = first_rx.await else {
+                    return std::future::pending().await;
+                };
                 received.set(Some(signal));
                 tracing::warn!(
                     "interrupted ({}): halting the tree and waiting for cleanup; again to exit at once",
                     signal.name()
                 );
-                // The cleanup is awaited; a second signal while it runs exits at once.
-                tokio::spawn(async move {
-                    let again = signals.next().await;
-                    // Not `eprintln!`: it panics when stderr is closed, and the exit must happen.
-                    let _ = writeln!(
-                        std::io::stderr(),
-                        "interrupted again: exiting without waiting for cleanup"
-                    );
-                    std::process::exit(again.exit_code().into());
-                });
             }
         };
+        running.store(true, Ordering::SeqCst);
         let outcome = rosie_executive::run(&mut tree, &run_opts, stop).await;
         if args.print_blackboard {
             outln!(

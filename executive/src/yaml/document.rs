@@ -22,7 +22,7 @@
 use super::Sources;
 use crate::diagnostics::{Diagnostic, Diagnostics, Location, did_you_mean};
 use rosie_yaml::{Arena, Kind, Limits, Yaml, YamlValue};
-use rustc_hash::FxHashSet as HashSet;
+use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 use std::path::{Path, PathBuf};
 
 /// A port or attribute value as written.
@@ -60,6 +60,9 @@ pub struct NodeDef {
     pub attrs: Vec<Attr>,
     /// Children, in order.
     pub children: Vec<NodeDef>,
+    /// Its place among its siblings as written, so that node paths keep their numbers when a
+    /// sibling before it could not be read.
+    pub index: usize,
     /// Some child could not be read (already reported): its count is not checked.
     pub incomplete: bool,
 }
@@ -102,12 +105,24 @@ pub struct Document {
     pub main: Option<(String, Location)>,
     /// The top file's name.
     pub path: String,
+    /// Trees by name (the loader keeps it; a file may hold many trees, and every subtree call
+    /// looks one up).
+    index: HashMap<String, usize>,
 }
 
 impl Document {
     /// A tree by name.
     pub fn tree(&self, name: &str) -> Option<&TreeDef> {
+        if self.index.len() == self.trees.len() {
+            return self.index.get(name).map(|&i| &self.trees[i]);
+        }
+        // Trees added by hand, not by the loader.
         self.trees.iter().find(|t| t.name == name)
+    }
+
+    fn push_tree(&mut self, tree: TreeDef) {
+        self.index.insert(tree.name.clone(), self.trees.len());
+        self.trees.push(tree);
     }
 
     /// The tree `rosie run` starts: `main:`, else the tree named `main`, else the only tree.
@@ -189,6 +204,10 @@ struct Loader {
 /// The longest node kind or port name kept whole (longer text cannot be either).
 const MAX_NAME: usize = 64;
 
+/// Deepest chain of includes: reading an include recurses, and a hand-written project has a
+/// few levels (a mission, its skills, their common trees).
+const MAX_INCLUDE_DEPTH: usize = 32;
+
 const FILE_KEYS: [&str; 3] = ["include", "main", "trees"];
 const TREE_KEYS: [&str; 3] = ["description", "blackboard", "root"];
 
@@ -226,6 +245,17 @@ impl Loader {
             return;
         }
         if !self.seen.insert(canonical.clone()) {
+            return;
+        }
+        if self.reading.len() >= MAX_INCLUDE_DEPTH {
+            let loc = included_from.unwrap_or_default();
+            self.diags.push(Diagnostic::new(
+                loc,
+                format!(
+                    "includes nest deeper than {MAX_INCLUDE_DEPTH} files here (the limit on \
+                     include depth)"
+                ),
+            ));
             return;
         }
         match rosie_yaml::read_file(path, self.limits.max_file_bytes) {
@@ -268,6 +298,20 @@ impl Loader {
         a
     }
 
+    /// A mapping key's text; a key that is a list or a mapping is an error (and reads as empty).
+    fn key_text<'y>(&mut self, key: &Yaml<'y>) -> &'y str {
+        match key.as_str() {
+            Some(text) => text,
+            None => {
+                let d = self
+                    .error(key, "a key must be text, not a list or a mapping")
+                    .expected("`name: value`");
+                self.diags.push(d);
+                ""
+            }
+        }
+    }
+
     fn loc(&self, node: &Yaml<'_>) -> Location {
         self.doc.sources.at(self.source, node.line, node.column)
     }
@@ -306,7 +350,7 @@ impl Loader {
         };
         for (key, value) in map {
             let key_loc = self.loc(key);
-            match key.as_str().unwrap_or_default() {
+            match self.key_text(key) {
                 "include" => self.includes(value, dir),
                 "main" => match value.as_str() {
                     Some(s) if top => self.doc.main = Some((s.to_string(), self.loc(value))),
@@ -360,7 +404,7 @@ impl Loader {
         };
         for (name_node, body) in map {
             let location = self.loc(name_node);
-            let name = name_node.as_str().unwrap_or_default();
+            let name = self.key_text(name_node);
             if let Some(prev) = self.doc.tree(name) {
                 let d = Diagnostic::new(
                     location,
@@ -373,7 +417,7 @@ impl Loader {
                 continue;
             }
             let tree = self.tree(name, location, body);
-            self.doc.trees.push(tree);
+            self.doc.push_tree(tree);
         }
     }
 
@@ -393,7 +437,7 @@ impl Loader {
             return tree;
         };
         for (key, value) in map {
-            match key.as_str().unwrap_or_default() {
+            match self.key_text(key) {
                 "description" => {
                     tree.description = value.as_str().map(str::to_string);
                 }
@@ -401,7 +445,7 @@ impl Loader {
                     Some(m) => {
                         for (k, v) in m {
                             let loc = self.loc(v);
-                            let k = k.as_str().unwrap_or_default().to_string();
+                            let k = self.key_text(k).to_string();
                             tree.blackboard.push((k, loc, YamlValue::from_yaml(v)));
                         }
                     }
@@ -440,16 +484,21 @@ impl Loader {
                 name: None,
                 attrs: Vec::new(),
                 children: Vec::new(),
+                index: 0,
                 incomplete: false,
             }),
             Kind::Map(m) if m.len() == 1 => {
                 let (kind, body) = &m[0];
                 let mut def = NodeDef {
-                    kind: self.intern(kind.as_str().unwrap_or_default()),
+                    kind: {
+                        let text = self.key_text(kind);
+                        self.intern(text)
+                    },
                     location: self.loc(kind),
                     name: None,
                     attrs: Vec::new(),
                     children: Vec::new(),
+                    index: 0,
                     incomplete: false,
                 };
                 self.body(&mut def, body);
@@ -495,7 +544,11 @@ impl Loader {
             Kind::Seq(seq) => {
                 let before = self.diags.len();
                 let mut out = Vec::with_capacity(seq.len());
-                out.extend(seq.iter().filter_map(|c| self.node(c)));
+                out.extend(seq.iter().enumerate().filter_map(|(i, c)| {
+                    let mut def = self.node(c)?;
+                    def.index = i;
+                    Some(def)
+                }));
                 if out.len() < seq.len() || self.diags.len() > before {
                     self.incomplete = true;
                 }
@@ -522,7 +575,7 @@ impl Loader {
                 def.attrs.reserve_exact(m.len());
                 for (key, value) in m.iter() {
                     let key_location = self.loc(key);
-                    match key.as_str().unwrap_or_default() {
+                    match self.key_text(key) {
                         "name" => match value.as_str() {
                             Some(s) => def.name = Some(s.to_string()),
                             None => {

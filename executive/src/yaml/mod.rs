@@ -39,11 +39,6 @@ impl Sources {
             column: column as usize,
         }
     }
-
-    /// Location at the start of a file.
-    pub fn file_start(&self, source: usize) -> Location {
-        self.at(source, 1, 1)
-    }
 }
 
 /// Reads one YAML text that is not a tree file (a doubles file, a `--set` value): its top node

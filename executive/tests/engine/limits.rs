@@ -154,8 +154,9 @@ fn a_tree_that_expands_past_the_node_limit_is_an_error_that_names_it() {
     assert!(diags.is_empty(), "{diags}");
     let p = validate_with(&w.registry, &doc, &[], &limits);
     assert!(
-        p.iter()
-            .any(|d| d.message.contains("expands to more than 1000 nodes")),
+        p.iter().any(|d| d
+            .message
+            .contains("expands to more than 1000 node instances")),
         "{p}"
     );
     let mut opts = BuildOptions::new(Arc::new(ManualClock::new()));
@@ -219,4 +220,34 @@ fn a_double_that_matches_no_node_fails_validation() {
     );
     let ok = parse_doubles("d.yaml", "doubles:\n  - match: \"**/nap\"\n").unwrap();
     assert!(validate(&w.registry, &doc, &ok).is_empty());
+}
+
+#[test]
+fn a_chain_of_includes_deeper_than_the_limit_is_an_error() {
+    let dir = std::env::temp_dir().join(format!("rosie-include-chain-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for i in 0..40 {
+        let text = format!(
+            "include: [f{}.yaml]\ntrees:\n  t{i}:\n    root: AlwaysSuccess\n",
+            i + 1
+        );
+        std::fs::write(dir.join(format!("f{i}.yaml")), text).unwrap();
+    }
+    std::fs::write(
+        dir.join("f40.yaml"),
+        "trees:\n  t40:\n    root: AlwaysSuccess\n",
+    )
+    .unwrap();
+    let (_, diags) = on_small_stack({
+        let top = dir.join("f0.yaml");
+        move || yaml::load_file(&top)
+    });
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert_eq!(diags.len(), 1, "{diags}");
+    assert!(
+        diags
+            .to_string()
+            .contains("includes nest deeper than 32 files"),
+        "{diags}"
+    );
 }

@@ -6,27 +6,16 @@
 //! clear word for YAML 1.1's `yes`/`no`/`on`/`off`. Self-describing targets (`serde_json::Value`,
 //! untagged enums) get the core schema's reading.
 
+use crate::error::Error;
 use crate::schema::{Resolved, is_yaml11_bool};
 use crate::value::{YamlNode, YamlValue};
 use serde::de::{
     self, DeserializeOwned, DeserializeSeed, EnumAccess, IntoDeserializer, MapAccess, SeqAccess,
     VariantAccess, Visitor,
 };
-use std::fmt;
 
-/// A value that does not fit the type asked for; the position is the innermost node's.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct DeError {
-    /// What is wrong.
-    pub message: String,
-    /// 1-based line (0 when unknown).
-    pub line: u32,
-    /// 1-based column (0 when unknown).
-    pub column: u32,
-}
-
-impl DeError {
-    fn or_at(mut self, v: &YamlValue) -> DeError {
+impl Error {
+    fn or_at(mut self, v: &YamlValue) -> Error {
         if self.line == 0 {
             self.line = v.line;
             self.column = v.column;
@@ -35,33 +24,15 @@ impl DeError {
     }
 }
 
-impl fmt::Display for DeError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.message)
-    }
-}
-
-impl std::error::Error for DeError {}
-
-impl de::Error for DeError {
-    fn custom<T: fmt::Display>(msg: T) -> Self {
-        DeError {
-            message: msg.to_string(),
-            line: 0,
-            column: 0,
-        }
-    }
-}
-
 /// Converts a value into `T`.
-pub fn from_value<T: DeserializeOwned>(v: &YamlValue) -> Result<T, DeError> {
-    T::deserialize(v).map_err(|e: DeError| e.or_at(v))
+pub fn from_value<T: DeserializeOwned>(v: &YamlValue) -> Result<T, Error> {
+    T::deserialize(v).map_err(|e: Error| e.or_at(v))
 }
 
-type Res<T> = std::result::Result<T, DeError>;
+type Res<T> = std::result::Result<T, Error>;
 
 impl<'de> de::Deserializer<'de> for &'de YamlValue {
-    type Error = DeError;
+    type Error = Error;
 
     fn deserialize_any<V: Visitor<'de>>(self, visitor: V) -> Res<V::Value> {
         let r = match &self.node {
@@ -81,20 +52,44 @@ impl<'de> de::Deserializer<'de> for &'de YamlValue {
                 Resolved::Float(f) => visitor.visit_f64(f),
                 Resolved::Str(s) => visitor.visit_borrowed_str(s),
             },
-            YamlNode::Seq(items) => visitor.visit_seq(Items(items.iter())),
-            YamlNode::Map(entries) => visitor.visit_map(Entries {
-                iter: entries.iter(),
-                value: None,
-            }),
+            YamlNode::Seq(items) => {
+                let mut access = Items(items.iter());
+                visitor.visit_seq(&mut access).and_then(|v| {
+                    let left = access.0.len();
+                    match left {
+                        0 => Ok(v),
+                        _ => Err(de::Error::custom(format!(
+                            "{} items, {left} more than expected",
+                            items.len()
+                        ))),
+                    }
+                })
+            }
+            YamlNode::Map(entries) => {
+                let mut access = Entries {
+                    iter: entries.iter(),
+                    value: None,
+                };
+                visitor.visit_map(&mut access).and_then(|v| {
+                    let left = access.iter.len();
+                    match left {
+                        0 => Ok(v),
+                        _ => Err(de::Error::custom(format!(
+                            "{} entries, {left} more than expected",
+                            entries.len()
+                        ))),
+                    }
+                })
+            }
         };
-        r.map_err(|e: DeError| e.or_at(self))
+        r.map_err(|e: Error| e.or_at(self))
     }
 
     fn deserialize_bool<V: Visitor<'de>>(self, visitor: V) -> Res<V::Value> {
         if let YamlNode::Scalar { text, plain: true } = &self.node
             && is_yaml11_bool(text)
         {
-            return Err(DeError {
+            return Err(Error {
                 message: format!(
                     "`{text}` is text in YAML 1.2, not a boolean (YAML 1.1 read it as one): \
                      write `true` or `false`"
@@ -114,7 +109,7 @@ impl<'de> de::Deserializer<'de> for &'de YamlValue {
         if let Some(Resolved::Int(i)) = self.resolved() {
             return visitor
                 .visit_f64(i as f64)
-                .map_err(|e: DeError| e.or_at(self));
+                .map_err(|e: Error| e.or_at(self));
         }
         self.deserialize_any(visitor)
     }
@@ -123,7 +118,7 @@ impl<'de> de::Deserializer<'de> for &'de YamlValue {
         match &self.node {
             YamlNode::Scalar { text, .. } => visitor
                 .visit_borrowed_str(text)
-                .map_err(|e: DeError| e.or_at(self)),
+                .map_err(|e: Error| e.or_at(self)),
             _ => self.deserialize_any(visitor),
         }
     }
@@ -145,7 +140,7 @@ impl<'de> de::Deserializer<'de> for &'de YamlValue {
             Some(Resolved::Null) => visitor.visit_none(),
             _ => visitor.visit_some(self),
         }
-        .map_err(|e: DeError| e.or_at(self))
+        .map_err(|e: Error| e.or_at(self))
     }
 
     fn deserialize_newtype_struct<V: Visitor<'de>>(
@@ -155,7 +150,7 @@ impl<'de> de::Deserializer<'de> for &'de YamlValue {
     ) -> Res<V::Value> {
         visitor
             .visit_newtype_struct(self)
-            .map_err(|e: DeError| e.or_at(self))
+            .map_err(|e: Error| e.or_at(self))
     }
 
     fn deserialize_enum<V: Visitor<'de>>(
@@ -167,14 +162,14 @@ impl<'de> de::Deserializer<'de> for &'de YamlValue {
         match &self.node {
             YamlNode::Scalar { text, .. } => visitor
                 .visit_enum(text.as_str().into_deserializer())
-                .map_err(|e: DeError| e.or_at(self)),
+                .map_err(|e: Error| e.or_at(self)),
             YamlNode::Map(entries) if entries.len() == 1 => visitor
                 .visit_enum(Variant {
                     key: &entries[0].0,
                     value: &entries[0].1,
                 })
-                .map_err(|e: DeError| e.or_at(self)),
-            _ => Err(DeError {
+                .map_err(|e: Error| e.or_at(self)),
+            _ => Err(Error {
                 message: "expected a variant: a name, or a mapping with one key".into(),
                 line: self.line,
                 column: self.column,
@@ -195,14 +190,11 @@ impl<'de> de::Deserializer<'de> for &'de YamlValue {
 struct Items<'de>(std::slice::Iter<'de, YamlValue>);
 
 impl<'de> SeqAccess<'de> for Items<'de> {
-    type Error = DeError;
+    type Error = Error;
 
     fn next_element_seed<T: DeserializeSeed<'de>>(&mut self, seed: T) -> Res<Option<T::Value>> {
         match self.0.next() {
-            Some(v) => seed
-                .deserialize(v)
-                .map(Some)
-                .map_err(|e: DeError| e.or_at(v)),
+            Some(v) => seed.deserialize(v).map(Some).map_err(|e: Error| e.or_at(v)),
             None => Ok(None),
         }
     }
@@ -218,26 +210,23 @@ struct Entries<'de> {
 }
 
 impl<'de> MapAccess<'de> for Entries<'de> {
-    type Error = DeError;
+    type Error = Error;
 
     fn next_key_seed<K: DeserializeSeed<'de>>(&mut self, seed: K) -> Res<Option<K::Value>> {
         match self.iter.next() {
             Some((k, v)) => {
                 self.value = Some(v);
-                seed.deserialize(k)
-                    .map(Some)
-                    .map_err(|e: DeError| e.or_at(k))
+                seed.deserialize(k).map(Some).map_err(|e: Error| e.or_at(k))
             }
             None => Ok(None),
         }
     }
 
     fn next_value_seed<V: DeserializeSeed<'de>>(&mut self, seed: V) -> Res<V::Value> {
-        let v = self
-            .value
-            .take()
-            .expect("serde asks for a value after its key");
-        seed.deserialize(v).map_err(|e: DeError| e.or_at(v))
+        match self.value.take() {
+            Some(v) => seed.deserialize(v).map_err(|e: Error| e.or_at(v)),
+            None => Err(de::Error::custom("a value was asked for before its key")),
+        }
     }
 
     fn size_hint(&self) -> Option<usize> {
@@ -251,24 +240,24 @@ struct Variant<'de> {
 }
 
 impl<'de> EnumAccess<'de> for Variant<'de> {
-    type Error = DeError;
+    type Error = Error;
     type Variant = &'de YamlValue;
 
     fn variant_seed<V: DeserializeSeed<'de>>(self, seed: V) -> Res<(V::Value, Self::Variant)> {
         let v = seed
             .deserialize(self.key)
-            .map_err(|e: DeError| e.or_at(self.key))?;
+            .map_err(|e: Error| e.or_at(self.key))?;
         Ok((v, self.value))
     }
 }
 
 impl<'de> VariantAccess<'de> for &'de YamlValue {
-    type Error = DeError;
+    type Error = Error;
 
     fn unit_variant(self) -> Res<()> {
         match self.resolved() {
             Some(Resolved::Null) => Ok(()),
-            _ => Err(DeError {
+            _ => Err(Error {
                 message: "this variant takes no value".into(),
                 line: self.line,
                 column: self.column,
@@ -277,7 +266,7 @@ impl<'de> VariantAccess<'de> for &'de YamlValue {
     }
 
     fn newtype_variant_seed<T: DeserializeSeed<'de>>(self, seed: T) -> Res<T::Value> {
-        seed.deserialize(self).map_err(|e: DeError| e.or_at(self))
+        seed.deserialize(self).map_err(|e: Error| e.or_at(self))
     }
 
     fn tuple_variant<V: Visitor<'de>>(self, _len: usize, visitor: V) -> Res<V::Value> {
@@ -370,5 +359,10 @@ mod tests {
             Ok(serde_json::json!(31))
         );
         assert!(from_value::<u64>(&YamlValue::text("5")).is_err());
+        let four = YamlValue::from_json(&serde_json::json!([1, 2, 3, 4]));
+        let e = from_value::<[f64; 3]>(&four).unwrap_err();
+        assert!(e.message.contains("4 items, 1 more than expected"), "{e}");
+        assert!(from_value::<(f64, f64)>(&four).is_err());
+        assert_eq!(from_value::<Vec<f64>>(&four).map(|v| v.len()), Ok(4));
     }
 }

@@ -22,6 +22,7 @@
 #![warn(missing_docs)]
 
 mod de;
+mod error;
 mod file;
 mod limits;
 mod node;
@@ -29,46 +30,22 @@ mod read;
 mod schema;
 mod value;
 
-pub use de::{DeError, from_value};
+pub use de::from_value;
+pub use error::Error;
 pub use file::{FileError, read_file};
 pub use limits::Limits;
 pub use node::{Arena, Kind, Yaml};
-pub use read::{Problem, Read, ReadError, read};
+pub use read::{Read, read};
 pub use schema::{Resolved, is_yaml11_bool, resolve};
 pub use value::{YamlNode, YamlValue};
-
-/// An error reading YAML text into a Rust value: where, and what.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("{line}:{column}: {message}")]
-pub struct Error {
-    /// 1-based line (0 when unknown).
-    pub line: u32,
-    /// 1-based column, in characters (0 when unknown).
-    pub column: u32,
-    /// What is wrong.
-    pub message: String,
-}
 
 /// Reads YAML text into `T` (a scene, a configuration): the first problem in the text (syntax,
 /// limits, duplicate keys) or in its conversion is the error.
 pub fn from_str<T: serde::de::DeserializeOwned>(text: &str, limits: &Limits) -> Result<T, Error> {
     let arena = Arena::for_text(text.len());
-    let read = read(text, &arena, limits).map_err(|e| Error {
-        line: e.line,
-        column: e.column,
-        message: e.message,
-    })?;
+    let read = read(text, &arena, limits)?;
     if let Some(p) = read.problems.into_iter().next() {
-        return Err(Error {
-            line: p.line,
-            column: p.column,
-            message: p.message,
-        });
+        return Err(p);
     }
-    let value = YamlValue::from_yaml(&read.root);
-    from_value(&value).map_err(|e| Error {
-        line: e.line,
-        column: e.column,
-        message: e.message,
-    })
+    from_value(&YamlValue::from_yaml(&read.root))
 }

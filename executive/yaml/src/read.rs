@@ -7,10 +7,11 @@
 //! copy of the node (nodes are plain references into the arena, so a copy is free), and its
 //! expanded size counts against [`Limits::max_alias_nodes`].
 //!
-//! Fatal problems (syntax, limits, a second document) end the read with a [`ReadError`]; the rest
-//! (duplicate keys, unsupported tags, bad merges) are [`Problem`]s collected while reading on, so
+//! Fatal problems (syntax, limits, a second document) end the read with an [`Error`]; the rest
+//! (duplicate keys, unsupported tags, bad merges) are [`Error`]s collected while reading on, so
 //! a user sees every one of them at once.
 
+use crate::error::Error;
 use crate::limits::Limits;
 use crate::node::{Arena, Kind, Yaml};
 use crate::schema::{Resolved, resolve};
@@ -18,40 +19,17 @@ use rustc_hash::{FxHashMap, FxHashSet};
 use saphyr_parser::{Event, Parser, ScalarStyle, Span, Tag};
 use std::borrow::Cow;
 
-/// A problem that ends the read: where and what.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct ReadError {
-    /// 1-based line.
-    pub line: u32,
-    /// 1-based column.
-    pub column: u32,
-    /// What is wrong.
-    pub message: String,
-}
-
-/// A problem found while reading on (the node it concerns is kept or dropped as its message
-/// says).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Problem {
-    /// 1-based line.
-    pub line: u32,
-    /// 1-based column.
-    pub column: u32,
-    /// What is wrong.
-    pub message: String,
-}
-
 /// A read document.
 #[derive(Debug)]
 pub struct Read<'s> {
     /// The document's top node (a null scalar for an empty text).
     pub root: Yaml<'s>,
     /// Problems that did not stop the read, in text order.
-    pub problems: Vec<Problem>,
+    pub problems: Vec<Error>,
 }
 
 /// Reads one YAML document into `arena`.
-pub fn read<'s>(src: &'s str, arena: &'s Arena, limits: &Limits) -> Result<Read<'s>, ReadError> {
+pub fn read<'s>(src: &'s str, arena: &'s Arena, limits: &Limits) -> Result<Read<'s>, Error> {
     let mut b = Builder {
         arena: &arena.0,
         limits,
@@ -66,7 +44,7 @@ pub fn read<'s>(src: &'s str, arena: &'s Arena, limits: &Limits) -> Result<Read<
     };
     let mut parser = Parser::new_from_str(src);
     while let Some(event) = parser.next_event() {
-        let (event, span) = event.map_err(|e| ReadError {
+        let (event, span) = event.map_err(|e| Error {
             line: to_u32(e.marker().line()),
             column: to_u32(e.marker().col() + 1),
             message: match e.info() {
@@ -107,6 +85,32 @@ fn to_u32(n: usize) -> u32 {
     u32::try_from(n).unwrap_or(u32::MAX)
 }
 
+/// What a node costs where an alias copies it: its size (each node 1, a scalar one more per
+/// 64 bytes of text, since copies of long text cost memory too) and its nesting height.
+#[derive(Clone, Copy, Debug)]
+struct Size {
+    weight: u64,
+    height: u32,
+}
+
+impl Size {
+    fn scalar(text: &str) -> Size {
+        Size {
+            weight: 1 + text.len() as u64 / 64,
+            height: 0,
+        }
+    }
+}
+
+impl Frame<'_> {
+    fn size(&self) -> Size {
+        Size {
+            weight: self.weight,
+            height: self.height.saturating_add(1),
+        }
+    }
+}
+
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum FrameKind {
     Seq,
@@ -121,8 +125,10 @@ struct Frame<'s> {
     line: u32,
     column: u32,
     anchor: usize,
-    /// Nodes in it, aliases expanded (itself included).
+    /// Its size so far, aliases expanded (itself included).
     weight: u64,
+    /// Deepest nesting below it so far (0: only scalars in it).
+    height: u32,
     /// A mapping's key waiting for its value.
     key: Option<Yaml<'s>>,
     /// A mapping with a `<<` key.
@@ -135,9 +141,9 @@ struct Builder<'s, 'l> {
     frames: Vec<Frame<'s>>,
     items: Vec<Yaml<'s>>,
     entries: Vec<(Yaml<'s>, Yaml<'s>)>,
-    anchors: FxHashMap<usize, (Yaml<'s>, u64)>,
+    anchors: FxHashMap<usize, (Yaml<'s>, Size)>,
     aliased: u64,
-    problems: Vec<Problem>,
+    problems: Vec<Error>,
     root: Option<Yaml<'s>>,
     documents: u32,
 }
@@ -147,9 +153,9 @@ fn position(span: &Span) -> (u32, u32) {
 }
 
 impl<'s> Builder<'s, '_> {
-    fn fatal(&self, span: &Span, message: String) -> ReadError {
+    fn fatal(&self, span: &Span, message: String) -> Error {
         let (line, column) = position(span);
-        ReadError {
+        Error {
             line,
             column,
             message,
@@ -157,7 +163,7 @@ impl<'s> Builder<'s, '_> {
     }
 
     fn problem(&mut self, line: u32, column: u32, message: String) {
-        self.problems.push(Problem {
+        self.problems.push(Error {
             line,
             column,
             message,
@@ -165,7 +171,7 @@ impl<'s> Builder<'s, '_> {
     }
 
     /// Handles one event; `true` at the end of the stream.
-    fn event(&mut self, event: Event<'_>, span: Span) -> Result<bool, ReadError> {
+    fn event(&mut self, event: Event<'_>, span: Span) -> Result<bool, Error> {
         match event {
             Event::StreamEnd => return Ok(true),
             Event::Nothing | Event::StreamStart | Event::DocumentEnd => {}
@@ -189,16 +195,27 @@ impl<'s> Builder<'s, '_> {
                     line,
                     column,
                 };
-                self.complete(node, 1, anchor);
+                self.complete(node, Size::scalar(text), anchor);
             }
             Event::Alias(id) => {
-                let Some(&(node, weight)) = self.anchors.get(&id) else {
+                let Some(&(node, size)) = self.anchors.get(&id) else {
                     return Err(self.fatal(
                         &span,
                         "this alias refers to a node that contains it (a recursive alias)".into(),
                     ));
                 };
-                self.aliased = self.aliased.saturating_add(weight);
+                // The anchored node nests as deep here as where it was written, on top of the
+                // collections open here.
+                if self.frames.len() + size.height as usize > self.limits.max_depth {
+                    return Err(self.fatal(
+                        &span,
+                        format!(
+                            "this alias nests the YAML deeper than {} levels (the limit on nesting)",
+                            self.limits.max_depth
+                        ),
+                    ));
+                }
+                self.aliased = self.aliased.saturating_add(size.weight);
                 if self.aliased > self.limits.max_alias_nodes {
                     return Err(self.fatal(
                         &span,
@@ -208,7 +225,7 @@ impl<'s> Builder<'s, '_> {
                         ),
                     ));
                 }
-                self.complete(node, weight, 0);
+                self.complete(node, size, 0);
             }
             Event::SequenceStart(anchor, tag) => self.open(FrameKind::Seq, &span, anchor, tag)?,
             Event::MappingStart(anchor, tag) => self.open(FrameKind::Map, &span, anchor, tag)?,
@@ -221,7 +238,7 @@ impl<'s> Builder<'s, '_> {
                     line: frame.line,
                     column: frame.column,
                 };
-                self.complete(node, frame.weight, frame.anchor);
+                self.complete(node, frame.size(), frame.anchor);
             }
             Event::MappingEnd => {
                 let frame = self.frames.pop().expect("the parser balances collections");
@@ -231,7 +248,7 @@ impl<'s> Builder<'s, '_> {
                     line: frame.line,
                     column: frame.column,
                 };
-                self.complete(node, frame.weight, frame.anchor);
+                self.complete(node, frame.size(), frame.anchor);
             }
         }
         Ok(false)
@@ -243,7 +260,7 @@ impl<'s> Builder<'s, '_> {
         span: &Span,
         anchor: usize,
         tag: Option<Cow<'_, Tag>>,
-    ) -> Result<(), ReadError> {
+    ) -> Result<(), Error> {
         if self.frames.len() >= self.limits.max_depth {
             return Err(self.fatal(
                 span,
@@ -275,6 +292,7 @@ impl<'s> Builder<'s, '_> {
             column,
             anchor,
             weight: 1,
+            height: 0,
             key: None,
             merges: false,
         });
@@ -335,15 +353,16 @@ impl<'s> Builder<'s, '_> {
     }
 
     /// A node is complete: it joins its parent (or becomes the document).
-    fn complete(&mut self, node: Yaml<'s>, weight: u64, anchor: usize) {
+    fn complete(&mut self, node: Yaml<'s>, size: Size, anchor: usize) {
         if anchor != 0 {
-            self.anchors.insert(anchor, (node, weight));
+            self.anchors.insert(anchor, (node, size));
         }
         let Some(frame) = self.frames.last_mut() else {
             self.root = Some(node);
             return;
         };
-        frame.weight = frame.weight.saturating_add(weight);
+        frame.weight = frame.weight.saturating_add(size.weight);
+        frame.height = frame.height.max(size.height);
         match frame.kind {
             FrameKind::Seq => self.items.push(node),
             FrameKind::Map => match frame.key.take() {
@@ -372,7 +391,7 @@ impl<'s> Builder<'s, '_> {
         let dropped = duplicates(own, merges);
         for &(i, first) in &dropped {
             let (k, f) = (own[i].0, own[first].0);
-            self.problems.push(Problem {
+            self.problems.push(Error {
                 line: k.line,
                 column: k.column,
                 message: format!(
@@ -411,7 +430,7 @@ impl<'s> Builder<'s, '_> {
                 };
                 for source in sources {
                     let Some(entries) = source.as_map() else {
-                        problems.push(Problem {
+                        problems.push(Error {
                             line: source.line,
                             column: source.column,
                             message: "`<<` merges a mapping or a list of mappings".into(),
@@ -506,7 +525,7 @@ mod tests {
         }
     }
 
-    fn err(text: &str) -> ReadError {
+    fn err(text: &str) -> Error {
         let arena = Arena::new();
         read(text, &arena, &Limits::default()).unwrap_err()
     }
@@ -607,6 +626,28 @@ mod tests {
             ));
         }
         assert!(err(&bomb).message.contains("limit on alias expansion"));
+        // Aliases of deep nodes inside deep nodes: the copies nest past the limit.
+        let mut chain = String::from("l0: &l0 x\n");
+        for i in 1..30 {
+            chain.push_str(&format!(
+                "l{i}: &l{i} {}*l{}{}\n",
+                "[".repeat(100),
+                i - 1,
+                "]".repeat(100)
+            ));
+        }
+        assert!(
+            err(&chain)
+                .message
+                .contains("this alias nests the YAML deeper than")
+        );
+        // A long scalar copied many times weighs its length.
+        let long = format!(
+            "a: &a {}\nb: [{}]\n",
+            "x".repeat(1 << 20),
+            vec!["*a"; 5000].join(", ")
+        );
+        assert!(err(&long).message.contains("limit on alias expansion"));
         let e = err("a: [1, 2\nb: 3\n");
         assert!(e.message.starts_with("YAML syntax error"), "{e:?}");
         assert!(

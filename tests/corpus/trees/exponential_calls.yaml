@@ -1,4 +1,4 @@
-# expect: expands to more than 100000 nodes
+# expect: tree `main` expands to more than
 # Each tree calls the next twice: 2^30 nodes if expanded.
 trees:
   main: { root: { Sequence: [ SubTree: { tree: t1 }, SubTree: { tree: t1 } ] } }
