@@ -75,17 +75,10 @@ pub async fn run<S: Future<Output = ()>>(
         let tick_time = clock.now();
         let status = tree.tick();
         if tree.has_pending_halts() {
-            // Cleanups are bounded; a stop that comes meanwhile ends the wait and halts the
-            // whole tree, which still awaits every cleanup.
-            let stop_came = tokio::select! {
-                biased;
-                _ = &mut stop => true,
-                _ = tree.settle_halts() => false,
-            };
-            if stop_came {
-                tree.halt_and_wait().await;
-                return RunOutcome::Stopped;
-            }
+            // Cleanups are bounded, and run to their end: a cleanup cut short would leave an arm
+            // moving. A stop that comes meanwhile is seen by the check before the next tick
+            // (the caller's own handling of a second signal does not wait for this).
+            tree.settle_halts().await;
             continue;
         }
         if status != Status::Running {

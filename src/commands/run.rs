@@ -159,6 +159,12 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
                 );
                 std::process::exit(first.exit_code().into());
             }
+            // Logged here, when it comes: the runner sees it before its next tick, which may
+            // wait for a cleanup the tree itself started.
+            tracing::warn!(
+                "interrupted ({}): halting the tree and waiting for cleanup; again to exit at once",
+                first.name()
+            );
             let _ = first_tx.send(first);
             let again = signals.next().await;
             // Not `eprintln!`: it panics when stderr is closed, and the exit must happen.
@@ -215,10 +221,6 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
                     return std::future::pending().await;
                 };
                 received.set(Some(signal));
-                tracing::warn!(
-                    "interrupted ({}): halting the tree and waiting for cleanup; again to exit at once",
-                    signal.name()
-                );
             }
         };
         running.store(true, Ordering::SeqCst);
