@@ -10,4 +10,5 @@ mod halts;
 mod harness;
 mod limits;
 mod loader_fuzz;
+mod text_fuzz;
 mod validation;

@@ -1,0 +1,4 @@
+doubles:
+  - match: "**/approach"
+    statuses: [failure, success]
+    delay_ms: 20

@@ -1,0 +1,4 @@
+doubles:
+  - match: x
+    statuses: [sucess]
+    delay: 3

@@ -1,0 +1,4 @@
+doubles:
+  - match: arm
+    statuses: [running]
+    halt_ms: 300

@@ -1,0 +1,1 @@
+doubles: [ { match: "ap*ch", statuses: [success] }, { match: "**", halt_ms: 1 } ]
