@@ -262,6 +262,8 @@ struct Checker<'a> {
     budget: Budget,
     /// Name comparisons left for "did you mean" suggestions.
     suggestions_left: std::cell::Cell<usize>,
+    /// Where unknown kinds were reported (once each, for every copy of a subtree).
+    unknown_reported: HashSet<Location>,
 }
 
 const GUARDS: [(&str, &str); 7] = [
@@ -304,6 +306,7 @@ impl<'a> Checker<'a> {
             over_limit: false,
             budget: Budget::of(limits, false),
             suggestions_left: std::cell::Cell::new(MAX_SUGGESTION_COMPARISONS),
+            unknown_reported: HashSet::default(),
         }
     }
 
@@ -513,17 +516,24 @@ impl<'a> Checker<'a> {
         self.path_buf.push('/');
         let Some(kind) = reg.get(def.kind) else {
             Self::push_segment(&mut self.path_buf, def, index, def.kind);
-            let mut d = Diagnostic::new(def.location, format!("unknown node kind `{}`", def.kind))
-                .at_node(&self.path_buf)
-                .suggest(did_you_mean(def.kind, self.reg.names()));
-            if d.suggestion.is_none() && self.doc.tree(def.kind).is_some() {
-                d = d.suggest(Some(format!(
-                    "`{}` is a tree: run it with `SubTree: {{ tree: {} }}`",
-                    def.kind, def.kind
-                )));
+            // An unknown node costs the budget like any other, and is reported once for all the
+            // copies of its subtree (the copies' reports would be dropped as duplicates anyway).
+            self.budget.nodes -= 1;
+            self.budget.text = self.budget.text.saturating_sub(self.path_buf.len());
+            if self.unknown_reported.insert(def.location) {
+                let mut d =
+                    Diagnostic::new(def.location, format!("unknown node kind `{}`", def.kind))
+                        .at_node(&self.path_buf)
+                        .suggest(did_you_mean(def.kind, self.reg.names()));
+                if d.suggestion.is_none() && self.doc.tree(def.kind).is_some() {
+                    d = d.suggest(Some(format!(
+                        "`{}` is a tree: run it with `SubTree: {{ tree: {} }}`",
+                        def.kind, def.kind
+                    )));
+                }
+                self.diags
+                    .push(d.expected("a registered node kind (`rosie schema` lists them)"));
             }
-            self.diags
-                .push(d.expected("a registered node kind (`rosie schema` lists them)"));
             for c in &def.children {
                 self.node(c, scope, None, Some(c.index));
             }
