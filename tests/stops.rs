@@ -6,7 +6,7 @@
 #![cfg(unix)]
 
 use std::io::{BufRead, BufReader, Read};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, channel};
 use std::thread::JoinHandle;
@@ -59,6 +59,18 @@ fn spinning_tree(test: &str, sleep_first: bool, halt_ms: u64) -> (PathBuf, PathB
         ),
     );
     (tree, doubles)
+}
+
+/// `rosie run TREE --doubles DOUBLES`, logging the doubles' own lines only (`-v` would log two
+/// transitions per loop iteration), its stdout read to the end.
+fn run_with_doubles(tree: &Path, doubles: &Path) -> Running {
+    let mut cmd = rosie();
+    cmd.arg("run")
+        .arg(tree)
+        .arg("--doubles")
+        .arg(doubles)
+        .env("RUST_LOG", "info,rosie_executive::doubles=debug");
+    Running::spawn(cmd, Stdout::Read)
 }
 
 /// What the test does with the child's stdout.
@@ -199,14 +211,7 @@ impl Drop for Running {
 /// the double's cleanup and that the exit code is the signal's.
 fn stops_on(test: &str, signal: libc::c_int, name: &str, code: i32, sleep_first: bool) {
     let (tree, doubles) = spinning_tree(test, sleep_first, 300);
-    let mut cmd = rosie();
-    cmd.arg("run")
-        .arg(&tree)
-        .arg("--doubles")
-        .arg(&doubles)
-        // The doubles' own log lines only: `-v` would log two transitions per loop iteration.
-        .env("RUST_LOG", "info,rosie_executive::doubles=debug");
-    let mut run = Running::spawn(cmd, Stdout::Read);
+    let mut run = run_with_doubles(&tree, &doubles);
     // `arm` starts in the tick the loop starts in: from then on the run never waits again.
     run.wait_for("arm` starts run 1");
     run.signal(signal);
@@ -241,13 +246,7 @@ fn sighup_halts_a_spinning_loop_waits_for_the_cleanup_and_exits_129() {
 fn a_second_signal_during_the_cleanup_exits_at_once() {
     // A cleanup of ten minutes: only the second signal can end this run within PATIENCE.
     let (tree, doubles) = spinning_tree("again", false, 600_000);
-    let mut cmd = rosie();
-    cmd.arg("run")
-        .arg(&tree)
-        .arg("--doubles")
-        .arg(&doubles)
-        .env("RUST_LOG", "info,rosie_executive::doubles=debug");
-    let mut run = Running::spawn(cmd, Stdout::Read);
+    let mut run = run_with_doubles(&tree, &doubles);
     run.wait_for("arm` starts run 1");
     run.signal(libc::SIGINT);
     run.wait_for("arm` halted; its cleanup takes 600s");
@@ -339,13 +338,7 @@ fn signals_reach_the_run_while_it_waits_for_a_cleanup_the_tree_started() {
         "settle.doubles.yaml",
         "doubles:\n  - match: arm\n    statuses: [running]\n    delay_ms: 50\n    halt_ms: 600000\n",
     );
-    let mut cmd = rosie();
-    cmd.arg("run")
-        .arg(&tree)
-        .arg("--doubles")
-        .arg(&doubles)
-        .env("RUST_LOG", "info,rosie_executive::doubles=debug");
-    let mut run = Running::spawn(cmd, Stdout::Read);
+    let mut run = run_with_doubles(&tree, &doubles);
     run.wait_for("arm` halted; its cleanup takes 600s");
     run.signal(libc::SIGINT);
     run.wait_for("interrupted (SIGINT)");
