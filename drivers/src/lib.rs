@@ -11,15 +11,15 @@
 //!   boxed `Send` futures ([`DriverFuture`]), so they are object-safe and a behaviour-tree leaf can
 //!   await (and be cancelled while awaiting) a finger closing, a head moving or a frame arriving.
 //! - [`FrameTree`] with [`RobotModel`]: the named frames of the robot, with calibration offsets.
-//! - [`Clock`]: all time is read from a clock the caller is given ([`TokioClock`] on the robot, a
-//!   virtual clock in the simulator), so a simulated mission runs as fast as the CPU allows.
+//! - Time: every device stamps and waits on the run's one [`rosie_time::Clock`] (tokio's on the
+//!   robot, the virtual clock in the simulator), so a simulated mission runs as fast as the CPU
+//!   allows and every stamp is on the same epoch.
 //!
 //! Faults are [`DriverError`] values, never panics. Every value that may be put on a blackboard
 //! or logged derives serde's `Serialize`/`Deserialize`.
 
 pub mod arm;
 pub mod camera;
-pub mod clock;
 pub mod error;
 pub mod frames;
 pub mod hand;
@@ -29,7 +29,6 @@ pub mod pan_tilt;
 
 pub use arm::{Arm, ArmState, JointCommand, JointVector};
 pub use camera::{CameraIntrinsics, RangeCamera, RangeFrame};
-pub use clock::{Clock, TokioClock};
 pub use error::{DriverError, DriverFuture};
 pub use frames::{FrameError, FrameId, FrameTree, RobotModel};
 pub use hand::{Finger, FingerJoints, Hand, HandCommand, HandJoints, HandLimits, HandState};

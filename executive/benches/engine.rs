@@ -24,9 +24,10 @@
 use criterion::{BatchSize, Criterion, Throughput, criterion_group};
 use rosie_executive::{
     ActionFuture, ActionHandle, AsyncAction, BuildOptions, Category, Condition, ConsoleObserver,
-    Input, ManualClock, NodeError, NodeKind, Observer, Output, PortSpec, Registry, Status,
-    SyncAction, TickCtx, Transition, Tree,
+    Input, NodeError, NodeKind, Observer, Output, PortSpec, Registry, Status, SyncAction, TickCtx,
+    Transition, Tree,
 };
+use rosie_time::VirtualClock;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::future::Future;
 use std::hint::black_box;
@@ -273,7 +274,7 @@ impl Observer for LogObserver {
 fn build(registry: &Registry, yaml: &str) -> Tree {
     let (doc, diags) = rosie_executive::yaml::load_str("bench.yaml", yaml);
     assert!(diags.is_empty(), "{diags:?}");
-    let clock: Arc<dyn rosie_executive::Clock> = Arc::new(ManualClock::new());
+    let clock: Arc<dyn rosie_time::Clock> = Arc::new(VirtualClock::new());
     match rosie_executive::build(registry, &doc, BuildOptions::new(clock)) {
         Ok(t) => t,
         Err(d) => panic!("{d:?}"),
@@ -413,7 +414,7 @@ fn load(c: &mut Criterion) {
     g.throughput(Throughput::Elements(1000));
     g.bench_function("load_str+build", |b| {
         b.iter_batched(
-            || Arc::new(ManualClock::new()) as Arc<dyn rosie_executive::Clock>,
+            || Arc::new(VirtualClock::new()) as Arc<dyn rosie_time::Clock>,
             |clock| {
                 let (doc, diags) = rosie_executive::yaml::load_str("bench.yaml", black_box(&yaml));
                 assert!(diags.is_empty());
@@ -455,7 +456,7 @@ fn load(c: &mut Criterion) {
     let (doc, _) = rosie_executive::yaml::load_str("bench.yaml", &yaml);
     g.bench_function("phase/build", |b| {
         b.iter_batched(
-            || Arc::new(ManualClock::new()) as Arc<dyn rosie_executive::Clock>,
+            || Arc::new(VirtualClock::new()) as Arc<dyn rosie_time::Clock>,
             |clock| match rosie_executive::build(&reg, black_box(&doc), BuildOptions::new(clock)) {
                 Ok(t) => t,
                 Err(d) => panic!("{d:?}"),
@@ -469,7 +470,7 @@ fn load(c: &mut Criterion) {
 /// Bytes the built tree keeps (nodes, behaviours, node infos, blackboard), per node, with the
 /// parsed document dropped and no observers attached.
 fn retained_per_node(reg: &Registry, yaml: &str) -> (usize, usize, f64) {
-    let clock: Arc<dyn rosie_executive::Clock> = Arc::new(ManualClock::new());
+    let clock: Arc<dyn rosie_time::Clock> = Arc::new(VirtualClock::new());
     COUNTING.store(true, Ordering::SeqCst);
     let base = allocated();
     let (doc, diags) = rosie_executive::yaml::load_str("bench.yaml", yaml);
@@ -494,7 +495,7 @@ fn retained_per_node(reg: &Registry, yaml: &str) -> (usize, usize, f64) {
 /// What the load bench loads, and the allocations one load makes (printed, not timed).
 fn load_allocations(reg: &Registry) {
     let yaml = mixed_yaml(111);
-    let clock: Arc<dyn rosie_executive::Clock> = Arc::new(ManualClock::new());
+    let clock: Arc<dyn rosie_time::Clock> = Arc::new(VirtualClock::new());
     COUNTING.store(true, Ordering::SeqCst);
     let before = ALLOCATIONS.load(Ordering::SeqCst);
     let (doc, diags) = rosie_executive::yaml::load_str("bench.yaml", &yaml);

@@ -7,7 +7,6 @@
 
 use crate::blackboard::{Blackboard, KeyInfo};
 use crate::check::{Checked, PlanPort, check_tree};
-use crate::clock::Clock;
 use crate::diagnostics::{Diagnostic, Diagnostics, Location, did_you_mean};
 use crate::doubles::{Double, Scripted};
 use crate::limits::Limits;
@@ -18,6 +17,7 @@ use crate::registry::Registry;
 use crate::tree::Tree;
 use crate::tree_info::{Category, NodeId};
 use crate::yaml::{Document, YamlValue};
+use rosie_time::Clock;
 use std::sync::Arc;
 
 /// What to build and with what.

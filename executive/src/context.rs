@@ -2,13 +2,13 @@
 //! channel to the observers.
 
 use crate::blackboard::{Blackboard, SlotId};
-use crate::clock::Clock;
 use crate::error::NodeError;
 use crate::observer::{Notice, Observers, TransitionBatch, Write};
 use crate::ports::{AnyInput, AnyOutput, Binding, Input, Output};
 use crate::status::Status;
 use crate::tree_info::{NodeId, NodeInfo, TreeInfo};
 use crate::value::{PortValue, Value};
+use rosie_time::Clock;
 use std::future::Future;
 use std::pin::Pin;
 use std::sync::Arc;

@@ -1,7 +1,7 @@
 //! The behaviour-tree engine of `rosie`. It knows nothing of robots.
 //!
 //! Trees are written in YAML ([`yaml`]), validated as a whole before anything runs ([`build`],
-//! [`validate`]), and ticked by a [`Tree`] on a [`Clock`] it is given. Nodes follow
+//! [`validate`]), and ticked by a [`Tree`] on the run's clock ([`rosie_time::Clock`]) it is given. Nodes follow
 //! BehaviorTree.CPP v4 semantics (the node docs state each deliberate difference); the main ones
 //! users rely on:
 //!
@@ -22,6 +22,7 @@
 //!
 //! ```
 //! use rosie_executive::*;
+//! use rosie_time::VirtualClock;
 //! use std::sync::Arc;
 //!
 //! let mut registry = Registry::with_builtins();
@@ -44,7 +45,7 @@
 //! let yaml = "trees:\n  main:\n    blackboard: { x: 1.5 }\n    root:\n      scale: { value: \"{x}\", out: \"{y}\" }\n";
 //! let (doc, problems) = yaml::load_str("example.yaml", yaml);
 //! assert!(problems.is_empty());
-//! let mut tree = build(&registry, &doc, BuildOptions::new(Arc::new(ManualClock::new())))?;
+//! let mut tree = build(&registry, &doc, BuildOptions::new(Arc::new(VirtualClock::new())))?;
 //! assert_eq!(tree.tick(), Status::Success);
 //! let y = tree.blackboard().find("main", "y").unwrap();
 //! assert_eq!(tree.blackboard().get_as::<f64>(y), Ok(&3.0));
@@ -54,7 +55,6 @@
 mod blackboard;
 mod build;
 mod check;
-mod clock;
 mod context;
 mod count;
 mod diagnostics;
@@ -81,7 +81,6 @@ pub mod yaml;
 pub use blackboard::{Blackboard, BlackboardError, KeyInfo, SlotId};
 pub use build::{BuildOptions, build};
 pub use check::{validate, validate_with};
-pub use clock::{Clock, ManualClock, Sleep, TokioClock};
 pub use context::{ActionFuture, TickCtx};
 pub use count::{Count, NotACount};
 pub use diagnostics::{Diagnostic, Diagnostics, FileName, Location, did_you_mean};

@@ -7,10 +7,10 @@
 //! before the node exists, so a tick never parses, hashes or looks anything up.
 
 use crate::blackboard::SlotId;
-use crate::clock::Clock;
 use crate::error::BuildError;
 use crate::expr::Expr;
 use crate::value::{PortValue, TypeInfo, Value};
+use rosie_time::Clock;
 use rosie_yaml::YamlValue;
 use std::marker::PhantomData;
 use std::sync::Arc;

@@ -110,7 +110,8 @@ async fn stopped<S: Future<Output = ()>>(stop: &mut Pin<&mut S>) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{BuildOptions, Double, Recorded, Recorder, Registry, TokioClock, build, yaml};
+    use crate::{BuildOptions, Double, Recorded, Recorder, Registry, build, yaml};
+    use rosie_time::{Clock, TokioClock};
     use std::sync::Arc;
 
     /// A `Repeat` forever over an instant child, beside a double whose halt takes 500 ms; stopped
@@ -139,7 +140,7 @@ mod tests {
                 for _ in 0..200 {
                     tokio::task::yield_now().await;
                 }
-                *stop_time.lock().unwrap() = crate::Clock::now(&*clock);
+                *stop_time.lock().unwrap() = Clock::now(&*clock);
                 let _ = tx.send(());
             })
         };
@@ -159,7 +160,7 @@ mod tests {
             instant: id_of("AlwaysSuccess"),
             arm: id_of("Sleep"),
             stopped_at: *stop_time.lock().unwrap(),
-            end: crate::Clock::now(&*clock),
+            end: Clock::now(&*clock),
         }
     }
 

@@ -1,13 +1,13 @@
 //! A built tree: its nodes, blackboard and observers, ticked one tick at a time.
 
 use crate::blackboard::Blackboard;
-use crate::clock::{Clock, Sleep};
 use crate::context::{PendingHalt, TickCtx, notify_external_write};
 use crate::node::Node;
 use crate::observer::{Notice, Observer, Observers, Transition};
 use crate::status::Status;
 use crate::tree_info::{NodeId, TreeInfo};
 use crate::value::{PortValue, short_type_name};
+use rosie_time::{Clock, Sleep};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::task::{Poll, Wake, Waker};

@@ -6,12 +6,12 @@ use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
 
 use rosie_drivers::{
-    Arm, ArmState, CameraIntrinsics, Clock, DriverError, DriverFuture, HandCommand, HandLimits,
-    HandState, JointCommand, Lwr4, PanTilt, PanTiltLimits, PanTiltState, RangeCamera, RangeFrame,
+    Arm, ArmState, CameraIntrinsics, DriverError, DriverFuture, HandCommand, HandLimits, HandState,
+    JointCommand, Lwr4, PanTilt, PanTiltLimits, PanTiltState, RangeCamera, RangeFrame,
 };
 
-use crate::clock::VirtualClock;
 use crate::world::{STEP, World};
+use rosie_time::{Clock, VirtualClock};
 
 pub(crate) type SharedWorld = Arc<Mutex<World>>;
 

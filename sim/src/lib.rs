@@ -43,7 +43,6 @@
 
 pub mod arm;
 pub mod camera;
-pub mod clock;
 pub mod contact;
 pub mod devices;
 pub mod error;
@@ -65,7 +64,6 @@ pub mod view;
 pub mod world;
 
 pub use camera::CameraModel;
-pub use clock::VirtualClock;
 pub use devices::{SimArm, SimCamera, SimHand, SimPanTilt};
 pub use error::SimError;
 pub use scene::{CalibrationError, Scene, SceneFile};

@@ -13,12 +13,12 @@ use std::future::Future;
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
 
-use rosie_drivers::{Arm, Clock, FrameTree, HandLimits};
+use rosie_drivers::{Arm, FrameTree, HandLimits};
 
-use crate::clock::VirtualClock;
 use crate::devices::{ArmPort, SharedWorld, SimArm, SimCamera, SimHand, SimPanTilt, lock};
 use crate::scene::Scene;
 use crate::world::World;
+use rosie_time::{Clock, VirtualClock};
 
 /// The per-step arm controller.
 pub type ArmController = Box<dyn FnMut(&mut dyn Arm) + Send>;

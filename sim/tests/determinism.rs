@@ -140,9 +140,8 @@ struct Mission {
 /// out and back), and, awaited under `drive` on a current-thread runtime, a head move, frames
 /// before and after, and the fingers closing (in the air, beside the table) while the arm moves.
 fn mission(seed: u64) -> Mission {
-    use rosie_drivers::{
-        Arm, Clock, Hand, HandCommand, HandJoints, JointCommand, PanTilt, RangeCamera,
-    };
+    use rosie_drivers::{Arm, Hand, HandCommand, HandJoints, JointCommand, PanTilt, RangeCamera};
+    use rosie_time::Clock;
     use std::sync::{Arc, Mutex};
     use std::time::Duration;
     let scene = Scene::from_yaml(

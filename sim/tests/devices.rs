@@ -5,9 +5,10 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use rosie_drivers::{
-    Arm, Clock, DriverError, Hand, HandCommand, HandJoints, JointCommand, PanTilt, RangeCamera,
+    Arm, DriverError, Hand, HandCommand, HandJoints, JointCommand, PanTilt, RangeCamera,
 };
 use rosie_sim::{Scene, Simulation};
+use rosie_time::Clock;
 
 fn sim() -> Simulation {
     Simulation::new(&Scene::single("assam_tea_box").unwrap(), 1)

@@ -4,13 +4,11 @@
 //! runs on the real robot and in the simulator; the `rosie` binary wires the backend.
 
 mod arm_reach;
-mod clock;
 pub mod grasp;
 pub mod motion;
 pub mod perception;
 
 pub use arm_reach::ArmReachability;
-pub use clock::DriverClock;
 
 use rosie_executive::Registry;
 

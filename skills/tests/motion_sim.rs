@@ -21,6 +21,7 @@ use rosie_skills::motion::{
     Attractor, JointGoal, MotionConfig, MotionHandle, MotionPhase, MotionProgress, MotionStatus,
     PlaneRepeller, SphereRepeller, TaskWeights, VectorField, motion_loop,
 };
+use rosie_time::Clock;
 
 const TABLE: f64 = 0.75;
 
@@ -100,7 +101,7 @@ impl Rig {
         settle: Duration,
         mut each: impl FnMut(&Simulation, &MotionProgress),
     ) -> MotionProgress {
-        let end = self.sim.clock().now_duration() + limit;
+        let end = self.sim.clock().now() + limit;
         loop {
             self.sim.run_for(Duration::from_millis(10));
             let p = self.handle.progress();
@@ -109,7 +110,7 @@ impl Rig {
                 self.sim.run_for(settle);
                 return self.handle.progress();
             }
-            if self.sim.clock().now_duration() >= end {
+            if self.sim.clock().now() >= end {
                 return p;
             }
         }
@@ -145,15 +146,6 @@ impl Rig {
             }
             prev_v = v;
         }
-    }
-}
-
-trait Now {
-    fn now_duration(&self) -> Duration;
-}
-impl Now for rosie_sim::VirtualClock {
-    fn now_duration(&self) -> Duration {
-        rosie_drivers::Clock::now(self)
     }
 }
 

@@ -12,9 +12,10 @@
 use super::{Result, registry};
 use crate::output::{errln, outln};
 use rosie_executive::{
-    BuildOptions, ConsoleObserver, Recorded, Recorder, RunOptions, RunOutcome, Status, TokioClock,
-    load, load_doubles, yaml,
+    BuildOptions, ConsoleObserver, Recorded, Recorder, RunOptions, RunOutcome, Status, load,
+    load_doubles, yaml,
 };
+use rosie_time::TokioClock;
 use std::cell::Cell;
 use std::io::Write;
 use std::path::PathBuf;

@@ -4,7 +4,8 @@ use super::{Result, registry};
 use crate::cli::ShowFormat;
 use crate::output::{errln, out, outln};
 use rosie_executive::render::{Format, render};
-use rosie_executive::{BuildOptions, ManualClock, build, load_doubles, validate as check, yaml};
+use rosie_executive::{BuildOptions, build, load_doubles, validate as check, yaml};
+use rosie_time::VirtualClock;
 use std::path::Path;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -54,7 +55,7 @@ pub fn show(file: &Path, tree: Option<&str>, format: ShowFormat) -> Result<ExitC
         errln!("{diags}");
         return Ok(ExitCode::FAILURE);
     }
-    let mut opts = BuildOptions::new(Arc::new(ManualClock::new()));
+    let mut opts = BuildOptions::new(Arc::new(VirtualClock::new()));
     opts.tree = tree;
     match build(&reg, &doc, opts) {
         Ok(t) => {

@@ -1,7 +1,7 @@
 //! A one-shot timer on the tree's clock, shared by `Timeout`, `Delay` and `Sleep`.
 
-use crate::clock::Sleep;
 use crate::context::TickCtx;
+use rosie_time::Sleep;
 use std::task::Context;
 use std::time::Duration;
 

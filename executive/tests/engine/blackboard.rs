@@ -2,10 +2,11 @@
 
 use crate::harness::*;
 use rosie_executive::*;
+use rosie_time::*;
 use std::sync::Arc;
 
 fn manual() -> Arc<dyn Clock> {
-    Arc::new(ManualClock::new())
+    Arc::new(VirtualClock::new())
 }
 
 #[test]

@@ -2,10 +2,11 @@
 
 use crate::harness::*;
 use rosie_executive::*;
+use rosie_time::*;
 use std::sync::Arc;
 
 fn ticks(w: &World, root: &str, n: usize) -> (Vec<Status>, Vec<String>) {
-    let mut tree = w.tree(&main_tree(root), Arc::new(ManualClock::new()));
+    let mut tree = w.tree(&main_tree(root), Arc::new(VirtualClock::new()));
     let statuses = (0..n).map(|_| tree.tick()).collect();
     (statuses, w.log.events())
 }
@@ -96,7 +97,7 @@ fn reactive_fallback_halts_the_running_child_when_an_earlier_one_succeeds() {
         &main_tree(
             "ReactiveFallback:\n  - Gate: { id: done }\n  - Count: { id: act, result: running }",
         ),
-        Arc::new(ManualClock::new()),
+        Arc::new(VirtualClock::new()),
     );
     assert_eq!(tree.tick(), Running);
     w.gate("done", true);
@@ -191,7 +192,7 @@ fn while_do_else_switches_branch_when_the_condition_changes() {
         &main_tree(
             "WhileDoElse:\n  - Gate: { id: c }\n  - Count: { id: do, result: running }\n  - Count: { id: else, result: running }",
         ),
-        Arc::new(ManualClock::new()),
+        Arc::new(VirtualClock::new()),
     );
     assert_eq!(tree.tick(), Running);
     w.gate("c", false);
@@ -212,7 +213,7 @@ fn switch_runs_the_matching_case_or_the_default() {
         let yaml = format!(
             "trees:\n  main:\n    blackboard: {{ mode: {mode} }}\n    root:\n      Switch:\n        variable: \"{{mode}}\"\n        cases: [pick, drop]\n        children:\n          - Count: {{ id: p }}\n          - Count: {{ id: d }}\n          - Count: {{ id: default }}\n"
         );
-        let mut tree = w.tree(&yaml, Arc::new(ManualClock::new()));
+        let mut tree = w.tree(&yaml, Arc::new(VirtualClock::new()));
         assert_eq!(tree.tick(), Success);
         assert_eq!(w.log.events(), [expected]);
     }
@@ -229,11 +230,11 @@ fn switch_runs_the_matching_case_or_the_default() {
 fn skipped_children_are_passed_over_and_all_skipped_is_skipped() {
     let w = World::new();
     let yaml = "trees:\n  main:\n    blackboard: { off: true }\n    root:\n      Sequence:\n        - Count: { id: a, _skip_if: off }\n        - Count: { id: b }\n";
-    let mut tree = w.tree(yaml, Arc::new(ManualClock::new()));
+    let mut tree = w.tree(yaml, Arc::new(VirtualClock::new()));
     assert_eq!(tree.tick(), Success);
     assert_eq!(w.log.events(), ["tick b"]);
     let yaml = "trees:\n  main:\n    blackboard: { off: true }\n    root:\n      Fallback:\n        - Count: { id: a, _skip_if: off }\n        - Count: { id: b, _skip_if: \"off == true\" }\n";
-    let mut tree = w.tree(yaml, Arc::new(ManualClock::new()));
+    let mut tree = w.tree(yaml, Arc::new(VirtualClock::new()));
     assert_eq!(tree.tick(), Skipped);
 }
 
@@ -241,7 +242,7 @@ fn skipped_children_are_passed_over_and_all_skipped_is_skipped() {
 fn success_and_failure_preconditions_replace_the_tick() {
     let w = World::new();
     let yaml = "trees:\n  main:\n    blackboard: { n: 3 }\n    root:\n      Sequence:\n        - Count: { id: a, _success_if: \"n > 2\", result: failure }\n        - Count: { id: b, _failure_if: \"n * 2 == 6\" }\n";
-    let mut tree = w.tree(yaml, Arc::new(ManualClock::new()));
+    let mut tree = w.tree(yaml, Arc::new(VirtualClock::new()));
     assert_eq!(tree.tick(), Failure);
     assert!(w.log.events().is_empty());
 }

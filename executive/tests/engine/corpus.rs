@@ -3,7 +3,8 @@
 //! that validates fails to build its main tree (what `rosie run` does after loading; a library
 //! file, several trees and no `main`, has nothing to run).
 
-use rosie_executive::{BuildOptions, ManualClock, Registry, build, validate, yaml};
+use rosie_executive::{BuildOptions, Registry, build, validate, yaml};
+use rosie_time::VirtualClock;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -64,7 +65,7 @@ fn no_corpus_file_validates_and_then_fails_to_build() {
         if !diags.is_empty() || doc.main_tree().is_err() {
             continue;
         }
-        let built = build(&reg, &doc, BuildOptions::new(Arc::new(ManualClock::new())));
+        let built = build(&reg, &doc, BuildOptions::new(Arc::new(VirtualClock::new())));
         assert!(
             built.is_ok(),
             "{} validates but does not build: {}",

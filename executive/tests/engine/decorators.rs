@@ -3,11 +3,12 @@
 use crate::harness::*;
 use Status::{Failure, Running, Skipped, Success};
 use rosie_executive::*;
+use rosie_time::*;
 use std::sync::Arc;
 use std::time::Duration;
 
-fn tree(w: &World, root: &str) -> (Tree, ManualClock) {
-    let clock = ManualClock::new();
+fn tree(w: &World, root: &str) -> (Tree, VirtualClock) {
+    let clock = VirtualClock::new();
     (w.tree(&main_tree(root), Arc::new(clock.clone())), clock)
 }
 
@@ -66,7 +67,7 @@ fn retry_until_successful_counts_attempts_exactly() {
     let mut t = w
         .try_tree(
             &main_tree("RetryUntilSuccessful:\n  num_attempts: 5\n  child: { Count: { id: x, name: attempt } }"),
-            Arc::new(ManualClock::new()),
+            Arc::new(VirtualClock::new()),
             &doubles,
         )
         .unwrap();
@@ -172,7 +173,7 @@ fn run_once_runs_once_then_skips_or_repeats() {
 fn precondition_checks_when_it_starts() {
     let w = World::new();
     let yaml = "trees:\n  main:\n    blackboard: { battery: 0.1 }\n    root:\n      Precondition:\n        if: \"battery > 0.2\"\n        else: skipped\n        child: { Count: { id: go } }\n";
-    let mut t = w.tree(yaml, Arc::new(ManualClock::new()));
+    let mut t = w.tree(yaml, Arc::new(VirtualClock::new()));
     assert_eq!(t.tick(), Skipped);
     t.set("battery", 0.9).unwrap();
     assert_eq!(t.tick(), Success);

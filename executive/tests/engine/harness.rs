@@ -1,6 +1,7 @@
 //! Test nodes that log what they do, and helpers to load and run trees.
 
 use rosie_executive::*;
+use rosie_time::*;
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};

@@ -5,6 +5,7 @@
 use crate::harness::World;
 use rosie_executive::render::{Format, render};
 use rosie_executive::*;
+use rosie_time::*;
 use std::sync::Arc;
 
 /// Runs `f` on a thread with a 2 MiB stack (the default for test threads and tokio workers):
@@ -117,7 +118,7 @@ fn a_tree_at_the_depth_limit_ticks_halts_renders_and_drops_on_a_small_stack() {
         let mut tree = build(
             &w.registry,
             &doc,
-            BuildOptions::new(Arc::new(ManualClock::new())),
+            BuildOptions::new(Arc::new(VirtualClock::new())),
         )
         .unwrap_or_else(|d| panic!("{d}"));
         assert_eq!(tree.info().len(), limit);
@@ -159,7 +160,7 @@ fn a_tree_that_expands_past_the_node_limit_is_an_error_that_names_it() {
             .contains("expands to more than 1000 node instances")),
         "{p}"
     );
-    let mut opts = BuildOptions::new(Arc::new(ManualClock::new()));
+    let mut opts = BuildOptions::new(Arc::new(VirtualClock::new()));
     opts.limits = limits;
     assert!(build(&w.registry, &doc, opts).is_err());
 }

@@ -4,6 +4,7 @@
 use crate::harness::*;
 use proptest::prelude::*;
 use rosie_executive::*;
+use rosie_time::*;
 use std::sync::Arc;
 
 const SEED: &str = "\
@@ -132,7 +133,7 @@ proptest! {
             prop_assert!(!d.message.is_empty());
         }
         if diags.is_empty()
-            && let Ok(mut tree) = build(&w.registry, &doc, BuildOptions::new(Arc::new(ManualClock::new()))) {
+            && let Ok(mut tree) = build(&w.registry, &doc, BuildOptions::new(Arc::new(VirtualClock::new()))) {
                 for _ in 0..20 {
                     if tree.tick() != Status::Running { break; }
                 }

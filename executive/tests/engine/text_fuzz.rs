@@ -29,6 +29,7 @@ use crate::harness::World;
 use rosie_executive::expr::Expr;
 use rosie_executive::render::{Format, render};
 use rosie_executive::*;
+use rosie_time::*;
 use std::cell::RefCell;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -492,13 +493,13 @@ fn expected_build_refusal(diags: &Diagnostics) -> bool {
 
 /// Ticks until the root completes (at most `ticks` ticks), moving the clock to the next
 /// deadline each time, then halts whatever still runs.
-fn drive(mut tree: Tree, clock: &ManualClock, ticks: usize) {
+fn drive(mut tree: Tree, clock: &VirtualClock, ticks: usize) {
     for _ in 0..ticks {
         if tree.tick() != Status::Running {
             break;
         }
         match clock.next_deadline() {
-            Some(d) => clock.set(d),
+            Some(d) => clock.advance_to(d),
             None => clock.advance(Duration::from_millis(1)),
         }
     }
@@ -515,7 +516,7 @@ fn load_validate_build(w: &World, text: &str, doubles: &[Double]) -> &'static st
     if !diags.is_empty() {
         return "not loaded";
     }
-    let clock = ManualClock::new();
+    let clock = VirtualClock::new();
     let mut opts = BuildOptions::new(Arc::new(clock.clone()));
     opts.doubles = doubles;
     match build(&w.registry, &doc, opts) {
@@ -610,7 +611,7 @@ fn run_expression(text: &str) -> &'static str {
         let tree = build(
             &w.registry,
             &doc,
-            BuildOptions::new(Arc::new(ManualClock::new())),
+            BuildOptions::new(Arc::new(VirtualClock::new())),
         )
         .unwrap_or_else(|d| panic!("the board tree: {d}"));
         let bb = tree.blackboard();
@@ -1630,7 +1631,7 @@ fn generated_missions_and_doubles_are_valid() {
         let mut rng = Rng::for_case(1, "mission", case);
         let text = mission(&mut rng);
         assert_eq!(w.problems(&text), Vec::<String>::new(), "{text}");
-        let clock = ManualClock::new();
+        let clock = VirtualClock::new();
         let tree = w
             .try_tree(&text, Arc::new(clock.clone()), &[])
             .unwrap_or_else(|d| panic!("{d}\n{text}"));

@@ -1,7 +1,8 @@
 //! Load-time validation: every mistake in a file at once, each with where, what and a fix.
 
 use crate::harness::*;
-use rosie_executive::{BuildOptions, Clock, ManualClock, build, yaml};
+use rosie_executive::{BuildOptions, build, yaml};
+use rosie_time::{Clock, VirtualClock};
 
 #[test]
 fn reports_every_mistake_with_location_path_and_suggestion() {
@@ -318,7 +319,7 @@ fn building_a_tree_without_root_is_an_error_not_a_panic() {
     let w = World::new();
     let (doc, diags) = yaml::load_str("test.yaml", "trees:\n  main:\n    roottput_: x\n");
     assert!(!diags.is_empty());
-    let clock: std::sync::Arc<dyn Clock> = std::sync::Arc::new(ManualClock::new());
+    let clock: std::sync::Arc<dyn Clock> = std::sync::Arc::new(VirtualClock::new());
     let err = match build(&w.registry, &doc, BuildOptions::new(clock)) {
         Ok(_) => panic!("a tree without root must not build"),
         Err(e) => e,

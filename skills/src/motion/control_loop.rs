@@ -46,7 +46,8 @@ use std::time::Duration;
 
 use nalgebra::{Vector3, Vector6};
 use rosie_drivers::lwr4::Jacobian;
-use rosie_drivers::{ARM_CYCLE, Arm, ArmState, Clock, JointCommand, JointVector, Lwr4, RobotModel};
+use rosie_drivers::{ARM_CYCLE, Arm, ArmState, JointCommand, JointVector, Lwr4, RobotModel};
+use rosie_time::Clock;
 use serde::{Deserialize, Serialize};
 
 use super::body::{ArmBody, HandMount, MAX_BODY_SPHERES};

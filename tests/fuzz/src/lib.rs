@@ -6,6 +6,7 @@
 use rosie_executive::expr::Expr;
 use rosie_executive::render::{Format, render};
 use rosie_executive::*;
+use rosie_time::*;
 use std::fmt::Write as _;
 use std::sync::Arc;
 use std::time::Duration;
@@ -40,13 +41,13 @@ fn check(diags: &Diagnostics) {
 
 /// Ticks until the root completes (at most `ticks` ticks), moving the clock to the next
 /// deadline each time, then halts whatever still runs.
-fn drive(mut tree: Tree, clock: &ManualClock, ticks: usize) {
+fn drive(mut tree: Tree, clock: &VirtualClock, ticks: usize) {
     for _ in 0..ticks {
         if tree.tick() != Status::Running {
             break;
         }
         match clock.next_deadline() {
-            Some(d) => clock.set(d),
+            Some(d) => clock.advance_to(d),
             None => clock.advance(Duration::from_millis(1)),
         }
     }
@@ -62,7 +63,7 @@ pub fn tree(registry: &Registry, text: &str, doubles: &[Double]) -> bool {
     if !diags.is_empty() {
         return false;
     }
-    let clock = ManualClock::new();
+    let clock = VirtualClock::new();
     let mut opts = BuildOptions::new(Arc::new(clock.clone()));
     opts.doubles = doubles;
     match build(registry, &doc, opts) {
@@ -133,7 +134,7 @@ pub fn expression(registry: &Registry, text: &str) {
             let t = build(
                 registry,
                 &doc,
-                BuildOptions::new(Arc::new(ManualClock::new())),
+                BuildOptions::new(Arc::new(VirtualClock::new())),
             )
             .unwrap_or_else(|d| panic!("the board tree: {d}"));
             let bb = t.blackboard();

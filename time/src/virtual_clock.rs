@@ -1,6 +1,8 @@
-//! The virtual clock: time advances only when the simulation steps (2 ms at a time), so a
-//! mission runs as fast as the CPU allows and is identical from run to run. Sleepers registered
-//! through [`Clock::sleep_until`] are woken by the step that carries time past their deadline.
+//! The virtual clock: time advances only when its owner says so — the simulator, 2 ms per
+//! physics step, or a test stepping a tree by hand — so a mission runs as fast as the CPU allows
+//! and is identical from run to run. Sleepers registered through [`Clock::sleep_until`] are woken
+//! by the advance that carries time past their deadline, in deadline order (ties in the order
+//! they slept), so the wake-up order is deterministic too.
 
 use std::collections::BTreeMap;
 use std::future::Future;
@@ -10,7 +12,7 @@ use std::sync::{Arc, Mutex};
 use std::task::{Context, Poll, Waker};
 use std::time::Duration;
 
-use rosie_drivers::Clock;
+use crate::clock::{Clock, Sleep as BoxedSleep};
 
 /// `t` in nanoseconds, saturating at `u64::MAX` (584 years): a deadline further off than that is
 /// "never", not a wrapped-around time in the past.
@@ -28,13 +30,14 @@ struct Inner {
     next_id: AtomicU64,
 }
 
-/// A clock driven by the simulation. Cheap to clone; clones share the same time.
+/// A clock that moves only when told to. Cheap to clone; clones share the same time.
 #[derive(Debug, Clone, Default)]
 pub struct VirtualClock {
     inner: Arc<Inner>,
 }
 
 impl VirtualClock {
+    /// A clock at time zero.
     pub fn new() -> Self {
         Self::default()
     }
@@ -69,7 +72,23 @@ impl VirtualClock {
 
     /// Number of futures waiting on this clock.
     pub fn sleeper_count(&self) -> usize {
-        self.inner.sleepers.lock().map(|s| s.len()).unwrap_or(0)
+        self.lock_sleepers().len()
+    }
+
+    /// The earliest deadline anyone is sleeping until, if any: where a driver that steps time
+    /// by hand can jump to.
+    pub fn next_deadline(&self) -> Option<Duration> {
+        self.lock_sleepers()
+            .keys()
+            .next()
+            .map(|&(d, _)| Duration::from_nanos(d))
+    }
+
+    fn lock_sleepers(&self) -> std::sync::MutexGuard<'_, BTreeMap<(u64, u64), Waker>> {
+        self.inner
+            .sleepers
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
     }
 }
 
@@ -78,7 +97,7 @@ impl Clock for VirtualClock {
         Duration::from_nanos(self.inner.now.load(Ordering::SeqCst))
     }
 
-    fn sleep_until(&self, deadline: Duration) -> Pin<Box<dyn Future<Output = ()> + Send>> {
+    fn sleep_until(&self, deadline: Duration) -> BoxedSleep {
         Box::pin(Sleep {
             inner: self.inner.clone(),
             deadline: nanos(deadline),
@@ -125,10 +144,12 @@ impl Future for Sleep {
 
 impl Drop for Sleep {
     fn drop(&mut self) {
-        if let Some(k) = self.key
-            && let Ok(mut s) = self.inner.sleepers.lock()
-        {
-            s.remove(&k);
+        if let Some(k) = self.key {
+            self.inner
+                .sleepers
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .remove(&k);
         }
     }
 }
@@ -178,6 +199,23 @@ mod tests {
         assert_eq!(clock.now(), Duration::from_nanos(u64::MAX));
         task.await.unwrap();
         assert_eq!(clock.sleeper_count(), 0);
+    }
+
+    #[tokio::test]
+    async fn the_next_deadline_is_the_earliest_sleeper() {
+        let clock = VirtualClock::new();
+        assert_eq!(clock.next_deadline(), None);
+        let (a, b) = (clock.clone(), clock.clone());
+        let late = tokio::spawn(async move { a.sleep_until(Duration::from_millis(9)).await });
+        let early = tokio::spawn(async move { b.sleep_until(Duration::from_millis(3)).await });
+        tokio::task::yield_now().await;
+        assert_eq!(clock.next_deadline(), Some(Duration::from_millis(3)));
+        clock.advance_to(Duration::from_millis(3));
+        early.await.unwrap();
+        assert_eq!(clock.next_deadline(), Some(Duration::from_millis(9)));
+        clock.advance_to(Duration::from_millis(9));
+        late.await.unwrap();
+        assert_eq!(clock.next_deadline(), None);
     }
 
     #[tokio::test]
