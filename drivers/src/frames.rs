@@ -2,7 +2,13 @@
 //! and head, camera; each mount with a calibration offset.
 //!
 //! A small error in the camera's mount (a degree or two) moves every perceived object by
-//! centimetres, so the calibration offsets are explicit: `parent_T_child = nominal * offset`.
+//! centimetres, so the calibration offsets are explicit: `child_in_parent = nominal * offset`.
+//!
+//! **Naming.** Every transform is named `a_in_b`: the pose of frame `a` expressed in frame `b`,
+//! which maps coordinates in `a` to coordinates in `b`. Products then chain by touching names —
+//! `palm_in_world = flange_in_world * palm_in_flange` — and a wrong product looks wrong
+//! (`palm_in_flange * flange_in_world` has mismatched inner names). The inverse of `a_in_b` is
+//! `b_in_a`.
 //! [`RobotModel`] holds the mounts and offsets and builds the tree from joint states; the
 //! simulator gives the true world a slightly different model than the one the robot believes.
 
@@ -44,8 +50,8 @@ pub enum FrameError {
 pub struct FrameEntry {
     pub frame: FrameId,
     pub parent: Option<FrameId>,
-    /// Nominal pose of the frame in its parent.
-    pub transform: Isometry3<f64>,
+    /// Nominal pose of the frame in its parent (`frame_in_parent` before calibration).
+    pub nominal_in_parent: Isometry3<f64>,
     /// Calibration offset applied after the nominal pose.
     pub calibration: Isometry3<f64>,
 }
@@ -58,8 +64,8 @@ pub struct FrameTree {
 
 impl FrameTree {
     /// Add or replace a frame.
-    pub fn set(&mut self, frame: FrameId, parent: Option<FrameId>, transform: Isometry3<f64>) {
-        self.set_calibrated(frame, parent, transform, Isometry3::identity());
+    pub fn set(&mut self, frame: FrameId, parent: Option<FrameId>, in_parent: Isometry3<f64>) {
+        self.set_calibrated(frame, parent, in_parent, Isometry3::identity());
     }
 
     /// Add or replace a frame with a calibration offset.
@@ -67,13 +73,13 @@ impl FrameTree {
         &mut self,
         frame: FrameId,
         parent: Option<FrameId>,
-        transform: Isometry3<f64>,
+        in_parent: Isometry3<f64>,
         calibration: Isometry3<f64>,
     ) {
         let entry = FrameEntry {
             frame,
             parent,
-            transform,
+            nominal_in_parent: in_parent,
             calibration,
         };
         match self.entries.iter_mut().find(|e| e.frame == frame) {
@@ -89,14 +95,14 @@ impl FrameTree {
             .ok_or(FrameError::Unknown(frame))
     }
 
-    /// The pose of `frame` in the root (world) frame.
-    pub fn pose(&self, frame: FrameId) -> Result<Isometry3<f64>, FrameError> {
+    /// `frame_in_world`: the pose of `frame` in the root (world) frame.
+    pub fn in_world(&self, frame: FrameId) -> Result<Isometry3<f64>, FrameError> {
         let mut t = Isometry3::identity();
         let mut cur = Some(frame);
         let mut hops = 0;
         while let Some(f) = cur {
             let e = self.entry(f)?;
-            t = e.transform * e.calibration * t;
+            t = e.nominal_in_parent * e.calibration * t;
             cur = e.parent;
             hops += 1;
             if hops > self.entries.len() {
@@ -106,13 +112,15 @@ impl FrameTree {
         Ok(t)
     }
 
-    /// `target_T_source`: maps coordinates in `source` to coordinates in `target`.
-    pub fn transform(
+    /// `frame_in_reference`: the pose of `frame` in `reference`, which maps coordinates in
+    /// `frame` to coordinates in `reference` (`tree.frame_in(Camera, RobotBase)` is the camera
+    /// in the robot base).
+    pub fn frame_in(
         &self,
-        target: FrameId,
-        source: FrameId,
+        frame: FrameId,
+        reference: FrameId,
     ) -> Result<Isometry3<f64>, FrameError> {
-        Ok(self.pose(target)?.inverse() * self.pose(source)?)
+        Ok(self.in_world(reference)?.inverse() * self.in_world(frame)?)
     }
 }
 
@@ -142,17 +150,17 @@ impl Calibration {
 #[serde(default)]
 pub struct RobotModel {
     /// Robot base in the world.
-    pub world_to_base: Isometry3<f64>,
+    pub robot_base_in_world: Isometry3<f64>,
     /// Arm base (below joint 1) in the robot base.
-    pub base_to_arm: Isometry3<f64>,
+    pub arm_base_in_robot_base: Isometry3<f64>,
     /// Palm frame in the flange frame.
-    pub flange_to_palm: Isometry3<f64>,
+    pub palm_in_flange: Isometry3<f64>,
     /// Pan-tilt base (pan axis) in the robot base.
-    pub base_to_pan_tilt: Isometry3<f64>,
+    pub pan_tilt_base_in_robot_base: Isometry3<f64>,
     /// Tilt axis above the pan axis (m).
     pub tilt_height: f64,
     /// Camera optical centre in the pan-tilt head frame (x forward, z up at zero pan and tilt).
-    pub head_to_camera: Vector3<f64>,
+    pub camera_origin_in_head: Vector3<f64>,
     pub arm: Lwr4,
     pub hand: HandKinematics,
     pub calibration: Calibration,
@@ -161,12 +169,12 @@ pub struct RobotModel {
 impl Default for RobotModel {
     fn default() -> Self {
         Self {
-            world_to_base: Isometry3::identity(),
-            base_to_arm: Isometry3::translation(0.05, -0.25, 0.80),
-            flange_to_palm: Isometry3::translation(0.0, 0.0, 0.095),
-            base_to_pan_tilt: Isometry3::translation(0.05, 0.0, 1.40),
+            robot_base_in_world: Isometry3::identity(),
+            arm_base_in_robot_base: Isometry3::translation(0.05, -0.25, 0.80),
+            palm_in_flange: Isometry3::translation(0.0, 0.0, 0.095),
+            pan_tilt_base_in_robot_base: Isometry3::translation(0.05, 0.0, 1.40),
             tilt_height: 0.07,
-            head_to_camera: Vector3::new(0.03, 0.0, 0.06),
+            camera_origin_in_head: Vector3::new(0.03, 0.0, 0.06),
             arm: Lwr4::default(),
             hand: HandKinematics::default(),
             calibration: Calibration::default(),
@@ -174,8 +182,9 @@ impl Default for RobotModel {
     }
 }
 
-/// The rotation from a body frame (x forward, z up) to the optical frame (z forward, y down).
-pub fn body_to_optical() -> UnitQuaternion<f64> {
+/// The optical frame (z forward, x right, y down) in a body frame (x forward, z up): its columns
+/// are the optical axes in body coordinates.
+pub fn optical_in_body() -> UnitQuaternion<f64> {
     let m = Matrix3::new(0.0, 0.0, 1.0, -1.0, 0.0, 0.0, 0.0, -1.0, 0.0);
     UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m))
 }
@@ -195,7 +204,10 @@ impl RobotModel {
 
     /// The camera's optical frame in the head frame (before calibration).
     pub fn camera_in_head(&self) -> Isometry3<f64> {
-        Isometry3::from_parts(Translation3::from(self.head_to_camera), body_to_optical())
+        Isometry3::from_parts(
+            Translation3::from(self.camera_origin_in_head),
+            optical_in_body(),
+        )
     }
 
     /// The frame tree at these joint states.
@@ -210,10 +222,15 @@ impl RobotModel {
         let mut t = FrameTree::default();
         let c = &self.calibration;
         t.set(World, None, Isometry3::identity());
-        t.set(RobotBase, Some(World), self.world_to_base);
-        t.set_calibrated(ArmBase, Some(RobotBase), self.base_to_arm, c.arm_base);
+        t.set(RobotBase, Some(World), self.robot_base_in_world);
+        t.set_calibrated(
+            ArmBase,
+            Some(RobotBase),
+            self.arm_base_in_robot_base,
+            c.arm_base,
+        );
         t.set(Flange, Some(ArmBase), self.arm.forward(arm_q));
-        t.set(Palm, Some(Flange), self.flange_to_palm);
+        t.set(Palm, Some(Flange), self.palm_in_flange);
         for (f, chain) in Finger::ALL.iter().zip(self.hand.fingers(hand)) {
             t.set(
                 Fingertip(*f),
@@ -224,7 +241,7 @@ impl RobotModel {
         t.set_calibrated(
             PanTiltBase,
             Some(RobotBase),
-            self.base_to_pan_tilt,
+            self.pan_tilt_base_in_robot_base,
             c.pan_tilt_base,
         );
         t.set(
@@ -238,13 +255,13 @@ impl RobotModel {
 
     /// World pose of the arm base.
     pub fn arm_base_in_world(&self) -> Isometry3<f64> {
-        self.world_to_base * self.base_to_arm * self.calibration.arm_base
+        self.robot_base_in_world * self.arm_base_in_robot_base * self.calibration.arm_base
     }
 
     /// World pose of the camera's optical frame.
     pub fn camera_in_world(&self, pan: f64, tilt: f64) -> Isometry3<f64> {
-        self.world_to_base
-            * self.base_to_pan_tilt
+        self.robot_base_in_world
+            * self.pan_tilt_base_in_robot_base
             * self.calibration.pan_tilt_base
             * self.head_in_pan_tilt_base(pan, tilt)
             * self.camera_in_head()

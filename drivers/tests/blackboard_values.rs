@@ -53,7 +53,10 @@ fn frames_and_the_robot_model_round_trip() {
     let back: rosie_drivers::FrameTree =
         serde_json::from_str(&serde_json::to_string(&tree).unwrap()).unwrap();
     for e in &tree.entries {
-        let (a, b) = (tree.pose(e.frame).unwrap(), back.pose(e.frame).unwrap());
+        let (a, b) = (
+            tree.in_world(e.frame).unwrap(),
+            back.in_world(e.frame).unwrap(),
+        );
         assert!(
             (a.to_homogeneous() - b.to_homogeneous()).norm() < 1e-12,
             "{:?}",

@@ -83,11 +83,11 @@ fn joint_seven_only_spins_the_flange_about_its_axis() {
 fn frame_tree_composes_mounts_joints_and_calibration() {
     let mut model = RobotModel::default();
     let tree = model.frame_tree(&JointVector::zeros(), &Default::default(), 0.0, 0.0);
-    let flange = tree.pose(FrameId::Flange).unwrap();
-    let expected = model.base_to_arm.translation.vector + Vector3::new(0.0, 0.0, 1.178);
+    let flange = tree.in_world(FrameId::Flange).unwrap();
+    let expected = model.arm_base_in_robot_base.translation.vector + Vector3::new(0.0, 0.0, 1.178);
     assert_close(flange.translation.vector, expected, "flange in world");
     // The camera looks forward (optical z = world x) at zero pan and tilt.
-    let cam = tree.pose(FrameId::Camera).unwrap();
+    let cam = tree.in_world(FrameId::Camera).unwrap();
     assert_close(cam.rotation * Vector3::z(), Vector3::x(), "optical axis");
     assert_close(
         cam.translation.vector,
@@ -97,11 +97,11 @@ fn frame_tree_composes_mounts_joints_and_calibration() {
     // A calibration offset of 2 deg in the camera mount tilts the optical axis by 2 deg.
     model.calibration.camera = Isometry3::rotation(Vector3::new(0.0, 2f64.to_radians(), 0.0));
     let tree = model.frame_tree(&JointVector::zeros(), &Default::default(), 0.0, 0.0);
-    let axis = tree.pose(FrameId::Camera).unwrap().rotation * Vector3::z();
+    let axis = tree.in_world(FrameId::Camera).unwrap().rotation * Vector3::z();
     assert!((axis.angle(&Vector3::x()) - 2f64.to_radians()).abs() < 1e-9);
     // A point at the flange maps to the origin of the flange frame.
     let p =
-        tree.transform(FrameId::Flange, FrameId::World).unwrap() * nalgebra::Point3::from(expected);
+        tree.frame_in(FrameId::World, FrameId::Flange).unwrap() * nalgebra::Point3::from(expected);
     assert!(p.coords.norm() < 1e-9);
 }
 

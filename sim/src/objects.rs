@@ -88,13 +88,13 @@ impl World {
                 0.0
             };
             let on_support = lo.z <= support + 0.003;
-            let palm = self.geometry.palm;
+            let palm = self.geometry.palm_in_world;
             let table_friction = self.table.friction;
             let body = &mut self.bodies[bi];
             match body.state {
-                BodyState::Held { palm_to_body } => {
+                BodyState::Held { body_in_palm } => {
                     if holds {
-                        body.pose = palm * palm_to_body;
+                        body.pose = palm * body_in_palm;
                     } else {
                         tracing::debug!(body = %body.name, "slipped out of the hand");
                         body.state = if on_support {
@@ -106,7 +106,7 @@ impl World {
                 }
                 BodyState::Resting | BodyState::Falling { .. } if holds => {
                     body.state = BodyState::Held {
-                        palm_to_body: palm.inverse() * body.pose,
+                        body_in_palm: palm.inverse() * body.pose,
                     };
                 }
                 BodyState::Falling { speed } => {

@@ -40,9 +40,13 @@ const BODYWORK: i32 = -5;
 /// The robot's torso and camera mast: not simulated (nothing reaches them), drawn so the arm
 /// and head do not float.
 fn bodywork(world: &World) -> Vec<Target> {
-    let base = world.believed.world_to_base;
-    let arm = world.believed.base_to_arm.translation.vector;
-    let head = world.believed.base_to_pan_tilt.translation.vector;
+    let base = world.believed.robot_base_in_world;
+    let arm = world.believed.arm_base_in_robot_base.translation.vector;
+    let head = world
+        .believed
+        .pan_tilt_base_in_robot_base
+        .translation
+        .vector;
     let top = head.z + world.believed.tilt_height;
     let boxes = [
         (
@@ -76,7 +80,7 @@ pub fn render(world: &World, view: &Viewpoint, frame: Option<&RangeFrame>) -> Ve
     targets.extend(bodywork(world));
     let cam = world
         .believed_frames()
-        .pose(FrameId::Camera)
+        .in_world(FrameId::Camera)
         .unwrap_or_else(|_| world.true_camera_pose());
     let c = cam.translation.vector.cast::<f32>();
     targets.push(Target {

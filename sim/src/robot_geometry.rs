@@ -49,9 +49,9 @@ pub struct Piece {
 /// The robot's posed geometry and the frames it was built from.
 #[derive(Clone)]
 pub struct RobotGeometry {
-    pub arm_base: Isometry3<f64>,
+    pub arm_base_in_world: Isometry3<f64>,
     pub chain: ChainFrames,
-    pub palm: Isometry3<f64>,
+    pub palm_in_world: Isometry3<f64>,
     pub fingers: [rosie_drivers::FingerChain; 4],
     pub pieces: Vec<Piece>,
 }
@@ -73,19 +73,19 @@ fn capsule(kind: PieceKind, a: Vector3<f64>, b: Vector3<f64>, r: f64) -> Piece {
 impl RobotGeometry {
     /// Pose the geometry of `model` at these joints.
     pub fn new(model: &RobotModel, q: &JointVector, hand: &HandJoints) -> Self {
-        let arm_base = model.arm_base_in_world();
+        let arm_base_in_world = model.arm_base_in_world();
         let chain = model.arm.chain(q);
-        let w = |i: usize| (arm_base * chain.joints[i]).translation.vector;
-        let flange = arm_base * chain.flange;
-        let palm = flange * model.flange_to_palm;
+        let w = |i: usize| (arm_base_in_world * chain.joints[i]).translation.vector;
+        let flange_in_world = arm_base_in_world * chain.flange;
+        let palm_in_world = flange_in_world * model.palm_in_flange;
         let he = model.hand.palm_half_extents;
-        let palm_back = (palm * Point3::new(0.0, 0.0, -2.0 * he.z)).coords;
+        let palm_back = (palm_in_world * Point3::new(0.0, 0.0, -2.0 * he.z)).coords;
         let mut pieces = vec![
             capsule(PieceKind::ArmLink { moving: 3 }, w(1), w(3), 0.065),
             capsule(PieceKind::ArmLink { moving: 5 }, w(3), w(5), 0.06),
             capsule(PieceKind::ArmLink { moving: 7 }, w(5), palm_back, 0.05),
         ];
-        let palm_box = palm * Translation3::new(0.0, 0.0, -he.z);
+        let palm_box = palm_in_world * Translation3::new(0.0, 0.0, -he.z);
         pieces.push(Piece {
             kind: PieceKind::Palm,
             shape: SharedShape::cuboid(he.x as f32, he.y as f32, he.z as f32),
@@ -97,8 +97,8 @@ impl RobotGeometry {
         for (f, chain) in Finger::ALL.iter().zip(&fingers) {
             for (s, (a, b)) in chain.segments.iter().enumerate() {
                 let (a, b) = (
-                    (palm * Point3::from(*a)).coords,
-                    (palm * Point3::from(*b)).coords,
+                    (palm_in_world * Point3::from(*a)).coords,
+                    (palm_in_world * Point3::from(*b)).coords,
                 );
                 pieces.push(capsule(
                     PieceKind::Finger {
@@ -112,9 +112,9 @@ impl RobotGeometry {
             }
         }
         Self {
-            arm_base,
+            arm_base_in_world,
             chain,
-            palm,
+            palm_in_world,
             fingers,
             pieces,
         }

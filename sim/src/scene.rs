@@ -113,7 +113,7 @@ impl CalibrationError {
             ),
             // Given in the camera's body axes (x forward, z up), applied in its optical frame.
             camera: {
-                let r = rosie_drivers::frames::body_to_optical();
+                let r = rosie_drivers::frames::optical_in_body();
                 let body = Isometry3::from_parts(v(self.camera_xyz), rpy(self.camera_rpy_deg));
                 Isometry3::from_parts(Translation3::identity(), r.inverse())
                     * body

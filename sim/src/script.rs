@@ -139,7 +139,7 @@ pub fn plan_top_pinch(world: &World, name: &str, p: &PinchParams) -> Result<Pinc
         )
     };
     let base_inv = model.arm_base_in_world().inverse();
-    let flange_of = |palm: Isometry3<f64>| base_inv * palm * model.flange_to_palm.inverse();
+    let flange_of = |palm: Isometry3<f64>| base_inv * palm * model.palm_in_flange.inverse();
     let arm = &model.arm;
     let above = arm.inverse(&flange_of(palm_at(p.approach)), &ready_posture(), 300)?;
     let grasp = arm.inverse(&flange_of(palm_at(0.0)), &above, 300)?;
@@ -279,7 +279,7 @@ pub fn palm_ik(
     seed: &JointVector,
 ) -> Result<JointVector, IkError> {
     let m = &world.believed;
-    let flange = m.arm_base_in_world().inverse() * palm * m.flange_to_palm.inverse();
+    let flange = m.arm_base_in_world().inverse() * palm * m.palm_in_flange.inverse();
     m.arm.inverse(&flange, seed, 300)
 }
 

@@ -51,7 +51,7 @@ pub fn save_frame(
     let frame = sim.world().capture();
     let viewpoint = sim
         .frames()
-        .pose(rosie_drivers::frames::FrameId::Camera)
+        .in_world(rosie_drivers::frames::FrameId::Camera)
         .ok();
     let ext = match format {
         CloudFormat::Ply => "ply",

@@ -32,7 +32,7 @@ pub enum BodyState {
     /// On the table (or the floor), moved only when pushed.
     Resting,
     /// In the hand: moves with the palm at this relative pose.
-    Held { palm_to_body: Isometry3<f64> },
+    Held { body_in_palm: Isometry3<f64> },
     /// Slipped or released, falling at `speed` (m/s, downward).
     Falling { speed: f64 },
 }
@@ -223,8 +223,8 @@ impl World {
     fn hold_up_arm(&mut self) {
         self.arm.torque_gravity = self.arm.masses.holding_torque(
             &self.geometry.chain,
-            &self.geometry.arm_base,
-            &self.geometry.palm,
+            &self.geometry.arm_base_in_world,
+            &self.geometry.palm_in_world,
             GRAVITY,
         );
     }
@@ -276,8 +276,8 @@ impl World {
         // Contact forces on the robot: into finger torques and arm joint torques.
         let mut finger_torque = [[0.0; 3]; 4];
         let mut tau = JointVector::zeros();
-        let base_inv = self.geometry.arm_base.inverse();
-        let palm_inv = self.geometry.palm.inverse();
+        let base_inv = self.geometry.arm_base_in_world.inverse();
+        let palm_inv = self.geometry.palm_in_world.inverse();
         for c in &self.contacts {
             let piece = &self.geometry.pieces[c.piece];
             let force = -c.normal * (k * c.depth);
@@ -293,7 +293,12 @@ impl World {
             tau += self.joint_torque(&base_inv, &c.point, &force, piece.kind.moving_joints());
         }
         if let Some(f) = self.push {
-            tau += self.joint_torque(&base_inv, &self.geometry.palm.translation.vector, &f, 7);
+            tau += self.joint_torque(
+                &base_inv,
+                &self.geometry.palm_in_world.translation.vector,
+                &f,
+                7,
+            );
         }
         for b in &self.bodies {
             if b.is_held() {

@@ -220,7 +220,7 @@ fn a_calibration_error_shows_as_a_tilted_wall_in_the_believed_frame() {
         scene.robot.calibration_error.camera_rpy_deg = [0.0, pitch, 0.0];
         let sim = Simulation::new(&scene, 1);
         let frame = sim.world().capture();
-        let cam = sim.frames().pose(FrameId::Camera).unwrap();
+        let cam = sim.frames().in_world(FrameId::Camera).unwrap();
         let x_at_row = |v: usize| {
             let p = frame.points[frame.index(88, v)];
             (cam * Point3::new(p[0] as f64, p[1] as f64, p[2] as f64)).x

@@ -152,12 +152,12 @@ fn the_arm_controller_runs_once_per_two_millisecond_cycle() {
 fn the_frame_tree_follows_the_joints() {
     let sim = sim();
     let frames = sim.frames();
-    let flange = frames.pose(rosie_drivers::FrameId::Flange).unwrap();
+    let flange = frames.in_world(rosie_drivers::FrameId::Flange).unwrap();
     let w = sim.world();
     let expected = w.believed.arm_base_in_world() * w.believed.arm.forward(&w.arm.q);
     assert!((flange.translation.vector - expected.translation.vector).norm() < 1e-12);
     let tip = frames
-        .pose(rosie_drivers::FrameId::Fingertip(
+        .in_world(rosie_drivers::FrameId::Fingertip(
             rosie_drivers::Finger::Middle,
         ))
         .unwrap();
@@ -200,7 +200,7 @@ async fn injected_faults_come_back_as_driver_errors() {
 #[test]
 fn a_push_on_the_hand_deflects_the_arm_and_it_springs_back() {
     let sim = sim();
-    let palm = || sim.world().geometry.palm.translation.vector;
+    let palm = || sim.world().geometry.palm_in_world.translation.vector;
     sim.run_for(Duration::from_millis(100));
     let rest = palm();
     sim.world().push = Some(nalgebra::Vector3::new(0.0, 15.0, 0.0));

@@ -237,7 +237,10 @@ fn the_default_camera_mount_is_off_by_a_degree_or_two_and_none_is_ideal() {
     // What the robot sees: at the default, the believed camera is off the true one by that much.
     let scene = Scene::single("soup_box").unwrap();
     let sim = rosie_sim::Simulation::new(&scene, 1);
-    let believed = sim.frames().pose(rosie_drivers::FrameId::Camera).unwrap();
+    let believed = sim
+        .frames()
+        .in_world(rosie_drivers::FrameId::Camera)
+        .unwrap();
     let truth = sim.world().true_camera_pose();
     let off = believed.rotation.angle_to(&truth.rotation).to_degrees();
     assert!((1.0..=1.5).contains(&off), "believed camera {off} deg off");

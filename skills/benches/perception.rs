@@ -16,7 +16,7 @@ fn frame(count: usize) -> (rosie_drivers::RangeFrame, nalgebra::Isometry3<f64>, 
     let f = w.capture();
     let pose = w
         .believed_frames()
-        .transform(FrameId::RobotBase, FrameId::Camera)
+        .frame_in(FrameId::Camera, FrameId::RobotBase)
         .expect("camera");
     (f, pose, count)
 }

@@ -16,7 +16,7 @@ use rosie_drivers::frames::RobotModel;
 #[derive(Debug, Clone)]
 pub struct ArmReachability {
     query: ReachQuery,
-    base_in_world: Isometry3<f64>,
+    robot_base_in_world: Isometry3<f64>,
     seed: Option<JointVector>,
 }
 
@@ -25,7 +25,7 @@ impl ArmReachability {
     pub fn new(model: &RobotModel) -> Result<Self, MotionError> {
         Ok(ArmReachability {
             query: ReachQuery::new(model.arm.clone(), HandMount::from_robot(model))?,
-            base_in_world: model.world_to_base,
+            robot_base_in_world: model.robot_base_in_world,
             seed: None,
         })
     }
@@ -39,7 +39,7 @@ impl ArmReachability {
 
 impl Reachability for ArmReachability {
     fn reach(&self, palm: &Isometry3<f64>) -> Option<JointVector> {
-        let target = self.base_in_world * palm;
+        let target = self.robot_base_in_world * palm;
         self.query.reach(&target, self.seed.as_ref()).ok()?.joints()
     }
 }

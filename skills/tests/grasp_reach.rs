@@ -33,13 +33,13 @@ fn a_can_in_front_of_the_arm_is_grasped_with_joints_that_reach_the_palm_pose() {
         .chosen
         .joints
         .expect("the chosen grasp carries its joints");
-    let palm = model.world_to_base.inverse()
+    let palm = model.robot_base_in_world.inverse()
         * model.arm_base_in_world()
         * model.arm.forward(&q)
-        * model.flange_to_palm;
-    let err = (palm.translation.vector - plan.chosen.palm_pose.translation.vector).norm();
+        * model.palm_in_flange;
+    let err = (palm.translation.vector - plan.chosen.palm_in_base.translation.vector).norm();
     assert!(err < 0.005, "palm {err} m from the grasp's pose");
-    let angle = palm.rotation.angle_to(&plan.chosen.palm_pose.rotation);
+    let angle = palm.rotation.angle_to(&plan.chosen.palm_in_base.rotation);
     assert!(
         angle < 2f64.to_radians(),
         "palm {angle} rad off the grasp's orientation"

@@ -79,7 +79,7 @@ impl Rig {
     }
 
     fn true_hand(&self) -> Isometry3<f64> {
-        self.sim.world().geometry.palm
+        self.sim.world().geometry.palm_in_world
     }
 
     /// Moves the hand to `goal` (table repeller only) and runs until it arrives (then 0.3 s more
@@ -372,7 +372,7 @@ fn goes_around_a_sphere_without_touching() {
                 .filter(|c| c.touched == Touched::Body(ball))
                 .count();
             closest = closest.min(p.clearance);
-            let h = w.geometry.palm.translation.vector;
+            let h = w.geometry.palm_in_world.translation.vector;
             detour = detour.max((h - centre).xz().norm());
         },
     );
@@ -417,7 +417,7 @@ fn stays_bounded_and_moving_near_the_stretched_singularity() {
         let mut last = rig.true_hand().translation.vector;
         let p = rig.run_until_arrived(id, Duration::from_secs(3), Duration::ZERO, |sim, p| {
             sigma = sigma.min(p.sigma_min);
-            let h = sim.world().geometry.palm.translation.vector;
+            let h = sim.world().geometry.palm_in_world.translation.vector;
             let moved = (h - last).norm();
             fastest = fastest.max(moved / 0.01);
             if p.sigma_min < 0.08 {

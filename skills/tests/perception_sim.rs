@@ -30,7 +30,7 @@ fn render(scene: &Scene, seed: u64) -> (RangeFrame, nalgebra::Isometry3<f64>, Tr
     let frame = w.capture();
     let camera = w
         .believed_frames()
-        .transform(FrameId::RobotBase, FrameId::Camera)
+        .frame_in(FrameId::Camera, FrameId::RobotBase)
         .expect("camera frame");
     let targets = w.targets();
     let pose = w.true_camera_pose();

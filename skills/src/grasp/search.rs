@@ -116,7 +116,7 @@ pub struct Candidate {
     /// The hand centre (where the object should end up), robot base.
     pub hand_centre: Vector3<f64>,
     /// The palm frame (drivers' hand convention) in the robot base: the goal for the arm.
-    pub palm_pose: Isometry3<f64>,
+    pub palm_in_base: Isometry3<f64>,
     /// `Some(true)` with `joints` once the reachability check accepted it.
     pub reachable: Option<bool>,
     pub joints: Option<JointVector>,
@@ -201,7 +201,7 @@ impl Problem<'_> {
             params,
             terms,
             hand_centre: centre,
-            palm_pose: Isometry3::from_parts(Translation3::from(palm), rot),
+            palm_in_base: Isometry3::from_parts(Translation3::from(palm), rot),
             reachable: None,
             joints: None,
         }
@@ -486,7 +486,7 @@ fn accept(
             return None;
         }
         *checked += 1;
-        cand.joints = reach.reach(&cand.palm_pose);
+        cand.joints = reach.reach(&cand.palm_in_base);
         cand.reachable = Some(cand.joints.is_some());
         if cand.joints.is_some() {
             return Some(k);

@@ -17,30 +17,33 @@ use super::error::{MotionError, finite, positive};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct HandMount {
     /// Arm base (below joint 1) in the world.
-    pub arm_base: Isometry3<f64>,
+    pub arm_base_in_world: Isometry3<f64>,
     /// Palm frame in the flange frame: the frame the goal pose is given for.
-    pub flange_to_hand: Isometry3<f64>,
+    pub palm_in_flange: Isometry3<f64>,
 }
 
 impl HandMount {
     /// The mount the robot believes in (nominal calibration).
     pub fn from_robot(model: &RobotModel) -> Self {
         Self {
-            arm_base: model.arm_base_in_world(),
-            flange_to_hand: model.flange_to_palm,
+            arm_base_in_world: model.arm_base_in_world(),
+            palm_in_flange: model.palm_in_flange,
         }
     }
 
     pub fn validate(&self) -> Result<(), MotionError> {
-        finite("arm base", self.arm_base.translation.vector.iter())?;
-        finite("arm base rotation", self.arm_base.rotation.coords.iter())?;
-        finite("hand offset", self.flange_to_hand.translation.vector.iter())?;
-        finite("hand rotation", self.flange_to_hand.rotation.coords.iter())
+        finite("arm base", self.arm_base_in_world.translation.vector.iter())?;
+        finite(
+            "arm base rotation",
+            self.arm_base_in_world.rotation.coords.iter(),
+        )?;
+        finite("hand offset", self.palm_in_flange.translation.vector.iter())?;
+        finite("hand rotation", self.palm_in_flange.rotation.coords.iter())
     }
 
     /// The hand pose in the world for these chain frames.
     pub fn hand(&self, chain: &ChainFrames) -> Isometry3<f64> {
-        self.arm_base * chain.flange * self.flange_to_hand
+        self.arm_base_in_world * chain.flange * self.palm_in_flange
     }
 }
 
@@ -154,13 +157,13 @@ impl ArmBody {
                 (a + (b - a) * fraction, to, false)
             }
             SphereAnchor::Hand(p) => (
-                (chain.flange * mount.flange_to_hand * Point3::from(p)).coords,
+                (chain.flange * mount.palm_in_flange * Point3::from(p)).coords,
                 JOINTS,
                 true,
             ),
         };
         PlacedSphere {
-            centre: (mount.arm_base * Point3::from(in_base)).coords,
+            centre: (mount.arm_base_in_world * Point3::from(in_base)).coords,
             centre_in_base: in_base,
             radius: s.radius,
             moving,

@@ -439,7 +439,7 @@ impl MotionController {
         let mut v_hand = self.twist.fixed_rows::<3>(0).into_owned();
         let mut clearance = f64::INFINITY;
         let mut n_rows = 0;
-        let base_rot_inv = mount.arm_base.rotation.inverse();
+        let base_rot_inv = mount.arm_base_in_world.rotation.inverse();
         for i in 0..self.config.body.spheres.len() {
             let s = self.config.body.place(i, &chain, mount);
             if s.on_hand {
@@ -463,9 +463,9 @@ impl MotionController {
         twist.fixed_rows_mut::<3>(0).copy_from(&v_hand);
 
         // The hand's Jacobian in the world frame.
-        let hand_in_base = mount.arm_base.inverse() * hand;
+        let hand_in_base = mount.arm_base_in_world.inverse() * hand;
         let jb = Lwr4::jacobian_of_point(&chain, &hand_in_base.translation.vector, 7);
-        let r = mount.arm_base.rotation.to_rotation_matrix();
+        let r = mount.arm_base_in_world.rotation.to_rotation_matrix();
         let mut jw = Jacobian::zeros();
         jw.fixed_rows_mut::<3>(0)
             .copy_from(&(r.matrix() * jb.fixed_rows::<3>(0)));

@@ -119,7 +119,8 @@ impl ReachQuery {
             finite("seed", s.iter())?;
         }
         // The flange pose that puts the hand there, in the arm-base frame.
-        let flange = self.mount.arm_base.inverse() * target * self.mount.flange_to_hand.inverse();
+        let flange =
+            self.mount.arm_base_in_world.inverse() * target * self.mount.palm_in_flange.inverse();
         let mut seeds = [self.posture.q; 5];
         let mut n = 0;
         if let Some(s) = seed {

@@ -30,7 +30,7 @@ pub fn camera_pose(
 /// at the pan-tilt angles `pan`, `tilt` (rad).
 pub fn nominal_camera_pose(pan: f64, tilt: f64) -> Isometry3<f64> {
     let m = RobotModel::default();
-    m.world_to_base.inverse() * m.camera_in_world(pan, tilt)
+    m.robot_base_in_world.inverse() * m.camera_in_world(pan, tilt)
 }
 
 /// Translation and quaternion `[w, x, y, z]` of a pose, for printing.
