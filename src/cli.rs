@@ -73,6 +73,7 @@ pub fn init_logging(verbose: u8) {
     let _ = tracing_subscriber::fmt()
         .with_env_filter(filter)
         .with_target(false)
+        .with_timer(crate::log_time::RunClockTime::new())
         .with_writer(std::io::stderr)
         // A closed stderr must not panic the logger (it reports its own write errors by
         // `eprint!`, which panics then).

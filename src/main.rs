@@ -1,7 +1,9 @@
 //! `rosie`: validate, inspect and run behaviour-tree missions.
 
+mod backend;
 mod cli;
 mod commands;
+mod log_time;
 mod output;
 
 use clap::Parser;

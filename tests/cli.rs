@@ -327,3 +327,58 @@ fn validate_and_run_agree_on_every_corpus_file() {
     }
     assert!(checked >= 20);
 }
+
+#[test]
+fn run_on_the_simulated_robot_takes_robot_time_and_stamps_the_log_with_it() {
+    let tree = temp_file(
+        "wait.yaml",
+        "trees:\n  main:\n    root:\n      Sequence:\n        - Delay:\n            delay_msec: 30000\n            child: { AlwaysSuccess: {} }\n        - AlwaysSuccess: {}\n",
+    );
+    let out = run(&[
+        "run",
+        "--backend",
+        "sim",
+        "--seed",
+        "4",
+        tree.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stdout).contains("main: success"),
+        "{}",
+        text(&out.stdout)
+    );
+    // 30 s on the simulator's clock, whatever the wall clock took: the log says robot time.
+    let log = text(&out.stderr);
+    assert!(
+        log.lines()
+            .any(|l| l.contains("30.000s") && l.contains("tree finished: success")),
+        "{log}"
+    );
+    let scene = run(&[
+        "run",
+        "--scene",
+        "sim/scenes/cup.yaml",
+        tree.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        scene.status.code(),
+        Some(2),
+        "a scene without the simulator"
+    );
+    assert!(text(&scene.stderr).contains("--backend sim"));
+    let missing = run(&[
+        "run",
+        "--backend",
+        "sim",
+        "--scene",
+        "no/such/scene.yaml",
+        tree.to_str().unwrap(),
+    ]);
+    assert_eq!(missing.status.code(), Some(1));
+    assert!(
+        text(&missing.stderr).contains("no/such/scene.yaml"),
+        "{}",
+        text(&missing.stderr)
+    );
+}

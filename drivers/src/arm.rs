@@ -11,6 +11,7 @@ use std::time::Duration;
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
+use crate::arm_loop::Pacing;
 use crate::error::DriverError;
 use crate::lwr4::Lwr4;
 
@@ -80,7 +81,12 @@ impl JointCommand {
 }
 
 /// A 7-DOF arm in joint impedance mode.
+///
+/// An arm is driven by one loop (see [`crate::arm_loop`]): the loop owns it and calls `read` and
+/// `write` once per cycle; skills never hold it.
 pub trait Arm: Send {
+    /// How this backend's cycles are paced: by the device's datagrams, or by a timer.
+    fn pacing(&self) -> Pacing;
     /// The kinematic model and limits of this arm.
     fn model(&self) -> &Lwr4;
     /// The latest measurement. On the robot this waits for the cycle's datagram; a lost link is
@@ -91,4 +97,8 @@ pub trait Arm: Send {
     fn write(&mut self, command: &JointCommand) -> Result<(), DriverError>;
     /// Leave a fault state and hold the current position (the operator's acknowledge).
     fn recover(&mut self) -> Result<(), DriverError>;
+    /// Bring the arm to rest where it is: command the measured position, so the joint springs
+    /// brake it and it holds. Called by the loop when it ends; safe to call at any time, also
+    /// when the arm is faulted or the link is gone (then it does what still can be done).
+    fn stop(&mut self) -> Result<(), DriverError>;
 }

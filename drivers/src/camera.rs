@@ -14,10 +14,13 @@ use crate::error::DriverFuture;
 /// Resolution, field of view and range of the camera.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CameraIntrinsics {
+    /// Image width in pixels (columns, `u`); 176 on the SR4000.
     pub width: usize,
+    /// Image height in pixels (rows, `v`); 144 on the SR4000.
     pub height: usize,
-    /// Horizontal and vertical field of view (rad).
+    /// Horizontal field of view, full angle across the image width (rad).
     pub fov_x: f64,
+    /// Vertical field of view, full angle across the image height (rad).
     pub fov_y: f64,
     /// Unambiguous range (m): 5 m at 30 MHz modulation.
     pub max_range: f64,
@@ -63,7 +66,10 @@ impl Default for CameraIntrinsics {
 pub struct RangeFrame {
     /// Time of the exposure on the caller's clock.
     pub stamp: Duration,
+    /// Columns in the frame (pixels); `points`, `amplitude` and `confidence` hold
+    /// `width * height` entries, row by row.
     pub width: usize,
+    /// Rows in the frame (pixels).
     pub height: usize,
     /// Points in the camera frame (m); NaN where there is no return.
     pub points: Vec<[f32; 3]>,
@@ -93,6 +99,7 @@ impl RangeFrame {
 
 /// A range camera.
 pub trait RangeCamera: Send + Sync {
+    /// Resolution, field of view and range of this camera; fixed for its lifetime.
     fn intrinsics(&self) -> &CameraIntrinsics;
     /// The next frame (waits for its exposure to finish).
     fn capture(&self) -> DriverFuture<'_, RangeFrame>;

@@ -24,13 +24,29 @@ use crate::lwr4::Lwr4;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FrameId {
+    /// The fixed world frame (z up, the floor at z = 0); the root of the tree, every `pose` of a
+    /// thing in the world is expressed in it.
     World,
+    /// The mobile platform, child of [`FrameId::World`] (x forward, z up); the arm and the
+    /// pan-tilt unit are mounted on it.
     RobotBase,
+    /// The LWR-4's base, below joint 1, child of [`FrameId::RobotBase`] through the calibrated arm
+    /// mount; the arm's kinematics are expressed in it.
     ArmBase,
+    /// The arm's flange (tool plate), child of [`FrameId::ArmBase`], posed by the arm's forward
+    /// kinematics.
     Flange,
+    /// The hand's palm frame (see [`crate::hand_kinematics`]: origin at the centre of the palm
+    /// surface, z along the approach), child of [`FrameId::Flange`].
     Palm,
+    /// The tip of one finger, child of [`FrameId::Palm`]: a pure translation (palm axes) to the
+    /// end of the finger's distal segment at the current hand joints.
     Fingertip(Finger),
+    /// The pan-tilt unit's base on its pan axis, child of [`FrameId::RobotBase`] through the
+    /// calibrated mount.
     PanTiltBase,
+    /// The pan-tilt head (x forward, z up at zero pan and tilt), child of
+    /// [`FrameId::PanTiltBase`]: pan about z, then tilt about y at the tilt height.
     PanTiltHead,
     /// The camera's optical frame (z forward, x right, y down).
     Camera,
@@ -39,8 +55,10 @@ pub enum FrameId {
 /// A frame lookup that failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FrameError {
+    /// The frame (or one of its ancestors) has no entry in the tree.
     #[error("frame {0:?} is not in the tree")]
     Unknown(FrameId),
+    /// Following parents from this frame never reaches the root.
     #[error("frame {0:?} has a parent cycle")]
     Cycle(FrameId),
 }
@@ -48,17 +66,21 @@ pub enum FrameError {
 /// One edge of the tree.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FrameEntry {
+    /// The frame this entry poses (the child end of the edge).
     pub frame: FrameId,
+    /// The frame it is expressed in; `None` only for the root, [`FrameId::World`].
     pub parent: Option<FrameId>,
     /// Nominal pose of the frame in its parent (`frame_in_parent` before calibration).
     pub nominal_in_parent: Isometry3<f64>,
-    /// Calibration offset applied after the nominal pose.
+    /// Calibration offset applied after the nominal pose (`frame_in_parent = nominal_in_parent *
+    /// calibration`, so it is expressed in the nominal frame); identity when uncalibrated.
     pub calibration: Isometry3<f64>,
 }
 
 /// A tree of frames. Small (a dozen frames), so a vector is the right container.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct FrameTree {
+    /// One entry per frame, in insertion order; a frame appears at most once.
     pub entries: Vec<FrameEntry>,
 }
 
@@ -128,8 +150,13 @@ impl FrameTree {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default)]
 pub struct Calibration {
+    /// Offset of the arm base from its nominal mount, in the nominal arm-base frame.
     pub arm_base: Isometry3<f64>,
+    /// Offset of the pan-tilt base from its nominal mount, in the nominal pan-tilt base frame.
     pub pan_tilt_base: Isometry3<f64>,
+    /// Offset of the camera's optical frame from its nominal mount on the head, in the nominal
+    /// optical frame (z forward, x right, y down). A degree here moves perceived objects by
+    /// centimetres.
     pub camera: Isometry3<f64>,
 }
 
@@ -161,8 +188,11 @@ pub struct RobotModel {
     pub tilt_height: f64,
     /// Camera optical centre in the pan-tilt head frame (x forward, z up at zero pan and tilt).
     pub camera_origin_in_head: Vector3<f64>,
+    /// The arm's kinematic model (DH table and flange), giving `flange_in_arm_base`.
     pub arm: Lwr4,
+    /// The hand's finger geometry in the palm frame, giving the fingertips.
     pub hand: HandKinematics,
+    /// Calibration offsets applied to the arm, pan-tilt and camera mounts.
     pub calibration: Calibration,
 }
 

@@ -194,6 +194,12 @@ pub struct HandState {
 }
 
 /// The DLR-HIT hand.
+///
+/// **A dropped `move_to` stops the fingers.** When the future returned by [`Hand::move_to`] is
+/// dropped before it completes (a behaviour-tree halt cancels the skill awaiting it), the
+/// implementation stops the fingers where they are, as [`Hand::stop`] does; it does not leave
+/// them driving toward a target nobody waits for. A completed or timed-out move leaves the
+/// target as it was (a settled pinch keeps pressing with its force limit).
 pub trait Hand: Send + Sync {
     fn limits(&self) -> &HandLimits;
     /// The latest reading.
@@ -202,4 +208,7 @@ pub trait Hand: Send + Sync {
     fn command(&self, command: &HandCommand) -> Result<(), DriverError>;
     /// Set a target and wait until the fingers settle (reached or blocked), or time out.
     fn move_to(&self, command: HandCommand, timeout: Duration) -> DriverFuture<'_, HandState>;
+    /// Stop the fingers where they are: the target becomes the measured joints, so they neither
+    /// close further nor open (an object already held stays held, pressed by the force it had).
+    fn stop(&self) -> Result<(), DriverError>;
 }

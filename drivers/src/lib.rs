@@ -5,8 +5,9 @@
 //!
 //! - [`Arm`]: one 2 ms FRI cycle at a time (`read` the measurement, `write` the joint command with
 //!   stiffness and damping); synchronous, because on the robot it runs in a periodic real-time
-//!   thread, not on tokio. [`Lwr4`] is the kinematic model (forward kinematics, 6x7 Jacobian, a
-//!   damped-least-squares IK for reachability checks) and [`ArmLimits`] the controller's limits.
+//!   thread, not on tokio. [`Lwr4`] is the kinematic model (forward kinematics, 6x7 Jacobian) and
+//!   [`ArmLimits`] the controller's limits; [`ik`] is the arm's one inverse kinematics, shared by
+//!   the motion controller, the grasp planner's reach query and the simulator's scripts.
 //! - [`Hand`], [`PanTilt`], [`RangeCamera`]: slow devices with async-friendly methods returning
 //!   boxed `Send` futures ([`DriverFuture`]), so they are object-safe and a behaviour-tree leaf can
 //!   await (and be cancelled while awaiting) a finger closing, a head moving or a frame arriving.
@@ -19,11 +20,13 @@
 //! or logged derives serde's `Serialize`/`Deserialize`.
 
 pub mod arm;
+pub mod arm_loop;
 pub mod camera;
 pub mod error;
 pub mod frames;
 pub mod hand;
 pub mod hand_kinematics;
+pub mod ik;
 pub mod lwr4;
 pub mod pan_tilt;
 
@@ -33,7 +36,7 @@ pub use error::{DriverError, DriverFuture};
 pub use frames::{FrameError, FrameId, FrameTree, RobotModel};
 pub use hand::{Finger, FingerJoints, Hand, HandCommand, HandJoints, HandLimits, HandState};
 pub use hand_kinematics::{FingerChain, HandKinematics};
-pub use lwr4::{ArmLimits, IkError, Lwr4};
+pub use lwr4::{ArmLimits, Lwr4};
 pub use pan_tilt::{PanTilt, PanTiltLimits, PanTiltState};
 
 /// The FRI cycle: the arm takes one joint command every 2 ms (500 Hz).

@@ -3,9 +3,10 @@
 //! Modified DH (Craig): every segment is `Rz(q) * Rx(alpha) * Tz(d)` (all `a` and `theta` are 0),
 //! after a fixed base offset of 0.31 m along z; the flange adds 0.078 m along the last z. At
 //! `q = 0` the arm stands straight up. Everything here works on fixed-size nalgebra types and never
-//! allocates, so it can run inside the 2 ms control cycle.
+//! allocates, so it can run inside the 2 ms control cycle. The inverse kinematics built on this
+//! model is [`crate::ik`].
 
-use nalgebra::{Isometry3, Matrix6, SMatrix, Translation3, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Isometry3, SMatrix, Translation3, UnitQuaternion, Vector3, Vector6};
 
 /// The 6x7 geometric Jacobian of the arm.
 pub type Jacobian = SMatrix<f64, 6, 7>;
@@ -64,19 +65,6 @@ impl Default for ArmLimits {
     fn default() -> Self {
         Self::lwr4()
     }
-}
-
-/// Why the inverse kinematics found no solution.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum IkError {
-    #[error(
-        "pose not reached after {iterations} iterations: {position_error:.4} m, {orientation_error:.4} rad off"
-    )]
-    NotReached {
-        iterations: usize,
-        position_error: f64,
-        orientation_error: f64,
-    },
 }
 
 /// The LWR-4 kinematic model: modified DH table, base offset and flange length.
@@ -165,40 +153,6 @@ impl Lwr4 {
         }
         j
     }
-
-    /// Damped-least-squares inverse kinematics of the flange pose, from `seed`, staying inside the
-    /// position limits less the margin. For reachability checks and scripted motions; the motion
-    /// controller has its own weighted version.
-    pub fn inverse(
-        &self,
-        target: &Isometry3<f64>,
-        seed: &JointVector,
-        max_iterations: usize,
-    ) -> Result<JointVector, IkError> {
-        let mut q = self.limits.clamp_position(seed);
-        let (mut ep, mut eo) = (f64::INFINITY, f64::INFINITY);
-        for _ in 0..max_iterations {
-            let e = pose_error(&self.forward(&q), target);
-            ep = e.fixed_rows::<3>(0).norm();
-            eo = e.fixed_rows::<3>(3).norm();
-            if ep < 1e-4 && eo < 1e-3 {
-                return Ok(q);
-            }
-            let j = self.jacobian(&q);
-            let lambda2 = 1e-3;
-            let jjt: Matrix6<f64> = j * j.transpose() + Matrix6::identity() * lambda2;
-            let Some(inv) = jjt.cholesky() else { break };
-            let dq = j.transpose() * inv.solve(&e);
-            let step: f64 = dq.amax().max(1e-12);
-            let scale = (0.3 / step).min(1.0);
-            q = self.limits.clamp_position(&(q + dq * scale));
-        }
-        Err(IkError::NotReached {
-            iterations: max_iterations,
-            position_error: ep,
-            orientation_error: eo,
-        })
-    }
 }
 
 /// The 6-vector that takes `from` to `to`: position difference, then the rotation vector of
@@ -232,24 +186,6 @@ mod tests {
                 assert!((d[r] - j[(r, i)]).abs() < 1e-4, "J[{r},{i}]");
             }
         }
-    }
-
-    #[test]
-    fn inverse_kinematics_reaches_a_forward_pose() {
-        let arm = Lwr4::default();
-        let goal_q = q([0.2, 0.6, -0.1, -1.2, 0.3, 0.8, -0.2]);
-        let target = arm.forward(&goal_q);
-        let seed = q([0.0, 0.4, 0.0, -1.0, 0.0, 0.6, 0.0]);
-        let sol = arm.inverse(&target, &seed, 200).expect("reachable");
-        let e = pose_error(&arm.forward(&sol), &target);
-        assert!(e.norm() < 1e-3);
-    }
-
-    #[test]
-    fn unreachable_pose_is_an_error() {
-        let arm = Lwr4::default();
-        let far = Isometry3::translation(3.0, 0.0, 0.5);
-        assert!(arm.inverse(&far, &JointVector::zeros(), 100).is_err());
     }
 
     #[test]

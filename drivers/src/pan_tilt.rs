@@ -66,9 +66,15 @@ pub struct PanTiltState {
 }
 
 /// The pan-tilt head.
+///
+/// **A dropped `move_to` stops the head.** When the future returned by [`PanTilt::move_to`] is
+/// dropped before the head arrives (a halt cancels the skill awaiting it), the implementation
+/// halts both axes, as [`PanTilt::stop`] does.
 pub trait PanTilt: Send + Sync {
     fn limits(&self) -> &PanTiltLimits;
     fn state(&self) -> Result<PanTiltState, DriverError>;
     /// Ramp both axes to `(pan, tilt)` at `speed` (rad/s) and wait until they are there.
     fn move_to(&self, pan: f64, tilt: f64, speed: f64) -> DriverFuture<'_, PanTiltState>;
+    /// Halt both axes where they are (the PowerCube's HALT: a controlled brake, then hold).
+    fn stop(&self) -> Result<(), DriverError>;
 }

@@ -2,8 +2,9 @@
 //!
 //! Everything a tree file can get wrong is found by [`crate::check`] first (the same checks
 //! `rosie validate` runs), so building only instantiates: it gives each factory its node's
-//! resolved ports and the tree's clock. A factory can still refuse (a node that needs a robot
-//! resource the caller did not give); that error names the node like any other.
+//! resolved ports, the tree's clock and the build's resources ([`crate::Resources`]). A factory
+//! can still refuse (a node that needs a robot resource the caller did not give); that error
+//! names the node like any other.
 
 use crate::blackboard::{Blackboard, KeyInfo};
 use crate::check::{Checked, PlanPort, check_tree};
@@ -14,6 +15,7 @@ use crate::node::{Behavior, Node};
 use crate::nodes::SubTreeNode;
 use crate::ports::{Binding, NodeConfig};
 use crate::registry::Registry;
+use crate::resources::Resources;
 use crate::tree::Tree;
 use crate::tree_info::{Category, NodeId};
 use crate::yaml::{Document, YamlValue};
@@ -32,6 +34,8 @@ pub struct BuildOptions<'a> {
     pub clock: Arc<dyn Clock>,
     /// Limits on the tree's size and depth.
     pub limits: Limits,
+    /// What node factories may ask for by type (the robot a skill drives).
+    pub resources: Resources,
 }
 
 impl<'a> BuildOptions<'a> {
@@ -43,7 +47,15 @@ impl<'a> BuildOptions<'a> {
             inputs: Vec::new(),
             clock,
             limits: Limits::default(),
+            resources: Resources::new(),
         }
+    }
+
+    /// Gives node factories `value`, found by its type ([`NodeConfig::resource`]); a second
+    /// value of the same type replaces the first.
+    pub fn resource<T: std::any::Any + Send + Sync>(&mut self, value: Arc<T>) -> &mut Self {
+        self.resources.insert(value);
+        self
     }
 }
 
@@ -80,7 +92,7 @@ pub fn build(
         &opts.inputs,
         &opts.limits,
     )?;
-    Builder::new(checked).finish(opts.clock)
+    Builder::new(checked).finish(opts.clock, &opts.resources)
 }
 
 struct Builder<'a> {
@@ -99,7 +111,7 @@ impl<'a> Builder<'a> {
         }
     }
 
-    fn finish(mut self, clock: Arc<dyn Clock>) -> Result<Tree, Diagnostics> {
+    fn finish(mut self, clock: Arc<dyn Clock>, resources: &Resources) -> Result<Tree, Diagnostics> {
         let mut bb = Blackboard::default();
         for key in &mut self.checked.keys {
             let slot = bb.add_slot(KeyInfo {
@@ -111,7 +123,10 @@ impl<'a> Builder<'a> {
                 bb.set_boxed(slot, v);
             }
         }
-        let root = self.checked.root.and_then(|r| self.instantiate(r, &clock));
+        let root = self
+            .checked
+            .root
+            .and_then(|r| self.instantiate(r, &clock, resources));
         if !self.diags.is_empty() {
             self.diags.sort_dedup();
             return Err(self.diags);
@@ -122,7 +137,12 @@ impl<'a> Builder<'a> {
         Ok(Tree::new(root, info, bb, clock))
     }
 
-    fn instantiate(&mut self, id: NodeId, clock: &Arc<dyn Clock>) -> Option<Node> {
+    fn instantiate(
+        &mut self,
+        id: NodeId,
+        clock: &Arc<dyn Clock>,
+        resources: &Resources,
+    ) -> Option<Node> {
         let plan = &mut self.checked.plans[id.index()];
         let (kind, ports) = (plan.kind, plan.ports);
         let guards = plan.guards.take();
@@ -132,7 +152,7 @@ impl<'a> Builder<'a> {
         let mut nodes = Vec::with_capacity(info.child_count(id));
         let mut child = info.first_child(id);
         while let Some(c) = child {
-            if let Some(n) = self.instantiate(c, clock) {
+            if let Some(n) = self.instantiate(c, clock, resources) {
                 nodes.push(n);
             }
             child = self.checked.info.next_sibling(c);
@@ -164,6 +184,7 @@ impl<'a> Builder<'a> {
                 bindings: &mut bindings,
                 expressions,
                 clock,
+                resources,
             };
             match (kind.factory)(&mut cfg) {
                 Ok(b) => Some(b),

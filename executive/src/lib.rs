@@ -70,6 +70,7 @@ mod observer;
 mod ports;
 mod registry;
 pub mod render;
+mod resources;
 mod runner;
 pub mod schema;
 mod status;
@@ -99,6 +100,7 @@ pub use ports::{
 pub use registry::{
     Check, CheckCtx, Children, DuplicateKind, Factory, KindBuilder, NodeKind, Registry,
 };
+pub use resources::Resources;
 pub use runner::{RunOptions, RunOutcome, run};
 pub use status::Status;
 pub use tree::{SetError, Tree};

@@ -9,6 +9,7 @@
 use crate::blackboard::SlotId;
 use crate::error::BuildError;
 use crate::expr::Expr;
+use crate::resources::Resources;
 use crate::value::{PortValue, TypeInfo, Value};
 use rosie_time::Clock;
 use rosie_yaml::YamlValue;
@@ -237,13 +238,15 @@ pub struct AnyOutput {
     pub(crate) slot: Option<SlotId>,
 }
 
-/// What a node factory gets: the node's resolved ports, and the tree's clock.
+/// What a node factory gets: the node's resolved ports, the tree's clock and the build's
+/// resources.
 pub struct NodeConfig<'a> {
     pub(crate) specs: &'a [PortSpec],
     pub(crate) children: usize,
     pub(crate) bindings: &'a mut [Binding],
     pub(crate) expressions: Vec<(usize, Expr)>,
     pub(crate) clock: &'a Arc<dyn Clock>,
+    pub(crate) resources: &'a Resources,
 }
 
 impl<'a> NodeConfig<'a> {
@@ -354,5 +357,13 @@ impl<'a> NodeConfig<'a> {
     /// The tree's clock.
     pub fn clock(&self) -> Arc<dyn Clock> {
         self.clock.clone()
+    }
+
+    /// The build's resource of type `T` (the robot a skill drives), or an error naming the type
+    /// when the build was not given one: the tree then fails to load, at this node.
+    pub fn resource<T: std::any::Any + Send + Sync>(&self) -> Result<Arc<T>, BuildError> {
+        self.resources
+            .get::<T>()
+            .ok_or(BuildError::MissingResource(std::any::type_name::<T>()))
     }
 }

@@ -46,8 +46,9 @@ pub struct MassModel {
     pub link_mass: [f64; 7],
     /// Centre of mass of link `i` in joint `i`'s frame (the chain's `joints[i]`), m.
     pub link_com: [Vector3<f64>; 7],
-    /// The hand's mass (kg) and centre of mass in the palm frame (m).
+    /// The hand's mass (kg).
     pub hand_mass: f64,
+    /// The hand's centre of mass in the palm frame (m); -z is behind the palm surface.
     pub hand_com: Vector3<f64>,
 }
 
@@ -97,24 +98,36 @@ impl MassModel {
 /// The arm's simulated state.
 #[derive(Debug, Clone)]
 pub struct ArmSim {
+    /// The true arm's kinematics and the controller's limits (position, velocity,
+    /// acceleration, torque).
     pub model: Lwr4,
+    /// Joint positions (rad), joint 1 first.
     pub q: JointVector,
+    /// Joint velocities (rad/s).
     pub qd: JointVector,
+    /// The command the impedance controller tracks: the last one accepted, or the current
+    /// position after a stop or `recover`.
     pub command: JointCommand,
     /// Joint inertias about each axis (kg m²), constant.
     pub inertia: JointVector,
     /// The controller's `safetyLimits` factor on velocity and acceleration.
     pub safety_factor: f64,
-    /// Last impedance (motor) torque and external torque.
+    /// Last impedance (motor) torque per joint (Nm), clamped to the torque limits; while faulted,
+    /// the brakes' torque, which cancels the external one.
     pub torque_motor: JointVector,
+    /// Last external torque per joint (Nm): contacts and held loads as `J^T F`, gravity of the
+    /// arm excluded.
     pub torque_external: JointVector,
     /// The gravity compensation's share of the motor torques (see [`MassModel`]).
     pub torque_gravity: JointVector,
+    /// The link and hand masses the gravity compensation (and the torque sensors) account for.
     pub masses: MassModel,
     /// This cycle's sensor noise on the measured and the external torques, drawn once per step
     /// by the world from the arm's own stream.
     pub noise_measured: JointVector,
+    /// This cycle's noise on the external torque estimate (Nm).
     pub noise_external: JointVector,
+    /// Why the controller stopped the arm, while it is stopped; `None` when it accepts commands.
     pub fault: Option<String>,
     /// Consecutive cycles without a command, while commanding, that stop the arm (at least 1).
     pub missed_cycle_limit: u32,
@@ -132,6 +145,7 @@ pub struct ArmSim {
 }
 
 impl ArmSim {
+    /// An arm at rest at `q` (rad), holding it with the soft default command, not yet commanding.
     pub fn new(model: Lwr4, q: JointVector) -> Self {
         Self {
             model,
@@ -220,6 +234,19 @@ impl ArmSim {
         self.written = true;
         self.commanding = true;
         Ok(())
+    }
+
+    /// Leave command mode holding where the arm is, as a remote side that stops commanding
+    /// does: the command becomes the measured position (the joint springs brake the arm), and
+    /// cycles without a command no longer count as missed. A fault stays until `recover`.
+    pub fn stop_commanding(&mut self) {
+        self.command.q = self.q;
+        self.last_command_velocity = JointVector::zeros();
+        self.cycle_q = self.q;
+        self.cycle_velocity = JointVector::zeros();
+        self.commanding = false;
+        self.missed_cycles = 0;
+        self.written = false;
     }
 
     /// Leave the fault state (and command mode), holding the current position.

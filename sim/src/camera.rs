@@ -31,13 +31,16 @@ use crate::rng::SimRng;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CameraModel {
+    /// Resolution, field of view and unambiguous range (default: the SR4000 at 30 MHz).
     pub intrinsics: CameraIntrinsics,
     /// Turn all noise and artefacts on (default) or off (for geometry checks).
     pub noise: bool,
     /// Range noise, 1 sigma (m), of a bright frontal surface at `reference_range`.
     pub range_sigma: f64,
+    /// Range (m) of the reference surface at which `range_sigma` holds (default 1.3 m).
     pub reference_range: f64,
-    /// Reflectivity of the reference surface.
+    /// Reflectivity of the reference surface (0-1], which with `reference_range` fixes the
+    /// reference amplitude.
     pub reference_reflectivity: f64,
     /// Fixed range offset (m), on top of the unit's drawn one.
     pub range_bias: f64,
@@ -85,6 +88,7 @@ impl Default for CameraModel {
 pub struct InvalidSetting {
     /// The field as a scene file spells it, e.g. `reference_reflectivity` or `intrinsics.fov_x`.
     pub field: &'static str,
+    /// What the value must be, e.g. `must be in (0, 1]`.
     pub message: String,
 }
 
@@ -161,10 +165,16 @@ impl CameraModel {
 /// One thing the rays can hit.
 #[derive(Clone)]
 pub struct Target {
+    /// The collision shape, in its own frame.
     pub shape: SharedShape,
+    /// The shape's pose in the world.
     pub pose: Isometry3<f32>,
+    /// Centre of a sphere bounding the shape (m, world frame), for the quick reject.
     pub centre: Vector3<f32>,
+    /// Radius of that bounding sphere (m).
     pub radius: f32,
+    /// Diffuse reflectivity (0-1) that scales the returned amplitude; 0 for things only pictures
+    /// draw.
     pub reflectivity: f32,
     /// Index of the object (or a negative tag for table, floor, robot) for pictures.
     pub id: i32,
@@ -173,8 +183,11 @@ pub struct Target {
 /// A ray hit.
 #[derive(Debug, Clone, Copy)]
 pub struct Hit {
+    /// Distance from the ray's origin to the hit along the unit direction (m).
     pub range: f32,
+    /// Surface normal at the hit, in the world frame (unit).
     pub normal: Vector3<f32>,
+    /// Index of the target hit in the slice cast against.
     pub target: usize,
 }
 

@@ -16,7 +16,9 @@ use crate::world::{Body, TableGeometry};
 /// What the robot touches.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Touched {
+    /// The table slab.
     Table,
+    /// An object, by its index in [`crate::world::World::bodies`].
     Body(usize),
 }
 
@@ -25,6 +27,7 @@ pub enum Touched {
 pub struct Contact {
     /// Index into the robot's pieces.
     pub piece: usize,
+    /// What the piece touches.
     pub touched: Touched,
     /// World point between the two surfaces.
     pub point: Vector3<f64>,

@@ -5,9 +5,10 @@
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
 
+use rosie_drivers::arm_loop::Pacing;
 use rosie_drivers::{
-    Arm, ArmState, CameraIntrinsics, DriverError, DriverFuture, HandCommand, HandLimits, HandState,
-    JointCommand, Lwr4, PanTilt, PanTiltLimits, PanTiltState, RangeCamera, RangeFrame,
+    ARM_CYCLE, Arm, ArmState, CameraIntrinsics, DriverError, DriverFuture, HandCommand, HandLimits,
+    HandState, JointCommand, Lwr4, PanTilt, PanTiltLimits, PanTiltState, RangeCamera, RangeFrame,
 };
 
 use crate::world::{STEP, World};
@@ -63,6 +64,16 @@ impl World {
         Ok(())
     }
 
+    /// Stop the fingers where they are (the target becomes the measured joints).
+    pub fn stop_hand(&mut self) {
+        self.hand.target = self.hand.joints;
+    }
+
+    /// Halt the head where it is.
+    pub fn stop_pan_tilt(&mut self) {
+        self.pan_tilt.target = (self.pan_tilt.pan, self.pan_tilt.tilt);
+    }
+
     /// Send the head toward `(pan, tilt)` at `speed`.
     pub fn command_pan_tilt(
         &mut self,
@@ -88,7 +99,7 @@ impl World {
 }
 
 /// The arm on a borrowed world: what the per-step arm controller of
-/// [`Simulation::set_arm_controller`](crate::Simulation::set_arm_controller) is given.
+/// [`Simulation::run_arm_cycle`](crate::Simulation::run_arm_cycle) is run on.
 pub struct ArmPort<'a> {
     pub(crate) world: &'a mut World,
 }
@@ -100,6 +111,10 @@ impl<'a> ArmPort<'a> {
 }
 
 impl Arm for ArmPort<'_> {
+    /// The simulation steps the cycle; a thread driving a port would run on the wall clock.
+    fn pacing(&self) -> Pacing {
+        Pacing::Timer(ARM_CYCLE)
+    }
     fn model(&self) -> &Lwr4 {
         &self.world.believed.arm
     }
@@ -113,6 +128,10 @@ impl Arm for ArmPort<'_> {
         self.world.arm.recover();
         Ok(())
     }
+    fn stop(&mut self) -> Result<(), DriverError> {
+        self.world.arm.stop_commanding();
+        Ok(())
+    }
 }
 
 /// The simulated arm. `read` returns the state after the latest step (it does not wait: the
@@ -123,6 +142,11 @@ pub struct SimArm {
 }
 
 impl Arm for SimArm {
+    /// `read` returns the state after the latest step at once: a thread driving this handle
+    /// keeps time itself (on the wall clock, while the simulation steps on its own).
+    fn pacing(&self) -> Pacing {
+        Pacing::Timer(ARM_CYCLE)
+    }
     fn model(&self) -> &Lwr4 {
         &self.model
     }
@@ -135,6 +159,35 @@ impl Arm for SimArm {
     fn recover(&mut self) -> Result<(), DriverError> {
         lock(&self.world).arm.recover();
         Ok(())
+    }
+    fn stop(&mut self) -> Result<(), DriverError> {
+        lock(&self.world).arm.stop_commanding();
+        Ok(())
+    }
+}
+
+/// Runs `stop` when dropped unless disarmed: a move's future that is dropped before it finished
+/// stops its device (the driver traits' rule).
+struct StopOnDrop<F: FnMut()> {
+    stop: Option<F>,
+}
+
+impl<F: FnMut()> StopOnDrop<F> {
+    fn new(stop: F) -> Self {
+        Self { stop: Some(stop) }
+    }
+
+    /// The move finished: nothing to stop.
+    fn disarm(mut self) {
+        self.stop = None;
+    }
+}
+
+impl<F: FnMut()> Drop for StopOnDrop<F> {
+    fn drop(&mut self) {
+        if let Some(mut stop) = self.stop.take() {
+            stop();
+        }
     }
 }
 
@@ -165,25 +218,48 @@ impl rosie_drivers::Hand for SimHand {
     }
     fn move_to(&self, command: HandCommand, timeout: Duration) -> DriverFuture<'_, HandState> {
         Box::pin(async move {
-            self.command(&command)?;
-            let deadline = self.clock.now().saturating_add(timeout);
-            // Wait at least one step so the fingers have moved under the new target.
-            self.clock.sleep_until(self.clock.now() + STEP).await;
-            loop {
-                let state = self.state()?;
-                if state.settled {
-                    return Ok(state);
-                }
-                if self.clock.now() >= deadline {
-                    return Err(DriverError::Timeout {
-                        device: "hand",
-                        what: "the fingers to settle",
-                        after: timeout,
-                    });
-                }
-                self.clock.sleep_until(self.clock.now() + STEP).await;
-            }
+            let armed = StopOnDrop::new(|| lock(&self.world).stop_hand());
+            let result = self.settle(command, timeout).await;
+            armed.disarm();
+            result
         })
+    }
+    fn stop(&self) -> Result<(), DriverError> {
+        let mut w = lock(&self.world);
+        if w.faults.hand_offline {
+            return Err(offline("hand"));
+        }
+        w.stop_hand();
+        Ok(())
+    }
+}
+
+impl SimHand {
+    /// Command `command` and wait for the fingers to settle, for at most `timeout`.
+    async fn settle(
+        &self,
+        command: HandCommand,
+        timeout: Duration,
+    ) -> Result<HandState, DriverError> {
+        use rosie_drivers::Hand;
+        self.command(&command)?;
+        let deadline = self.clock.now().saturating_add(timeout);
+        // Wait at least one step so the fingers have moved under the new target.
+        self.clock.sleep_until(self.clock.now() + STEP).await;
+        loop {
+            let state = self.state()?;
+            if state.settled {
+                return Ok(state);
+            }
+            if self.clock.now() >= deadline {
+                return Err(DriverError::Timeout {
+                    device: "hand",
+                    what: "the fingers to settle",
+                    after: timeout,
+                });
+            }
+            self.clock.sleep_until(self.clock.now() + STEP).await;
+        }
     }
 }
 
@@ -207,21 +283,39 @@ impl PanTilt for SimPanTilt {
     }
     fn move_to(&self, pan: f64, tilt: f64, speed: f64) -> DriverFuture<'_, PanTiltState> {
         Box::pin(async move {
-            {
-                let mut w = lock(&self.world);
-                if w.faults.pan_tilt_offline {
-                    return Err(offline("pan-tilt"));
-                }
-                w.command_pan_tilt(&self.limits, pan, tilt, speed)?;
-            }
-            loop {
-                let state = self.state()?;
-                if !state.moving {
-                    return Ok(state);
-                }
-                self.clock.sleep_until(self.clock.now() + STEP).await;
-            }
+            let armed = StopOnDrop::new(|| lock(&self.world).stop_pan_tilt());
+            let result = self.ramp(pan, tilt, speed).await;
+            armed.disarm();
+            result
         })
+    }
+    fn stop(&self) -> Result<(), DriverError> {
+        let mut w = lock(&self.world);
+        if w.faults.pan_tilt_offline {
+            return Err(offline("pan-tilt"));
+        }
+        w.stop_pan_tilt();
+        Ok(())
+    }
+}
+
+impl SimPanTilt {
+    /// Ramp to `(pan, tilt)` at `speed` and wait until the head is there.
+    async fn ramp(&self, pan: f64, tilt: f64, speed: f64) -> Result<PanTiltState, DriverError> {
+        {
+            let mut w = lock(&self.world);
+            if w.faults.pan_tilt_offline {
+                return Err(offline("pan-tilt"));
+            }
+            w.command_pan_tilt(&self.limits, pan, tilt, speed)?;
+        }
+        loop {
+            let state = self.state()?;
+            if !state.moving {
+                return Ok(state);
+            }
+            self.clock.sleep_until(self.clock.now() + STEP).await;
+        }
     }
 }
 

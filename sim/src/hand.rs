@@ -12,10 +12,14 @@ use rosie_drivers::hand_kinematics::HandKinematics;
 
 use crate::rng::SimRng;
 
+/// The hand's simulated state: joints, their targets, and what the torque sensors read.
 #[derive(Debug, Clone)]
 pub struct HandSim {
+    /// Joint ranges (rad) the joints are clamped to, and the largest fingertip force.
     pub limits: HandLimits,
+    /// Current joint angles (rad).
     pub joints: HandJoints,
+    /// Joint angles (rad) the fingers move toward at `speed`.
     pub target: HandJoints,
     /// Fingertip force limit (N).
     pub force_limit: f64,
@@ -23,14 +27,19 @@ pub struct HandSim {
     pub speed: f64,
     /// Torque sensor noise, 1 sigma (Nm).
     pub torque_noise: f64,
-    /// Contact torques on each actuator, without noise.
+    /// Contact torques on each actuator (Nm), without noise: per finger (by `Finger::index`) the
+    /// abduction, proximal and middle actuator; positive pushes the finger open.
     pub torques_true: [[f64; 3]; 4],
-    /// What the sensors read.
+    /// What the sensors read (Nm): `torques_true` plus white noise of `torque_noise`.
     pub torques_sensed: [[f64; 3]; 4],
+    /// Per finger (by `Finger::index`): a joint was stopped short of its target by resistance
+    /// at (95 % of) the force limit in the last step.
     pub blocked: [bool; 4],
 }
 
 impl HandSim {
+    /// A hand at rest at `joints` (rad), targeting them, with a 10 N force limit, 1.5 rad/s
+    /// joint speed and 0.012 Nm sensor noise.
     pub fn new(joints: HandJoints) -> Self {
         Self {
             limits: HandLimits::default(),

@@ -9,7 +9,7 @@
 //! Entry point: [`Simulation`] (a world stepped at 2 ms on a [`VirtualClock`]) and its device
 //! handles [`SimArm`], [`SimHand`], [`SimPanTilt`], [`SimCamera`], which implement the traits of
 //! `rosie-drivers`. Scenes are YAML ([`Scene`]); the Table-I objects are in [`library`]; the arm's
-//! 500 Hz loop runs through [`Simulation::set_arm_controller`]; faults are injected through
+//! 500 Hz cycle is stepped by the physics through [`Simulation::run_arm_cycle`]; faults are injected through
 //! [`World::faults`] and a person's push through [`World::push`].
 //!
 //! ```

@@ -14,9 +14,12 @@ const LIBRARY_YAML: &str = include_str!("../data/table1_library.yaml");
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LibraryObject {
+    /// The name scenes use (`from: shower_gel`): Table I's name in snake case.
     pub name: String,
+    /// The geometry in the object frame (z up, origin at the centre of the bottom face), sized
+    /// from Table I's W x H x D.
     pub shape: ShapeSpec,
-    /// kg
+    /// Mass (kg), an estimate for the material.
     pub mass: f64,
     /// Coulomb friction coefficient against finger pads and the table.
     pub friction: f64,

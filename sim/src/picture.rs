@@ -15,10 +15,16 @@ use crate::world::World;
 /// Where the onlooker stands.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Viewpoint {
+    /// The onlooker's eye (m, world frame).
     pub eye: Vector3<f64>,
+    /// The point at the centre of the picture (m, world frame); the picture's up is world z, so
+    /// it must not be straight above or below `eye`.
     pub look_at: Vector3<f64>,
+    /// Vertical field of view, full angle (degrees).
     pub fov_y_deg: f64,
+    /// Picture width (pixels).
     pub width: usize,
+    /// Picture height (pixels).
     pub height: usize,
 }
 

@@ -19,10 +19,14 @@ use crate::scene::{BodySpec, Table, footprint, resting_pose};
 pub struct PlacementRequest<'a> {
     /// Library names to draw from; each is used once before any repeats.
     pub objects: Vec<&'a str>,
+    /// How many objects to place (names repeat, numbered, beyond `objects.len()`).
     pub count: usize,
+    /// Seed of the draw: the same request and seed give the same scene.
     pub seed: u64,
+    /// Clutter: each object after the first goes 1 to 4 cm ([`CLUTTER_GAP`]) from one already
+    /// placed; otherwise objects spread over `region` at least [`SPREAD_GAP`] apart.
     pub clutter: bool,
-    /// `[x_min, y_min, x_max, y_max]` for the objects' centres.
+    /// `[x_min, y_min, x_max, y_max]` for the objects' centres (m, world frame).
     pub region: [f64; 4],
     /// Objects already on the table, to keep clear of.
     pub avoid: Vec<BodySpec>,
@@ -42,8 +46,10 @@ pub fn default_region(table: &Table) -> [f64; 4] {
     ]
 }
 
-/// Gaps between neighbours: spread-out objects keep at least 4 cm, clutter 1 to 4 cm.
+/// Smallest gap (m) between spread-out neighbours: 4 cm between their shapes.
 pub const SPREAD_GAP: f64 = 0.04;
+/// Range `(min, max)` (m) of the gap between a cluttered object and its chosen neighbour:
+/// 1 to 4 cm, drawn per object.
 pub const CLUTTER_GAP: (f64, f64) = (0.01, 0.04);
 
 /// The smallest distance (m) between the shapes of two bodies at their poses; 0 when they touch

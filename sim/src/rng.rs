@@ -25,6 +25,7 @@ impl SimRng {
         }
     }
 
+    /// The next raw 64-bit output of xoshiro256++, uniform over all `u64`.
     pub fn next_u64(&mut self) -> u64 {
         let s = &mut self.s;
         let result = s[0].wrapping_add(s[3]).rotate_left(23).wrapping_add(s[0]);

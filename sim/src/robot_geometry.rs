@@ -14,12 +14,17 @@ use rosie_drivers::{Finger, HandJoints, JointVector, RobotModel};
 pub enum PieceKind {
     /// An arm link moved by the first `moving` joints.
     ArmLink {
+        /// How many joints, counted from the base, move the link (3 upper arm, 5 forearm,
+        /// 7 wrist and flange).
         moving: usize,
     },
+    /// The palm box (moved by all seven joints).
     Palm,
     /// Finger segment 0 (proximal), 1 (middle) or 2 (distal).
     Finger {
+        /// Which finger.
         finger: Finger,
+        /// The segment, 0 (proximal) to 2 (distal).
         segment: usize,
     },
 }
@@ -37,22 +42,32 @@ impl PieceKind {
 /// One collision piece in world coordinates.
 #[derive(Clone)]
 pub struct Piece {
+    /// Which part of the robot this is, and so which joints a force on it loads.
     pub kind: PieceKind,
+    /// The parry shape (capsule or box), placed by `pose`; capsules are built directly in world
+    /// coordinates, so their `pose` is the identity.
     pub shape: SharedShape,
     /// Pose of `shape` in the world (f32, parry's precision).
     pub pose: Isometry3<f32>,
-    /// Bounding sphere in the world.
+    /// Centre of the piece's bounding sphere (m, world frame), for the quick reject.
     pub centre: Vector3<f64>,
+    /// Radius of that bounding sphere (m).
     pub radius: f64,
 }
 
 /// The robot's posed geometry and the frames it was built from.
 #[derive(Clone)]
 pub struct RobotGeometry {
+    /// The arm base's pose in the world (calibration offset included).
     pub arm_base_in_world: Isometry3<f64>,
+    /// The arm's joint frames and flange in the arm-base frame at these joints.
     pub chain: ChainFrames,
+    /// The palm frame's pose in the world.
     pub palm_in_world: Isometry3<f64>,
+    /// Each finger posed in the palm frame, indexed by `Finger::index`.
     pub fingers: [rosie_drivers::FingerChain; 4],
+    /// The collision pieces, in a fixed order: upper arm, forearm, wrist, palm, then each
+    /// finger's proximal, middle and distal segment, thumb first. Contacts index into it.
     pub pieces: Vec<Piece>,
 }
 

@@ -37,9 +37,13 @@ pub struct Table {
     pub size: [f64; 2],
     /// Height of the top above the floor (m).
     pub height: f64,
+    /// Thickness of the slab below the top (m), no more than `height`.
     pub thickness: f64,
+    /// Coulomb friction coefficient of the top against objects and fingers (0-3).
     pub friction: f64,
+    /// Near-infrared reflectivity of the top for the camera (0-1).
     pub reflectivity: f64,
+    /// Colour for pictures (RGB).
     pub colour: [u8; 3],
 }
 
@@ -74,9 +78,14 @@ impl Table {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CalibrationError {
+    /// Camera mount rotation error: roll, pitch, yaw (degrees) about the camera's forward, left
+    /// and up axes.
     pub camera_rpy_deg: [f64; 3],
+    /// Camera mount offset (m) along the camera's forward, left and up axes.
     pub camera_xyz: [f64; 3],
+    /// Pan-tilt base rotation error: roll, pitch, yaw (degrees) about the base's own x, y and z.
     pub pan_tilt_rpy_deg: [f64; 3],
+    /// Arm base offset (m) along the nominal arm-base frame's x, y and z.
     pub arm_base_xyz: [f64; 3],
 }
 
@@ -129,9 +138,11 @@ impl CalibrationError {
 pub struct RobotSetup {
     /// Initial arm joints (rad); the default holds the arm beside the table, out of the view.
     pub arm_q: [f64; 7],
+    /// Initial pan (rad), about the pan-tilt base's z axis; positive turns the head left.
     pub pan: f64,
     /// Positive tilt looks down; the default looks at the middle of the table.
     pub tilt: f64,
+    /// How far the true mounts are from the model the robot believes.
     pub calibration_error: CalibrationError,
     /// Consecutive missed 2 ms command cycles after which the arm controller stops the arm
     /// (see [`crate::arm::DEFAULT_MISSED_CYCLE_LIMIT`]).
@@ -139,6 +150,7 @@ pub struct RobotSetup {
     /// Pan and tilt ranges, `[min, max]` (rad). hardware.md gives ±1.57 and ±1.3 rad as
     /// *unverified*: the default, for a head whose real stops may differ.
     pub pan_range: [f64; 2],
+    /// Tilt range `[min, max]` (rad), within ±pi; see `pan_range`.
     pub tilt_range: [f64; 2],
     /// Finger segment lengths, proximal, middle, distal (m). hardware.md gives about 0.068 and
     /// 0.030 m (finger ~0.1 m overall) as *unverified*: the default. Both the robot's model and the
@@ -185,13 +197,16 @@ pub struct GenerateSpec {
     /// Library objects to draw from (default: all 15).
     #[serde(default)]
     pub from: Vec<String>,
+    /// How many objects to place.
     pub count: usize,
+    /// Seed of the placement: the same file gives the same scene (default 0).
     #[serde(default)]
     pub seed: u64,
     /// Place objects a few centimetres apart instead of spread out.
     #[serde(default)]
     pub clutter: bool,
-    /// Region of the table to use, `[x_min, y_min, x_max, y_max]` (default: the reachable front).
+    /// Region of the table for the objects' centres, `[x_min, y_min, x_max, y_max]` (m, world
+    /// frame; default: the reachable front).
     #[serde(default)]
     pub region: Option<[f64; 4]>,
 }
@@ -200,18 +215,27 @@ pub struct GenerateSpec {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObjectEntry {
+    /// Unique name in the scene (default: the library name in `from`, else `object_<index>`).
     pub name: Option<String>,
     /// A library object to start from; the fields below override it.
     pub from: Option<String>,
+    /// Geometry in the object frame; required without `from`.
     pub shape: Option<ShapeSpec>,
+    /// Mass (kg), positive; required without `from`.
     pub mass: Option<f64>,
+    /// Coulomb friction coefficient against the fingers and the table (0-3); required without
+    /// `from`.
     pub friction: Option<f64>,
+    /// Near-infrared reflectivity for the camera (0-1); required without `from`.
     pub reflectivity: Option<f64>,
+    /// Colour for pictures (RGB; default: the library's, else grey).
     pub colour: Option<[u8; 3]>,
     /// `[x, y]` to rest on the table (or the floor, off the table), or `[x, y, z]` for the object
     /// frame's exact height.
     pub position: Vec<f64>,
+    /// Rotation about the world's z axis (degrees); exclusive with `rpy_deg`.
     pub yaw_deg: Option<f64>,
+    /// Roll, pitch, yaw (degrees) of the object frame in the world; exclusive with `yaw_deg`.
     pub rpy_deg: Option<[f64; 3]>,
 }
 
@@ -219,31 +243,47 @@ pub struct ObjectEntry {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SceneFile {
+    /// The table (default: 0.8 x 1.2 m, top at 0.75 m, centred 0.75 m in front of the robot).
     pub table: Table,
+    /// Objects placed by hand.
     pub objects: Vec<ObjectEntry>,
+    /// Objects placed by the seeded generator, after and clear of `objects`.
     pub generate: Option<GenerateSpec>,
+    /// The robot's starting joints, head pose, limits and calibration error.
     pub robot: RobotSetup,
+    /// The camera's error model and timing.
     pub camera: CameraModel,
 }
 
 /// A body ready for the world: geometry, material and pose.
 #[derive(Debug, Clone)]
 pub struct BodySpec {
+    /// Unique name in the scene.
     pub name: String,
+    /// Collision parts in the object frame.
     pub parts: Vec<Part>,
+    /// Mass (kg).
     pub mass: f64,
+    /// Coulomb friction coefficient against the fingers and the table (0-3).
     pub friction: f64,
+    /// Near-infrared reflectivity for the camera (0-1).
     pub reflectivity: f64,
+    /// Colour for pictures (RGB).
     pub colour: [u8; 3],
+    /// Starting pose of the object frame in the world.
     pub pose: Isometry3<f64>,
 }
 
 /// A resolved scene.
 #[derive(Debug, Clone)]
 pub struct Scene {
+    /// The checked table.
     pub table: Table,
+    /// Every object, hand-placed first, then generated; names unique.
     pub bodies: Vec<BodySpec>,
+    /// The checked robot setup.
     pub robot: RobotSetup,
+    /// The checked camera model (before the unit's own offset is drawn).
     pub camera: CameraModel,
 }
 

@@ -6,7 +6,8 @@
 use std::time::Duration;
 
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
-use rosie_drivers::{Arm, HandCommand, HandJoints, IkError, JointCommand, JointVector, Lwr4};
+use rosie_drivers::ik::{HandMount, IkError, Reach, ReachQuery};
+use rosie_drivers::{Arm, HandCommand, HandJoints, JointCommand, JointVector, Lwr4};
 
 use crate::devices::ArmPort;
 use crate::shape::parts_aabb;
@@ -95,8 +96,17 @@ impl Default for PinchParams {
 pub enum PlanError {
     #[error("the world has no object `{0}`")]
     UnknownObject(String),
+    /// The arm's inverse kinematics found no joints for a pose of the script.
+    #[error("the palm pose is out of reach: {position_error:.4} m, {orientation_error:.4} rad off")]
+    Unreachable {
+        /// How far the closest configuration found left the palm (m).
+        position_error: f64,
+        /// Its orientation error (rad).
+        orientation_error: f64,
+    },
+    /// The pose handed to the inverse kinematics was malformed.
     #[error(transparent)]
-    Unreachable(#[from] IkError),
+    Ik(#[from] IkError),
 }
 
 /// Plan a top pinch on the body called `name`, closing across its thinner horizontal side.
@@ -138,12 +148,9 @@ pub fn plan_top_pinch(world: &World, name: &str, p: &PinchParams) -> Result<Pinc
             palm_rot,
         )
     };
-    let base_inv = model.arm_base_in_world().inverse();
-    let flange_of = |palm: Isometry3<f64>| base_inv * palm * model.palm_in_flange.inverse();
-    let arm = &model.arm;
-    let above = arm.inverse(&flange_of(palm_at(p.approach)), &ready_posture(), 300)?;
-    let grasp = arm.inverse(&flange_of(palm_at(0.0)), &above, 300)?;
-    let lifted = arm.inverse(&flange_of(palm_at(p.lift)), &grasp, 300)?;
+    let above = palm_ik(world, &palm_at(p.approach), &ready_posture())?;
+    let grasp = palm_ik(world, &palm_at(0.0), &above)?;
+    let lifted = palm_ik(world, &palm_at(p.lift), &grasp)?;
     Ok(PinchPlan {
         above,
         grasp,
@@ -272,15 +279,31 @@ pub fn palm_down(close: Vector3<f64>, position: Vector3<f64>) -> Isometry3<f64> 
     Isometry3::from_parts(Translation3::from(position), r)
 }
 
-/// Joints that put the palm at `palm` (world), from `seed`.
+/// Joints that put the palm at `palm_in_world`, tried from `seed` first: the arm's own reach
+/// query on the model the robot believes in, the same IK the grasp planner asks.
 pub fn palm_ik(
     world: &World,
-    palm: &Isometry3<f64>,
+    palm_in_world: &Isometry3<f64>,
     seed: &JointVector,
-) -> Result<JointVector, IkError> {
+) -> Result<JointVector, PlanError> {
     let m = &world.believed;
-    let flange = m.arm_base_in_world().inverse() * palm * m.palm_in_flange.inverse();
-    m.arm.inverse(&flange, seed, 300)
+    let mut query = ReachQuery::new(m.arm.clone(), HandMount::from_robot(m))?;
+    // A script places the fingertips a few centimetres from the table and the objects, open loop:
+    // ask for a tenth of a millimetre and 0.06 degrees rather than the planner's 1 mm / 0.5 deg.
+    query.config.position_tolerance = 1e-4;
+    query.config.orientation_tolerance = 1e-3;
+    query.config.iterations = 300;
+    match query.reach(palm_in_world, Some(seed))? {
+        Reach::Reachable { q, .. } => Ok(q),
+        Reach::Unreachable {
+            position_error,
+            orientation_error,
+            ..
+        } => Err(PlanError::Unreachable {
+            position_error,
+            orientation_error,
+        }),
+    }
 }
 
 /// Joint waypoints for the palm moving along a straight line from `from` to `to` (world),
@@ -291,7 +314,7 @@ pub fn palm_line(
     from: Vector3<f64>,
     to: Vector3<f64>,
     segments: usize,
-) -> Result<Vec<JointVector>, IkError> {
+) -> Result<Vec<JointVector>, PlanError> {
     let mut seed = ready_posture();
     let mut out = Vec::with_capacity(segments + 1);
     for i in 0..=segments {

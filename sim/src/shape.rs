@@ -18,26 +18,33 @@ use serde::{Deserialize, Serialize};
 pub enum ShapeSpec {
     /// A box of full size `[x, y, z]` (m).
     Box {
+        /// Full edge lengths along the object's x, y and z (m), each in (0, 10).
         size: [f64; 3],
     },
     /// A cylinder, axis along z.
     Cylinder {
+        /// Radius (m), in (0, 10).
         radius: f64,
+        /// Length along the axis (m), in (0, 10).
         height: f64,
     },
+    /// A sphere.
     Sphere {
+        /// Radius (m), in (0, 10).
         radius: f64,
     },
     /// Primitives posed in the object frame.
     Compound(Vec<PartSpec>),
 }
 
+/// The YAML form of [`ShapeSpec::Box`]: `box: { size: [x, y, z] }`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BoxRepr {
     size: [f64; 3],
 }
 
+/// The YAML form of [`ShapeSpec::Cylinder`]: `cylinder: { radius, height }`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CylinderRepr {
@@ -45,6 +52,7 @@ pub struct CylinderRepr {
     height: f64,
 }
 
+/// The YAML form of [`ShapeSpec::Sphere`]: `sphere: { radius }`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SphereRepr {
@@ -111,6 +119,7 @@ impl From<ShapeSpec> for ShapeRepr {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PartSpec {
+    /// The part's primitive (not itself a compound), centred on the part's frame.
     pub shape: ShapeSpec,
     /// Centre of the part in the object frame (m).
     #[serde(default)]
@@ -123,7 +132,10 @@ pub struct PartSpec {
 /// A collision part: a parry shape and its pose in the object frame.
 #[derive(Clone)]
 pub struct Part {
+    /// The part's pose in the object frame (`part_in_object`), including the turn that puts
+    /// parry's y-axis cylinder along z.
     pub local: Isometry3<f64>,
+    /// The parry shape (f32), centred on the part's frame.
     pub shape: SharedShape,
 }
 

@@ -2,8 +2,10 @@
 //!
 //! Two ways to run it:
 //! - **Scripted** (tests, benches, tools): call [`Simulation::step`] in a loop; give the arm's
-//!   500 Hz control loop to [`Simulation::set_arm_controller`] so it runs once before every step,
-//!   exactly as the FRI cycle would.
+//!   500 Hz cycle to [`Simulation::run_arm_cycle`] so it runs once before every step, exactly as
+//!   the FRI cycle would. The simulated arm is *stepped*: no loop thread, no timer — the physics
+//!   step calls the cycle, so the tree, the controller and the world share one deterministic
+//!   schedule on the virtual clock.
 //! - **Under tokio** (missions): skills await the devices' futures while
 //!   [`Simulation::drive`] steps the world and yields between steps, so every task woken by a
 //!   step runs before the next one. Use a current-thread runtime for step-for-step repeatable
@@ -13,22 +15,34 @@ use std::future::Future;
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
 
-use rosie_drivers::{Arm, FrameTree, HandLimits};
+use rosie_drivers::arm_loop::{ArmCycle, ArmLoop, CycleFlow};
+use rosie_drivers::{FrameTree, HandLimits};
 
 use crate::devices::{ArmPort, SharedWorld, SimArm, SimCamera, SimHand, SimPanTilt, lock};
 use crate::scene::Scene;
 use crate::world::World;
 use rosie_time::{Clock, VirtualClock};
 
-/// The per-step arm controller.
-pub type ArmController = Box<dyn FnMut(&mut dyn Arm) + Send>;
+/// The arm cycle the simulation steps, with the loop it belongs to and the cycles it ran.
+struct SteppedCycle {
+    /// Which `run_arm_cycle` call attached it: a stale loop handle detaches nothing.
+    generation: u64,
+    cycle: Box<dyn ArmCycle>,
+    cycles: u64,
+}
+
+#[derive(Default)]
+struct CycleSlot {
+    attached: Option<SteppedCycle>,
+    generations: u64,
+}
 
 /// A running simulation. Cheap to clone (handles share the world).
 #[derive(Clone)]
 pub struct Simulation {
     world: SharedWorld,
     clock: VirtualClock,
-    controller: Arc<Mutex<Option<ArmController>>>,
+    cycle: Arc<Mutex<CycleSlot>>,
 }
 
 impl Simulation {
@@ -37,29 +51,61 @@ impl Simulation {
         Self {
             world: Arc::new(Mutex::new(World::new(scene, seed))),
             clock: VirtualClock::new(),
-            controller: Arc::new(Mutex::new(None)),
+            cycle: Arc::new(Mutex::new(CycleSlot::default())),
         }
     }
 
-    /// Run `controller` once per 2 ms step, before the physics, as the arm's FRI cycle. It runs
-    /// with the world locked: talk to the rest of the program through channels or atomics, not
-    /// through this `Simulation` (calling `world()` from inside would deadlock).
-    pub fn set_arm_controller(&self, controller: impl FnMut(&mut dyn Arm) + Send + 'static) {
-        *self.controller.lock().unwrap_or_else(|e| e.into_inner()) = Some(Box::new(controller));
+    /// Run `cycle` once per 2 ms step, before the physics, as the arm's FRI cycle, with the
+    /// hand's reading of that step (none while the hand is offline), until the returned loop is
+    /// stopped or dropped; stopping it takes the cycle out and the arm leaves command mode
+    /// holding where it is. A second call replaces the first cycle.
+    ///
+    /// The cycle runs with the world locked: it talks to the rest of the program through
+    /// lock-free buffers or atomics, not through this `Simulation` (calling `world()` from
+    /// inside would deadlock).
+    #[must_use = "dropping the loop detaches the cycle at once"]
+    pub fn run_arm_cycle(&self, cycle: impl ArmCycle + 'static) -> ArmLoop {
+        let generation = {
+            let mut slot = self.cycle.lock().unwrap_or_else(|e| e.into_inner());
+            slot.generations += 1;
+            slot.attached = Some(SteppedCycle {
+                generation: slot.generations,
+                cycle: Box::new(cycle),
+                cycles: 0,
+            });
+            slot.generations
+        };
+        let (slot, world) = (self.cycle.clone(), self.world.clone());
+        ArmLoop::stepped(move || {
+            let mut slot = slot.lock().unwrap_or_else(|e| e.into_inner());
+            match slot.attached.take_if(|c| c.generation == generation) {
+                Some(detached) => {
+                    lock(&world).arm.stop_commanding();
+                    ArmLoop::stepped_stats(detached.cycles)
+                }
+                None => ArmLoop::stepped_stats(0),
+            }
+        })
     }
 
     /// Advance by one 2 ms step and wake the sleepers whose deadline passed.
     pub fn step(&self) {
         let t = {
             let mut w = lock(&self.world);
-            if let Some(c) = self
-                .controller
-                .lock()
-                .unwrap_or_else(|e| e.into_inner())
-                .as_mut()
-            {
-                c(&mut ArmPort::new(&mut w));
+            let mut slot = self.cycle.lock().unwrap_or_else(|e| e.into_inner());
+            if let Some(attached) = slot.attached.as_mut() {
+                let hand = (!w.faults.hand_offline).then(|| w.hand_state());
+                attached.cycles += 1;
+                let flow = attached
+                    .cycle
+                    .run_cycle(&mut ArmPort::new(&mut w), hand.as_ref());
+                if flow == CycleFlow::Stop {
+                    // As a loop thread ends: the cycle is gone and the arm holds.
+                    slot.attached = None;
+                    w.arm.stop_commanding();
+                }
             }
+            drop(slot);
             w.step();
             w.time
         };

@@ -23,9 +23,14 @@ pub fn scene_from(file: Option<&Path>, object: Option<&str>) -> Result<Scene, Si
 /// What `save_frame` wrote.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrameFiles {
+    /// The point cloud, `<stem>.ply` or `<stem>.pcd`, points in the camera frame with the
+    /// camera's pose as viewpoint.
     pub cloud: PathBuf,
+    /// The colour-coded range image, `<stem>-depth.png`.
     pub depth: PathBuf,
+    /// The grey amplitude image, `<stem>-amplitude.png`.
     pub amplitude: PathBuf,
+    /// Pixels of the frame with a return.
     pub valid_pixels: usize,
 }
 
@@ -95,11 +100,13 @@ pub fn save_picture(
 /// How a scripted pinch ended.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PinchOutcome {
+    /// The object was in the hand when the script ended.
     pub held: bool,
     /// Height gained by the object (m).
     pub lifted: f64,
-    /// Virtual time the script took (s) and the CPU time it took (s).
+    /// Virtual time the script took (s).
     pub simulated: f64,
+    /// Wall-clock CPU time the script took to simulate (s).
     pub cpu: f64,
 }
 
@@ -240,7 +247,7 @@ mod tests {
         .unwrap();
         assert!(matches!(
             pinch(&far, 1, "soup_box", 10.0, 1.0, None),
-            Err(SimError::Plan(crate::script::PlanError::Unreachable(_)))
+            Err(SimError::Plan(crate::script::PlanError::Unreachable { .. }))
         ));
         let dir = std::env::temp_dir().join(format!("rosie-sim-scale-{}", std::process::id()));
         assert!(matches!(

@@ -8,9 +8,12 @@ use rosie_drivers::RangeFrame;
 use crate::camera::Target;
 use crate::world::World;
 
-/// Target ids for things that are not objects.
+/// Target id of the floor. Ids of things that are not objects are negative; an object's id is
+/// its index in [`World::bodies`].
 pub const FLOOR: i32 = -1;
+/// Target id of the table slab.
 pub const TABLE: i32 = -2;
+/// Target id of the robot's own pieces (arm links, hand, head), which the camera can see.
 pub const ROBOT: i32 = -3;
 
 /// Reflectivity of the floor and of the robot's links.

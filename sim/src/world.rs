@@ -24,6 +24,7 @@ use crate::shape::{Part, bounding_sphere};
 
 /// The simulation step: the arm's FRI cycle.
 pub const STEP: Duration = Duration::from_millis(2);
+/// Gravitational acceleration (m/s²), along the world's -z.
 pub const GRAVITY: f64 = 9.81;
 
 /// What an object is doing.
@@ -32,24 +33,39 @@ pub enum BodyState {
     /// On the table (or the floor), moved only when pushed.
     Resting,
     /// In the hand: moves with the palm at this relative pose.
-    Held { body_in_palm: Isometry3<f64> },
+    Held {
+        /// The body frame's pose in the palm frame, fixed when the grasp closed.
+        body_in_palm: Isometry3<f64>,
+    },
     /// Slipped or released, falling at `speed` (m/s, downward).
-    Falling { speed: f64 },
+    Falling {
+        /// Current downward speed (m/s), growing by `GRAVITY * dt` each step until it lands.
+        speed: f64,
+    },
 }
 
 /// An object in the world.
 #[derive(Debug, Clone)]
 pub struct Body {
+    /// Unique name, from the scene.
     pub name: String,
+    /// Collision parts in the body (object) frame.
     pub parts: Vec<Part>,
+    /// Mass (kg).
     pub mass: f64,
+    /// Coulomb friction coefficient against the fingers and the table (0-3).
     pub friction: f64,
+    /// Near-infrared reflectivity for the camera (0-1).
     pub reflectivity: f64,
+    /// Colour for pictures (RGB).
     pub colour: [u8; 3],
+    /// The body frame's true pose in the world.
     pub pose: Isometry3<f64>,
+    /// Resting, held or falling.
     pub state: BodyState,
-    /// Bounding sphere centre in the body frame, and radius.
+    /// Bounding sphere centre in the body frame (m).
     pub bound_centre: Vector3<f64>,
+    /// Bounding sphere radius (m).
     pub bound_radius: f64,
     /// Times this body was knocked over.
     pub toppled: u32,
@@ -59,10 +75,12 @@ pub struct Body {
 }
 
 impl Body {
+    /// The bounding sphere's centre in the world (m); also where a held body's weight acts.
     pub fn bound_centre_world(&self) -> Vector3<f64> {
         (self.pose * nalgebra::Point3::from(self.bound_centre)).coords
     }
 
+    /// True while the body is in the hand ([`BodyState::Held`]).
     pub fn is_held(&self) -> bool {
         matches!(self.state, BodyState::Held { .. })
     }
@@ -71,9 +89,13 @@ impl Body {
 /// The table as a collision box.
 #[derive(Clone)]
 pub struct TableGeometry {
+    /// The slab as a parry cuboid of `half_extents`.
     pub shape: SharedShape,
+    /// The slab's pose in the world: at `centre`, axis-aligned.
     pub pose: Isometry3<f32>,
+    /// Centre of the slab (m, world frame): half a thickness below the top.
     pub centre: Vector3<f64>,
+    /// Half the slab's size along x, y and z (m).
     pub half_extents: Vector3<f64>,
 }
 
@@ -112,26 +134,38 @@ pub struct Faults {
 
 /// The whole simulated world.
 pub struct World {
+    /// Virtual time since the start (a whole number of [`STEP`]s).
     pub time: Duration,
+    /// Steps taken since the start.
     pub steps: u64,
+    /// The table as the scene describes it.
     pub table: Table,
+    /// The table as a collision box.
     pub table_geometry: TableGeometry,
+    /// The objects, in the scene's order; contacts and target ids refer to them by index.
     pub bodies: Vec<Body>,
     /// What the robot believes about itself (nominal calibration).
     pub believed: RobotModel,
     /// The robot as it really is (with the calibration error).
     pub truth: RobotModel,
+    /// The arm's joints, controller and torque sensors.
     pub arm: ArmSim,
+    /// The hand's joints and torque sensors.
     pub hand: HandSim,
+    /// The head's pan and tilt.
     pub pan_tilt: PanTiltSim,
     /// This unit's camera model: the scene's, with the unit's own range offset drawn from the
     /// seed and folded into `range_bias`.
     pub camera: CameraModel,
+    /// Contact stiffness and the arm's torque sensor noise.
     pub physics: Physics,
+    /// The robot's contacts found in the last step.
     pub contacts: Vec<Contact>,
+    /// The robot's collision geometry posed on the true model at the current joints.
     pub geometry: RobotGeometry,
     /// A person pushing the hand: this force (world, N) acts at the palm while it is set.
     pub push: Option<Vector3<f64>>,
+    /// Device faults being injected.
     pub faults: Faults,
     /// The head's ranges (the scene's `robot.pan_range`, `robot.tilt_range`).
     pub pan_tilt_limits: rosie_drivers::PanTiltLimits,

@@ -140,6 +140,8 @@ struct Mission {
 /// out and back), and, awaited under `drive` on a current-thread runtime, a head move, frames
 /// before and after, and the fingers closing (in the air, beside the table) while the arm moves.
 fn mission(seed: u64) -> Mission {
+    use rosie_drivers::HandState;
+    use rosie_drivers::arm_loop::CycleFlow;
     use rosie_drivers::{Arm, Hand, HandCommand, HandJoints, JointCommand, PanTilt, RangeCamera};
     use rosie_time::Clock;
     use std::sync::{Arc, Mutex};
@@ -153,7 +155,7 @@ fn mission(seed: u64) -> Mission {
     let arm_log = Arc::new(Mutex::new(Vec::new()));
     let log = arm_log.clone();
     let mut cycle = 0u32;
-    sim.set_arm_controller(move |arm: &mut dyn Arm| {
+    let _arm_loop = sim.run_arm_cycle(move |arm: &mut dyn Arm, _: Option<&HandState>| {
         let state = arm.read().expect("measurement");
         cycle += 1;
         let t = cycle as f64 * 0.002;
@@ -164,6 +166,7 @@ fn mission(seed: u64) -> Mission {
         }
         log.lock().unwrap().push(state);
         arm.write(&q).expect("within limits");
+        CycleFlow::Continue
     });
     let rt = tokio::runtime::Builder::new_current_thread()
         .build()

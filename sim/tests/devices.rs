@@ -4,6 +4,8 @@
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
+use rosie_drivers::HandState;
+use rosie_drivers::arm_loop::{ArmLoop, CycleFlow};
 use rosie_drivers::{
     Arm, DriverError, Hand, HandCommand, HandJoints, JointCommand, PanTilt, RangeCamera,
 };
@@ -119,7 +121,7 @@ fn the_arm_controller_runs_once_per_two_millisecond_cycle() {
     let cycles = Arc::new(Mutex::new(Vec::new()));
     let seen = cycles.clone();
     let mut speed = 0.0;
-    sim.set_arm_controller(move |arm: &mut dyn Arm| {
+    let _arm_loop = sim.run_arm_cycle(move |arm: &mut dyn Arm, _: Option<&HandState>| {
         let state = arm.read().expect("measurement");
         seen.lock().unwrap().push(state.stamp);
         // Start from the commanded position and speed joint 1 up gently (10 rad/s², 0.2 rad/s).
@@ -127,6 +129,7 @@ fn the_arm_controller_runs_once_per_two_millisecond_cycle() {
         let mut q = state.q_commanded;
         q[0] += speed * 0.002;
         arm.write(&JointCommand::soft(q)).expect("within limits");
+        CycleFlow::Continue
     });
     sim.run_for(Duration::from_millis(200));
     let stamps = cycles.lock().unwrap().clone();
@@ -222,23 +225,26 @@ fn a_push_on_the_hand_deflects_the_arm_and_it_springs_back() {
     );
 }
 
+/// The errors a controller's writes met, by cycle.
+type WriteErrors = Arc<Mutex<Vec<(u32, DriverError)>>>;
+
 /// An arm controller following joint 1 along a ramp (10 rad/s² up to 1.5 rad/s, under the
 /// 120 deg/s limit) on its own cycle count, silent in the cycles of `skip` and after `stop`.
-/// Returns the errors its writes met, by cycle.
+/// Returns the errors its writes met, by cycle, and the loop (the cycle runs while it lives).
 fn ramp_controller(
     sim: &Simulation,
     skip: std::ops::Range<u32>,
     stop: u32,
-) -> Arc<Mutex<Vec<(u32, DriverError)>>> {
+) -> (WriteErrors, ArmLoop) {
     let errors = Arc::new(Mutex::new(Vec::new()));
     let seen = errors.clone();
     let (mut cycle, mut q0) = (0u32, None);
-    sim.set_arm_controller(move |arm: &mut dyn Arm| {
+    let arm_loop = sim.run_arm_cycle(move |arm: &mut dyn Arm, _: Option<&HandState>| {
         let state = arm.read().expect("measurement");
         let start = *q0.get_or_insert(state.q_commanded);
         cycle += 1;
         if skip.contains(&cycle) || cycle > stop {
-            return;
+            return CycleFlow::Continue;
         }
         let t = cycle as f64 * 0.002;
         let (a, v) = (10.0, 1.5);
@@ -253,15 +259,16 @@ fn ramp_controller(
         if let Err(e) = arm.write(&JointCommand::soft(q)) {
             seen.lock().unwrap().push((cycle, e));
         }
+        CycleFlow::Continue
     });
-    errors
+    (errors, arm_loop)
 }
 
 #[test]
 fn catching_up_after_missed_cycles_trips_the_velocity_check() {
     // The same ramp without a gap is within the limits.
     let sim = sim();
-    let errors = ramp_controller(&sim, 0..0, 120);
+    let (errors, _arm_loop) = ramp_controller(&sim, 0..0, 120);
     sim.run_for(Duration::from_millis(240));
     assert!(
         errors.lock().unwrap().is_empty(),
@@ -270,7 +277,7 @@ fn catching_up_after_missed_cycles_trips_the_velocity_check() {
     );
     // Cycles 100 and 101 missed: cycle 102's command is three cycles of travel in one.
     let sim = self::sim();
-    let errors = ramp_controller(&sim, 100..102, 120);
+    let (errors, _arm_loop) = ramp_controller(&sim, 100..102, 120);
     sim.run_for(Duration::from_millis(240));
     let errors = errors.lock().unwrap();
     assert!(
@@ -297,7 +304,7 @@ fn catching_up_after_missed_cycles_trips_the_velocity_check() {
 fn a_silent_remote_loses_command_mode_after_the_missed_cycle_limit() {
     let yaml = "robot: { missed_cycle_limit: 4 }\nobjects: [{ from: assam_tea_box, position: [0.62, -0.05] }]\n";
     let sim = Simulation::new(&Scene::from_yaml(yaml, "silent.yaml").unwrap(), 1);
-    let errors = ramp_controller(&sim, 0..0, 30);
+    let (errors, _arm_loop) = ramp_controller(&sim, 0..0, 30);
     sim.run_for(Duration::from_millis(2 * 33));
     assert!(
         sim.arm().read().unwrap().commanding,

@@ -170,8 +170,13 @@ fn a_struck_heavy_can_is_pushed_along_the_table() {
     let moved = b.pose.translation.vector - start;
     assert!(moved.y > 0.05, "pushed only {moved:?}");
     assert_eq!(b.toppled, 0, "a squat heavy can slides, it does not topple");
+    // 18.5 sigma since the scripts solve with the arm's one IK (the reach query); 20.3 sigma
+    // with the old seed-local solver. Both put the palm on the same waypoints, but the reach
+    // query settles the redundant elbow nearer its preferred posture, so the joint-space moves
+    // between the 16 waypoints carry the fingertips along a slightly different path into the
+    // can. 15 sigma is still far above anything free motion reads (< 5 sigma, above).
     assert!(
-        peak > 20.0 * w.hand.torque_noise,
+        peak > 15.0 * w.hand.torque_noise,
         "the fingers felt {peak} Nm"
     );
     assert!(matches!(b.state, BodyState::Resting));

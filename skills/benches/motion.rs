@@ -7,10 +7,11 @@ use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use rosie_drivers::ik::TaskWeights;
 use rosie_drivers::{ArmState, JointVector, RobotModel};
 use rosie_skills::motion::{
     Attractor, MotionConfig, MotionController, MotionTarget, PlaneRepeller, SphereRepeller,
-    TaskWeights, VectorField,
+    VectorField,
 };
 
 fn target() -> MotionTarget {

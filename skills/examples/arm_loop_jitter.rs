@@ -1,4 +1,4 @@
-//! Jitter of the arm's real-time loop: the periodic thread of `rosie_skills::motion::realtime`
+//! Jitter of the arm's real-time loop: the timer-paced thread of `rosie_drivers::arm_loop`
 //! running the full motion controller (vector field with 20 spherical repellers and the table,
 //! weighted DLS IK at 240 Hz, limits, integration) at 500 Hz, while a "skill" thread changes the
 //! goal every three seconds through the lock-free handle. The arm is a loopback (the measurement
@@ -20,19 +20,24 @@ mod scene;
 
 use std::time::{Duration, Instant};
 
+use rosie_drivers::arm_loop::{LoopConfig, Pacing, spawn_arm_loop};
+use rosie_drivers::ik::TaskWeights;
 use rosie_drivers::{Arm, ArmState, DriverError, JointCommand, JointVector, Lwr4, RobotModel};
-use rosie_skills::motion::{
-    MotionConfig, MotionStatus, PeriodicConfig, TaskWeights, motion_loop, spawn_arm_loop,
-};
+use rosie_skills::motion::{MotionConfig, MotionStatus, motion_loop};
 
 /// An arm whose measured position is its last command: the loop's timing without hardware.
 struct LoopbackArm {
     model: Lwr4,
     q: JointVector,
     origin: Instant,
+    period: Duration,
 }
 
 impl Arm for LoopbackArm {
+    /// `read` returns at once: the loop keeps time with its own deadlines.
+    fn pacing(&self) -> Pacing {
+        Pacing::Timer(self.period)
+    }
     fn model(&self) -> &Lwr4 {
         &self.model
     }
@@ -52,6 +57,9 @@ impl Arm for LoopbackArm {
         Ok(())
     }
     fn recover(&mut self) -> Result<(), DriverError> {
+        Ok(())
+    }
+    fn stop(&mut self) -> Result<(), DriverError> {
         Ok(())
     }
 }
@@ -81,13 +89,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         model: robot.arm.clone(),
         q: scene::start(),
         origin: Instant::now(),
-    };
-    let config = PeriodicConfig {
         period: Duration::from_secs_f64(1.0 / hz),
+    };
+    let config = LoopConfig {
         spin: Duration::from_secs_f64(spin * 1e-6),
         ..Default::default()
     };
-    let thread = spawn_arm_loop(arm, driver, config)?;
+    let thread = spawn_arm_loop(arm, None, driver, config)?;
     let goals = scene::goals();
     let start = Instant::now();
     let mut n = 0;

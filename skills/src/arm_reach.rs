@@ -7,10 +7,10 @@
 //! one place that joins the two.
 
 use crate::grasp::Reachability;
-use crate::motion::{HandMount, MotionError, ReachQuery};
 use nalgebra::Isometry3;
 use rosie_drivers::JointVector;
 use rosie_drivers::frames::RobotModel;
+use rosie_drivers::ik::{HandMount, IkError, ReachQuery};
 
 /// Reachability of a palm pose for the robot's arm.
 #[derive(Debug, Clone)]
@@ -22,7 +22,7 @@ pub struct ArmReachability {
 
 impl ArmReachability {
     /// For the robot as modelled (its nominal calibration).
-    pub fn new(model: &RobotModel) -> Result<Self, MotionError> {
+    pub fn new(model: &RobotModel) -> Result<Self, IkError> {
         Ok(ArmReachability {
             query: ReachQuery::new(model.arm.clone(), HandMount::from_robot(model))?,
             robot_base_in_world: model.robot_base_in_world,

@@ -1,17 +1,22 @@
 //! The robot skills as behaviour-tree nodes, and the algorithms they use.
 //!
 //! Skills reach the robot only through the driver traits (`rosie-drivers`), so the same skill
-//! runs on the real robot and in the simulator; the `rosie` binary wires the backend.
+//! runs on the real robot and in the simulator. The `rosie` binary builds a [`Robot`] from the
+//! backend it chose and gives it to the tree's build as a resource; registering the skills needs
+//! no robot, so `rosie schema` and `rosie validate` run anywhere.
 
 mod arm_reach;
 pub mod grasp;
 pub mod motion;
 pub mod perception;
+mod robot;
 
 pub use arm_reach::ArmReachability;
+pub use robot::{ArmMotion, Robot};
 
 use rosie_executive::Registry;
 
-/// Registers every robot skill. Skills that need a robot take it from the backend the binary
-/// wires; with none wired yet, only robot-independent nodes are added.
+/// Registers every robot skill. Registration takes no robot: a skill's factory asks the build for
+/// the [`Robot`] resource when a tree is instantiated. (The skills become nodes in the mission
+/// work; until then this adds none.)
 pub fn register(_registry: &mut Registry) {}

@@ -7,10 +7,9 @@ mod scene;
 
 use std::time::Duration;
 
+use rosie_drivers::ik::TaskWeights;
 use rosie_drivers::{ArmState, JointVector, RobotModel};
-use rosie_skills::motion::{
-    MotionConfig, MotionController, MotionStatus, MotionTarget, TaskWeights,
-};
+use rosie_skills::motion::{MotionConfig, MotionController, MotionStatus, MotionTarget};
 
 #[test]
 fn every_goal_of_the_jitter_example_is_reached_within_its_three_seconds() {

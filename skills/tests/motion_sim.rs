@@ -1,5 +1,5 @@
 //! The arm's motion controller in the simulator, noise models on (torque noise, calibration
-//! error of the mounts), on the virtual clock through `Simulation::set_arm_controller`: the same
+//! error of the mounts), on the virtual clock through `Simulation::run_arm_cycle`: the same
 //! `MotionDriver` the real-time thread runs on the robot.
 //!
 //! Accuracy is measured on the *true* hand pose of the simulated world, limits on every command
@@ -12,6 +12,9 @@ use std::time::Duration;
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use proptest::prelude::*;
+use rosie_drivers::HandState;
+use rosie_drivers::arm_loop::{ArmLoop, CycleFlow, Pacing};
+use rosie_drivers::ik::TaskWeights;
 use rosie_drivers::{
     Arm, ArmLimits, ArmState, DriverError, JointCommand, JointVector, Lwr4, RobotModel,
 };
@@ -19,7 +22,7 @@ use rosie_sim::contact::Touched;
 use rosie_sim::{Scene, Simulation};
 use rosie_skills::motion::{
     Attractor, JointGoal, MotionConfig, MotionHandle, MotionPhase, MotionProgress, MotionStatus,
-    PlaneRepeller, SphereRepeller, TaskWeights, VectorField, motion_loop,
+    PlaneRepeller, SphereRepeller, VectorField, motion_loop,
 };
 use rosie_time::Clock;
 
@@ -39,6 +42,9 @@ struct Recording<'a> {
 }
 
 impl Arm for Recording<'_> {
+    fn pacing(&self) -> Pacing {
+        self.arm.pacing()
+    }
     fn model(&self) -> &Lwr4 {
         self.arm.model()
     }
@@ -52,12 +58,17 @@ impl Arm for Recording<'_> {
     fn recover(&mut self) -> Result<(), DriverError> {
         self.arm.recover()
     }
+    fn stop(&mut self) -> Result<(), DriverError> {
+        self.arm.stop()
+    }
 }
 
 struct Rig {
     sim: Simulation,
     handle: MotionHandle,
     log: Arc<Mutex<Log>>,
+    /// The controller's cycle, stepped by the simulation while this lives.
+    _arm_loop: ArmLoop,
 }
 
 impl Rig {
@@ -69,13 +80,19 @@ impl Rig {
             motion_loop(robot.arm.clone(), MotionConfig::for_robot(&robot)).unwrap();
         let log = Arc::new(Mutex::new(Log::default()));
         let l = log.clone();
-        sim.set_arm_controller(move |arm| {
+        let arm_loop = sim.run_arm_cycle(move |arm: &mut dyn Arm, _: Option<&HandState>| {
             let mut rec = Recording { arm, log: &l };
             if let Err(e) = driver.run_cycle(&mut rec) {
                 l.lock().unwrap().errors.push(e.to_string());
             }
+            CycleFlow::Continue
         });
-        Self { sim, handle, log }
+        Self {
+            sim,
+            handle,
+            log,
+            _arm_loop: arm_loop,
+        }
     }
 
     fn true_hand(&self) -> Isometry3<f64> {

@@ -10,12 +10,14 @@
 //! tree that loops before its first wait never did.
 
 use super::{Result, registry};
+use crate::backend::{Backend, simulated};
 use crate::output::{errln, outln};
 use rosie_executive::{
     BuildOptions, ConsoleObserver, Recorded, Recorder, RunOptions, RunOutcome, Status, load,
     load_doubles, yaml,
 };
-use rosie_time::TokioClock;
+use rosie_sim::Scene;
+use rosie_time::{Clock, TokioClock};
 use std::cell::Cell;
 use std::io::Write;
 use std::path::PathBuf;
@@ -44,6 +46,15 @@ pub struct RunArgs {
     /// Print the final blackboard as JSON.
     #[arg(long)]
     pub print_blackboard: bool,
+    /// The robot the skills drive: `none` (built-in nodes and doubles only) or `sim`.
+    #[arg(long, value_enum, default_value_t = Backend::None)]
+    pub backend: Backend,
+    /// Scene of the simulated robot (YAML; default: the bare table).
+    #[arg(long, value_name = "FILE")]
+    pub scene: Option<PathBuf>,
+    /// Seed of the simulator's noise.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
 }
 
 /// `key=value` with the value read as YAML (`3`, `pick`, `[0.5, 0, 1]`).
@@ -194,12 +205,41 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
             }
         }
     }
+    if args.scene.is_some() && args.backend != Backend::Sim {
+        errln!("error: `--scene` is for `--backend sim`");
+        return Ok(ExitCode::from(2));
+    }
+    let simulated = match args.backend {
+        Backend::None => None,
+        Backend::Sim => {
+            let scene = match &args.scene {
+                Some(path) => Scene::load(path),
+                None => Scene::from_yaml("objects: []\n", "the bare table"),
+            };
+            let scene = match scene {
+                Ok(s) => s,
+                Err(e) => {
+                    errln!("error: {e}");
+                    return Ok(ExitCode::FAILURE);
+                }
+            };
+            Some(simulated(&scene, args.seed)?)
+        }
+    };
     runtime.block_on(async move {
-        let clock = Arc::new(TokioClock::new());
+        // One clock for the run: the simulator's virtual one, or real time.
+        let clock: Arc<dyn Clock> = match &simulated {
+            Some(s) => Arc::new(s.sim.clock()),
+            None => Arc::new(TokioClock::new()),
+        };
+        crate::log_time::set_run_clock(clock.clone());
         let mut opts = BuildOptions::new(clock);
         opts.tree = args.tree.as_deref();
         opts.doubles = &doubles;
         opts.inputs = inputs;
+        if let Some(s) = &simulated {
+            opts.resource(s.robot.clone());
+        }
         let mut tree = match load(&reg, &args.file, opts) {
             Ok(t) => t,
             Err(diags) => {
@@ -225,7 +265,16 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
             }
         };
         running.store(true, Ordering::SeqCst);
-        let outcome = rosie_executive::run(&mut tree, &run_opts, stop).await;
+        let run = rosie_executive::run(&mut tree, &run_opts, stop);
+        let outcome = match &simulated {
+            // The world steps while the tree waits on its devices and timers.
+            Some(s) => s
+                .sim
+                .drive(run, Duration::MAX)
+                .await
+                .unwrap_or(RunOutcome::TickLimit),
+            None => run.await,
+        };
         if args.print_blackboard {
             outln!(
                 "{}",

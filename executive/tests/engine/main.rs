@@ -10,5 +10,6 @@ mod halts;
 mod harness;
 mod limits;
 mod loader_fuzz;
+mod resources;
 mod text_fuzz;
 mod validation;

@@ -28,9 +28,12 @@ use super::params::GraspParams;
 /// A Gaussian prepared for fast density evaluation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Density {
+    /// The object centre `Q` = mu (m), in the frame the hand points are evaluated in (the
+    /// planner's planning frame).
     pub mean: Vector3<f64>,
+    /// `Sigma^-1` (1/m^2) of the symmetrised covariance with [`MIN_VARIANCE`] added.
     pub inverse: Matrix3<f64>,
-    /// `1 / ((2 pi)^(3/2) sqrt(det Sigma))`.
+    /// `1 / ((2 pi)^(3/2) sqrt(det Sigma))` (1/m^3): the density at the mean.
     pub scale: f64,
 }
 
@@ -82,14 +85,19 @@ pub fn hand_point(h: &Vector3<f64>, g: &GraspParams, q: &Vector3<f64>) -> Vector
 /// The terms of one grasp's cost, so a log can show why one grasp won.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct CostTerms {
-    /// Sum of the hand points' densities under the target.
+    /// Sum of the hand points' densities under the target (1/m^3): the target part of eq. (13).
     pub target_collision: f64,
-    /// ... under the relevant obstacles and the contact points.
+    /// Sum of the hand points' densities under the relevant obstacles and the contact points
+    /// (1/m^3): the `j >= 1` part of eq. (13).
     pub obstacle_collision: f64,
-    /// The enclosure reward (subtracted).
+    /// The enclosure reward (subtracted): `CostWeights::enclosure` times the target density at
+    /// the hand centre.
     pub enclosure: f64,
-    /// The charge a_delta (added).
+    /// The charge a_delta (added): `CostWeights::delta_charge` times the number of hand points
+    /// times delta (m).
     pub delta_charge: f64,
+    /// The cost that is minimised: `target_collision + obstacle_collision - enclosure +
+    /// delta_charge`; lower is better.
     pub total: f64,
 }
 

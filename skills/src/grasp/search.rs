@@ -60,6 +60,9 @@ pub enum SearchMode {
 /// A contact point felt during an approach (robot base frame).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Contact {
+    /// Where the hand touched something (m, robot base frame): per eq. (13), the position of the
+    /// finger that collided, at the time of the collision. It joins the obstacles as `Q_j` with
+    /// the fixed covariance `contact_sigma^2 I` (`GraspConfig::contact_sigma`).
     pub point: Vector3<f64>,
 }
 
@@ -67,6 +70,7 @@ pub struct Contact {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct GraspConfig {
+    /// The ten-point hand model (Fig. 7) and the hand's finger length and palm width.
     pub hand: HandModel,
     /// Enclosure reward factor (the seed implementation's 60).
     pub enclosure_weight: f64,
@@ -76,9 +80,11 @@ pub struct GraspConfig {
     pub beta_steps: usize,
     /// delta steps (seed: 20).
     pub delta_steps: usize,
-    /// The grid of [`SearchMode::Global`].
+    /// beta steps over half a turn in the grid of [`SearchMode::Global`] (at least 2).
     pub fine_beta_steps: usize,
+    /// delta steps in the grid of [`SearchMode::Global`] (at least 2).
     pub fine_delta_steps: usize,
+    /// How to search: the paper's first local minimum, or the whole fine grid.
     pub mode: SearchMode,
     /// Horizontal direction (robot base, x and y) from the object toward where the hand comes
     /// from: the planning frame's y axis, so beta in [-pi/2, pi/2) keeps side approaches on the
@@ -111,22 +117,29 @@ impl Default for GraspConfig {
 /// One evaluated grasp.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Candidate {
+    /// The grasp (alpha, beta, delta); beta is in the planning frame.
     pub params: GraspParams,
+    /// Its cost, term by term.
     pub terms: CostTerms,
     /// The hand centre (where the object should end up), robot base.
     pub hand_centre: Vector3<f64>,
     /// The palm frame (drivers' hand convention) in the robot base: the goal for the arm.
     pub palm_in_base: Isometry3<f64>,
-    /// `Some(true)` with `joints` once the reachability check accepted it.
+    /// `None` until the reachability check was asked, then whether it accepted the grasp.
     pub reachable: Option<bool>,
+    /// The arm joints (rad) the reachability check found for `palm_in_base`; `Some` exactly when
+    /// `reachable` is `Some(true)`.
     pub joints: Option<JointVector>,
 }
 
 /// The planner's answer.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GraspPlan {
+    /// The grasp to execute: the first candidate, in the order of `candidates`, that the
+    /// reachability check accepted.
     pub chosen: Candidate,
-    /// Candidates in order of cost (the chosen one among them).
+    /// The local minima in order of cost, followed (when none of them was reachable) by the grid
+    /// in order of cost; the chosen one is among them.
     pub candidates: Vec<Candidate>,
     /// Indices (into the obstacles given) of the obstacles that passed (10)-(11).
     pub relevant_obstacles: Vec<usize>,
@@ -139,6 +152,7 @@ pub struct GraspPlan {
 /// The grasp planner.
 #[derive(Debug, Clone, Default)]
 pub struct GraspPlanner {
+    /// The planner's settings, checked at each [`GraspPlanner::plan`].
     pub config: GraspConfig,
 }
 
@@ -219,6 +233,7 @@ fn steps(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 }
 
 impl GraspPlanner {
+    /// A planner with these settings (checked when planning, not here).
     pub fn new(config: GraspConfig) -> Self {
         Self { config }
     }

@@ -6,46 +6,12 @@
 //! Each sphere knows how many joints move it, so its velocity is `J_point · qd` through the
 //! drivers' `jacobian_of_point`.
 
-use nalgebra::{Isometry3, Point3, Vector3};
-use rosie_drivers::RobotModel;
+use nalgebra::{Point3, Vector3};
+use rosie_drivers::ik::HandMount;
 use rosie_drivers::lwr4::{ChainFrames, JOINTS};
 use serde::{Deserialize, Serialize};
 
 use super::error::{MotionError, finite, positive};
-
-/// The arm's base in the world and the hand (palm frame) on the flange.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct HandMount {
-    /// Arm base (below joint 1) in the world.
-    pub arm_base_in_world: Isometry3<f64>,
-    /// Palm frame in the flange frame: the frame the goal pose is given for.
-    pub palm_in_flange: Isometry3<f64>,
-}
-
-impl HandMount {
-    /// The mount the robot believes in (nominal calibration).
-    pub fn from_robot(model: &RobotModel) -> Self {
-        Self {
-            arm_base_in_world: model.arm_base_in_world(),
-            palm_in_flange: model.palm_in_flange,
-        }
-    }
-
-    pub fn validate(&self) -> Result<(), MotionError> {
-        finite("arm base", self.arm_base_in_world.translation.vector.iter())?;
-        finite(
-            "arm base rotation",
-            self.arm_base_in_world.rotation.coords.iter(),
-        )?;
-        finite("hand offset", self.palm_in_flange.translation.vector.iter())?;
-        finite("hand rotation", self.palm_in_flange.rotation.coords.iter())
-    }
-
-    /// The hand pose in the world for these chain frames.
-    pub fn hand(&self, chain: &ChainFrames) -> Isometry3<f64> {
-        self.arm_base_in_world * chain.flange * self.palm_in_flange
-    }
-}
 
 /// Where a body sphere sits.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -29,36 +29,45 @@
 //! the wrist against its limit and the hand stops a few centimetres short: `Stalled`. Retrying
 //! from the ready posture was tried and does not help (the field falls into the same minimum
 //! from there), nor would a larger posture weight (the posture is the ready one). The fix with
-//! a chance is a joint move to a configuration the reach query ([`crate::motion::reach`], which
+//! a chance is a joint move to a configuration the reach query ([`rosie_drivers::ik::ReachQuery`], which
 //! tries several upper-arm rolls) finds for the goal, then the field for the last centimetres;
 //! its ~1 ms of IK iterations would have to run off the real-time thread (in the skill, which
 //! then calls `move_joints`) or be spread over cycles.
 //!
 //! [`motion_loop`] splits the controller into the two halves that live on different threads: the
 //! [`MotionHandle`] the async skill keeps (set a goal, read progress, recover) and the
-//! [`MotionDriver`] that runs one cycle per call on the loop's thread — the real-time thread of
-//! [`crate::motion::realtime`], or the simulator's arm hook. They talk through lock-free triple
-//! buffers only.
+//! [`MotionDriver`], an [`ArmCycle`] the arm backend runs once per measurement — the FRI
+//! backend's device-paced thread, or the simulator's physics step (see
+//! [`rosie_drivers::arm_loop`]). They talk through lock-free triple buffers only (the
+//! `triple_buffer` crate): the loop never waits for a skill, never frees memory (a replaced goal
+//! is dropped on the skill's side, when its slot is overwritten), and only the newest goal and
+//! the newest progress report matter.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Duration;
 
+use triple_buffer::{Input, Output, triple_buffer};
+
 use nalgebra::{Vector3, Vector6};
+use rosie_drivers::arm_loop::{ArmCycle, CycleFlow};
 use rosie_drivers::lwr4::Jacobian;
-use rosie_drivers::{ARM_CYCLE, Arm, ArmState, JointCommand, JointVector, Lwr4, RobotModel};
+use rosie_drivers::{
+    ARM_CYCLE, Arm, ArmState, DriverError, HandState, JointCommand, JointVector, Lwr4, RobotModel,
+};
 use rosie_time::Clock;
 use serde::{Deserialize, Serialize};
 
-use super::body::{ArmBody, HandMount, MAX_BODY_SPHERES};
-use super::channel::{TripleReader, TripleWriter, triple_buffer};
-use super::dls::{DlsConfig, JointRow, WeightedDls};
+use rosie_drivers::ik::{
+    DlsConfig, HandMount, JointLimitWeighting, JointMotionLimits, JointRow, LimitFractions,
+    PreferredPosture, TaskWeights, WeightedDls,
+};
+
+use super::body::{ArmBody, MAX_BODY_SPHERES};
 use super::error::{MotionError, finite, positive};
 use super::field::VectorField;
 use super::joint_move::JointGoal;
-use super::limits::{JointMotionLimits, LimitFractions};
 use super::progress::{MotionPhase, MotionProgress, MotionStatus, ProgressConfig, ProgressMonitor};
-use super::weights::{JointLimitWeighting, PreferredPosture, TaskWeights};
 
 /// Everything that tunes the controller.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -505,8 +514,8 @@ fn limit_norm(v: &Vector3<f64>, max: f64) -> Vector3<f64> {
 /// The loop's half: runs one cycle per call on the loop's thread.
 pub struct MotionDriver {
     controller: MotionController,
-    targets: TripleReader<MotionTarget>,
-    progress: TripleWriter<MotionProgress>,
+    targets: Output<MotionTarget>,
+    progress: Input<MotionProgress>,
     recover: Arc<AtomicU64>,
     recovered: u64,
 }
@@ -515,8 +524,8 @@ pub struct MotionDriver {
 pub struct MotionHandle {
     limits: JointMotionLimits,
     ready: JointGoal,
-    targets: TripleWriter<MotionTarget>,
-    progress: TripleReader<MotionProgress>,
+    targets: Input<MotionTarget>,
+    progress: Output<MotionProgress>,
     recover: Arc<AtomicU64>,
     next_id: u64,
 }
@@ -529,8 +538,8 @@ pub fn motion_loop(
     let controller = MotionController::new(model, config)?;
     let limits = controller.limits().clone();
     let ready = controller.config().ready;
-    let (tw, tr) = triple_buffer(MotionTarget::hold(0));
-    let (pw, pr) = triple_buffer(MotionProgress::idle());
+    let (tw, tr) = triple_buffer(&MotionTarget::hold(0));
+    let (pw, pr) = triple_buffer(&MotionProgress::idle());
     let recover = Arc::new(AtomicU64::new(0));
     Ok((
         MotionHandle {
@@ -571,7 +580,7 @@ impl MotionDriver {
 
     fn cycle(&mut self, arm: &mut dyn Arm) -> Result<(), MotionError> {
         let state = arm.read()?;
-        let (target, _) = self.targets.read();
+        let target = self.targets.read();
         let command = match self.controller.cycle(&state, target) {
             Ok(c) => c,
             Err(e) => {
@@ -588,6 +597,19 @@ impl MotionDriver {
 
     pub fn controller(&self) -> &MotionController {
         &self.controller
+    }
+}
+
+/// The driver as the arm backend's cycle: the FRI thread, or the simulator's physics step, runs
+/// it once per measurement. A fault the arm reports (a limit, a refused command) keeps the loop
+/// running — the driver holds the arm and reports `Faulted` until recovered — but a lost link
+/// ends it.
+impl ArmCycle for MotionDriver {
+    fn run_cycle(&mut self, arm: &mut dyn Arm, _hand: Option<&HandState>) -> CycleFlow {
+        match MotionDriver::run_cycle(self, arm) {
+            Err(MotionError::Arm(DriverError::ConnectionLost { .. })) => CycleFlow::Stop,
+            _ => CycleFlow::Continue,
+        }
     }
 }
 
@@ -645,7 +667,7 @@ impl MotionHandle {
 
     /// The newest progress report.
     pub fn progress(&mut self) -> MotionProgress {
-        *self.progress.read().0
+        *self.progress.read()
     }
 
     /// Acknowledge a fault: the loop recovers the arm at its next cycle.

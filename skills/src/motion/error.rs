@@ -3,6 +3,7 @@
 //! driver's error.
 
 use rosie_drivers::DriverError;
+use rosie_drivers::ik::IkError;
 
 /// What can go wrong configuring or running the arm's motion controller.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -20,16 +21,12 @@ pub enum MotionError {
         count: usize,
         max: usize,
     },
-    /// The weighted normal equations could not be factorised (should not happen: they are
-    /// regularised; reported instead of commanding garbage).
-    #[error("inverse kinematics failed: {0}")]
-    Singular(&'static str),
+    /// The inverse kinematics refused its input or could not factorise its equations.
+    #[error(transparent)]
+    Ik(#[from] IkError),
     /// The arm refused a command or stopped answering.
     #[error(transparent)]
     Arm(#[from] DriverError),
-    /// The real-time thread is gone (it panicked or could not be started).
-    #[error("real-time loop: {0}")]
-    Loop(String),
 }
 
 /// `Err(NotFinite)` unless every value is finite.

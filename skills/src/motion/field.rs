@@ -12,7 +12,7 @@
 //!   tangentially, so the hand slides around the obstacle instead of stopping in front of it
 //!   (the local minimum of a plain potential field); inside the safety distance they push out.
 //!   For points on the links they give a velocity away from the repeller, which the IK follows as
-//!   extra weighted rows (see [`crate::motion::dls`]).
+//!   extra weighted rows (see [`rosie_drivers::ik::dls`]).
 //!
 //! The field is plain data: a skill builds a new one and hands it to the running controller,
 //! which switches at the start of its next cycle (reconfigurable while running).

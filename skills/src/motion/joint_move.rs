@@ -8,7 +8,7 @@
 //! It is a joint attractor, not a trajectory, so it keeps the controller's properties: every
 //! 240 Hz tick it is evaluated afresh from the *measured* joints (pushed aside, it resumes from
 //! wherever the arm is), and its joint velocity goes through the same shaping as the field's
-//! ([`crate::motion::limits`]: position margin and braking distance, velocity, acceleration) and
+//! ([`rosie_drivers::ik::motion_limits`]: position margin and braking distance, velocity, acceleration) and
 //! the same leash, on the same compliant joint impedance. All joints move together along the
 //! straight line in joint space: the largest error sets the speed profile
 //! (`min(gain·e, max_speed, sqrt(2·deceleration·e))`, as the Cartesian arrival), so they arrive
@@ -24,7 +24,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::{MotionError, finite, positive};
 use super::field::arrival_speed;
-use super::limits::JointMotionLimits;
+use rosie_drivers::ik::JointMotionLimits;
 
 /// A joint-space goal and how to get there.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -99,8 +99,8 @@ impl JointGoal {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::motion::limits::LimitFractions;
     use rosie_drivers::ArmLimits;
+    use rosie_drivers::ik::LimitFractions;
 
     fn limits() -> JointMotionLimits {
         JointMotionLimits::new(&ArmLimits::lwr4(), &LimitFractions::default()).unwrap()

@@ -14,9 +14,15 @@ use super::plane::TablePlane;
 /// A convex polygon on the plane, counter-clockwise, in the plane's `(e1, e2)` coordinates.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Outline {
+    /// Origin of the plane coordinates (m, robot base frame): the first hull input point
+    /// projected on the plane.
     pub origin: Vector3<f64>,
+    /// First in-plane unit axis (robot base frame), perpendicular to the plane's normal.
     pub e1: Vector3<f64>,
+    /// Second in-plane unit axis (robot base frame), `normal x e1`, so `(e1, e2, normal)` is
+    /// right-handed and the hull turns counter-clockwise seen from above.
     pub e2: Vector3<f64>,
+    /// Hull vertices `[along e1, along e2]` (m) from `origin`, counter-clockwise.
     pub hull: Vec<[f64; 2]>,
 }
 

@@ -39,6 +39,7 @@ pub struct PerceptionConfig {
     /// 4 sigma of the SR4000's noise at table range and keeps the lowest centimetre of objects
     /// out of the plane.
     pub plane_threshold: f64,
+    /// RANSAC three-point hypotheses drawn per frame (at least 1).
     pub ransac_iterations: usize,
     /// Points each RANSAC hypothesis is scored on (the winner is refined on all of them).
     pub ransac_score_sample: usize,
@@ -46,6 +47,7 @@ pub struct PerceptionConfig {
     pub max_plane_tilt_deg: f64,
     /// Fewest inliers for a plane to count as the table.
     pub min_plane_inliers: usize,
+    /// Seed of RANSAC's sampler: the same frame and seed always give the same plane.
     pub seed: u64,
     /// Points are objects from this height above the plane (m); the seed kept 0.01-0.03 m.
     pub min_height: f64,
@@ -72,6 +74,7 @@ pub struct PerceptionConfig {
     pub grid_radius: usize,
     /// Fewest points of an object (seed: 30).
     pub min_cluster_size: usize,
+    /// Most points of an object; larger clusters are dropped (default: a whole frame, so none).
     pub max_cluster_size: usize,
     /// Occlusion flag: a pixel of something else within this many pixels ...
     pub occlusion_window: usize,
@@ -158,14 +161,18 @@ impl PerceptionConfig {
 /// Points are in the camera frame (NaN where there is no return).
 #[derive(Debug, Clone, Copy)]
 pub struct CloudView<'a> {
+    /// The points (m, camera frame), `width * height` of them, row by row.
     pub points: &'a [[f32; 3]],
     /// Per-point confidence (0..1), when the cloud has it.
     pub confidence: Option<&'a [f32]>,
+    /// Points per row (columns of the image).
     pub width: usize,
+    /// Rows of the image; 1 for an unorganised cloud.
     pub height: usize,
 }
 
 impl<'a> CloudView<'a> {
+    /// A view of a camera frame: its points, confidence and dimensions.
     pub fn of_frame(frame: &'a RangeFrame) -> Self {
         Self {
             points: &frame.points,
@@ -175,6 +182,8 @@ impl<'a> CloudView<'a> {
         }
     }
 
+    /// Whether the cloud keeps its pixel grid (more than one row and column), which enables the
+    /// jump-edge, mixed-pixel and grid-clustering steps.
     pub fn organised(&self) -> bool {
         self.height > 1 && self.width > 1
     }
@@ -183,6 +192,7 @@ impl<'a> CloudView<'a> {
 /// What perception found.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Perception {
+    /// The table plane (robot base frame) and its fit quality.
     pub plane: PlaneFit,
     /// One Gaussian per object, in the robot base frame, in image order.
     pub objects: Vec<ObjectGaussian>,

@@ -13,7 +13,10 @@ use serde::{Deserialize, Serialize};
 /// A plane `normal . p + offset = 0` with `normal` a unit vector pointing up.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TablePlane {
+    /// Unit normal in the robot base frame, oriented up (positive z).
     pub normal: Vector3<f64>,
+    /// Signed offset (m): minus the distance from the robot base origin to the plane along
+    /// `normal`, so a table top 0.75 m above the base origin has an offset near -0.75.
     pub offset: f64,
 }
 
@@ -32,6 +35,7 @@ impl TablePlane {
 /// The plane and how well it fits.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PlaneFit {
+    /// The fitted plane, refined by least squares on its inliers (robot base frame).
     pub plane: TablePlane,
     /// Points within the distance threshold.
     pub inliers: usize,
@@ -46,12 +50,18 @@ pub struct PlaneFit {
 /// RANSAC settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RansacSettings {
+    /// Inlier distance to the plane (m); residuals are truncated at it when scoring (MSAC).
     pub threshold: f64,
+    /// Three-point hypotheses drawn.
     pub iterations: usize,
     /// Points each hypothesis is scored on.
     pub score_sample: usize,
+    /// Horizontal prior: largest angle between a hypothesis' normal and the robot's z axis
+    /// (rad, below pi/2).
     pub max_tilt: f64,
+    /// Fewest inliers of the refined plane for the fit to succeed.
     pub min_inliers: usize,
+    /// Seed of the sampler: the same frame and seed give the same plane.
     pub seed: u64,
 }
 

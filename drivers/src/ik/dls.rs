@@ -21,12 +21,12 @@
 //! weighted Jacobian falls below a threshold (Maciejewski and Klein), so far from singularities
 //! the solution is exact and near them (a stretched arm) the joint speeds stay bounded.
 
+use crate::JointVector;
+use crate::lwr4::Jacobian;
 use nalgebra::{SMatrix, Vector6};
-use rosie_drivers::JointVector;
-use rosie_drivers::lwr4::Jacobian;
 use serde::{Deserialize, Serialize};
 
-use super::error::{MotionError, positive};
+use super::error::{IkError, positive};
 use super::weights::TaskWeights;
 
 type Matrix7 = SMatrix<f64, 7, 7>;
@@ -78,7 +78,7 @@ pub struct WeightedDls {
 }
 
 impl DlsConfig {
-    pub fn validate(&self) -> Result<(), MotionError> {
+    pub fn validate(&self) -> Result<(), IkError> {
         positive("singular threshold", self.singular_threshold)?;
         positive("max damping", self.max_damping)?;
         positive("regularisation", self.regularisation)
@@ -86,7 +86,7 @@ impl DlsConfig {
 }
 
 impl WeightedDls {
-    pub fn new(config: DlsConfig) -> Result<Self, MotionError> {
+    pub fn new(config: DlsConfig) -> Result<Self, IkError> {
         config.validate()?;
         Ok(Self { config })
     }
@@ -112,7 +112,7 @@ impl WeightedDls {
         joint_weights: &JointVector,
         rows: &[JointRow],
         posture: &JointVector,
-    ) -> Result<DlsSolution, MotionError> {
+    ) -> Result<DlsSolution, IkError> {
         let wt = Vector6::new(
             task.position,
             task.position,
@@ -148,12 +148,12 @@ impl WeightedDls {
             h[(i, i)] += joint_weights[i] * d;
             g[i] += joint_weights[i] * mu * posture[i];
         }
-        let chol = h.cholesky().ok_or(MotionError::Singular(
-            "normal equations not positive definite",
-        ))?;
+        let chol = h
+            .cholesky()
+            .ok_or(IkError::Singular("normal equations not positive definite"))?;
         let qd = chol.solve(&g);
         if qd.iter().any(|v| !v.is_finite()) {
-            return Err(MotionError::Singular("non-finite joint velocity"));
+            return Err(IkError::Singular("non-finite joint velocity"));
         }
         Ok(DlsSolution {
             qd,
@@ -166,7 +166,7 @@ impl WeightedDls {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rosie_drivers::Lwr4;
+    use crate::Lwr4;
 
     fn q(v: [f64; 7]) -> JointVector {
         JointVector::from_column_slice(&v)

@@ -16,11 +16,11 @@
 //!   comfortable configuration (elbow away from its limits), so the one redundant degree of
 //!   freedom does not drift.
 
-use rosie_drivers::JointVector;
+use crate::JointVector;
 use serde::{Deserialize, Serialize};
 
-use super::error::{MotionError, finite, positive};
-use super::limits::JointMotionLimits;
+use super::error::{IkError, finite, positive};
+use super::motion_limits::JointMotionLimits;
 
 /// Relative importance of the hand's position and orientation error.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -49,7 +49,7 @@ impl TaskWeights {
         }
     }
 
-    pub fn validate(&self) -> Result<(), MotionError> {
+    pub fn validate(&self) -> Result<(), IkError> {
         positive("position task weight", self.position)?;
         positive("orientation task weight", self.orientation)
     }
@@ -74,7 +74,7 @@ impl Default for JointLimitWeighting {
 }
 
 impl JointLimitWeighting {
-    pub fn validate(&self) -> Result<(), MotionError> {
+    pub fn validate(&self) -> Result<(), IkError> {
         positive("joint-limit zone", self.zone)?;
         positive("joint-limit gain", self.gain)
     }
@@ -123,10 +123,10 @@ impl Default for PreferredPosture {
 }
 
 impl PreferredPosture {
-    pub fn validate(&self) -> Result<(), MotionError> {
+    pub fn validate(&self) -> Result<(), IkError> {
         finite("preferred posture", self.q.iter())?;
         if !(self.gain.is_finite() && self.gain >= 0.0) {
-            return Err(MotionError::InvalidParameter {
+            return Err(IkError::InvalidParameter {
                 what: "posture gain",
                 reason: format!("{} is not finite and >= 0", self.gain),
             });
@@ -152,8 +152,8 @@ impl PreferredPosture {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::motion::limits::LimitFractions;
-    use rosie_drivers::ArmLimits;
+    use crate::ArmLimits;
+    use crate::ik::motion_limits::LimitFractions;
 
     #[test]
     fn weight_rises_near_a_limit_only() {

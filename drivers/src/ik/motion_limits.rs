@@ -15,10 +15,10 @@
 //! Fractions of the limits (default 85 % for velocity and acceleration, half the acceleration
 //! for braking) leave room for rounding and for the controller's `safetyLimits` factor.
 
-use rosie_drivers::{ArmLimits, JointVector};
+use crate::{ArmLimits, JointVector};
 use serde::{Deserialize, Serialize};
 
-use super::error::{MotionError, positive};
+use super::error::{IkError, positive};
 
 /// How much of the hardware limits the controller uses.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -60,7 +60,7 @@ pub struct JointMotionLimits {
 
 impl JointMotionLimits {
     /// The limits of `arm`, scaled by `fractions`.
-    pub fn new(arm: &ArmLimits, fractions: &LimitFractions) -> Result<Self, MotionError> {
+    pub fn new(arm: &ArmLimits, fractions: &LimitFractions) -> Result<Self, IkError> {
         positive("velocity fraction", fractions.velocity)?;
         positive("acceleration fraction", fractions.acceleration)?;
         positive("braking fraction", fractions.braking)?;
@@ -70,7 +70,7 @@ impl JointMotionLimits {
             || fractions.braking > fractions.acceleration
             || fractions.safety_factor > 1.0
         {
-            return Err(MotionError::InvalidParameter {
+            return Err(IkError::InvalidParameter {
                 what: "limit fractions",
                 reason: "fractions must be at most 1, braking at most acceleration".into(),
             });

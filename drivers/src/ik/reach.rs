@@ -8,15 +8,15 @@
 //! limits less the driver's margin. "Unreachable" is an answer (with how close it came), not an
 //! error; only a malformed pose is an error.
 
+use crate::lwr4::{Jacobian, pose_error};
+use crate::{JointVector, Lwr4};
 use nalgebra::{Isometry3, Vector6};
-use rosie_drivers::lwr4::{Jacobian, pose_error};
-use rosie_drivers::{JointVector, Lwr4};
 use serde::{Deserialize, Serialize};
 
-use super::body::HandMount;
 use super::dls::{DlsConfig, WeightedDls};
-use super::error::{MotionError, finite};
-use super::limits::{JointMotionLimits, LimitFractions};
+use super::error::{IkError, finite};
+use super::hand_mount::HandMount;
+use super::motion_limits::{JointMotionLimits, LimitFractions};
 use super::weights::{JointLimitWeighting, PreferredPosture, TaskWeights};
 
 /// Tolerances and effort of a query.
@@ -89,7 +89,7 @@ pub struct ReachQuery {
 }
 
 impl ReachQuery {
-    pub fn new(model: Lwr4, mount: HandMount) -> Result<Self, MotionError> {
+    pub fn new(model: Lwr4, mount: HandMount) -> Result<Self, IkError> {
         mount.validate()?;
         let limits = JointMotionLimits::new(&model.limits, &LimitFractions::default())?;
         Ok(Self {
@@ -112,7 +112,7 @@ impl ReachQuery {
         &self,
         target: &Isometry3<f64>,
         seed: Option<&JointVector>,
-    ) -> Result<Reach, MotionError> {
+    ) -> Result<Reach, IkError> {
         finite("hand pose", target.translation.vector.iter())?;
         finite("hand orientation", target.rotation.coords.iter())?;
         if let Some(s) = seed {
@@ -208,7 +208,7 @@ impl ReachQuery {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rosie_drivers::RobotModel;
+    use crate::RobotModel;
 
     fn query() -> (ReachQuery, RobotModel) {
         let robot = RobotModel::default();

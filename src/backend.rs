@@ -1,0 +1,51 @@
+//! The backend a run drives: which robot the skills get.
+//!
+//! `none` runs built-in nodes and test doubles only (no robot resource: a robot skill in the
+//! tree fails at load, naming itself). `sim` builds the simulated robot and hands its [`Robot`]
+//! to the build; the tree then runs on the simulator's virtual clock, inside the simulation's
+//! drive loop, so robot time runs as fast as the CPU allows. The real robot's backends join
+//! here, each behind a cargo feature.
+
+use std::sync::Arc;
+
+use rosie_sim::{Scene, Simulation};
+use rosie_skills::motion::{MotionConfig, MotionError, motion_loop};
+use rosie_skills::{ArmMotion, Robot};
+
+/// Which robot a run drives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Backend {
+    /// No robot: built-in nodes and test doubles only.
+    None,
+    /// The built-in simulator.
+    Sim,
+}
+
+/// A simulation and the robot skills see in it.
+pub struct Simulated {
+    /// The world, stepped by the run's drive loop.
+    pub sim: Simulation,
+    /// The driver handles on it, as skills get them.
+    pub robot: Arc<Robot>,
+}
+
+/// The simulated robot in `scene`, its noise seeded by `seed`: the arm's controller stepped by
+/// the physics, the device handles, the believed model and the virtual clock.
+pub fn simulated(scene: &Scene, seed: u64) -> Result<Simulated, MotionError> {
+    let sim = Simulation::new(scene, seed);
+    let model = sim.world().believed.clone();
+    let (handle, driver) = motion_loop(model.arm.clone(), MotionConfig::for_robot(&model))?;
+    let arm_loop = sim.run_arm_cycle(driver);
+    let robot = Robot {
+        arm: ArmMotion::new(handle, arm_loop),
+        hand: Arc::new(sim.hand()),
+        pan_tilt: Arc::new(sim.pan_tilt()),
+        camera: Arc::new(sim.camera()),
+        model,
+        clock: Arc::new(sim.clock()),
+    };
+    Ok(Simulated {
+        sim,
+        robot: Arc::new(robot),
+    })
+}

@@ -1,0 +1,44 @@
+//! Log stamps on the run's clock.
+//!
+//! A run has one clock (`rosie_time`): real time on the robot, virtual time in the simulator.
+//! Log lines are stamped with it, as seconds since the run's epoch, so a log line, a tree
+//! transition and a device reading of the same moment carry the same time — on the simulator
+//! that is robot time, not the wall clock (30 s of robot time may pass in a quarter second).
+//! Before a run sets its clock (loading, other commands) lines are stamped with the time since
+//! the program started.
+
+use std::sync::{Arc, OnceLock};
+use std::time::Instant;
+
+use rosie_time::Clock;
+use tracing_subscriber::fmt::format::Writer;
+use tracing_subscriber::fmt::time::FormatTime;
+
+static RUN_CLOCK: OnceLock<Arc<dyn Clock>> = OnceLock::new();
+static START: OnceLock<Instant> = OnceLock::new();
+
+/// Stamps every later log line on `clock` (the first clock set wins: one run per process).
+pub fn set_run_clock(clock: Arc<dyn Clock>) {
+    let _ = RUN_CLOCK.set(clock);
+}
+
+/// The stamp of a log line: `12.345s`.
+pub struct RunClockTime;
+
+impl RunClockTime {
+    /// Starts the program's own epoch (for lines before the run's clock is set).
+    pub fn new() -> Self {
+        START.get_or_init(Instant::now);
+        RunClockTime
+    }
+}
+
+impl FormatTime for RunClockTime {
+    fn format_time(&self, w: &mut Writer<'_>) -> std::fmt::Result {
+        let t = match RUN_CLOCK.get() {
+            Some(clock) => clock.now(),
+            None => START.get_or_init(Instant::now).elapsed(),
+        };
+        write!(w, "{:>9.3}s", t.as_secs_f64())
+    }
+}
