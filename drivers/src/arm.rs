@@ -1,10 +1,4 @@
 //! The arm interface: one FRI cycle at a time.
-//!
-//! On the robot the arm's control loop is a periodic real-time thread with absolute deadlines,
-//! not a tokio task: every 2 ms it `read`s the measurement and `write`s one joint command (joint
-//! positions, stiffness, damping; joint impedance mode). The methods are therefore synchronous
-//! and cheap. The first command after connecting must mirror the measured commanded position
-//! (`ArmState::q_commanded`), or the controller's velocity check stops the arm.
 
 use std::time::Duration;
 
@@ -84,6 +78,12 @@ impl JointCommand {
 ///
 /// An arm is driven by one loop (see [`crate::arm_loop`]): the loop owns it and calls `read` and
 /// `write` once per cycle; skills never hold it.
+///
+/// On the robot the arm's control loop is a periodic real-time thread with absolute deadlines,
+/// not a tokio task: every 2 ms it `read`s the measurement and `write`s one joint command (joint
+/// positions, stiffness, damping; joint impedance mode). The methods are therefore synchronous
+/// and cheap. The first command after connecting must mirror the measured commanded position
+/// (`ArmState::q_commanded`), or the controller's velocity check stops the arm.
 pub trait Arm: Send {
     /// How this backend's cycles are paced: by the device's datagrams, or by a timer.
     fn pacing(&self) -> Pacing;

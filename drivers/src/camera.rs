@@ -1,9 +1,5 @@
 //! The range camera interface (MESA SR4000): organised 176 x 144 frames of points in the camera
 //! frame, with amplitude and confidence per pixel.
-//!
-//! Camera frame: optical convention, z along the viewing axis, x to the right of the image, y
-//! down. Pixel `(u, v)` (column, row) is element `v * width + u`. A pixel with no return (beyond
-//! range, too dark, grazing) has a NaN point and zero confidence.
 
 use std::time::Duration;
 
@@ -62,6 +58,10 @@ impl Default for CameraIntrinsics {
 }
 
 /// One organised frame.
+///
+/// Camera frame: optical convention, z along the viewing axis, x to the right of the image, y
+/// down. Pixel `(u, v)` (column, row) is element `v * width + u`. A pixel with no return (beyond
+/// range, too dark, grazing) has a NaN point and zero confidence.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RangeFrame {
     /// Time of the exposure on the caller's clock.

@@ -36,7 +36,7 @@ pub enum FrameId {
     /// The arm's flange (tool plate), child of [`FrameId::ArmBase`], posed by the arm's forward
     /// kinematics.
     Flange,
-    /// The hand's palm frame (see [`crate::hand_kinematics`]: origin at the centre of the palm
+    /// The hand's palm frame (see [`HandKinematics`]: origin at the centre of the palm
     /// surface, z along the approach), child of [`FrameId::Flange`].
     Palm,
     /// The tip of one finger, child of [`FrameId::Palm`]: a pure translation (palm axes) to the

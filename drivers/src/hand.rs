@@ -1,10 +1,6 @@
 //! The DLR-HIT hand interface: four fingers (thumb, fore, middle, ring), 13 actuated joints (an
 //! extra palm joint for the thumb, then abduction, proximal and middle flexion per finger; the
 //! distal joint is coupled 1:1 to the middle one), three joint torque sensors per finger.
-//!
-//! Commands are joint positions with a fingertip force limit: a finger stops where it meets that
-//! much resistance, which is how a pinch holds an object it has no model of. `move_to` awaits
-//! the fingers settling, so a grasp skill can simply await it (and be cancelled).
 
 use std::time::Duration;
 
@@ -16,19 +12,27 @@ use crate::error::{DriverError, DriverFuture};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Finger {
+    /// The thumb (index 0): at -x of the palm on its own palm joint
+    /// ([`HandJoints::thumb_base`]), which turns it from beside the fingers to opposing them.
     Thumb,
+    /// The forefinger (index 1): in the row at +x of the palm, on its +y side.
     Fore,
+    /// The middle finger (index 2): in the middle of the row, on the palm's x axis.
     Middle,
+    /// The ring finger (index 3): in the row, on its -y side; a three-finger pinch leaves it open.
     Ring,
 }
 
 impl Finger {
+    /// Every finger, in index order.
     pub const ALL: [Finger; 4] = [Finger::Thumb, Finger::Fore, Finger::Middle, Finger::Ring];
 
+    /// Position of the finger in every per-finger array (0 thumb, 1 fore, 2 middle, 3 ring).
     pub fn index(self) -> usize {
         self as usize
     }
 
+    /// Lower-case name for logs and messages, as serde spells it (`"thumb"`, `"fore"`, ...).
     pub fn name(self) -> &'static str {
         match self {
             Finger::Thumb => "thumb",
@@ -40,14 +44,24 @@ impl Finger {
 }
 
 /// The three actuated joints of one finger (rad). The distal joint follows `middle`.
+///
+/// All zero is the straight finger, pointing along the palm's approach axis (see
+/// [`HandKinematics`](crate::HandKinematics) for the frames).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct FingerJoints {
+    /// Side-to-side turn (rad) about the finger base frame's x axis (which points away from the
+    /// grasp), positive by the right-hand rule; [`HandLimits::abduction`] bounds it.
     pub abduction: f64,
+    /// Flexion of the base joint (rad), about the base frame's -y axis: positive closes the
+    /// finger toward the grasp; [`HandLimits::proximal`] bounds it.
     pub proximal: f64,
+    /// Flexion of the middle joint (rad), same sense as `proximal`; the distal joint turns by the
+    /// same angle. [`HandLimits::middle`] bounds it.
     pub middle: f64,
 }
 
 impl FingerJoints {
+    /// The joints from their three angles (rad).
     pub fn new(abduction: f64, proximal: f64, middle: f64) -> Self {
         Self {
             abduction,
@@ -56,10 +70,13 @@ impl FingerJoints {
         }
     }
 
+    /// `[abduction, proximal, middle]` (rad): the order of every per-joint finger array, such as
+    /// [`HandState::torques`].
     pub fn as_array(&self) -> [f64; 3] {
         [self.abduction, self.proximal, self.middle]
     }
 
+    /// The inverse of [`FingerJoints::as_array`].
     pub fn from_array(a: [f64; 3]) -> Self {
         Self::new(a[0], a[1], a[2])
     }
@@ -75,10 +92,12 @@ pub struct HandJoints {
 }
 
 impl HandJoints {
+    /// The joints of finger `f`.
     pub fn finger(&self, f: Finger) -> &FingerJoints {
         &self.fingers[f.index()]
     }
 
+    /// The joints of finger `f`, to change them.
     pub fn finger_mut(&mut self, f: Finger) -> &mut FingerJoints {
         &mut self.fingers[f.index()]
     }
@@ -113,12 +132,17 @@ impl HandJoints {
     }
 }
 
-/// The hand's joint ranges (rad).
+/// The hand's joint ranges (rad) and its strength. Each range is `(min, max)` and holds for every
+/// finger; the defaults are the DLR-HIT hand's.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HandLimits {
+    /// Range of the thumb's palm joint [`HandJoints::thumb_base`] (rad); 0 to pi/2 by default.
     pub thumb_base: (f64, f64),
+    /// Range of [`FingerJoints::abduction`] (rad); ±15° by default.
     pub abduction: (f64, f64),
+    /// Range of [`FingerJoints::proximal`] (rad); -5° to 65° by default.
     pub proximal: (f64, f64),
+    /// Range of [`FingerJoints::middle`] (and so of the distal joint) (rad); 5° to 65° by default.
     pub middle: (f64, f64),
     /// Largest fingertip force the fingers can press with (N).
     pub max_force: f64,
@@ -155,12 +179,16 @@ impl HandLimits {
 /// A position command with a force limit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HandCommand {
+    /// Joint targets (rad). [`HandCommand::validate`] checks only that they are finite: targets
+    /// outside the [`HandLimits`] are clamped into them (the simulated hand does), not refused.
     pub target: HandJoints,
     /// Fingertip force (N) at which a finger stops pressing (about 10 N for a pinch).
     pub force_limit: f64,
 }
 
 impl HandCommand {
+    /// Whether a hand with `limits` can take this command: every target finite and the force
+    /// limit in (0, `limits.max_force`] N; otherwise [`DriverError::InvalidCommand`].
     pub fn validate(&self, limits: &HandLimits) -> Result<(), DriverError> {
         let bad = |reason: String| DriverError::InvalidCommand {
             device: "hand",
@@ -182,7 +210,9 @@ impl HandCommand {
 /// One reading of the hand.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HandState {
+    /// Time of the reading on the run's clock ([`rosie_time::Clock`]).
     pub stamp: Duration,
+    /// Measured joint positions (rad).
     pub joints: HandJoints,
     /// Joint torques per finger (Nm): abduction, proximal ("base"), middle; filtered sensor values
     /// including their noise. Positive means the finger is pushed open.
@@ -200,7 +230,12 @@ pub struct HandState {
 /// implementation stops the fingers where they are, as [`Hand::stop`] does; it does not leave
 /// them driving toward a target nobody waits for. A completed or timed-out move leaves the
 /// target as it was (a settled pinch keeps pressing with its force limit).
+///
+/// Commands are joint positions with a fingertip force limit: a finger stops where it meets that
+/// much resistance, which is how a pinch holds an object it has no model of. `move_to` awaits
+/// the fingers settling, so a grasp skill can simply await it (and be cancelled).
 pub trait Hand: Send + Sync {
+    /// The hand's joint ranges and largest force, which commands are validated against.
     fn limits(&self) -> &HandLimits;
     /// The latest reading.
     fn state(&self) -> Result<HandState, DriverError>;

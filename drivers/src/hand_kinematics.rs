@@ -1,14 +1,4 @@
 //! DLR-HIT finger kinematics, in the palm frame.
-//!
-//! Palm frame: origin at the centre of the palm surface, z along the approach direction (the way
-//! the straight fingers point), x from the thumb toward the fingers. Fore, middle and ring sit in
-//! a row at +x; the thumb sits at -x on its palm joint, which turns it from beside the fingers
-//! (0) to opposing them (pi/2). Each finger's base frame has z along the straight finger and x
-//! pointing away from the grasp; abduction turns about that x, flexion about -y (positive
-//! flexion closes the finger toward the grasp), and the distal joint copies the middle one.
-//!
-//! Segment lengths follow hardware.md (0.068 m proximal, 0.030 m middle and distal); they are
-//! fields, so a better measurement is a one-line change.
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
@@ -16,6 +6,16 @@ use serde::{Deserialize, Serialize};
 use crate::hand::{Finger, FingerJoints, HandJoints};
 
 /// The hand's geometry.
+///
+/// Palm frame: origin at the centre of the palm surface, z along the approach direction (the way
+/// the straight fingers point), x from the thumb toward the fingers. Fore, middle and ring sit in
+/// a row at +x; the thumb sits at -x on its palm joint, which turns it from beside the fingers
+/// (0) to opposing them (pi/2). Each finger's base frame has z along the straight finger and x
+/// pointing away from the grasp; abduction turns about that x, flexion about -y (positive
+/// flexion closes the finger toward the grasp), and the distal joint copies the middle one.
+///
+/// Segment lengths follow hardware.md (0.068 m proximal, 0.030 m middle and distal); they are
+/// fields, so a better measurement is a one-line change.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HandKinematics {
     /// Finger base positions in the palm frame, indexed by `Finger::index`.

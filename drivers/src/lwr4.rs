@@ -1,14 +1,10 @@
 //! The KUKA LWR-4 kinematic model and the controller's limits (hardware.md).
-//!
-//! Modified DH (Craig): every segment is `Rz(q) * Rx(alpha) * Tz(d)` (all `a` and `theta` are 0),
-//! after a fixed base offset of 0.31 m along z; the flange adds 0.078 m along the last z. At
-//! `q = 0` the arm stands straight up. Everything here works on fixed-size nalgebra types and never
-//! allocates, so it can run inside the 2 ms control cycle. The inverse kinematics built on this
-//! model is [`crate::ik`].
 
 use nalgebra::{Isometry3, SMatrix, Translation3, UnitQuaternion, Vector3, Vector6};
 
-/// The 6x7 geometric Jacobian of the arm.
+/// The 6x7 geometric Jacobian of the arm: column `i` is joint `i`'s contribution, rows the linear
+/// velocity (m/s per rad/s) then the angular velocity (rad/s per rad/s), usually in the arm-base
+/// frame (see [`Lwr4::jacobian_at`]).
 pub type Jacobian = SMatrix<f64, 6, 7>;
 use serde::{Deserialize, Serialize};
 
@@ -68,6 +64,12 @@ impl Default for ArmLimits {
 }
 
 /// The LWR-4 kinematic model: modified DH table, base offset and flange length.
+///
+/// Modified DH (Craig): every segment is `Rz(q) * Rx(alpha) * Tz(d)` (all `a` and `theta` are 0),
+/// after a fixed base offset of 0.31 m along z; the flange adds 0.078 m along the last z. At
+/// `q = 0` the arm stands straight up. Every method works on fixed-size nalgebra types and never
+/// allocates, so it can run inside the 2 ms control cycle. The inverse kinematics built on this
+/// model is [`crate::ik`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Lwr4 {
     /// Height of joint 2's axis above the arm base (0.31 m; 0.3105 in the URDF).
@@ -78,6 +80,7 @@ pub struct Lwr4 {
     pub d: [f64; JOINTS],
     /// Flange offset along the last z (m).
     pub flange: f64,
+    /// The controller's joint limits, which commands are checked against.
     pub limits: ArmLimits,
 }
 
@@ -98,7 +101,10 @@ impl Default for Lwr4 {
 /// the joint axis, its origin on the axis), all in the arm-base frame, and the flange.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ChainFrames {
+    /// Joint `i`'s frame in the arm base (`joint_i_in_arm_base`), after its own rotation `q[i]`:
+    /// z along the joint axis, origin on it.
     pub joints: [Isometry3<f64>; JOINTS],
+    /// The flange in the arm base (`flange_in_arm_base`), as [`Lwr4::forward`] gives it.
     pub flange: Isometry3<f64>,
 }
 

@@ -7,9 +7,18 @@ use serde::{Deserialize, Serialize};
 use crate::error::{DriverError, DriverFuture};
 
 /// Pan and tilt ranges and the default speed.
+///
+/// Angles are those of
+/// [`RobotModel::head_in_pan_tilt_base`](crate::frames::RobotModel::head_in_pan_tilt_base): pan
+/// about the pan-tilt base's z axis (positive turns the head left), tilt about the head's y axis
+/// (positive looks down), both 0 with the camera looking straight ahead.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PanTiltLimits {
+    /// Pan range `(min, max)` (rad); ±1.57 by default, hardware.md's figure, not yet checked on
+    /// the head.
     pub pan: (f64, f64),
+    /// Tilt range `(min, max)` (rad); ±1.3 by default, hardware.md's figure, not yet checked on
+    /// the head.
     pub tilt: (f64, f64),
     /// Largest speed either axis accepts (rad/s).
     pub max_speed: f64,
@@ -29,7 +38,9 @@ impl Default for PanTiltLimits {
 }
 
 impl PanTiltLimits {
-    /// An error when `(pan, tilt, speed)` cannot be commanded.
+    /// An error when `(pan, tilt, speed)` cannot be commanded: an angle (rad) outside its range
+    /// or not finite is a [`DriverError::LimitViolation`] (joint 0 pan, 1 tilt), a speed outside
+    /// (0, `max_speed`] rad/s an [`DriverError::InvalidCommand`].
     pub fn check(&self, pan: f64, tilt: f64, speed: f64) -> Result<(), DriverError> {
         let out = |joint, value: f64, (lo, hi): (f64, f64)| {
             if !value.is_finite() || value < lo || value > hi {
@@ -59,19 +70,26 @@ impl PanTiltLimits {
 /// Where the head is.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PanTiltState {
+    /// Time of the reading on the run's clock ([`rosie_time::Clock`]).
     pub stamp: Duration,
+    /// Measured pan (rad), as in [`PanTiltLimits`]: positive turns the head left.
     pub pan: f64,
+    /// Measured tilt (rad), as in [`PanTiltLimits`]: positive looks down.
     pub tilt: f64,
+    /// True while either axis is still on its way to the commanded position.
     pub moving: bool,
 }
 
-/// The pan-tilt head.
+/// The pan-tilt head that carries the camera (on the robot, the Amtec PW-070: two PowerCube
+/// modules).
 ///
 /// **A dropped `move_to` stops the head.** When the future returned by [`PanTilt::move_to`] is
 /// dropped before the head arrives (a halt cancels the skill awaiting it), the implementation
 /// halts both axes, as [`PanTilt::stop`] does.
 pub trait PanTilt: Send + Sync {
+    /// The head's ranges and speeds, which commands are checked against.
     fn limits(&self) -> &PanTiltLimits;
+    /// The latest reading.
     fn state(&self) -> Result<PanTiltState, DriverError>;
     /// Ramp both axes to `(pan, tilt)` at `speed` (rad/s) and wait until they are there.
     fn move_to(&self, pan: f64, tilt: f64, speed: f64) -> DriverFuture<'_, PanTiltState>;

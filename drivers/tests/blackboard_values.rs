@@ -2,9 +2,9 @@
 
 use std::time::Duration;
 
+use rosie_drivers::frames::{FrameId, RobotModel};
 use rosie_drivers::{
-    ArmState, FrameId, HandJoints, HandState, JointCommand, JointVector, PanTiltState, RangeFrame,
-    RobotModel,
+    ArmState, HandJoints, HandState, JointCommand, JointVector, PanTiltState, RangeFrame,
 };
 
 fn round_trip<T: serde::Serialize + serde::de::DeserializeOwned + PartialEq + std::fmt::Debug>(
@@ -50,7 +50,7 @@ fn frames_and_the_robot_model_round_trip() {
     assert_eq!(back.hand, model.hand);
     let tree = model.frame_tree(&JointVector::zeros(), &HandJoints::pinch_open(), 0.2, 0.7);
     // JSON's decimal floats may move the last bit of a quaternion: compare the poses.
-    let back: rosie_drivers::FrameTree =
+    let back: rosie_drivers::frames::FrameTree =
         serde_json::from_str(&serde_json::to_string(&tree).unwrap()).unwrap();
     for e in &tree.entries {
         let (a, b) = (

@@ -3,7 +3,8 @@
 use std::f64::consts::FRAC_PI_2;
 
 use nalgebra::{Isometry3, Vector3};
-use rosie_drivers::{FrameId, JointVector, Lwr4, RobotModel};
+use rosie_drivers::frames::{FrameId, RobotModel};
+use rosie_drivers::{JointVector, Lwr4};
 
 fn q(v: [f64; 7]) -> JointVector {
     JointVector::from_column_slice(&v)

@@ -1,28 +1,7 @@
 //! The simulated LWR-4 in joint impedance mode.
-//!
-//! The controller tracks the commanded position through a spring-damper per joint,
-//! `tau = K (q_cmd - q) - D qdot` with `D = 2 zeta sqrt(K I)`, on top of its own gravity
-//! compensation (so gravity does not move the arm, but the weight of a held object and every
-//! contact force do: they enter as external torques `J^T F` and deflect the arm as much as the
-//! low stiffness lets them). The joint torque sensors see the compensation all the same: the
-//! measured torque (FRI's `msrJntTrq`) is the impedance torque plus the torque that holds the
-//! links and the hand up, from the estimated masses of [`MassModel`], as on the real arm; only
-//! the external torque estimate (`estExtJntTrq`) has gravity taken out. Joint inertias are constant and diagonal: a simplification that keeps
-//! the deflection honest (it depends only on stiffness) and the step cheap.
-//!
-//! Like the real controller, a command that leaves the position limits, or whose velocity or
-//! acceleration exceeds the limits scaled by the safety factor, stops the arm: it brakes where it
-//! is and refuses commands until recovered. The controller knows only its own cycle, so velocity
-//! and acceleration are the differences between this cycle's command and the last one accepted,
-//! divided by the fixed 2 ms cycle, never by the wall time since the last write: a remote that
-//! misses cycles and then catches up along its trajectory makes a jump, and is stopped for it.
-//! Once commanding (from the first accepted write until `recover`), a remote that misses
-//! [`DEFAULT_MISSED_CYCLE_LIMIT`] cycles in a row loses command mode as the FRI controller's
-//! communication check would, and the arm stops the same way.
 
 use nalgebra::{Isometry3, Point3, Vector3};
-use rosie_drivers::lwr4::ChainFrames;
-use rosie_drivers::{ARM_CYCLE, DriverError, JointCommand, JointVector, Lwr4};
+use rosie_drivers::{ARM_CYCLE, ChainFrames, DriverError, JointCommand, JointVector, Lwr4};
 
 const DEVICE: &str = "arm";
 
@@ -96,6 +75,26 @@ impl MassModel {
 }
 
 /// The arm's simulated state.
+///
+/// The controller tracks the commanded position through a spring-damper per joint,
+/// `tau = K (q_cmd - q) - D qdot` with `D = 2 zeta sqrt(K I)`, on top of its own gravity
+/// compensation (so gravity does not move the arm, but the weight of a held object and every
+/// contact force do: they enter as external torques `J^T F` and deflect the arm as much as the
+/// low stiffness lets them). The joint torque sensors see the compensation all the same: the
+/// measured torque (FRI's `msrJntTrq`) is the impedance torque plus the torque that holds the
+/// links and the hand up, from the estimated masses of [`MassModel`], as on the real arm; only
+/// the external torque estimate (`estExtJntTrq`) has gravity taken out. Joint inertias are constant and diagonal: a simplification that keeps
+/// the deflection honest (it depends only on stiffness) and the step cheap.
+///
+/// Like the real controller, a command that leaves the position limits, or whose velocity or
+/// acceleration exceeds the limits scaled by the safety factor, stops the arm: it brakes where it
+/// is and refuses commands until recovered. The controller knows only its own cycle, so velocity
+/// and acceleration are the differences between this cycle's command and the last one accepted,
+/// divided by the fixed 2 ms cycle, never by the wall time since the last write: a remote that
+/// misses cycles and then catches up along its trajectory makes a jump, and is stopped for it.
+/// Once commanding (from the first accepted write until `recover`), a remote that misses
+/// [`DEFAULT_MISSED_CYCLE_LIMIT`] cycles in a row loses command mode as the FRI controller's
+/// communication check would, and the arm stops the same way.
 #[derive(Debug, Clone)]
 pub struct ArmSim {
     /// The true arm's kinematics and the controller's limits (position, velocity,
@@ -252,14 +251,8 @@ impl ArmSim {
     /// Leave the fault state (and command mode), holding the current position.
     pub fn recover(&mut self) {
         self.fault = None;
-        self.command.q = self.q;
         self.qd = JointVector::zeros();
-        self.last_command_velocity = JointVector::zeros();
-        self.cycle_q = self.q;
-        self.cycle_velocity = JointVector::zeros();
-        self.commanding = false;
-        self.missed_cycles = 0;
-        self.written = false;
+        self.stop_commanding();
     }
 
     /// Close the current command cycle: count it as missed if it brought no command while

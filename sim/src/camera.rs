@@ -1,23 +1,5 @@
 //! The MESA SR4000 model: every one of the 176 x 144 pixels ray-cast through parry3d into the
 //! table, the floor, the objects and the robot itself (an arm in view hides what is behind it).
-//!
-//! What makes the real camera hard, and is therefore on by default:
-//! - **Range noise** from the returned amplitude `A ~ rho cos(theta) / r^2` (reflectivity,
-//!   incidence, range): `sigma = sigma_ref sqrt(A_ref / A)`, with `sigma_ref` = 4 mm for a bright
-//!   (rho 0.9), frontal surface at 1.3 m. Noise thus grows with range, darkness and grazing.
-//! - **Range bias**: the datasheet's absolute accuracy is about ±10 mm, so every simulated unit
-//!   has its own offset, drawn once from the seed with a magnitude in `unit_range_bias` (5 to
-//!   10 mm by default) and a random sign, plus a small offset shared by all pixels of one frame
-//!   and redrawn each frame (`frame_range_bias_sigma`, 1.5 mm): averaging many pixels of one frame,
-//!   or many frames, does not average the error away. `range_bias` adds a fixed offset on top.
-//! - **No return** beyond the unambiguous range, at incidence beyond `max_incidence_deg`, or where
-//!   the amplitude falls under the threshold.
-//! - **Flying pixels**: where a pixel's neighbour jumps in depth, the pixel sees both surfaces
-//!   and reports a range in between, with some probability.
-//! - Only the faces that face the camera are hit (it is a ray cast), so objects are seen from one
-//!   side only; the camera's pose is the *true* pose, calibration error included.
-//!
-//! Not modelled: multipath in concave corners, scattering from bright foreground, motion blur.
 
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d::query::Ray;
@@ -28,6 +10,24 @@ use serde::{Deserialize, Serialize};
 use crate::rng::SimRng;
 
 /// The camera's error model and timing.
+///
+/// What makes the real camera hard, and is therefore on by default:
+/// - **Range noise** from the returned amplitude `A ~ rho cos(theta) / r^2` (reflectivity,
+///   incidence, range): `sigma = sigma_ref sqrt(A_ref / A)`, with `sigma_ref` = 4 mm for a bright
+///   (rho 0.9), frontal surface at 1.3 m. Noise thus grows with range, darkness and grazing.
+/// - **Range bias**: the datasheet's absolute accuracy is about ±10 mm, so every simulated unit
+///   has its own offset, drawn once from the seed with a magnitude in `unit_range_bias` (5 to
+///   10 mm by default) and a random sign, plus a small offset shared by all pixels of one frame
+///   and redrawn each frame (`frame_range_bias_sigma`, 1.5 mm): averaging many pixels of one frame,
+///   or many frames, does not average the error away. `range_bias` adds a fixed offset on top.
+/// - **No return** beyond the unambiguous range, at incidence beyond `max_incidence_deg`, or where
+///   the amplitude falls under the threshold.
+/// - **Flying pixels**: where a pixel's neighbour jumps in depth, the pixel sees both surfaces
+///   and reports a range in between, with some probability.
+/// - Only the faces that face the camera are hit (it is a ray cast), so objects are seen from one
+///   side only; the camera's pose is the *true* pose, calibration error included.
+///
+/// Not modelled: multipath in concave corners, scattering from bright foreground, motion blur.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CameraModel {
@@ -341,7 +341,7 @@ fn bin_targets(
 impl CameraModel {
     /// The model of one physical unit: its own range offset drawn from `rng` and folded into
     /// `range_bias` (so the returned model says what this camera's offset is).
-    pub fn unit(&self, rng: &mut SimRng) -> CameraModel {
+    pub(crate) fn unit(&self, rng: &mut SimRng) -> CameraModel {
         let mut unit = self.clone();
         if self.noise {
             let [lo, hi] = self.unit_range_bias;
@@ -359,7 +359,7 @@ impl CameraModel {
 
     /// Render one frame from the camera's true optical pose `pose` (world), drawing noise from
     /// `rng`. Amplitudes are scaled so a bright frontal surface at 1 m reads about 20000.
-    pub fn render(
+    pub(crate) fn render(
         &self,
         targets: &[Target],
         pose: &Isometry3<f64>,

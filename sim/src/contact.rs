@@ -1,11 +1,6 @@
 //! Contacts between the robot's pieces and the table or the objects, by parry3d, with a cheap
 //! bounding-sphere test first. A contact is a penetration: depth, normal (from the robot into
 //! the other body) and point; the force is `stiffness * depth` along the normal.
-//!
-//! A finger lying along a face touches it along a line, but parry reports one deepest point,
-//! anywhere on that line. For capsules the point is therefore moved to the middle of the part of
-//! the capsule's axis that overlaps the touched part's bounding box: the centroid of the line
-//! contact, which is what the finger torques and an object's tipping moment depend on.
 
 use nalgebra::Vector3;
 use parry3d::query;
@@ -23,6 +18,11 @@ pub enum Touched {
 }
 
 /// One contact.
+///
+/// A finger lying along a face touches it along a line, but parry reports one deepest point,
+/// anywhere on that line. For capsules the point is therefore moved to the middle of the part of
+/// the capsule's axis that overlaps the touched part's bounding box: the centroid of the line
+/// contact, which is what the finger torques and an object's tipping moment depend on.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Contact {
     /// Index into the robot's pieces.

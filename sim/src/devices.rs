@@ -88,6 +88,7 @@ impl World {
         Ok(())
     }
 
+    /// The head's reading.
     pub fn pan_tilt_state(&self) -> PanTiltState {
         PanTiltState {
             stamp: self.time,
@@ -105,6 +106,7 @@ pub struct ArmPort<'a> {
 }
 
 impl<'a> ArmPort<'a> {
+    /// The arm of `world`: commands go to [`World::arm`], readings are [`World::arm_state`].
     pub fn new(world: &'a mut World) -> Self {
         Self { world }
     }

@@ -1,18 +1,17 @@
 //! The simulated DLR-HIT hand: position-controlled fingers that stop at a force limit.
-//!
-//! A finger's joints move toward their targets at a fixed speed. Contacts between its link
-//! capsules and an object or the table give forces (penetration times contact stiffness), which
-//! the finger's kinematics turn into joint torques ([`rosie_drivers::FingerChain::actuator_torques`]). A joint
-//! pressing against more than the force limit allows (force limit times its lever) stops, and
-//! yields if pushed harder: that is where a pinch settles on an object it has no model of. The
-//! torque sensors read the contact torques plus white noise.
 
-use rosie_drivers::hand::{Finger, HandJoints, HandLimits};
-use rosie_drivers::hand_kinematics::HandKinematics;
+use rosie_drivers::{Finger, HandJoints, HandKinematics, HandLimits};
 
 use crate::rng::SimRng;
 
 /// The hand's simulated state: joints, their targets, and what the torque sensors read.
+///
+/// A finger's joints move toward their targets at a fixed speed. Contacts between its link
+/// capsules and an object or the table give forces (penetration times contact stiffness), which
+/// the finger's kinematics turn into joint torques ([`rosie_drivers::FingerChain::actuator_torques`]). A joint
+/// pressing against more than the force limit allows (force limit times its lever) stops, and
+/// yields if pushed harder: that is where a pinch settles on an object it has no model of. The
+/// torque sensors read the contact torques plus white noise.
 #[derive(Debug, Clone)]
 pub struct HandSim {
     /// Joint ranges (rad) the joints are clamped to, and the largest fingertip force.
@@ -67,7 +66,7 @@ impl HandSim {
 
     /// Advance by `dt` under the contact torques `contact` (per finger: abduction, proximal,
     /// middle; positive pushes the finger open), with contact stiffness `k_contact` (N/m).
-    pub fn step(
+    pub(crate) fn step(
         &mut self,
         dt: f64,
         contact: &[[f64; 3]; 4],

@@ -6,11 +6,12 @@
 //! is slightly off; an arm that yields to contacts; fingers that bump into objects and feel it;
 //! objects that slip out of a weak grasp or get knocked over. Noise is on by default and seeded.
 //!
-//! Entry point: [`Simulation`] (a world stepped at 2 ms on a [`VirtualClock`]) and its device
-//! handles [`SimArm`], [`SimHand`], [`SimPanTilt`], [`SimCamera`], which implement the traits of
-//! `rosie-drivers`. Scenes are YAML ([`Scene`]); the Table-I objects are in [`library`]; the arm's
-//! 500 Hz cycle is stepped by the physics through [`Simulation::run_arm_cycle`]; faults are injected through
-//! [`World::faults`] and a person's push through [`World::push`].
+//! Entry point: [`Simulation`] (a world stepped at 2 ms on a
+//! [`VirtualClock`](rosie_time::VirtualClock)) and its device handles [`SimArm`], [`SimHand`],
+//! [`SimPanTilt`], [`SimCamera`], which implement the traits of `rosie-drivers`. Scenes are YAML
+//! ([`Scene`]); the Table-I objects are in [`library`]; the arm's 500 Hz cycle is stepped by the
+//! physics through [`Simulation::run_arm_cycle`]; faults are injected through [`World::faults`]
+//! and a person's push through [`World::push`].
 //!
 //! ```
 //! use std::time::Duration;
@@ -31,6 +32,23 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
+//! # Layout
+//!
+//! Every public item has one path. The simulation, its device handles, the world and every type
+//! a [`World`] or a [`Scene`] holds are at the root, so anything a test reads off the world can
+//! be named. Four areas are modules, each taken as a unit and used by fewer programs:
+//!
+//! - [`script`]: scripted motions (minimum-jerk joint moves, the top pinch, palm paths) for
+//!   tests, benches and the tools; scaffolding that knows the true object poses, not a skill.
+//! - [`tools`]: what `rosie sim ...` does (save a frame, render a picture, run a pinch), with the
+//!   types its arguments need ([`tools::CloudFormat`], [`tools::Viewpoint`]).
+//! - [`library`]: the Table-I objects scenes name with `from:`.
+//! - [`geometry`]: ray casts and body extents in the world frame, for checks against the ground
+//!   truth.
+//!
+//! Everything else (the seeded random numbers, scene placement, exporting, picture rendering,
+//! the per-step physics) is internal.
+//!
 //! # parry3d and nalgebra
 //!
 //! We pin **parry3d 0.25**, the last release built on nalgebra, because the workspace's math is
@@ -41,31 +59,58 @@
 //! micrometre); dynamics and kinematics stay in f64. Moving to a glam parry later touches only
 //! `shape.rs`, `contact.rs`, `camera.rs`, `view.rs` and `robot_geometry.rs`.
 
-pub mod arm;
-pub mod camera;
-pub mod contact;
-pub mod devices;
-pub mod error;
-pub mod export;
-pub mod hand;
-pub mod library;
-pub mod objects;
-pub mod pan_tilt;
-pub mod picture;
-pub mod placement;
-pub mod rng;
-pub mod robot_geometry;
-pub mod scene;
-pub mod script;
-pub mod shape;
-pub mod simulation;
-pub mod tools;
-pub mod view;
-pub mod world;
+#![warn(missing_docs)]
 
-pub use camera::CameraModel;
-pub use devices::{SimArm, SimCamera, SimHand, SimPanTilt};
+mod arm;
+mod camera;
+mod contact;
+mod devices;
+mod error;
+mod export;
+mod hand;
+pub mod library;
+mod objects;
+mod pan_tilt;
+mod picture;
+mod placement;
+mod rng;
+mod robot_geometry;
+mod scene;
+pub mod script;
+mod shape;
+mod simulation;
+pub mod tools;
+mod view;
+mod world;
+
+pub use arm::{ArmSim, DEFAULT_MISSED_CYCLE_LIMIT, MassModel};
+pub use camera::{CameraModel, InvalidSetting};
+pub use contact::{Contact, Touched};
+pub use devices::{ArmPort, SimArm, SimCamera, SimHand, SimPanTilt};
 pub use error::SimError;
-pub use scene::{CalibrationError, Scene, SceneFile};
+pub use hand::HandSim;
+pub use pan_tilt::PanTiltSim;
+pub use robot_geometry::{Piece, PieceKind, RobotGeometry};
+pub use scene::{
+    BodySpec, CalibrationError, GenerateSpec, ObjectEntry, RobotSetup, Scene, SceneFile, Table,
+};
+pub use shape::{Part, PartSpec, ShapeSpec};
 pub use simulation::Simulation;
-pub use world::{BodyState, Faults, World};
+pub use world::{Body, BodyState, Faults, Physics, STEP, TableGeometry, World};
+
+pub mod geometry {
+    //! Geometry queries on the simulated world, for tests and tools that check what the robot
+    //! sees or touches against the ground truth: ray casts among the world's
+    //! [`targets`](crate::World::targets) (what the camera and the pictures compute with), and the
+    //! extents and gaps of bodies at their poses (what scene generation and resting poses use).
+    //! Lengths are in metres; poses and points are in the world frame unless an item says
+    //! otherwise. The ids [`FLOOR`], [`TABLE`] and [`ROBOT`] mark a [`Target`] that is not an
+    //! object (an object's id is its index in [`World::bodies`](crate::World::bodies)); a [`Hit`]
+    //! names the target it struck by its index in the slice cast against.
+
+    pub use crate::camera::{Hit, Target, cast, cast_among};
+    pub use crate::placement::gap;
+    pub use crate::scene::{footprint, height_range, resting_pose};
+    pub use crate::shape::{bounding_sphere, parts_aabb};
+    pub use crate::view::{FLOOR, ROBOT, TABLE};
+}

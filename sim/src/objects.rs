@@ -1,26 +1,5 @@
 //! How objects answer the robot: the grasp outcome, pushes, topples and falls.
-//!
-//! - **Held**: the thumb's contacts and the other fingers' contacts oppose each other inside the
-//!   friction cone (the grasp axis, from the thumb's contact centroid to the other fingers',
-//!   within `atan(mu)` of every contact normal: for two point contacts, the line between them
-//!   inside both cones), and friction can carry the weight: `2 mu N >= m g`, where the squeeze `N` is the smaller of the two sides' normal
-//!   forces (the excess on one side would only push the object); and the weight's moment about
-//!   the grasp axis (through the two sides' contact centroids) is within what the finger pads'
-//!   torsional friction carries (`2 mu N r`, pads of radius `r` = 1 cm), so an object pinched far
-//!   from its centre of mass swings out. A held object moves rigidly with the palm. When the test fails it slips: it falls (or stays, if it still stands on the table).
-//! - **Pushed**: a resting object struck with a horizontal force above sliding friction
-//!   (`mu m g`, with `mu` the geometric mean of the object's and the table's coefficients) slides just far enough that the remaining force equals sliding friction, so the
-//!   robot keeps feeling it.
-//! - **Toppled**: if the tipping moment about the far edge of its footprint (force times contact
-//!   height) overcomes the weight's restoring moment before it would slide, the object tilts: the
-//!   excess push accumulates as the contact point's travel, and once that travel carries the
-//!   centre of mass over the edge (`height * atan(lever / com height)`) it falls onto its side. A
-//!   push that stops short lets it rock back. Light, tall objects are the ones that go.
-//! - **Falling**: straight down at g until it lands on the table or the floor.
-//!
-//! Not modelled: objects do not collide with each other (a pushed object may overlap its
-//! neighbour, a held one passes through the table and the others), the hand's acceleration does not add to the weight a grasp must carry, and a
-//! toppled object lands at once rather than rotating through the fall.
+//! What each state means is on [`BodyState`](crate::BodyState).
 
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 

@@ -1,6 +1,7 @@
 //! The simulated PW-070 head: each axis ramps to its target at the commanded speed.
 
-/// The head's simulated state. Angles follow `rosie_drivers::RobotModel::head_in_pan_tilt_base`:
+/// The head's simulated state. Angles follow
+/// [`RobotModel::head_in_pan_tilt_base`](rosie_drivers::frames::RobotModel::head_in_pan_tilt_base):
 /// pan about the base's z axis, tilt about the head's y axis, positive tilt looking down.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PanTiltSim {

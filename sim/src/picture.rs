@@ -6,7 +6,8 @@
 
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d::shape::SharedShape;
-use rosie_drivers::{FrameId, RangeFrame};
+use rosie_drivers::RangeFrame;
+use rosie_drivers::frames::FrameId;
 
 use crate::camera::{Target, cast};
 use crate::view::{FLOOR, ROBOT, TABLE};

@@ -1,10 +1,5 @@
 //! The seeded scene generator: N library objects on the table, without overlap, either spread
 //! over a region or in clutter (each new object a few centimetres from one already placed).
-//!
-//! Gaps are measured between the real shapes at their resting poses (parry's exact distance
-//! between every pair of parts), not between circles around them: a circle about a 17 cm bottle
-//! would keep its neighbours 5 cm further off its flat faces than "a few centimetres", and a
-//! cluttered scene must put faces a few centimetres apart, as the hand meets them.
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use parry3d::query::ClosestPoints;

@@ -6,8 +6,8 @@
 
 use nalgebra::{Isometry3, Point3, Translation3, Vector3};
 use parry3d::shape::SharedShape;
-use rosie_drivers::lwr4::ChainFrames;
-use rosie_drivers::{Finger, HandJoints, JointVector, RobotModel};
+use rosie_drivers::frames::RobotModel;
+use rosie_drivers::{ChainFrames, Finger, HandJoints, JointVector};
 
 /// Which part of the robot a piece is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -56,6 +56,12 @@ pub struct Piece {
 }
 
 /// The robot's posed geometry and the frames it was built from.
+///
+/// The LWR-4's upper arm, forearm and wrist are capsules, the palm a box, each finger segment a
+/// capsule. Each piece knows how many of the arm's joints move it, so a force on it becomes joint
+/// torques through the right Jacobian. The pieces collide with the table and the objects, not with
+/// each other or the robot's torso: self-collision is the motion controller's business and is not
+/// simulated.
 #[derive(Clone)]
 pub struct RobotGeometry {
     /// The arm base's pose in the world (calibration offset included).

@@ -1,20 +1,6 @@
 //! Scenes: the table, the objects on it (from the Table-I library or described in place), an
 //! optional seeded generator, and the robot's starting state and calibration error, read from
 //! YAML. Every error names the file and either the YAML location (from the parser) or the entry.
-//!
-//! ```yaml
-//! table: { center: [0.75, 0.0], size: [0.8, 1.2], height: 0.75 }
-//! objects:
-//!   - { from: shower_gel, position: [0.62, -0.05], yaw_deg: 90 }
-//!   - name: block
-//!     shape: { box: { size: [0.05, 0.05, 0.12] } }
-//!     mass: 0.2
-//!     friction: 0.5
-//!     reflectivity: 0.7
-//!     position: [0.55, 0.12]          # z omitted: resting on the table
-//! generate: { count: 4, seed: 7, clutter: true }
-//! robot: { tilt: 0.85, calibration_error: { camera_rpy_deg: [1.0, 1.5, 0.0] } }
-//! ```
 
 use std::path::Path;
 
@@ -145,7 +131,7 @@ pub struct RobotSetup {
     /// How far the true mounts are from the model the robot believes.
     pub calibration_error: CalibrationError,
     /// Consecutive missed 2 ms command cycles after which the arm controller stops the arm
-    /// (see [`crate::arm::DEFAULT_MISSED_CYCLE_LIMIT`]).
+    /// (default [`DEFAULT_MISSED_CYCLE_LIMIT`](crate::DEFAULT_MISSED_CYCLE_LIMIT)).
     pub missed_cycle_limit: u32,
     /// Pan and tilt ranges, `[min, max]` (rad). hardware.md gives ±1.57 and ±1.3 rad as
     /// *unverified*: the default, for a head whose real stops may differ.
@@ -185,12 +171,19 @@ impl Default for RobotSetup {
                 let (lo, hi) = rosie_drivers::PanTiltLimits::default().tilt;
                 [lo, hi]
             },
-            finger_segments: rosie_drivers::hand_kinematics::HandKinematics::default().segment,
+            finger_segments: rosie_drivers::HandKinematics::default().segment,
         }
     }
 }
 
-/// The generator's part of a scene file.
+/// The generator's part of a scene file: `count` library objects placed on the table from
+/// `seed`, without overlap, either spread over a region or in clutter (each new object a few
+/// centimetres from one already placed).
+///
+/// Gaps are measured between the real shapes at their resting poses (parry's exact distance
+/// between every pair of parts), not between circles around them: a circle about a 17 cm bottle
+/// would keep its neighbours 5 cm further off its flat faces than "a few centimetres", and a
+/// cluttered scene must put faces a few centimetres apart, as the hand meets them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GenerateSpec {
@@ -240,6 +233,20 @@ pub struct ObjectEntry {
 }
 
 /// A scene file as written.
+///
+/// ```yaml
+/// table: { center: [0.75, 0.0], size: [0.8, 1.2], height: 0.75 }
+/// objects:
+///   - { from: shower_gel, position: [0.62, -0.05], yaw_deg: 90 }
+///   - name: block
+///     shape: { box: { size: [0.05, 0.05, 0.12] } }
+///     mass: 0.2
+///     friction: 0.5
+///     reflectivity: 0.7
+///     position: [0.55, 0.12]          # z omitted: resting on the table
+/// generate: { count: 4, seed: 7, clutter: true }
+/// robot: { tilt: 0.85, calibration_error: { camera_rpy_deg: [1.0, 1.5, 0.0] } }
+/// ```
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SceneFile {
@@ -489,7 +496,7 @@ impl Scene {
 }
 
 /// Radius of a circle about the body's frame's vertical axis that covers its footprint (a bound
-/// for searches; gaps between bodies are measured on the shapes, [`placement::gap`]).
+/// for searches; gaps between bodies are measured on the shapes, [`gap`](crate::geometry::gap)).
 pub fn footprint(b: &BodySpec) -> f64 {
     let (lo, hi) = parts_aabb(
         &b.parts,

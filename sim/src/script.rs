@@ -17,13 +17,20 @@ use crate::world::World;
 /// acceleration checks (a quarter of each limit, so the soft arm keeps up).
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointMove {
+    /// Joint positions at the start (rad).
     pub from: JointVector,
+    /// Joint positions at the end (rad).
     pub to: JointVector,
+    /// World time at which the move starts ([`World::time`]).
     pub start: Duration,
+    /// How long it takes (s).
     pub duration: f64,
 }
 
 impl JointMove {
+    /// A move from `from` to `to` (rad) starting at world time `start`, as long as the slowest
+    /// joint needs to keep its peak speed and acceleration within a quarter of `arm`'s limits
+    /// (at least 50 ms).
     pub fn new(from: JointVector, to: JointVector, arm: &Lwr4, start: Duration) -> Self {
         let mut duration: f64 = 0.05;
         for i in 0..7 {
@@ -47,6 +54,7 @@ impl JointMove {
         self.from + (self.to - self.from) * shape
     }
 
+    /// True once world time `t` is at or past the end of the move.
     pub fn done(&self, t: Duration) -> bool {
         t.saturating_sub(self.start).as_secs_f64() >= self.duration
     }
@@ -57,11 +65,16 @@ pub fn ready_posture() -> JointVector {
     JointVector::from_column_slice(&[0.35, -0.55, 0.0, 1.45, 0.0, -1.15, 0.0])
 }
 
-/// Joint targets of a top pinch.
+/// Joint targets of a top pinch (rad), solved on the model the robot believes in, palm down with
+/// the pinch closing across the object's thinner horizontal side.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PinchPlan {
+    /// The palm [`PinchParams::approach`] above the grasp pose.
     pub above: JointVector,
+    /// The grasp pose: fingertips 2 cm above the object's bottom or 10 cm below its top,
+    /// whichever is higher.
     pub grasp: JointVector,
+    /// The palm [`PinchParams::lift`] above the grasp pose.
     pub lifted: JointVector,
 }
 
@@ -70,6 +83,7 @@ pub struct PinchPlan {
 pub struct PinchParams {
     /// Height of the palm above the grasp pose before descending (m).
     pub approach: f64,
+    /// Height the palm rises from the grasp pose to the lifted one (m).
     pub lift: f64,
     /// Fingertip force limit (N).
     pub force: f64,
@@ -94,6 +108,7 @@ impl Default for PinchParams {
 /// Why a scripted motion could not be planned.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PlanError {
+    /// The world has no body of that name.
     #[error("the world has no object `{0}`")]
     UnknownObject(String),
     /// The arm's inverse kinematics found no joints for a pose of the script.
@@ -158,23 +173,35 @@ pub fn plan_top_pinch(world: &World, name: &str, p: &PinchParams) -> Result<Pinc
     })
 }
 
+/// Where a [`PinchScript`] is, in the order it goes through them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PinchPhase {
+    /// Moving to [`PinchPlan::above`].
     ToAbove,
-    /// Let the compliant arm settle over the object before going down.
+    /// Let the compliant arm settle over the object before going down (0.5 s).
     Settle,
+    /// Moving down to [`PinchPlan::grasp`]; on arrival the hand is told to close to
+    /// [`HandJoints::pinch_closed`] at [`PinchParams::force`].
     Descend,
+    /// Holding the grasp pose while the fingers close, until the hand settles (after at least
+    /// 0.1 s) or 2 s have passed.
     Close,
+    /// Moving to [`PinchPlan::lifted`].
     Lift,
+    /// Holding the lifted pose for [`PinchParams::hold`].
     Hold,
+    /// Finished: the arm keeps holding the lifted pose.
     Done,
 }
 
 /// The pinch as a state machine, ticked once per step before the physics.
 #[derive(Debug, Clone)]
 pub struct PinchScript {
+    /// The joint targets it moves through.
     pub plan: PinchPlan,
+    /// Force, hold time and the rest.
     pub params: PinchParams,
+    /// Where it is.
     pub phase: PinchPhase,
     motion: Option<JointMove>,
     phase_start: Duration,
@@ -183,6 +210,8 @@ pub struct PinchScript {
 }
 
 impl PinchScript {
+    /// A script at the start of [`PinchPhase::ToAbove`]; each move starts from the arm's commanded
+    /// position when it begins.
     pub fn new(plan: PinchPlan, params: PinchParams) -> Self {
         Self {
             plan,
@@ -328,13 +357,17 @@ pub fn palm_line(
 /// Plays joint waypoints one after the other, ticked once per step.
 #[derive(Debug, Clone)]
 pub struct PathScript {
+    /// Joint positions to pass through, in order (rad); each reached by a [`JointMove`] from the
+    /// arm's commanded position.
     pub waypoints: Vec<JointVector>,
     next: usize,
     motion: Option<JointMove>,
+    /// The first driver error, if any (the arm refusing a command).
     pub error: Option<rosie_drivers::DriverError>,
 }
 
 impl PathScript {
+    /// A script at the first of `waypoints`.
     pub fn new(waypoints: Vec<JointVector>) -> Self {
         Self {
             waypoints,
@@ -349,6 +382,8 @@ impl PathScript {
         self.next >= self.waypoints.len()
     }
 
+    /// One step: command the current move's position at the world's time, and go on to the next
+    /// waypoint when it is reached. After the last, it keeps commanding the last one.
     pub fn tick(&mut self, world: &mut World) {
         let now = world.time;
         let Some(goal) = self

@@ -1,10 +1,5 @@
 //! Object geometry: boxes, cylinders, spheres and compounds of them, as scenes describe them
 //! (z up, metres) and as parry3d collides and ray-casts them.
-//!
-//! A primitive is centred on its own frame (a cylinder's axis along z). A top-level primitive is
-//! lifted so that the object's frame sits at the centre of its bottom face; compound parts are
-//! posed explicitly in the object frame. Resting poses are found from the bounding box, so the
-//! origin convention only matters to someone writing a compound.
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
@@ -13,6 +8,11 @@ use serde::{Deserialize, Serialize};
 
 /// A shape as written in a scene or the library: a map with exactly one of `box`, `cylinder`,
 /// `sphere` or `compound`.
+///
+/// A primitive is centred on its own frame (a cylinder's axis along z). A top-level primitive is
+/// lifted so that the object's frame sits at the centre of its bottom face; compound parts are
+/// posed explicitly in the object frame. Resting poses are found from the bounding box, so the
+/// origin convention only matters to someone writing a compound.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "ShapeRepr", into = "ShapeRepr")]
 pub enum ShapeSpec {
@@ -40,14 +40,14 @@ pub enum ShapeSpec {
 /// The YAML form of [`ShapeSpec::Box`]: `box: { size: [x, y, z] }`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct BoxRepr {
+pub(crate) struct BoxRepr {
     size: [f64; 3],
 }
 
 /// The YAML form of [`ShapeSpec::Cylinder`]: `cylinder: { radius, height }`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct CylinderRepr {
+pub(crate) struct CylinderRepr {
     radius: f64,
     height: f64,
 }
@@ -55,14 +55,14 @@ pub struct CylinderRepr {
 /// The YAML form of [`ShapeSpec::Sphere`]: `sphere: { radius }`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct SphereRepr {
+pub(crate) struct SphereRepr {
     radius: f64,
 }
 
 /// The YAML form of [`ShapeSpec`] (one key names the kind).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ShapeRepr {
+pub(crate) struct ShapeRepr {
     #[serde(rename = "box", default, skip_serializing_if = "Option::is_none")]
     cuboid: Option<BoxRepr>,
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -1,22 +1,12 @@
 //! [`Simulation`]: the world, its virtual clock, and the device handles skills drive.
-//!
-//! Two ways to run it:
-//! - **Scripted** (tests, benches, tools): call [`Simulation::step`] in a loop; give the arm's
-//!   500 Hz cycle to [`Simulation::run_arm_cycle`] so it runs once before every step, exactly as
-//!   the FRI cycle would. The simulated arm is *stepped*: no loop thread, no timer — the physics
-//!   step calls the cycle, so the tree, the controller and the world share one deterministic
-//!   schedule on the virtual clock.
-//! - **Under tokio** (missions): skills await the devices' futures while
-//!   [`Simulation::drive`] steps the world and yields between steps, so every task woken by a
-//!   step runs before the next one. Use a current-thread runtime for step-for-step repeatable
-//!   missions.
 
 use std::future::Future;
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
 
+use rosie_drivers::HandLimits;
 use rosie_drivers::arm_loop::{ArmCycle, ArmLoop, CycleFlow};
-use rosie_drivers::{FrameTree, HandLimits};
+use rosie_drivers::frames::FrameTree;
 
 use crate::devices::{ArmPort, SharedWorld, SimArm, SimCamera, SimHand, SimPanTilt, lock};
 use crate::scene::Scene;
@@ -38,6 +28,17 @@ struct CycleSlot {
 }
 
 /// A running simulation. Cheap to clone (handles share the world).
+///
+/// Two ways to run it:
+/// - **Scripted** (tests, benches, tools): call [`Simulation::step`] in a loop; give the arm's
+///   500 Hz cycle to [`Simulation::run_arm_cycle`] so it runs once before every step, exactly as
+///   the FRI cycle would. The simulated arm is *stepped*: no loop thread, no timer — the physics
+///   step calls the cycle, so the tree, the controller and the world share one deterministic
+///   schedule on the virtual clock.
+/// - **Under tokio** (missions): skills await the devices' futures while
+///   [`Simulation::drive`] steps the world and yields between steps, so every task woken by a
+///   step runs before the next one. Use a current-thread runtime for step-for-step repeatable
+///   missions.
 #[derive(Clone)]
 pub struct Simulation {
     world: SharedWorld,
@@ -144,6 +145,9 @@ impl Simulation {
         lock(&self.world)
     }
 
+    /// The run's clock: a handle on the virtual clock the devices wait on, which each
+    /// [`step`](Simulation::step) advances to the world's time. Give it to the tree and the skills
+    /// so every stamp and timeout is in simulated time.
     pub fn clock(&self) -> VirtualClock {
         self.clock.clone()
     }
@@ -153,6 +157,9 @@ impl Simulation {
         self.world().believed_frames()
     }
 
+    /// A handle on the arm, for an arm loop that runs on its own thread (its `read` does not
+    /// wait for a step). A loop run by the simulation itself is given with
+    /// [`run_arm_cycle`](Simulation::run_arm_cycle) instead.
     pub fn arm(&self) -> SimArm {
         SimArm {
             world: self.world.clone(),
@@ -160,6 +167,8 @@ impl Simulation {
         }
     }
 
+    /// A handle on the hand, with the DLR-HIT hand's default limits; its moves complete as the
+    /// simulation steps.
     pub fn hand(&self) -> SimHand {
         SimHand {
             world: self.world.clone(),
@@ -168,6 +177,8 @@ impl Simulation {
         }
     }
 
+    /// A handle on the pan-tilt head, with the scene's pan and tilt ranges; its moves complete
+    /// as the simulation steps.
     pub fn pan_tilt(&self) -> SimPanTilt {
         SimPanTilt {
             world: self.world.clone(),
@@ -176,6 +187,8 @@ impl Simulation {
         }
     }
 
+    /// A handle on the camera, with the scene's intrinsics; a capture takes one frame period
+    /// of simulated time.
     pub fn camera(&self) -> SimCamera {
         SimCamera {
             world: self.world.clone(),

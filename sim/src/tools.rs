@@ -6,8 +6,10 @@ use std::path::{Path, PathBuf};
 use rosie_drivers::RangeFrame;
 
 use crate::error::SimError;
-use crate::export::{self, CloudFormat};
-use crate::picture::{self, Viewpoint};
+use crate::export;
+pub use crate::export::CloudFormat;
+use crate::picture;
+pub use crate::picture::Viewpoint;
 use crate::scene::Scene;
 use crate::simulation::Simulation;
 

@@ -2,7 +2,8 @@
 //! grazing incidence, depth edges, occlusion and calibration error.
 
 use nalgebra::Point3;
-use rosie_drivers::{FrameId, RangeFrame};
+use rosie_drivers::RangeFrame;
+use rosie_drivers::frames::FrameId;
 use rosie_sim::{Scene, Simulation};
 
 /// A scene with only a wall facing the camera (zero pan and tilt), the table out of view.

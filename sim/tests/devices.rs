@@ -4,10 +4,9 @@
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use rosie_drivers::HandState;
 use rosie_drivers::arm_loop::{ArmLoop, CycleFlow};
 use rosie_drivers::{
-    Arm, DriverError, Hand, HandCommand, HandJoints, JointCommand, PanTilt, RangeCamera,
+    Arm, DriverError, Hand, HandCommand, HandJoints, HandState, JointCommand, PanTilt, RangeCamera,
 };
 use rosie_sim::{Scene, Simulation};
 use rosie_time::Clock;
@@ -155,12 +154,14 @@ fn the_arm_controller_runs_once_per_two_millisecond_cycle() {
 fn the_frame_tree_follows_the_joints() {
     let sim = sim();
     let frames = sim.frames();
-    let flange = frames.in_world(rosie_drivers::FrameId::Flange).unwrap();
+    let flange = frames
+        .in_world(rosie_drivers::frames::FrameId::Flange)
+        .unwrap();
     let w = sim.world();
     let expected = w.believed.arm_base_in_world() * w.believed.arm.forward(&w.arm.q);
     assert!((flange.translation.vector - expected.translation.vector).norm() < 1e-12);
     let tip = frames
-        .in_world(rosie_drivers::FrameId::Fingertip(
+        .in_world(rosie_drivers::frames::FrameId::Fingertip(
             rosie_drivers::Finger::Middle,
         ))
         .unwrap();

@@ -61,7 +61,7 @@ fn the_same_pinch_slips_on_the_flat_slippery_bottle() {
         b.pose.translation.z - z0 < 0.03,
         "the bottle went up with the hand"
     );
-    let (lo, _) = rosie_sim::shape::parts_aabb(&b.parts, &b.pose);
+    let (lo, _) = rosie_sim::geometry::parts_aabb(&b.parts, &b.pose);
     assert!(
         (lo.z - w.table.height).abs() < 0.005,
         "it is back on the table"
@@ -188,7 +188,7 @@ fn a_struck_light_tall_bottle_topples() {
     let w = sim.world();
     let b = w.body("shower_gel").unwrap();
     assert_eq!(b.toppled, 1);
-    let (lo, hi) = rosie_sim::shape::parts_aabb(&b.parts, &b.pose);
+    let (lo, hi) = rosie_sim::geometry::parts_aabb(&b.parts, &b.pose);
     assert!(
         hi.z - lo.z < 0.1,
         "it lies on its side ({} m tall)",
@@ -233,7 +233,7 @@ fn the_compliant_arm_yields_when_pushed_into_the_table() {
     let deepest = w
         .contacts
         .iter()
-        .filter(|c| c.touched == rosie_sim::contact::Touched::Table)
+        .filter(|c| c.touched == rosie_sim::Touched::Table)
         .map(|c| c.depth)
         .fold(0.0, f64::max);
     assert!(
@@ -281,10 +281,10 @@ fn the_forearm_collides_with_an_object_in_its_way() {
     let ready = rosie_sim::script::ready_posture();
     let forearm = {
         let w = probe.world();
-        let g = rosie_sim::robot_geometry::RobotGeometry::new(&w.truth, &ready, &w.hand.joints);
+        let g = rosie_sim::RobotGeometry::new(&w.truth, &ready, &w.hand.joints);
         g.pieces[1].centre
     };
-    let table = rosie_sim::scene::Table::default();
+    let table = rosie_sim::Table::default();
     assert!(
         forearm.z > table.height + 0.05 && table.covers(forearm.x, forearm.y),
         "{forearm:?}"
@@ -305,8 +305,8 @@ fn the_forearm_collides_with_an_object_in_its_way() {
         arm_touched |= w.contacts.iter().any(|c| {
             matches!(
                 w.geometry.pieces[c.piece].kind,
-                rosie_sim::robot_geometry::PieceKind::ArmLink { .. }
-            ) && c.touched == rosie_sim::contact::Touched::Body(0)
+                rosie_sim::PieceKind::ArmLink { .. }
+            ) && c.touched == rosie_sim::Touched::Body(0)
         });
     }
     assert!(arm_touched, "the forearm passed through the post");

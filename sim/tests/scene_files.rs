@@ -26,7 +26,7 @@ objects:
     assert_eq!(gel.name, "shower_gel");
     assert!((gel.friction - 0.12).abs() < 1e-12);
     for b in &scene.bodies {
-        let (lo, _) = rosie_sim::scene::height_range(b);
+        let (lo, _) = rosie_sim::geometry::height_range(b);
         assert!((lo - 0.72).abs() < 1e-5, "{} rests at {lo}", b.name);
     }
     assert!(
@@ -50,7 +50,7 @@ generate: { count: 6, seed: 3, clutter: true }
     // Measured between the real shapes: the clutter gap (1 cm at least) everywhere.
     for (i, a) in scene.bodies.iter().enumerate() {
         for b in &scene.bodies[i + 1..] {
-            let g = rosie_sim::placement::gap(a, b);
+            let g = rosie_sim::geometry::gap(a, b);
             assert!(g >= 0.0099, "{} is {g} m from {}", a.name, b.name);
         }
     }
@@ -239,7 +239,7 @@ fn the_default_camera_mount_is_off_by_a_degree_or_two_and_none_is_ideal() {
     let sim = rosie_sim::Simulation::new(&scene, 1);
     let believed = sim
         .frames()
-        .in_world(rosie_drivers::FrameId::Camera)
+        .in_world(rosie_drivers::frames::FrameId::Camera)
         .unwrap();
     let truth = sim.world().true_camera_pose();
     let off = believed.rotation.angle_to(&truth.rotation).to_degrees();

@@ -5,7 +5,7 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Matrix3, Vector3};
-use rosie_drivers::FrameId;
+use rosie_drivers::frames::FrameId;
 use rosie_skills::grasp::{AnyPose, GraspConfig, GraspPlanner, SearchMode};
 use rosie_skills::perception::ObjectGaussian;
 

@@ -7,8 +7,9 @@ use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use rosie_drivers::frames::RobotModel;
 use rosie_drivers::ik::TaskWeights;
-use rosie_drivers::{ArmState, JointVector, RobotModel};
+use rosie_drivers::{ArmState, JointVector};
 use rosie_skills::motion::{
     Attractor, MotionConfig, MotionController, MotionTarget, PlaneRepeller, SphereRepeller,
     VectorField,

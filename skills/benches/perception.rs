@@ -4,7 +4,7 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use rosie_drivers::FrameId;
+use rosie_drivers::frames::FrameId;
 use rosie_sim::{Scene, Simulation};
 use rosie_skills::perception::{PerceptionConfig, perceive};
 

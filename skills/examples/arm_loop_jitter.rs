@@ -21,8 +21,9 @@ mod scene;
 use std::time::{Duration, Instant};
 
 use rosie_drivers::arm_loop::{LoopConfig, Pacing, spawn_arm_loop};
+use rosie_drivers::frames::RobotModel;
 use rosie_drivers::ik::TaskWeights;
-use rosie_drivers::{Arm, ArmState, DriverError, JointCommand, JointVector, Lwr4, RobotModel};
+use rosie_drivers::{Arm, ArmState, DriverError, JointCommand, JointVector, Lwr4};
 use rosie_skills::motion::{MotionConfig, MotionStatus, motion_loop};
 
 /// An arm whose measured position is its last command: the loop's timing without hardware.

@@ -4,6 +4,14 @@
 //! runs on the real robot and in the simulator. The `rosie` binary builds a [`Robot`] from the
 //! backend it chose and gives it to the tree's build as a resource; registering the skills needs
 //! no robot, so `rosie schema` and `rosie validate` run anywhere.
+//!
+//! Every public item has one path: the algorithms are in three areas, [`perception`] (a frame to
+//! a table plane and one Gaussian per object), [`grasp`] (the grasp optimisation on those
+//! Gaussians) and [`motion`] (the vector-field controller and its arm loop), each re-exporting its
+//! items from private files; the robot bundle and the reach adapter between grasp and motion are
+//! at the root.
+
+#![warn(missing_docs)]
 
 mod arm_reach;
 pub mod grasp;

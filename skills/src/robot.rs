@@ -10,7 +10,8 @@
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use rosie_drivers::arm_loop::{ArmLoop, JitterStats, LoopError};
-use rosie_drivers::{Hand, PanTilt, RangeCamera, RobotModel};
+use rosie_drivers::frames::RobotModel;
+use rosie_drivers::{Hand, PanTilt, RangeCamera};
 use rosie_time::Clock;
 
 use crate::motion::MotionHandle;

@@ -16,10 +16,9 @@ use std::time::{Duration, Instant};
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use rosie_drivers::arm_loop::{LoopConfig, Pacing, spawn_arm_loop};
+use rosie_drivers::frames::RobotModel;
 use rosie_drivers::ik::TaskWeights;
-use rosie_drivers::{
-    ARM_CYCLE, Arm, ArmState, DriverError, JointCommand, JointVector, Lwr4, RobotModel,
-};
+use rosie_drivers::{ARM_CYCLE, Arm, ArmState, DriverError, JointCommand, JointVector, Lwr4};
 use rosie_sim::{Scene, Simulation};
 use rosie_skills::motion::{
     Attractor, MotionConfig, MotionHandle, MotionStatus, PlaneRepeller, VectorField, motion_loop,

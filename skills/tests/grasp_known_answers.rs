@@ -2,10 +2,11 @@
 //! for shapes whose right grasp is not in doubt.
 
 use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Vector3};
-use rosie_drivers::{FrameId, JointVector};
-use rosie_skills::grasp::cost::hand_point;
+use rosie_drivers::JointVector;
+use rosie_drivers::frames::FrameId;
 use rosie_skills::grasp::{
     AnyPose, Candidate, Contact, GraspConfig, GraspError, GraspPlanner, Reachability, SearchMode,
+    hand_point,
 };
 use rosie_skills::perception::ObjectGaussian;
 

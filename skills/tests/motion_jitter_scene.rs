@@ -7,8 +7,9 @@ mod scene;
 
 use std::time::Duration;
 
+use rosie_drivers::frames::RobotModel;
 use rosie_drivers::ik::TaskWeights;
-use rosie_drivers::{ArmState, JointVector, RobotModel};
+use rosie_drivers::{ArmState, JointVector};
 use rosie_skills::motion::{MotionConfig, MotionController, MotionStatus, MotionTarget};
 
 #[test]

@@ -12,14 +12,13 @@ use std::time::Duration;
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use proptest::prelude::*;
-use rosie_drivers::HandState;
 use rosie_drivers::arm_loop::{ArmLoop, CycleFlow, Pacing};
+use rosie_drivers::frames::RobotModel;
 use rosie_drivers::ik::TaskWeights;
 use rosie_drivers::{
-    Arm, ArmLimits, ArmState, DriverError, JointCommand, JointVector, Lwr4, RobotModel,
+    Arm, ArmLimits, ArmState, DriverError, HandState, JointCommand, JointVector, Lwr4,
 };
-use rosie_sim::contact::Touched;
-use rosie_sim::{Scene, Simulation};
+use rosie_sim::{Scene, Simulation, Touched};
 use rosie_skills::motion::{
     Attractor, JointGoal, MotionConfig, MotionHandle, MotionPhase, MotionProgress, MotionStatus,
     PlaneRepeller, SphereRepeller, VectorField, motion_loop,

@@ -9,8 +9,9 @@
 use std::collections::HashMap;
 
 use nalgebra::{Point3, Vector3};
-use rosie_drivers::{FrameId, RangeFrame};
-use rosie_sim::camera::cast;
+use rosie_drivers::RangeFrame;
+use rosie_drivers::frames::FrameId;
+use rosie_sim::geometry::cast;
 use rosie_sim::{Scene, Simulation};
 use rosie_skills::perception::{PerceptionConfig, perceive};
 

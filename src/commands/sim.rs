@@ -10,9 +10,8 @@
 use crate::output::outln;
 use std::path::PathBuf;
 
-use rosie_sim::export::CloudFormat;
-use rosie_sim::picture::Viewpoint;
 use rosie_sim::tools;
+use rosie_sim::tools::{CloudFormat, Viewpoint};
 
 /// Where the scene comes from.
 #[derive(clap::Args, Debug)]

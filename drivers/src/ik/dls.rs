@@ -1,25 +1,5 @@
-//! Weighted damped-least-squares inverse kinematics for the 7-DOF arm.
-//!
-//! One problem per control cycle: find the joint velocity `qd` that best gives the hand the
-//! twist the vector field asks for, while points on the links move away from obstacles, joints
-//! near their limits move little, and the arm drifts toward its preferred posture where that
-//! costs the task nothing. As one weighted least-squares problem:
-//!
-//! ```text
-//! minimise  |J qd - x|²_Wt  +  Σ_k w_k (a_k · qd - v_k)²  +  |qd - qd_posture|²_D
-//!           D = (λ² + μ) Wq
-//! ```
-//!
-//! `J` is the drivers' 6x7 geometric Jacobian (linear rows first), `Wt` the task weights, `a_k`
-//! the rows of extra one-dimensional tasks (a link point's velocity along an obstacle's normal),
-//! `Wq` the joint weights. The normal equations are a 7x7 symmetric positive-definite system,
-//! solved by a fixed-size Cholesky factorisation: no allocation, no iteration, bounded time.
-//!
-//! Why this form: in the task's null space the `D` term alone decides, so `qd_posture` acts only
-//! there (its pull on the task is of order `μ / σ²`, which the attractor closes); across the
-//! task, `λ²` is the damping. The damping rises from zero as the smallest singular value of the
-//! weighted Jacobian falls below a threshold (Maciejewski and Klein), so far from singularities
-//! the solution is exact and near them (a stretched arm) the joint speeds stay bounded.
+//! Weighted damped-least-squares inverse kinematics for the 7-DOF arm: one problem per control
+//! cycle, stated and solved as [`WeightedDls`] describes.
 
 use crate::JointVector;
 use crate::lwr4::Jacobian;
@@ -32,10 +12,18 @@ use super::weights::TaskWeights;
 type Matrix7 = SMatrix<f64, 7, 7>;
 
 /// One extra one-dimensional task: `row · qd` should be `velocity`, with this `weight`.
+///
+/// The motion controller makes one per link sphere near an obstacle: `row` is `nᵀ J_p` (the
+/// sphere centre's linear Jacobian projected on the obstacle's outward normal, in the arm-base
+/// frame), `velocity` the speed away from the obstacle it should have (m/s).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointRow {
+    /// `a_k`: the joint-space row whose product with `qd` (rad/s) is the velocity this task
+    /// constrains, e.g. m/s per rad/s for a point's velocity along a direction.
     pub row: JointVector,
+    /// `v_k`: the wanted value of `row · qd`, in the row's units (m/s for a point's velocity).
     pub velocity: f64,
+    /// `w_k >= 0`: the task's weight against the hand task's [`TaskWeights`] (0 switches it off).
     pub weight: f64,
 }
 
@@ -72,12 +60,32 @@ pub struct DlsSolution {
 }
 
 /// The solver. Holds only its configuration; every call is independent.
+///
+/// Each [`WeightedDls::solve`] finds the joint velocity `qd` that best gives the hand the twist
+/// asked for, while the extra [`JointRow`] tasks are met, joints with large weights (near their
+/// limits) move little, and the arm drifts toward its preferred posture where that costs the task
+/// nothing; as one weighted least-squares problem,
+///
+/// ```text
+/// minimise  |J qd - x|²_Wt  +  Σ_k w_k (a_k · qd - v_k)²  +  |qd - qd_posture|²_D
+///           D = (λ² + μ) Wq
+/// ```
+///
+/// with `J` the 6x7 Jacobian, `Wt` the [`TaskWeights`], `Wq` the joint weights, λ the damping and
+/// μ the constant regularisation of [`DlsConfig`]. Its normal equations are a 7x7 symmetric
+/// positive-definite system solved by a fixed-size Cholesky factorisation: no allocation, no
+/// iteration, bounded time. In the task's null space the `D` term alone decides, so the posture
+/// acts only there; across the task λ² is the damping, which rises from zero as the smallest
+/// singular value of the weighted Jacobian falls below [`DlsConfig::singular_threshold`]
+/// (Maciejewski and Klein): exact far from singularities, bounded joint speeds near them.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct WeightedDls {
+    /// Damping and regularisation.
     pub config: DlsConfig,
 }
 
 impl DlsConfig {
+    /// An [`IkError::InvalidParameter`] unless every setting is finite and positive.
     pub fn validate(&self) -> Result<(), IkError> {
         positive("singular threshold", self.singular_threshold)?;
         positive("max damping", self.max_damping)?;
@@ -86,6 +94,7 @@ impl DlsConfig {
 }
 
 impl WeightedDls {
+    /// A solver with `config`, checked by [`DlsConfig::validate`].
     pub fn new(config: DlsConfig) -> Result<Self, IkError> {
         config.validate()?;
         Ok(Self { config })
@@ -102,8 +111,10 @@ impl WeightedDls {
         }
     }
 
-    /// Solve for the joint velocity. `jacobian` and `twist` in one frame (linear first);
-    /// `joint_weights` all `>= 1`; `rows` the extra tasks; `posture` the null-space wish.
+    /// Solve for the joint velocity (rad/s). `jacobian` and `twist` (m/s then rad/s) in one
+    /// frame, linear rows first; `joint_weights` all `>= 1`; `rows` the extra tasks; `posture` the
+    /// joint velocity wished for in the null space (rad/s). An [`IkError::Singular`] when the
+    /// normal equations cannot be solved (non-finite inputs).
     pub fn solve(
         &self,
         jacobian: &Jacobian,

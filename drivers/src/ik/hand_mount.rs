@@ -26,6 +26,7 @@ impl HandMount {
         }
     }
 
+    /// An [`IkError::NotFinite`] if either transform has a NaN or infinite component.
     pub fn validate(&self) -> Result<(), IkError> {
         finite("arm base", self.arm_base_in_world.translation.vector.iter())?;
         finite(

@@ -9,22 +9,24 @@
 //! tune and test. It lives beside the arm model ([`crate::Lwr4`]) because the simulator, which
 //! cannot depend on the skills, needs it too.
 //!
-//! - [`dls`]: the weighted DLS step (a 7x7 Cholesky solve, no allocation).
-//! - [`weights`]: task weights, joint-limit weighting, the preferred posture.
-//! - [`motion_limits`]: the controller's velocity / acceleration shaping and the position band
-//!   every answer stays inside.
-//! - [`reach`]: "can the hand get to this pose, and with which joints?".
+//! - [`WeightedDls`]: the weighted DLS step (a 7x7 Cholesky solve, no allocation), configured by
+//!   [`DlsConfig`], with extra one-dimensional tasks as [`JointRow`]s.
+//! - [`TaskWeights`], [`JointLimitWeighting`], [`PreferredPosture`]: task weights, joint-limit
+//!   weighting, the preferred posture.
+//! - [`JointMotionLimits`] (from [`LimitFractions`] of the hardware limits): the controller's
+//!   velocity / acceleration shaping and the position band every answer stays inside.
+//! - [`ReachQuery`]: "can the hand get to this pose, and with which joints?" ([`Reach`]).
 //! - [`HandMount`]: the arm base in the world and the palm on the flange.
 //!
 //! Everything here works on fixed-size nalgebra types and never allocates, so it can run inside
 //! the 2 ms control cycle.
 
-pub mod dls;
+mod dls;
 mod error;
 mod hand_mount;
-pub mod motion_limits;
-pub mod reach;
-pub mod weights;
+mod motion_limits;
+mod reach;
+mod weights;
 
 pub use dls::{DlsConfig, DlsSolution, JointRow, WeightedDls};
 pub use error::IkError;

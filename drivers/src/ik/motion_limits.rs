@@ -1,26 +1,14 @@
-//! The joint limits of hardware.md, enforced on what the controller sends.
-//!
-//! The LWR-4 controller checks every command against position, velocity and acceleration limits
-//! (velocity and acceleration taken from consecutive 2 ms commands) and stops the arm on the
-//! first violation. The inverse kinematics only proposes a joint velocity; this shaper turns it
-//! into the next 2 ms step so that the commanded positions can never trip a check:
-//!
-//! 1. the whole velocity vector is scaled down (not clipped per joint) to the velocity limits, so
-//!    the hand keeps its Cartesian direction;
-//! 2. each joint's velocity toward a position limit is capped at what it can still brake from
-//!    within the remaining distance (the driver's 0.5 deg margin already deducted);
-//! 3. the change from the previous cycle is clipped to the acceleration limit;
-//! 4. the integrated position is clamped inside the margin.
-//!
-//! Fractions of the limits (default 85 % for velocity and acceleration, half the acceleration
-//! for braking) leave room for rounding and for the controller's `safetyLimits` factor.
+//! The joint limits of hardware.md, enforced on what the controller sends: the shaping is
+//! described on [`JointMotionLimits`].
 
 use crate::{ArmLimits, JointVector};
 use serde::{Deserialize, Serialize};
 
 use super::error::{IkError, positive};
 
-/// How much of the hardware limits the controller uses.
+/// How much of the hardware limits the controller uses. The defaults (85 % for velocity and
+/// acceleration, half the acceleration for braking) leave room for rounding and for the
+/// controller's `safetyLimits` factor.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LimitFractions {
     /// Fraction of the velocity limit used.
@@ -46,20 +34,34 @@ impl Default for LimitFractions {
 }
 
 /// Per-joint limits as the shaper applies them (already scaled).
+///
+/// The LWR-4 controller checks every command against position, velocity and acceleration limits
+/// (velocity and acceleration from consecutive 2 ms commands) and stops the arm on the first
+/// violation. The inverse kinematics only proposes a joint velocity; [`JointMotionLimits::shape`]
+/// turns it into the next step so that the commanded positions can never trip a check: the whole
+/// velocity vector is scaled down (not clipped per joint) to the velocity limits, so the hand keeps
+/// its Cartesian direction; each joint's velocity toward a position limit is capped at what it can
+/// still brake from within the remaining distance; the change from the previous cycle is clipped
+/// to the acceleration limit; the integrated position is clamped inside the margin.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointMotionLimits {
-    /// Lowest and highest commanded position (limit less the driver's margin), rad.
+    /// Lowest commanded position (rad): the position limit less the driver's margin.
     pub position_low: JointVector,
+    /// Highest commanded position (rad): the position limit less the driver's margin.
     pub position_high: JointVector,
-    /// Usable velocity (rad/s) and acceleration (rad/s²).
+    /// Usable velocity (rad/s): the hardware limit times the velocity fraction and the safety
+    /// factor.
     pub velocity: JointVector,
+    /// Usable acceleration (rad/s²): the hardware limit times the acceleration fraction and the
+    /// safety factor.
     pub acceleration: JointVector,
     /// Deceleration assumed for braking before a position limit (rad/s²).
     pub braking: JointVector,
 }
 
 impl JointMotionLimits {
-    /// The limits of `arm`, scaled by `fractions`.
+    /// The limits of `arm`, scaled by `fractions`; an [`IkError::InvalidParameter`] unless every
+    /// fraction is in (0, 1] and `braking <= acceleration`.
     pub fn new(arm: &ArmLimits, fractions: &LimitFractions) -> Result<Self, IkError> {
         positive("velocity fraction", fractions.velocity)?;
         positive("acceleration fraction", fractions.acceleration)?;

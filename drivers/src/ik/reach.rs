@@ -1,12 +1,5 @@
 //! The grasp planner's reachability check: can the hand get to this pose, and with which joints?
-//!
-//! A position IK query, not a motion: the same weighted damped least squares as the controller
-//! (joint weights rising near the limits, damping near singularities), iterated to convergence
-//! from a few seeds — the caller's, the arm's current configuration, the preferred posture and
-//! variants of it with the redundant upper-arm roll turned — because a local IK from one seed
-//! can stall against a limit where another seed succeeds. Every answer stays inside the position
-//! limits less the driver's margin. "Unreachable" is an answer (with how close it came), not an
-//! error; only a malformed pose is an error.
+//! How it searches is on [`ReachQuery`].
 
 use crate::lwr4::{Jacobian, pose_error};
 use crate::{JointVector, Lwr4};
@@ -43,26 +36,38 @@ impl Default for ReachConfig {
     }
 }
 
-/// The answer.
+/// The answer of [`ReachQuery::reach`]. The errors are those of the flange pose the joints give
+/// against the flange pose that puts the hand on the target (so the orientation error is the
+/// hand's).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum Reach {
     /// The pose is reachable with joints `q`.
     Reachable {
+        /// Joints (rad) that put the hand on the target, inside the position limits less the
+        /// driver's margin.
         q: JointVector,
+        /// Remaining position error (m), within [`ReachConfig::position_tolerance`].
         position_error: f64,
+        /// Remaining orientation error (rad, rotation angle), within
+        /// [`ReachConfig::orientation_tolerance`].
         orientation_error: f64,
         /// Smallest distance of a joint to its limit (less margin), rad.
         limit_clearance: f64,
     },
     /// No seed got there; the closest configuration found.
     Unreachable {
+        /// The joints (rad) of the seed's solution that came closest (position error plus a
+        /// tenth of the orientation error, in m and rad).
         closest: JointVector,
+        /// Its position error (m); infinite if no solve ran.
         position_error: f64,
+        /// Its orientation error (rad); infinite if no solve ran.
         orientation_error: f64,
     },
 }
 
 impl Reach {
+    /// True for [`Reach::Reachable`].
     pub fn is_reachable(&self) -> bool {
         matches!(self, Reach::Reachable { .. })
     }
@@ -76,7 +81,16 @@ impl Reach {
     }
 }
 
-/// Answers reachability queries for one arm.
+/// Answers reachability queries for one arm: can the hand get to this pose, and with which joints?
+///
+/// A position IK query, not a motion: the same weighted damped least squares as the controller
+/// ([`WeightedDls`] with [`JointLimitWeighting`] and the [`PreferredPosture`] pull), iterated to
+/// convergence from a few seeds — the caller's (e.g. the arm's current joints), the preferred
+/// posture and variants of it with the redundant upper-arm roll (joint 3) turned — because a local
+/// IK from one seed can stall against a limit where another seed succeeds. Every answer stays
+/// inside the position limits less the driver's margin. "Unreachable" is an answer
+/// ([`Reach::Unreachable`], with how close it came), not an error; only a malformed pose is an
+/// error.
 #[derive(Debug, Clone)]
 pub struct ReachQuery {
     model: Lwr4,
@@ -85,10 +99,13 @@ pub struct ReachQuery {
     dls: WeightedDls,
     weighting: JointLimitWeighting,
     posture: PreferredPosture,
+    /// Tolerances and iteration budget; [`ReachConfig::default`] unless changed.
     pub config: ReachConfig,
 }
 
 impl ReachQuery {
+    /// A query for the arm `model` mounted as `mount`, with the default weighting, posture and
+    /// [`ReachConfig`]; an [`IkError`] if `mount` is not finite.
     pub fn new(model: Lwr4, mount: HandMount) -> Result<Self, IkError> {
         mount.validate()?;
         let limits = JointMotionLimits::new(&model.limits, &LimitFractions::default())?;
@@ -106,8 +123,9 @@ impl ReachQuery {
         })
     }
 
-    /// Is the hand pose `target` (world) reachable? `seed` (e.g. the arm's current joints) is
-    /// tried first.
+    /// Is the hand pose `target` (the palm frame in the world, `palm_in_world`) reachable? `seed`
+    /// (e.g. the arm's current joints, rad) is tried first. An [`IkError::NotFinite`] for a NaN or
+    /// infinite target or seed.
     pub fn reach(
         &self,
         target: &Isometry3<f64>,
@@ -208,7 +226,7 @@ impl ReachQuery {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::RobotModel;
+    use crate::frames::RobotModel;
 
     fn query() -> (ReachQuery, RobotModel) {
         let robot = RobotModel::default();

@@ -49,6 +49,7 @@ impl TaskWeights {
         }
     }
 
+    /// An [`IkError::InvalidParameter`] unless both weights are finite and positive.
     pub fn validate(&self) -> Result<(), IkError> {
         positive("position task weight", self.position)?;
         positive("orientation task weight", self.orientation)
@@ -56,6 +57,13 @@ impl TaskWeights {
 }
 
 /// Joint weights that rise near the position limits.
+///
+/// A weighted least norm after Chan and Dubey: the redundant arm finds the same hand motion with
+/// other joints and a limit is approached gently rather than hit by the limiter. Unlike Chan and
+/// Dubey the weight depends on the position only, not on the direction of motion: a
+/// direction-dependent weight switches every cycle when the joint's velocity changes sign, and on
+/// a compliant arm that chatter in the null space shows up as hand error. Leaving the limit is the
+/// [`PreferredPosture`] pull's job.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct JointLimitWeighting {
     /// Distance from the (margin-reduced) limit at which the weight starts to rise (rad).
@@ -74,6 +82,7 @@ impl Default for JointLimitWeighting {
 }
 
 impl JointLimitWeighting {
+    /// An [`IkError::InvalidParameter`] unless `zone` and `gain` are finite and positive.
     pub fn validate(&self) -> Result<(), IkError> {
         positive("joint-limit zone", self.zone)?;
         positive("joint-limit gain", self.gain)
@@ -97,7 +106,8 @@ impl JointLimitWeighting {
     }
 }
 
-/// A comfortable posture the arm is pulled toward in the task's null space.
+/// A comfortable posture the arm is pulled toward in the task's null space, so the one redundant
+/// degree of freedom does not drift.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PreferredPosture {
     /// The posture (rad).
@@ -123,6 +133,8 @@ impl Default for PreferredPosture {
 }
 
 impl PreferredPosture {
+    /// An [`IkError`] unless the posture is finite, `gain` finite and `>= 0` and `max_speed`
+    /// finite and positive.
     pub fn validate(&self) -> Result<(), IkError> {
         finite("preferred posture", self.q.iter())?;
         if !(self.gain.is_finite() && self.gain >= 0.0) {

@@ -1,23 +1,4 @@
 //! The grasp cost, eq. (1)-(3) and (12)-(13) of the seed paper.
-//!
-//! - (1)-(2): the collision probability of a hand point `P` with an object `(Q, Sigma)` is the
-//!   Gaussian density `f(P, Q, Sigma) = exp(-d^T Sigma^-1 d / 2) / ((2 pi)^(3/2) sqrt(det Sigma))`.
-//! - (3): the hand point `i` (hand coordinates `x_i, y_i, z_i`) at grasp `(alpha, beta, delta)`
-//!   around `Q` is `Q + (delta - z_i) u + x_i X + y_i Y` with the approach direction
-//!   `u = [c_a s_b, c_a c_b, s_a]` (from the object to the hand) as printed. The printed x and y
-//!   columns are `X = [c_b, s_b, 0]` and `Y = [-s_a s_b, s_a c_b, c_a]`, which are not
-//!   orthogonal to `u` for a side grasp (alpha = 0) unless beta is a multiple of pi/2: the hand
-//!   would be sheared. We keep the printed `u`, x and z rows and flip the two y-row signs,
-//!   `X = [c_b, -s_b, 0]`, `Y = [-s_a s_b, -s_a c_b, c_a]`: then `(X, Y, -u)` is a right-handed
-//!   rotation (the hand's z points at the object, as the paper says) and every point keeps its
-//!   distance to the others. For beta = 0 and for top grasps the two forms place the hand alike
-//!   up to the mirror of the hand's y axis.
-//! - (12)-(13): the cost is the sum of those densities over the hand points and over the target
-//!   and every relevant obstacle, minus the enclosure reward (the seed implementation's
-//!   `60 x f(hand centre, Q, Sigma)`, the probability that the hand centre is inside the target),
-//!   plus the charge `a_delta` on the distance (`a_delta = charge x points x delta`: the paper
-//!   calls it "a factor charging for a further delta depending on the number of finger points
-//!   and delta", so it enters the minimised cost as a penalty).
 
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -65,7 +46,8 @@ impl Density {
     }
 }
 
-/// The hand's axes at a grasp, in the planning frame: `(u, X, Y)` of eq. (3) as corrected above.
+/// The hand's axes at a grasp, in the planning frame: `(u, X, Y)` of eq. (3) as corrected in
+/// [`cost`].
 pub fn hand_axes(alpha: f64, beta: f64) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
     let (sa, ca) = alpha.sin_cos();
     let (sb, cb) = beta.sin_cos();
@@ -112,6 +94,25 @@ pub struct CostWeights {
 
 /// Eq. (13) for one grasp: `objects[0]` is the target, the rest relevant obstacles and contacts.
 /// Points are in the planning frame.
+///
+/// - (1)-(2): the collision probability of a hand point `P` with an object `(Q, Sigma)` is the
+///   Gaussian density `f(P, Q, Sigma) = exp(-d^T Sigma^-1 d / 2) / ((2 pi)^(3/2) sqrt(det Sigma))`.
+/// - (3): the hand point `i` (hand coordinates `x_i, y_i, z_i`) at grasp `(alpha, beta, delta)`
+///   around `Q` is `Q + (delta - z_i) u + x_i X + y_i Y` with the approach direction
+///   `u = [c_a s_b, c_a c_b, s_a]` (from the object to the hand) as printed. The printed x and y
+///   columns are `X = [c_b, s_b, 0]` and `Y = [-s_a s_b, s_a c_b, c_a]`, which are not
+///   orthogonal to `u` for a side grasp (alpha = 0) unless beta is a multiple of pi/2: the hand
+///   would be sheared. We keep the printed `u`, x and z rows and flip the two y-row signs,
+///   `X = [c_b, -s_b, 0]`, `Y = [-s_a s_b, -s_a c_b, c_a]`: then `(X, Y, -u)` is a right-handed
+///   rotation (the hand's z points at the object, as the paper says) and every point keeps its
+///   distance to the others. For beta = 0 and for top grasps the two forms place the hand alike
+///   up to the mirror of the hand's y axis.
+/// - (12)-(13): the cost is the sum of those densities over the hand points and over the target
+///   and every relevant obstacle, minus the enclosure reward (the seed implementation's
+///   `60 x f(hand centre, Q, Sigma)`, the probability that the hand centre is inside the target),
+///   plus the charge `a_delta` on the distance (`a_delta = charge x points x delta`: the paper
+///   calls it "a factor charging for a further delta depending on the number of finger points
+///   and delta", so it enters the minimised cost as a penalty).
 pub fn cost(
     hand: &HandModel,
     g: &GraspParams,

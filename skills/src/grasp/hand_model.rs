@@ -1,20 +1,20 @@
 //! The simplified hand model of Fig. 7: ten points in hand coordinates, from the DLR-HIT finger
 //! kinematics in the open pinch pre-shape.
-//!
-//! The points: P0 the palm centre, P1 the thumb's base (the junction of thumb and fingers, "a
-//! critical collision point"), then for thumb, fore and middle finger (the three of the pinch)
-//! the middle joint and the fingertip, and for fore and middle the base joint. The hand frame is
-//! the palm frame of `rosie_drivers::hand_kinematics` (x from the thumb toward the fingers, z the
-//! approach direction) moved along z to the hand centre: the middle of the pinch, between the
-//! thumb's and the fingers' tips. So "the z-axis starts at P0 and points towards the object", and
-//! delta is the distance from that centre (where the object should end up) to the object's
-//! centre.
 
 use nalgebra::Vector3;
 use rosie_drivers::{Finger, HandJoints, HandKinematics};
 use serde::{Deserialize, Serialize};
 
 /// The ten hand points and the hand's dimensions.
+///
+/// The points: P0 the palm centre, P1 the thumb's base (the junction of thumb and fingers, "a
+/// critical collision point"), then for thumb, fore and middle finger (the three of the pinch)
+/// the middle joint and the fingertip, and for fore and middle the base joint. The hand frame is
+/// the palm frame of [`HandKinematics`] (x from the thumb toward the fingers, z the
+/// approach direction) moved along z to the hand centre: the middle of the pinch, between the
+/// thumb's and the fingers' tips. So "the z-axis starts at P0 and points towards the object", and
+/// delta is the distance from that centre (where the object should end up) to the object's
+/// centre.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HandModel {
     /// P0..P9 in hand coordinates (m).

@@ -4,7 +4,7 @@ use std::f64::consts::FRAC_PI_2;
 
 use serde::{Deserialize, Serialize};
 
-/// One grasp, as the paper parametrises it.
+/// One grasp, as the paper parametrises it (Fig. 6), with the paper's names.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct GraspParams {
     /// alpha: the approach angle out of the table plane ("influences the steepness of the

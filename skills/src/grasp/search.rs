@@ -1,21 +1,4 @@
 //! The search over (alpha, beta, delta) and the ranked, reachability-checked candidates.
-//!
-//! The paper: "the optimization process should best start at a beta corresponding to the
-//! smallest extension of the object and at the smallest possible distance delta, searching for
-//! the first local minimum". [`SearchMode::FirstLocalMinimum`] does that on the seed's grid
-//! (beta stepped by about 0.087 pi over half a turn, delta in 20 steps) by steepest descent from
-//! that start, once per allowed alpha; [`SearchMode::Global`] evaluates a finer grid everywhere,
-//! for comparison. The start beta turns the hand's closing axis (its x, thumb to fingers) across
-//! the object's smallest horizontal extension.
-//!
-//! Candidates are ranked by cost, each with its terms; the first one the [`Reachability`] check
-//! accepts is chosen. When every local minimum is out of reach, the whole grid is tried in order
-//! of cost ("can look for other grasp positions until it finds an appropriate one").
-//!
-//! Contacts felt during an approach join the obstacles with a fixed covariance (eq. 13: "the
-//! added Q_j would be the finger position at the time of collision and Sigma_j the uncertainty of
-//! the hand obstacle relation at this time, which we assumed constant"). They skip the relevance
-//! test: a contact is evidence of material exactly where the hand went.
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -150,6 +133,23 @@ pub struct GraspPlan {
 }
 
 /// The grasp planner.
+///
+/// The paper: "the optimization process should best start at a beta corresponding to the
+/// smallest extension of the object and at the smallest possible distance delta, searching for
+/// the first local minimum". [`SearchMode::FirstLocalMinimum`] does that on the seed's grid
+/// (beta stepped by about 0.087 pi over half a turn, delta in 20 steps) by steepest descent from
+/// that start, once per allowed alpha; [`SearchMode::Global`] evaluates a finer grid everywhere,
+/// for comparison. The start beta turns the hand's closing axis (its x, thumb to fingers) across
+/// the object's smallest horizontal extension.
+///
+/// Candidates are ranked by cost, each with its terms; the first one the [`Reachability`] check
+/// accepts is chosen. When every local minimum is out of reach, the whole grid is tried in order
+/// of cost ("can look for other grasp positions until it finds an appropriate one").
+///
+/// Contacts felt during an approach join the obstacles with a fixed covariance (eq. 13: "the
+/// added Q_j would be the finger position at the time of collision and Sigma_j the uncertainty of
+/// the hand obstacle relation at this time, which we assumed constant"). They skip the relevance
+/// test: a contact is evidence of material exactly where the hand went.
 #[derive(Debug, Clone, Default)]
 pub struct GraspPlanner {
     /// The planner's settings, checked at each [`GraspPlanner::plan`].

@@ -1,47 +1,4 @@
 //! The arm's control loop: field and IK at 240 Hz, joint commands integrated every 2 ms.
-//!
-//! Each 2 ms FRI cycle the [`MotionController`] gets the arm's measurement and returns one joint
-//! command. About every 4.2 ms (240 Hz, on the measurement's own clock, so the virtual clock of
-//! the simulator and the real one behave alike) it re-evaluates the vector field at the
-//! *measured* pose and solves the weighted DLS for a joint velocity; every cycle it shapes that
-//! velocity to the joint limits and integrates it into the commanded positions. The arm is in
-//! joint impedance, so the commanded positions pull it along a spring; when a person or a contact
-//! holds it back, the commanded positions are kept within a leash of the measured ones (no
-//! wind-up that would snap the arm forward on release), and the field simply starts again from
-//! wherever the arm is.
-//!
-//! The first command after engaging repeats the arm's `q_commanded`, as FRI requires; after a
-//! fault the controller disengages, mirrors the arm, and waits for `recover`.
-//!
-//! **Joint moves and the ready posture.** Besides the field, the loop follows joint-space goals
-//! ([`crate::motion::joint_move`]; `MotionHandle::move_joints`, `move_to_ready`), with the same
-//! shaping, leash and progress reports. It also takes the way by the ready posture *on its own*
-//! when a Cartesian goal is set while joint 4 is bent the other way from the ready posture's
-//! (the folded start beside the table), reporting [`MotionPhase::ToReady`], and hands over to the
-//! field once within `ready_handover` of it. This is the controller's decision, not the skill's,
-//! because only the loop sees the measured joints (skills see distances and a status), the
-//! branch can change under it (a push, a previous joint move), and every skill that sets a goal
-//! would otherwise have to remember the same precondition; a skill that wants the arm out of
-//! the way still calls `move_to_ready` itself.
-//!
-//! **Local minima are reported, not resolved.** For some goal orientations (e.g. a side
-//! approach turned by about ±2.75 rad, the palm facing back toward the robot) the field drives
-//! the wrist against its limit and the hand stops a few centimetres short: `Stalled`. Retrying
-//! from the ready posture was tried and does not help (the field falls into the same minimum
-//! from there), nor would a larger posture weight (the posture is the ready one). The fix with
-//! a chance is a joint move to a configuration the reach query ([`rosie_drivers::ik::ReachQuery`], which
-//! tries several upper-arm rolls) finds for the goal, then the field for the last centimetres;
-//! its ~1 ms of IK iterations would have to run off the real-time thread (in the skill, which
-//! then calls `move_joints`) or be spread over cycles.
-//!
-//! [`motion_loop`] splits the controller into the two halves that live on different threads: the
-//! [`MotionHandle`] the async skill keeps (set a goal, read progress, recover) and the
-//! [`MotionDriver`], an [`ArmCycle`] the arm backend runs once per measurement — the FRI
-//! backend's device-paced thread, or the simulator's physics step (see
-//! [`rosie_drivers::arm_loop`]). They talk through lock-free triple buffers only (the
-//! `triple_buffer` crate): the loop never waits for a skill, never frees memory (a replaced goal
-//! is dropped on the skill's side, when its slot is overwritten), and only the newest goal and
-//! the newest progress report matter.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -51,9 +8,9 @@ use triple_buffer::{Input, Output, triple_buffer};
 
 use nalgebra::{Vector3, Vector6};
 use rosie_drivers::arm_loop::{ArmCycle, CycleFlow};
-use rosie_drivers::lwr4::Jacobian;
+use rosie_drivers::frames::RobotModel;
 use rosie_drivers::{
-    ARM_CYCLE, Arm, ArmState, DriverError, HandState, JointCommand, JointVector, Lwr4, RobotModel,
+    ARM_CYCLE, Arm, ArmState, DriverError, HandState, Jacobian, JointCommand, JointVector, Lwr4,
 };
 use rosie_time::Clock;
 use serde::{Deserialize, Serialize};
@@ -69,15 +26,24 @@ use super::field::VectorField;
 use super::joint_move::JointGoal;
 use super::progress::{MotionPhase, MotionProgress, MotionStatus, ProgressConfig, ProgressMonitor};
 
-/// Everything that tunes the controller.
+/// Everything that tunes the controller. [`MotionConfig::for_robot`] gives the seed robot's
+/// values.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MotionConfig {
+    /// The arm base in the world and the palm on the flange: where goals (palm poses in the
+    /// world) are solved from.
     pub mount: HandMount,
+    /// The spheres that stand for the arm and hand against the repellers.
     pub body: ArmBody,
+    /// Damping and regularisation of the IK step.
     pub dls: DlsConfig,
+    /// How much of the hardware's velocity and acceleration limits the shaping uses.
     pub limits: LimitFractions,
+    /// How joint weights rise near the position limits.
     pub joint_weighting: JointLimitWeighting,
+    /// The null-space posture (used while a Cartesian goal is set).
     pub posture: PreferredPosture,
+    /// Arrival, stall and contact thresholds of the progress reports.
     pub progress: ProgressConfig,
     /// Rate of the field and IK (Hz).
     pub ik_rate: f64,
@@ -85,13 +51,15 @@ pub struct MotionConfig {
     pub cycle: Duration,
     /// Largest lead of the commanded over the measured position a joint may build up (rad).
     pub max_lead: f64,
-    /// Acceleration of the hand's commanded twist (m/s², rad/s²): a smooth start.
+    /// Largest change per second of the hand's commanded linear velocity (m/s²): a smooth start.
     pub linear_acceleration: f64,
+    /// Largest change per second of the hand's commanded angular velocity (rad/s²).
     pub angular_acceleration: f64,
     /// Weight of a link sphere's repulsion row at full strength (against 1 for the hand task).
     pub link_weight: f64,
-    /// Joint stiffness (Nm/rad) and normalised damping of every command.
+    /// Joint stiffness (Nm/rad) of every command; low, so the arm yields to contacts.
     pub stiffness: JointVector,
+    /// Normalised joint damping of every command (as in [`JointCommand::damping`]).
     pub damping: JointVector,
     /// The joint move to the ready posture (`MotionHandle::move_to_ready`, and the way there
     /// before a Cartesian goal when the elbow is on the other branch or after a stall).
@@ -130,6 +98,8 @@ impl MotionConfig {
         }
     }
 
+    /// A [`MotionError`] unless every part is valid, every rate, time, lead, acceleration and
+    /// weight finite and positive, and stiffness and damping finite.
     pub fn validate(&self) -> Result<(), MotionError> {
         self.mount.validate()?;
         self.body.validate()?;
@@ -157,7 +127,10 @@ impl MotionConfig {
 pub struct MotionTarget {
     /// Identifies the goal in progress reports (0: none set yet).
     pub id: u64,
+    /// The field the hand follows (world frame); during a joint move it only gives the reported
+    /// clearance.
     pub field: VectorField,
+    /// How the IK weighs the hand's position against its orientation.
     pub task: TaskWeights,
     /// A joint-space move: when set, the loop follows it and the field's attractor is not used
     /// (its repellers only count for the reported clearance).
@@ -196,6 +169,49 @@ impl MotionTarget {
 }
 
 /// The controller proper: one call per 2 ms cycle.
+///
+/// Each 2 ms FRI cycle the [`MotionController`] gets the arm's measurement and returns one joint
+/// command. About every 4.2 ms (240 Hz, on the measurement's own clock, so the virtual clock of
+/// the simulator and the real one behave alike) it re-evaluates the vector field at the
+/// *measured* pose and solves the weighted DLS for a joint velocity; every cycle it shapes that
+/// velocity to the joint limits and integrates it into the commanded positions. The arm is in
+/// joint impedance, so the commanded positions pull it along a spring; when a person or a contact
+/// holds it back, the commanded positions are kept within a leash of the measured ones (no
+/// wind-up that would snap the arm forward on release), and the field simply starts again from
+/// wherever the arm is.
+///
+/// The first command after engaging repeats the arm's `q_commanded`, as FRI requires; after a
+/// fault the controller disengages, mirrors the arm, and waits for `recover`.
+///
+/// **Joint moves and the ready posture.** Besides the field, the loop follows joint-space goals
+/// ([`JointGoal`]; `MotionHandle::move_joints`, `move_to_ready`), with the same
+/// shaping, leash and progress reports. It also takes the way by the ready posture *on its own*
+/// when a Cartesian goal is set while joint 4 is bent the other way from the ready posture's
+/// (the folded start beside the table), reporting [`MotionPhase::ToReady`], and hands over to the
+/// field once within `ready_handover` of it. This is the controller's decision, not the skill's,
+/// because only the loop sees the measured joints (skills see distances and a status), the
+/// branch can change under it (a push, a previous joint move), and every skill that sets a goal
+/// would otherwise have to remember the same precondition; a skill that wants the arm out of
+/// the way still calls `move_to_ready` itself.
+///
+/// **Local minima are reported, not resolved.** For some goal orientations (e.g. a side
+/// approach turned by about ±2.75 rad, the palm facing back toward the robot) the field drives
+/// the wrist against its limit and the hand stops a few centimetres short: `Stalled`. Retrying
+/// from the ready posture was tried and does not help (the field falls into the same minimum
+/// from there), nor would a larger posture weight (the posture is the ready one). The fix with
+/// a chance is a joint move to a configuration the reach query ([`rosie_drivers::ik::ReachQuery`], which
+/// tries several upper-arm rolls) finds for the goal, then the field for the last centimetres;
+/// its ~1 ms of IK iterations would have to run off the real-time thread (in the skill, which
+/// then calls `move_joints`) or be spread over cycles.
+///
+/// [`motion_loop`] splits the controller into the two halves that live on different threads: the
+/// [`MotionHandle`] the async skill keeps (set a goal, read progress, recover) and the
+/// [`MotionDriver`], an [`ArmCycle`] the arm backend runs once per measurement — the FRI
+/// backend's device-paced thread, or the simulator's physics step (see
+/// [`rosie_drivers::arm_loop`]). They talk through lock-free triple buffers only (the
+/// `triple_buffer` crate): the loop never waits for a skill, never frees memory (a replaced goal
+/// is dropped on the skill's side, when its slot is overwritten), and only the newest goal and
+/// the newest progress report matter.
 #[derive(Debug, Clone)]
 pub struct MotionController {
     model: Lwr4,
@@ -219,13 +235,17 @@ pub struct MotionController {
 pub struct IkStep {
     /// Joint velocity wanted (rad/s), before the limits.
     pub qd: JointVector,
-    /// Distance and angle to the goal, if there is one.
+    /// Distance (m) and angle (rad) of the hand to the goal, if there is one.
     pub goal_error: Option<(f64, f64)>,
+    /// Smallest clearance of the body spheres to a repeller (m; infinite with none).
     pub clearance: f64,
+    /// Smallest singular value of the weighted Jacobian (small: near a singularity).
     pub sigma_min: f64,
 }
 
 impl MotionController {
+    /// A controller for the arm `model` with `config`; a [`MotionError`] if the configuration
+    /// is invalid or its ready posture lies outside the joint limits.
     pub fn new(model: Lwr4, config: MotionConfig) -> Result<Self, MotionError> {
         config.validate()?;
         let limits = JointMotionLimits::new(&model.limits, &config.limits)?;
@@ -253,10 +273,12 @@ impl MotionController {
         })
     }
 
+    /// The configuration it was made with.
     pub fn config(&self) -> &MotionConfig {
         &self.config
     }
 
+    /// The arm's limits as the shaping applies them (scaled by [`MotionConfig::limits`]).
     pub fn limits(&self) -> &JointMotionLimits {
         &self.limits
     }
@@ -595,6 +617,7 @@ impl MotionDriver {
         Ok(())
     }
 
+    /// The controller it runs, to inspect its state.
     pub fn controller(&self) -> &MotionController {
         &self.controller
     }
@@ -634,7 +657,7 @@ impl MotionHandle {
         })
     }
 
-    /// Move in joint space to `goal` (see [`crate::motion::joint_move`]); `Arrived` once every
+    /// Move in joint space to `goal` (see [`JointGoal`]); `Arrived` once every
     /// joint is within its tolerance. A goal outside the joint limits (less the driver's margin)
     /// or not finite is refused and the loop keeps its current goal.
     pub fn move_joints(&mut self, goal: JointGoal) -> Result<u64, MotionError> {

@@ -1,21 +1,4 @@
 //! The vector field: at every instant, which way the hand should move.
-//!
-//! No trajectory is planned: the arm is compliant and may be pushed, so the field is evaluated
-//! afresh from wherever the arm is, every control cycle. It is made of
-//!
-//! - a **point attractor** to the goal pose (position and orientation). Its speed is
-//!   `min(gain·d, max_speed, sqrt(2·deceleration·d))`: a speed limit far away, a constant
-//!   deceleration on arrival and an exponential finish, so the hand arrives without overshoot;
-//! - **planar repellers** (the table top, walls) and **spherical repellers** (obstacles from
-//!   perception, sized from their Gaussians). For the hand they *modulate* the attractor's
-//!   velocity: near a repeller the component toward it is removed and, for a sphere, turned
-//!   tangentially, so the hand slides around the obstacle instead of stopping in front of it
-//!   (the local minimum of a plain potential field); inside the safety distance they push out.
-//!   For points on the links they give a velocity away from the repeller, which the IK follows as
-//!   extra weighted rows (see [`rosie_drivers::ik::dls`]).
-//!
-//! The field is plain data: a skill builds a new one and hands it to the running controller,
-//! which switches at the start of its next cycle (reconfigurable while running).
 
 use nalgebra::{Isometry3, Matrix3, Unit, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
@@ -58,6 +41,8 @@ impl Attractor {
         }
     }
 
+    /// A [`MotionError`] unless the goal is finite with a unit quaternion and every speed, gain
+    /// and deceleration is finite and positive.
     pub fn validate(&self) -> Result<(), MotionError> {
         finite("goal position", self.goal.translation.vector.iter())?;
         finite("goal orientation", self.goal.rotation.coords.iter())?;
@@ -124,13 +109,16 @@ fn along(v: &Vector3<f64>, speed: f64) -> Vector3<f64> {
 pub struct Influence {
     /// Clearance (surface to surface, m) at which the repeller starts to act.
     pub range: f64,
-    /// Clearance below which the full effect applies and the body is pushed out.
+    /// Clearance (m) below which the full effect applies and the body is pushed out; in
+    /// `0..range`.
     pub safety: f64,
     /// Speed away from the repeller at zero clearance (m/s).
     pub push_speed: f64,
 }
 
 impl Influence {
+    /// A [`MotionError::InvalidParameter`] unless `range` and `push_speed` are finite and positive
+    /// and `safety` is in `0..range`.
     pub fn validate(&self) -> Result<(), MotionError> {
         positive("influence range", self.range)?;
         positive("push speed", self.push_speed)?;
@@ -170,8 +158,9 @@ impl Influence {
 pub struct PlaneRepeller {
     /// A point on the plane (world).
     pub point: Vector3<f64>,
-    /// Unit normal toward the free side.
+    /// Unit normal toward the free side (world).
     pub normal: Unit<Vector3<f64>>,
+    /// How its effect ramps up with a body's clearance from the plane.
     pub influence: Influence,
 }
 
@@ -189,7 +178,8 @@ impl PlaneRepeller {
         }
     }
 
-    /// Clearance of a sphere (`centre`, `radius`) from the plane and the direction away.
+    /// Clearance (m, negative when it cuts the plane) of a sphere (`centre` in the world,
+    /// `radius` m) from the plane, and the unit direction away (the normal).
     pub fn clearance(&self, centre: &Vector3<f64>, radius: f64) -> (f64, Vector3<f64>) {
         (
             self.normal.dot(&(centre - self.point)) - radius,
@@ -197,6 +187,7 @@ impl PlaneRepeller {
         )
     }
 
+    /// A [`MotionError`] unless the point and normal are finite and the influence is valid.
     pub fn validate(&self) -> Result<(), MotionError> {
         finite("plane point", self.point.iter())?;
         finite("plane normal", self.normal.iter())?;
@@ -207,13 +198,17 @@ impl PlaneRepeller {
 /// A sphere the robot keeps out of (an obstacle).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SphereRepeller {
+    /// Centre of the obstacle (m, world).
     pub centre: Vector3<f64>,
+    /// Radius of the obstacle (m); clearances are measured from this surface.
     pub radius: f64,
+    /// How its effect ramps up with a body's clearance from the sphere.
     pub influence: Influence,
 }
 
 impl SphereRepeller {
-    /// Default influence for obstacles: felt from 12 cm, kept 2 cm clear.
+    /// A sphere at `centre` (m, world) of `radius` (m), with the default influence for
+    /// obstacles: felt from 12 cm, kept 2 cm clear, pushed out at up to 0.15 m/s.
     pub fn new(centre: Vector3<f64>, radius: f64) -> Self {
         Self {
             centre,
@@ -247,7 +242,9 @@ impl SphereRepeller {
         Ok(Self::new(*mean, sigmas * largest.sqrt()))
     }
 
-    /// Clearance of a sphere (`centre`, `radius`) from this one and the direction away.
+    /// Clearance (m, surface to surface, negative when they overlap) of a sphere (`centre` in the
+    /// world, `radius` m) from this one, and the unit direction away (world z when the centres
+    /// coincide).
     pub fn clearance(&self, centre: &Vector3<f64>, radius: f64) -> (f64, Vector3<f64>) {
         let d = centre - self.centre;
         let n = d.norm();
@@ -255,6 +252,8 @@ impl SphereRepeller {
         (n - self.radius - radius, dir)
     }
 
+    /// A [`MotionError`] unless the centre is finite, the radius finite and positive and the
+    /// influence valid.
     pub fn validate(&self) -> Result<(), MotionError> {
         finite("sphere centre", self.centre.iter())?;
         positive("sphere radius", self.radius)?;
@@ -263,22 +262,43 @@ impl SphereRepeller {
 }
 
 /// The whole field: an optional goal and the repellers.
+///
+/// No trajectory is planned: the arm is compliant and may be pushed, so the field is evaluated
+/// afresh from wherever the arm is, every control cycle. It is made of
+///
+/// - a **point attractor** to the goal pose (position and orientation). Its speed is
+///   `min(gain·d, max_speed, sqrt(2·deceleration·d))`: a speed limit far away, a constant
+///   deceleration on arrival and an exponential finish, so the hand arrives without overshoot;
+/// - **planar repellers** (the table top, walls) and **spherical repellers** (obstacles from
+///   perception, sized from their Gaussians). For the hand they *modulate* the attractor's
+///   velocity: near a repeller the component toward it is removed and, for a sphere, turned
+///   tangentially, so the hand slides around the obstacle instead of stopping in front of it
+///   (the local minimum of a plain potential field); inside the safety distance they push out.
+///   For points on the links they give a velocity away from the repeller, which the IK follows as
+///   extra weighted rows (see [`rosie_drivers::ik::WeightedDls`]).
+///
+/// The field is plain data: a skill builds a new one and hands it to the running controller,
+/// which switches at the start of its next cycle (reconfigurable while running).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct VectorField {
     /// Without a goal the arm brakes and holds still (repellers still push).
     pub attractor: Option<Attractor>,
+    /// Planes to stay above (the table top, walls); at most [`MAX_REPELLERS`].
     pub planes: Vec<PlaneRepeller>,
+    /// Obstacles to keep clear of; at most [`MAX_REPELLERS`].
     pub spheres: Vec<SphereRepeller>,
 }
 
-/// What the repellers do to one body point.
+/// What the repellers do to one body sphere on a link ([`VectorField::repulsion`]); all in the
+/// world frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Repulsion {
-    /// Direction away from the nearest active repeller.
+    /// Unit direction away from the strongest active repeller (the nearest, for equal
+    /// influences).
     pub normal: Vector3<f64>,
     /// Speed away from it (m/s).
     pub speed: f64,
-    /// Strength 0..1 of the nearest repeller.
+    /// Strength 0..1 of that repeller ([`Influence::strength`]).
     pub strength: f64,
     /// Smallest clearance to any repeller (m).
     pub clearance: f64,

@@ -1,23 +1,4 @@
 //! Joint-space moves: to the ready posture, to a stowed posture, to any joint configuration.
-//!
-//! The Cartesian field cannot take the arm everywhere from everywhere: the null-space posture
-//! pull cannot change the elbow's branch (the sign of joint 4), so from the folded start beside
-//! the table (elbow bent the other way) the field drives the wrist and shoulder into their limits
-//! and stalls. A joint-space move goes straight (in joint space) to a configuration instead.
-//!
-//! It is a joint attractor, not a trajectory, so it keeps the controller's properties: every
-//! 240 Hz tick it is evaluated afresh from the *measured* joints (pushed aside, it resumes from
-//! wherever the arm is), and its joint velocity goes through the same shaping as the field's
-//! ([`rosie_drivers::ik::motion_limits`]: position margin and braking distance, velocity, acceleration) and
-//! the same leash, on the same compliant joint impedance. All joints move together along the
-//! straight line in joint space: the largest error sets the speed profile
-//! (`min(gain·e, max_speed, sqrt(2·deceleration·e))`, as the Cartesian arrival), so they arrive
-//! together. Halting is the controller's `hold`, as for any goal.
-//!
-//! The controller uses it on its own (see [`crate::motion::control_loop`]) when a Cartesian goal
-//! is set while the elbow is on the other branch, or after a stall with a joint held at its
-//! limit; skills use it directly through `MotionHandle::move_joints` and `move_to_ready` (e.g. to
-//! take the arm out of the camera's view).
 
 use rosie_drivers::JointVector;
 use serde::{Deserialize, Serialize};
@@ -27,6 +8,25 @@ use super::field::arrival_speed;
 use rosie_drivers::ik::JointMotionLimits;
 
 /// A joint-space goal and how to get there.
+///
+/// The Cartesian field cannot take the arm everywhere from everywhere: the null-space posture
+/// pull cannot change the elbow's branch (the sign of joint 4), so from the folded start beside
+/// the table (elbow bent the other way) the field drives the wrist and shoulder into their limits
+/// and stalls. A joint-space move goes straight (in joint space) to a configuration instead.
+///
+/// It is a joint attractor, not a trajectory, so it keeps the controller's properties: every
+/// 240 Hz tick it is evaluated afresh from the *measured* joints (pushed aside, it resumes from
+/// wherever the arm is), and its joint velocity goes through the same shaping as the field's
+/// ([`JointMotionLimits`]: position margin and braking distance, velocity, acceleration) and the
+/// same leash, on the same compliant joint impedance. All joints move together along the
+/// straight line in joint space: the largest error sets the speed profile
+/// (`min(gain·e, max_speed, sqrt(2·deceleration·e))`, as the Cartesian arrival), so they arrive
+/// together. Halting is the controller's `hold`, as for any goal.
+///
+/// The controller uses it on its own (see [`MotionController`](crate::motion::MotionController))
+/// when a Cartesian goal is set while the elbow is on the other branch, or after a stall with a
+/// joint held at its limit; skills use it directly through `MotionHandle::move_joints` and `move_to_ready` (e.g. to
+/// take the arm out of the camera's view).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct JointGoal {
     /// The configuration (rad).

@@ -1,39 +1,41 @@
 //! Arm motion: the seed robot's vector-field controller on the arm's weighted damped-least-squares
 //! IK.
 //!
-//! The robot never plans a trajectory. A [`VectorField`](field::VectorField) says, at every
-//! instant, which way the hand should move — drawn to the goal, pushed away from the table and
-//! from every obstacle — and the arm's weighted damped-least-squares IK ([`rosie_drivers::ik`])
-//! turns that into joint velocities at 240 Hz, which are shaped to the controller's limits
-//! ([`rosie_drivers::ik::motion_limits`]) and integrated into joint positions for the compliant
-//! arm every 2 ms ([`control_loop`]). Because the arm may be pushed by a person or a contact at
-//! any moment, the controller simply keeps heading for the goal from wherever the arm is.
+//! The robot never plans a trajectory. A [`VectorField`] says, at every instant, which way the
+//! hand should move — drawn to the goal, pushed away from the table and from every obstacle — and
+//! the arm's weighted damped-least-squares IK ([`rosie_drivers::ik`]) turns that into joint
+//! velocities at 240 Hz, which are shaped to the controller's limits
+//! ([`rosie_drivers::ik::JointMotionLimits`]) and integrated into joint positions for the
+//! compliant arm every 2 ms (the [`MotionController`]). Because the arm may be pushed by a person
+//! or a contact at any moment, the controller simply keeps heading for the goal from wherever the
+//! arm is.
 //!
 //! Skills do not compute joint commands: they hand a goal and repellers to the loop and read its
-//! progress back ([`MotionHandle`](control_loop::MotionHandle)), through lock-free buffers. The
-//! loop's half, [`MotionDriver`](control_loop::MotionDriver), is an
-//! [`ArmCycle`](rosie_drivers::arm_loop::ArmCycle): the arm backend runs it, paced by the device
-//! on the robot and by the physics step in the simulator ([`rosie_drivers::arm_loop`]). Where the
-//! field cannot go (the elbow on the other branch, as in the folded start), a joint-space move
-//! ([`joint_move`]) takes the arm to the ready posture first. The same IK iterated to
-//! convergence, [`rosie_drivers::ik::ReachQuery`], answers the grasp planner's question "can the
-//! hand get to this pose, and with which joints?".
+//! progress back ([`MotionHandle`]), through lock-free buffers. The loop's half,
+//! [`MotionDriver`], is an [`ArmCycle`](rosie_drivers::arm_loop::ArmCycle): the arm backend runs
+//! it, paced by the device on the robot and by the physics step in the simulator
+//! ([`rosie_drivers::arm_loop`]). Where the field cannot go (the elbow on the other branch, as in
+//! the folded start), a joint-space move ([`JointGoal`]) takes the arm to the ready posture first.
+//! The same IK iterated to convergence, [`rosie_drivers::ik::ReachQuery`], answers the grasp
+//! planner's question "can the hand get to this pose, and with which joints?".
 //!
 //! Frames: goals, repellers and progress are in the world frame; the arm's kinematics are in its
 //! base frame, placed by [`HandMount`](rosie_drivers::ik::HandMount).
 
-pub mod body;
-pub mod control_loop;
-pub mod error;
-pub mod field;
-pub mod joint_move;
-pub mod progress;
+mod body;
+mod control_loop;
+mod error;
+mod field;
+mod joint_move;
+mod progress;
 
-pub use body::ArmBody;
+pub use body::{ArmBody, BodySphere, MAX_BODY_SPHERES, PlacedSphere, SphereAnchor};
 pub use control_loop::{
-    MotionConfig, MotionController, MotionDriver, MotionHandle, MotionTarget, motion_loop,
+    IkStep, MotionConfig, MotionController, MotionDriver, MotionHandle, MotionTarget, motion_loop,
 };
 pub use error::MotionError;
-pub use field::{Attractor, Influence, PlaneRepeller, SphereRepeller, VectorField};
+pub use field::{
+    Attractor, Influence, MAX_REPELLERS, PlaneRepeller, Repulsion, SphereRepeller, VectorField,
+};
 pub use joint_move::JointGoal;
 pub use progress::{MotionPhase, MotionProgress, MotionStatus, ProgressConfig};

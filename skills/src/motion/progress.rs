@@ -1,12 +1,5 @@
 //! What the control loop tells the skill that set the goal: how far, and whether it is getting
 //! anywhere.
-//!
-//! The skill never sees joint commands; it sees distance and angle to the goal, the clearance to
-//! the nearest repeller, and a status: moving, arrived, stalled (no progress for a while — a
-//! local minimum of the field, an unreachable goal), or blocked by contact (the arm is held back:
-//! the external torque estimate is high or the commanded position runs ahead of the measured
-//! one). Stall and contact need time to be believed, so a noisy torque sample or a slow start do
-//! not raise them.
 
 use std::time::Duration;
 
@@ -46,12 +39,20 @@ pub enum MotionPhase {
 }
 
 /// One progress report.
+///
+/// The skill never sees joint commands; it sees distance and angle to the goal, the clearance to
+/// the nearest repeller, and a status: moving, arrived, stalled (no progress for a while — a
+/// local minimum of the field, an unreachable goal), or blocked by contact (the arm is held back:
+/// the external torque estimate is high or the commanded position runs ahead of the measured
+/// one). Stall and contact need time to be believed, so a noisy torque sample or a slow start do
+/// not raise them.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MotionProgress {
     /// Time of the measurement it is based on.
     pub stamp: Duration,
     /// The goal it is about (the id `MotionHandle::move_to` returned).
     pub target: u64,
+    /// How the move is going.
     pub status: MotionStatus,
     /// Distance of the hand to the goal position (m).
     pub distance: f64,
@@ -132,6 +133,8 @@ impl Default for ProgressConfig {
 }
 
 impl ProgressConfig {
+    /// A [`MotionError::InvalidParameter`] unless the distances, angles, torques and the filter's
+    /// time constant are finite and positive.
     pub fn validate(&self) -> Result<(), MotionError> {
         positive("arrival distance", self.arrival_distance)?;
         positive("arrival angle", self.arrival_angle)?;

@@ -5,10 +5,16 @@
 //! larger than it looks, and the approach is watched more closely).
 
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
-use rosie_drivers::FrameId;
+use rosie_drivers::frames::FrameId;
 use serde::{Deserialize, Serialize};
 
-/// A perceived object.
+/// A perceived object: one Gaussian point distribution per cluster (seed paper, section IV).
+///
+/// The mean and the 1/N covariance of its points are "an approximated hull of the object" in 12
+/// numbers; with them comes what the grasp planner and the supervisor need to trust it: the point
+/// count, the frame, and whether the cluster was cut by the image border or hidden behind
+/// something nearer (its extent is then larger than it looks, and the approach is watched more
+/// closely).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ObjectGaussian {
     /// Centre of the points (m), in `frame`.

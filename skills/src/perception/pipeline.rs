@@ -2,12 +2,10 @@
 //! from the seed robot's software"): drop invalid and jump-edge pixels, move the points into the
 //! robot frame, find the table by RANSAC, keep what stands on it inside its outline, cluster,
 //! and give one Gaussian per cluster.
-//!
-//! Where our defaults differ from the seed's, the field says why. Nothing is downsampled: every
-//! pixel of the 176 x 144 frame is used.
 
 use nalgebra::{Isometry3, Point3, Vector3};
-use rosie_drivers::{FrameId, RangeFrame};
+use rosie_drivers::RangeFrame;
+use rosie_drivers::frames::FrameId;
 use serde::{Deserialize, Serialize};
 
 use super::clusters::{GridLinks, UNLABELLED, grid_clusters, voxel_clusters};
@@ -26,6 +24,9 @@ pub const LABEL_TABLE: u32 = u32::MAX - 1;
 pub const LABEL_NONE: u32 = u32::MAX - 2;
 
 /// Perception settings.
+///
+/// Where our defaults differ from the seed's, the field says why. Nothing is downsampled: every
+/// pixel of the 176 x 144 frame is used.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PerceptionConfig {

@@ -1,11 +1,4 @@
 //! The supporting plane by RANSAC, with the prior that it is horizontal in the robot frame.
-//!
-//! The prior does two things: a hypothesis whose normal tilts more than `max_tilt` from the
-//! robot's z axis is rejected before it is scored (so a wall or an object's side never wins),
-//! and the normal is oriented up, so "above the plane" means above the table. Hypotheses are
-//! scored (MSAC: truncated squared residuals) on a fixed random subset of the points, which is
-//! as discriminating as the whole frame for a plane covering a good part of the view and costs a
-//! twentieth; the winner is refined by least squares on all its inliers.
 
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use serde::{Deserialize, Serialize};
@@ -33,6 +26,13 @@ impl TablePlane {
 }
 
 /// The plane and how well it fits.
+///
+/// The prior does two things: a hypothesis whose normal tilts more than `max_tilt` from the
+/// robot's z axis is rejected before it is scored (so a wall or an object's side never wins),
+/// and the normal is oriented up, so "above the plane" means above the table. Hypotheses are
+/// scored (MSAC: truncated squared residuals) on a fixed random subset of the points, which is
+/// as discriminating as the whole frame for a plane covering a good part of the view and costs a
+/// twentieth; the winner is refined by least squares on all its inliers.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PlaneFit {
     /// The fitted plane, refined by least squares on its inliers (robot base frame).

@@ -2,7 +2,7 @@
 //! need not name the math crate.
 
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
-use rosie_drivers::RobotModel;
+use rosie_drivers::frames::RobotModel;
 
 use super::error::PerceptionError;
 
