@@ -136,7 +136,7 @@ struct Mission {
     head: rosie_drivers::PanTiltState,
 }
 
-/// A mission as a skill runs it: the arm's cycle through `set_arm_controller` (swinging joint 1
+/// A mission as a skill runs it: the arm's cycle stepped through `run_arm_cycle` (swinging joint 1
 /// out and back), and, awaited under `drive` on a current-thread runtime, a head move, frames
 /// before and after, and the fingers closing (in the air, beside the table) while the arm moves.
 fn mission(seed: u64) -> Mission {
