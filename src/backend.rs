@@ -8,6 +8,7 @@
 
 use std::sync::Arc;
 
+use rosie_drivers::arm_loop::ArmLoop;
 use rosie_sim::{Scene, Simulation};
 use rosie_skills::motion::{MotionConfig, MotionError, motion_loop};
 use rosie_skills::{ArmMotion, Robot};
@@ -27,6 +28,9 @@ pub struct Simulated {
     pub sim: Simulation,
     /// The driver handles on it, as skills get them.
     pub robot: Arc<Robot>,
+    /// The arm controller's cycle, stepped by the physics while this lives: the backend's, not
+    /// a skill's.
+    pub arm_loop: ArmLoop,
 }
 
 /// The simulated robot in `scene`, its noise seeded by `seed`: the arm's controller stepped by
@@ -37,7 +41,7 @@ pub fn simulated(scene: &Scene, seed: u64) -> Result<Simulated, MotionError> {
     let (handle, driver) = motion_loop(model.arm.clone(), MotionConfig::for_robot(&model))?;
     let arm_loop = sim.run_arm_cycle(driver);
     let robot = Robot {
-        arm: ArmMotion::new(handle, arm_loop),
+        arm: ArmMotion::new(handle),
         hand: Arc::new(sim.hand()),
         pan_tilt: Arc::new(sim.pan_tilt()),
         camera: Arc::new(sim.camera()),
@@ -47,5 +51,6 @@ pub fn simulated(scene: &Scene, seed: u64) -> Result<Simulated, MotionError> {
     Ok(Simulated {
         sim,
         robot: Arc::new(robot),
+        arm_loop,
     })
 }

@@ -366,7 +366,10 @@ fn run_on_the_simulated_robot_takes_robot_time_and_stamps_the_log_with_it() {
         Some(2),
         "a scene without the simulator"
     );
-    assert!(text(&scene.stderr).contains("--backend sim"));
+    assert!(text(&scene.stderr).contains("`--scene` is for `--backend sim`"));
+    let seed = run(&["run", "--seed", "3", tree.to_str().unwrap()]);
+    assert_eq!(seed.status.code(), Some(2), "a seed without the simulator");
+    assert!(text(&seed.stderr).contains("`--seed` is for `--backend sim`"));
     let missing = run(&[
         "run",
         "--backend",

@@ -15,7 +15,8 @@ pub type JointVector = SVector<f64, 7>;
 /// One measurement of the arm, as FRI reports it every cycle.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ArmState {
-    /// Time of the measurement on the caller's clock.
+    /// Time of the measurement on the run's clock (`rosie_time::Clock`); the controller schedules
+    /// its 240 Hz IK from it.
     pub stamp: Duration,
     /// Measured joint positions (msrJntPos).
     pub q: JointVector,
@@ -28,7 +29,9 @@ pub struct ArmState {
     /// The controller's estimate of external joint torques (estExtJntTrq): what a contact or a
     /// push does to the arm.
     pub torque_external: JointVector,
-    /// True while the controller accepts commands (FRI command mode, drives on, no fault).
+    /// True while the controller accepts commands: on FRI, command mode with the drives on and no
+    /// fault; the simulator accepts one whenever it is not faulted (also right after
+    /// [`Arm::stop`], where FRI first needs the robot program to switch back to command mode).
     pub commanding: bool,
 }
 
@@ -79,7 +82,7 @@ impl JointCommand {
 /// An arm is driven by one loop (see [`crate::arm_loop`]): the loop owns it and calls `read` and
 /// `write` once per cycle; skills never hold it.
 ///
-/// On the robot the arm's control loop is a periodic real-time thread with absolute deadlines,
+/// On the robot the arm's control loop is a real-time thread paced by the controller's datagrams,
 /// not a tokio task: every 2 ms it `read`s the measurement and `write`s one joint command (joint
 /// positions, stiffness, damping; joint impedance mode). The methods are therefore synchronous
 /// and cheap. The first command after connecting must mirror the measured commanded position
@@ -97,8 +100,13 @@ pub trait Arm: Send {
     fn write(&mut self, command: &JointCommand) -> Result<(), DriverError>;
     /// Leave a fault state and hold the current position (the operator's acknowledge).
     fn recover(&mut self) -> Result<(), DriverError>;
-    /// Bring the arm to rest where it is: command the measured position, so the joint springs
-    /// brake it and it holds. Called by the loop when it ends; safe to call at any time, also
-    /// when the arm is faulted or the link is gone (then it does what still can be done).
+    /// Bring the arm to rest where it is and leave command mode: command the measured position,
+    /// so the joint springs brake it and it holds. Called by the loop when it ends; safe to call
+    /// at any time, also when the arm is faulted or the link is gone (then it does what still
+    /// can be done). On FRI the remote cannot leave command mode by itself: the backend keeps
+    /// answering every measurement with the hold command while it asks the robot's program to
+    /// switch to monitor mode (the KRL handshake), until the measurement shows monitor mode or a
+    /// bounded time has passed; a remote that simply fell silent would have the controller stop
+    /// the arm with a fault instead. The simulator leaves command mode at once.
     fn stop(&mut self) -> Result<(), DriverError>;
 }

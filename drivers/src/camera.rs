@@ -64,7 +64,7 @@ impl Default for CameraIntrinsics {
 /// range, too dark, grazing) has a NaN point and zero confidence.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RangeFrame {
-    /// Time of the exposure on the caller's clock.
+    /// Time of the exposure on the run's clock (`rosie_time::Clock`).
     pub stamp: Duration,
     /// Columns in the frame (pixels); `points`, `amplitude` and `confidence` hold
     /// `width * height` entries, row by row.

@@ -177,16 +177,21 @@ impl Calibration {
 #[serde(default)]
 pub struct RobotModel {
     /// Robot base in the world.
+    #[serde(alias = "world_to_base")]
     pub robot_base_in_world: Isometry3<f64>,
     /// Arm base (below joint 1) in the robot base.
+    #[serde(alias = "base_to_arm")]
     pub arm_base_in_robot_base: Isometry3<f64>,
     /// Palm frame in the flange frame.
+    #[serde(alias = "flange_to_palm")]
     pub palm_in_flange: Isometry3<f64>,
     /// Pan-tilt base (pan axis) in the robot base.
+    #[serde(alias = "base_to_pan_tilt")]
     pub pan_tilt_base_in_robot_base: Isometry3<f64>,
     /// Tilt axis above the pan axis (m).
     pub tilt_height: f64,
     /// Camera optical centre in the pan-tilt head frame (x forward, z up at zero pan and tilt).
+    #[serde(alias = "head_to_camera")]
     pub camera_origin_in_head: Vector3<f64>,
     /// The arm's kinematic model (DH table and flange), giving `flange_in_arm_base`.
     pub arm: Lwr4,

@@ -225,11 +225,17 @@ pub struct HandState {
 
 /// The DLR-HIT hand.
 ///
-/// **A dropped `move_to` stops the fingers.** When the future returned by [`Hand::move_to`] is
-/// dropped before it completes (a behaviour-tree halt cancels the skill awaiting it), the
-/// implementation stops the fingers where they are, as [`Hand::stop`] does; it does not leave
-/// them driving toward a target nobody waits for. A completed or timed-out move leaves the
-/// target as it was (a settled pinch keeps pressing with its force limit).
+/// **A dropped or failed `move_to` stops the fingers.** When the future returned by
+/// [`Hand::move_to`] is dropped before it completes (a behaviour-tree halt cancels the skill
+/// awaiting it), or completes with an error (the fingers did not settle in time, the link
+/// failed), the implementation stops the fingers where they are, as [`Hand::stop`] does; it never
+/// leaves them driving toward a target nobody waits for. Only a move that settled keeps its
+/// target (a settled pinch keeps pressing with its force limit).
+///
+/// **`state` never waits.** It returns the latest reading the link has, without I/O or a lock
+/// another thread may hold for long: the arm's loop reads it every cycle (see
+/// [`crate::arm_loop`]), so a backend publishes readings from its own link thread (e.g.
+/// through a triple buffer).
 ///
 /// Commands are joint positions with a fingertip force limit: a finger stops where it meets that
 /// much resistance, which is how a pinch holds an object it has no model of. `move_to` awaits

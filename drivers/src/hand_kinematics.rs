@@ -14,7 +14,7 @@ use crate::hand::{Finger, FingerJoints, HandJoints};
 /// pointing away from the grasp; abduction turns about that x, flexion about -y (positive
 /// flexion closes the finger toward the grasp), and the distal joint copies the middle one.
 ///
-/// Segment lengths follow hardware.md (0.068 m proximal, 0.030 m middle and distal); they are
+/// Segment lengths follow docs/hardware.md (0.068 m proximal, 0.030 m middle and distal); they are
 /// fields, so a better measurement is a one-line change.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HandKinematics {

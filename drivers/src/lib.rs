@@ -4,8 +4,8 @@
 //! the real KUKA LWR-4 / DLR-HIT hand / PW-070 / SR4000 and against `rosie-sim`:
 //!
 //! - [`Arm`]: one 2 ms FRI cycle at a time (`read` the measurement, `write` the joint command with
-//!   stiffness and damping); synchronous, because on the robot it runs in a periodic real-time
-//!   thread, not on tokio. [`Lwr4`] is the kinematic model (forward kinematics, 6x7 Jacobian) and
+//!   stiffness and damping); synchronous, because on the robot it runs in a real-time thread paced
+//!   by the controller's datagrams ([`arm_loop`]), not on tokio. [`Lwr4`] is the kinematic model (forward kinematics, 6x7 Jacobian) and
 //!   [`ArmLimits`] the controller's limits; [`ik`] is the arm's one inverse kinematics, shared by
 //!   the motion controller, the grasp planner's reach query and the simulator's scripts.
 //! - [`Hand`], [`PanTilt`], [`RangeCamera`]: slow devices with async-friendly methods returning

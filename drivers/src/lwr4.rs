@@ -1,4 +1,4 @@
-//! The KUKA LWR-4 kinematic model and the controller's limits (hardware.md).
+//! The KUKA LWR-4 kinematic model and the controller's limits (docs/hardware.md).
 
 use nalgebra::{Isometry3, SMatrix, Translation3, UnitQuaternion, Vector3, Vector6};
 
@@ -15,7 +15,7 @@ const DEG: f64 = std::f64::consts::PI / 180.0;
 /// Joint count of the arm.
 pub const JOINTS: usize = 7;
 
-/// The controller's limits for each joint, as hardware.md lists them.
+/// The controller's limits for each joint, as docs/hardware.md lists them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ArmLimits {
     /// Symmetric position limit (rad).

@@ -14,10 +14,10 @@ use crate::error::{DriverError, DriverFuture};
 /// (positive looks down), both 0 with the camera looking straight ahead.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PanTiltLimits {
-    /// Pan range `(min, max)` (rad); ±1.57 by default, hardware.md's figure, not yet checked on
+    /// Pan range `(min, max)` (rad); ±1.57 by default, docs/hardware.md's figure, not yet checked on
     /// the head.
     pub pan: (f64, f64),
-    /// Tilt range `(min, max)` (rad); ±1.3 by default, hardware.md's figure, not yet checked on
+    /// Tilt range `(min, max)` (rad); ±1.3 by default, docs/hardware.md's figure, not yet checked on
     /// the head.
     pub tilt: (f64, f64),
     /// Largest speed either axis accepts (rad/s).
@@ -83,9 +83,10 @@ pub struct PanTiltState {
 /// The pan-tilt head that carries the camera (on the robot, the Amtec PW-070: two PowerCube
 /// modules).
 ///
-/// **A dropped `move_to` stops the head.** When the future returned by [`PanTilt::move_to`] is
-/// dropped before the head arrives (a halt cancels the skill awaiting it), the implementation
-/// halts both axes, as [`PanTilt::stop`] does.
+/// **A dropped or failed `move_to` stops the head.** When the future returned by
+/// [`PanTilt::move_to`] is dropped before the head arrives (a halt cancels the skill awaiting
+/// it), or completes with an error, the implementation halts both axes, as [`PanTilt::stop`]
+/// does.
 pub trait PanTilt: Send + Sync {
     /// The head's ranges and speeds, which commands are checked against.
     fn limits(&self) -> &PanTiltLimits;

@@ -48,6 +48,29 @@ fn frames_and_the_robot_model_round_trip() {
     let back: RobotModel = serde_json::from_str(&serde_json::to_string(&model).unwrap()).unwrap();
     assert_eq!(back.arm, model.arm);
     assert_eq!(back.hand, model.hand);
+    let close = |a: &nalgebra::Isometry3<f64>, b: &nalgebra::Isometry3<f64>| {
+        (a.to_homogeneous() - b.to_homogeneous()).norm() < 1e-12
+    };
+    assert!(close(&back.robot_base_in_world, &model.robot_base_in_world));
+    assert!(close(
+        &back.arm_base_in_robot_base,
+        &model.arm_base_in_robot_base
+    ));
+    assert!(close(&back.palm_in_flange, &model.palm_in_flange));
+    assert!(close(
+        &back.pan_tilt_base_in_robot_base,
+        &model.pan_tilt_base_in_robot_base
+    ));
+    assert!((back.camera_origin_in_head - model.camera_origin_in_head).norm() < 1e-12);
+    // A model written before the mounts were named `a_in_b` still loads its mounts.
+    let mut old = serde_json::to_value(&model).unwrap();
+    let mounts = old.as_object_mut().unwrap();
+    let moved = mounts.remove("arm_base_in_robot_base").unwrap();
+    let mut shifted = moved.clone();
+    shifted["translation"][0] = serde_json::json!(0.5);
+    mounts.insert("base_to_arm".into(), shifted);
+    let loaded: RobotModel = serde_json::from_value(old).unwrap();
+    assert_eq!(loaded.arm_base_in_robot_base.translation.x, 0.5);
     let tree = model.frame_tree(&JointVector::zeros(), &HandJoints::pinch_open(), 0.2, 0.7);
     // JSON's decimal floats may move the last bit of a quaternion: compare the poses.
     let back: rosie_drivers::frames::FrameTree =

@@ -1,4 +1,4 @@
-//! The LWR-4 forward kinematics against poses worked out by hand from hardware.md's DH table.
+//! The LWR-4 forward kinematics against poses worked out by hand from docs/hardware.md's DH table.
 
 use std::f64::consts::FRAC_PI_2;
 

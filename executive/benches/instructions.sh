@@ -3,7 +3,7 @@
 # the same for BehaviorTree.CPP's reference bench, with the ratios.
 #
 # Usage: executive/benches/instructions.sh [BTBENCH] [SHAPE...]
-#   BTBENCH  BehaviorTree.CPP's reference bench binary (`../shared/anchors/btcpp/build.sh
+#   BTBENCH  BehaviorTree.CPP's reference bench binary (`executive/benches/btcpp/build.sh
 #            BTCPP_GIT_DIR OUT_DIR` builds it as OUT_DIR/btbench); its shapes are counted with
 #            `btbench cg SHAPE N` beside ours
 # Example: executive/benches/instructions.sh /tmp/btcpp/btbench flat load   (from any directory)

@@ -17,8 +17,8 @@ use crate::ports::{Binding, NodeConfig};
 use crate::registry::Registry;
 use crate::resources::Resources;
 use crate::tree::Tree;
-use crate::tree_info::{Category, NodeId};
-use crate::yaml::{Document, YamlValue};
+use crate::tree_info::{Category, NodeId, TreeInfo};
+use crate::yaml::{Document, TreeDef, YamlValue};
 use rosie_time::Clock;
 use std::sync::Arc;
 
@@ -65,7 +65,41 @@ pub fn build(
     doc: &Document,
     opts: BuildOptions<'_>,
 ) -> Result<Tree, Diagnostics> {
-    let root = match opts.tree {
+    let checked = check_tree(
+        registry,
+        doc,
+        tree_to_run(doc, opts.tree)?,
+        opts.doubles,
+        &opts.inputs,
+        &opts.limits,
+    )?;
+    Builder::new(checked).finish(opts.clock, &opts.resources)
+}
+
+/// Checks the tree to run exactly as [`build`] does and returns its structure without calling
+/// any node factory: what `rosie show` draws. It needs none of the build's resources (no robot)
+/// and ignores its clock.
+pub fn plan(
+    registry: &Registry,
+    doc: &Document,
+    opts: BuildOptions<'_>,
+) -> Result<TreeInfo, Diagnostics> {
+    let checked = check_tree(
+        registry,
+        doc,
+        tree_to_run(doc, opts.tree)?,
+        opts.doubles,
+        &opts.inputs,
+        &opts.limits,
+    )?;
+    let mut info = checked.info;
+    info.shrink_to_fit();
+    Ok(info)
+}
+
+/// The tree called `name`, or the document's main tree.
+fn tree_to_run<'d>(doc: &'d Document, name: Option<&str>) -> Result<&'d TreeDef, Diagnostics> {
+    Ok(match name {
         Some(name) => doc.tree(name).ok_or_else(|| {
             Diagnostics(vec![
                 Diagnostic::new(
@@ -83,16 +117,7 @@ pub fn build(
             ])
         })?,
         None => doc.main_tree().map_err(|d| Diagnostics(vec![*d]))?,
-    };
-    let checked = check_tree(
-        registry,
-        doc,
-        root,
-        opts.doubles,
-        &opts.inputs,
-        &opts.limits,
-    )?;
-    Builder::new(checked).finish(opts.clock, &opts.resources)
+    })
 }
 
 struct Builder<'a> {

@@ -82,7 +82,7 @@ mod value;
 pub mod yaml;
 
 pub use blackboard::{Blackboard, BlackboardError, KeyInfo, SlotId};
-pub use build::{BuildOptions, build};
+pub use build::{BuildOptions, build, plan};
 pub use check::{validate, validate_with};
 pub use context::{ActionFuture, TickCtx};
 pub use count::{Count, NotACount};

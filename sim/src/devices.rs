@@ -168,8 +168,9 @@ impl Arm for SimArm {
     }
 }
 
-/// Runs `stop` when dropped unless disarmed: a move's future that is dropped before it finished
-/// stops its device (the driver traits' rule).
+/// Runs `stop` when dropped unless disarmed: a move's future that is dropped before it finished,
+/// or that ends in an error (a timeout, the device going offline), stops its device (the driver
+/// traits' rule).
 struct StopOnDrop<F: FnMut()> {
     stop: Option<F>,
 }
@@ -179,7 +180,7 @@ impl<F: FnMut()> StopOnDrop<F> {
         Self { stop: Some(stop) }
     }
 
-    /// The move finished: nothing to stop.
+    /// The move finished well: nothing to stop.
     fn disarm(mut self) {
         self.stop = None;
     }
@@ -222,7 +223,9 @@ impl rosie_drivers::Hand for SimHand {
         Box::pin(async move {
             let armed = StopOnDrop::new(|| lock(&self.world).stop_hand());
             let result = self.settle(command, timeout).await;
-            armed.disarm();
+            if result.is_ok() {
+                armed.disarm();
+            }
             result
         })
     }
@@ -287,7 +290,9 @@ impl PanTilt for SimPanTilt {
         Box::pin(async move {
             let armed = StopOnDrop::new(|| lock(&self.world).stop_pan_tilt());
             let result = self.ramp(pan, tilt, speed).await;
-            armed.disarm();
+            if result.is_ok() {
+                armed.disarm();
+            }
             result
         })
     }

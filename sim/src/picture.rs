@@ -88,7 +88,7 @@ pub fn render(world: &World, view: &Viewpoint, frame: Option<&RangeFrame>) -> Ve
     let cam = world
         .believed_frames()
         .in_world(FrameId::Camera)
-        .unwrap_or_else(|_| world.true_camera_pose());
+        .unwrap_or_else(|_| world.true_camera_in_world());
     let c = cam.translation.vector.cast::<f32>();
     targets.push(Target {
         shape: SharedShape::cuboid(0.03, 0.03, 0.025),

@@ -133,12 +133,12 @@ pub struct RobotSetup {
     /// Consecutive missed 2 ms command cycles after which the arm controller stops the arm
     /// (default [`DEFAULT_MISSED_CYCLE_LIMIT`](crate::DEFAULT_MISSED_CYCLE_LIMIT)).
     pub missed_cycle_limit: u32,
-    /// Pan and tilt ranges, `[min, max]` (rad). hardware.md gives ±1.57 and ±1.3 rad as
+    /// Pan and tilt ranges, `[min, max]` (rad). docs/hardware.md gives ±1.57 and ±1.3 rad as
     /// *unverified*: the default, for a head whose real stops may differ.
     pub pan_range: [f64; 2],
     /// Tilt range `[min, max]` (rad), within ±pi; see `pan_range`.
     pub tilt_range: [f64; 2],
-    /// Finger segment lengths, proximal, middle, distal (m). hardware.md gives about 0.068 and
+    /// Finger segment lengths, proximal, middle, distal (m). docs/hardware.md gives about 0.068 and
     /// 0.030 m (finger ~0.1 m overall) as *unverified*: the default. Both the robot's model and the
     /// simulated hand use them (a wrong length is a model error, not a calibration error).
     pub finger_segments: [f64; 3],

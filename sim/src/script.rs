@@ -114,7 +114,8 @@ pub enum PlanError {
     /// The arm's inverse kinematics found no joints for a pose of the script.
     #[error("the palm pose is out of reach: {position_error:.4} m, {orientation_error:.4} rad off")]
     Unreachable {
-        /// How far the closest configuration found left the palm (m).
+        /// How far the closest configuration found left the flange from the pose that puts the
+        /// palm there (m).
         position_error: f64,
         /// Its orientation error (rad).
         orientation_error: f64,
@@ -318,7 +319,8 @@ pub fn palm_ik(
     let m = &world.believed;
     let mut query = ReachQuery::new(m.arm.clone(), HandMount::from_robot(m))?;
     // A script places the fingertips a few centimetres from the table and the objects, open loop:
-    // ask for a tenth of a millimetre and 0.06 degrees rather than the planner's 1 mm / 0.5 deg.
+    // ask for a tenth of a millimetre and 0.06 degrees at the flange (the palm, 9.5 cm on, is
+    // then within about 0.2 mm) rather than the planner's 1 mm / 0.5 deg.
     query.config.position_tolerance = 1e-4;
     query.config.orientation_tolerance = 1e-3;
     query.config.iterations = 300;

@@ -1,6 +1,7 @@
 //! [`Simulation`]: the world, its virtual clock, and the device handles skills drive.
 
 use std::future::Future;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
 
@@ -13,14 +14,23 @@ use crate::scene::Scene;
 use crate::world::World;
 use rosie_time::{Clock, VirtualClock};
 
-/// The arm cycle the simulation steps, with the loop it belongs to and the cycles it ran.
+/// The arm cycle the simulation steps, with the loop it belongs to.
 struct SteppedCycle {
     /// Which `run_arm_cycle` call attached it: a stale loop handle detaches nothing.
     generation: u64,
     cycle: Box<dyn ArmCycle>,
-    cycles: u64,
+    progress: Arc<SteppedProgress>,
 }
 
+/// What the loop handle sees of its stepped cycle, also after the cycle ended itself.
+#[derive(Default)]
+struct SteppedProgress {
+    attached: AtomicBool,
+    cycles: AtomicU64,
+}
+
+/// The attached cycle. Lock order: the world first, then this slot (`step` holds the world while
+/// it runs the cycle; detaching takes both in the same order).
 #[derive(Default)]
 struct CycleSlot {
     attached: Option<SteppedCycle>,
@@ -66,27 +76,42 @@ impl Simulation {
     /// inside would deadlock).
     #[must_use = "dropping the loop detaches the cycle at once"]
     pub fn run_arm_cycle(&self, cycle: impl ArmCycle + 'static) -> ArmLoop {
+        let progress = Arc::new(SteppedProgress::default());
         let generation = {
+            let _world = lock(&self.world);
             let mut slot = self.cycle.lock().unwrap_or_else(|e| e.into_inner());
             slot.generations += 1;
-            slot.attached = Some(SteppedCycle {
-                generation: slot.generations,
+            let generation = slot.generations;
+            let replaced = slot.attached.replace(SteppedCycle {
+                generation,
                 cycle: Box::new(cycle),
-                cycles: 0,
+                progress: progress.clone(),
             });
-            slot.generations
+            if let Some(old) = replaced {
+                old.progress.attached.store(false, Ordering::SeqCst);
+            }
+            progress.attached.store(true, Ordering::SeqCst);
+            generation
         };
         let (slot, world) = (self.cycle.clone(), self.world.clone());
-        ArmLoop::stepped(move || {
-            let mut slot = slot.lock().unwrap_or_else(|e| e.into_inner());
-            match slot.attached.take_if(|c| c.generation == generation) {
-                Some(detached) => {
-                    lock(&world).arm.stop_commanding();
-                    ArmLoop::stepped_stats(detached.cycles)
+        let running = progress.clone();
+        ArmLoop::stepped(
+            move || running.attached.load(Ordering::SeqCst),
+            move || {
+                // Lock order, as in `step`: the world, then the slot.
+                let mut w = lock(&world);
+                let mut slot = slot.lock().unwrap_or_else(|e| e.into_inner());
+                if slot
+                    .attached
+                    .take_if(|c| c.generation == generation)
+                    .is_some()
+                {
+                    w.arm.stop_commanding();
                 }
-                None => ArmLoop::stepped_stats(0),
-            }
-        })
+                progress.attached.store(false, Ordering::SeqCst);
+                ArmLoop::stepped_stats(progress.cycles.load(Ordering::SeqCst))
+            },
+        )
     }
 
     /// Advance by one 2 ms step and wake the sleepers whose deadline passed.
@@ -96,12 +121,13 @@ impl Simulation {
             let mut slot = self.cycle.lock().unwrap_or_else(|e| e.into_inner());
             if let Some(attached) = slot.attached.as_mut() {
                 let hand = (!w.faults.hand_offline).then(|| w.hand_state());
-                attached.cycles += 1;
+                attached.progress.cycles.fetch_add(1, Ordering::SeqCst);
                 let flow = attached
                     .cycle
                     .run_cycle(&mut ArmPort::new(&mut w), hand.as_ref());
                 if flow == CycleFlow::Stop {
                     // As a loop thread ends: the cycle is gone and the arm holds.
+                    attached.progress.attached.store(false, Ordering::SeqCst);
                     slot.attached = None;
                     w.arm.stop_commanding();
                 }

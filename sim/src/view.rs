@@ -72,7 +72,7 @@ impl World {
     /// Take a camera frame now, from the camera's true pose, with the camera's noise stream.
     pub fn capture(&mut self) -> RangeFrame {
         let targets = self.targets();
-        let pose = self.true_camera_pose();
+        let pose = self.true_camera_in_world();
         self.frames_taken += 1;
         self.camera
             .render(&targets, &pose, self.time, &mut self.camera_rng)

@@ -309,7 +309,7 @@ impl World {
     }
 
     /// The true camera pose in the world.
-    pub fn true_camera_pose(&self) -> Isometry3<f64> {
+    pub fn true_camera_in_world(&self) -> Isometry3<f64> {
         self.truth
             .camera_in_world(self.pan_tilt.pan, self.pan_tilt.tilt)
     }

@@ -25,7 +25,7 @@ camera: {{ {camera} }}
 fn frame_of(scene: &Scene, seed: u64) -> (RangeFrame, f64) {
     let sim = Simulation::new(scene, seed);
     let mut w = sim.world();
-    let cam_x = w.true_camera_pose().translation.x;
+    let cam_x = w.true_camera_in_world().translation.x;
     (w.capture(), cam_x)
 }
 
@@ -81,7 +81,7 @@ fn each_camera_unit_has_its_own_range_offset_and_each_frame_a_small_one() {
             (0.005..=0.010).contains(&bias.abs()),
             "seed {seed}: unit bias {bias}"
         );
-        let expected = 1.5 - w.true_camera_pose().translation.x;
+        let expected = 1.5 - w.true_camera_in_world().translation.x;
         // Over a whole frame the random noise averages out (sigma / sqrt(25000) ~ 0.03 mm), the
         // offsets do not: the mean error is the unit's bias plus this frame's (1.5 mm, 1 sigma).
         let means: Vec<f64> = (0..8)
@@ -276,7 +276,7 @@ fn a_plane_covering_part_of_the_view_returns_the_pixels_its_outline_predicts() {
     let probe = wall_scene(1.5, 0.9, "", "noise: false");
     let cam = Simulation::new(&probe, 1)
         .world()
-        .true_camera_pose()
+        .true_camera_in_world()
         .translation
         .vector;
     // A 0.4 m wide, 0.3 m tall panel, centred on the axis, its front face D = 1.5 m ahead.
@@ -298,7 +298,7 @@ camera: {{ {camera} }}
         );
         Scene::from_yaml(&yaml, "panel.yaml").unwrap()
     };
-    // Predicted from hardware.md's SR4000 alone: 176 x 144 pixels over 43.6 x 34.6 deg, pinhole
+    // Predicted from docs/hardware.md's SR4000 alone: 176 x 144 pixels over 43.6 x 34.6 deg, pinhole
     // focal lengths f = (n / 2) / tan(fov / 2) (220.0 and 231.2 px). Pixel centre `i` looks at
     // (i + 0.5 - n / 2) / f, and meets the panel where that times D is within its half size.
     let covered = |n: usize, fov_deg: f64, half: f64| {

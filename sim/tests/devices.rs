@@ -412,7 +412,7 @@ objects: []
         .finger(rosie_drivers::Finger::Middle, &straight, 0.0);
     let length = (chain.tip() - chain.origin[0]).norm();
     assert!((length - 0.12).abs() < 1e-9, "finger {length} m");
-    // The defaults are hardware.md's.
+    // The defaults are docs/hardware.md's.
     let d = Scene::from_yaml("objects: []\n", "d.yaml").unwrap();
     assert_eq!(d.robot.pan_range, [-1.57, 1.57]);
     assert_eq!(d.robot.tilt_range, [-1.3, 1.3]);

@@ -108,11 +108,13 @@ async fn a_dropped_head_move_halts_the_head_and_stop_halts_it_too() {
         later.pan,
         later.tilt
     );
-    // A command and an explicit stop.
+    // A move never polled commands nothing.
     let start = head.state().unwrap();
-    let moving = head.move_to(-1.0, 0.0, 0.5);
-    drop(moving); // never polled: nothing was commanded, nothing to stop
+    drop(head.move_to(-1.0, 0.0, 0.5));
+    sim.run_for(Duration::from_millis(300));
     assert_eq!(head.state().unwrap().pan, start.pan);
+    assert_eq!(sim.world().pan_tilt.target, (start.pan, start.tilt));
+    // A command and an explicit stop.
     let r = sim
         .drive(head.move_to(-1.0, 0.0, 0.5), Duration::from_millis(300))
         .await;
@@ -148,6 +150,10 @@ fn stopping_the_arm_loop_leaves_the_arm_holding_and_out_of_command_mode() {
         "the arm faulted: {:?}",
         sim.world().arm.fault
     );
+    assert!(
+        !sim.world().arm.commanding,
+        "the arm is still in command mode"
+    );
     assert!((held.q[0] - moving.q[0]).abs() < 0.05, "the arm kept going");
     let settled = sim.arm().read().unwrap();
     sim.run_for(Duration::from_millis(500));
@@ -155,4 +161,66 @@ fn stopping_the_arm_loop_leaves_the_arm_holding_and_out_of_command_mode() {
         (sim.arm().read().unwrap().q[0] - settled.q[0]).abs() < 1e-4,
         "not at rest"
     );
+}
+
+#[test]
+fn stopping_a_stepped_loop_while_another_thread_steps_does_not_deadlock() {
+    for round in 0..20 {
+        let sim = sim();
+        let arm_loop = sim.run_arm_cycle(|arm: &mut dyn Arm, _: Option<&HandState>| {
+            let _ = arm.read();
+            CycleFlow::Continue
+        });
+        let stepper = {
+            let sim = sim.clone();
+            std::thread::spawn(move || {
+                for _ in 0..500 {
+                    sim.step();
+                }
+            })
+        };
+        std::thread::sleep(Duration::from_micros(200 * round));
+        let (done_tx, done_rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let _ = arm_loop.stop();
+            let _ = done_tx.send(());
+        });
+        // A hang guard, not a timing check: a deadlock never answers.
+        done_rx
+            .recv_timeout(Duration::from_secs(60))
+            .unwrap_or_else(|_| panic!("round {round}: stopping the loop deadlocked"));
+        stepper.join().unwrap();
+    }
+}
+
+#[test]
+fn a_stepped_cycle_that_ends_itself_is_no_longer_running_and_keeps_its_count() {
+    let sim = sim();
+    let mut n = 0;
+    let arm_loop = sim.run_arm_cycle(move |_: &mut dyn Arm, _: Option<&HandState>| {
+        n += 1;
+        if n == 3 {
+            CycleFlow::Stop
+        } else {
+            CycleFlow::Continue
+        }
+    });
+    assert!(arm_loop.is_running());
+    sim.run_for(Duration::from_millis(20));
+    assert!(!arm_loop.is_running());
+    assert_eq!(arm_loop.stop().unwrap().cycles, 3);
+}
+
+#[test]
+fn a_replaced_stepped_cycle_is_no_longer_running() {
+    let sim = sim();
+    let first = sim.run_arm_cycle(|_: &mut dyn Arm, _: Option<&HandState>| CycleFlow::Continue);
+    sim.run_for(Duration::from_millis(10));
+    let second = sim.run_arm_cycle(|_: &mut dyn Arm, _: Option<&HandState>| CycleFlow::Continue);
+    assert!(!first.is_running() && second.is_running());
+    // Stopping the stale handle leaves the new cycle attached.
+    assert_eq!(first.stop().unwrap().cycles, 5);
+    sim.run_for(Duration::from_millis(10));
+    assert!(second.is_running());
+    assert_eq!(second.stop().unwrap().cycles, 5);
 }

@@ -241,7 +241,7 @@ fn the_default_camera_mount_is_off_by_a_degree_or_two_and_none_is_ideal() {
         .frames()
         .in_world(rosie_drivers::frames::FrameId::Camera)
         .unwrap();
-    let truth = sim.world().true_camera_pose();
+    let truth = sim.world().true_camera_in_world();
     let off = believed.rotation.angle_to(&truth.rotation).to_degrees();
     assert!((1.0..=1.5).contains(&off), "believed camera {off} deg off");
 }

@@ -7,7 +7,7 @@
 //!
 //! Every public item has one path: the algorithms are in three areas, [`perception`] (a frame to
 //! a table plane and one Gaussian per object), [`grasp`] (the grasp optimisation on those
-//! Gaussians) and [`motion`] (the vector-field controller and its arm loop), each re-exporting its
+//! Gaussians) and [`motion`] (the vector-field controller, whose cycle the backend's arm loop runs), each re-exporting its
 //! items from private files; the robot bundle and the reach adapter between grasp and motion are
 //! at the root.
 

@@ -8,49 +8,48 @@
 //! never the simulator's world or its ground truth.
 
 use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::Duration;
 
-use rosie_drivers::arm_loop::{ArmLoop, JitterStats, LoopError};
 use rosie_drivers::frames::RobotModel;
 use rosie_drivers::{Hand, PanTilt, RangeCamera};
 use rosie_time::Clock;
 
-use crate::motion::MotionHandle;
+use crate::motion::{MotionHandle, MotionProgress, wait_for_progress};
 
 /// The arm as skills drive it: goals in and progress out through the motion handle, while the
-/// backend runs the controller's cycle in its arm loop.
+/// backend runs the controller's cycle in its arm loop (the backend, not a skill, owns that loop:
+/// no skill can end it for the others).
 pub struct ArmMotion {
     handle: Mutex<MotionHandle>,
-    arm_loop: Mutex<Option<ArmLoop>>,
 }
 
 impl ArmMotion {
-    /// The skill's half of a motion controller whose cycle `arm_loop` runs.
-    pub fn new(handle: MotionHandle, arm_loop: ArmLoop) -> Self {
+    /// The skill's half of a motion controller whose cycle the backend runs.
+    pub fn new(handle: MotionHandle) -> Self {
         Self {
             handle: Mutex::new(handle),
-            arm_loop: Mutex::new(Some(arm_loop)),
         }
     }
 
-    /// The motion handle. Set a goal or read progress and let go: never hold it across an
-    /// await (another skill, or a halt, may need it meanwhile).
+    /// The motion handle, for a synchronous call: set a goal, `hold`, read progress, recover.
+    /// The guard is not `Send`, so an action's future cannot hold it across an await; wait with
+    /// [`ArmMotion::wait_for`] instead.
     pub fn handle(&self) -> MutexGuard<'_, MotionHandle> {
         self.handle.lock().unwrap_or_else(|e| e.into_inner())
     }
 
-    /// True while the arm loop runs (a lost link ends it).
-    pub fn is_running(&self) -> bool {
-        self.lock_loop().as_ref().is_some_and(ArmLoop::is_running)
-    }
-
-    /// Stops the arm loop (the arm holds where it is) and returns its timing; `None` when it
-    /// was stopped before.
-    pub fn stop(&self) -> Option<Result<JitterStats, LoopError>> {
-        self.lock_loop().take().map(ArmLoop::stop)
-    }
-
-    fn lock_loop(&self) -> MutexGuard<'_, Option<ArmLoop>> {
-        self.arm_loop.lock().unwrap_or_else(|e| e.into_inner())
+    /// Waits (polling every `poll` on `clock`) until the report for goal `id` satisfies `done`,
+    /// for at most `timeout` (`Duration::MAX`: no limit); `None` on timeout. The handle is
+    /// locked only to read each report, never across the sleep.
+    pub async fn wait_for(
+        &self,
+        clock: &dyn Clock,
+        id: u64,
+        poll: Duration,
+        timeout: Duration,
+        done: impl FnMut(&MotionProgress) -> bool,
+    ) -> Option<MotionProgress> {
+        wait_for_progress(clock, id, poll, timeout, || self.handle().progress(), done).await
     }
 }
 
@@ -73,7 +72,6 @@ pub struct Robot {
 impl std::fmt::Debug for Robot {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Robot")
-            .field("arm_loop_running", &self.arm.is_running())
             .field("clock", &self.clock.now())
             .finish_non_exhaustive()
     }

@@ -69,7 +69,7 @@ fn a_flat_box_is_pinched_across_its_smallest_horizontal_extent() {
         let p = planner().plan(&b, &[], &[], TABLE, &AnyPose).unwrap();
         let short = Vector3::new(-yaw.sin(), yaw.cos(), 0.0);
         // The hand's x axis runs from the thumb to the fingers: the closing direction.
-        let closing = p.chosen.palm_in_base.rotation * Vector3::x();
+        let closing = p.chosen.palm_in_robot_base.rotation * Vector3::x();
         assert!(
             closing.dot(&short).abs() > 0.95,
             "yaw {yaw}: {:?}",
@@ -83,7 +83,7 @@ fn a_flat_box_is_pinched_across_its_smallest_horizontal_extent() {
             })
             .plan(&b, &[], &[], TABLE, &AnyPose)
             .unwrap();
-            let closing = g.chosen.palm_in_base.rotation * Vector3::x();
+            let closing = g.chosen.palm_in_robot_base.rotation * Vector3::x();
             assert!(closing.dot(&short).abs() > 0.95, "global, yaw {yaw}");
             assert!(g.chosen.terms.total <= p.chosen.terms.total + 1e-9);
         }
@@ -147,7 +147,7 @@ enum Footprint {
 /// The free grasp's closing axis (thumb to fingers) in the table plane, and the target's
 /// half-width along it.
 fn fingers_side(footprint: &Footprint, c: &Candidate) -> (Vector3<f64>, f64) {
-    let x = c.palm_in_base.rotation * Vector3::x();
+    let x = c.palm_in_robot_base.rotation * Vector3::x();
     let d = Vector3::new(x.x, x.y, 0.0).normalize();
     let half = match footprint {
         Footprint::Round(r) => *r,
@@ -161,7 +161,7 @@ fn fingers_side(footprint: &Footprint, c: &Candidate) -> (Vector3<f64>, f64) {
 
 /// Angle (rad, 0..pi/2) between a grasp's closing axis and the horizontal direction `d`.
 fn closing_angle(c: &Candidate, d: &Vector3<f64>) -> f64 {
-    let x = c.palm_in_base.rotation * Vector3::x();
+    let x = c.palm_in_robot_base.rotation * Vector3::x();
     Vector3::new(x.x, x.y, 0.0)
         .normalize()
         .dot(d)
@@ -176,7 +176,7 @@ fn nearest_hand_point(c: &Candidate, o: &ObjectGaussian) -> f64 {
     hand.points
         .iter()
         .map(|h| {
-            ((c.palm_in_base * Point3::from(h + hand.centre_in_palm)).coords - o.mean)
+            ((c.palm_in_robot_base * Point3::from(h + hand.centre_in_palm)).coords - o.mean)
                 .xy()
                 .norm()
         })
@@ -312,7 +312,7 @@ fn an_elongated_target_keeps_its_closing_axis_beside_an_obstacle() {
         assert!(g.chosen.terms.obstacle_collision < 0.6 * p.chosen.terms.obstacle_collision);
         // The thumb tip (P3) now sits on the neighbour's side, the fingertips (P6, P9) away.
         let at = |c: &Candidate, i: usize| {
-            (c.palm_in_base * Point3::from(hand.points[i] + hand.centre_in_palm)).coords
+            (c.palm_in_robot_base * Point3::from(hand.points[i] + hand.centre_in_palm)).coords
         };
         let side = |c: &Candidate, i: usize| (at(c, i) - assam.mean).dot(&fingers);
         assert!(side(&g.chosen, 3) > 0.0 && side(&g.chosen, 6) < 0.0 && side(&g.chosen, 9) < 0.0);
@@ -329,7 +329,7 @@ fn a_contact_point_moves_the_next_grasp_away_from_it() {
     ] {
         let first = planner().plan(&target, &[], &[], TABLE, &AnyPose).unwrap();
         // The fore fingertip hit something.
-        let tip = first.chosen.palm_in_base
+        let tip = first.chosen.palm_in_robot_base
             * nalgebra::Point3::from(hand.points[6] + hand.centre_in_palm);
         let contact = Contact { point: tip.coords };
         let next = planner()
@@ -341,11 +341,11 @@ fn a_contact_point_moves_the_next_grasp_away_from_it() {
                 .map(|h| (palm * nalgebra::Point3::from(h + hand.centre_in_palm) - tip).norm())
                 .fold(f64::INFINITY, f64::min)
         };
-        assert!(nearest(&first.chosen.palm_in_base) < 1e-9);
+        assert!(nearest(&first.chosen.palm_in_robot_base) < 1e-9);
         assert!(
-            nearest(&next.chosen.palm_in_base) > 0.02,
+            nearest(&next.chosen.palm_in_robot_base) > 0.02,
             "the next grasp still comes within {:.3} m of the contact",
-            nearest(&next.chosen.palm_in_base)
+            nearest(&next.chosen.palm_in_robot_base)
         );
     }
 }

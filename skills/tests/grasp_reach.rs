@@ -37,9 +37,11 @@ fn a_can_in_front_of_the_arm_is_grasped_with_joints_that_reach_the_palm_pose() {
         * model.arm_base_in_world()
         * model.arm.forward(&q)
         * model.palm_in_flange;
-    let err = (palm.translation.vector - plan.chosen.palm_in_base.translation.vector).norm();
+    let err = (palm.translation.vector - plan.chosen.palm_in_robot_base.translation.vector).norm();
     assert!(err < 0.005, "palm {err} m from the grasp's pose");
-    let angle = palm.rotation.angle_to(&plan.chosen.palm_in_base.rotation);
+    let angle = palm
+        .rotation
+        .angle_to(&plan.chosen.palm_in_robot_base.rotation);
     assert!(
         angle < 2f64.to_radians(),
         "palm {angle} rad off the grasp's orientation"

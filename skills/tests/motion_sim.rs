@@ -81,7 +81,7 @@ impl Rig {
         let l = log.clone();
         let arm_loop = sim.run_arm_cycle(move |arm: &mut dyn Arm, _: Option<&HandState>| {
             let mut rec = Recording { arm, log: &l };
-            if let Err(e) = driver.run_cycle(&mut rec) {
+            if let Err(e) = driver.run_once(&mut rec) {
                 l.lock().unwrap().errors.push(e.to_string());
             }
             CycleFlow::Continue

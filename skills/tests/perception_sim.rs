@@ -34,7 +34,7 @@ fn render(scene: &Scene, seed: u64) -> (RangeFrame, nalgebra::Isometry3<f64>, Tr
         .frame_in(FrameId::Camera, FrameId::RobotBase)
         .expect("camera frame");
     let targets = w.targets();
-    let pose = w.true_camera_pose();
+    let pose = w.true_camera_in_world();
     let intr = w.camera.intrinsics.clone();
     let origin = Point3::from(pose.translation.vector.cast::<f32>());
     let bias = w.camera.range_bias as f32;
@@ -299,7 +299,7 @@ fn scenes(count: usize, first: u64, n: usize, clutter: bool) -> Vec<(u64, Scene)
 }
 
 /// The centroid errors stay within what the camera allows: its absolute range accuracy
-/// (5-10 mm per unit), the per-frame offset and the noise (hardware.md).
+/// (5-10 mm per unit), the per-frame offset and the noise (docs/hardware.md).
 fn check_errors(s: &Score) {
     let median = |v: &[f64]| v[v.len() / 2];
     assert!(

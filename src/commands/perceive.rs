@@ -13,8 +13,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use rosie_skills::perception::{
-    CloudIoError, CloudView, PerceptionConfig, ReadOptions, camera_pose, nominal_camera_pose,
-    perceive_cloud, pose_parts, write_labelled_ply,
+    CloudIoError, CloudView, PerceptionConfig, ReadOptions, camera_in_robot_base,
+    nominal_camera_in_robot_base, perceive_cloud, pose_parts, write_labelled_ply,
 };
 
 /// Arguments of `rosie perceive`.
@@ -75,10 +75,10 @@ pub fn run(args: PerceiveArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
     })?;
     let (pose, source) = match (&args.pose, &args.pan_tilt, &cloud.viewpoint) {
         (Some(p), _, _) => (
-            camera_pose([p[0], p[1], p[2]], [p[3], p[4], p[5], p[6]])?,
+            camera_in_robot_base([p[0], p[1], p[2]], [p[3], p[4], p[5], p[6]])?,
             "--pose",
         ),
-        (None, Some(pt), _) => (nominal_camera_pose(pt[0], pt[1]), "--pan-tilt"),
+        (None, Some(pt), _) => (nominal_camera_in_robot_base(pt[0], pt[1]), "--pan-tilt"),
         (None, None, Some(v)) => (*v, "VIEWPOINT"),
         (None, None, None) => {
             return Err(format!(
@@ -116,7 +116,7 @@ pub fn run(args: PerceiveArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
         "width": cloud.width,
         "height": cloud.height,
         "valid_points": out.valid_points,
-        "camera_pose": { "source": source, "translation": t, "quaternion_wxyz": q },
+        "camera_in_robot_base": { "source": source, "translation": t, "quaternion_wxyz": q },
         "plane": {
             "normal": [plane.plane.normal.x, plane.plane.normal.y, plane.plane.normal.z],
             "offset": plane.plane.offset,

@@ -52,9 +52,9 @@ pub struct RunArgs {
     /// Scene of the simulated robot (YAML; default: the bare table).
     #[arg(long, value_name = "FILE")]
     pub scene: Option<PathBuf>,
-    /// Seed of the simulator's noise.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
+    /// Seed of the simulator's noise (default 1).
+    #[arg(long)]
+    pub seed: Option<u64>,
 }
 
 /// `key=value` with the value read as YAML (`3`, `pick`, `[0.5, 0, 1]`).
@@ -205,9 +205,15 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
             }
         }
     }
-    if args.scene.is_some() && args.backend != Backend::Sim {
-        errln!("error: `--scene` is for `--backend sim`");
-        return Ok(ExitCode::from(2));
+    if args.backend != Backend::Sim {
+        let sim_only = [
+            ("--scene", args.scene.is_some()),
+            ("--seed", args.seed.is_some()),
+        ];
+        if let Some((flag, _)) = sim_only.iter().find(|(_, given)| *given) {
+            errln!("error: `{flag}` is for `--backend sim`");
+            return Ok(ExitCode::from(2));
+        }
     }
     let simulated = match args.backend {
         Backend::None => None,
@@ -223,7 +229,7 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
                     return Ok(ExitCode::FAILURE);
                 }
             };
-            Some(simulated(&scene, args.seed)?)
+            Some(simulated(&scene, args.seed.unwrap_or(1))?)
         }
     };
     runtime.block_on(async move {
@@ -275,6 +281,13 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
                 .unwrap_or(RunOutcome::TickLimit),
             None => run.await,
         };
+        if let Some(s) = simulated {
+            // The arm holds where it is once its controller's cycle is taken out.
+            match s.arm_loop.stop() {
+                Ok(stats) => tracing::debug!(cycles = stats.cycles, "arm loop stopped"),
+                Err(e) => tracing::warn!("arm loop: {e}"),
+            }
+        }
         if args.print_blackboard {
             outln!(
                 "{}",

@@ -4,7 +4,7 @@ use super::{Result, registry};
 use crate::cli::ShowFormat;
 use crate::output::{errln, out, outln};
 use rosie_executive::render::{Format, render};
-use rosie_executive::{BuildOptions, build, load_doubles, validate as check, yaml};
+use rosie_executive::{BuildOptions, load_doubles, plan, validate as check, yaml};
 use rosie_time::VirtualClock;
 use std::path::Path;
 use std::process::ExitCode;
@@ -55,16 +55,17 @@ pub fn show(file: &Path, tree: Option<&str>, format: ShowFormat) -> Result<ExitC
         errln!("{diags}");
         return Ok(ExitCode::FAILURE);
     }
+    // Checked as a run would be, but no node is built: showing a mission needs no robot.
     let mut opts = BuildOptions::new(Arc::new(VirtualClock::new()));
     opts.tree = tree;
-    match build(&reg, &doc, opts) {
-        Ok(t) => {
+    match plan(&reg, &doc, opts) {
+        Ok(info) => {
             let format = match format {
                 ShowFormat::Text => Format::Text,
                 ShowFormat::Dot => Format::Dot,
                 ShowFormat::Mermaid => Format::Mermaid,
             };
-            out!("{}", render(t.info(), format))?;
+            out!("{}", render(&info, format))?;
             Ok(ExitCode::SUCCESS)
         }
         Err(diags) => {

@@ -4,6 +4,9 @@ use std::time::Duration;
 
 use crate::clock::{Clock, Sleep};
 
+/// Deadlines this far after the epoch (100 years) never come.
+const NEVER: Duration = Duration::from_secs(100 * 365 * 24 * 3600);
+
 /// The robot's clock: tokio's monotonic time, measured from the moment the clock was made.
 #[derive(Debug, Clone, Copy)]
 pub struct TokioClock {
@@ -31,10 +34,12 @@ impl Clock for TokioClock {
     }
 
     fn sleep_until(&self, deadline: Duration) -> Sleep {
-        // `checked_add`: a deadline beyond what `Instant` holds is "never", not a panic.
+        // A deadline a century or more after the epoch is "never": tokio's timer panics on an
+        // `Instant` near the end of its range (it rounds deadlines up by a millisecond), so such
+        // deadlines never reach it.
         match self.epoch.checked_add(deadline) {
-            Some(at) => Box::pin(tokio::time::sleep_until(at)),
-            None => Box::pin(std::future::pending()),
+            Some(at) if deadline < NEVER => Box::pin(tokio::time::sleep_until(at)),
+            _ => Box::pin(std::future::pending()),
         }
     }
 }
@@ -52,9 +57,21 @@ mod tests {
     }
 
     #[tokio::test(start_paused = true)]
-    async fn a_deadline_past_the_end_of_time_never_fires() {
+    async fn a_deadline_near_or_past_the_end_of_time_never_fires() {
         let clock = TokioClock::new();
+        // The largest power-of-two seconds `Instant` still holds: far past a century.
+        let near_end = (0..64)
+            .rev()
+            .map(|b| Duration::from_secs(1u64 << b))
+            .find(|d| clock.epoch.checked_add(*d).is_some())
+            .unwrap();
+        let edge = clock.sleep_until(near_end);
         let never = clock.sleep_until(Duration::MAX);
+        let soon = tokio::time::sleep(Duration::from_secs(3600));
+        tokio::select! {
+            _ = edge => panic!("a deadline at the end of time fired"),
+            _ = soon => {}
+        }
         let soon = tokio::time::sleep(Duration::from_secs(3600));
         tokio::select! {
             _ = never => panic!("a deadline at Duration::MAX fired"),

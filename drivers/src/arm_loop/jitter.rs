@@ -45,15 +45,16 @@ impl JitterStats {
         }
     }
 
-    /// The lateness below which a fraction `p` (0..1) of the cycles fell (1 µs resolution; the
-    /// maximum when it lies beyond the histogram).
+    /// The lateness below which a fraction `p` (0..1) of the cycles fell: the upper edge of its
+    /// 1 µs bin, never more than the maximum seen (the maximum, too, when it lies beyond the
+    /// histogram).
     pub fn percentile(&self, p: f64) -> Duration {
         let want = ((self.cycles as f64) * p.clamp(0.0, 1.0)).ceil() as u64;
         let mut seen = 0;
         for (us, n) in self.histogram.iter().enumerate() {
             seen += n;
             if seen >= want.max(1) {
-                return Duration::from_micros(us as u64 + 1);
+                return Duration::from_micros(us as u64 + 1).min(self.max);
             }
         }
         self.max

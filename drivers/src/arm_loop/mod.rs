@@ -86,7 +86,7 @@ pub enum LoopError {
     /// The operating system refused the thread.
     #[error("could not start the arm loop thread: {0}")]
     Spawn(String),
-    /// The loop's thread panicked (a bug in the cycle); the arm was not stopped by the loop.
+    /// The loop's thread panicked (a bug in the cycle); the arm was stopped as it unwound.
     #[error("the arm loop thread panicked")]
     Panicked,
 }

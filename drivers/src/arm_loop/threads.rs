@@ -44,16 +44,22 @@ enum Inner {
         join: Option<JoinHandle<JitterStats>>,
     },
     Stepped {
+        running: Box<dyn Fn() -> bool + Send>,
         detach: Option<Box<dyn FnOnce() -> JitterStats + Send>>,
     },
 }
 
 impl ArmLoop {
-    /// A loop whose cycles a backend runs itself (the simulator's physics step); `detach` takes
-    /// the cycle out of the backend and returns its statistics.
-    pub fn stepped(detach: impl FnOnce() -> JitterStats + Send + 'static) -> Self {
+    /// A loop whose cycles a backend runs itself (the simulator's physics step): `running`
+    /// says whether the backend still runs the cycle (it may have ended itself), `detach` takes
+    /// the cycle out of the backend, stops the arm and returns the statistics.
+    pub fn stepped(
+        running: impl Fn() -> bool + Send + 'static,
+        detach: impl FnOnce() -> JitterStats + Send + 'static,
+    ) -> Self {
         Self {
             inner: Inner::Stepped {
+                running: Box::new(running),
                 detach: Some(Box::new(detach)),
             },
         }
@@ -72,7 +78,7 @@ impl ArmLoop {
     pub fn is_running(&self) -> bool {
         match &self.inner {
             Inner::Thread { join, .. } => join.as_ref().is_some_and(|j| !j.is_finished()),
-            Inner::Stepped { detach } => detach.is_some(),
+            Inner::Stepped { running, detach } => detach.is_some() && running(),
         }
     }
 
@@ -91,7 +97,9 @@ impl ArmLoop {
                     None => Ok(JitterStats::new()),
                 }
             }
-            Inner::Stepped { detach } => Ok(detach.take().map_or_else(JitterStats::new, |d| d())),
+            Inner::Stepped { detach, .. } => {
+                Ok(detach.take().map_or_else(JitterStats::new, |d| d()))
+            }
         }
     }
 }
@@ -106,7 +114,7 @@ impl Drop for ArmLoop {
 /// the hand's latest reading (when there is a hand) handed to every cycle. The loop ends when
 /// stopped or when the cycle says so (a lost link), and then stops the arm.
 pub fn spawn_arm_loop<A: Arm + 'static>(
-    mut arm: A,
+    arm: A,
     hand: Option<Arc<dyn Hand>>,
     mut cycle: impl ArmCycle + 'static,
     config: LoopConfig,
@@ -123,6 +131,10 @@ pub fn spawn_arm_loop<A: Arm + 'static>(
     let join = std::thread::Builder::new()
         .name(config.name.clone())
         .spawn(move || {
+            // Stops the arm however the loop ends: stopped, ended by its cycle, or unwinding
+            // from a panic in the cycle.
+            let mut guard = StopOnExit(arm);
+            let arm = &mut guard.0;
             let mut stats = JitterStats::new();
             let mut one_cycle = |arm: &mut A| {
                 let reading = hand.as_ref().and_then(|h| h.state().ok());
@@ -130,18 +142,12 @@ pub fn spawn_arm_loop<A: Arm + 'static>(
             };
             match pacing {
                 Pacing::Device { .. } => {
-                    device_paced(&mut arm, period, &flag, &mut stats, &mut one_cycle)
+                    device_paced(arm, period, &flag, &mut stats, &mut one_cycle)
                 }
-                Pacing::Timer(_) => timer_paced(
-                    &mut arm,
-                    period,
-                    config.spin,
-                    &flag,
-                    &mut stats,
-                    &mut one_cycle,
-                ),
+                Pacing::Timer(_) => {
+                    timer_paced(arm, period, config.spin, &flag, &mut stats, &mut one_cycle)
+                }
             }
-            let _ = arm.stop();
             stats
         })
         .map_err(|e| LoopError::Spawn(e.to_string()))?;
@@ -151,6 +157,15 @@ pub fn spawn_arm_loop<A: Arm + 'static>(
             join: Some(join),
         },
     })
+}
+
+/// Owns the loop's arm and stops it when dropped, also while unwinding.
+struct StopOnExit<A: Arm>(A);
+
+impl<A: Arm> Drop for StopOnExit<A> {
+    fn drop(&mut self) {
+        let _ = self.0.stop();
+    }
 }
 
 /// One cycle per measurement: `read` inside the cycle blocks until the device's datagram, so the
@@ -367,6 +382,28 @@ mod tests {
     }
 
     #[test]
+    fn a_cycle_that_panics_ends_the_loop_and_the_arm_is_stopped() {
+        let (arm, stopped) = arm(Pacing::Timer(Duration::from_millis(2)), None);
+        let mut n = 0;
+        let running = spawn_arm_loop(
+            arm,
+            None,
+            move |_: &mut dyn Arm, _: Option<&crate::HandState>| {
+                n += 1;
+                assert!(n < 5, "a bug in the cycle");
+                CycleFlow::Continue
+            },
+            LoopConfig::default(),
+        )
+        .unwrap();
+        while running.is_running() {
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        assert_eq!(running.stop().err(), Some(LoopError::Panicked));
+        assert!(stopped.load(Ordering::SeqCst), "the arm was not stopped");
+    }
+
+    #[test]
     fn a_zero_period_is_refused() {
         let (arm, _) = arm(Pacing::Timer(Duration::ZERO), None);
         let r = spawn_arm_loop(
@@ -382,10 +419,13 @@ mod tests {
     fn a_stepped_loop_detaches_once() {
         let detached = Arc::new(AtomicU64::new(0));
         let d = detached.clone();
-        let running = ArmLoop::stepped(move || {
-            d.fetch_add(1, Ordering::SeqCst);
-            ArmLoop::stepped_stats(7)
-        });
+        let running = ArmLoop::stepped(
+            || true,
+            move || {
+                d.fetch_add(1, Ordering::SeqCst);
+                ArmLoop::stepped_stats(7)
+            },
+        );
         assert!(running.is_running());
         let stats = running.stop().unwrap();
         assert_eq!((stats.cycles, stats.missed), (7, 0));

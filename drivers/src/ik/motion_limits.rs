@@ -1,4 +1,4 @@
-//! The joint limits of hardware.md, enforced on what the controller sends: the shaping is
+//! The joint limits of docs/hardware.md, enforced on what the controller sends: the shaping is
 //! described on [`JointMotionLimits`].
 
 use crate::{ArmLimits, JointVector};

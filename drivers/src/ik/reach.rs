@@ -15,9 +15,10 @@ use super::weights::{JointLimitWeighting, PreferredPosture, TaskWeights};
 /// Tolerances and effort of a query.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ReachConfig {
-    /// Reachable within this position error (m) ...
+    /// Reachable within this position error of the flange (m; the query solves for the flange
+    /// pose that puts the hand at the goal) ...
     pub position_tolerance: f64,
-    /// ... and this orientation error (rad).
+    /// ... and this orientation error of the flange, which is the hand's (rad).
     pub orientation_tolerance: f64,
     /// Iterations per seed.
     pub iterations: usize,

@@ -60,10 +60,26 @@ fn a_node_asking_for_a_resource_the_build_lacks_fails_at_load_with_its_location(
 }
 
 #[test]
-fn validation_needs_no_resource() {
+fn validation_and_the_tree_plan_need_no_resource() {
     let (doc, _) = yaml::load_str("pick.yaml", TREE);
     let problems = validate(&registry(), &doc, &[]);
     assert!(problems.is_empty(), "{problems}");
+    // What `rosie show` draws: checked like a build, no factory called.
+    let info = plan(
+        &registry(),
+        &doc,
+        BuildOptions::new(Arc::new(VirtualClock::new())),
+    )
+    .unwrap_or_else(|d| panic!("{d}"));
+    let paths: Vec<String> = info.nodes().iter().map(|n| n.path().to_string()).collect();
+    assert_eq!(
+        paths,
+        [
+            "main/Sequence",
+            "main/Sequence/0:AlwaysSuccess",
+            "main/Sequence/1:close_gripper"
+        ]
+    );
 }
 
 #[test]

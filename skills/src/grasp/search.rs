@@ -107,10 +107,10 @@ pub struct Candidate {
     /// The hand centre (where the object should end up), robot base.
     pub hand_centre: Vector3<f64>,
     /// The palm frame (drivers' hand convention) in the robot base: the goal for the arm.
-    pub palm_in_base: Isometry3<f64>,
+    pub palm_in_robot_base: Isometry3<f64>,
     /// `None` until the reachability check was asked, then whether it accepted the grasp.
     pub reachable: Option<bool>,
-    /// The arm joints (rad) the reachability check found for `palm_in_base`; `Some` exactly when
+    /// The arm joints (rad) the reachability check found for `palm_in_robot_base`; `Some` exactly when
     /// `reachable` is `Some(true)`.
     pub joints: Option<JointVector>,
 }
@@ -215,7 +215,7 @@ impl Problem<'_> {
             params,
             terms,
             hand_centre: centre,
-            palm_in_base: Isometry3::from_parts(Translation3::from(palm), rot),
+            palm_in_robot_base: Isometry3::from_parts(Translation3::from(palm), rot),
             reachable: None,
             joints: None,
         }
@@ -501,7 +501,7 @@ fn accept(
             return None;
         }
         *checked += 1;
-        cand.joints = reach.reach(&cand.palm_in_base);
+        cand.joints = reach.reach(&cand.palm_in_robot_base);
         cand.reachable = Some(cand.joints.is_some());
         if cand.joints.is_some() {
             return Some(k);

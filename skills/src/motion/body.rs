@@ -41,7 +41,7 @@ pub struct PlacedSphere {
     /// Centre in the world (m).
     pub centre: Vector3<f64>,
     /// Centre in the arm-base frame (m), for the Jacobian.
-    pub centre_in_base: Vector3<f64>,
+    pub centre_in_arm_base: Vector3<f64>,
     /// The sphere's radius (m), as in its [`BodySphere`].
     pub radius: f64,
     /// How many joints move it (the first `moving`): the `moving` argument of
@@ -144,7 +144,7 @@ impl ArmBody {
         };
         PlacedSphere {
             centre: (mount.arm_base_in_world * Point3::from(in_base)).coords,
-            centre_in_base: in_base,
+            centre_in_arm_base: in_base,
             radius: s.radius,
             moving,
             on_hand,

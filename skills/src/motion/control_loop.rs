@@ -478,7 +478,7 @@ impl MotionController {
                 v_hand = field.modulate(&s.centre, s.radius, &v_hand);
             } else if let Some(r) = field.repulsion(&s.centre, s.radius) {
                 clearance = clearance.min(r.clearance);
-                let jp = Lwr4::jacobian_of_point(&chain, &s.centre_in_base, s.moving);
+                let jp = Lwr4::jacobian_of_point(&chain, &s.centre_in_arm_base, s.moving);
                 let n = base_rot_inv * r.normal;
                 self.rows[n_rows] = JointRow {
                     row: jp.fixed_rows::<3>(0).transpose() * n,
@@ -494,8 +494,8 @@ impl MotionController {
         twist.fixed_rows_mut::<3>(0).copy_from(&v_hand);
 
         // The hand's Jacobian in the world frame.
-        let hand_in_base = mount.arm_base_in_world.inverse() * hand;
-        let jb = Lwr4::jacobian_of_point(&chain, &hand_in_base.translation.vector, 7);
+        let hand_in_arm_base = mount.arm_base_in_world.inverse() * hand;
+        let jb = Lwr4::jacobian_of_point(&chain, &hand_in_arm_base.translation.vector, 7);
         let r = mount.arm_base_in_world.rotation.to_rotation_matrix();
         let mut jw = Jacobian::zeros();
         jw.fixed_rows_mut::<3>(0)
@@ -585,7 +585,7 @@ pub fn motion_loop(
 impl MotionDriver {
     /// One 2 ms cycle on `arm`: read, compute, write, report. Never blocks beyond the arm's own
     /// `read`; a fault is reported as [`MotionStatus::Faulted`] and returned.
-    pub fn run_cycle(&mut self, arm: &mut dyn Arm) -> Result<MotionProgress, MotionError> {
+    pub fn run_once(&mut self, arm: &mut dyn Arm) -> Result<MotionProgress, MotionError> {
         let wanted = self.recover.load(Ordering::Acquire);
         if wanted != self.recovered {
             self.recovered = wanted;
@@ -629,7 +629,7 @@ impl MotionDriver {
 /// ends it.
 impl ArmCycle for MotionDriver {
     fn run_cycle(&mut self, arm: &mut dyn Arm, _hand: Option<&HandState>) -> CycleFlow {
-        match MotionDriver::run_cycle(self, arm) {
+        match self.run_once(arm) {
             Err(MotionError::Arm(DriverError::ConnectionLost { .. })) => CycleFlow::Stop,
             _ => CycleFlow::Continue,
         }
@@ -706,19 +706,32 @@ impl MotionHandle {
         id: u64,
         poll: Duration,
         timeout: Duration,
-        mut done: impl FnMut(&MotionProgress) -> bool,
+        done: impl FnMut(&MotionProgress) -> bool,
     ) -> Option<MotionProgress> {
-        let end = clock.now() + timeout;
-        loop {
-            let p = self.progress();
-            if p.target == id && done(&p) {
-                return Some(p);
-            }
-            let now = clock.now();
-            if now >= end {
-                return None;
-            }
-            clock.sleep_until((now + poll).min(end)).await;
+        wait_for_progress(clock, id, poll, timeout, || self.progress(), done).await
+    }
+}
+
+/// Polls `read` every `poll` on `clock` until the report for goal `id` satisfies `done`, for at
+/// most `timeout` (`Duration::MAX`: no limit). `None` on timeout.
+pub(crate) async fn wait_for_progress(
+    clock: &dyn Clock,
+    id: u64,
+    poll: Duration,
+    timeout: Duration,
+    mut read: impl FnMut() -> MotionProgress,
+    mut done: impl FnMut(&MotionProgress) -> bool,
+) -> Option<MotionProgress> {
+    let end = clock.now().saturating_add(timeout);
+    loop {
+        let p = read();
+        if p.target == id && done(&p) {
+            return Some(p);
         }
+        let now = clock.now();
+        if now >= end {
+            return None;
+        }
+        clock.sleep_until(now.saturating_add(poll).min(end)).await;
     }
 }

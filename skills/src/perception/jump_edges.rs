@@ -3,7 +3,7 @@
 //! pixels in between. Both pixels of such a pair are dropped.
 //!
 //! The test is the angle between the ray to the pixel and the difference to its neighbour
-//! (hardware.md: keep 10..170 degrees). On a surface, the difference runs across the ray (near
+//! (docs/hardware.md: keep 10..170 degrees). On a surface, the difference runs across the ray (near
 //! 90 degrees); across a jump it runs along it (near 0 or 180).
 
 /// Mark the pixels of an organised `width` x `height` cloud (camera frame, NaN = no return) that

@@ -36,4 +36,4 @@ pub use pipeline::{
     perceive_cloud,
 };
 pub use plane::{PlaneFit, TablePlane};
-pub use pose::{camera_pose, nominal_camera_pose, pose_parts};
+pub use pose::{camera_in_robot_base, nominal_camera_in_robot_base, pose_parts};

@@ -1,4 +1,4 @@
-//! The perception pipeline with the seed robot's parameters (hardware.md, "Reference parameters
+//! The perception pipeline with the seed robot's parameters (docs/hardware.md, "Reference parameters
 //! from the seed robot's software"): drop invalid and jump-edge pixels, move the points into the
 //! robot frame, find the table by RANSAC, keep what stands on it inside its outline, cluster,
 //! and give one Gaussian per cluster.
@@ -31,7 +31,7 @@ pub const LABEL_NONE: u32 = u32::MAX - 2;
 #[serde(default, deny_unknown_fields)]
 pub struct PerceptionConfig {
     /// Jump-edge test: a neighbour pair whose difference is within this angle of the viewing
-    /// ray is a depth discontinuity (hardware.md: keep 10..170 degrees).
+    /// ray is a depth discontinuity (docs/hardware.md: keep 10..170 degrees).
     pub jump_edge_min_angle_deg: f64,
     /// Mixed-pixel test: a pixel whose confidence is under this fraction of its best
     /// neighbour's is dropped (0 turns it off; see `jump_edges::drop_low_confidence`).
@@ -204,19 +204,19 @@ pub struct Perception {
     pub valid_points: usize,
 }
 
-/// Perceive one camera frame. `camera_pose` is the camera's optical frame in the robot base.
+/// Perceive one camera frame. `camera_in_robot_base` is the camera's optical frame in the robot base.
 pub fn perceive(
     frame: &RangeFrame,
-    camera_pose: &Isometry3<f64>,
+    camera_in_robot_base: &Isometry3<f64>,
     config: &PerceptionConfig,
 ) -> Result<Perception, PerceptionError> {
-    perceive_cloud(CloudView::of_frame(frame), camera_pose, config)
+    perceive_cloud(CloudView::of_frame(frame), camera_in_robot_base, config)
 }
 
 /// Perceive a cloud (organised or not).
 pub fn perceive_cloud(
     cloud: CloudView<'_>,
-    camera_pose: &Isometry3<f64>,
+    camera_in_robot_base: &Isometry3<f64>,
     config: &PerceptionConfig,
 ) -> Result<Perception, PerceptionError> {
     config.check()?;
@@ -228,8 +228,16 @@ pub fn perceive_cloud(
             len: n,
         });
     }
-    let pose_ok = camera_pose.translation.vector.iter().all(|v| v.is_finite())
-        && camera_pose.rotation.coords.iter().all(|v| v.is_finite());
+    let pose_ok = camera_in_robot_base
+        .translation
+        .vector
+        .iter()
+        .all(|v| v.is_finite())
+        && camera_in_robot_base
+            .rotation
+            .coords
+            .iter()
+            .all(|v| v.is_finite());
     if !pose_ok {
         return Err(PerceptionError::BadPose);
     }
@@ -256,7 +264,7 @@ pub fn perceive_cloud(
     };
 
     // Into the robot frame.
-    let pose = camera_pose.cast::<f32>();
+    let pose = camera_in_robot_base.cast::<f32>();
     let mut base = vec![[f32::NAN; 3]; n];
     let mut indices = Vec::with_capacity(n);
     for i in 0..n {
@@ -343,7 +351,7 @@ pub fn perceive_cloud(
                 radius: config.grid_radius,
                 tolerance: config.cluster_tolerance,
                 viewpoint: {
-                    let t = camera_pose.translation.vector;
+                    let t = camera_in_robot_base.translation.vector;
                     [t.x as f32, t.y as f32, t.z as f32]
                 },
                 min_angle: config.link_min_angle_deg.to_radians(),

@@ -7,7 +7,7 @@ use rosie_drivers::frames::RobotModel;
 use super::error::PerceptionError;
 
 /// The pose from a translation (m) and a quaternion `[w, x, y, z]` (normalised here).
-pub fn camera_pose(
+pub fn camera_in_robot_base(
     translation: [f64; 3],
     quaternion_wxyz: [f64; 4],
 ) -> Result<Isometry3<f64>, PerceptionError> {
@@ -28,7 +28,7 @@ pub fn camera_pose(
 
 /// The camera's optical frame in the robot base of the nominal robot (no calibration offsets)
 /// at the pan-tilt angles `pan`, `tilt` (rad).
-pub fn nominal_camera_pose(pan: f64, tilt: f64) -> Isometry3<f64> {
+pub fn nominal_camera_in_robot_base(pan: f64, tilt: f64) -> Isometry3<f64> {
     let m = RobotModel::default();
     m.robot_base_in_world.inverse() * m.camera_in_world(pan, tilt)
 }
