@@ -65,14 +65,7 @@ pub fn build(
     doc: &Document,
     opts: BuildOptions<'_>,
 ) -> Result<Tree, Diagnostics> {
-    let checked = check_tree(
-        registry,
-        doc,
-        tree_to_run(doc, opts.tree)?,
-        opts.doubles,
-        &opts.inputs,
-        &opts.limits,
-    )?;
+    let checked = check(registry, doc, &opts)?;
     Builder::new(checked).finish(opts.clock, &opts.resources)
 }
 
@@ -84,17 +77,25 @@ pub fn plan(
     doc: &Document,
     opts: BuildOptions<'_>,
 ) -> Result<TreeInfo, Diagnostics> {
-    let checked = check_tree(
+    let mut info = check(registry, doc, &opts)?.info;
+    info.shrink_to_fit();
+    Ok(info)
+}
+
+/// Every check of the tree to run, as a build and a plan share them.
+fn check<'a>(
+    registry: &'a Registry,
+    doc: &'a Document,
+    opts: &BuildOptions<'a>,
+) -> Result<Checked<'a>, Diagnostics> {
+    check_tree(
         registry,
         doc,
         tree_to_run(doc, opts.tree)?,
         opts.doubles,
         &opts.inputs,
         &opts.limits,
-    )?;
-    let mut info = checked.info;
-    info.shrink_to_fit();
-    Ok(info)
+    )
 }
 
 /// The tree called `name`, or the document's main tree.
