@@ -304,10 +304,11 @@ fn a_negative_count_given_through_a_key_is_a_located_error_not_an_endless_retry(
     );
 }
 
-/// `rosie validate` and `rosie run` agree: no file of the tests' corpus validates and then fails
-/// to build (`rosie show` loads and builds exactly as `run` does, without running).
+/// `rosie validate` and `rosie show` agree: no file of the tests' corpus validates and then fails
+/// the checks `run` makes before it builds (`show` checks the main tree as `run` does, without
+/// building a node; that a checked tree also builds is `executive/tests/engine/corpus.rs`).
 #[test]
-fn validate_and_run_agree_on_every_corpus_file() {
+fn validate_and_show_agree_on_every_corpus_file() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/corpus/trees");
     let mut checked = 0;
     for entry in std::fs::read_dir(&dir).unwrap() {

@@ -15,6 +15,20 @@ use std::time::{Duration, Instant};
 /// How long any child may take before it is killed and the test fails.
 const PATIENCE: Duration = Duration::from_secs(30);
 
+/// The child's exit status, if it exits within `patience`.
+fn exit_within(child: &mut Child, patience: Duration) -> Option<ExitStatus> {
+    let start = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().expect("wait on rosie") {
+            return Some(status);
+        }
+        if start.elapsed() >= patience {
+            return None;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
 fn rosie() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_rosie"));
     c.current_dir(env!("CARGO_MANIFEST_DIR"));
@@ -181,14 +195,9 @@ impl Running {
 
     /// Waits for the exit; returns its status, all of stderr and stdout.
     fn finish(mut self) -> (ExitStatus, String, String) {
-        let status = loop {
-            match self.child.try_wait().expect("wait on rosie") {
-                Some(status) => break status,
-                None if self.time_left().is_zero() => {
-                    self.fail(&format!("rosie did not exit within {PATIENCE:?}"))
-                }
-                None => std::thread::sleep(Duration::from_millis(20)),
-            }
+        let left = self.time_left();
+        let Some(status) = exit_within(&mut self.child, left) else {
+            self.fail(&format!("rosie did not exit within {PATIENCE:?}"))
         };
         // The child is gone, so both pipes are at their end.
         while let Ok(l) = self.lines.recv_timeout(self.time_left()) {
@@ -318,7 +327,10 @@ fn a_closed_stderr_keeps_the_exit_code_and_never_panics() {
         .spawn()
         .expect("rosie starts");
     drop(child.stderr.take());
-    let status = child.wait().expect("rosie ends");
+    let Some(status) = exit_within(&mut child, PATIENCE) else {
+        let _ = child.kill();
+        panic!("rosie did not exit within {PATIENCE:?}");
+    };
     std::fs::remove_file(&bad).unwrap();
     // 101 is a panic's exit code; a validation failure is 1.
     assert_eq!(status.code(), Some(1), "{status:?}");

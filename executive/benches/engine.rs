@@ -83,37 +83,19 @@ fn load(c: &mut Criterion) {
     // positioned nodes (`read`), reader plus tree definitions (`load_str`), and checking plus
     // construction from a parsed document (`build`).
     g.bench_function("phase/events", |b| {
-        b.iter(|| {
-            let mut parser = saphyr_parser::Parser::new_from_str(black_box(&yaml));
-            let mut n = 0usize;
-            while let Some(Ok(_)) = parser.next_event() {
-                n += 1;
-            }
-            n
-        })
+        b.iter(|| shapes::phase_events(black_box(&yaml)))
     });
     g.bench_function("phase/read", |b| {
-        b.iter(|| {
-            let arena = rosie_yaml::Arena::for_text(yaml.len());
-            rosie_yaml::read(black_box(&yaml), &arena, &rosie_yaml::Limits::default())
-                .map(|r| r.root.line)
-        })
+        b.iter(|| shapes::phase_read(black_box(&yaml)))
     });
     g.bench_function("phase/load_str", |b| {
-        b.iter(|| {
-            rosie_executive::yaml::load_str("bench.yaml", black_box(&yaml))
-                .1
-                .len()
-        })
+        b.iter(|| shapes::phase_load_str(black_box(&yaml)))
     });
     let (doc, _) = rosie_executive::yaml::load_str("bench.yaml", &yaml);
     g.bench_function("phase/build", |b| {
         b.iter_batched(
             shapes::clock,
-            |clock| match rosie_executive::build(&reg, black_box(&doc), BuildOptions::new(clock)) {
-                Ok(t) => t,
-                Err(d) => panic!("{d:?}"),
-            },
+            |clock| shapes::phase_build(&reg, black_box(&doc), clock),
             BatchSize::SmallInput,
         )
     });

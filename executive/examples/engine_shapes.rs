@@ -81,48 +81,30 @@ fn measured_loads(reg: &Registry, yaml: &str, clocks: &[Arc<dyn Clock>], out: &m
 /// The parser's events of `yaml`, `n` times (`phase/events`).
 #[inline(never)]
 fn measured_events(yaml: &str, n: u64) -> usize {
-    let mut total = 0;
-    for _ in 0..n {
-        let mut parser = saphyr_parser::Parser::new_from_str(black_box(yaml));
-        while let Some(Ok(_)) = parser.next_event() {
-            total += 1;
-        }
-    }
-    total
+    (0..n).map(|_| shapes::phase_events(black_box(yaml))).sum()
 }
 
 /// Events into positioned nodes, `n` times (`phase/read`).
 #[inline(never)]
 fn measured_reads(yaml: &str, n: u64) -> u64 {
-    let mut lines = 0;
-    for _ in 0..n {
-        let arena = rosie_yaml::Arena::for_text(yaml.len());
-        let read = rosie_yaml::read(black_box(yaml), &arena, &rosie_yaml::Limits::default());
-        lines += read.map(|r| u64::from(r.root.line)).unwrap_or(0);
-    }
-    lines
+    (0..n)
+        .map(|_| u64::from(shapes::phase_read(black_box(yaml))))
+        .sum()
 }
 
 /// Reader plus tree definitions, the document dropped, `n` times (`phase/load_str`).
 #[inline(never)]
 fn measured_load_strs(yaml: &str, n: u64) -> usize {
-    let mut problems = 0;
-    for _ in 0..n {
-        problems += rosie_executive::yaml::load_str("bench.yaml", black_box(yaml))
-            .1
-            .len();
-    }
-    problems
+    (0..n)
+        .map(|_| shapes::phase_load_str(black_box(yaml)))
+        .sum()
 }
 
 /// Checking and building from a parsed document, once per clock (`phase/build`).
 #[inline(never)]
 fn measured_builds(reg: &Registry, doc: &Document, clocks: &[Arc<dyn Clock>], out: &mut Vec<Tree>) {
     for clock in clocks {
-        match rosie_executive::build(reg, black_box(doc), BuildOptions::new(clock.clone())) {
-            Ok(t) => out.push(t),
-            Err(d) => panic!("{d:?}"),
-        }
+        out.push(shapes::phase_build(reg, black_box(doc), clock.clone()));
     }
 }
 

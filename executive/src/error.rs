@@ -68,19 +68,10 @@ pub enum BuildError {
     /// The node needs a resource (the robot, a model) the build was not given.
     #[error(
         "needs `{short}` ({0}), which this run was not given; robot skills run on a backend (the simulator or the robot)",
-        short = short_type_name(.0)
+        short = crate::value::short_type_name(.0)
     )]
     MissingResource(&'static str),
     /// Anything else the factory rejects.
     #[error("{0}")]
     Invalid(String),
-}
-
-/// `Robot` for `rosie_skills::robot::Robot` (generic arguments kept whole).
-fn short_type_name(full: &str) -> &str {
-    let head = full.split('<').next().unwrap_or(full);
-    match head.rfind("::") {
-        Some(i) => &full[i + 2..],
-        None => full,
-    }
 }

@@ -558,8 +558,13 @@ mod tests {
     /// Runs `f` on a thread with the 2 MiB stack a test thread gets by default (what CI uses), so
     /// a recursion the depth limit does not bound overflows here as it would there.
     fn on_test_stack<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> T {
+        on_stack(2 << 20, f)
+    }
+
+    /// Runs `f` on a thread with a stack of `bytes`.
+    fn on_stack<T: Send + 'static>(bytes: usize, f: impl FnOnce() -> T + Send + 'static) -> T {
         std::thread::Builder::new()
-            .stack_size(2 << 20)
+            .stack_size(bytes)
             .spawn(f)
             .unwrap()
             .join()
@@ -607,7 +612,8 @@ mod tests {
             ]
         };
         for text in at_limit(0) {
-            let result = on_test_stack(move || {
+            // The 256 KiB the module docs promise.
+            let result = on_stack(256 << 10, move || {
                 let e = Expr::parse(&text).map_err(|e| e.message)?;
                 assert_eq!(e.keys().len(), text.matches("count").count());
                 drop(e);

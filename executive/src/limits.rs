@@ -19,8 +19,8 @@ pub struct Limits {
     /// Most bytes of node text a tree may expand to: each node's path, name and ports as written
     /// (shown by `rosie show` and in errors). A literal or a long name is copied into every
     /// instance of its subtree, so this bounds the memory and time those copies cost. A path
-    /// grows with its depth: the 1000-node bench tree has 60 KB, a 100,000-node tree 30 levels
-    /// deep about 75 MB.
+    /// grows with its depth, so a deep tree reaches this sooner than a flat one of as many
+    /// nodes.
     pub max_text_bytes: usize,
 }
 

@@ -174,6 +174,11 @@ impl ArmSim {
         tracing::warn!(%reason, "simulated arm controller stopped the arm");
         self.fault = Some(reason);
         self.qd = JointVector::zeros();
+        self.hold_here();
+    }
+
+    /// Command the measured position, with no velocity carried into the next cycle's checks.
+    fn hold_here(&mut self) {
         self.command.q = self.q;
         self.last_command_velocity = JointVector::zeros();
         self.cycle_q = self.q;
@@ -239,10 +244,7 @@ impl ArmSim {
     /// does: the command becomes the measured position (the joint springs brake the arm), and
     /// cycles without a command no longer count as missed. A fault stays until `recover`.
     pub fn stop_commanding(&mut self) {
-        self.command.q = self.q;
-        self.last_command_velocity = JointVector::zeros();
-        self.cycle_q = self.q;
-        self.cycle_velocity = JointVector::zeros();
+        self.hold_here();
         self.commanding = false;
         self.missed_cycles = 0;
         self.written = false;

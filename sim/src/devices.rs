@@ -2,6 +2,7 @@
 //! [`Simulation`](crate::Simulation); the async methods wait on the virtual clock, so they
 //! complete only as the simulation steps.
 
+use std::future::Future;
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
 
@@ -11,7 +12,7 @@ use rosie_drivers::{
     HandState, JointCommand, Lwr4, PanTilt, PanTiltLimits, PanTiltState, RangeCamera, RangeFrame,
 };
 
-use crate::world::{STEP, World};
+use crate::world::{Faults, STEP, World};
 use rosie_time::{Clock, VirtualClock};
 
 pub(crate) type SharedWorld = Arc<Mutex<World>>;
@@ -168,30 +169,47 @@ impl Arm for SimArm {
     }
 }
 
-/// Runs `stop` when dropped unless disarmed: a move's future that is dropped before it finished,
-/// or that ends in an error (a timeout, the device going offline), stops its device (the driver
-/// traits' rule).
-struct StopOnDrop<F: FnMut()> {
-    stop: Option<F>,
-}
-
-impl<F: FnMut()> StopOnDrop<F> {
-    fn new(stop: F) -> Self {
-        Self { stop: Some(stop) }
+/// Runs `motion` and, unless it completes well, `stop` on the world: a move's future that is
+/// dropped before it finished, or that ends in an error (a timeout, the device going offline),
+/// stops its device (the driver traits' rule).
+async fn stop_unless_done<T>(
+    world: &SharedWorld,
+    stop: fn(&mut World),
+    motion: impl Future<Output = Result<T, DriverError>>,
+) -> Result<T, DriverError> {
+    struct StopOnDrop<'a> {
+        world: Option<&'a SharedWorld>,
+        stop: fn(&mut World),
     }
-
-    /// The move finished well: nothing to stop.
-    fn disarm(mut self) {
-        self.stop = None;
-    }
-}
-
-impl<F: FnMut()> Drop for StopOnDrop<F> {
-    fn drop(&mut self) {
-        if let Some(mut stop) = self.stop.take() {
-            stop();
+    impl Drop for StopOnDrop<'_> {
+        fn drop(&mut self) {
+            if let Some(world) = self.world {
+                (self.stop)(&mut lock(world));
+            }
         }
     }
+    let mut armed = StopOnDrop {
+        world: Some(world),
+        stop,
+    };
+    let result = motion.await;
+    if result.is_ok() {
+        armed.world = None;
+    }
+    result
+}
+
+/// The world, unless the device is offline (a simulated fault).
+fn lock_online<'a>(
+    world: &'a SharedWorld,
+    device: &'static str,
+    offline_now: fn(&Faults) -> bool,
+) -> Result<MutexGuard<'a, World>, DriverError> {
+    let w = lock(world);
+    if offline_now(&w.faults) {
+        return Err(offline(device));
+    }
+    Ok(w)
 }
 
 /// The simulated hand.
@@ -206,40 +224,29 @@ impl rosie_drivers::Hand for SimHand {
         &self.limits
     }
     fn state(&self) -> Result<HandState, DriverError> {
-        let w = lock(&self.world);
-        if w.faults.hand_offline {
-            return Err(offline("hand"));
-        }
-        Ok(w.hand_state())
+        Ok(self.online()?.hand_state())
     }
     fn command(&self, command: &HandCommand) -> Result<(), DriverError> {
-        let mut w = lock(&self.world);
-        if w.faults.hand_offline {
-            return Err(offline("hand"));
-        }
-        w.command_hand(command)
+        self.online()?.command_hand(command)
     }
     fn move_to(&self, command: HandCommand, timeout: Duration) -> DriverFuture<'_, HandState> {
-        Box::pin(async move {
-            let armed = StopOnDrop::new(|| lock(&self.world).stop_hand());
-            let result = self.settle(command, timeout).await;
-            if result.is_ok() {
-                armed.disarm();
-            }
-            result
-        })
+        Box::pin(stop_unless_done(
+            &self.world,
+            World::stop_hand,
+            self.settle(command, timeout),
+        ))
     }
     fn stop(&self) -> Result<(), DriverError> {
-        let mut w = lock(&self.world);
-        if w.faults.hand_offline {
-            return Err(offline("hand"));
-        }
-        w.stop_hand();
+        self.online()?.stop_hand();
         Ok(())
     }
 }
 
 impl SimHand {
+    fn online(&self) -> Result<MutexGuard<'_, World>, DriverError> {
+        lock_online(&self.world, "hand", |f| f.hand_offline)
+    }
+
     /// Command `command` and wait for the fingers to settle, for at most `timeout`.
     async fn settle(
         &self,
@@ -280,42 +287,30 @@ impl PanTilt for SimPanTilt {
         &self.limits
     }
     fn state(&self) -> Result<PanTiltState, DriverError> {
-        let w = lock(&self.world);
-        if w.faults.pan_tilt_offline {
-            return Err(offline("pan-tilt"));
-        }
-        Ok(w.pan_tilt_state())
+        Ok(self.online()?.pan_tilt_state())
     }
     fn move_to(&self, pan: f64, tilt: f64, speed: f64) -> DriverFuture<'_, PanTiltState> {
-        Box::pin(async move {
-            let armed = StopOnDrop::new(|| lock(&self.world).stop_pan_tilt());
-            let result = self.ramp(pan, tilt, speed).await;
-            if result.is_ok() {
-                armed.disarm();
-            }
-            result
-        })
+        Box::pin(stop_unless_done(
+            &self.world,
+            World::stop_pan_tilt,
+            self.ramp(pan, tilt, speed),
+        ))
     }
     fn stop(&self) -> Result<(), DriverError> {
-        let mut w = lock(&self.world);
-        if w.faults.pan_tilt_offline {
-            return Err(offline("pan-tilt"));
-        }
-        w.stop_pan_tilt();
+        self.online()?.stop_pan_tilt();
         Ok(())
     }
 }
 
 impl SimPanTilt {
+    fn online(&self) -> Result<MutexGuard<'_, World>, DriverError> {
+        lock_online(&self.world, "pan-tilt", |f| f.pan_tilt_offline)
+    }
+
     /// Ramp to `(pan, tilt)` at `speed` and wait until the head is there.
     async fn ramp(&self, pan: f64, tilt: f64, speed: f64) -> Result<PanTiltState, DriverError> {
-        {
-            let mut w = lock(&self.world);
-            if w.faults.pan_tilt_offline {
-                return Err(offline("pan-tilt"));
-            }
-            w.command_pan_tilt(&self.limits, pan, tilt, speed)?;
-        }
+        self.online()?
+            .command_pan_tilt(&self.limits, pan, tilt, speed)?;
         loop {
             let state = self.state()?;
             if !state.moving {

@@ -14,10 +14,9 @@ use crate::scene::Scene;
 use crate::world::World;
 use rosie_time::{Clock, VirtualClock};
 
-/// The arm cycle the simulation steps, with the loop it belongs to.
+/// The arm cycle the simulation steps, with what its loop handle sees of it (the handle knows
+/// its own cycle by this `Arc`: a stale handle detaches nothing).
 struct SteppedCycle {
-    /// Which `run_arm_cycle` call attached it: a stale loop handle detaches nothing.
-    generation: u64,
     cycle: Box<dyn ArmCycle>,
     progress: Arc<SteppedProgress>,
 }
@@ -29,13 +28,9 @@ struct SteppedProgress {
     cycles: AtomicU64,
 }
 
-/// The attached cycle. Lock order: the world first, then this slot (`step` holds the world while
-/// it runs the cycle; detaching takes both in the same order).
-#[derive(Default)]
-struct CycleSlot {
-    attached: Option<SteppedCycle>,
-    generations: u64,
-}
+/// The attached cycle, if any. Lock order: the world first, then this slot (`step` holds the
+/// world while it runs the cycle; detaching takes both in the same order).
+type CycleSlot = Option<SteppedCycle>;
 
 /// A running simulation. Cheap to clone (handles share the world).
 ///
@@ -62,7 +57,7 @@ impl Simulation {
         Self {
             world: Arc::new(Mutex::new(World::new(scene, seed))),
             clock: VirtualClock::new(),
-            cycle: Arc::new(Mutex::new(CycleSlot::default())),
+            cycle: Arc::new(Mutex::new(None)),
         }
     }
 
@@ -77,13 +72,10 @@ impl Simulation {
     #[must_use = "dropping the loop detaches the cycle at once"]
     pub fn run_arm_cycle(&self, cycle: impl ArmCycle + 'static) -> ArmLoop {
         let progress = Arc::new(SteppedProgress::default());
-        let generation = {
+        {
             let _world = lock(&self.world);
             let mut slot = self.cycle.lock().unwrap_or_else(|e| e.into_inner());
-            slot.generations += 1;
-            let generation = slot.generations;
-            let replaced = slot.attached.replace(SteppedCycle {
-                generation,
+            let replaced = slot.replace(SteppedCycle {
                 cycle: Box::new(cycle),
                 progress: progress.clone(),
             });
@@ -91,8 +83,7 @@ impl Simulation {
                 old.progress.attached.store(false, Ordering::SeqCst);
             }
             progress.attached.store(true, Ordering::SeqCst);
-            generation
-        };
+        }
         let (slot, world) = (self.cycle.clone(), self.world.clone());
         let running = progress.clone();
         ArmLoop::stepped(
@@ -102,8 +93,7 @@ impl Simulation {
                 let mut w = lock(&world);
                 let mut slot = slot.lock().unwrap_or_else(|e| e.into_inner());
                 if slot
-                    .attached
-                    .take_if(|c| c.generation == generation)
+                    .take_if(|c| Arc::ptr_eq(&c.progress, &progress))
                     .is_some()
                 {
                     w.arm.stop_commanding();
@@ -119,7 +109,7 @@ impl Simulation {
         let t = {
             let mut w = lock(&self.world);
             let mut slot = self.cycle.lock().unwrap_or_else(|e| e.into_inner());
-            if let Some(attached) = slot.attached.as_mut() {
+            if let Some(attached) = slot.as_mut() {
                 let hand = (!w.faults.hand_offline).then(|| w.hand_state());
                 attached.progress.cycles.fetch_add(1, Ordering::SeqCst);
                 let flow = attached
@@ -128,7 +118,7 @@ impl Simulation {
                 if flow == CycleFlow::Stop {
                     // As a loop thread ends: the cycle is gone and the arm holds.
                     attached.progress.attached.store(false, Ordering::SeqCst);
-                    slot.attached = None;
+                    *slot = None;
                     w.arm.stop_commanding();
                 }
             }

@@ -4,6 +4,10 @@
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
+#[path = "support/creep.rs"]
+mod creep;
+use creep::creep_joint_1;
+
 use rosie_drivers::arm_loop::{ArmLoop, CycleFlow};
 use rosie_drivers::{
     Arm, DriverError, Hand, HandCommand, HandJoints, HandState, JointCommand, PanTilt, RangeCamera,
@@ -119,17 +123,9 @@ fn the_arm_controller_runs_once_per_two_millisecond_cycle() {
     let sim = sim();
     let cycles = Arc::new(Mutex::new(Vec::new()));
     let seen = cycles.clone();
-    let mut speed = 0.0;
-    let _arm_loop = sim.run_arm_cycle(move |arm: &mut dyn Arm, _: Option<&HandState>| {
-        let state = arm.read().expect("measurement");
-        seen.lock().unwrap().push(state.stamp);
-        // Start from the commanded position and speed joint 1 up gently (10 rad/s², 0.2 rad/s).
-        speed = f64::min(speed + 10.0 * 0.002, 0.2);
-        let mut q = state.q_commanded;
-        q[0] += speed * 0.002;
-        arm.write(&JointCommand::soft(q)).expect("within limits");
-        CycleFlow::Continue
-    });
+    let _arm_loop = sim.run_arm_cycle(creep_joint_1(move |state| {
+        seen.lock().unwrap().push(state.stamp)
+    }));
     sim.run_for(Duration::from_millis(200));
     let stamps = cycles.lock().unwrap().clone();
     assert_eq!(stamps.len(), 100);

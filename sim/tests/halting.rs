@@ -4,8 +4,12 @@
 
 use std::time::Duration;
 
+#[path = "support/creep.rs"]
+mod creep;
+use creep::creep_joint_1;
+
 use rosie_drivers::arm_loop::CycleFlow;
-use rosie_drivers::{Arm, Hand, HandCommand, HandJoints, HandState, JointCommand, PanTilt};
+use rosie_drivers::{Arm, Hand, HandCommand, HandJoints, HandState, PanTilt};
 use rosie_sim::{Scene, Simulation};
 
 fn sim() -> Simulation {
@@ -128,15 +132,7 @@ async fn a_dropped_head_move_halts_the_head_and_stop_halts_it_too() {
 #[test]
 fn stopping_the_arm_loop_leaves_the_arm_holding_and_out_of_command_mode() {
     let sim = sim();
-    let mut speed = 0.0f64;
-    let arm_loop = sim.run_arm_cycle(move |arm: &mut dyn Arm, _: Option<&HandState>| {
-        let state = arm.read().expect("measurement");
-        speed = f64::min(speed + 10.0 * 0.002, 0.2);
-        let mut q = state.q_commanded;
-        q[0] += speed * 0.002;
-        arm.write(&JointCommand::soft(q)).expect("within limits");
-        CycleFlow::Continue
-    });
+    let arm_loop = sim.run_arm_cycle(creep_joint_1(|_| {}));
     sim.run_for(Duration::from_millis(500));
     let moving = sim.arm().read().unwrap();
     let stats = arm_loop.stop().unwrap();

@@ -1,6 +1,7 @@
 //! One cycle of the arm's motion controller: the vector field with 20 spherical repellers and
 //! the table plane, evaluated on the arm's body spheres, and the weighted DLS IK (the 240 Hz
-//! step); and the full 2 ms cycle (IK when due, limits, integration). Target: under 20 us.
+//! step); the full 2 ms cycle (IK when due, limits, integration), target under 20 us; and the
+//! reach query the grasp planner asks, reachable and not.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -8,7 +9,7 @@ use std::time::Duration;
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use rosie_drivers::frames::RobotModel;
-use rosie_drivers::ik::TaskWeights;
+use rosie_drivers::ik::{HandMount, ReachQuery, TaskWeights};
 use rosie_drivers::{ArmState, JointVector};
 use rosie_skills::motion::{
     Attractor, MotionConfig, MotionController, MotionTarget, PlaneRepeller, SphereRepeller,
@@ -83,6 +84,23 @@ fn bench(c: &mut Criterion) {
             })
         },
     );
+
+    // The reach query the grasp planner asks: a palm-down pose over the table the arm can take
+    // (the answer comes from the first seed), and one 3 m away (every seed runs all its
+    // iterations).
+    let query = ReachQuery::new(robot.arm.clone(), HandMount::from_robot(&robot)).unwrap();
+    let reachable = Isometry3::from_parts(
+        Translation3::new(0.6, -0.1, 0.9),
+        UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0),
+    );
+    assert!(query.reach(&reachable, None).unwrap().is_reachable());
+    let far = Isometry3::translation(3.0, 0.0, 1.0);
+    c.bench_function("motion: reach query, reachable palm pose", |b| {
+        b.iter(|| query.reach(black_box(&reachable), None).unwrap())
+    });
+    c.bench_function("motion: reach query, unreachable (3 m away)", |b| {
+        b.iter(|| query.reach(black_box(&far), None).unwrap())
+    });
 }
 
 criterion_group!(benches, bench);

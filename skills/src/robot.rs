@@ -14,7 +14,7 @@ use rosie_drivers::frames::RobotModel;
 use rosie_drivers::{Hand, PanTilt, RangeCamera};
 use rosie_time::Clock;
 
-use crate::motion::{MotionHandle, MotionProgress, wait_for_progress};
+use crate::motion::{MotionHandle, MotionProgress};
 
 /// The arm as skills drive it: goals in and progress out through the motion handle, while the
 /// backend runs the controller's cycle in its arm loop (the backend, not a skill, owns that loop:
@@ -47,9 +47,20 @@ impl ArmMotion {
         id: u64,
         poll: Duration,
         timeout: Duration,
-        done: impl FnMut(&MotionProgress) -> bool,
+        mut done: impl FnMut(&MotionProgress) -> bool,
     ) -> Option<MotionProgress> {
-        wait_for_progress(clock, id, poll, timeout, || self.handle().progress(), done).await
+        let end = clock.now().saturating_add(timeout);
+        loop {
+            let p = self.handle().progress();
+            if p.target == id && done(&p) {
+                return Some(p);
+            }
+            let now = clock.now();
+            if now >= end {
+                return None;
+            }
+            clock.sleep_until(now.saturating_add(poll).min(end)).await;
+        }
     }
 }
 

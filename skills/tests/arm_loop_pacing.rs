@@ -11,7 +11,6 @@
 //! order and must command the same joints, cycle for cycle.
 
 use std::sync::mpsc;
-use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
@@ -125,15 +124,14 @@ fn device_paced(seed: u64) -> (Trace, MotionStatus) {
 
 fn stepped(seed: u64) -> (Trace, MotionStatus) {
     let (sim, mut handle, driver) = rig(seed);
-    let trace = Arc::new(Mutex::new(Trace::new()));
+    let mut trace = Trace::new();
     let running = sim.run_arm_cycle(driver);
     for _ in 0..CYCLES {
         sim.step();
-        trace.lock().unwrap().push(sim.world().arm.q);
+        trace.push(sim.world().arm.q);
     }
     let stats = running.stop().unwrap();
     assert_eq!(stats.cycles, CYCLES);
-    let trace = trace.lock().unwrap().clone();
     (trace, handle.progress().status)
 }
 

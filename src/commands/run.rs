@@ -235,7 +235,7 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
     runtime.block_on(async move {
         // One clock for the run: the simulator's virtual one, or real time.
         let clock: Arc<dyn Clock> = match &simulated {
-            Some(s) => Arc::new(s.sim.clock()),
+            Some(s) => s.robot.clock.clone(),
             None => Arc::new(TokioClock::new()),
         };
         crate::log_time::set_run_clock(clock.clone());

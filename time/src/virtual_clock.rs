@@ -26,8 +26,17 @@ struct Inner {
     now: AtomicU64,
     /// Wakers by (deadline, registration number): woken in deadline order, ties in the order
     /// they slept, so the wake-up order is deterministic.
-    sleepers: Mutex<BTreeMap<(u64, u64), Waker>>,
+    sleepers: Mutex<Sleepers>,
     next_id: AtomicU64,
+}
+
+/// The sleepers, whose lock is held only briefly and never across a wake.
+type Sleepers = BTreeMap<(u64, u64), Waker>;
+
+impl Inner {
+    fn sleepers(&self) -> std::sync::MutexGuard<'_, Sleepers> {
+        self.sleepers.lock().unwrap_or_else(|e| e.into_inner())
+    }
 }
 
 /// A clock that moves only when told to. Cheap to clone; clones share the same time.
@@ -47,11 +56,7 @@ impl VirtualClock {
         self.inner.now.fetch_max(nanos(t), Ordering::SeqCst);
         let now = self.inner.now.load(Ordering::SeqCst);
         let due: Vec<Waker> = {
-            let mut sleepers = self
-                .inner
-                .sleepers
-                .lock()
-                .unwrap_or_else(|e| e.into_inner());
+            let mut sleepers = self.inner.sleepers();
             let later = match now.checked_add(1) {
                 Some(next) => sleepers.split_off(&(next, 0)),
                 None => BTreeMap::new(),
@@ -72,23 +77,17 @@ impl VirtualClock {
 
     /// Number of futures waiting on this clock.
     pub fn sleeper_count(&self) -> usize {
-        self.lock_sleepers().len()
+        self.inner.sleepers().len()
     }
 
     /// The earliest deadline anyone is sleeping until, if any: where a driver that steps time
     /// by hand can jump to.
     pub fn next_deadline(&self) -> Option<Duration> {
-        self.lock_sleepers()
+        self.inner
+            .sleepers()
             .keys()
             .next()
             .map(|&(d, _)| Duration::from_nanos(d))
-    }
-
-    fn lock_sleepers(&self) -> std::sync::MutexGuard<'_, BTreeMap<(u64, u64), Waker>> {
-        self.inner
-            .sleepers
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
     }
 }
 
@@ -127,17 +126,20 @@ impl Future for Sleep {
             }
         };
         self.key = Some(key);
-        let mut sleepers = self
-            .inner
-            .sleepers
-            .lock()
-            .unwrap_or_else(|e| e.into_inner());
+        let mut sleepers = self.inner.sleepers();
         // Time may have passed the deadline while we took the lock.
         if self.inner.now.load(Ordering::SeqCst) >= self.deadline {
             sleepers.remove(&key);
             return Poll::Ready(());
         }
-        sleepers.insert(key, cx.waker().clone());
+        // A timer polled on every tick keeps its waker: cloned only when the task changed.
+        match sleepers.get_mut(&key) {
+            Some(w) if w.will_wake(cx.waker()) => {}
+            Some(w) => *w = cx.waker().clone(),
+            None => {
+                sleepers.insert(key, cx.waker().clone());
+            }
+        }
         Poll::Pending
     }
 }
@@ -145,11 +147,7 @@ impl Future for Sleep {
 impl Drop for Sleep {
     fn drop(&mut self) {
         if let Some(k) = self.key {
-            self.inner
-                .sleepers
-                .lock()
-                .unwrap_or_else(|e| e.into_inner())
-                .remove(&k);
+            self.inner.sleepers().remove(&k);
         }
     }
 }

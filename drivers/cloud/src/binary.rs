@@ -51,20 +51,24 @@ pub(crate) fn fields_apart(soa: &[u8], layout: &Layout, n: usize) -> Points {
     let cols = layout.columns;
     // A field's values start after all the values of the fields before it: at n times its
     // offset in a record, which is at most n * record_bytes = soa.len(), so it cannot overflow.
-    let value = |c: &Column, k: usize| {
+    // Where each column starts and how wide its values are, worked out once per column.
+    let place = |c: &'_ Column| {
         let width = layout
             .fields
             .get(c.field)
             .map_or(0, |f| f.count * f.scalar.size());
-        let at = n
-            .saturating_mul(c.byte_offset)
-            .saturating_add(k.saturating_mul(width));
+        (n.saturating_mul(c.byte_offset), width)
+    };
+    let xyz_at = cols.xyz.each_ref().map(place);
+    let confidence_at = cols.confidence.as_ref().map(|c| (c, place(c)));
+    let value = |c: &Column, (start, width): (usize, usize), k: usize| {
+        let at = start.saturating_add(k.saturating_mul(width));
         c.scalar.read(soa.get(at..).unwrap_or_default(), false)
     };
     let mut out = Points::with_capacity(n, cols.confidence.is_some());
     for k in 0..n {
-        let xyz = cols.xyz.each_ref().map(|c| value(c, k));
-        out.push(xyz, cols.confidence.as_ref().map_or(0.0, |c| value(c, k)));
+        let xyz = [0, 1, 2].map(|a| value(&cols.xyz[a], xyz_at[a], k));
+        out.push(xyz, confidence_at.map_or(0.0, |(c, at)| value(c, at, k)));
     }
     out
 }

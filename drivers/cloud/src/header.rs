@@ -9,6 +9,9 @@ use std::borrow::Cow;
 
 use crate::error::quote;
 
+/// How much of a header line that is not UTF-8 is decoded (bytes).
+const MAX_DECODED_BAD_LINE: usize = 4096;
+
 /// The most words a header line may have: fields of a PCD (FIELDS, SIZE, TYPE, COUNT), and
 /// what any PLY header line needs. Real clouds have a few dozen fields at most (PCL's
 /// largest point types have under 40), so this only stops hostile headers.
@@ -79,9 +82,15 @@ impl<'a> Iterator for Lines<'a> {
         };
         self.pos += taken;
         self.number += 1;
-        let text = match String::from_utf8_lossy(line) {
-            Cow::Borrowed(s) => Cow::Borrowed(s.trim()),
-            Cow::Owned(s) => Cow::Owned(s.trim().to_string()),
+        let text = match std::str::from_utf8(line) {
+            Ok(s) => Cow::Borrowed(s.trim()),
+            // Not text: only its start is decoded (each bad byte becomes a 3-byte U+FFFD, so a
+            // whole line of them would cost three times its length), enough for any keyword and
+            // for the error that quotes it.
+            Err(_) => {
+                let start = &line[..line.len().min(MAX_DECODED_BAD_LINE)];
+                Cow::Owned(String::from_utf8_lossy(start).trim().to_owned())
+            }
         };
         Some(Line {
             number: self.number,

@@ -57,9 +57,7 @@ pub fn write_labelled_ply(
             PointLabel::Support => (SUPPORT_GREY, -1),
             PointLabel::Unassigned => (UNASSIGNED_DARK, -1),
         };
-        if !p.iter().all(|v| v.is_finite()) {
-            continue;
-        }
+        // A point without finite coordinates stays: `write_ply` leaves it out with its row.
         kept.push(*p);
         red.push(colour[0]);
         green.push(colour[1]);

@@ -36,12 +36,14 @@
 //! - `pcd-rs` 0.13 panics on a 200-byte `binary_compressed` PCD whose uncompressed size is
 //!   below POINTS x record size, and allocates from an unchecked header field (its LZF decoder
 //!   makes a zeroed buffer of the file's announced uncompressed size before reading a byte of
-//!   the block). It reads no PLY, which `rosie perceive` needs as well.
+//!   the block). It reads no PLY, which `rosie perceive` needs as well. (Found when the reader
+//!   was chosen; pcd-rs is not a dependency, so nothing here re-runs it.)
 //! - the `lzf` crate (for `binary_compressed`) is deprecated; our decoder ([`lzf`]) is 60
 //!   lines and bounds its output by the announced size and the input's length.
 //!
 //! What it cost us not to harden, measured on the reader this crate replaced
-//! (`skills/src/perception/cloud_io.rs`): a 100-byte PCD announcing 10^12 points aborted the
+//! (`skills/src/perception/cloud_io.rs` at commit 6795bda, given the inputs that
+//! `tests/hostile_inputs.rs` now builds; history, not re-measured since): a 100-byte PCD announcing 10^12 points aborted the
 //! process asking for 32 TB, WIDTH x HEIGHT past 2^64 and `COUNT 0` panicked, 20 MB of newlines
 //! took 650 MB of memory, and `rosie perceive /dev/zero` grew until the machine ran out of
 //! memory. Each is now a regression test in `tests/hostile_inputs.rs`.

@@ -349,3 +349,22 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn a_header_line_that_is_not_text_costs_no_copy_of_its_length() {
+    let _serial = serial();
+    for head in [
+        &b"# .PCD v0.7\nVERSION "[..],
+        &b"ply\nformat ascii 1.0\ncomment "[..],
+    ] {
+        let mut bytes = head.to_vec();
+        bytes.extend(std::iter::repeat_n(0xFFu8, 8 << 20));
+        LARGEST.store(0, Ordering::Relaxed);
+        let _ = parse_cloud(&bytes, "bad-line");
+        let largest = LARGEST.load(Ordering::Relaxed);
+        assert!(
+            largest < 1 << 20,
+            "allocated {largest} bytes for an 8 MiB line"
+        );
+    }
+}

@@ -32,6 +32,16 @@ impl JitterStats {
         }
     }
 
+    /// `cycles` cycles, every one on time.
+    pub(crate) fn on_time(cycles: u64) -> Self {
+        let mut stats = Self::new();
+        stats.cycles = cycles;
+        if let Some(first) = stats.histogram.first_mut() {
+            *first = cycles;
+        }
+        stats
+    }
+
     /// Counts one cycle that started `lateness` after it should have.
     pub(crate) fn record(&mut self, lateness: Duration) {
         self.cycles += 1;

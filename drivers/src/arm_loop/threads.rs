@@ -67,11 +67,7 @@ impl ArmLoop {
 
     /// Statistics for a stepped loop that ran `cycles` cycles, each exactly on time.
     pub fn stepped_stats(cycles: u64) -> JitterStats {
-        let mut stats = JitterStats::new();
-        for _ in 0..cycles {
-            stats.record(Duration::ZERO);
-        }
-        stats
+        JitterStats::on_time(cycles)
     }
 
     /// True while the loop runs (a thread's cycle may have ended it: a lost link).

@@ -133,6 +133,11 @@ impl JointMotionLimits {
         (a * (-b + (b * b + 2.0 * distance / a).sqrt())).max(0.0)
     }
 
+    /// `q` clamped into the commanded range.
+    pub fn clamp(&self, q: &JointVector) -> JointVector {
+        JointVector::from_fn(|i, _| q[i].clamp(self.position_low[i], self.position_high[i]))
+    }
+
     /// True when `q` lies inside the commanded range.
     pub fn contains(&self, q: &JointVector) -> bool {
         (0..7).all(|i| q[i] >= self.position_low[i] && q[i] <= self.position_high[i])

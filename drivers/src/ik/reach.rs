@@ -1,7 +1,7 @@
 //! The grasp planner's reachability check: can the hand get to this pose, and with which joints?
 //! How it searches is on [`ReachQuery`].
 
-use crate::lwr4::{Jacobian, pose_error};
+use crate::lwr4::{JOINTS, Jacobian, pose_error};
 use crate::{JointVector, Lwr4};
 use nalgebra::{Isometry3, Vector6};
 use serde::{Deserialize, Serialize};
@@ -185,15 +185,12 @@ impl ReachQuery {
     }
 
     fn solve_from(&self, flange: &Isometry3<f64>, seed: &JointVector) -> (JointVector, f64, f64) {
-        let clamp = |q: &JointVector| {
-            JointVector::from_fn(|i, _| {
-                q[i].clamp(self.limits.position_low[i], self.limits.position_high[i])
-            })
-        };
-        let mut q = clamp(seed);
+        let mut q = self.limits.clamp(seed);
         let (mut ep, mut eo) = (f64::INFINITY, f64::INFINITY);
         for _ in 0..self.config.iterations {
-            let e: Vector6<f64> = pose_error(&self.model.forward(&q), flange);
+            // One chain for the pose and the Jacobian (of the flange origin).
+            let chain = self.model.chain(&q);
+            let e: Vector6<f64> = pose_error(&chain.flange, flange);
             ep = e.fixed_rows::<3>(0).norm();
             eo = e.fixed_rows::<3>(3).norm();
             if ep <= self.config.position_tolerance * 0.5
@@ -201,7 +198,8 @@ impl ReachQuery {
             {
                 break;
             }
-            let j: Jacobian = self.model.jacobian(&q);
+            let j: Jacobian =
+                Lwr4::jacobian_of_point(&chain, &chain.flange.translation.vector, JOINTS);
             let w = self.weighting.weights(&q, &self.limits);
             let pull = self.posture.pull(&q, &self.weighting, &self.limits);
             let Ok(s) = self.dls.solve(
@@ -218,7 +216,9 @@ impl ReachQuery {
                 break;
             };
             let step = s.qd.amax().max(1e-12);
-            q = clamp(&(q + s.qd * (self.config.max_step / step).min(1.0)));
+            q = self
+                .limits
+                .clamp(&(q + s.qd * (self.config.max_step / step).min(1.0)));
         }
         (q, ep, eo)
     }

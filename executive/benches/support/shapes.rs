@@ -264,6 +264,39 @@ pub fn build(registry: &Registry, yaml: &str) -> Tree {
     }
 }
 
+/// The parser's events of `yaml`, counted (`phase/events`).
+pub fn phase_events(yaml: &str) -> usize {
+    let mut parser = saphyr_parser::Parser::new_from_str(yaml);
+    let mut n = 0;
+    while let Some(Ok(_)) = parser.next_event() {
+        n += 1;
+    }
+    n
+}
+
+/// Events into positioned nodes (`phase/read`): the root's line.
+pub fn phase_read(yaml: &str) -> u32 {
+    let arena = rosie_yaml::Arena::for_text(yaml.len());
+    rosie_yaml::read(yaml, &arena, &rosie_yaml::Limits::default()).map_or(0, |r| r.root.line)
+}
+
+/// Reader plus tree definitions, the document dropped (`phase/load_str`): its problems.
+pub fn phase_load_str(yaml: &str) -> usize {
+    rosie_executive::yaml::load_str("bench.yaml", yaml).1.len()
+}
+
+/// Checking and building from a parsed document (`phase/build`).
+pub fn phase_build(
+    registry: &Registry,
+    doc: &rosie_executive::yaml::Document,
+    clock: Arc<dyn Clock>,
+) -> Tree {
+    match rosie_executive::build(registry, doc, BuildOptions::new(clock)) {
+        Ok(t) => t,
+        Err(d) => panic!("{d:?}"),
+    }
+}
+
 /// `load_str` + `build` of `yaml` on `clock`, the document dropped: what the load bench times.
 pub fn load_and_build(registry: &Registry, yaml: &str, clock: Arc<dyn Clock>) -> Tree {
     let (doc, diags) = rosie_executive::yaml::load_str("bench.yaml", yaml);

@@ -1,11 +1,10 @@
 //! How the checker words what it finds: who gave a key its type, where in a literal a
-//! conversion failed, a node's ports as written, the closest node path for a double.
+//! conversion failed, a node's ports as written.
 
-use crate::diagnostics::{Diagnostic, Location, did_you_mean};
+use crate::diagnostics::{Diagnostic, Location};
 use crate::doubles::Double;
 use crate::ports::PortSpec;
 use crate::registry::NodeKind;
-use crate::tree_info::TreeInfo;
 use crate::yaml::{AttrValue, NodeDef, YamlValue};
 
 /// "double `x` matches no node".
@@ -14,12 +13,6 @@ pub(super) fn unmatched_double(d: &Double) -> Diagnostic {
         d.location,
         format!("double `{}` matches no node", d.pattern),
     )
-}
-
-pub(super) fn closest_path(pattern: &str, info: &TreeInfo) -> Option<String> {
-    let last = pattern.rsplit('/').next().unwrap_or(pattern);
-    let names = info.nodes().iter().map(|n| n.name().unwrap_or(n.kind));
-    did_you_mean(last, names)
 }
 
 /// Who gave a key its type, named in the message when another user disagrees; formatted only

@@ -19,7 +19,7 @@
 //! own keys may be inputs).
 
 use crate::blackboard::SlotId;
-use crate::diagnostics::{Diagnostic, Diagnostics, Location, did_you_mean};
+use crate::diagnostics::{Diagnostic, Diagnostics, Location};
 use crate::doubles::Double;
 use crate::expr::Expr;
 use crate::limits::Limits;
@@ -35,7 +35,7 @@ use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 mod messages;
 mod whole_tree;
 
-use messages::{TypedBy, closest_path, literal_error, ports_text, unmatched_double};
+use messages::{TypedBy, literal_error, ports_text, unmatched_double};
 
 /// Checks a whole document: the main tree as a mission (with `doubles`, each of which must match
 /// a node), and every other tree as a library tree. Returns all problems, sorted by location.
@@ -78,6 +78,8 @@ pub fn validate_with(
         .collect();
     let main_name = main.as_ref().ok().map(|t| t.name.as_str());
     let mut budget = Budget::of(limits, true);
+    // Suggestions too are one allowance for all the library trees, like the node budget.
+    let mut suggestions = MAX_SUGGESTION_COMPARISONS;
     for t in &doc.trees {
         if Some(t.name.as_str()) == main_name {
             continue;
@@ -87,9 +89,11 @@ pub fn validate_with(
         }
         let mut c = Checker::new(registry, doc, &[], true, limits);
         c.budget = budget;
+        c.suggestions_left.set(suggestions);
         let root = c.plan_tree(t, &[]);
         c.finish(root);
         budget = c.budget;
+        suggestions = c.suggestions_left.get();
         for d in c.diags.0 {
             if seen.insert((d.location, d.message.clone())) {
                 all.push(d);
@@ -113,8 +117,11 @@ pub(crate) fn check_tree<'a>(
     let root = c.plan_tree(tree, inputs);
     for (i, d) in doubles.iter().enumerate() {
         if !c.double_used[i] {
-            c.diags
-                .push(unmatched_double(d).suggest(closest_path(&d.pattern, &c.info)));
+            // The closest node name to the pattern's last part, within the suggestion budget.
+            let last = d.pattern.rsplit('/').next().unwrap_or(&d.pattern);
+            let names = c.info.nodes().iter().map(|n| n.name().unwrap_or(n.kind));
+            let near = c.suggest(last, names);
+            c.diags.push(unmatched_double(d).suggest(near));
         }
     }
     let checked = c.finish(root);
@@ -174,7 +181,8 @@ impl Budget {
     }
 }
 
-/// Name comparisons one check spends on suggestions (about a second's worth at most).
+/// Name comparisons one check spends on suggestions (about a second's worth at most); the
+/// library trees of a validation share one allowance.
 const MAX_SUGGESTION_COMPARISONS: usize = 1_000_000;
 
 struct SlotMeta<'a> {
@@ -419,7 +427,7 @@ impl<'a> Checker<'a> {
                             loc,
                             format!("input `{key}` is not a key of tree `{}`", tree.name),
                         )
-                        .suggest(did_you_mean(key, keys.iter().map(String::as_str))),
+                        .suggest(self.suggest(key, keys.iter().map(String::as_str))),
                     );
                 }
             }
@@ -524,7 +532,7 @@ impl<'a> Checker<'a> {
                 let mut d =
                     Diagnostic::new(def.location, format!("unknown node kind `{}`", def.kind))
                         .at_node(&self.path_buf)
-                        .suggest(did_you_mean(def.kind, self.reg.names()));
+                        .suggest(self.suggest(def.kind, self.reg.names()));
                 if d.suggestion.is_none() && self.doc.tree(def.kind).is_some() {
                     d = d.suggest(Some(format!(
                         "`{}` is a tree: run it with `SubTree: {{ tree: {} }}`",
@@ -647,7 +655,7 @@ impl<'a> Checker<'a> {
                     )
                     .at_node(self.info.node(node).path())
                     .expected("`_skip_if`, `_success_if`, `_failure_if` or `_while`")
-                    .suggest(did_you_mean(attr.key, names)),
+                    .suggest(self.suggest(attr.key, names)),
                 );
                 continue;
             };
@@ -734,7 +742,7 @@ impl<'a> Checker<'a> {
                     )
                     .at_node(self.info.node(id).path())
                     .expected(expected)
-                    .suggest(did_you_mean(attr.key, names)),
+                    .suggest(self.suggest(attr.key, names)),
                 );
                 continue;
             };

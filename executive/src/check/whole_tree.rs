@@ -229,7 +229,7 @@ impl<'a> Checker<'a> {
                 self.diags.push(
                     Diagnostic::new(*loc, format!("`{}` has no output port `{port}`", kind.name))
                         .at_node(path)
-                        .suggest(did_you_mean(port, outs)),
+                        .suggest(self.suggest(port, outs)),
                 );
                 continue;
             };

@@ -6,6 +6,7 @@ mod composites;
 mod corpus;
 mod decorators;
 mod doubles;
+mod fuzz_inputs;
 mod halts;
 mod harness;
 mod limits;

@@ -25,9 +25,9 @@
 //!
 //! `ROSIE_FUZZ_CASES=300000 cargo test -p rosie-executive --test engine text_fuzz -- --nocapture`
 
+use crate::fuzz_inputs::{self, Reached, board_tree, check_diagnostics, drive, yaml_quoted};
 use crate::harness::World;
 use rosie_executive::expr::Expr;
-use rosie_executive::render::{Format, render};
 use rosie_executive::*;
 use rosie_time::*;
 use std::cell::RefCell;
@@ -428,7 +428,8 @@ fn fuzz(target: &Target) {
                 Err(e) => report(Some(case), &input, e),
             }
             slowest.push((t.elapsed(), case, input.len()));
-            if slowest.len() > 20 {
+            // Trimmed once the list has doubled, not on every case.
+            if slowest.len() >= 2 * SLOWEST {
                 slowest.sort_by_key(|s| std::cmp::Reverse(s.0));
                 slowest.truncate(SLOWEST);
             }
@@ -475,14 +476,6 @@ fn fuzz(target: &Target) {
 // What is done with each input.
 // ---------------------------------------------------------------------------------------------
 
-fn check_diagnostics(diags: &Diagnostics) {
-    for d in diags.iter() {
-        assert!(d.location.line >= 1, "a diagnostic without a line: {d}");
-        assert!(!d.message.is_empty(), "a diagnostic without a message");
-        let _ = d.to_string();
-    }
-}
-
 /// Factory refusals that `validate` cannot foresee: the test nodes' own (an unknown gate, a
 /// status that is not one).
 fn expected_build_refusal(diags: &Diagnostics) -> bool {
@@ -491,50 +484,12 @@ fn expected_build_refusal(diags: &Diagnostics) -> bool {
         .all(|d| d.message.contains("no gate") || d.message.contains("bad status"))
 }
 
-/// Ticks until the root completes (at most `ticks` ticks), moving the clock to the next
-/// deadline each time, then halts whatever still runs.
-fn drive(mut tree: Tree, clock: &VirtualClock, ticks: usize) {
-    for _ in 0..ticks {
-        if tree.tick() != Status::Running {
-            break;
-        }
-        match clock.next_deadline() {
-            Some(d) => clock.advance_to(d),
-            None => clock.advance(Duration::from_millis(1)),
-        }
-    }
-    tree.halt();
-    drop(tree);
-}
-
-/// Loads, validates and builds `text`, renders the tree and runs it; says how far it got.
+/// Loads, validates and builds `text` on the test registry; says how far it got.
 fn load_validate_build(w: &World, text: &str, doubles: &[Double]) -> &'static str {
-    let (doc, diags) = yaml::load_str("fuzz.yaml", text);
-    check_diagnostics(&diags);
-    let problems = validate(&w.registry, &doc, doubles);
-    check_diagnostics(&problems);
-    if !diags.is_empty() {
-        return "not loaded";
-    }
-    let clock = VirtualClock::new();
-    let mut opts = BuildOptions::new(Arc::new(clock.clone()));
-    opts.doubles = doubles;
-    match build(&w.registry, &doc, opts) {
-        Ok(tree) => {
-            for format in [Format::Text, Format::Dot, Format::Mermaid] {
-                let _ = render(tree.info(), format);
-            }
-            drive(tree, &clock, 40);
-            "built and ran"
-        }
-        Err(e) => {
-            check_diagnostics(&e);
-            assert!(
-                !problems.is_empty() || doc.main_tree().is_err() || expected_build_refusal(&e),
-                "validate found nothing, but the build fails: {e}"
-            );
-            "invalid"
-        }
+    match fuzz_inputs::load_validate_build(&w.registry, text, doubles, expected_build_refusal) {
+        Reached::NotLoaded => "not loaded",
+        Reached::Invalid => "invalid",
+        Reached::Ran => "built and ran",
     }
 }
 
@@ -564,86 +519,12 @@ fn run_doubles_text(text: &str) -> &'static str {
     }
 }
 
-/// The blackboard expressions are evaluated on: one key of each kind of value, and `unset`,
-/// which has no value yet (every name the board does not have is resolved to it).
-const BOARD: &str = "{ battery: 0.5, mode: pick, count: 3, flag: true, pose: [0.5, -0.3, 0.9], label: \"a b\", big: 1e308, neg: -7 }";
-const BOARD_KEYS: [&str; 9] = [
-    "battery", "mode", "count", "flag", "pose", "label", "big", "neg", "unset",
-];
-
-fn board_tree() -> String {
-    format!(
-        "trees:\n  main:\n    blackboard: {BOARD}\n    root:\n      Sequence:\n        - AlwaysSuccess: {{ _skip_if: \"battery > 0 && mode == 'x' && count > 0 && flag && pose == 1 && label == 'x' && big > 0 && neg < 0 && unset == 1\" }}\n        - AlwaysFailure\n        - SetBlackboard: {{ value: 1, output_key: \"{{unset}}\" }}\n"
-    )
-}
-
-/// `text` as a YAML double-quoted scalar.
-fn yaml_quoted(text: &str) -> String {
-    let mut out = String::from("\"");
-    for c in text.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            '\n' => out.push_str("\\n"),
-            '\t' => out.push_str("\\t"),
-            '\r' => out.push_str("\\r"),
-            c if (c as u32) < 0x20 || c == '\u{7f}' || ('\u{80}'..='\u{9f}').contains(&c) => {
-                let _ = write!(out, "\\x{:02x}", c as u32);
-            }
-            '\u{feff}' | '\u{fffe}' | '\u{ffff}' => {
-                let _ = write!(out, "\\u{:04x}", c as u32);
-            }
-            c => out.push(c),
-        }
-    }
-    out.push('"');
-    out
-}
-
 fn run_expression(text: &str) -> &'static str {
     let w = World::new();
-    let parsed = Expr::parse(text).is_ok();
-    // Directly: parse, list the keys, resolve against a real blackboard, evaluate, clone, drop.
-    if let Ok(mut e) = Expr::parse(text) {
-        let _ = e.keys();
-        let (doc, diags) = yaml::load_str("board.yaml", &board_tree());
-        assert!(diags.is_empty(), "{diags}");
-        let tree = build(
-            &w.registry,
-            &doc,
-            BuildOptions::new(Arc::new(VirtualClock::new())),
-        )
-        .unwrap_or_else(|d| panic!("the board tree: {d}"));
-        let bb = tree.blackboard();
-        let slot = |name: &str| bb.find("main", name);
-        let unset = slot("unset").expect("the board has `unset`");
-        for k in BOARD_KEYS {
-            assert!(slot(k).is_some(), "the board has no `{k}`");
-        }
-        e.resolve(&mut |name, _| slot(name).unwrap_or(unset));
-        let copy = e.clone();
-        let _ = e.eval_bool(bb);
-        let _ = copy.eval_bool(bb);
-        drop(copy);
-        let _ = e.text();
-    } else if let Err(err) = Expr::parse(text) {
-        assert!(
-            err.offset <= text.len(),
-            "offset {} past the end",
-            err.offset
-        );
-        assert!(!err.message.is_empty());
-    }
-    // And as users write them: preconditions in a tree file.
-    let q = yaml_quoted(text);
-    let tree = format!(
-        "trees:\n  main:\n    blackboard: {BOARD}\n    root:\n      Sequence:\n        - SetBlackboard: {{ value: 2, output_key: \"{{unset}}\" }}\n        - AlwaysSuccess: {{ _skip_if: {q} }}\n        - ReactiveSequence:\n            - Sleep: {{ msec: 5, _while: {q} }}\n            - Precondition: {{ if: {q}, else: success, child: {{ Sleep: {{ msec: 5, _success_if: {q}, _failure_if: {q} }} }} }}\n"
-    );
-    let ran = load_validate_build(&w, &tree, &[]) == "built and ran";
-    match (parsed, ran) {
+    match fuzz_inputs::exercise_expression(&w.registry, text) {
         (false, _) => "not parsed",
-        (true, false) => "parsed, invalid in a tree",
-        (true, true) => "parsed, ran in a tree",
+        (true, Reached::Ran) => "parsed, ran in a tree",
+        (true, _) => "parsed, invalid in a tree",
     }
 }
 
@@ -1547,43 +1428,43 @@ fn mutated(seed: &str, other: &str, rng: &mut Rng, tokens: &[&str], words: &[&st
     s.into_iter().collect()
 }
 
-fn gen_tree_input(seeds: &Seeds, rng: &mut Rng) -> String {
+/// A mutation of two texts, each either fresh from `fresh` (`percent` of the time) or one of
+/// `pool`, spliced and edited with `tokens` and `words`.
+fn mutated_pick(
+    pool: &[String],
+    percent: u64,
+    fresh: impl Fn(&mut Rng) -> String,
+    (tokens, words): (&[&str], &[&str]),
+    rng: &mut Rng,
+) -> String {
     let pick = |rng: &mut Rng| -> String {
-        if rng.chance(30) {
-            mission(rng)
+        if rng.chance(percent) {
+            fresh(rng)
         } else {
-            seeds.trees[rng.below(seeds.trees.len())].clone()
+            pool[rng.below(pool.len())].clone()
         }
     };
     let seed = pick(rng);
     let other = pick(rng);
-    mutated(&seed, &other, rng, TOKENS, WORDS)
+    mutated(&seed, &other, rng, tokens, words)
+}
+
+fn gen_tree_input(seeds: &Seeds, rng: &mut Rng) -> String {
+    mutated_pick(&seeds.trees, 30, mission, (TOKENS, WORDS), rng)
 }
 
 fn gen_doubles_input(seeds: &Seeds, rng: &mut Rng) -> String {
-    let pick = |rng: &mut Rng| -> String {
-        if rng.chance(30) {
-            gen_doubles(rng)
-        } else {
-            seeds.doubles[rng.below(seeds.doubles.len())].clone()
-        }
-    };
-    let seed = pick(rng);
-    let other = pick(rng);
-    mutated(&seed, &other, rng, TOKENS, WORDS)
+    mutated_pick(&seeds.doubles, 30, gen_doubles, (TOKENS, WORDS), rng)
 }
 
 fn gen_expr_input(seeds: &Seeds, rng: &mut Rng) -> String {
-    let pick = |rng: &mut Rng| -> String {
-        if rng.chance(40) {
-            gen_expr(rng, 4)
-        } else {
-            seeds.exprs[rng.below(seeds.exprs.len())].clone()
-        }
-    };
-    let seed = pick(rng);
-    let other = pick(rng);
-    mutated(&seed, &other, rng, EXPR_TOKENS, EXPR_TOKENS)
+    mutated_pick(
+        &seeds.exprs,
+        40,
+        |rng| gen_expr(rng, 4),
+        (EXPR_TOKENS, EXPR_TOKENS),
+        rng,
+    )
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1680,8 +1561,9 @@ fn many_trees_at_the_node_limit_validate_without_a_hang() {
 }
 
 /// The same chain with unknown node kinds in its last tree, which is reached 2^30 times: nodes
-/// of an unknown kind are not charged to the node budget, so each instance of the tree until the
-/// budget is spent adds one diagnostic (and a suggestion search) per unknown node. Found by this
+/// of an unknown kind were not charged to the node budget (they are since), so each instance of
+/// the tree until the budget was spent added one diagnostic (and a suggestion search) per unknown
+/// node. Found by this
 /// fuzzer (case 18423 of the tree target, `AlwayHSuccess` in `t30`: 2.4 s in the dev profile,
 /// 71 s under libFuzzer); with 100 unknown kinds, 3 KB, `validate` took 42 s and `build` 24 s
 /// in the dev profile, with 2 GB resident. The file must be refused at once.

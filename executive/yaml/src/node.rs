@@ -13,7 +13,8 @@ impl Arena {
     }
 
     /// An arena sized for the nodes of a `text_len`-byte file, so that reading it rarely needs
-    /// a second chunk: a mission-like tree file takes under 3 bytes of nodes per byte of text.
+    /// a second chunk: 3 bytes of nodes per byte of text, which the shipped mission files stay
+    /// under (a test in `read.rs` reads them).
     pub fn for_text(text_len: usize) -> Arena {
         Arena(bumpalo::Bump::with_capacity(
             text_len.saturating_mul(3).saturating_add(1024),

@@ -503,6 +503,22 @@ fn duplicates(entries: &[(Yaml<'_>, Yaml<'_>)], merges: bool) -> Vec<(usize, usi
 mod tests {
     use super::*;
 
+    #[test]
+    fn a_mission_file_fits_the_arena_sized_for_its_text() {
+        // `Arena::for_text` promises one chunk for a mission-like tree file: reading one adds
+        // no second chunk.
+        for text in [
+            include_str!("../../../trees/demo.yaml"),
+            include_str!("../../../trees/demo.doubles.yaml"),
+        ] {
+            let arena = Arena::for_text(text.len());
+            let sized = arena.allocated_bytes();
+            let r = read(text, &arena, &Limits::default()).unwrap();
+            assert!(r.problems.is_empty(), "{:?}", r.problems);
+            assert_eq!(arena.allocated_bytes(), sized, "the arena grew");
+        }
+    }
+
     fn ok(text: &str) -> String {
         let arena = Arena::new();
         let r = read(text, &arena, &Limits::default()).unwrap();

@@ -12,7 +12,6 @@ use rosie_drivers::frames::RobotModel;
 use rosie_drivers::{
     ARM_CYCLE, Arm, ArmState, DriverError, HandState, Jacobian, JointCommand, JointVector, Lwr4,
 };
-use rosie_time::Clock;
 use serde::{Deserialize, Serialize};
 
 use rosie_drivers::ik::{
@@ -201,7 +200,8 @@ impl MotionTarget {
 /// from there), nor would a larger posture weight (the posture is the ready one). The fix with
 /// a chance is a joint move to a configuration the reach query ([`rosie_drivers::ik::ReachQuery`], which
 /// tries several upper-arm rolls) finds for the goal, then the field for the last centimetres;
-/// its ~1 ms of IK iterations would have to run off the real-time thread (in the skill, which
+/// its IK iterations (33 us for a reachable pose, 1.4 ms when no seed gets there: `cargo bench -p
+/// rosie-skills --bench motion -- reach`) would have to run off the real-time thread (in the skill, which
 /// then calls `move_joints`) or be spread over cycles.
 ///
 /// [`motion_loop`] splits the controller into the two halves that live on different threads: the
@@ -666,25 +666,29 @@ impl MotionHandle {
 
     /// Move in joint space to the ready posture (`MotionConfig::ready`).
     pub fn move_to_ready(&mut self) -> u64 {
-        let target = MotionTarget::joints(self.next_id, self.ready);
-        self.next_id += 1;
-        self.targets.write(target);
-        self.next_id - 1
+        let id = self.take_id();
+        self.targets.write(MotionTarget::joints(id, self.ready));
+        id
     }
 
     fn send(&mut self, target: MotionTarget) -> Result<u64, MotionError> {
         target.validate(&self.limits)?;
-        self.next_id += 1;
-        let id = target.id;
+        let id = self.take_id();
         self.targets.write(target);
         Ok(id)
     }
 
     /// Drop the goal and the repellers: the arm brakes and holds.
     pub fn hold(&mut self) -> u64 {
+        let id = self.take_id();
+        self.targets.write(MotionTarget::hold(id));
+        id
+    }
+
+    /// The id of the next goal, used up.
+    fn take_id(&mut self) -> u64 {
         let id = self.next_id;
         self.next_id += 1;
-        self.targets.write(MotionTarget::hold(id));
         id
     }
 
@@ -696,42 +700,5 @@ impl MotionHandle {
     /// Acknowledge a fault: the loop recovers the arm at its next cycle.
     pub fn recover(&self) {
         self.recover.fetch_add(1, Ordering::AcqRel);
-    }
-
-    /// Wait (polling every `poll` on `clock`) until the report for goal `id` satisfies `done`,
-    /// for at most `timeout`. `None` on timeout.
-    pub async fn wait_for(
-        &mut self,
-        clock: &dyn Clock,
-        id: u64,
-        poll: Duration,
-        timeout: Duration,
-        done: impl FnMut(&MotionProgress) -> bool,
-    ) -> Option<MotionProgress> {
-        wait_for_progress(clock, id, poll, timeout, || self.progress(), done).await
-    }
-}
-
-/// Polls `read` every `poll` on `clock` until the report for goal `id` satisfies `done`, for at
-/// most `timeout` (`Duration::MAX`: no limit). `None` on timeout.
-pub(crate) async fn wait_for_progress(
-    clock: &dyn Clock,
-    id: u64,
-    poll: Duration,
-    timeout: Duration,
-    mut read: impl FnMut() -> MotionProgress,
-    mut done: impl FnMut(&MotionProgress) -> bool,
-) -> Option<MotionProgress> {
-    let end = clock.now().saturating_add(timeout);
-    loop {
-        let p = read();
-        if p.target == id && done(&p) {
-            return Some(p);
-        }
-        let now = clock.now();
-        if now >= end {
-            return None;
-        }
-        clock.sleep_until(now.saturating_add(poll).min(end)).await;
     }
 }

@@ -30,7 +30,6 @@ mod joint_move;
 mod progress;
 
 pub use body::{ArmBody, BodySphere, MAX_BODY_SPHERES, PlacedSphere, SphereAnchor};
-pub(crate) use control_loop::wait_for_progress;
 pub use control_loop::{
     IkStep, MotionConfig, MotionController, MotionDriver, MotionHandle, MotionTarget, motion_loop,
 };
