@@ -21,6 +21,10 @@ pub struct PlacementRequest<'a> {
     /// Clutter: each object after the first goes 1 to 4 cm ([`CLUTTER_GAP`]) from one already
     /// placed; otherwise objects spread over `region` at least [`SPREAD_GAP`] apart.
     pub clutter: bool,
+    /// Touching pairs: each object at an odd index is placed against the one before it (their
+    /// shapes [`TOUCH_GAP`] apart, which the trial's variation keeps as a contact), the pairs
+    /// placed as `clutter` says.
+    pub touching: bool,
     /// `[x_min, y_min, x_max, y_max]` for the objects' centres (m, world frame).
     pub region: [f64; 4],
     /// Objects already on the table, to keep clear of.
@@ -46,6 +50,10 @@ pub const SPREAD_GAP: f64 = 0.04;
 /// Range `(min, max)` (m) of the gap between a cluttered object and its chosen neighbour:
 /// 1 to 4 cm, drawn per object.
 pub const CLUTTER_GAP: (f64, f64) = (0.01, 0.04);
+/// Gap (m) between the two objects of a touching pair: 0.05 mm, in contact for the simulator
+/// and the trial (which counts shapes 0.1 mm apart as touching), yet not overlapping, which the
+/// rigid-body solver would resolve with a jolt.
+pub const TOUCH_GAP: f64 = 5e-5;
 
 /// The smallest distance (m) between the shapes of two bodies at their poses; 0 when they touch
 /// or overlap.
@@ -115,9 +123,18 @@ pub fn place(req: &PlacementRequest<'_>, table: &Table) -> Result<Vec<BodySpec>,
                 colour: lib.colour,
                 pose: Isometry3::from_parts(Translation3::identity(), rotation),
             };
-            let (mut probe, min_gap) = if req.clutter && !placed.is_empty() {
-                let neighbour = &placed[(rng.next_u64() % placed.len() as u64) as usize];
-                let want = rng.range(CLUTTER_GAP.0, CLUTTER_GAP.1);
+            // The second of a touching pair goes against the first; everything else as the
+            // layout says.
+            let partner = (req.touching && k % 2 == 1).then(|| out.len() - 1);
+            let (mut probe, min_gap) = if partner.is_some() || (req.clutter && !placed.is_empty())
+            {
+                let (neighbour, want) = match partner {
+                    Some(p) => (&out[p], TOUCH_GAP),
+                    None => (
+                        &placed[(rng.next_u64() % placed.len() as u64) as usize],
+                        rng.range(CLUTTER_GAP.0, CLUTTER_GAP.1),
+                    ),
+                };
                 let a = rng.range(-std::f64::consts::PI, std::f64::consts::PI);
                 let (c, (ca, sa)) = (neighbour.pose.translation.vector, (a.cos(), a.sin()));
                 let along = |d: f64| at(&upright, c.x + d * ca, c.y + d * sa, table);
@@ -132,7 +149,12 @@ pub fn place(req: &PlacementRequest<'_>, table: &Table) -> Result<Vec<BodySpec>,
                         hi = mid;
                     }
                 }
-                (along(hi), CLUTTER_GAP.0 * 0.999)
+                let min_gap = if req.clutter {
+                    CLUTTER_GAP.0 * 0.999
+                } else {
+                    SPREAD_GAP
+                };
+                (along(hi), min_gap)
             } else {
                 (
                     at(&upright, rng.range(x0, x1), rng.range(y0, y1), table),
@@ -141,7 +163,15 @@ pub fn place(req: &PlacementRequest<'_>, table: &Table) -> Result<Vec<BodySpec>,
             };
             let (x, y) = (probe.pose.translation.x, probe.pose.translation.y);
             let inside = x >= x0 && x <= x1 && y >= y0 && y <= y1 && table.covers(x, y);
-            if inside && placed.iter().all(|b| gap(&probe, b) >= min_gap) {
+            let partner_name = partner.map(|p| out[p].name.as_str());
+            let clear = placed.iter().all(|b| {
+                if Some(b.name.as_str()) == partner_name {
+                    gap(&probe, b) >= TOUCH_GAP * 0.999
+                } else {
+                    gap(&probe, b) >= min_gap
+                }
+            });
+            if inside && clear {
                 let taken = |n: &str| {
                     out.iter().any(|b| b.name == n) || req.taken_names.iter().any(|t| t == n)
                 };
@@ -179,6 +209,7 @@ mod tests {
             count,
             seed,
             clutter,
+            touching: false,
             region: default_region(&Table::default()),
             avoid: vec![],
             taken_names: vec![],
@@ -223,6 +254,28 @@ mod tests {
                 .enumerate()
                 .any(|(j, b)| j != i && gap(a, b) <= CLUTTER_GAP.1 + 1e-4);
             assert!(near, "{} is alone", a.name);
+        }
+    }
+
+    #[test]
+    fn touching_pairs_touch_and_keep_their_distance_from_the_other_pairs() {
+        for (seed, clutter) in [(3, false), (4, true), (5, false)] {
+            let req = PlacementRequest {
+                touching: true,
+                ..request(seed, clutter, 6)
+            };
+            let bodies = place(&req, &Table::default()).unwrap();
+            for (i, a) in bodies.iter().enumerate() {
+                for (j, b) in bodies.iter().enumerate().skip(i + 1) {
+                    let g = gap(a, b);
+                    if i % 2 == 0 && j == i + 1 {
+                        assert!(g > 0.0 && g < 1e-4, "seed {seed}: pair {i} is {g} m apart");
+                    } else {
+                        let least = if clutter { CLUTTER_GAP.0 } else { SPREAD_GAP };
+                        assert!(g >= least * 0.999, "seed {seed}: {i} and {j} are {g} m apart");
+                    }
+                }
+            }
         }
     }
 

@@ -221,6 +221,10 @@ pub struct GenerateSpec {
     /// Place objects a few centimetres apart instead of spread out.
     #[serde(default)]
     pub clutter: bool,
+    /// Place the objects in touching pairs: every second object against the one before it
+    /// (shapes in contact), the pairs spread or in clutter as `clutter` says.
+    #[serde(default)]
+    pub touching: bool,
     /// Region of the table for the objects' centres, `[x_min, y_min, x_max, y_max]` (m, world
     /// frame; default: the reachable front).
     #[serde(default)]
@@ -526,6 +530,7 @@ impl Scene {
                 count: g.count,
                 seed: g.seed,
                 clutter: g.clutter,
+                touching: g.touching,
                 region,
                 avoid: bodies.clone(),
                 taken_names: bodies.iter().map(|b| b.name.clone()).collect(),

@@ -39,6 +39,31 @@ pub fn grid_clusters(
     min_size: usize,
     max_size: usize,
 ) -> Vec<Vec<u32>> {
+    grid_clusters_where(
+        points,
+        candidate,
+        width,
+        height,
+        links,
+        min_size,
+        max_size,
+        |_, _| true,
+    )
+}
+
+/// [`grid_clusters`] with a further test: pixels `i` and `j` link only when `accept(i, j)` also
+/// holds (the surface test of `surfaces.rs`).
+#[allow(clippy::too_many_arguments)]
+pub fn grid_clusters_where(
+    points: &[[f32; 3]],
+    candidate: &[bool],
+    width: usize,
+    height: usize,
+    links: &GridLinks,
+    min_size: usize,
+    max_size: usize,
+    accept: impl Fn(usize, usize) -> bool,
+) -> Vec<Vec<u32>> {
     let (radius, tolerance) = (links.radius, links.tolerance);
     let o = links.viewpoint;
     let cos = links.min_angle.cos() as f32;
@@ -69,7 +94,7 @@ pub fn grid_clusters(
                 let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
                 if dd < tol2 {
                     let along = ray[0] * d[0] + ray[1] * d[1] + ray[2] * d[2];
-                    if along * along <= cos2 * rr * dd {
+                    if along * along <= cos2 * rr * dd && accept(i, j) {
                         fill.take(j);
                     }
                 }

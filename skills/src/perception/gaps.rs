@@ -52,7 +52,9 @@
 //! fail), and the pieces of an object whose edge an occluder hides. The figures it was checked on
 //! are at `PerceptionConfig::bridge_gaps`.
 
-use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+use nalgebra::Vector3;
+
+use super::local_plane::Plane;
 
 /// How [`bridge_gaps`] decides.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -70,8 +72,6 @@ pub struct GapSettings {
     pub max_size: usize,
 }
 
-/// Fewest cluster pixels a local plane is fitted to.
-const MIN_PLANE_POINTS: usize = 6;
 
 /// Merge the `clusters` (pixel indices into an organised `width` x `height` frame, robot frame
 /// `points`, NaN where there is no point) that are one surface cut apart by pixels without a
@@ -222,31 +222,6 @@ pub fn bridge_gaps(
     merges
 }
 
-/// A plane through `centre` with unit `normal`.
-#[derive(Debug, Clone, Copy)]
-struct Plane {
-    centre: Vector3<f64>,
-    normal: Vector3<f64>,
-}
-
-impl Plane {
-    /// Range along the unit ray `dir` from `origin` to the plane; `None` when the ray runs
-    /// within [`MIN_INCIDENCE_COS`] of the plane or meets it behind the origin.
-    fn range(&self, origin: &Vector3<f64>, dir: &Vector3<f64>) -> Option<f64> {
-        let c = self.normal.dot(dir);
-        if c.abs() < MIN_INCIDENCE_COS {
-            return None;
-        }
-        let t = self.normal.dot(&(self.centre - origin)) / c;
-        (t > 0.0).then_some(t)
-    }
-}
-
-/// A local plane seen closer than this (cosine of the angle between its normal and the ray, 80
-/// degrees of incidence) to grazing predicts nothing: a millimetre of noise moves its
-/// intersection by centimetres.
-const MIN_INCIDENCE_COS: f64 = 0.17;
-
 /// Whether two ends, `fa` and `fb` (m) beyond the other side's local plane along their own
 /// rays, are one surface across the run: both on the other's plane within `tol` (one face
 /// continues), or, where nothing nearer hides the run (`occluded` false), neither in front of
@@ -286,27 +261,7 @@ fn local_plane(
             }
         }
     }
-    if pts.len() < MIN_PLANE_POINTS {
-        return None;
-    }
-    let centre = pts.iter().sum::<Vector3<f64>>() / pts.len() as f64;
-    let mut cov = Matrix3::zeros();
-    for p in &pts {
-        let d = p - centre;
-        cov += d * d.transpose();
-    }
-    cov /= pts.len() as f64;
-    let eig = SymmetricEigen::new(cov);
-    let mut order = [0usize, 1, 2];
-    order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
-    let (small, middle) = (eig.eigenvalues[order[0]], eig.eigenvalues[order[1]]);
-    // Spread across the line at least a third of a pitch-scale spread: points that lie on a
-    // line (a strip one pixel wide, the one row left of a face) fix no plane.
-    if middle < 4.0 * small.max(0.0) || middle < 1e-6 {
-        return None;
-    }
-    let normal = eig.eigenvectors.column(order[0]).into_owned();
-    Some(Plane { centre, normal })
+    Plane::fit(&pts)
 }
 
 #[cfg(test)]

@@ -124,16 +124,26 @@ pub fn mixed_pixels(
         return 0;
     }
     let tol2 = (tolerance * tolerance) as f32;
-    let range2 = |p: &[f32; 3]| p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
+    let range = |p: &[f32; 3]| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
     // Whether `p` lies between `a` and `b` along the ray while `a` and `b` are farther apart
-    // than the tolerance. Squared ranges order the same as ranges; NaN compares false.
-    let bridges = |a: &[f32; 3], p: &[f32; 3], b: &[f32; 3]| {
-        let (ra, rp, rb) = (range2(a), range2(p), range2(b));
+    // than the tolerance, and the range does not go on at the same slope beyond them (`a2`
+    // before `a`, `b2` after `b`): a grazing face keeps its slope, a step between two surfaces
+    // flattens out on both sides. NaN compares false.
+    let bridges = |a2: Option<&[f32; 3]>, a: &[f32; 3], p: &[f32; 3], b: &[f32; 3], b2: Option<&[f32; 3]>| {
+        let (ra, rp, rb) = (range(a), range(p), range(b));
         let between = (ra < rp && rp < rb) || (rb < rp && rp < ra);
-        between && {
+        let apart = {
             let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
             d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > tol2
-        }
+        };
+        let slope_goes_on = match (a2, b2) {
+            (Some(a2), Some(b2)) => {
+                let outer = (ra - range(a2)).abs().min((range(b2) - rb).abs());
+                UNIFORM_SLOPE * outer >= (rb - ra).abs()
+            }
+            _ => false,
+        };
+        between && apart && !slope_goes_on
     };
     let mut dropped = 0;
     for v in 0..height {
@@ -143,9 +153,24 @@ pub fn mixed_pixels(
                 continue;
             }
             let p = &points[i];
-            let on_row = u > 0 && u + 1 < width && bridges(&points[i - 1], p, &points[i + 1]);
-            let on_column =
-                v > 0 && v + 1 < height && bridges(&points[i - width], p, &points[i + width]);
+            let on_row = u > 0
+                && u + 1 < width
+                && bridges(
+                    (u > 1).then(|| &points[i - 2]),
+                    &points[i - 1],
+                    p,
+                    &points[i + 1],
+                    (u + 2 < width).then(|| &points[i + 2]),
+                );
+            let on_column = v > 0
+                && v + 1 < height
+                && bridges(
+                    (v > 1).then(|| &points[i - 2 * width]),
+                    &points[i - width],
+                    p,
+                    &points[i + width],
+                    (v + 2 < height).then(|| &points[i + 2 * width]),
+                );
             if on_row || on_column {
                 candidate[i] = false;
                 dropped += 1;
@@ -154,6 +179,14 @@ pub fn mixed_pixels(
     }
     dropped
 }
+
+/// A range step across a pixel (from its neighbour before to its neighbour after) up to this
+/// many times the smaller step just beyond (from the pixel two before to the one before, and
+/// from the one after to the one two after) is a slope that goes on: a face seen near grazing,
+/// whose steps are all alike (the middle one, over two pitches, twice the outer ones), not a
+/// mixed pixel, whose surfaces flatten out on both sides of a step. 3 leaves the noise a margin
+/// over that 2.
+const UNIFORM_SLOPE: f32 = 3.0;
 
 /// A point with three finite coordinates.
 pub fn finite(p: &[f32; 3]) -> bool {

@@ -17,16 +17,21 @@
 //! radius search would return on a surface seen from the camera, and it costs a constant per
 //! pixel with no tree to build. Unorganised clouds (from files) fall back to a voxel hash.
 
+mod attach;
 mod cloud_io;
 mod clusters;
 mod error;
 mod gaps;
 mod gaussian;
 mod jump_edges;
+mod local_plane;
 mod outline;
 mod pipeline;
 mod plane;
+mod surfaces;
 mod pose;
+mod regions;
+mod segmentation;
 
 pub use cloud_io::{
     CloudFile, CloudIoError, ReadOptions, WriteError, read_cloud, write_labelled_ply,
@@ -39,3 +44,9 @@ pub use pipeline::{
 };
 pub use plane::{PlaneFit, TablePlane};
 pub use pose::{camera_in_robot_base, nominal_camera_in_robot_base, pose_parts};
+
+#[doc(hidden)]
+#[allow(missing_docs)]
+pub mod debug_internals {
+    pub use super::surfaces::{SurfaceTest, normals};
+}

@@ -10,7 +10,9 @@ use rosie_drivers::RangeFrame;
 use rosie_drivers::frames::FrameId;
 use serde::{Deserialize, Serialize};
 
-use super::clusters::{GridLinks, UNLABELLED, grid_clusters, voxel_clusters};
+use super::attach::attach_to_nearest;
+use super::clusters::{GridLinks, UNLABELLED, voxel_clusters};
+use super::segmentation::{SegmentSettings, segment};
 use super::error::PerceptionError;
 use super::gaps::{GapSettings, bridge_gaps};
 use super::gaussian::{ObjectGaussian, edge_flags};
@@ -122,6 +124,29 @@ pub struct PerceptionConfig {
     /// points; on the pixel grid neighbours on a surface are 4-8 mm apart, so 0.02 m holds an
     /// object together and leaves a noise margin below a 3 cm gap between objects.
     pub cluster_tolerance: f64,
+    /// Surface test (organised frames, `surfaces.rs`): two neighbours link only when each lies
+    /// within this distance (m) of the other's tangent plane, along its viewing ray, unless the
+    /// pair turns clearly convex (an edge of one object). A depth step between two objects,
+    /// one behind the other, fails it whatever the pixel spacing.
+    pub surface_step: f64,
+    /// Half-width (pixels) of the window each pixel's normal is estimated in (organised
+    /// frames): 1, a 3 x 3 window, is the narrowest that blurs a crease over the fewest pixels.
+    pub normal_radius: usize,
+    /// Surface test: two neighbours whose normals turn toward each other (a concave crease,
+    /// where two touching objects meet) by more than this angle (degrees) do not link.
+    pub crease_deg: f64,
+    /// A surface region showing the camera less than this area (m^2) joins the region it
+    /// touches where their boundary has no step (a handle, a spout; `regions.rs`).
+    pub appendage_area: f64,
+    /// Surface regions of fewer pixels join their best-linked neighbour (`regions.rs`).
+    pub region_tiny: usize,
+    /// Two surface regions are one surface when each side's boundary pixels lie within this
+    /// distance (m, median, along the rays) of the other side's boundary plane ...
+    pub region_step: f64,
+    /// ... and those planes are convex or within this angle (degrees).
+    pub region_crease_deg: f64,
+    /// Half-width (pixels) of the band along a boundary each side's plane is fitted to.
+    pub region_band: usize,
     /// Neighbours on an organised frame link only when their difference is further than this
     /// from the viewing ray (see `clusters::GridLinks::min_angle`).
     pub link_min_angle_deg: f64,
@@ -146,6 +171,14 @@ impl Default for PerceptionConfig {
             bridge_gaps: true,
             bridge_min_lines: 3,
             link_min_angle_deg: 15.0,
+            normal_radius: 1,
+            surface_step: 0.008,
+            crease_deg: 30.0,
+            appendage_area: 0.0025,
+            region_tiny: 8,
+            region_step: 0.008,
+            region_crease_deg: 25.0,
+            region_band: 2,
             plane_threshold: 0.02,
             ransac_iterations: 200,
             ransac_score_sample: 1000,
@@ -159,7 +192,7 @@ impl Default for PerceptionConfig {
             outline_min_fraction: 0.1,
             outline_border_margin: 0.1,
             cluster_tolerance: 0.02,
-            grid_radius: 2,
+            grid_radius: 1,
             min_cluster_size: 30,
             max_cluster_size: 176 * 144,
             occlusion_window: 3,
@@ -198,6 +231,24 @@ impl PerceptionConfig {
         }
         if !(self.min_height.is_finite() && self.max_height > self.min_height) {
             return bad("min_height", "must be finite and below max_height");
+        }
+        if self.normal_radius == 0 || self.normal_radius > 5 {
+            return bad("normal_radius", "must be 1..5 pixels");
+        }
+        if !pos(self.surface_step) {
+            return bad("surface_step", "must be positive");
+        }
+        if !(0.0..=180.0).contains(&self.crease_deg) {
+            return bad("crease_deg", "must be in 0..180");
+        }
+        if !(self.appendage_area.is_finite() && self.appendage_area >= 0.0) {
+            return bad("appendage_area", "must be 0 or more");
+        }
+        if !pos(self.region_step) || !(0.0..=180.0).contains(&self.region_crease_deg) {
+            return bad("region_step", "must be positive, with region_crease_deg in 0..180");
+        }
+        if self.region_band == 0 || self.region_band > 10 {
+            return bad("region_band", "must be 1..10 pixels");
         }
         if !pos(self.cluster_tolerance) {
             return bad("cluster_tolerance", "must be positive");
@@ -273,6 +324,13 @@ pub struct Perception {
     /// ([`PerceptionConfig::bridge_gaps`]).
     #[serde(default)]
     pub bridged: usize,
+    /// Pixels that could not link (on a jump edge, under the confidence threshold, mixed) and
+    /// joined the object they touch.
+    #[serde(default)]
+    pub attached: usize,
+    /// Surface regions joined to another as one object (`regions.rs`).
+    #[serde(default)]
+    pub joined: usize,
 }
 
 /// Perceive one camera frame. `camera_in_robot_base` is the camera's optical frame in the robot base.
@@ -328,16 +386,19 @@ pub fn perceive_cloud(
         cloud.points.iter().map(finite).collect()
     };
 
-    // Into the robot frame.
+    // Into the robot frame: every point with a range (the ones the tests above dropped may
+    // still join an object, `attach.rs`), the valid ones listed for the plane.
     let pose = camera_in_robot_base.cast::<f32>();
     let mut base = vec![[f32::NAN; 3]; n];
     let mut indices = Vec::with_capacity(n);
     for i in 0..n {
-        if valid[i] {
-            let p = cloud.points[i];
+        let p = cloud.points[i];
+        if finite(&p) {
             let q = pose * Point3::new(p[0], p[1], p[2]);
             base[i] = [q.x, q.y, q.z];
-            indices.push(i as u32);
+            if valid[i] {
+                indices.push(i as u32);
+            }
         }
     }
 
@@ -364,11 +425,12 @@ pub fn perceive_cloud(
     let thr = config.plane_threshold as f32;
     let mut labels = vec![LABEL_INVALID; n];
     let mut height = vec![f32::NAN; n];
+    for i in 0..n {
+        let p = base[i];
+        height[i] = nx * p[0] + ny * p[1] + nz * p[2] + d;
+    }
     for &i in &indices {
-        let p = base[i as usize];
-        let h = nx * p[0] + ny * p[1] + nz * p[2] + d;
-        height[i as usize] = h;
-        labels[i as usize] = if h.abs() < thr {
+        labels[i as usize] = if height[i as usize].abs() < thr {
             LABEL_TABLE
         } else {
             LABEL_NONE
@@ -400,6 +462,10 @@ pub fn perceive_cloud(
     });
 
     let (hmin, hmax) = (config.min_height as f32, config.max_height as f32);
+    let viewpoint = {
+        let t = camera_in_robot_base.translation.vector;
+        [t.x as f32, t.y as f32, t.z as f32]
+    };
     let mut candidate = vec![false; n];
     for &i in &indices {
         let h = height[i as usize];
@@ -422,24 +488,37 @@ pub fn perceive_cloud(
         }
     }
 
+    let mut linked = candidate.clone();
+    let mut joined = 0;
     let mut clusters = if organised {
-        grid_clusters(
+        let seg = segment(
             &base,
             &candidate,
             cloud.width,
             cloud.height,
-            &GridLinks {
-                radius: config.grid_radius,
-                tolerance: config.cluster_tolerance,
-                viewpoint: {
-                    let t = camera_in_robot_base.translation.vector;
-                    [t.x as f32, t.y as f32, t.z as f32]
+            &pl,
+            &SegmentSettings {
+                links: GridLinks {
+                    radius: config.grid_radius,
+                    tolerance: config.cluster_tolerance,
+                    viewpoint,
+                    min_angle: config.link_min_angle_deg.to_radians(),
                 },
-                min_angle: config.link_min_angle_deg.to_radians(),
+                normal_radius: config.normal_radius,
+                step: config.surface_step,
+                crease: config.crease_deg.to_radians(),
+                appendage_area: config.appendage_area,
+                tiny: config.region_tiny,
+                region_step: config.region_step,
+                region_crease: config.region_crease_deg.to_radians(),
+                band: config.region_band,
+                min_size: config.min_cluster_size,
+                max_size: config.max_cluster_size,
             },
-            config.min_cluster_size,
-            config.max_cluster_size,
-        )
+        );
+        linked = seg.linked;
+        joined = seg.joined.total();
+        seg.clusters
     } else {
         voxel_clusters(
             &base,
@@ -476,7 +555,11 @@ pub fn perceive_cloud(
                     let (u, v) = (i as usize % w, i as usize / w);
                     u == 0 || v == 0 || u + 1 == w || v + 1 == h
                 });
-            on_border && over(config.outline_border_margin) > 0
+            let keep = on_border && over(config.outline_border_margin) > 0;
+            if std::env::var_os("SEG_DEBUG").is_some() {
+                eprintln!("outline drops a cluster of {} (border {on_border}, {} over)", members.len(), over(config.outline_margin));
+            }
+            keep
         });
     }
     let mut bridged = 0;
@@ -506,6 +589,33 @@ pub fn perceive_cloud(
         }
     }
     debug_assert!(clusters.len() < UNLABELLED as usize - 3);
+    let mut attached = 0;
+    if organised {
+        // The pixels above the table that could not be trusted to link: they join the object
+        // they touch (`attach.rs`).
+        let attachable: Vec<bool> = (0..n)
+            .map(|i| !linked[i] && height[i] > hmin && height[i] < hmax)
+            .collect();
+        let joined = attach_to_nearest(
+            &base,
+            &attachable,
+            &mut labels,
+            clusters.len(),
+            cloud.width,
+            cloud.height,
+            config.grid_radius,
+            config.cluster_tolerance,
+            viewpoint,
+            config.link_min_angle_deg.to_radians(),
+        );
+        attached = joined.len();
+        for (i, k) in joined {
+            clusters[k as usize].push(i);
+        }
+        for members in &mut clusters {
+            members.sort_unstable();
+        }
+    }
 
     let range: Vec<f32> = if organised {
         cloud
@@ -549,5 +659,7 @@ pub fn perceive_cloud(
         valid_points: indices.len(),
         mixed_pixels: mixed,
         bridged,
+        attached,
+        joined,
     })
 }

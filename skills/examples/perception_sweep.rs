@@ -1,0 +1,110 @@
+//! The clutter benchmark (issue 12) over perception settings: each setting scored on the same
+//! seeded frames of every scene kind, with the camera's noise, the mount's calibration error and
+//! the trial's variation on, so defaults are chosen over many frames, never on one.
+//!
+//! ```sh
+//! cargo run --release -p rosie-skills --example perception_sweep -- [FRAMES] [FIELD=V1,V2,...]...
+//! ```
+//!
+//! Each `FIELD=...` names a `PerceptionConfig` field and the values to try (numbers or
+//! `true`/`false`); every value of every field is tried alone against the defaults. Without
+//! fields, the defaults alone. `FRAMES` (default 30) is the frames per scene kind.
+
+#[path = "../tests/support/perception_score.rs"]
+mod perception_score;
+
+use perception_score::{Kind, Score, render, scenes};
+use rosie_skills::perception::{PerceptionConfig, perceive};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mut args = std::env::args().skip(1).peekable();
+    let frames: usize = match args.peek().and_then(|a| a.parse().ok()) {
+        Some(n) => {
+            args.next();
+            n
+        }
+        None => 30,
+    };
+    let mut configs: Vec<(String, PerceptionConfig)> =
+        vec![("defaults".into(), PerceptionConfig::default())];
+    for arg in args {
+        let (field, values) = arg.split_once('=').ok_or("expected FIELD=V1,V2")?;
+        for v in values.split(',') {
+            let mut json = serde_json::to_value(PerceptionConfig::default())?;
+            let value: serde_json::Value = serde_json::from_str(v)?;
+            json[field] = value;
+            let config: PerceptionConfig = serde_json::from_value(json)?;
+            configs.push((format!("{field}={v}"), config));
+        }
+    }
+    let kinds = [Kind::Spread, Kind::Clutter(6), Kind::Clutter(12), Kind::Touching];
+    let rendered: Vec<(Kind, Vec<(u64, perception_score::Rendered)>)> = kinds
+        .iter()
+        .map(|k| {
+            (
+                *k,
+                scenes(*k, 1000, frames)
+                    .into_iter()
+                    .map(|(seed, s)| (seed, render(&s, seed)))
+                    .collect(),
+            )
+        })
+        .collect();
+    let debug = std::env::var_os("PERCEPTION_DEBUG").is_some();
+    for (name, config) in &configs {
+        let mut all = Score::default();
+        for (kind, frames) in &rendered {
+            let mut s = Score::default();
+            for (seed, r) in frames {
+                if debug {
+                    // SAFETY: single-threaded example.
+                    unsafe { std::env::set_var("SEG_DUMP", "/tmp/sweep_regions.bin") };
+                }
+                let out = perceive(&r.frame, &r.camera, config)?;
+                let before = s.notes.len();
+                s.frame(r, &out, *seed);
+                if debug {
+                    let regions: Vec<u32> = std::fs::read("/tmp/sweep_regions.bin")?
+                        .chunks(4)
+                        .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+                        .collect();
+                    // For each merged-pair note: are the two already one region?
+                    for note in s.notes[before..].iter_mut() {
+                        if let Some(rest) = note.split_once("merged ").map(|x| x.1.to_string()) {
+                            let (a, b) = rest.split_once(" and ").unwrap();
+                            let b = b.split(" (").next().unwrap();
+                            let ia = r.truth.names.iter().position(|n| n == a).unwrap() as i32;
+                            let ib = r.truth.names.iter().position(|n| n == b).unwrap() as i32;
+                            let mut per: std::collections::HashMap<u32, (usize, usize)> = Default::default();
+                            for (i, l) in regions.iter().enumerate() {
+                                if *l == u32::MAX { continue; }
+                                let e = per.entry(*l).or_default();
+                                if r.truth.id[i] == ia { e.0 += 1 }
+                                if r.truth.id[i] == ib { e.1 += 1 }
+                            }
+                            let shared = per.values().filter(|(x, y)| *x >= 5 && *y >= 5).count();
+                            note.push_str(&format!(" [regions shared: {shared}]"));
+                        }
+                    }
+                }
+            }
+            println!("[{name}] {}", s.report(&kind.name()));
+            if debug {
+                for n in &s.notes {
+                    println!("    {n}");
+                }
+            }
+            all.add(&s);
+        }
+        println!(
+            "[{name}] ALL: found {} of {} ({:.1} %), merges >= 1 cm {}, touching split {} of {}\n",
+            all.found,
+            all.asked,
+            100.0 * all.found_rate(),
+            all.merges_from_1cm(),
+            all.touching_split,
+            all.touching_pairs
+        );
+    }
+    Ok(())
+}

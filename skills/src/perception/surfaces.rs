@@ -1,0 +1,232 @@
+//! Surfaces on the pixel grid: a normal per pixel, and the test that keeps two neighbouring
+//! pixels on one smooth or convex surface (region growing with a smoothness constraint, and the
+//! convexity idea of LCCP, done on the organised image instead of on supervoxels).
+//!
+//! Distance alone cannot tell two objects a centimetre apart from one object's far, grazing face:
+//! at 1.4 m two rows of a box top seen at 60 degrees are 12 mm apart, more than the gap between
+//! two cartons. What does tell them apart is the surface: a neighbour on the same surface lies on
+//! the pixel's tangent plane (along its own ray, within the noise), whichever the spacing; a
+//! neighbour across a depth step lies before or behind it by the step. And where two touching
+//! objects meet, the surfaces meet at a *concave* crease (the valley between two cans, the corner
+//! between a box's top and the side of a taller one), while one object's faces meet at convex
+//! edges (a carton's top and front, a can's rim). So a link needs both: the step test (each
+//! pixel within `step` of the other's tangent plane, measured along the viewing ray) and the
+//! crease test (normals within `crease` of each other, unless the pair turns convex).
+//!
+//! The normal is the cross product of the pixel's row and column tangents, each the sum of the
+//! central differences over its 3 x 3 neighbourhood between pixels on its surface (within the
+//! link tolerance, not across the viewing ray): the average 3-D gradient of PCL's integral-image
+//! normal estimation, without the integral image (the window is small). A pixel without two
+//! usable differences each way gets no normal and does not link; it can still join the object it
+//! touches (`attach.rs`).
+//!
+//! What it cuts that is one object: a handle, a spout or a lid meets its body at a concave crease
+//! too. Those pieces are put back by `appendages.rs`.
+
+/// A unit normal per pixel (robot frame, turned to the camera), NaN where there is none.
+#[allow(missing_docs)]
+pub type Normals = Vec<[f32; 3]>;
+
+/// Normals of the `core` pixels of an organised `width` x `height` frame (`points` in the robot
+/// frame), from the core neighbours within `radius` pixels. `tolerance` (m) per pixel of offset
+/// bounds the differences used; `viewpoint` is the camera's centre.
+pub fn normals(
+    points: &[[f32; 3]],
+    core: &[bool],
+    width: usize,
+    height: usize,
+    tolerance: f64,
+    viewpoint: [f32; 3],
+    radius: usize,
+) -> Normals {
+    let n = points.len();
+    let mut out = vec![[f32::NAN; 3]; n];
+    if width * height != n || core.len() != n {
+        return out;
+    }
+    // A neighbour `radius` pixels off may be that many link tolerances away.
+    let lim = tolerance * radius.max(1) as f64;
+    let lim2 = (lim * lim) as f32;
+    let sub = |a: [f32; 3], b: [f32; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    let norm2 = |d: [f32; 3]| d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    let r = radius as isize;
+    for v in 0..height {
+        for u in 0..width {
+            let i = v * width + u;
+            if !core[i] {
+                continue;
+            }
+            let p = points[i];
+            // The average gradient along the rows and the columns: the sum of each usable
+            // neighbour's difference weighted by its column (row) offset.
+            let mut tu = [0.0f32; 3];
+            let mut tv = [0.0f32; 3];
+            for dv in -r..=r {
+                let vv = v as isize + dv;
+                if vv < 0 || vv >= height as isize {
+                    continue;
+                }
+                for du in -r..=r {
+                    let uu = u as isize + du;
+                    if uu < 0 || uu >= width as isize || (du == 0 && dv == 0) {
+                        continue;
+                    }
+                    let j = vv as usize * width + uu as usize;
+                    if !core[j] {
+                        continue;
+                    }
+                    let d = sub(points[j], p);
+                    if norm2(d) >= lim2 {
+                        continue;
+                    }
+                    let (a, b) = (du as f32, dv as f32);
+                    tu = [tu[0] + a * d[0], tu[1] + a * d[1], tu[2] + a * d[2]];
+                    tv = [tv[0] + b * d[0], tv[1] + b * d[1], tv[2] + b * d[2]];
+                }
+            }
+            let c = [
+                tu[1] * tv[2] - tu[2] * tv[1],
+                tu[2] * tv[0] - tu[0] * tv[2],
+                tu[0] * tv[1] - tu[1] * tv[0],
+            ];
+            let len = norm2(c).sqrt();
+            // Degenerate (neighbours on one line, or none): no normal.
+            if !(len > 1e-12) {
+                continue;
+            }
+            let to_camera = sub(viewpoint, p);
+            let s = if c[0] * to_camera[0] + c[1] * to_camera[1] + c[2] * to_camera[2] < 0.0 {
+                -1.0 / len
+            } else {
+                1.0 / len
+            };
+            out[i] = [c[0] * s, c[1] * s, c[2] * s];
+        }
+    }
+    out
+}
+
+/// The surface test between two neighbouring pixels (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SurfaceTest {
+    /// The camera's centre, in the points' frame.
+    pub viewpoint: [f32; 3],
+    /// Largest distance (m) of a pixel from the other's tangent plane, along its viewing ray.
+    pub step: f32,
+    /// Cosine of the largest angle between the two normals of a concave pair.
+    pub cos_crease: f32,
+    /// Its sine, squared: how far a pair must turn convex to skip the step test.
+    pub sin2_crease: f32,
+}
+
+impl SurfaceTest {
+    /// The test for a camera at `viewpoint`, a `step` (m) and a `crease` angle (rad).
+    pub fn new(viewpoint: [f32; 3], step: f64, crease: f64) -> Self {
+        Self {
+            viewpoint,
+            step: step as f32,
+            cos_crease: crease.cos() as f32,
+            sin2_crease: (crease.sin() * crease.sin()) as f32,
+        }
+    }
+}
+
+impl SurfaceTest {
+    /// Whether pixels `i` and `j` lie on one smooth or convex surface.
+    #[inline]
+    pub fn accepts(&self, points: &[[f32; 3]], normals: &Normals, i: usize, j: usize) -> bool {
+        let (p, q) = (points[i], points[j]);
+        let (m, n) = (normals[i], normals[j]);
+        if !(m[0].is_finite() && n[0].is_finite()) {
+            return false;
+        }
+        let dot = |a: [f32; 3], b: [f32; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
+        // Along q's ray, from m's plane through p to q: |m.d| / |m.ray_q|; and back.
+        let o = self.viewpoint;
+        let ray = |x: [f32; 3]| {
+            let r = [x[0] - o[0], x[1] - o[1], x[2] - o[2]];
+            let l = dot(r, r).sqrt();
+            [r[0] / l, r[1] / l, r[2] / l]
+        };
+        let (rp, rq) = (ray(p), ray(q));
+        let (md, nd) = (dot(m, d), dot(n, d));
+        // Convex: the normals turn away from each other along d. Clearly convex (by more than
+        // the crease angle's sine per unit of d) is an edge of one object, where a pixel may lie
+        // off the other's plane by up to a pitch: it has twice the step.
+        let turn = nd - md;
+        let convex = turn * turn > self.sin2_crease * dot(d, d) && turn > 0.0;
+        let step = if convex { 2.0 * self.step } else { self.step };
+        // A plane seen edge-on (|m.ray| near 0) bounds little: clamp its cosine.
+        let along = |normal_dot_d: f32, normal: [f32; 3], r: [f32; 3]| {
+            let c = dot(normal, r).abs().max(0.1);
+            normal_dot_d.abs() / c
+        };
+        if along(md, m, rq) > step || along(nd, n, rp) > step {
+            return false;
+        }
+        !(turn < 0.0 && dot(m, n) < self.cos_crease)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 9 x 9 grid of points on z = f(x, y), 5 mm apart, seen from 1 m above.
+    fn grid(f: impl Fn(f32, f32) -> f32) -> Vec<[f32; 3]> {
+        let mut pts = Vec::new();
+        for v in 0..9 {
+            for u in 0..9 {
+                let (x, y) = (u as f32 * 0.005 - 0.02, v as f32 * 0.005 - 0.02);
+                pts.push([x, y, f(x, y)]);
+            }
+        }
+        pts
+    }
+
+    fn test() -> SurfaceTest {
+        SurfaceTest::new([0.0, 0.0, 1.0], 0.006, 30f64.to_radians())
+    }
+
+    #[test]
+    fn a_plane_has_its_normal_turned_to_the_camera() {
+        let pts = grid(|x, _| 0.2 * x);
+        let n = normals(&pts, &[true; 81], 9, 9, 0.02, [0.0, 0.0, 1.0], 1);
+        let c = n[4 * 9 + 4];
+        let want = [-0.2f32, 0.0, 1.0];
+        let l = (want[0] * want[0] + 1.0f32).sqrt();
+        for k in 0..3 {
+            assert!((c[k] - want[k] / l).abs() < 1e-4, "{c:?}");
+        }
+        let on_border = n[0];
+        for k in 0..3 {
+            assert!((on_border[k] - want[k] / l).abs() < 1e-4, "{on_border:?}");
+        }
+        let alone = normals(&pts, &[false, true, false].repeat(27), 9, 9, 0.02, [0.0; 3], 1);
+        assert!(alone[1][0].is_nan(), "a pixel whose neighbours lie on one line has none");
+    }
+
+    #[test]
+    fn a_ridge_links_a_valley_does_not_and_a_step_does_not() {
+        let t = test();
+        // Pixel (4, 4) is on the crease x = 0; (3, 4) and (5, 4) beside it.
+        let (left, mid, right) = (4 * 9 + 3, 4 * 9 + 4, 4 * 9 + 5);
+        // A roof (convex ridge along x = 0) and a valley, 45 degrees each side.
+        let roof = grid(|x, _| -x.abs());
+        let n = normals(&roof, &[true; 81], 9, 9, 0.02, t.viewpoint, 1);
+        assert!(t.accepts(&roof, &n, left, mid) && t.accepts(&roof, &n, mid, right));
+        assert!(t.accepts(&roof, &n, left - 2, left - 1), "one face is smooth");
+        let valley = grid(|x, _| x.abs());
+        let n = normals(&valley, &[true; 81], 9, 9, 0.02, t.viewpoint, 1);
+        assert!(!t.accepts(&valley, &n, left, mid) && !t.accepts(&valley, &n, mid, right));
+        assert!(t.accepts(&valley, &n, left - 2, left - 1), "one face is smooth");
+        // A 1 cm step between two flat halves.
+        let pts = grid(|x, _| if x > 0.0 { 0.01 } else { 0.0 });
+        let mut n = normals(&pts, &[true; 81], 9, 9, 0.02, t.viewpoint, 1);
+        n[mid] = [0.0, 0.0, 1.0];
+        n[right] = [0.0, 0.0, 1.0];
+        assert!(!t.accepts(&pts, &n, mid, right));
+        assert!(t.accepts(&pts, &n, mid - 1, mid));
+    }
+}
