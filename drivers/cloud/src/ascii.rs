@@ -30,13 +30,20 @@ pub(crate) fn records(
     // data can hold bound the room made for them, whatever `n` says.
     let room = n.min(data.len() / values.saturating_mul(2).max(1) + 1);
     let cols = layout.columns;
+    // The slot of `got` a value goes to: x, y, z, confidence, amplitude.
+    let slots = [
+        Some(cols.xyz[0]),
+        Some(cols.xyz[1]),
+        Some(cols.xyz[2]),
+        cols.confidence,
+        cols.amplitude,
+    ];
     let wanted = |index: usize| {
-        cols.xyz
+        slots
             .iter()
-            .chain(cols.confidence.as_ref())
-            .position(|c| c.value_index == index)
+            .position(|c| c.is_some_and(|c| c.value_index == index))
     };
-    let mut out = Points::with_capacity(room, cols.confidence.is_some());
+    let mut out = Points::with_capacity(room, cols.confidence.is_some(), cols.amplitude.is_some());
     let mut lines = data.split_inclusive(|&b| b == b'\n');
     let mut line_no = start.line.saturating_sub(1);
     for k in 0..n {
@@ -58,8 +65,8 @@ pub(crate) fn records(
             at: Place::Line(line_no),
             message: format!("point {k}: {message}"),
         };
-        // x, y, z, confidence.
-        let mut got = [f32::NAN; 4];
+        // x, y, z, confidence, amplitude.
+        let mut got = [f32::NAN; 5];
         let mut count = 0usize;
         for word in line
             .split(|b| b.is_ascii_whitespace())
@@ -74,7 +81,7 @@ pub(crate) fn records(
         if count != values {
             return Err(err(format!("expected {values} numbers, found {count}")));
         }
-        out.push([got[0], got[1], got[2]], got[3]);
+        out.push([got[0], got[1], got[2]], got[3], got[4]);
     }
     Ok(out)
 }

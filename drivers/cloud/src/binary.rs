@@ -32,14 +32,18 @@ pub(crate) fn records(
         });
     };
     let cols = layout.columns;
-    let mut out = Points::with_capacity(n, cols.confidence.is_some());
+    let mut out = Points::with_capacity(n, cols.confidence.is_some(), cols.amplitude.is_some());
     for rec in data.chunks_exact(rb) {
         let value = |c: &Column| {
             c.scalar
                 .read(rec.get(c.byte_offset..).unwrap_or_default(), big_endian)
         };
         let xyz = cols.xyz.each_ref().map(value);
-        out.push(xyz, cols.confidence.as_ref().map_or(0.0, value));
+        out.push(
+            xyz,
+            cols.confidence.as_ref().map_or(0.0, value),
+            cols.amplitude.as_ref().map_or(0.0, value),
+        );
     }
     Ok(out)
 }
@@ -61,14 +65,19 @@ pub(crate) fn fields_apart(soa: &[u8], layout: &Layout, n: usize) -> Points {
     };
     let xyz_at = cols.xyz.each_ref().map(place);
     let confidence_at = cols.confidence.as_ref().map(|c| (c, place(c)));
+    let amplitude_at = cols.amplitude.as_ref().map(|c| (c, place(c)));
     let value = |c: &Column, (start, width): (usize, usize), k: usize| {
         let at = start.saturating_add(k.saturating_mul(width));
         c.scalar.read(soa.get(at..).unwrap_or_default(), false)
     };
-    let mut out = Points::with_capacity(n, cols.confidence.is_some());
+    let mut out = Points::with_capacity(n, cols.confidence.is_some(), cols.amplitude.is_some());
     for k in 0..n {
         let xyz = [0, 1, 2].map(|a| value(&cols.xyz[a], xyz_at[a], k));
-        out.push(xyz, confidence_at.map_or(0.0, |(c, at)| value(c, at, k)));
+        out.push(
+            xyz,
+            confidence_at.map_or(0.0, |(c, at)| value(c, at, k)),
+            amplitude_at.map_or(0.0, |(c, at)| value(c, at, k)),
+        );
     }
     out
 }

@@ -32,6 +32,13 @@ const PALETTE: [[u8; 3]; 8] = [
     [240, 50, 230],
 ];
 const SUPPORT_GREY: [u8; 3] = [150, 150, 150];
+
+/// The colour of object `k` in a labelled cloud (eight colours far apart, repeating), so a
+/// picture of the same clusters (`rosie perceive --picture`) gives each object the colour its
+/// points have in the PLY.
+pub fn object_colour(k: u32) -> [u8; 3] {
+    PALETTE[k as usize % PALETTE.len()]
+}
 const UNASSIGNED_DARK: [u8; 3] = [60, 60, 60];
 
 /// Writes the points whose `labels` entry is not [`PointLabel::Omit`] and whose coordinates are
@@ -50,10 +57,7 @@ pub fn write_labelled_ply(
         let l = labels.get(i).copied().unwrap_or(PointLabel::Unassigned);
         let (colour, index) = match l {
             PointLabel::Omit => continue,
-            PointLabel::Object(k) => (
-                PALETTE[k as usize % PALETTE.len()],
-                i32::try_from(k).unwrap_or(-1),
-            ),
+            PointLabel::Object(k) => (object_colour(k), i32::try_from(k).unwrap_or(-1)),
             PointLabel::Support => (SUPPORT_GREY, -1),
             PointLabel::Unassigned => (UNASSIGNED_DARK, -1),
         };

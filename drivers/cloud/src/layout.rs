@@ -1,5 +1,5 @@
 //! A record's layout as a header declares it: fields with a scalar type and a count, and where
-//! x, y, z and confidence sit in it.
+//! x, y, z, confidence and amplitude sit in it.
 //!
 //! Every size is computed here once, with checked arithmetic, when the layout is built: a record
 //! of a thousand fields of `COUNT 18446744073709551615` is an error, not a wrapped-around small
@@ -77,11 +77,14 @@ pub(crate) struct Column {
     pub scalar: Scalar,
 }
 
-/// x, y, z, and confidence if there is one.
+/// x, y, z, and confidence and amplitude if there are.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Columns {
     pub xyz: [Column; 3],
     pub confidence: Option<Column>,
+    /// The field `amplitude` (the SR4000's name), else `intensity` (PCL's, and what
+    /// `rosie sim frame` writes).
+    pub amplitude: Option<Column>,
 }
 
 /// A checked record layout.
@@ -127,6 +130,7 @@ impl Layout {
         let columns = Columns {
             xyz: [x, y, z],
             confidence: column("confidence"),
+            amplitude: column("amplitude").or_else(|| column("intensity")),
         };
         Ok(Self {
             fields,
@@ -165,6 +169,25 @@ mod tests {
             (8, 5)
         );
         assert_eq!(l.columns.confidence.map(|c| c.byte_offset), Some(18));
+        assert_eq!(l.columns.amplitude, None);
+    }
+
+    #[test]
+    fn amplitude_is_the_amplitude_field_else_intensity() {
+        let xyz = || {
+            vec![
+                field("x", Scalar::F32, 1),
+                field("y", Scalar::F32, 1),
+                field("z", Scalar::F32, 1),
+            ]
+        };
+        let mut f = xyz();
+        f.push(field("intensity", Scalar::U16, 1));
+        let l = Layout::new(f.clone()).unwrap();
+        assert_eq!(l.columns.amplitude.map(|c| c.value_index), Some(3));
+        f.push(field("amplitude", Scalar::F32, 1));
+        let l = Layout::new(f).unwrap();
+        assert_eq!(l.columns.amplitude.map(|c| c.value_index), Some(4));
     }
 
     #[test]

@@ -67,6 +67,6 @@ mod write;
 
 pub use cloud::CloudFile;
 pub use error::{Place, ReadError, WriteError};
-pub use labelled::{PointLabel, write_labelled_ply};
+pub use labelled::{PointLabel, object_colour, write_labelled_ply};
 pub use read::{DEFAULT_MAX_BYTES, Format, ReadOptions, parse_cloud, read_cloud};
 pub use write::{Column, PointTable, Values, write_pcd, write_ply};

@@ -32,7 +32,7 @@ pub(crate) fn parse(bytes: &[u8], path: &str, max_bytes: u64) -> Result<CloudFil
     let mut types: At<Vec<String>> = None;
     let mut counts: At<Vec<usize>> = None;
     let (mut width, mut height, mut points): (At<usize>, At<usize>, At<usize>) = (None, None, None);
-    let mut viewpoint = None;
+    let mut viewpoint: Option<Viewpoint> = None;
     let mut data: At<String> = None;
     let mut lines = Lines::new(bytes);
     for line in lines.by_ref() {
@@ -59,7 +59,7 @@ pub(crate) fn parse(bytes: &[u8], path: &str, max_bytes: u64) -> Result<CloudFil
             "WIDTH" => width = Some((n, one()?)),
             "HEIGHT" => height = Some((n, one()?)),
             "POINTS" => points = Some((n, one()?)),
-            "VIEWPOINT" => viewpoint = read_viewpoint(&values).map_err(|m| herr(n, m))?,
+            "VIEWPOINT" => viewpoint = Some(read_viewpoint(&values).map_err(|m| herr(n, m))?),
             "DATA" => {
                 data = Some((n, values.first().map_or(String::new(), |s| s.to_string())));
                 break;
@@ -118,9 +118,11 @@ pub(crate) fn parse(bytes: &[u8], path: &str, max_bytes: u64) -> Result<CloudFil
     Ok(CloudFile {
         points: values.points,
         confidence: values.confidence,
+        amplitude: values.amplitude,
         width,
         height,
-        viewpoint,
+        viewpoint: viewpoint.and_then(|v| v.pose),
+        viewpoint_values: viewpoint.map(|v| v.values),
     })
 }
 
@@ -197,8 +199,16 @@ fn fields(
     Layout::new(fields).map_err(|m| (names_line, m))
 }
 
-/// `VIEWPOINT tx ty tz qw qx qy qz`; `None` for the identity (the header's default).
-fn read_viewpoint(values: &[&str]) -> Result<Option<Isometry3<f64>>, String> {
+/// A `VIEWPOINT` line: its numbers as written, and the pose unless it is the identity.
+#[derive(Debug, Clone, Copy)]
+struct Viewpoint {
+    values: [f64; 7],
+    /// `None` for the identity (the header's default, which places nothing).
+    pose: Option<Isometry3<f64>>,
+}
+
+/// `VIEWPOINT tx ty tz qw qx qy qz`.
+fn read_viewpoint(values: &[&str]) -> Result<Viewpoint, String> {
     let need = "VIEWPOINT needs 7 finite numbers: tx ty tz qw qx qy qz";
     let v: Vec<f64> = values
         .iter()
@@ -223,5 +233,8 @@ fn read_viewpoint(values: &[&str]) -> Result<Option<Isometry3<f64>>, String> {
         Translation3::new(tx, ty, tz),
         UnitQuaternion::from_quaternion(q),
     );
-    Ok((iso != Isometry3::identity()).then_some(iso))
+    Ok(Viewpoint {
+        values: [tx, ty, tz, qw, qx, qy, qz],
+        pose: (iso != Isometry3::identity()).then_some(iso),
+    })
 }

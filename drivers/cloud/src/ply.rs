@@ -119,9 +119,11 @@ pub(crate) fn parse(bytes: &[u8], path: &str) -> Result<CloudFile, ReadError> {
     Ok(CloudFile {
         points: values.points,
         confidence: values.confidence,
+        amplitude: values.amplitude,
         width: n,
         height: 1,
         viewpoint: None,
+        viewpoint_values: None,
     })
 }
 

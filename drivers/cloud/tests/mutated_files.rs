@@ -99,6 +99,18 @@ fn check(name: &str, bytes: &[u8]) -> Result<(), String> {
             {
                 return Err(format!("{name}: confidence of the wrong length"));
             }
+            if c.amplitude
+                .as_ref()
+                .is_some_and(|v| v.len() != c.points.len())
+            {
+                return Err(format!("{name}: amplitude of the wrong length"));
+            }
+            if c.viewpoint_values
+                .as_ref()
+                .is_some_and(|v| v.iter().any(|x| !x.is_finite()))
+            {
+                return Err(format!("{name}: viewpoint values that are not finite"));
+            }
             let finite = |v: &nalgebra::Isometry3<f64>| {
                 v.translation.vector.iter().all(|x| x.is_finite())
                     && v.rotation.coords.iter().all(|x| x.is_finite())

@@ -61,6 +61,7 @@ fn an_organised_pcd_reads_back_bit_for_bit_with_its_viewpoint() {
         );
     }
     assert_eq!(c.confidence.as_deref(), Some(&confidence[..]));
+    assert_eq!(c.amplitude.as_deref(), Some(&amplitude[..]));
     let v = c.viewpoint.unwrap();
     assert!((v.translation.vector - pose.translation.vector).norm() < 1e-12);
     assert!(v.rotation.angle_to(&pose.rotation) < 1e-9);
