@@ -17,6 +17,7 @@ fn gaussian(x: f64, y: f64, sd: [f64; 3], height: f64) -> ObjectGaussian {
         frame: FrameId::RobotBase,
         touches_border: false,
         occluded: false,
+        visible_fraction: 1.0,
     }
 }
 

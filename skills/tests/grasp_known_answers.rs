@@ -22,6 +22,7 @@ fn object(mean: Vector3<f64>, sd: Vector3<f64>, yaw: f64) -> ObjectGaussian {
         frame: FrameId::RobotBase,
         touches_border: false,
         occluded: false,
+        visible_fraction: 1.0,
     }
 }
 

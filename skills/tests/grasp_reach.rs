@@ -19,6 +19,7 @@ fn can_at(x: f64, y: f64) -> ObjectGaussian {
         frame: FrameId::RobotBase,
         touches_border: false,
         occluded: false,
+        visible_fraction: 1.0,
     }
 }
 

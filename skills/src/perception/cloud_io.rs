@@ -6,7 +6,9 @@
 use std::path::Path;
 
 use rosie_cloud::PointLabel;
-pub use rosie_cloud::{CloudFile, ReadError as CloudIoError, ReadOptions, WriteError, read_cloud};
+pub use rosie_cloud::{
+    CloudFile, ReadError as CloudIoError, ReadOptions, WriteError, object_colour, read_cloud,
+};
 
 use super::pipeline::{LABEL_INVALID, LABEL_NONE, LABEL_TABLE};
 

@@ -2,7 +2,8 @@
 //! covariance of its points, "an approximated hull of the object" in 12 numbers, plus what the
 //! grasp planner and the supervisor need to trust it: the point count, the frame, and whether the
 //! cluster was cut by the image border or hidden behind something nearer (its extent is then
-//! larger than it looks, and the approach is watched more closely).
+//! larger than it looks, and the approach is watched more closely), and how much of its image
+//! silhouette it fills (`quality.rs`).
 
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use rosie_drivers::frames::FrameId;
@@ -29,6 +30,17 @@ pub struct ObjectGaussian {
     pub touches_border: bool,
     /// A cluster pixel borders something nearer to the camera: part of the object is hidden.
     pub occluded: bool,
+    /// Of the pixels inside the cluster's image silhouette (per image row, the span between
+    /// its leftmost and rightmost pixel), the fraction that belong to the cluster
+    /// ([`visible_fraction`](super::quality::visible_fraction)). 1 on unorganised clouds (no
+    /// image to measure it on) and in JSON written before the field existed.
+    #[serde(default = "fully_visible")]
+    pub visible_fraction: f64,
+}
+
+/// `visible_fraction` when nothing was measured.
+fn fully_visible() -> f64 {
+    1.0
 }
 
 impl ObjectGaussian {
@@ -52,6 +64,7 @@ impl ObjectGaussian {
             frame,
             touches_border: false,
             occluded: false,
+            visible_fraction: 1.0,
         })
     }
 

@@ -6,7 +6,12 @@
 //! horizontal-plane prior, [`TablePlane`] and its [`PlaneFit`]), the table's convex outline (so a
 //! wall or a person beside the table is not an object), euclidean clustering on the pixel grid,
 //! the joining of clusters that are one surface cut apart by missing ranges or an occluder (a
-//! saturated band across a carton's face), and one [`ObjectGaussian`] per cluster (mean, 1/N covariance, border and occlusion flags).
+//! saturated band across a carton's face), and one [`ObjectGaussian`] per cluster (mean, 1/N
+//! covariance, border and occlusion flags, and how much of its silhouette it fills:
+//! [`FitQuality`]). Last, the answer is checked against what a table scene can look like
+//! ([`PerceptionWarning`]: a tilted table, an object the size of the table, nothing found, a
+//! clustering tolerance under the camera's point spacing), since a wrong camera pose or setting
+//! makes every stage succeed on the wrong input.
 //! [`perceive`] (a camera frame) and [`perceive_cloud`] (any [`CloudView`]) string them together
 //! with the seed robot's parameters ([`PerceptionConfig`]) into a [`Perception`].
 //! [`read_cloud`] reads PCD and PLY files for `rosie perceive` (it is `rosie-cloud`'s, re-exported
@@ -17,6 +22,7 @@
 //! radius search would return on a surface seen from the camera, and it costs a constant per
 //! pixel with no tree to build. Unorganised clouds (from files) fall back to a voxel hash.
 
+mod checks;
 mod cloud_io;
 mod clusters;
 mod error;
@@ -27,9 +33,14 @@ mod outline;
 mod pipeline;
 mod plane;
 mod pose;
+mod quality;
 
+pub use checks::{
+    FLAT_MAX_THICKNESS_SD, FLAT_MIN_WIDTH_SD, MAX_OUTLINE_SHARE, MAX_TABLE_TILT_DEG,
+    MIN_OVERSIZED_FOOTPRINT_M2, PerceptionWarning, SPACING_FACTOR, SpacingBasis, SpacingRange,
+};
 pub use cloud_io::{
-    CloudFile, CloudIoError, ReadOptions, WriteError, read_cloud, write_labelled_ply,
+    CloudFile, CloudIoError, ReadOptions, WriteError, object_colour, read_cloud, write_labelled_ply,
 };
 pub use error::PerceptionError;
 pub use gaussian::ObjectGaussian;
@@ -39,3 +50,4 @@ pub use pipeline::{
 };
 pub use plane::{PlaneFit, TablePlane};
 pub use pose::{camera_in_robot_base, nominal_camera_in_robot_base, pose_parts};
+pub use quality::{FitQuality, visible_fraction};

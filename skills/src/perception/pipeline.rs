@@ -10,6 +10,7 @@ use rosie_drivers::RangeFrame;
 use rosie_drivers::frames::FrameId;
 use serde::{Deserialize, Serialize};
 
+use super::checks::{self, CheckInput, PerceptionWarning};
 use super::clusters::{GridLinks, UNLABELLED, grid_clusters, voxel_clusters};
 use super::error::PerceptionError;
 use super::gaps::{GapSettings, bridge_gaps};
@@ -17,6 +18,7 @@ use super::gaussian::{ObjectGaussian, edge_flags};
 use super::jump_edges::{drop_low_confidence, finite, mixed_pixels, valid_mask};
 use super::outline::Outline;
 use super::plane::{self, PlaneFit, RansacSettings};
+use super::quality::visible_fraction;
 
 /// Label of a pixel without a return, on a jump edge, under the confidence threshold, or a mixed
 /// pixel above the table.
@@ -273,6 +275,11 @@ pub struct Perception {
     /// ([`PerceptionConfig::bridge_gaps`]).
     #[serde(default)]
     pub bridged: usize,
+    /// What in this result is probably wrong (a tilted table, an object the size of the table,
+    /// nothing found, a tolerance under the point spacing), with its numbers; empty when
+    /// nothing is. The result is given either way: see `checks.rs` for why.
+    #[serde(default)]
+    pub warnings: Vec<PerceptionWarning>,
 }
 
 /// Perceive one camera frame. `camera_in_robot_base` is the camera's optical frame in the robot base.
@@ -539,9 +546,20 @@ pub fn perceive_cloud(
                 config.occlusion_window,
                 config.occlusion_jump,
             );
+            g.visible_fraction = visible_fraction(members, cloud.width);
         }
         objects.push(g);
     }
+    let warnings = checks::check(&CheckInput {
+        cloud,
+        valid: &valid,
+        base: &base,
+        labels: &labels,
+        fit: &fit,
+        outline: outline.as_ref(),
+        objects: &objects,
+        config,
+    });
     Ok(Perception {
         plane: fit,
         objects,
@@ -549,5 +567,6 @@ pub fn perceive_cloud(
         valid_points: indices.len(),
         mixed_pixels: mixed,
         bridged,
+        warnings,
     })
 }
