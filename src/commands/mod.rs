@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 pub mod perceive;
+pub mod perceive_picture;
 pub mod run;
 pub mod sim;
 pub mod trees;

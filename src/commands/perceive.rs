@@ -7,15 +7,33 @@
 //!
 //! The camera pose (the sensor frame in the robot base) comes from `--pose`, from `--pan-tilt`
 //! (the nominal robot's head at those angles), or from the file (PCD `VIEWPOINT`), in that order.
+//! A VIEWPOINT that is the identity (`0 0 0 1 0 0 0`, PCD's default, which tools write when they
+//! know no pose) is refused rather than used: it would put the camera at the robot base's origin
+//! looking along its x axis, and perception would answer for a scene that is not there. The
+//! error says so and gives the fix (`--pose 0 0 0 1 0 0 0` when the points really are in the
+//! robot base).
+//!
+//! The JSON has a `warnings` array (always present, empty when nothing is suspect): what in the
+//! result is probably wrong (a tilted table, an object the size of the table, nothing found, a
+//! clustering tolerance under the camera's point spacing), each with its `kind`, a `message` and
+//! its numbers; each is also printed to stderr as `warning: FILE: MESSAGE`. The exit status stays
+//! 0 with warnings: they are results that may be wrong, not failures to give one (a script that
+//! must not go on with them reads the array). Each object carries its fit's `quality` (points,
+//! the fraction of its image silhouette it fills, the border and occlusion flags).
+//!
+//! With `--picture OUT.png` (organised clouds only), the frame's image is written with each
+//! object's pixels in its colour (`perceive_picture.rs`).
 
-use crate::output::outln;
+use crate::output::{errln, outln};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use rosie_skills::perception::{
-    CloudIoError, CloudView, PerceptionConfig, ReadOptions, camera_in_robot_base,
+    CloudFile, CloudIoError, CloudView, PerceptionConfig, ReadOptions, camera_in_robot_base,
     nominal_camera_in_robot_base, perceive_cloud, pose_parts, write_labelled_ply,
 };
+
+use super::perceive_picture;
 
 /// Arguments of `rosie perceive`.
 #[derive(clap::Args, Debug)]
@@ -31,6 +49,10 @@ pub struct PerceiveArgs {
     /// Write the points, coloured by cluster, to this PLY file (robot base frame).
     #[arg(long)]
     pub clusters: Option<PathBuf>,
+    /// Write the frame's image, each cluster's pixels tinted its colour, to this PNG file
+    /// (organised clouds only).
+    #[arg(long)]
+    pub picture: Option<PathBuf>,
     /// Perception settings as JSON (any subset of the fields of `PerceptionConfig`).
     #[arg(long)]
     pub config: Option<PathBuf>,
@@ -46,6 +68,57 @@ pub struct PerceiveArgs {
     /// Refuse cloud files larger than this many bytes.
     #[arg(long, default_value_t = ReadOptions::default().max_bytes)]
     pub max_bytes: u64,
+}
+
+/// Why the command has no camera pose: none given and none usable in the file.
+#[derive(Debug, thiserror::Error)]
+pub enum NoPose {
+    /// The file's VIEWPOINT is the identity, PCD's default.
+    #[error(
+        "{file}: no camera pose: the file's VIEWPOINT is the identity ({values}), PCD's \
+         default, which does not place the camera; give --pose TX TY TZ QW QX QY QZ or \
+         --pan-tilt PAN TILT (--pose 0 0 0 1 0 0 0 if the points really are in the robot base)"
+    )]
+    IdentityViewpoint {
+        /// The file.
+        file: String,
+        /// The VIEWPOINT line's numbers as written.
+        values: String,
+    },
+    /// The file has no VIEWPOINT line (or is a PLY, which has none).
+    #[error(
+        "{file}: no camera pose: give --pose TX TY TZ QW QX QY QZ or --pan-tilt PAN TILT (the \
+         file has no VIEWPOINT line{ply})"
+    )]
+    NoViewpoint {
+        /// The file.
+        file: String,
+        /// `"; PLY files never have one"` for a PLY, else empty.
+        ply: &'static str,
+    },
+}
+
+impl NoPose {
+    fn of(file: &std::path::Path, cloud: &CloudFile) -> Self {
+        let name = file.display().to_string();
+        match cloud.viewpoint_values {
+            Some(v) => NoPose::IdentityViewpoint {
+                file: name,
+                values: v.map(|x| x.to_string()).join(" "),
+            },
+            None => NoPose::NoViewpoint {
+                file: name,
+                ply: if file
+                    .extension()
+                    .is_some_and(|e| e.eq_ignore_ascii_case("ply"))
+                {
+                    "; PLY files never have one"
+                } else {
+                    ""
+                },
+            },
+        }
+    }
 }
 
 /// Run `rosie perceive`.
@@ -80,15 +153,12 @@ pub fn run(args: PerceiveArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
         ),
         (None, Some(pt), _) => (nominal_camera_in_robot_base(pt[0], pt[1]), "--pan-tilt"),
         (None, None, Some(v)) => (*v, "VIEWPOINT"),
-        (None, None, None) => {
-            return Err(format!(
-                "{}: no camera pose: give --pose TX TY TZ QW QX QY QZ or --pan-tilt PAN TILT \
-                 (the file has no VIEWPOINT)",
-                args.file.display()
-            )
-            .into());
-        }
+        (None, None, None) => return Err(NoPose::of(&args.file, &cloud).into()),
     };
+    if args.picture.is_some() {
+        // Refused before the work, not after it.
+        perceive_picture::scale_for(cloud.width, cloud.height)?;
+    }
     let view = CloudView {
         points: &cloud.points,
         confidence: cloud.confidence.as_deref(),
@@ -106,6 +176,18 @@ pub fn run(args: PerceiveArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
             })
             .collect();
         write_labelled_ply(path, &base, &out.labels)?;
+    }
+    if let Some(path) = &args.picture {
+        perceive_picture::write_picture(path, &cloud, &out.labels)?;
+    }
+    let mut warnings = Vec::with_capacity(out.warnings.len());
+    for w in &out.warnings {
+        errln!("warning: {}: {w}", args.file.display());
+        let mut v = serde_json::to_value(w)?;
+        if let Some(fields) = v.as_object_mut() {
+            fields.insert("message".into(), w.to_string().into());
+        }
+        warnings.push(v);
     }
     let (t, q) = pose_parts(&pose);
     let plane = &out.plane;
@@ -133,7 +215,9 @@ pub fn run(args: PerceiveArgs) -> Result<ExitCode, Box<dyn std::error::Error>> {
             "frame": g.frame,
             "touches_border": g.touches_border,
             "occluded": g.occluded,
+            "quality": g.quality(),
         })).collect::<Vec<_>>(),
+        "warnings": warnings,
     });
     outln!("{}", serde_json::to_string_pretty(&json)?)?;
     Ok(ExitCode::SUCCESS)
