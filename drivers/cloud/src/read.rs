@@ -15,8 +15,10 @@ use crate::{file, pcd, ply};
 /// 15-50 MB; a merged room scan of 20-30 million points with colour is 0.5-1 GB. 1 GiB reads all
 /// of those and stops a runaway input (a file that keeps growing, a wrong path to a disk image)
 /// before it takes the machine's memory. Reading costs at most the file, plus (for
-/// `binary_compressed`) the expanded block, itself held to this limit, plus 16 bytes per point
-/// of the result, where a point takes at least 3 bytes of (expanded) binary data or 6 of text:
+/// `binary_compressed`) the expanded block, itself held to this limit, plus 12 bytes per point
+/// of the result and 4 more for each of the confidence and amplitude columns it keeps, where a
+/// point takes at least 3 bytes of (expanded) binary data or 6 of text, and one byte or two
+/// characters more for each of those columns: at most 4 bytes of result per byte of data, so
 /// 2-3 GiB for a real 1 GiB cloud of float points, under 8 GiB for a hostile one of byte points.
 pub const DEFAULT_MAX_BYTES: u64 = 1 << 30;
 
