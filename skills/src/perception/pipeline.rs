@@ -13,12 +13,14 @@ use serde::{Deserialize, Serialize};
 use super::attach::attach_to_nearest;
 use super::clusters::{GridLinks, UNLABELLED, voxel_clusters};
 use super::segmentation::{SegmentSettings, segment};
+use super::checks::{self, CheckInput, PerceptionWarning};
 use super::error::PerceptionError;
 use super::gaps::{GapSettings, bridge_gaps};
 use super::gaussian::{ObjectGaussian, edge_flags};
 use super::jump_edges::{drop_low_confidence, finite, mixed_pixels, valid_mask};
 use super::outline::Outline;
 use super::plane::{self, PlaneFit, RansacSettings};
+use super::quality::visible_fraction;
 
 /// Label of a pixel without a return, on a jump edge, under the confidence threshold, or a mixed
 /// pixel above the table.
@@ -331,6 +333,11 @@ pub struct Perception {
     /// Surface regions joined to another as one object (`regions.rs`).
     #[serde(default)]
     pub joined: usize,
+    /// What in this result is probably wrong (a tilted table, an object the size of the table,
+    /// nothing found, a tolerance under the point spacing), with its numbers; empty when
+    /// nothing is. The result is given either way: see `checks.rs` for why.
+    #[serde(default)]
+    pub warnings: Vec<PerceptionWarning>,
 }
 
 /// Perceive one camera frame. `camera_in_robot_base` is the camera's optical frame in the robot base.
@@ -649,9 +656,20 @@ pub fn perceive_cloud(
                 config.occlusion_window,
                 config.occlusion_jump,
             );
+            g.visible_fraction = visible_fraction(members, cloud.width);
         }
         objects.push(g);
     }
+    let warnings = checks::check(&CheckInput {
+        cloud,
+        valid: &valid,
+        base: &base,
+        labels: &labels,
+        fit: &fit,
+        outline: outline.as_ref(),
+        objects: &objects,
+        config,
+    });
     Ok(Perception {
         plane: fit,
         objects,
@@ -661,5 +679,6 @@ pub fn perceive_cloud(
         bridged,
         attached,
         joined,
+        warnings,
     })
 }
