@@ -27,10 +27,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let mut configs: Vec<(String, PerceptionConfig)> =
         vec![("defaults".into(), PerceptionConfig::default())];
+    let mut base = serde_json::to_value(PerceptionConfig::default())?;
+    let mut fields = Vec::new();
     for arg in args {
+        // `base:FIELD=V` changes the base every other setting is tried against.
+        if let Some(b) = arg.strip_prefix("base:") {
+            let (field, v) = b.split_once('=').ok_or("expected base:FIELD=V")?;
+            base[field] = serde_json::from_str(v)?;
+            continue;
+        }
+        fields.push(arg);
+    }
+    let base_config: PerceptionConfig = serde_json::from_value(base.clone())?;
+    configs[0] = ("base".into(), base_config);
+    for arg in fields {
         let (field, values) = arg.split_once('=').ok_or("expected FIELD=V1,V2")?;
         for v in values.split(',') {
-            let mut json = serde_json::to_value(PerceptionConfig::default())?;
+            let mut json = base.clone();
             let value: serde_json::Value = serde_json::from_str(v)?;
             json[field] = value;
             let config: PerceptionConfig = serde_json::from_value(json)?;

@@ -187,8 +187,6 @@ fn a_tolerance_below_the_point_spacing_warns_and_says_the_spacing() {
     let mut small = config();
     small.cluster_tolerance = 0.005;
     let p = perceive(&frame, &camera, &small).unwrap();
-    // Nothing is found at 5 mm: that is the point of the warning.
-    assert!(p.objects.is_empty());
     let spacing = p.warnings.iter().find_map(|w| match w {
         PerceptionWarning::ToleranceBelowSpacing {
             spacing_m,
@@ -201,15 +199,15 @@ fn a_tolerance_below_the_point_spacing_warns_and_says_the_spacing() {
         _ => None,
     });
     let (s, r, of, basis, suggested) = spacing.unwrap_or_else(|| panic!("{:?}", p.warnings));
-    // The SR4000's 0.25-degree pitch, widened by slant and noise: 4-9 mm at 0.8-1.3 m.
+    // The SR4000's 0.25-degree pitch at the can's 0.8 m: 3.5 mm across the rays.
     assert!(
-        (0.004..0.009).contains(&s) && (0.8..1.3).contains(&r),
+        (0.003..0.004).contains(&s) && (0.78..0.9).contains(&r),
         "{s} {r}"
     );
-    assert_eq!(
-        (of, basis),
-        (SpacingRange::Frame, SpacingBasis::HorizontalNeighbours)
-    );
+    assert_eq!(basis, SpacingBasis::HorizontalNeighbours);
+    // Pieces of the can are still found (the pixels that cannot link join them), so the range
+    // is the objects'.
+    assert_eq!(of, SpacingRange::Objects);
     assert!(suggested > 0.005 && suggested < 0.02, "{suggested}");
     let message = p
         .warnings
@@ -268,8 +266,6 @@ fn each_object_has_a_fit_quality_and_unorganised_clouds_are_fully_visible() {
         q.visible_fraction > 0.5 && q.visible_fraction <= 1.0,
         "{q:?}"
     );
-    // The frame's pixels dropped inside the can's image (its dark label, noise) leave holes.
-    assert!(q.visible_fraction < 1.0, "{q:?}");
     let points: Vec<[f32; 3]> = frame.points.clone();
     let view = CloudView {
         points: &points,

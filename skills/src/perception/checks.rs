@@ -68,12 +68,14 @@ pub const FLAT_MAX_THICKNESS_SD: f64 = 0.01;
 pub const FLAT_MIN_WIDTH_SD: f64 = 0.05;
 
 /// The clustering tolerance should be at least this many times the spacing of neighbouring
-/// points at the objects' range. Below one spacing no two pixels of a surface link; between one
-/// and two, the diagonal neighbours (1.4 spacings), the surfaces seen obliquely (a face at 60
-/// degrees from face-on has its pixels 2 spacings apart) and the range noise break the links,
-/// and objects come apart into pieces `min_cluster_size` then drops. Measured on the can of peas
-/// at 0.8 m (5 mm spacing there): nothing found at tolerances of 5 and 6 mm, a fifth of its
-/// pixels at 8 mm, a third at 10 mm, 80 % at 15 mm, all at the default 20 mm.
+/// points at the objects' range (the angular pitch times the range: the spacing across the
+/// rays). Below one spacing no two pixels of a surface link; between one and two, the diagonal
+/// neighbours (1.4 spacings), the surfaces seen obliquely (a face at 60 degrees from face-on has
+/// its pixels 2 spacings apart) and the range noise break the links, and objects come apart
+/// into pieces `min_cluster_size` then drops. Measured on the can of peas at 0.8 m (3.5 mm
+/// across the rays there, 5 mm between the can's neighbouring pixels) with the earlier
+/// pipeline (no range filter, no joining of the pixels that do not link): nothing found at
+/// tolerances of 5 and 6 mm, a fifth of its pixels at 8 mm, a third at 10 mm, 80 % at 15 mm.
 pub const SPACING_FACTOR: f64 = 2.0;
 
 /// Points of an unorganised cloud whose nearest neighbour is measured for the spacing.
@@ -340,8 +342,11 @@ pub(crate) struct CheckInput<'a> {
     pub cloud: CloudView<'a>,
     /// Per point: it passed the validity, jump-edge and confidence tests.
     pub valid: &'a [bool],
-    /// Per point: robot base frame (NaN where not valid).
+    /// Per point: robot base frame (NaN where there is no return).
     pub base: &'a [[f32; 3]],
+    /// The camera's angular pitch and the pixel pairs it was measured on (organised clouds;
+    /// `pitch::angular_pitch`).
+    pub pitch: Option<(f64, usize)>,
     /// Per point: the pipeline's label (an object index, or one of the `LABEL_*`).
     pub labels: &'a [u32],
     /// The table plane.
@@ -412,12 +417,38 @@ fn object_sizes(input: &CheckInput<'_>, out: &mut Vec<PerceptionWarning>) {
     };
     let outline_m2 = area(&outline.hull);
     let mut flat: Vec<Vec<[f64; 2]>> = vec![Vec::new(); objects.len()];
-    for (l, p) in input.labels.iter().zip(input.base) {
-        if let Some(f) = flat.get_mut(*l as usize) {
-            let d = v3(p) - outline.origin;
+    let mut push = |i: usize| {
+        if let Some(f) = flat.get_mut(input.labels[i] as usize) {
+            let d = v3(&input.base[i]) - outline.origin;
             if d.iter().all(|c| c.is_finite()) {
                 f.push([d.dot(&outline.e1), d.dot(&outline.e2)]);
             }
+        }
+    };
+    let cloud = &input.cloud;
+    if cloud.organised() {
+        // Per image row, an object's first and last pixel: the footprint's hull from those is
+        // within a pixel of the hull of all its points (the check is coarse), at a fraction of
+        // the cost.
+        let w = cloud.width;
+        let mut ends: Vec<Option<(usize, usize)>> = vec![None; objects.len()];
+        for v in 0..cloud.height {
+            ends.fill(None);
+            for i in v * w..(v + 1) * w {
+                if let Some(e) = ends.get_mut(input.labels[i] as usize) {
+                    *e = Some(e.map_or((i, i), |(first, _)| (first, i)));
+                }
+            }
+            for (first, last) in ends.iter().flatten() {
+                push(*first);
+                if last != first {
+                    push(*last);
+                }
+            }
+        }
+    } else {
+        for i in 0..input.labels.len() {
+            push(i);
         }
     }
     for (object, (g, mut pts)) in objects.iter().zip(flat).enumerate() {
@@ -455,19 +486,21 @@ fn no_objects(input: &CheckInput<'_>) -> Option<PerceptionWarning> {
     }
     let c = input.config;
     let plane = &input.fit.plane;
+    // The band the pipeline took objects from: above the plane's noise band or `min_height`.
+    let low = c.min_height.max(c.noise_band * input.fit.rms);
     let mut valid_points = 0;
     let mut above_table = 0;
     for (ok, p) in input.valid.iter().zip(input.base) {
         if *ok {
             valid_points += 1;
             let h = plane.height(&v3(p));
-            above_table += usize::from(h > c.min_height && h < c.max_height);
+            above_table += usize::from(h > low && h < c.max_height);
         }
     }
     Some(PerceptionWarning::NoObjects {
         valid_points,
         above_table,
-        min_height_m: c.min_height,
+        min_height_m: low,
         max_height_m: c.max_height,
         min_cluster_size: c.min_cluster_size,
         cluster_tolerance_m: c.cluster_tolerance,
@@ -506,28 +539,13 @@ fn spacing(input: &CheckInput<'_>) -> Option<PerceptionWarning> {
     let cloud = &input.cloud;
     let (at, range_of) = reference_points(input);
     let (spacing_m, range_m, basis, samples) = if cloud.organised() {
-        let (w, h) = (cloud.width, cloud.height);
-        let mut ratios = Vec::new();
-        for v in 0..h {
-            for u in 0..w.saturating_sub(1) {
-                let i = v * w + u;
-                if !(input.valid.get(i) == Some(&true) && input.valid.get(i + 1) == Some(&true)) {
-                    continue;
-                }
-                let (a, b) = (&cloud.points[i], &cloud.points[i + 1]);
-                let d = (v3(a) - v3(b)).norm();
-                let r = 0.5 * (norm(a) + norm(b));
-                let ratio = d / r;
-                if r > 0.0 && ratio.is_finite() {
-                    ratios.push(ratio);
-                }
-            }
-        }
+        // The camera's angular pitch (from horizontally adjacent pixels, a sample of them)
+        // times the reference points' median range: the spacing of neighbours at that range.
+        let (pitch, samples) = input.pitch?;
         let mut ranges: Vec<f64> = at.iter().map(|&i| norm(&cloud.points[i])).collect();
         let range = median(&mut ranges)?;
-        let samples = ratios.len();
         (
-            median(&mut ratios)? * range,
+            pitch * range,
             range,
             SpacingBasis::HorizontalNeighbours,
             samples,

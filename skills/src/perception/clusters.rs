@@ -28,33 +28,28 @@ pub struct GridLinks {
     pub min_angle: f64,
 }
 
-/// Clusters of the `candidate` pixels of an organised `width` x `height` frame. Returns the
-/// pixel indices of each cluster with at least `min_size` and at most `max_size` points.
-pub fn grid_clusters(
-    points: &[[f32; 3]],
-    candidate: &[bool],
-    width: usize,
-    height: usize,
-    links: &GridLinks,
-    min_size: usize,
-    max_size: usize,
-) -> Vec<Vec<u32>> {
-    grid_clusters_where(
-        points,
-        candidate,
-        width,
-        height,
-        links,
-        min_size,
-        max_size,
-        |_, _| true,
-    )
+impl GridLinks {
+    /// Whether points `p` and `q` are near enough to link and their difference runs across
+    /// the viewing ray of `p`.
+    #[inline]
+    pub fn link(&self, p: [f32; 3], q: [f32; 3]) -> bool {
+        let o = self.viewpoint;
+        let ray = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
+        let rr = ray[0] * ray[0] + ray[1] * ray[1] + ray[2] * ray[2];
+        let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
+        let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        let tol2 = (self.tolerance * self.tolerance) as f32;
+        let cos = self.min_angle.cos() as f32;
+        let along = ray[0] * d[0] + ray[1] * d[1] + ray[2] * d[2];
+        dd < tol2 && along * along <= cos * cos * rr * dd
+    }
 }
 
-/// [`grid_clusters`] with a further test: pixels `i` and `j` link only when `accept(i, j)` also
-/// holds (the surface test of `surfaces.rs`).
+/// Clusters of the `candidate` pixels of an organised `width` x `height` frame: pixels within
+/// `links.radius` of each other link when `links` and `accept(i, j)` both say so. Returns the
+/// pixel indices of each cluster with at least `min_size` and at most `max_size` points.
 #[allow(clippy::too_many_arguments)]
-pub fn grid_clusters_where(
+pub fn grid_clusters(
     points: &[[f32; 3]],
     candidate: &[bool],
     width: usize,
@@ -238,7 +233,7 @@ mod tests {
     #[test]
     fn patches_three_centimetres_apart_are_two_clusters_on_the_grid_and_in_voxels() {
         let (pts, cand) = two_patches();
-        let g = grid_clusters(&pts, &cand, 40, 10, &links(), 30, 10_000);
+        let g = grid_clusters(&pts, &cand, 40, 10, &links(), 30, 10_000, |_, _| true);
         assert_eq!(g.iter().map(Vec::len).collect::<Vec<_>>(), [100, 240]);
         let v = voxel_clusters(&pts, &cand, 0.02, 30, 10_000);
         let mut sizes: Vec<usize> = v.iter().map(Vec::len).collect();
@@ -250,10 +245,10 @@ mod tests {
     fn small_clusters_are_dropped_and_a_bridge_joins() {
         let (pts, mut cand) = two_patches();
         cand[10..16].fill(true);
-        let g = grid_clusters(&pts, &cand, 40, 10, &links(), 30, 10_000);
+        let g = grid_clusters(&pts, &cand, 40, 10, &links(), 30, 10_000, |_, _| true);
         assert_eq!(g.len(), 1);
         assert_eq!(g[0].len(), 346);
-        assert!(grid_clusters(&pts, &cand, 40, 10, &links(), 400, 10_000).is_empty());
+        assert!(grid_clusters(&pts, &cand, 40, 10, &links(), 400, 10_000, |_, _| true).is_empty());
     }
 
     #[test]
@@ -261,7 +256,7 @@ mod tests {
         // Three pixels in a row seen from the origin at 1.000, 1.012 (mixed) and 1.024 m.
         // Each step (12 mm) is under the tolerance, but it runs along the ray.
         let pts = [[0.0f32, 0.0, 1.0], [0.002, 0.0, 1.012], [0.004, 0.0, 1.024]];
-        let g = grid_clusters(&pts, &[true; 3], 3, 1, &links(), 1, 10);
+        let g = grid_clusters(&pts, &[true; 3], 3, 1, &links(), 1, 10, |_, _| true);
         assert_eq!(g.len(), 3);
     }
 }

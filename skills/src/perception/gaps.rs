@@ -125,11 +125,20 @@ pub fn bridge_gaps(
         // cluster, followed only by pixels without a usable range or nearer than it by more
         // than the tolerance. With each, its position on the line, the range of the farthest
         // usable pixel since it, and how many usable (so nearer) pixels lie since it.
-        let mut open: Vec<(usize, usize, f64, usize)> = Vec::new();
+        let mut open: Vec<(usize, usize, f64, usize, f64)> = Vec::new();
         for s in 0..len {
             let i = start + s * step;
             let k = label[i];
             if !usable[i] {
+                // An unusable pixel with a range beyond an end still shows the camera looking
+                // through: a mixed pixel in the gap between two objects mixes in the table
+                // behind them.
+                let r = range(i);
+                if r.is_finite() {
+                    for (_, _, _, _, beyond) in &mut open {
+                        *beyond = beyond.max(r);
+                    }
+                }
                 continue;
             }
             let r = range(i);
@@ -137,9 +146,13 @@ pub fn bridge_gaps(
                 // The first pixel of a run of cluster k: it faces every open end of another
                 // cluster across the run between them (not a neighbour: those the clustering
                 // already refused to link).
-                for &(a, sa, farthest, nearer) in &open {
+                for &(a, sa, farthest, nearer, beyond) in &open {
                     let ka = label[a];
-                    if ka == k || sa + 1 == s || farthest >= range(a).min(r) - tol {
+                    if ka == k
+                        || sa + 1 == s
+                        || farthest >= range(a).min(r) - tol
+                        || beyond > range(a).max(r) + tol
+                    {
                         continue;
                     }
                     if let (Some(pa), Some(pb)) = (plane_at(a), plane_at(i)) {
@@ -163,7 +176,7 @@ pub fn bridge_gaps(
             }
             // Pixel i is part of the run after every other open end: it keeps an end open only
             // when it is nearer than that end (an occluder).
-            open.retain_mut(|(a, _, farthest, nearer)| {
+            open.retain_mut(|(a, _, farthest, nearer, _)| {
                 if label[*a] == k {
                     return false;
                 }
@@ -172,7 +185,7 @@ pub fn bridge_gaps(
                 r < range(*a) - tol
             });
             if k != u32::MAX {
-                open.push((i, s, f64::NEG_INFINITY, 0));
+                open.push((i, s, f64::NEG_INFINITY, 0, f64::NEG_INFINITY));
             }
         }
     }

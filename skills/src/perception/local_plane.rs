@@ -1,6 +1,6 @@
 //! A plane fitted to a handful of neighbouring points (principal components), and where a
-//! viewing ray meets it: the local surface that the gap bridging (`gaps.rs`) and the region
-//! merging (`regions.rs`) compare one side of a boundary with.
+//! viewing ray meets it: the local surface the gap bridging (`gaps.rs`) compares one side of a
+//! run with.
 
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
@@ -23,7 +23,8 @@ pub const MIN_PLANE_POINTS: usize = 6;
 
 impl Plane {
     /// The least-squares plane of `points`; `None` when they are fewer than
-    /// [`MIN_PLANE_POINTS`] or lie on a line (a strip one pixel wide fixes no plane).
+    /// [`MIN_PLANE_POINTS`] or lie on a line (a strip one pixel wide fixes no plane): their
+    /// variance across the line must be at least `4` times their variance off the plane.
     pub fn fit(points: &[Vector3<f64>]) -> Option<Self> {
         if points.len() < MIN_PLANE_POINTS {
             return None;
@@ -39,8 +40,8 @@ impl Plane {
         let mut order = [0usize, 1, 2];
         order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
         let (small, middle) = (eig.eigenvalues[order[0]], eig.eigenvalues[order[1]]);
-        // Spread across the line at least twice the spread off the plane (in sd): points that
-        // lie on a line fix no plane.
+        // Spread across the line well beyond the spread off the plane: points that lie on a
+        // line fix no plane.
         if middle < 4.0 * small.max(0.0) || middle < 1e-6 {
             return None;
         }
@@ -57,13 +58,5 @@ impl Plane {
         }
         let t = self.normal.dot(&(self.centre - origin)) / c;
         (t > 0.0).then_some(t)
-    }
-
-    /// The plane with its normal turned toward `viewpoint`.
-    pub fn facing(mut self, viewpoint: &Vector3<f64>) -> Self {
-        if self.normal.dot(&(viewpoint - self.centre)) < 0.0 {
-            self.normal = -self.normal;
-        }
-        self
     }
 }

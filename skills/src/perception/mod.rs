@@ -22,21 +22,25 @@
 //! radius search would return on a surface seen from the camera, and it costs a constant per
 //! pixel with no tree to build. Unorganised clouds (from files) fall back to a voxel hash.
 
+mod appendages;
 mod attach;
 mod checks;
 mod cloud_io;
 mod clusters;
+mod cuts;
+mod denoise;
 mod error;
 mod gaps;
 mod gaussian;
 mod jump_edges;
 mod local_plane;
 mod outline;
+mod patches;
 mod pipeline;
 mod plane;
 mod surfaces;
+mod pitch;
 mod pose;
-mod regions;
 mod segmentation;
 mod quality;
 
@@ -55,10 +59,4 @@ pub use pipeline::{
 };
 pub use plane::{PlaneFit, TablePlane};
 pub use pose::{camera_in_robot_base, nominal_camera_in_robot_base, pose_parts};
-
-#[doc(hidden)]
-#[allow(missing_docs)]
-pub mod debug_internals {
-    pub use super::surfaces::{SurfaceTest, normals};
-}
 pub use quality::{FitQuality, visible_fraction};

@@ -11,7 +11,9 @@ use rosie_drivers::frames::FrameId;
 use serde::{Deserialize, Serialize};
 
 use super::attach::attach_to_nearest;
+use super::denoise::bilateral;
 use super::clusters::{GridLinks, UNLABELLED, voxel_clusters};
+use super::cuts::CutSettings;
 use super::segmentation::{SegmentSettings, segment};
 use super::checks::{self, CheckInput, PerceptionWarning};
 use super::error::PerceptionError;
@@ -19,6 +21,7 @@ use super::gaps::{GapSettings, bridge_gaps};
 use super::gaussian::{ObjectGaussian, edge_flags};
 use super::jump_edges::{drop_low_confidence, finite, mixed_pixels, valid_mask};
 use super::outline::Outline;
+use super::pitch::angular_pitch;
 use super::plane::{self, PlaneFit, RansacSettings};
 use super::quality::visible_fraction;
 
@@ -39,64 +42,51 @@ const BRIDGE_PLANE_WINDOW: usize = 3;
 /// Perception settings.
 ///
 /// Where our defaults differ from the seed's, the field says why. Nothing is downsampled: every
-/// pixel of the 176 x 144 frame is used.
+/// pixel of the 176 x 144 frame is used. The segmentation's values (from `denoise_radius` to
+/// `appendage_reach`) were chosen over the clutter benchmark's 120 frames (spread, 1-4 cm
+/// clutter of 6 and 12 objects, touching pairs; camera 0.8-1.5 m, noise, calibration error and
+/// variation on), never on one frame: the sweep, its command and the alternatives' figures are
+/// in BENCHMARKS.md ("Perception in clutter").
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PerceptionConfig {
+    /// Half-width (pixels) of the edge-preserving range filter applied to organised frames
+    /// first (`denoise.rs`); 0 turns it off (for a camera that filters on board, as the
+    /// SR4000's `AM_DENOISE_ANF` mode does).
+    pub denoise_radius: usize,
+    /// The filter's range scale (m): a neighbour this much nearer or farther weighs e^-1/2.
+    pub denoise_range_sigma: f64,
     /// Jump-edge test: a neighbour pair whose difference is within this angle of the viewing
     /// ray is a depth discontinuity (docs/hardware.md: keep 10..170 degrees).
     pub jump_edge_min_angle_deg: f64,
-    /// Mixed-pixel test: a pixel whose confidence is under this is dropped (0 turns it off;
-    /// see `jump_edges::drop_low_confidence`). The camera's confidence
-    /// falls as the expected spread of the pixel's range (its noise and the local variation of
-    /// the range) grows; 0.2 is where that spread reaches the clustering tolerance (2 cm) on the
-    /// simulator's model of the map, `1 / (1 + spread² / (1 cm)²)`, the ±1 cm of the datasheet's
-    /// accuracy. Measured on 10 cluttered 12-object frames
-    /// (`perception_sim::the_confidence_threshold_keeps_object_surfaces_and_drops_mixed_pixels`):
-    /// it drops 76 % of the outline pixels whose range is off by more than 2 cm and 2.8 % of the
-    /// object-interior pixels whose range is right. On the real camera, check it against a frame.
+    /// A pixel whose confidence is under this neither fits the plane nor links (0 turns it
+    /// off; see `jump_edges::drop_low_confidence`); it may still join the object it touches
+    /// (`attach.rs`). The camera's confidence falls as the expected spread of the pixel's range
+    /// (its noise and the local variation of the range) grows; 0.2 is where that spread reaches
+    /// 2 cm on the simulator's model of the map, `1 / (1 + spread² / (1 cm)²)`, the ±1 cm of
+    /// the datasheet's accuracy
+    /// (`perception_sim::the_confidence_threshold_keeps_object_surfaces_and_drops_mixed_pixels`
+    /// measures it). On the real camera, check it against a frame.
     pub min_confidence: f64,
-    /// Mixed-pixel test on the pixels above the table (organised frames): drop a pixel whose
-    /// range lies between those of its two row (or column) neighbours while they are farther
-    /// apart than `cluster_tolerance` (see `jump_edges::mixed_pixels` for why). The confidence
-    /// misses the mixed pixels that sit on a straight ramp between two surfaces, and those are
-    /// the ones that join objects 3 cm apart.
-    ///
-    /// Measured against the simulator's ground truth on the 10 cluttered 12-object frames of
-    /// `perception_sim::the_confidence_threshold_keeps_object_surfaces_and_drops_mixed_pixels`
-    /// (the same pixel classes), `false` against `true`: it drops 5,838 of the 80,668 pixels
-    /// above the table. Of the 53 outline pixels off by more than 2 cm that the jump-edge and
-    /// confidence tests had left above the table, it drops 45 (85 %). It also drops 4,861 of
-    /// the 56,887 object-interior pixels whose range is right (8.5 %): about 30 % of those on
-    /// faces seen so near grazing that their noise-free samples two pitches apart are already
-    /// more than 2 cm apart, the rest on dark or far surfaces whose noise puts the two
-    /// neighbours 2 cm apart; and 16 of 20,784 other pixels above the table. What that buys, on
-    /// the `perception_sim` scenes: no merged pair 3 cm or more apart (was 6 of 240 box pairs,
-    /// 2 of 311 and 6 of 1,396 clutter pairs), pairs 1-3 cm apart merging half as often (11 and
-    /// 23 against 24 and 55), and 12-14 % more objects found as one cluster in clutter.
+    /// Mixed-pixel test on the pixels above the table (organised frames): a pixel whose range
+    /// lies between those of its two row (or column) neighbours while they are farther apart
+    /// than `mixed_step`, and whose range does not go on at that slope beyond them, does not
+    /// link (see `jump_edges::mixed_pixels` for why); it may still join the object it touches.
     pub drop_mixed_pixels: bool,
+    /// The mixed-pixel test's step (m). 2 cm: at 1.5 cm the test also takes the noisy faces of
+    /// far objects and splits them (BENCHMARKS.md).
+    pub mixed_step: f64,
     /// Merge clusters that are one surface cut apart by pixels without a usable range (a
     /// saturated band across a face, a dropped join) or hidden behind something nearer (an
     /// occluder in front of the middle): organised frames only, see `gaps::bridge_gaps` for the
     /// test and what it can get wrong.
-    ///
-    /// Measured on the `perception_sim` scenes, `false` against `true`: objects split in two
-    /// 7 to 5 of 161 on the cluttered 6-object frames and 8 to 6 of 317 on the 12-object ones
-    /// (the iced-tea cartons whose near front face saturates, in frames 102 and 108: the band
-    /// covered the edge between their top and their front); merged pairs unchanged (2 under
-    /// 1 cm and 11 at 1-3 cm of 6-object clutter, 14 and 23 of 12-object clutter, none at 3 cm
-    /// or more anywhere, none on the spread scenes or the rows of boxes). Not joined: a cookies
-    /// box whose side and front meet behind the object in front of it (an edge behind an
-    /// occluder is not taken on trust), and the teapots' spouts and handles (their join is
-    /// curved and a few pixels wide; not the same surface on either side).
     pub bridge_gaps: bool,
     /// Fewest image rows and columns on which the two pieces must continue each other's local
     /// plane for [`PerceptionConfig::bridge_gaps`] to merge them (and more of them must agree
     /// than disagree). One line can be a coincidence of noise; three are a surface.
     pub bridge_min_lines: usize,
     /// RANSAC inlier distance (m). The seed used 0.03 m, 0.01-0.02 for a clean frame; 0.02 is
-    /// 4 sigma of the SR4000's noise at table range and keeps the lowest centimetre of objects
-    /// out of the plane.
+    /// 4 sigma of the SR4000's noise at table range.
     pub plane_threshold: f64,
     /// RANSAC three-point hypotheses drawn per frame (at least 1).
     pub ransac_iterations: usize,
@@ -108,8 +98,14 @@ pub struct PerceptionConfig {
     pub min_plane_inliers: usize,
     /// Seed of RANSAC's sampler: the same frame and seed always give the same plane.
     pub seed: u64,
-    /// Points are objects from this height above the plane (m); the seed kept 0.01-0.03 m.
+    /// Points are objects from the plane's noise band ([`PerceptionConfig::noise_band`] times
+    /// the fit's RMS) up, or from this height (m) if that is higher, so an object keeps its
+    /// lowest visible points wherever the table's own noise allows: 1.2 cm on the simulator's
+    /// frames (RMS about 4 mm), where a fixed cut was 1.5 cm (the seed kept 0.01-0.03 m).
     pub min_height: f64,
+    /// The noise band above the plane, in RMS of the plane's inliers: 3, where a table pixel
+    /// rises above it once in 700.
+    pub noise_band: f64,
     /// ... up to this height (m).
     pub max_height: f64,
     /// Keep only clusters over the table's outline (the hull of the plane's inliers).
@@ -122,38 +118,48 @@ pub struct PerceptionConfig {
     /// A cluster on the image border may instead come this close to the outline (m): the table
     /// in front of it can be out of view.
     pub outline_border_margin: f64,
-    /// Clustering tolerance (m). The seed used 0.03 m with a radius search over unorganised
-    /// points; on the pixel grid neighbours on a surface are 4-8 mm apart, so 0.02 m holds an
-    /// object together and leaves a noise margin below a 3 cm gap between objects.
+    /// Clustering tolerance (m): two pixels within `grid_radius` of each other link when their
+    /// points are nearer than this. The seed used 0.03 m with a radius search over unorganised
+    /// points; on the pixel grid, with the range filter, neighbours on a surface are 4-12 mm
+    /// apart (12 on a far top seen near grazing), and 1.5 cm keeps objects 1-2 cm apart from
+    /// linking across the camera's two-pitch footprint, which 2 cm did not (BENCHMARKS.md).
     pub cluster_tolerance: f64,
-    /// Surface test (organised frames, `surfaces.rs`): two neighbours link only when each lies
-    /// within this distance (m) of the other's tangent plane, along its viewing ray, unless the
-    /// pair turns clearly convex (an edge of one object). A depth step between two objects,
-    /// one behind the other, fails it whatever the pixel spacing.
-    pub surface_step: f64,
-    /// Half-width (pixels) of the window each pixel's normal is estimated in (organised
-    /// frames): 1, a 3 x 3 window, is the narrowest that blurs a crease over the fewest pixels.
-    pub normal_radius: usize,
-    /// Surface test: two neighbours whose normals turn toward each other (a concave crease,
-    /// where two touching objects meet) by more than this angle (degrees) do not link.
-    pub crease_deg: f64,
-    /// A surface region showing the camera less than this area (m^2) joins the region it
-    /// touches where their boundary has no step (a handle, a spout; `regions.rs`).
-    pub appendage_area: f64,
-    /// Surface regions of fewer pixels join their best-linked neighbour (`regions.rs`).
-    pub region_tiny: usize,
-    /// Two surface regions are one surface when each side's boundary pixels lie within this
-    /// distance (m, median, along the rays) of the other side's boundary plane ...
-    pub region_step: f64,
-    /// ... and those planes are convex or within this angle (degrees).
-    pub region_crease_deg: f64,
-    /// Half-width (pixels) of the band along a boundary each side's plane is fitted to.
-    pub region_band: usize,
     /// Neighbours on an organised frame link only when their difference is further than this
     /// from the viewing ray (see `clusters::GridLinks::min_angle`).
     pub link_min_angle_deg: f64,
-    /// Half-width of the pixel window searched for neighbours (organised frames).
+    /// Half-width of the pixel window searched for neighbours (organised frames): 2 bridges a
+    /// pixel the tests dropped, which at 1.3-1.5 m is a third of a small object's pixels.
     pub grid_radius: usize,
+    /// A link that skips a pixel is refused when that pixel sees farther than both its ends by
+    /// more than this (m): the camera looks through a gap there, the table between two objects.
+    pub gap_depth: f64,
+    /// Half-width (pixels) of the window each pixel's normal is estimated in (organised
+    /// frames; `surfaces.rs`).
+    pub normal_radius: usize,
+    /// Surface test (`surfaces.rs`): two neighbours are on one surface when each lies within
+    /// this distance (m) of the other's tangent plane, along its viewing ray (twice that for a
+    /// clearly convex pair, an edge of one object) ...
+    pub surface_step: f64,
+    /// ... and their normals do not turn toward each other (a concave crease, where two
+    /// touching objects meet) by more than this angle (degrees).
+    pub crease_deg: f64,
+    /// A cluster is cut where its neck (the link weight across, over the square root of the
+    /// smaller side's link count, about that side's width in pixels) is under this (`cuts.rs`).
+    pub max_neck: f64,
+    /// ... and both sides show the camera at least this area (m^2): 20 cm², under the least
+    /// any object of the seed's set shows wherever it stands, over a handle's or a spout's.
+    pub min_object_area: f64,
+    /// Weight of a link the surface test rejects, against 1 for one it accepts.
+    pub rejected_link_weight: f64,
+    /// Side (pixels) of the tiles the cut's surface patches are seeded in (`patches.rs`).
+    pub patch_size: usize,
+    /// Distance (m) over which a pixel's 3-D offset from a patch centre is weighed.
+    pub patch_spread: f64,
+    /// A cluster showing the camera less than this area (m^2) joins the cluster it touches
+    /// (a handle, a spout; `appendages.rs`) ...
+    pub appendage_area: f64,
+    /// ... when it has a pixel within this distance (m) of that cluster's.
+    pub appendage_reach: f64,
     /// Fewest points of an object (seed: 30).
     pub min_cluster_size: usize,
     /// Most points of an object; larger clusters are dropped (default: a whole frame, so none).
@@ -167,34 +173,41 @@ pub struct PerceptionConfig {
 impl Default for PerceptionConfig {
     fn default() -> Self {
         Self {
+            denoise_radius: 2,
+            denoise_range_sigma: 0.01,
             jump_edge_min_angle_deg: 10.0,
             min_confidence: 0.2,
             drop_mixed_pixels: true,
+            mixed_step: 0.02,
             bridge_gaps: true,
             bridge_min_lines: 3,
-            link_min_angle_deg: 15.0,
-            normal_radius: 1,
-            surface_step: 0.008,
-            crease_deg: 30.0,
-            appendage_area: 0.0025,
-            region_tiny: 8,
-            region_step: 0.008,
-            region_crease_deg: 25.0,
-            region_band: 2,
             plane_threshold: 0.02,
             ransac_iterations: 200,
             ransac_score_sample: 1000,
             max_plane_tilt_deg: 15.0,
             min_plane_inliers: 500,
             seed: 1,
-            min_height: 0.015,
+            min_height: 0.005,
+            noise_band: 3.0,
             max_height: 0.6,
             table_outline: true,
             outline_margin: 0.02,
             outline_min_fraction: 0.1,
             outline_border_margin: 0.1,
-            cluster_tolerance: 0.02,
-            grid_radius: 1,
+            cluster_tolerance: 0.015,
+            link_min_angle_deg: 15.0,
+            grid_radius: 2,
+            gap_depth: 0.01,
+            normal_radius: 1,
+            surface_step: 0.008,
+            crease_deg: 30.0,
+            max_neck: 0.35,
+            min_object_area: 0.002,
+            rejected_link_weight: 0.1,
+            patch_size: 7,
+            patch_spread: 0.01,
+            appendage_area: 0.001,
+            appendage_reach: 0.015,
             min_cluster_size: 30,
             max_cluster_size: 176 * 144,
             occlusion_window: 3,
@@ -213,11 +226,21 @@ impl PerceptionConfig {
             })
         };
         let pos = |v: f64| v.is_finite() && v > 0.0;
+        let pixels = |v: usize, most: usize| (1..=most).contains(&v);
+        if self.denoise_radius > 5 || !pos(self.denoise_range_sigma) {
+            return bad(
+                "denoise_radius",
+                "must be 0..5 pixels, with a positive denoise_range_sigma",
+            );
+        }
         if !(0.0..90.0).contains(&self.jump_edge_min_angle_deg) {
             return bad("jump_edge_min_angle_deg", "must be in 0..90");
         }
         if !(0.0..1.0).contains(&self.min_confidence) {
             return bad("min_confidence", "must be in 0..1");
+        }
+        if !pos(self.mixed_step) {
+            return bad("mixed_step", "must be positive");
         }
         if !pos(self.plane_threshold) {
             return bad("plane_threshold", "must be positive");
@@ -234,7 +257,19 @@ impl PerceptionConfig {
         if !(self.min_height.is_finite() && self.max_height > self.min_height) {
             return bad("min_height", "must be finite and below max_height");
         }
-        if self.normal_radius == 0 || self.normal_radius > 5 {
+        if !(self.noise_band.is_finite() && self.noise_band >= 0.0) {
+            return bad("noise_band", "must be 0 or more");
+        }
+        if !pos(self.cluster_tolerance) {
+            return bad("cluster_tolerance", "must be positive");
+        }
+        if !pixels(self.grid_radius, 10) {
+            return bad("grid_radius", "must be 1..10 pixels");
+        }
+        if !pos(self.gap_depth) {
+            return bad("gap_depth", "must be positive");
+        }
+        if !pixels(self.normal_radius, 5) {
             return bad("normal_radius", "must be 1..5 pixels");
         }
         if !pos(self.surface_step) {
@@ -243,20 +278,28 @@ impl PerceptionConfig {
         if !(0.0..=180.0).contains(&self.crease_deg) {
             return bad("crease_deg", "must be in 0..180");
         }
-        if !(self.appendage_area.is_finite() && self.appendage_area >= 0.0) {
-            return bad("appendage_area", "must be 0 or more");
+        if !(self.max_neck.is_finite() && self.max_neck >= 0.0) {
+            return bad("max_neck", "must be 0 or more");
         }
-        if !pos(self.region_step) || !(0.0..=180.0).contains(&self.region_crease_deg) {
-            return bad("region_step", "must be positive, with region_crease_deg in 0..180");
+        if !(self.min_object_area.is_finite() && self.min_object_area >= 0.0) {
+            return bad("min_object_area", "must be 0 or more");
         }
-        if self.region_band == 0 || self.region_band > 10 {
-            return bad("region_band", "must be 1..10 pixels");
+        if !(0.0..=1.0).contains(&self.rejected_link_weight) {
+            return bad("rejected_link_weight", "must be in 0..1");
         }
-        if !pos(self.cluster_tolerance) {
-            return bad("cluster_tolerance", "must be positive");
+        if !pixels(self.patch_size, 20) || !pos(self.patch_spread) {
+            return bad(
+                "patch_size",
+                "must be 1..20 pixels, with a positive patch_spread",
+            );
         }
-        if self.grid_radius == 0 || self.grid_radius > 10 {
-            return bad("grid_radius", "must be 1..10 pixels");
+        if !(self.appendage_area.is_finite() && self.appendage_area >= 0.0)
+            || !pos(self.appendage_reach)
+        {
+            return bad(
+                "appendage_area",
+                "must be 0 or more, with a positive appendage_reach",
+            );
         }
         if self.min_cluster_size == 0 || self.max_cluster_size < self.min_cluster_size {
             return bad(
@@ -330,9 +373,12 @@ pub struct Perception {
     /// joined the object they touch.
     #[serde(default)]
     pub attached: usize,
-    /// Surface regions joined to another as one object (`regions.rs`).
+    /// Clusters cut in two where two objects met (`cuts.rs`).
     #[serde(default)]
-    pub joined: usize,
+    pub cuts: usize,
+    /// Small pieces joined to the object they touch (`appendages.rs`).
+    #[serde(default)]
+    pub appendages: usize,
     /// What in this result is probably wrong (a tilted table, an object the size of the table,
     /// nothing found, a tolerance under the point spacing), with its numbers; empty when
     /// nothing is. The result is given either way: see `checks.rs` for why.
@@ -468,10 +514,38 @@ pub fn perceive_cloud(
         }
     });
 
-    let (hmin, hmax) = (config.min_height as f32, config.max_height as f32);
+    // Objects from the plane's noise band up, or from `min_height` if that is higher.
+    let hmin = config.min_height.max(config.noise_band * fit.rms) as f32;
+    let hmax = config.max_height as f32;
     let viewpoint = {
         let t = camera_in_robot_base.translation.vector;
         [t.x as f32, t.y as f32, t.z as f32]
+    };
+    // The pixels standing above the table, filtered (`denoise.rs`): their points and heights
+    // from here on are the filtered ones.
+    let filtered;
+    let camera_points = if organised && config.denoise_radius > 0 {
+        let above: Vec<bool> = height
+            .iter()
+            .map(|h| *h > 0.5 * hmin && *h < hmax + config.plane_threshold as f32)
+            .collect();
+        filtered = bilateral(
+            cloud.points,
+            &above,
+            cloud.width,
+            cloud.height,
+            config.denoise_radius,
+            config.denoise_range_sigma,
+        );
+        for i in (0..n).filter(|&i| above[i]) {
+            let p = filtered[i];
+            let q = pose * Point3::new(p[0], p[1], p[2]);
+            base[i] = [q.x, q.y, q.z];
+            height[i] = nx * q.x + ny * q.y + nz * q.z + d;
+        }
+        &filtered[..]
+    } else {
+        cloud.points
     };
     let mut candidate = vec![false; n];
     for &i in &indices {
@@ -482,11 +556,11 @@ pub fn perceive_cloud(
     if organised && config.drop_mixed_pixels {
         let above = candidate.clone();
         mixed = mixed_pixels(
-            cloud.points,
+            camera_points,
             cloud.width,
             cloud.height,
             &mut candidate,
-            config.cluster_tolerance,
+            config.mixed_step,
         );
         for i in 0..n {
             if above[i] && !candidate[i] {
@@ -495,15 +569,19 @@ pub fn perceive_cloud(
         }
     }
 
-    let mut linked = candidate.clone();
-    let mut joined = 0;
+    // The camera's angular pitch, from the points (a file need not say what camera took it).
+    let pitch = if organised {
+        angular_pitch(cloud.points, cloud.width, cloud.height, [0.0; 3])
+    } else {
+        None
+    };
+    let (mut cuts, mut appendages) = (0, 0);
     let mut clusters = if organised {
         let seg = segment(
             &base,
             &candidate,
             cloud.width,
             cloud.height,
-            &pl,
             &SegmentSettings {
                 links: GridLinks {
                     radius: config.grid_radius,
@@ -511,20 +589,28 @@ pub fn perceive_cloud(
                     viewpoint,
                     min_angle: config.link_min_angle_deg.to_radians(),
                 },
+                gap_depth: config.gap_depth,
                 normal_radius: config.normal_radius,
                 step: config.surface_step,
                 crease: config.crease_deg.to_radians(),
+                cuts: CutSettings {
+                    max_neck: config.max_neck,
+                    min_area: config.min_object_area,
+                    rejected_weight: config.rejected_link_weight,
+                    patch_size: config.patch_size,
+                    patch_spread: config.patch_spread,
+                    pitch: 0.0,
+                    viewpoint,
+                },
                 appendage_area: config.appendage_area,
-                tiny: config.region_tiny,
-                region_step: config.region_step,
-                region_crease: config.region_crease_deg.to_radians(),
-                band: config.region_band,
+                appendage_reach: config.appendage_reach,
+                pitch: pitch.map_or(0.0, |p| p.0),
                 min_size: config.min_cluster_size,
                 max_size: config.max_cluster_size,
             },
         );
-        linked = seg.linked;
-        joined = seg.joined.total();
+        cuts = seg.cuts;
+        appendages = seg.appendages;
         seg.clusters
     } else {
         voxel_clusters(
@@ -541,18 +627,21 @@ pub fn perceive_cloud(
     if let Some(o) = &outline {
         let (w, h) = (cloud.width, cloud.height);
         clusters.retain(|members| {
-            let over = |margin: f64| {
+            // Whether at least `needed` members lie over the outline grown by `margin`; stops
+            // counting once they do.
+            let over = |margin: f64, needed: usize| {
                 members
                     .iter()
                     .filter(|&&i| {
                         let p = base[i as usize];
                         o.contains(&Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64), margin)
                     })
+                    .take(needed)
                     .count()
+                    >= needed
             };
-            if over(config.outline_margin) as f64
-                >= config.outline_min_fraction * members.len() as f64
-            {
+            let needed = (config.outline_min_fraction * members.len() as f64).ceil() as usize;
+            if needed == 0 || over(config.outline_margin, needed) {
                 return true;
             }
             // Cut by the image border, the table in front of the object may be out of view:
@@ -562,11 +651,7 @@ pub fn perceive_cloud(
                     let (u, v) = (i as usize % w, i as usize / w);
                     u == 0 || v == 0 || u + 1 == w || v + 1 == h
                 });
-            let keep = on_border && over(config.outline_border_margin) > 0;
-            if std::env::var_os("SEG_DEBUG").is_some() {
-                eprintln!("outline drops a cluster of {} (border {on_border}, {} over)", members.len(), over(config.outline_margin));
-            }
-            keep
+            on_border && over(config.outline_border_margin, 1)
         });
     }
     let mut bridged = 0;
@@ -601,7 +686,7 @@ pub fn perceive_cloud(
         // The pixels above the table that could not be trusted to link: they join the object
         // they touch (`attach.rs`).
         let attachable: Vec<bool> = (0..n)
-            .map(|i| !linked[i] && height[i] > hmin && height[i] < hmax)
+            .map(|i| !candidate[i] && height[i] > hmin && height[i] < hmax)
             .collect();
         let joined = attach_to_nearest(
             &base,
@@ -664,6 +749,7 @@ pub fn perceive_cloud(
         cloud,
         valid: &valid,
         base: &base,
+        pitch,
         labels: &labels,
         fit: &fit,
         outline: outline.as_ref(),
@@ -678,7 +764,8 @@ pub fn perceive_cloud(
         mixed_pixels: mixed,
         bridged,
         attached,
-        joined,
+        cuts,
+        appendages,
         warnings,
     })
 }

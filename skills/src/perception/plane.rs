@@ -25,6 +25,11 @@ impl TablePlane {
     }
 }
 
+/// Probability of having drawn at least one all-inlier hypothesis at which the search stops.
+const CONFIDENCE: f64 = 0.9999;
+/// Fewest hypotheses drawn, whatever the inlier fraction.
+const MIN_HYPOTHESES: usize = 20;
+
 /// The plane and how well it fits.
 ///
 /// The prior does two things: a hypothesis whose normal tilts more than `max_tilt` from the
@@ -106,7 +111,14 @@ pub fn fit(points: &[[f32; 3]], candidates: &[u32], s: &RansacSettings) -> Resul
     let cos_tilt = s.max_tilt.cos();
     let t2 = (s.threshold * s.threshold) as f32;
     let mut best: Option<(f32, TablePlane)> = None;
-    for _ in 0..s.iterations {
+    // Adaptive termination (Hartley and Zisserman, 4.7.1): enough hypotheses that, at the best
+    // hypothesis's inlier fraction w, one of them was drawn from three inliers with probability
+    // CONFIDENCE, 1 - (1 - w^3)^k; at least MIN_HYPOTHESES, at most `iterations`.
+    let mut needed = s.iterations;
+    for drawn in 0..s.iterations {
+        if drawn >= needed.max(MIN_HYPOTHESES) {
+            break;
+        }
         let a = v3(&points[candidates[rng.below(n)] as usize]);
         let b = v3(&points[candidates[rng.below(n)] as usize]);
         let c = v3(&points[candidates[rng.below(n)] as usize]);
@@ -129,15 +141,21 @@ pub fn fit(points: &[[f32; 3]], candidates: &[u32], s: &RansacSettings) -> Resul
             normal.z as f32,
             offset as f32,
         );
-        let cost: f32 = sample
-            .iter()
-            .map(|p| {
-                let r = nx * p[0] + ny * p[1] + nz * p[2] + d;
-                (r * r).min(t2)
-            })
-            .sum();
+        let (mut cost, mut inliers) = (0.0f32, 0usize);
+        for p in &sample {
+            let r = nx * p[0] + ny * p[1] + nz * p[2] + d;
+            cost += (r * r).min(t2);
+            inliers += usize::from(r * r < t2);
+        }
         if best.is_none_or(|(c0, _)| cost < c0) {
             best = Some((cost, TablePlane { normal, offset }));
+            let w = inliers as f64 / sample.len() as f64;
+            let miss = 1.0 - w * w * w;
+            if miss <= 0.0 {
+                needed = 0;
+            } else if miss < 1.0 {
+                needed = ((1.0 - CONFIDENCE).ln() / miss.ln()).ceil() as usize;
+            }
         }
     }
     let Some((_, mut plane)) = best else {

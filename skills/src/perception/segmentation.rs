@@ -1,21 +1,22 @@
-//! Objects on an organised frame: surface regions grown on the pixel grid, then the pieces of
-//! one object joined.
+//! Objects on an organised frame: euclidean clusters on the pixel grid, cut where two objects
+//! meet, with the pieces of one object put back.
 //!
-//! 1. Each pixel above the table that may link (the *core*: valid, confident, not mixed) gets a
-//!    normal (`surfaces::normals`).
-//! 2. Regions grow over links that pass the euclidean test of `clusters.rs` (within the
-//!    tolerance, not along the viewing ray) *and* the surface test (`surfaces::SurfaceTest`: no
-//!    depth step, no concave crease), so objects a centimetre apart or touching at a crease come
-//!    apart wherever their distance alone would join them.
-//! 3. Regions of one object join by what their boundary looks like (`regions.rs`): pieces
-//!    of one surface, and a handle, a spout or a lid with its body.
+//! 1. The *core* pixels (above the table, valid, confident, not mixed) link to those within
+//!    `links.radius` pixels and the tolerance, not along the viewing ray (`clusters.rs`), and
+//!    not past a pixel between them that sees farther than both (the camera looking through a
+//!    gap, the table between two objects: a pixel without a range is only a hole).
+//! 2. Each cluster is cut at its narrowest neck while both sides are object-sized
+//!    (`cuts.rs`), its links weighed by the surface test (`surfaces.rs`: no depth step, no
+//!    concave crease between the two pixels' tangent planes).
+//! 3. Pieces smaller than any object (a handle, a spout) join the cluster they touch
+//!    (`appendages.rs`).
 //! 4. Clusters of fewer than `min_size` or more than `max_size` pixels are dropped.
 //!
 //! Pixels left out of the core join the object they touch afterwards (`attach.rs`).
 
-use super::regions::{Joins, RegionSettings, angular_pitch, join_regions};
-use super::clusters::{GridLinks, grid_clusters_where};
-use super::plane::TablePlane;
+use super::appendages::{AppendageSettings, join_appendages};
+use super::clusters::{GridLinks, grid_clusters};
+use super::cuts::{CutSettings, split_clusters};
 use super::surfaces::{SurfaceTest, normals};
 
 /// Settings of [`segment`].
@@ -23,109 +24,136 @@ use super::surfaces::{SurfaceTest, normals};
 pub struct SegmentSettings {
     /// The euclidean links.
     pub links: GridLinks,
+    /// A link that skips a pixel is refused when that pixel sees farther than both ends by
+    /// this much (m).
+    pub gap_depth: f64,
     /// Half-width (pixels) of the window a normal is estimated in.
     pub normal_radius: usize,
     /// Largest step (m) of a link off the other pixel's tangent plane.
     pub step: f64,
     /// Largest angle (rad) between the normals of a concave link.
     pub crease: f64,
-    /// Largest visible area (m^2) of a piece that joins the body it touches.
+    /// The cuts.
+    pub cuts: CutSettings,
+    /// Largest visible area (m^2) of a piece that joins the cluster it touches.
     pub appendage_area: f64,
-    /// Regions of fewer pixels join their best-linked neighbour.
-    pub tiny: usize,
-    /// Largest step (m) between the boundary planes of two regions of one surface.
-    pub region_step: f64,
-    /// Largest angle (rad) between the boundary planes of two regions meeting concavely.
-    pub region_crease: f64,
-    /// Half-width (pixels) of the band along a boundary its planes are fitted to.
-    pub band: usize,
+    /// Largest 3-D distance (m) between the touching pixels of an appendage and its body.
+    pub appendage_reach: f64,
+    /// The camera's angular pitch (rad; `pitch::angular_pitch`).
+    pub pitch: f64,
     /// Fewest pixels of an object.
     pub min_size: usize,
     /// Most pixels of an object.
     pub max_size: usize,
 }
 
-/// What [`segment`] found: the objects' pixels (sorted), the pixels that linked (the core with
-/// a normal), and how many pieces were joined.
+/// What [`segment`] found.
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Segments {
-    /// Pixel indices of each object.
+    /// Pixel indices of each object, sorted.
     pub clusters: Vec<Vec<u32>>,
-    /// Pixels that took part in linking.
-    pub linked: Vec<bool>,
-    /// Regions joined to another, by rule.
-    pub joined: Joins,
+    /// Clusters cut in two.
+    pub cuts: usize,
+    /// Pieces joined to the cluster they touch.
+    pub appendages: usize,
 }
 
 /// Segments the `core` pixels of an organised `width` x `height` frame (`points` in the robot
-/// frame) standing on `plane`.
+/// frame, NaN where there is no point; pixels outside the core keep their points, which the
+/// gap test reads). `settings.cuts.pitch` and `viewpoint` are filled in here.
 pub fn segment(
     points: &[[f32; 3]],
     core: &[bool],
     width: usize,
     height: usize,
-    plane: &TablePlane,
     s: &SegmentSettings,
 ) -> Segments {
-    let viewpoint = s.links.viewpoint;
-    let normal = normals(points, core, width, height, s.links.tolerance, viewpoint, s.normal_radius);
-    let linked: Vec<bool> = (0..points.len())
-        .map(|i| core[i] && normal[i][0].is_finite())
+    let n = points.len();
+    if width * height != n || core.len() != n {
+        return Segments::default();
+    }
+    let o = s.links.viewpoint;
+    let range: Vec<f32> = points
+        .iter()
+        .map(|p| ((p[0] - o[0]).powi(2) + (p[1] - o[1]).powi(2) + (p[2] - o[2]).powi(2)).sqrt())
         .collect();
-    let test = SurfaceTest::new(viewpoint, s.step, s.crease);
-    let regions = grid_clusters_where(
+    // A link that skips a pixel does not run past one that sees farther than both ends.
+    let through_gap = |i: usize, j: usize| {
+        let (ui, vi) = ((i % width) as isize, (i / width) as isize);
+        let (du, dv) = ((j % width) as isize - ui, (j / width) as isize - vi);
+        if du.abs() < 2 && dv.abs() < 2 {
+            return false;
+        }
+        let far = range[i].max(range[j]) + s.gap_depth as f32;
+        [
+            (du.div_euclid(2), dv.div_euclid(2)),
+            ((du + 1).div_euclid(2), (dv + 1).div_euclid(2)),
+        ]
+        .into_iter()
+        .any(|(a, b)| {
+            let m = (vi + b) as usize * width + (ui + a) as usize;
+            m != i && m != j && range[m] > far
+        })
+    };
+    let clusters = grid_clusters(
         points,
-        &linked,
+        core,
         width,
         height,
         &s.links,
         1,
         usize::MAX,
-        |i, j| test.accepts(points, &normal, i, j),
+        |i, j| !through_gap(i, j),
     );
-    let pitch = angular_pitch(points, width, height, viewpoint).unwrap_or(0.0);
-    if let Some(path) = std::env::var_os("SEG_DUMP") {
-        let mut lab = vec![u32::MAX; points.len()];
-        for (k, m) in regions.iter().enumerate() {
+    // Normals only where a cut may be made: the clusters large enough to hold two objects.
+    let pitch = s.pitch;
+    let mut cuttable = vec![false; n];
+    for m in &clusters {
+        let area: f64 = m.iter().map(|&i| f64::from(range[i as usize]).powi(2)).sum::<f64>()
+            * pitch
+            * pitch;
+        if area >= 2.0 * s.cuts.min_area {
             for &i in m {
-                lab[i as usize] = k as u32;
+                cuttable[i as usize] = true;
             }
         }
-        let bytes: Vec<u8> = lab.iter().flat_map(|l| l.to_le_bytes()).collect();
-        std::fs::write(path, bytes).ok();
     }
-    if std::env::var_os("SEG_DEBUG").is_some() {
-        let mut sizes: Vec<usize> = regions.iter().map(Vec::len).collect();
-        sizes.sort_unstable_by(|a, b| b.cmp(a));
-        eprintln!("pitch {pitch:.5}; {} regions: {:?}", sizes.len(), &sizes[..sizes.len().min(40)]);
-    }
-    let (mut clusters, joined) = join_regions(
+    let normal = normals(points, &cuttable, width, height, s.links.tolerance, o, s.normal_radius);
+    let test = SurfaceTest::new(o, s.step, s.crease);
+    let (clusters, cuts) = split_clusters(
         points,
-        &regions,
+        clusters,
         width,
         height,
-        plane,
-        &RegionSettings {
-            radius: s.links.radius,
-            tolerance: s.links.tolerance,
-            min_angle: s.links.min_angle,
-            viewpoint,
+        |i, j| s.links.link(points[i], points[j]),
+        // Without a normal on both sides the surface test has nothing to say.
+        |i, j| {
+            !(normal[i][0].is_finite() && normal[j][0].is_finite())
+                || test.accepts(points, &normal, i, j)
+        },
+        &CutSettings {
             pitch,
-            tiny: s.tiny,
-            step: s.region_step,
-            crease: s.region_crease,
-            appendage_area: s.appendage_area,
-            band: s.band,
+            viewpoint: o,
+            ..s.cuts
         },
     );
-    if std::env::var_os("SEG_DEBUG").is_some() {
-        let mut sizes: Vec<usize> = clusters.iter().map(Vec::len).collect();
-        sizes.sort_unstable_by(|a, b| b.cmp(a));
-        eprintln!("joined {joined:?}; {} clusters: {:?}", sizes.len(), &sizes[..sizes.len().min(40)]);
-    }
+    let (mut clusters, appendages) = join_appendages(
+        points,
+        clusters,
+        width,
+        height,
+        &AppendageSettings {
+            max_area: s.appendage_area,
+            reach: s.appendage_reach,
+            radius: s.links.radius,
+            viewpoint: o,
+            pitch,
+        },
+    );
     clusters.retain(|m| (s.min_size..=s.max_size).contains(&m.len()));
     Segments {
         clusters,
-        linked,
-        joined,
+        cuts,
+        appendages,
     }
 }

@@ -24,7 +24,6 @@
 //! too. Those pieces are put back by `appendages.rs`.
 
 /// A unit normal per pixel (robot frame, turned to the camera), NaN where there is none.
-#[allow(missing_docs)]
 pub type Normals = Vec<[f32; 3]>;
 
 /// Normals of the `core` pixels of an organised `width` x `height` frame (`points` in the robot

@@ -458,8 +458,21 @@ impl Score {
             if !matches!(fate, Fate::Found(_) | Fate::Unresolvable) {
                 exact = false;
                 *self.failures_by_kind.entry(kind.clone()).or_default() += 1;
+                let composition: Vec<(String, usize)> = best
+                    .map(|(k, _)| {
+                        let mut v: Vec<(String, usize)> = share[*k]
+                            .iter()
+                            .map(|(id, c)| {
+                                let name = if *id >= 0 { truth.names[*id as usize].clone() } else { "background".into() };
+                                (name, *c)
+                            })
+                            .collect();
+                        v.sort_by(|a, b| b.1.cmp(&a.1));
+                        v
+                    })
+                    .unwrap_or_default();
                 self.notes.push(format!(
-                    "seed {seed}: {} ({} visible px, {:.2} m away) {fate:?}: per cluster {:?}, invalid/table/none {dropped:?}",
+                    "seed {seed}: {} ({} visible px, {:.2} m away) {fate:?}: composition {composition:?}; per cluster {:?}, invalid/table/none {dropped:?}",
                     truth.names[id as usize],
                     vis.len(),
                     truth.distances[id as usize],
@@ -632,8 +645,14 @@ impl Kind {
 /// 1.1 m deep whose objects stand 0.55 to 1.35 m in front of the robot, seen with the head
 /// tilted 0.75 rad (its view then spans 0.5 to 1.5 m in front at the objects' height), so the
 /// camera sees them from about 0.8 to 1.5 m (issue 12).
+///
+/// The trial's variation is on (the camera mount's error, the object properties) except the
+/// object poses: the generator already draws every object's position and yaw from the scene's
+/// seed, and the trial's jitter on top (2 cm, any yaw) would move cluttered objects out of the
+/// 1-4 cm gaps (or the contact) that define the scene kind.
 pub const LAYOUT: &str = "table: { center: [0.95, 0.0], size: [1.1, 1.2], height: 0.75 }\n\
-                          robot: { tilt: 0.75 }\n";
+                          robot: { tilt: 0.75 }\n\
+                          variation: { position_radius: 0.0, yaw_deg: 0.0 }\n";
 /// The region (m, world) of the objects' centres.
 pub const REGION: &str = "[0.55, -0.4, 1.35, 0.4]";
 

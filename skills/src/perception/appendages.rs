@@ -1,0 +1,142 @@
+//! Pieces of one object put back together: a handle, a spout or a knob that came out as a small
+//! cluster of its own joins the cluster it touches, and a lid joins the body it stands on.
+//!
+//! The clustering parts two surfaces wherever the camera sees a step between them, and a cup's
+//! handle or a teapot's spout stands in front of its body with such a step (and mixed pixels
+//! between, which no link crosses). The rule that puts them back is a physical statement about
+//! what a separate object on a table does not look like: a cluster that shows the camera less
+//! than `max_area` (its pixels' area across the rays) joins the cluster it touches most (pixels
+//! within `reach` in 3-D, within `radius` pixels in the image), when that one is larger. Every
+//! object of the seed's set shows the camera more than that wherever it stands, unless another
+//! hides nearly all of it; a handle or a spout shows less. This is issue 12's rule: keep small
+//! appendages with the region they touch, split only where both sides are object-sized.
+//!
+//! Not done: joining a lid to the body it stands on (a cluster whose centroid projects inside a
+//! neighbour's footprint). Measured on the clutter benchmark (BENCHMARKS.md), that rule merged
+//! more pairs of objects than it joined lids: the seed's teapot lid stays with its body anyway.
+
+use std::collections::HashMap;
+
+
+
+/// How [`join_appendages`] decides.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AppendageSettings {
+    /// Largest visible area (m^2) of an appendage.
+    pub max_area: f64,
+    /// Largest 3-D distance (m) between touching pixels of two clusters.
+    pub reach: f64,
+    /// Half-width (pixels) of the window touching pixels are looked for in.
+    pub radius: usize,
+    /// The camera's centre, in the points' frame.
+    pub viewpoint: [f32; 3],
+    /// Angular pitch of the pixels (rad): a pixel at range r covers (r x pitch)^2.
+    pub pitch: f64,
+}
+
+/// Joins the appendages among `clusters` (pixel indices of an organised `width` x `height`
+/// frame, robot-frame `points`) to their bodies. Returns the clusters, each sorted, in the
+/// order of their first pixel, and how many were joined.
+pub fn join_appendages(
+    points: &[[f32; 3]],
+    clusters: Vec<Vec<u32>>,
+    width: usize,
+    height: usize,
+    s: &AppendageSettings,
+) -> (Vec<Vec<u32>>, usize) {
+    let n = width * height;
+    if clusters.len() < 2 || points.len() != n {
+        return (clusters, 0);
+    }
+    let o = s.viewpoint;
+    let mut area: Vec<f64> = clusters
+        .iter()
+        .map(|m| {
+            m.iter()
+                .map(|&i| {
+                    let p = points[i as usize];
+                    let d = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
+                    (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) as f64
+                })
+                .sum::<f64>()
+                * s.pitch
+                * s.pitch
+        })
+        .collect();
+    let mut label = vec![u32::MAX; n];
+    for (k, m) in clusters.iter().enumerate() {
+        for &i in m {
+            label[i as usize] = k as u32;
+        }
+    }
+    let mut parent: Vec<usize> = (0..clusters.len()).collect();
+    fn root(parent: &mut [usize], mut x: usize) -> usize {
+        while parent[x] != x {
+            parent[x] = parent[parent[x]];
+            x = parent[x];
+        }
+        x
+    }
+    let reach2 = (s.reach * s.reach) as f32;
+    let r = s.radius as isize;
+    // Smallest first, each into the larger cluster (as joined so far) it touches most.
+    let mut order: Vec<usize> = (0..clusters.len()).filter(|&k| area[k] < s.max_area).collect();
+    order.sort_by(|&a, &b| area[a].total_cmp(&area[b]).then(a.cmp(&b)));
+    let mut joins = 0;
+    let mut count: HashMap<usize, usize> = HashMap::new();
+    for k in order {
+        let me = root(&mut parent, k);
+        if area[me] >= s.max_area {
+            continue;
+        }
+        count.clear();
+        for &i in &clusters[k] {
+            let i = i as usize;
+            let (u, v) = ((i % width) as isize, (i / width) as isize);
+            let p = points[i];
+            for dv in -r..=r {
+                for du in -r..=r {
+                    let (uu, vv) = (u + du, v + dv);
+                    if uu < 0 || vv < 0 || uu >= width as isize || vv >= height as isize {
+                        continue;
+                    }
+                    let j = vv as usize * width + uu as usize;
+                    let l = label[j];
+                    if l == u32::MAX {
+                        continue;
+                    }
+                    let other = root(&mut parent, l as usize);
+                    if other == me {
+                        continue;
+                    }
+                    let q = points[j];
+                    let d = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
+                    if d < reach2 {
+                        *count.entry(other).or_default() += 1;
+                    }
+                }
+            }
+        }
+        let body = count
+            .iter()
+            .filter(|(l, _)| area[**l] > area[me])
+            .max_by_key(|(l, c)| (**c, usize::MAX - **l))
+            .map(|(l, _)| *l);
+        if let Some(body) = body {
+            parent[me] = body;
+            area[body] += area[me];
+            joins += 1;
+        }
+    }
+    let mut merged: Vec<Vec<u32>> = vec![Vec::new(); clusters.len()];
+    for (k, m) in clusters.into_iter().enumerate() {
+        let to = root(&mut parent, k);
+        merged[to].extend(m);
+    }
+    let mut out: Vec<Vec<u32>> = merged.into_iter().filter(|m| !m.is_empty()).collect();
+    for m in &mut out {
+        m.sort_unstable();
+    }
+    out.sort_by_key(|m| m[0]);
+    (out, joins)
+}

@@ -1,0 +1,300 @@
+//! Two objects in one cluster, parted where the cluster is narrowest: a normalised cut (Shi and
+//! Malik) of each euclidean cluster's surface patches, weighted by the surface test.
+//!
+//! Why a cut and not a local test: at the SR4000's noise (4 mm on a bright face at 1.3 m, about a
+//! centimetre on a dark one at 1.4 m) and 5-6 mm pixels, no test between two pixels tells a
+//! crease or a one-centimetre step from noise without also cutting the faces of single objects
+//! apart (`surfaces.rs`; swept in BENCHMARKS.md). What does not drown in the noise is the shape of
+//! the whole cluster's link graph. Two objects a centimetre apart that the clustering joined are
+//! joined through a few links across the gap, a neck; two touching objects through the links
+//! along their contact, where the surface test, noisy as it is pixel by pixel, rejects most of
+//! them (a crease or a step); one object's halves through every link across it, most of them
+//! accepted. The cut that minimises the *conductance* (the weight of the links cut over the
+//! smaller side's total link weight) finds the neck wherever it is, and its conductance says how
+//! narrow it is, summed over the whole boundary instead of judged pixel by pixel.
+//!
+//! The graph is over the cluster's patches (`patches.rs`, SLIC superpixels of about 25 pixels),
+//! not its pixels, so the eigenvector costs little: edge weights are the summed pixel links
+//! between two patches (1 for a link the surface test accepts, `rejected_weight` for one it
+//! rejects), a patch's volume all its links. The cut is the best threshold of the graph's
+//! Fiedler vector (power iteration on the normalised adjacency, the trivial eigenvector
+//! deflated), and a cluster is split there when the conductance is under `max_conductance` and
+//! both sides show the camera at least `min_area`: a handle, a spout or a knob is a neck too,
+//! but only an object-sized piece is cut off (issue 12: keep small appendages with the region
+//! they touch, split only where both sides are object-sized). Each side is cut again, to
+//! `MAX_DEPTH` levels.
+
+use std::collections::HashMap;
+
+use super::patches::patches;
+
+/// How [`split_clusters`] decides.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CutSettings {
+    /// Cut where the neck is narrower than this (its link weight over the square root of the
+    /// smaller side's link count, about that side's width in pixels).
+    pub max_neck: f64,
+    /// Each side of a cut shows the camera at least this area (m^2).
+    pub min_area: f64,
+    /// Weight of a link the surface test rejects (an accepted link weighs 1).
+    pub rejected_weight: f64,
+    /// Side (pixels) of the tiles the patches are seeded in.
+    pub patch_size: usize,
+    /// Distance (m) over which a pixel's 3-D offset from a patch centre is weighed.
+    pub patch_spread: f64,
+    /// Angular pitch of the pixels (rad): a pixel at range r covers (r x pitch)^2.
+    pub pitch: f64,
+    /// The camera's centre, in the points' frame.
+    pub viewpoint: [f32; 3],
+}
+
+/// Levels of cuts below a cluster: up to 2^4 objects in one cluster.
+const MAX_DEPTH: usize = 4;
+/// Most rounds of the power iteration ...
+const ROUNDS: usize = 150;
+/// ... which stops when a round moves the unit vector by less than this (squared).
+const CONVERGED: f64 = 1e-10;
+
+/// A cluster's patch graph.
+struct Graph {
+    /// Each patch's pixels.
+    patches: Vec<Vec<u32>>,
+    /// Visible area (m^2) of each patch.
+    area: Vec<f64>,
+    /// Summed link weight between two patches, both ways (`edges[a]` lists `(b, w)`).
+    edges: Vec<Vec<(usize, f64)>>,
+    /// Weight of the links inside each patch, counted both ways.
+    inner: Vec<f64>,
+}
+
+/// Splits each of the `clusters` (pixel indices of an organised `width` x `height` frame,
+/// robot-frame `points`) at its narrowest neck while both sides are object-sized (see the
+/// module docs). `linked(i, j)` is whether two 4-neighbours link at all (the euclidean test);
+/// `accepted(i, j)` whether the surface test accepts the link. Returns the objects and how many
+/// cuts were made.
+pub fn split_clusters(
+    points: &[[f32; 3]],
+    clusters: Vec<Vec<u32>>,
+    width: usize,
+    height: usize,
+    linked: impl Fn(usize, usize) -> bool,
+    accepted: impl Fn(usize, usize) -> bool,
+    s: &CutSettings,
+) -> (Vec<Vec<u32>>, usize) {
+    let n = width * height;
+    if points.len() != n {
+        return (clusters, 0);
+    }
+    let o = s.viewpoint;
+    let pixel_area = |i: u32| {
+        let p = points[i as usize];
+        let d = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
+        (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) as f64 * s.pitch * s.pitch
+    };
+    let mut out = Vec::new();
+    let mut cuts = 0;
+    let mut patch_of = vec![u32::MAX; n];
+    // Only clusters large enough to hold two objects are cut.
+    let (small, large): (Vec<Vec<u32>>, Vec<Vec<u32>>) = clusters
+        .into_iter()
+        .partition(|m| m.iter().map(|&i| pixel_area(i)).sum::<f64>() < 2.0 * s.min_area);
+    out.extend(small);
+    let mut of_cluster: Vec<Vec<Vec<u32>>> = vec![Vec::new(); large.len()];
+    for (c, patch) in patches(points, &large, width, height, s.patch_size, s.patch_spread) {
+        of_cluster[c].push(patch);
+    }
+    for (cluster, parts) in large.into_iter().zip(of_cluster) {
+        if parts.len() < 2 {
+            out.push(cluster);
+            continue;
+        }
+        for (k, m) in parts.iter().enumerate() {
+            for &i in m {
+                patch_of[i as usize] = k as u32;
+            }
+        }
+        let mut between: Vec<(usize, usize, f64)> = Vec::new();
+        let mut inner = vec![0.0; parts.len()];
+        for &i in &cluster {
+            let i = i as usize;
+            let (u, v) = (i % width, i / width);
+            for j in [(u + 1 < width).then(|| i + 1), (v + 1 < height).then(|| i + width)]
+                .into_iter()
+                .flatten()
+            {
+                if patch_of[j] == u32::MAX || !linked(i, j) {
+                    continue;
+                }
+                // Links inside a patch count whole: only the links between patches can be cut,
+                // and only theirs are weighed (the surface test is the costly part).
+                let (a, b) = (patch_of[i] as usize, patch_of[j] as usize);
+                if a == b {
+                    inner[a] += 2.0;
+                } else {
+                    let w = if accepted(i, j) { 1.0 } else { s.rejected_weight };
+                    between.push((a.min(b), a.max(b), w));
+                }
+            }
+        }
+        // Summed per pair of patches.
+        between.sort_unstable_by_key(|e| (e.0, e.1));
+        let mut edges: Vec<Vec<(usize, f64)>> = vec![Vec::new(); parts.len()];
+        for group in between.chunk_by(|x, y| (x.0, x.1) == (y.0, y.1)) {
+            let (a, b) = (group[0].0, group[0].1);
+            let w: f64 = group.iter().map(|e| e.2).sum();
+            edges[a].push((b, w));
+            edges[b].push((a, w));
+        }
+        let g = Graph {
+            area: parts.iter().map(|m| m.iter().map(|&i| pixel_area(i)).sum()).collect(),
+            patches: parts,
+            edges,
+            inner,
+        };
+        let all: Vec<usize> = (0..g.patches.len()).collect();
+        let mut pieces = Vec::new();
+        cuts += bisect(&g, all, s, 0, &mut pieces);
+        for piece in pieces {
+            let mut m: Vec<u32> = piece.iter().flat_map(|&k| g.patches[k].iter().copied()).collect();
+            m.sort_unstable();
+            out.push(m);
+        }
+        for &i in &cluster {
+            patch_of[i as usize] = u32::MAX;
+        }
+    }
+    out.sort_by_key(|m| m[0]);
+    (out, cuts)
+}
+
+/// Cuts the patch set `nodes` of `g` at its best conductance while that is under the limit and
+/// both sides are object-sized, recursively; pushes the final pieces. Returns the cuts made.
+fn bisect(g: &Graph, nodes: Vec<usize>, s: &CutSettings, depth: usize, out: &mut Vec<Vec<usize>>) -> usize {
+    let area: f64 = nodes.iter().map(|&k| g.area[k]).sum();
+    if depth >= MAX_DEPTH || nodes.len() < 2 || area < 2.0 * s.min_area {
+        out.push(nodes);
+        return 0;
+    }
+    let Some((left, right)) = best_cut(g, &nodes, s) else {
+        out.push(nodes);
+        return 0;
+    };
+    1 + bisect(g, left, s, depth + 1, out) + bisect(g, right, s, depth + 1, out)
+}
+
+/// The sweep cut of the Fiedler vector of `nodes`' subgraph with the least conductance among
+/// those with both sides object-sized, if that conductance is under the limit.
+fn best_cut(g: &Graph, nodes: &[usize], s: &CutSettings) -> Option<(Vec<usize>, Vec<usize>)> {
+    let m = nodes.len();
+    let index: HashMap<usize, usize> = nodes.iter().enumerate().map(|(a, &k)| (k, a)).collect();
+    // The subgraph: local edges, and each node's degree within it (its inner links included).
+    let local: Vec<Vec<(usize, f64)>> = nodes
+        .iter()
+        .map(|&k| {
+            g.edges[k]
+                .iter()
+                .filter_map(|&(b, w)| index.get(&b).map(|&lb| (lb, w)))
+                .collect()
+        })
+        .collect();
+    let degree: Vec<f64> = (0..m)
+        .map(|a| g.inner[nodes[a]] + local[a].iter().map(|e| e.1).sum::<f64>())
+        .collect();
+    if degree.iter().any(|d| *d <= 0.0) {
+        // A patch with no link at all inside this set: the set is not one piece.
+        return split_disconnected(nodes, &local);
+    }
+    let sqrt_d: Vec<f64> = degree.iter().map(|d| d.sqrt()).collect();
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    // The trivial eigenvector of the normalised adjacency, D^1/2 1.
+    let trivial: Vec<f64> = {
+        let l = norm(&sqrt_d);
+        sqrt_d.iter().map(|x| x / l).collect()
+    };
+    // Power iteration on (I + D^-1/2 W D^-1/2) / 2, whose eigenvalues lie in [0, 1], from a
+    // fixed start (the nodes' order: deterministic), with the trivial vector deflated.
+    let mut x: Vec<f64> = (0..m).map(|a| (a as f64 + 0.5) / m as f64 - 0.5).collect();
+    let mut y = vec![0.0; m];
+    for round in 0..ROUNDS {
+        let dot: f64 = x.iter().zip(&trivial).map(|(a, b)| a * b).sum();
+        for a in 0..m {
+            x[a] -= dot * trivial[a];
+        }
+        for a in 0..m {
+            let mut acc = g.inner[nodes[a]] * x[a] / degree[a];
+            for &(b, w) in &local[a] {
+                acc += w * x[b] / (sqrt_d[a] * sqrt_d[b]);
+            }
+            y[a] = 0.5 * (x[a] + acc);
+        }
+        let l = norm(&y);
+        if !(l > 0.0) {
+            return None;
+        }
+        let mut change = 0.0;
+        for a in 0..m {
+            let v = y[a] / l;
+            change += (v - x[a]) * (v - x[a]);
+            x[a] = v;
+        }
+        // Converged: the order of the sweep no longer moves.
+        if round > 10 && change < CONVERGED {
+            break;
+        }
+    }
+    // Sweep: nodes by D^-1/2 x, each prefix a cut.
+    let mut order: Vec<usize> = (0..m).collect();
+    order.sort_by(|&a, &b| (x[a] / sqrt_d[a]).total_cmp(&(x[b] / sqrt_d[b])).then(a.cmp(&b)));
+    let total_vol: f64 = degree.iter().sum();
+    let total_area: f64 = nodes.iter().map(|&k| g.area[k]).sum();
+    let mut inside = vec![false; m];
+    let (mut vol, mut cut, mut area) = (0.0, 0.0, 0.0);
+    let mut best: Option<(f64, usize)> = None;
+    for (p, &a) in order.iter().enumerate().take(m - 1) {
+        inside[a] = true;
+        vol += degree[a];
+        area += g.area[nodes[a]];
+        for &(b, w) in &local[a] {
+            cut += if inside[b] { -w } else { w };
+        }
+        if area < s.min_area || total_area - area < s.min_area {
+            continue;
+        }
+        // The cut's weight against the smaller side's breadth (the square root of its link
+        // count, about its pixel width for a compact side): a neck is narrow for the pieces it
+        // joins; the middle of a long roll is as wide as the roll.
+        let phi = cut / (vol.min(total_vol - vol) / 4.0).sqrt();
+        if best.is_none_or(|(b, _)| phi < b) {
+            best = Some((phi, p));
+        }
+    }
+    let (phi, p) = best?;
+    if phi >= s.max_neck {
+        return None;
+    }
+    let left = order[..=p].iter().map(|&a| nodes[a]).collect();
+    let right = order[p + 1..].iter().map(|&a| nodes[a]).collect();
+    Some((left, right))
+}
+
+/// The connected pieces of `nodes` when some have no link inside the set (conductance 0).
+fn split_disconnected(nodes: &[usize], local: &[Vec<(usize, f64)>]) -> Option<(Vec<usize>, Vec<usize>)> {
+    let m = nodes.len();
+    let mut seen = vec![false; m];
+    let mut stack = vec![0];
+    seen[0] = true;
+    while let Some(a) = stack.pop() {
+        for &(b, _) in &local[a] {
+            if !seen[b] {
+                seen[b] = true;
+                stack.push(b);
+            }
+        }
+    }
+    if seen.iter().all(|x| *x) {
+        return None;
+    }
+    let left = (0..m).filter(|&a| seen[a]).map(|a| nodes[a]).collect();
+    let right = (0..m).filter(|&a| !seen[a]).map(|a| nodes[a]).collect();
+    Some((left, right))
+}

@@ -1,0 +1,234 @@
+//! Compact surface patches (superpixels) inside each euclidean cluster: the units whose planes
+//! the convexity test (`regions.rs`) compares, in place of single pixels.
+//!
+//! A pixel's own normal is too noisy to say whether two neighbours meet at a crease: at the
+//! SR4000's noise (4 mm on a bright face at 1.3 m, about a centimetre on a dark one at 1.4 m)
+//! and 5-6 mm pixels, a 3 x 3 normal is off by tens of degrees. A patch of a few pixels across
+//! fixes a plane to a few degrees, as LCCP's supervoxels do. The patches are SLIC clusters on the
+//! pixel grid: seeds one per `size` x `size` tile, each pixel given to the seed nearest in a
+//! distance that weighs its 3-D offset (over `spread`) against its image offset (over `size`),
+//! two rounds, then split into their connected pieces. A patch never spans two euclidean
+//! clusters, and the 3-D term keeps it on one side of a step or a gap that the clustering
+//! bridged: the pixels beyond lie nearer to the seeds on their own side.
+
+/// Rounds of assignment and update.
+const ROUNDS: usize = 2;
+
+/// Pieces of a patch smaller than this join the neighbouring patch they touch most.
+const MIN_PIECE: usize = 4;
+
+/// SLIC patches of the `clusters` (pixel indices into an organised `width` x `height` frame,
+/// robot-frame `points`): seeds every `size` pixels, 3-D distances weighed over `spread` (m).
+/// Returns each patch with the index of its cluster; a cluster of at most `2 size^2` pixels is
+/// one patch.
+pub fn patches(
+    points: &[[f32; 3]],
+    clusters: &[Vec<u32>],
+    width: usize,
+    height: usize,
+    size: usize,
+    spread: f64,
+) -> Vec<(usize, Vec<u32>)> {
+    let n = width * height;
+    let size = size.max(1);
+    let mut out = Vec::new();
+    if points.len() != n {
+        return clusters.iter().cloned().enumerate().collect();
+    }
+    let (w_img, w_3d) = (1.0 / (size * size) as f32, (1.0 / (spread * spread)) as f32);
+    let mut owner = vec![u32::MAX; n];
+    let mut piece = vec![u32::MAX; n];
+    for (c, members) in clusters.iter().enumerate() {
+        if members.len() <= 2 * size * size {
+            out.push((c, members.clone()));
+            continue;
+        }
+        // Seeds: per tile the member nearest the tile's centre.
+        let tiles_x = width.div_ceil(size);
+        let tiles = tiles_x * height.div_ceil(size);
+        let mut best: Vec<Option<(u32, usize)>> = vec![None; tiles];
+        for &i in members {
+            let (u, v) = (i as usize % width, i as usize / width);
+            let tile = (v / size) * tiles_x + u / size;
+            let (cu, cv) = ((u / size) * size + size / 2, (v / size) * size + size / 2);
+            let d = u.abs_diff(cu).pow(2) + v.abs_diff(cv).pow(2);
+            if best[tile].is_none_or(|(_, e)| d < e) {
+                best[tile] = Some((i, d));
+            }
+        }
+        let mut seeds: Vec<(usize, [f32; 3], [f32; 2])> = Vec::new();
+        let mut by_tile: Vec<u32> = vec![u32::MAX; tiles];
+        for (tile, b) in best.iter().enumerate() {
+            if let Some((i, _)) = b {
+                let (u, v) = (*i as usize % width, *i as usize / width);
+                by_tile[tile] = seeds.len() as u32;
+                seeds.push((tile, points[*i as usize], [u as f32, v as f32]));
+            }
+        }
+        let mut assign = vec![0usize; members.len()];
+        for _ in 0..ROUNDS {
+            for (m, &i) in members.iter().enumerate() {
+                let (u, v) = (i as usize % width, i as usize / width);
+                let (tu, tv) = ((u / size) as isize, (v / size) as isize);
+                let p = points[i as usize];
+                let mut best = (f32::INFINITY, assign[m]);
+                // The pixel's tile and the three beside it on the pixel's side of the tile's
+                // centre: the seeds within a tile of the pixel.
+                let sx = if u % size < size / 2 { -1 } else { 1 };
+                let sy = if v % size < size / 2 { -1 } else { 1 };
+                for dv in [-1, 0, 1] {
+                    for du in [-1, 0, 1] {
+                        let (x, y) = (tu + du, tv + dv);
+                        if x < 0 || y < 0 || x as usize >= tiles_x {
+                            continue;
+                        }
+                        let Some(&k) = by_tile.get(y as usize * tiles_x + x as usize) else {
+                            continue;
+                        };
+                        if k == u32::MAX {
+                            continue;
+                        }
+                        let k = k as usize;
+                        let (_, c, q) = seeds[k];
+                        let d3 = (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2);
+                        let d2 = (u as f32 - q[0]).powi(2) + (v as f32 - q[1]).powi(2);
+                        let d = d3 * w_3d + d2 * w_img;
+                        if d < best.0 {
+                            best = (d, k);
+                        }
+                    }
+                }
+                assign[m] = best.1;
+            }
+            // Update: each seed to its members' mean.
+            let mut sum = vec![([0.0f64; 3], [0.0f64; 2], 0usize); seeds.len()];
+            for (m, &i) in members.iter().enumerate() {
+                let p = points[i as usize];
+                let (u, v) = (i as usize % width, i as usize / width);
+                let s = &mut sum[assign[m]];
+                for k in 0..3 {
+                    s.0[k] += p[k] as f64;
+                }
+                s.1[0] += u as f64;
+                s.1[1] += v as f64;
+                s.2 += 1;
+            }
+            for (k, (c, q, count)) in sum.into_iter().enumerate() {
+                if count > 0 {
+                    let c_n = count as f64;
+                    seeds[k].1 = [(c[0] / c_n) as f32, (c[1] / c_n) as f32, (c[2] / c_n) as f32];
+                    seeds[k].2 = [(q[0] / c_n) as f32, (q[1] / c_n) as f32];
+                }
+            }
+        }
+        // Connected pieces of each patch (4-connected in the image).
+        let base = out.len();
+        for (m, &i) in members.iter().enumerate() {
+            owner[i as usize] = (base + assign[m]) as u32;
+        }
+        let mut pieces: Vec<Vec<u32>> = Vec::new();
+        for &start in members {
+            if piece[start as usize] != u32::MAX {
+                continue;
+            }
+            let id = pieces.len() as u32;
+            let mut stack = vec![start];
+            piece[start as usize] = id;
+            let mut got = Vec::new();
+            while let Some(i) = stack.pop() {
+                got.push(i);
+                let (u, v) = (i as usize % width, i as usize / width);
+                let mut visit = |j: usize| {
+                    if owner[j] == owner[i as usize] && piece[j] == u32::MAX {
+                        piece[j] = id;
+                        stack.push(j as u32);
+                    }
+                };
+                if u > 0 {
+                    visit(i as usize - 1);
+                }
+                if u + 1 < width {
+                    visit(i as usize + 1);
+                }
+                if v > 0 {
+                    visit(i as usize - width);
+                }
+                if v + 1 < height {
+                    visit(i as usize + width);
+                }
+            }
+            pieces.push(got);
+        }
+        // Small pieces join the neighbouring piece (of this cluster) they touch most.
+        let mut join: Vec<Option<u32>> = vec![None; pieces.len()];
+        for (k, p) in pieces.iter().enumerate() {
+            if p.len() >= MIN_PIECE {
+                continue;
+            }
+            let mut count: std::collections::HashMap<u32, usize> = Default::default();
+            for &i in p {
+                let i = i as usize;
+                let (u, v) = (i % width, i / width);
+                let around = [
+                    (u > 0).then(|| i - 1),
+                    (u + 1 < width).then(|| i + 1),
+                    (v > 0).then(|| i - width),
+                    (v + 1 < height).then(|| i + width),
+                ];
+                for j in around.into_iter().flatten() {
+                    if piece[j] != u32::MAX && piece[j] != k as u32 {
+                        *count.entry(piece[j]).or_default() += 1;
+                    }
+                }
+            }
+            join[k] = count
+                .into_iter()
+                .filter(|(q, _)| pieces[*q as usize].len() >= MIN_PIECE)
+                .max_by_key(|(q, c)| (*c, u32::MAX - *q))
+                .map(|(q, _)| q);
+        }
+        let mut merged: Vec<Vec<u32>> = vec![Vec::new(); pieces.len()];
+        for (k, p) in pieces.into_iter().enumerate() {
+            let to = join[k].map_or(k, |q| q as usize);
+            merged[to].extend(p);
+        }
+        for m in merged.into_iter().filter(|m| !m.is_empty()) {
+            out.push((c, m));
+        }
+        for &i in members {
+            owner[i as usize] = u32::MAX;
+            piece[i as usize] = u32::MAX;
+        }
+    }
+    for (_, m) in &mut out {
+        m.sort_unstable();
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_plane_is_cut_into_compact_patches_and_a_step_stays_between_them() {
+        // 40 x 20 pixels of a plane at 1 m, 5 mm apart; the right half 2 cm nearer.
+        let (w, h) = (40, 20);
+        let pts: Vec<[f32; 3]> = (0..w * h)
+            .map(|i| {
+                let (u, v) = (i % w, i / w);
+                let z = if u >= 20 { 0.98 } else { 1.0 };
+                [u as f32 * 0.005, v as f32 * 0.005, z]
+            })
+            .collect();
+        let all: Vec<u32> = (0..(w * h) as u32).collect();
+        let p = patches(&pts, &[all], w, h, 5, 0.01);
+        assert_eq!(p.iter().map(|x| x.1.len()).sum::<usize>(), w * h);
+        assert!(p.len() >= 16 && p.len() <= 40, "{} patches", p.len());
+        for (c, patch) in &p {
+            assert_eq!(*c, 0);
+            let near = patch.iter().filter(|&&i| i as usize % w >= 20).count();
+            assert!(near == 0 || near == patch.len(), "a patch spans the step");
+        }
+    }
+}
