@@ -72,10 +72,7 @@ pub fn patches(
                 let (tu, tv) = ((u / size) as isize, (v / size) as isize);
                 let p = points[i as usize];
                 let mut best = (f32::INFINITY, assign[m]);
-                // The pixel's tile and the three beside it on the pixel's side of the tile's
-                // centre: the seeds within a tile of the pixel.
-                let sx = if u % size < size / 2 { -1 } else { 1 };
-                let sy = if v % size < size / 2 { -1 } else { 1 };
+                // The seeds of the pixel's tile and the eight around it.
                 for dv in [-1, 0, 1] {
                     for du in [-1, 0, 1] {
                         let (x, y) = (tu + du, tv + dv);
