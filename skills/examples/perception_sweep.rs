@@ -69,37 +69,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         for (kind, frames) in &rendered {
             let mut s = Score::default();
             for (seed, r) in frames {
-                if debug {
-                    // SAFETY: single-threaded example.
-                    unsafe { std::env::set_var("SEG_DUMP", "/tmp/sweep_regions.bin") };
-                }
                 let out = perceive(&r.frame, &r.camera, config)?;
-                let before = s.notes.len();
                 s.frame(r, &out, *seed);
-                if debug {
-                    let regions: Vec<u32> = std::fs::read("/tmp/sweep_regions.bin")?
-                        .chunks(4)
-                        .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-                        .collect();
-                    // For each merged-pair note: are the two already one region?
-                    for note in s.notes[before..].iter_mut() {
-                        if let Some(rest) = note.split_once("merged ").map(|x| x.1.to_string()) {
-                            let (a, b) = rest.split_once(" and ").unwrap();
-                            let b = b.split(" (").next().unwrap();
-                            let ia = r.truth.names.iter().position(|n| n == a).unwrap() as i32;
-                            let ib = r.truth.names.iter().position(|n| n == b).unwrap() as i32;
-                            let mut per: std::collections::HashMap<u32, (usize, usize)> = Default::default();
-                            for (i, l) in regions.iter().enumerate() {
-                                if *l == u32::MAX { continue; }
-                                let e = per.entry(*l).or_default();
-                                if r.truth.id[i] == ia { e.0 += 1 }
-                                if r.truth.id[i] == ib { e.1 += 1 }
-                            }
-                            let shared = per.values().filter(|(x, y)| *x >= 5 && *y >= 5).count();
-                            note.push_str(&format!(" [regions shared: {shared}]"));
-                        }
-                    }
-                }
             }
             println!("[{name}] {}", s.report(&kind.name()));
             if debug {

@@ -146,8 +146,9 @@ pub struct PerceptionConfig {
     /// A cluster is cut where its neck (the link weight across, over the square root of the
     /// smaller side's link count, about that side's width in pixels) is under this (`cuts.rs`).
     pub max_neck: f64,
-    /// ... and both sides show the camera at least this area (m^2): 20 cm², under the least
-    /// any object of the seed's set shows wherever it stands, over a handle's or a spout's.
+    /// ... and both sides show the camera at least this area (m^2): 15 cm², the teapot's spout
+    /// or handle seen side-on (7.5 x 2 cm), under what the seed's objects show wherever they
+    /// stand, unless another hides most of one.
     pub min_object_area: f64,
     /// Weight of a link the surface test rejects, against 1 for one it accepts.
     pub rejected_link_weight: f64,
@@ -201,8 +202,8 @@ impl Default for PerceptionConfig {
             normal_radius: 1,
             surface_step: 0.008,
             crease_deg: 30.0,
-            max_neck: 0.35,
-            min_object_area: 0.002,
+            max_neck: 0.5,
+            min_object_area: 0.0015,
             rejected_link_weight: 0.1,
             patch_size: 7,
             patch_spread: 0.01,

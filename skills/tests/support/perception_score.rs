@@ -492,34 +492,56 @@ impl Score {
                     <= **n
             })
             .count();
-        // Pairs of asked objects, and the merged ones: two objects each above 10 % of a cluster.
+        // Pairs of asked objects, and the merged ones. A cluster to which k objects each give
+        // more than 10 % merged k - 1 pairs: the links of the minimum spanning tree of their
+        // gaps (a chain cup - box - cup merges two close pairs, not the far cup pair).
         let asked: Vec<i32> = ids
             .iter()
             .copied()
             .filter(|id| matches!(fates.get(id), Some(f) if *f != Fate::Unresolvable))
             .collect();
+        let mut merged_pair = std::collections::HashSet::new();
+        for k in 0..k_count {
+            let t = 0.1 * size[k] as f64;
+            let members: Vec<i32> = asked
+                .iter()
+                .copied()
+                .filter(|x| share[k].get(x).is_some_and(|c| *c as f64 > t))
+                .collect();
+            let mut inside = vec![false; members.len()];
+            if let Some(first) = inside.first_mut() {
+                *first = true;
+            }
+            for _ in 1..members.len() {
+                let mut best = (f64::INFINITY, 0, 0);
+                for a in (0..members.len()).filter(|&a| inside[a]) {
+                    for b in (0..members.len()).filter(|&b| !inside[b]) {
+                        let g = truth.gaps[members[a] as usize][members[b] as usize];
+                        if g < best.0 {
+                            best = (g, a, b);
+                        }
+                    }
+                }
+                inside[best.2] = true;
+                let (x, y) = (members[best.1], members[best.2]);
+                merged_pair.insert((x.min(y), x.max(y)));
+                self.merges[bin(best.0)] += 1;
+                exact = false;
+                self.notes.push(format!(
+                    "seed {seed}: merged {} and {} ({:.1} mm apart)",
+                    truth.names[x as usize],
+                    truth.names[y as usize],
+                    best.0 * 1000.0
+                ));
+            }
+        }
         for (a, &x) in asked.iter().enumerate() {
             for &y in &asked[a + 1..] {
                 let g = truth.gaps[x as usize][y as usize];
                 self.pairs[bin(g)] += 1;
-                let merged = (0..k_count).any(|k| {
-                    let t = 0.1 * size[k] as f64;
-                    share[k].get(&x).is_some_and(|c| *c as f64 > t)
-                        && share[k].get(&y).is_some_and(|c| *c as f64 > t)
-                });
-                if merged {
-                    self.merges[bin(g)] += 1;
-                    exact = false;
-                    self.notes.push(format!(
-                        "seed {seed}: merged {} and {} ({:.1} mm apart)",
-                        truth.names[x as usize],
-                        truth.names[y as usize],
-                        g * 1000.0
-                    ));
-                }
                 if g < TOUCHING {
                     self.touching_pairs += 1;
-                    self.touching_split += usize::from(!merged);
+                    self.touching_split += usize::from(!merged_pair.contains(&(x.min(y), x.max(y))));
                 }
             }
         }
