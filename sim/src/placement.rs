@@ -126,8 +126,7 @@ pub fn place(req: &PlacementRequest<'_>, table: &Table) -> Result<Vec<BodySpec>,
             // The second of a touching pair goes against the first; everything else as the
             // layout says.
             let partner = (req.touching && k % 2 == 1).then(|| out.len() - 1);
-            let (mut probe, min_gap) = if partner.is_some() || (req.clutter && !placed.is_empty())
-            {
+            let (mut probe, min_gap) = if partner.is_some() || (req.clutter && !placed.is_empty()) {
                 let (neighbour, want) = match partner {
                     Some(p) => (&out[p], TOUCH_GAP),
                     None => (
@@ -272,7 +271,10 @@ mod tests {
                         assert!(g > 0.0 && g < 1e-4, "seed {seed}: pair {i} is {g} m apart");
                     } else {
                         let least = if clutter { CLUTTER_GAP.0 } else { SPREAD_GAP };
-                        assert!(g >= least * 0.999, "seed {seed}: {i} and {j} are {g} m apart");
+                        assert!(
+                            g >= least * 0.999,
+                            "seed {seed}: {i} and {j} are {g} m apart"
+                        );
                     }
                 }
             }

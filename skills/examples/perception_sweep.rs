@@ -50,7 +50,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             configs.push((format!("{field}={v}"), config));
         }
     }
-    let kinds = [Kind::Spread, Kind::Clutter(6), Kind::Clutter(12), Kind::Touching];
+    let kinds = [
+        Kind::Spread,
+        Kind::Clutter(6),
+        Kind::Clutter(12),
+        Kind::Touching,
+    ];
     let rendered: Vec<(Kind, Vec<(u64, perception_score::Rendered)>)> = kinds
         .iter()
         .map(|k| {

@@ -17,8 +17,6 @@
 
 use std::collections::HashMap;
 
-
-
 /// How [`join_appendages`] decides.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AppendageSettings {
@@ -80,7 +78,9 @@ pub fn join_appendages(
     let reach2 = (s.reach * s.reach) as f32;
     let r = s.radius as isize;
     // Smallest first, each into the larger cluster (as joined so far) it touches most.
-    let mut order: Vec<usize> = (0..clusters.len()).filter(|&k| area[k] < s.max_area).collect();
+    let mut order: Vec<usize> = (0..clusters.len())
+        .filter(|&k| area[k] < s.max_area)
+        .collect();
     order.sort_by(|&a, &b| area[a].total_cmp(&area[b]).then(a.cmp(&b)));
     let mut joins = 0;
     let mut count: HashMap<usize, usize> = HashMap::new();
@@ -139,4 +139,55 @@ pub fn join_appendages(
     }
     out.sort_by_key(|m| m[0]);
     (out, joins)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn settings() -> AppendageSettings {
+        AppendageSettings {
+            max_area: 0.001,
+            reach: 0.015,
+            radius: 2,
+            viewpoint: [0.0, 0.0, 1.0],
+            pitch: 0.005,
+        }
+    }
+
+    /// A 30 x 20 frame at 1 m, 5 mm pixels.
+    fn frame() -> Vec<[f32; 3]> {
+        (0..600)
+            .map(|i| [(i % 30) as f32 * 0.005, (i / 30) as f32 * 0.005, 0.0])
+            .collect()
+    }
+
+    fn columns(range: std::ops::Range<usize>) -> Vec<u32> {
+        (0..600u32)
+            .filter(|i| range.contains(&(*i as usize % 30)))
+            .collect()
+    }
+
+    #[test]
+    fn a_small_piece_joins_the_cluster_it_touches_and_large_ones_stay() {
+        // Columns 0-13 and 17-29: 14 and 13 x 20 pixels of 25 mm^2 (70 and 65 cm^2); a
+        // one-column strip (5 cm^2) between them, a pixel from the first.
+        let clusters = vec![columns(0..14), columns(15..16), columns(17..30)];
+        let (out, joins) = join_appendages(&frame(), clusters, 30, 20, &settings());
+        assert_eq!(joins, 1);
+        assert_eq!(out.len(), 2);
+        assert_eq!(out.iter().map(Vec::len).sum::<usize>(), 560);
+    }
+
+    #[test]
+    fn a_small_piece_alone_stays_alone() {
+        let mut pts = frame();
+        // The strip 5 cm above the rest: beyond reach.
+        for i in columns(15..16) {
+            pts[i as usize][2] = 0.05;
+        }
+        let clusters = vec![columns(0..14), columns(15..16)];
+        let (out, joins) = join_appendages(&pts, clusters, 30, 20, &settings());
+        assert_eq!((out.len(), joins), (2, 0));
+    }
 }

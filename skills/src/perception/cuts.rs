@@ -118,9 +118,12 @@ pub fn split_clusters(
         for &i in &cluster {
             let i = i as usize;
             let (u, v) = (i % width, i / width);
-            for j in [(u + 1 < width).then(|| i + 1), (v + 1 < height).then(|| i + width)]
-                .into_iter()
-                .flatten()
+            for j in [
+                (u + 1 < width).then(|| i + 1),
+                (v + 1 < height).then(|| i + width),
+            ]
+            .into_iter()
+            .flatten()
             {
                 if patch_of[j] == u32::MAX || !linked(i, j) {
                     continue;
@@ -131,7 +134,11 @@ pub fn split_clusters(
                 if a == b {
                     inner[a] += 2.0;
                 } else {
-                    let w = if accepted(i, j) { 1.0 } else { s.rejected_weight };
+                    let w = if accepted(i, j) {
+                        1.0
+                    } else {
+                        s.rejected_weight
+                    };
                     between.push((a.min(b), a.max(b), w));
                 }
             }
@@ -146,7 +153,10 @@ pub fn split_clusters(
             edges[b].push((a, w));
         }
         let g = Graph {
-            area: parts.iter().map(|m| m.iter().map(|&i| pixel_area(i)).sum()).collect(),
+            area: parts
+                .iter()
+                .map(|m| m.iter().map(|&i| pixel_area(i)).sum())
+                .collect(),
             patches: parts,
             edges,
             inner,
@@ -155,7 +165,10 @@ pub fn split_clusters(
         let mut pieces = Vec::new();
         cuts += bisect(&g, all, s, 0, &mut pieces);
         for piece in pieces {
-            let mut m: Vec<u32> = piece.iter().flat_map(|&k| g.patches[k].iter().copied()).collect();
+            let mut m: Vec<u32> = piece
+                .iter()
+                .flat_map(|&k| g.patches[k].iter().copied())
+                .collect();
             m.sort_unstable();
             out.push(m);
         }
@@ -169,7 +182,13 @@ pub fn split_clusters(
 
 /// Cuts the patch set `nodes` of `g` at its best conductance while that is under the limit and
 /// both sides are object-sized, recursively; pushes the final pieces. Returns the cuts made.
-fn bisect(g: &Graph, nodes: Vec<usize>, s: &CutSettings, depth: usize, out: &mut Vec<Vec<usize>>) -> usize {
+fn bisect(
+    g: &Graph,
+    nodes: Vec<usize>,
+    s: &CutSettings,
+    depth: usize,
+    out: &mut Vec<Vec<usize>>,
+) -> usize {
     let area: f64 = nodes.iter().map(|&k| g.area[k]).sum();
     if depth >= MAX_DEPTH || nodes.len() < 2 || area < 2.0 * s.min_area {
         out.push(nodes);
@@ -228,7 +247,7 @@ fn best_cut(g: &Graph, nodes: &[usize], s: &CutSettings) -> Option<(Vec<usize>, 
             y[a] = 0.5 * (x[a] + acc);
         }
         let l = norm(&y);
-        if !(l > 0.0) {
+        if l.is_nan() || l <= 0.0 {
             return None;
         }
         let mut change = 0.0;
@@ -244,7 +263,11 @@ fn best_cut(g: &Graph, nodes: &[usize], s: &CutSettings) -> Option<(Vec<usize>, 
     }
     // Sweep: nodes by D^-1/2 x, each prefix a cut.
     let mut order: Vec<usize> = (0..m).collect();
-    order.sort_by(|&a, &b| (x[a] / sqrt_d[a]).total_cmp(&(x[b] / sqrt_d[b])).then(a.cmp(&b)));
+    order.sort_by(|&a, &b| {
+        (x[a] / sqrt_d[a])
+            .total_cmp(&(x[b] / sqrt_d[b]))
+            .then(a.cmp(&b))
+    });
     let total_vol: f64 = degree.iter().sum();
     let total_area: f64 = nodes.iter().map(|&k| g.area[k]).sum();
     let mut inside = vec![false; m];
@@ -278,7 +301,10 @@ fn best_cut(g: &Graph, nodes: &[usize], s: &CutSettings) -> Option<(Vec<usize>, 
 }
 
 /// The connected pieces of `nodes` when some have no link inside the set (conductance 0).
-fn split_disconnected(nodes: &[usize], local: &[Vec<(usize, f64)>]) -> Option<(Vec<usize>, Vec<usize>)> {
+fn split_disconnected(
+    nodes: &[usize],
+    local: &[Vec<(usize, f64)>],
+) -> Option<(Vec<usize>, Vec<usize>)> {
     let m = nodes.len();
     let mut seen = vec![false; m];
     let mut stack = vec![0];
@@ -297,4 +323,91 @@ fn split_disconnected(nodes: &[usize], local: &[Vec<(usize, f64)>]) -> Option<(V
     let left = (0..m).filter(|&a| seen[a]).map(|a| nodes[a]).collect();
     let right = (0..m).filter(|&a| !seen[a]).map(|a| nodes[a]).collect();
     Some((left, right))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A flat frame at 1 m, 5 mm pixels, seen from above: the `shape` pixels are one cluster.
+    fn cluster(
+        width: usize,
+        height: usize,
+        shape: impl Fn(usize, usize) -> bool,
+    ) -> (Vec<[f32; 3]>, Vec<u32>) {
+        let pts = (0..width * height)
+            .map(|i| [(i % width) as f32 * 0.005, (i / width) as f32 * 0.005, 0.0])
+            .collect();
+        let members = (0..(width * height) as u32)
+            .filter(|&i| shape(i as usize % width, i as usize / width))
+            .collect();
+        (pts, members)
+    }
+
+    fn settings() -> CutSettings {
+        CutSettings {
+            max_neck: 0.5,
+            min_area: 0.0015,
+            rejected_weight: 0.1,
+            patch_size: 5,
+            patch_spread: 0.01,
+            pitch: 0.005,
+            viewpoint: [0.0, 0.0, 1.0],
+        }
+    }
+
+    fn cut(width: usize, height: usize, shape: impl Fn(usize, usize) -> bool) -> Vec<usize> {
+        let (pts, members) = cluster(width, height, shape);
+        let (out, _) = split_clusters(
+            &pts,
+            vec![members],
+            width,
+            height,
+            |_, _| true,
+            |_, _| true,
+            &settings(),
+        );
+        let mut sizes: Vec<usize> = out.iter().map(Vec::len).collect();
+        sizes.sort_unstable();
+        sizes
+    }
+
+    #[test]
+    fn two_blobs_joined_by_a_thin_neck_are_cut_there() {
+        // Two 20 x 20 squares (100 cm^2 each at 1 m) joined by a 2-pixel bridge.
+        let sizes = cut(44, 20, |u, v| {
+            !(20..24).contains(&u) || (9..11).contains(&v)
+        });
+        assert_eq!(sizes.len(), 2, "{sizes:?}");
+        assert!(sizes[0] >= 400 && sizes[1] >= 400, "{sizes:?}");
+    }
+
+    #[test]
+    fn a_long_bar_and_a_blob_with_a_small_knob_stay_whole() {
+        // A 60 x 12 bar: its middle is as wide as the bar.
+        assert_eq!(cut(60, 12, |_, _| true), [720]);
+        // A 20 x 20 square with a 4 x 3 knob (3 cm^2): the knob's side is no object.
+        assert_eq!(cut(24, 20, |u, v| u < 20 || (8..11).contains(&v)), [412]);
+    }
+
+    #[test]
+    fn a_neck_of_rejected_links_weighs_less() {
+        // Two squares side by side along a full 20-pixel contact: wide, uncut...
+        let (pts, members) = cluster(40, 20, |_, _| true);
+        let s = settings();
+        let (out, _) = split_clusters(
+            &pts,
+            vec![members.clone()],
+            40,
+            20,
+            |_, _| true,
+            |_, _| true,
+            &s,
+        );
+        assert_eq!(out.len(), 1);
+        // ... unless the surface test rejects the links across the contact (a crease).
+        let crease = |i: usize, j: usize| (i % 40 < 20) == (j % 40 < 20);
+        let (out, cuts) = split_clusters(&pts, vec![members], 40, 20, |_, _| true, crease, &s);
+        assert_eq!((out.len(), cuts), (2, 1));
+    }
 }

@@ -25,7 +25,12 @@ pub fn bilateral(
     range_sigma: f64,
 ) -> Vec<[f32; 3]> {
     let n = points.len();
-    if width * height != n || mask.len() != n || radius == 0 || !(range_sigma > 0.0) {
+    if width * height != n
+        || mask.len() != n
+        || radius == 0
+        || range_sigma.is_nan()
+        || range_sigma <= 0.0
+    {
         return points.to_vec();
     }
     let range: Vec<f32> = points
@@ -38,7 +43,10 @@ pub fn bilateral(
     // Gaussian of the image distance, sigma 0.75 radius.
     let spatial: Vec<f32> = (0..side * side)
         .map(|k| {
-            let (du, dv) = ((k % side) as f32 - radius as f32, (k / side) as f32 - radius as f32);
+            let (du, dv) = (
+                (k % side) as f32 - radius as f32,
+                (k / side) as f32 - radius as f32,
+            );
             (-(du * du + dv * dv) / (2.0 * (0.75 * radius as f32).powi(2))).exp()
         })
         .collect();

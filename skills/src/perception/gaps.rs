@@ -72,7 +72,6 @@ pub struct GapSettings {
     pub max_size: usize,
 }
 
-
 /// Merge the `clusters` (pixel indices into an organised `width` x `height` frame, robot frame
 /// `points`, NaN where there is no point) that are one surface cut apart by pixels without a
 /// usable range or hidden behind something nearer (see the module docs). `usable[i]` says

@@ -19,13 +19,15 @@
 //!
 //! What does catch it is the definition of a mixed pixel itself ([`mixed_pixels`]): its range
 //! lies *between* those of its two neighbours on the same image row (or column), and those two
-//! neighbours are farther apart than the clustering tolerance. Then the pixel is the only link
+//! neighbours are farther apart than the mixed-pixel step (2 cm). Then the pixel is the only link
 //! between them, and it is one of two things: a mixture of the two surfaces (a range of neither),
 //! or a sample of a surface seen so close to grazing that two pitches of it span more than the
-//! tolerance (beyond ~68 degrees of incidence at 0.8 m, ~57 at 1.2 m). Dropping it is right in
-//! both cases: the first is not a point of any object, and the second is the camera's noisiest,
-//! sparsest sampling of an object (the amplitude falls with the cosine of the incidence) whose
-//! better-seen faces carry the object. Only row and column neighbours are used: a diagonal edge
+//! step. The two differ beyond the neighbours: a face seen near grazing keeps its slope (the
+//! steps from the pixel two before to the one before, and from the one after to the one two
+//! after, are as large as half the middle one), while two surfaces flatten out on either side of
+//! the step between them. So a pixel whose range goes on at that slope is kept; the others are
+//! set aside. Set aside, not lost: such a pixel does not link two objects, but it still joins
+//! the object it touches (`attach.rs`). Only row and column neighbours are used: a diagonal edge
 //! crosses rows and columns too, and the diagonals' longer baseline (2.8 pitches) would also
 //! take surfaces from ~50 degrees of incidence.
 //!
@@ -40,10 +42,8 @@
 //! clustering's candidates), where a bridge can form; the table keeps its grazing far side for
 //! the plane fit and the outline.
 //!
-//! What it removes and what it costs, measured on the simulator's cluttered 12-object frames, is
-//! at `PerceptionConfig::drop_mixed_pixels`: 85 % of the wrong outline pixels the other tests
-//! leave above the table, and 8.5 % of the right object pixels (grazing and noisy samples); with
-//! it, more objects come out as one cluster, not fewer.
+//! What it changes on the clutter benchmark, with the rest of the pipeline as it is, is in
+//! BENCHMARKS.md ("Perception in clutter", `drop_mixed_pixels` and `mixed_step`).
 
 /// Mark the pixels of an organised `width` x `height` cloud (camera frame, NaN = no return) that
 /// are valid and not on a jump edge. `min_angle` in radians (10 degrees in the seed).
@@ -110,8 +110,9 @@ pub fn drop_low_confidence(keep: &mut [bool], confidence: &[f32], min_confidence
 /// Drop the mixed pixels among the `candidate` pixels of an organised `width` x `height` cloud
 /// (camera frame, NaN = no return): a pixel whose range lies strictly between the ranges of its
 /// two neighbours on its image row, or on its column, while those neighbours are farther apart
-/// than `tolerance` (m). The neighbours are any pixels with a return, whatever their own tests
-/// said (a mixed pixel's neighbours across the edge often have a low confidence themselves).
+/// than `tolerance` (m), unless the range goes on at that slope beyond them. The neighbours are
+/// any pixels with a return, whatever their own tests said (a mixed pixel's neighbours across
+/// the edge often have a low confidence themselves).
 /// Returns how many candidates were dropped. See the module docs for why.
 pub fn mixed_pixels(
     points: &[[f32; 3]],
@@ -129,22 +130,23 @@ pub fn mixed_pixels(
     // than the tolerance, and the range does not go on at the same slope beyond them (`a2`
     // before `a`, `b2` after `b`): a grazing face keeps its slope, a step between two surfaces
     // flattens out on both sides. NaN compares false.
-    let bridges = |a2: Option<&[f32; 3]>, a: &[f32; 3], p: &[f32; 3], b: &[f32; 3], b2: Option<&[f32; 3]>| {
-        let (ra, rp, rb) = (range(a), range(p), range(b));
-        let between = (ra < rp && rp < rb) || (rb < rp && rp < ra);
-        let apart = {
-            let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-            d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > tol2
+    let bridges =
+        |a2: Option<&[f32; 3]>, a: &[f32; 3], p: &[f32; 3], b: &[f32; 3], b2: Option<&[f32; 3]>| {
+            let (ra, rp, rb) = (range(a), range(p), range(b));
+            let between = (ra < rp && rp < rb) || (rb < rp && rp < ra);
+            let apart = {
+                let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+                d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > tol2
+            };
+            let slope_goes_on = match (a2, b2) {
+                (Some(a2), Some(b2)) => {
+                    let outer = (ra - range(a2)).abs().min((range(b2) - rb).abs());
+                    UNIFORM_SLOPE * outer >= (rb - ra).abs()
+                }
+                _ => false,
+            };
+            between && apart && !slope_goes_on
         };
-        let slope_goes_on = match (a2, b2) {
-            (Some(a2), Some(b2)) => {
-                let outer = (ra - range(a2)).abs().min((range(b2) - rb).abs());
-                UNIFORM_SLOPE * outer >= (rb - ra).abs()
-            }
-            _ => false,
-        };
-        between && apart && !slope_goes_on
-    };
     let mut dropped = 0;
     for v in 0..height {
         for u in 0..width {
@@ -308,5 +310,24 @@ mod tests {
         row[4] = [f32::NAN; 3];
         let mut candidate = vec![true; 7];
         assert_eq!(mixed_pixels(&row, 7, 1, &mut candidate, 0.02), 0);
+    }
+
+    #[test]
+    fn a_face_seen_near_grazing_keeps_its_pixels_and_a_step_loses_its_mixed_one() {
+        // A row of 7 pixels whose range climbs 12 mm a pixel (a face near grazing): each inner
+        // pixel's neighbours are 2.4 cm apart, but the slope goes on beyond them. (Next to the
+        // row's ends there is no pixel beyond to say so, and the test drops the pixel.)
+        let ramp: Vec<[f32; 3]> = (0..7).map(|k| [0.0, 0.0, 1.0 + 0.012 * k as f32]).collect();
+        let mut candidate = vec![true; 7];
+        mixed_pixels(&ramp, 7, 1, &mut candidate, 0.02);
+        assert!(candidate[2..5].iter().all(|c| *c), "{candidate:?}");
+        // A 3 cm step with one pixel half way: flat on both sides, so that pixel is mixed.
+        let step: Vec<[f32; 3]> = [1.0, 1.0, 1.0, 1.015, 1.03, 1.03, 1.03]
+            .iter()
+            .map(|z| [0.0, 0.0, *z])
+            .collect();
+        let mut candidate = vec![true; 7];
+        assert_eq!(mixed_pixels(&step, 7, 1, &mut candidate, 0.02), 1);
+        assert!(!candidate[3]);
     }
 }

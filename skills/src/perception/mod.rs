@@ -1,14 +1,23 @@
 //! Perception (seed paper, section IV): one time-of-flight frame becomes a supporting plane and
 //! one Gaussian point distribution per object standing on it.
 //!
-//! The stages, each in its own file because each has its own failure mode to test: the jump-edge
-//! and mixed-pixel filters (flying and mixed pixels at depth discontinuities), the table plane (RANSAC with the
-//! horizontal-plane prior, [`TablePlane`] and its [`PlaneFit`]), the table's convex outline (so a
-//! wall or a person beside the table is not an object), euclidean clustering on the pixel grid,
-//! the joining of clusters that are one surface cut apart by missing ranges or an occluder (a
-//! saturated band across a carton's face), and one [`ObjectGaussian`] per cluster (mean, 1/N
-//! covariance, border and occlusion flags, and how much of its silhouette it fills:
-//! [`FitQuality`]). Last, the answer is checked against what a table scene can look like
+//! The stages, each in its own file because each has its own failure mode to test:
+//! - the jump-edge and confidence tests, the table plane (RANSAC with the horizontal-plane prior
+//!   and adaptive termination, [`TablePlane`] and its [`PlaneFit`]) and the table's convex
+//!   outline (so a wall or a person beside the table is not an object);
+//! - an edge-preserving range filter over what stands above the table (the camera's own
+//!   denoising, which the simulator's raw frames lack), then the mixed-pixel test;
+//! - euclidean clustering on the pixel grid that does not link past a pixel seeing through a
+//!   gap, each cluster cut at its narrowest neck between object-sized parts (a normalised cut
+//!   of surface patches, weighed by a smoothness and convexity test between neighbours), and
+//!   the small pieces (a handle, a spout) joined back;
+//! - the joining of clusters that are one surface cut apart by missing ranges or an occluder (a
+//!   saturated band across a carton's face), and of the pixels that could not be trusted to
+//!   link to the object they touch;
+//! - one [`ObjectGaussian`] per cluster (mean, 1/N covariance, border and occlusion flags, and
+//!   how much of its silhouette it fills: [`FitQuality`]).
+//!
+//! Last, the answer is checked against what a table scene can look like
 //! ([`PerceptionWarning`]: a tilted table, an object the size of the table, nothing found, a
 //! clustering tolerance under the camera's point spacing), since a wrong camera pose or setting
 //! makes every stage succeed on the wrong input.
@@ -20,7 +29,8 @@
 //! Why the pixel grid and not a kd-tree: the SR4000 frame is organised, so the points near a
 //! pixel are the pixels near it. Looking at a 5 x 5 window is exact for every neighbour a kd-tree
 //! radius search would return on a surface seen from the camera, and it costs a constant per
-//! pixel with no tree to build. Unorganised clouds (from files) fall back to a voxel hash.
+//! pixel with no tree to build. Unorganised clouds (from files) fall back to a voxel hash and
+//! plain euclidean clustering: the image-based stages need the image.
 
 mod appendages;
 mod attach;
@@ -37,12 +47,12 @@ mod local_plane;
 mod outline;
 mod patches;
 mod pipeline;
-mod plane;
-mod surfaces;
 mod pitch;
+mod plane;
 mod pose;
-mod segmentation;
 mod quality;
+mod segmentation;
+mod surfaces;
 
 pub use checks::{
     FLAT_MAX_THICKNESS_SD, FLAT_MIN_WIDTH_SD, MAX_OUTLINE_SHARE, MAX_TABLE_TILT_DEG,

@@ -87,7 +87,8 @@ pub fn patches(
                         }
                         let k = k as usize;
                         let (_, c, q) = seeds[k];
-                        let d3 = (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2);
+                        let d3 =
+                            (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2);
                         let d2 = (u as f32 - q[0]).powi(2) + (v as f32 - q[1]).powi(2);
                         let d = d3 * w_3d + d2 * w_img;
                         if d < best.0 {
@@ -103,8 +104,8 @@ pub fn patches(
                 let p = points[i as usize];
                 let (u, v) = (i as usize % width, i as usize / width);
                 let s = &mut sum[assign[m]];
-                for k in 0..3 {
-                    s.0[k] += p[k] as f64;
+                for (acc, c) in s.0.iter_mut().zip(p) {
+                    *acc += c as f64;
                 }
                 s.1[0] += u as f64;
                 s.1[1] += v as f64;
@@ -113,7 +114,11 @@ pub fn patches(
             for (k, (c, q, count)) in sum.into_iter().enumerate() {
                 if count > 0 {
                     let c_n = count as f64;
-                    seeds[k].1 = [(c[0] / c_n) as f32, (c[1] / c_n) as f32, (c[2] / c_n) as f32];
+                    seeds[k].1 = [
+                        (c[0] / c_n) as f32,
+                        (c[1] / c_n) as f32,
+                        (c[2] / c_n) as f32,
+                    ];
                     seeds[k].2 = [(q[0] / c_n) as f32, (q[1] / c_n) as f32];
                 }
             }

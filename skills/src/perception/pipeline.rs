@@ -1,9 +1,11 @@
 //! The perception pipeline with the seed robot's parameters (docs/hardware.md, "Reference parameters
-//! from the seed robot's software"): drop invalid, jump-edge and low-confidence pixels, move the
-//! points into the robot frame, find the table by RANSAC, keep what stands on it inside its
-//! outline, drop the mixed pixels among those (the ones that would bridge two objects), cluster,
-//! join the clusters that are one surface cut apart by missing ranges or an occluder, and give
-//! one Gaussian per cluster.
+//! from the seed robot's software") where they hold: set aside invalid, jump-edge and
+//! low-confidence pixels, move the points into the robot frame, find the table by RANSAC, filter
+//! the ranges of what stands on it, set aside the mixed pixels among those (the ones that would
+//! bridge two objects), segment (`segmentation.rs`), keep the clusters inside the table's
+//! outline, join the clusters that are one surface cut apart by missing ranges or an occluder,
+//! let the pixels set aside join the object they touch, give one Gaussian per cluster, and check
+//! the answer (`checks.rs`).
 
 use nalgebra::{Isometry3, Point3, Vector3};
 use rosie_drivers::RangeFrame;
@@ -11,11 +13,10 @@ use rosie_drivers::frames::FrameId;
 use serde::{Deserialize, Serialize};
 
 use super::attach::attach_to_nearest;
-use super::denoise::bilateral;
+use super::checks::{self, CheckInput, PerceptionWarning};
 use super::clusters::{GridLinks, UNLABELLED, voxel_clusters};
 use super::cuts::CutSettings;
-use super::segmentation::{SegmentSettings, segment};
-use super::checks::{self, CheckInput, PerceptionWarning};
+use super::denoise::bilateral;
 use super::error::PerceptionError;
 use super::gaps::{GapSettings, bridge_gaps};
 use super::gaussian::{ObjectGaussian, edge_flags};
@@ -24,6 +25,7 @@ use super::outline::Outline;
 use super::pitch::angular_pitch;
 use super::plane::{self, PlaneFit, RansacSettings};
 use super::quality::visible_fraction;
+use super::segmentation::{SegmentSettings, segment};
 
 /// Label of a pixel without a return, on a jump edge, under the confidence threshold, or a mixed
 /// pixel above the table.
@@ -294,8 +296,9 @@ impl PerceptionConfig {
                 "must be 1..20 pixels, with a positive patch_spread",
             );
         }
-        if !(self.appendage_area.is_finite() && self.appendage_area >= 0.0)
-            || !pos(self.appendage_reach)
+        if !(self.appendage_area.is_finite()
+            && self.appendage_area >= 0.0
+            && pos(self.appendage_reach))
         {
             return bad(
                 "appendage_area",

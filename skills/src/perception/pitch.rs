@@ -17,7 +17,11 @@ pub fn angular_pitch(
     if width < 2 || width * height != points.len() {
         return None;
     }
-    let o = Vector3::new(viewpoint[0] as f64, viewpoint[1] as f64, viewpoint[2] as f64);
+    let o = Vector3::new(
+        viewpoint[0] as f64,
+        viewpoint[1] as f64,
+        viewpoint[2] as f64,
+    );
     let ray = |p: [f32; 3]| {
         let d = Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64) - o;
         d.try_normalize(0.0)
@@ -37,7 +41,10 @@ pub fn angular_pitch(
     }
     let mid = angles.len() / 2;
     let samples = angles.len();
-    Some((*angles.select_nth_unstable_by(mid, f64::total_cmp).1, samples))
+    Some((
+        *angles.select_nth_unstable_by(mid, f64::total_cmp).1,
+        samples,
+    ))
 }
 
 #[cfg(test)]

@@ -109,7 +109,10 @@ pub fn segment(
     let pitch = s.pitch;
     let mut cuttable = vec![false; n];
     for m in &clusters {
-        let area: f64 = m.iter().map(|&i| f64::from(range[i as usize]).powi(2)).sum::<f64>()
+        let area: f64 = m
+            .iter()
+            .map(|&i| f64::from(range[i as usize]).powi(2))
+            .sum::<f64>()
             * pitch
             * pitch;
         if area >= 2.0 * s.cuts.min_area {
@@ -118,7 +121,15 @@ pub fn segment(
             }
         }
     }
-    let normal = normals(points, &cuttable, width, height, s.links.tolerance, o, s.normal_radius);
+    let normal = normals(
+        points,
+        &cuttable,
+        width,
+        height,
+        s.links.tolerance,
+        o,
+        s.normal_radius,
+    );
     let test = SurfaceTest::new(o, s.step, s.crease);
     let (clusters, cuts) = split_clusters(
         points,
@@ -155,5 +166,68 @@ pub fn segment(
         clusters,
         cuts,
         appendages,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn settings() -> SegmentSettings {
+        let viewpoint = [0.0, 0.0, 1.0];
+        SegmentSettings {
+            links: GridLinks {
+                radius: 2,
+                tolerance: 0.015,
+                viewpoint,
+                min_angle: 15f64.to_radians(),
+            },
+            gap_depth: 0.01,
+            normal_radius: 1,
+            step: 0.008,
+            crease: 30f64.to_radians(),
+            cuts: CutSettings {
+                max_neck: 0.0,
+                min_area: 0.0015,
+                rejected_weight: 0.1,
+                patch_size: 5,
+                patch_spread: 0.01,
+                pitch: 0.0,
+                viewpoint,
+            },
+            appendage_area: 0.0,
+            appendage_reach: 0.015,
+            pitch: 0.005,
+            min_size: 10,
+            max_size: 10_000,
+        }
+    }
+
+    /// Two 10 x 10 patches of a plane 1 m below the camera, 5 mm pixels, with column 10
+    /// between them at depth `between` (NaN: no return).
+    fn frame(between: f32) -> (Vec<[f32; 3]>, Vec<bool>) {
+        let (w, h) = (21, 10);
+        let mut pts = Vec::new();
+        let mut core = Vec::new();
+        for v in 0..h {
+            for u in 0..w {
+                let z = if u == 10 { between } else { 0.0 };
+                pts.push([u as f32 * 0.005, v as f32 * 0.005, z]);
+                core.push(u != 10);
+            }
+        }
+        (pts, core)
+    }
+
+    #[test]
+    fn a_link_skips_a_hole_but_not_a_view_through_a_gap() {
+        let (pts, core) = frame(f32::NAN);
+        let hole = segment(&pts, &core, 21, 10, &settings());
+        assert_eq!(hole.clusters.len(), 1, "a pixel without a range is a hole");
+        // The column sees the table 10 cm below (farther from the camera than both sides).
+        let (pts, core) = frame(-0.1);
+        let gap = segment(&pts, &core, 21, 10, &settings());
+        assert_eq!(gap.clusters.len(), 2, "the camera looks through the gap");
+        assert_eq!(gap.clusters.iter().map(Vec::len).sum::<usize>(), 200);
     }
 }

@@ -20,8 +20,10 @@
 //! usable differences each way gets no normal and does not link; it can still join the object it
 //! touches (`attach.rs`).
 //!
-//! What it cuts that is one object: a handle, a spout or a lid meets its body at a concave crease
-//! too. Those pieces are put back by `appendages.rs`.
+//! How it is used: not to link pixels (pixel by pixel it also cuts faces of one object apart
+//! wherever the noise makes a pair look like a crease; measured in BENCHMARKS.md), but to weigh
+//! the links the normalised cut (`cuts.rs`) sums along a boundary, where a crease between two
+//! touching objects shows as a line of rejected links and the noise does not.
 
 /// A unit normal per pixel (robot frame, turned to the camera), NaN where there is none.
 pub type Normals = Vec<[f32; 3]>;
@@ -90,7 +92,7 @@ pub fn normals(
             ];
             let len = norm2(c).sqrt();
             // Degenerate (neighbours on one line, or none): no normal.
-            if !(len > 1e-12) {
+            if len.is_nan() || len <= 1e-12 {
                 continue;
             }
             let to_camera = sub(viewpoint, p);
@@ -202,8 +204,19 @@ mod tests {
         for k in 0..3 {
             assert!((on_border[k] - want[k] / l).abs() < 1e-4, "{on_border:?}");
         }
-        let alone = normals(&pts, &[false, true, false].repeat(27), 9, 9, 0.02, [0.0; 3], 1);
-        assert!(alone[1][0].is_nan(), "a pixel whose neighbours lie on one line has none");
+        let alone = normals(
+            &pts,
+            &[false, true, false].repeat(27),
+            9,
+            9,
+            0.02,
+            [0.0; 3],
+            1,
+        );
+        assert!(
+            alone[1][0].is_nan(),
+            "a pixel whose neighbours lie on one line has none"
+        );
     }
 
     #[test]
@@ -215,11 +228,17 @@ mod tests {
         let roof = grid(|x, _| -x.abs());
         let n = normals(&roof, &[true; 81], 9, 9, 0.02, t.viewpoint, 1);
         assert!(t.accepts(&roof, &n, left, mid) && t.accepts(&roof, &n, mid, right));
-        assert!(t.accepts(&roof, &n, left - 2, left - 1), "one face is smooth");
+        assert!(
+            t.accepts(&roof, &n, left - 2, left - 1),
+            "one face is smooth"
+        );
         let valley = grid(|x, _| x.abs());
         let n = normals(&valley, &[true; 81], 9, 9, 0.02, t.viewpoint, 1);
         assert!(!t.accepts(&valley, &n, left, mid) && !t.accepts(&valley, &n, mid, right));
-        assert!(t.accepts(&valley, &n, left - 2, left - 1), "one face is smooth");
+        assert!(
+            t.accepts(&valley, &n, left - 2, left - 1),
+            "one face is smooth"
+        );
         // A 1 cm step between two flat halves.
         let pts = grid(|x, _| if x > 0.0 { 0.01 } else { 0.0 });
         let mut n = normals(&pts, &[true; 81], 9, 9, 0.02, t.viewpoint, 1);

@@ -317,7 +317,10 @@ pub struct Score {
 }
 
 fn bin(g: f64) -> usize {
-    GAP_BINS.iter().position(|b| g < *b).unwrap_or(GAP_BINS.len())
+    GAP_BINS
+        .iter()
+        .position(|b| g < *b)
+        .unwrap_or(GAP_BINS.len())
 }
 
 impl Score {
@@ -417,9 +420,10 @@ impl Score {
                 .filter(|c| **c >= 20.max(vis.len() / 10))
                 .count();
             let kind = &truth.kinds[id as usize];
-            if let Some(e) = ONE_GAUSSIAN.contains(&kind.as_str()).then(|| {
-                self.one_gaussian.entry(kind.clone()).or_default()
-            }) {
+            if let Some(e) = ONE_GAUSSIAN
+                .contains(&kind.as_str())
+                .then(|| self.one_gaussian.entry(kind.clone()).or_default())
+            {
                 e.0 += 1;
                 if pieces > 1 {
                     e.1 += 1;
@@ -463,11 +467,15 @@ impl Score {
                         let mut v: Vec<(String, usize)> = share[*k]
                             .iter()
                             .map(|(id, c)| {
-                                let name = if *id >= 0 { truth.names[*id as usize].clone() } else { "background".into() };
+                                let name = if *id >= 0 {
+                                    truth.names[*id as usize].clone()
+                                } else {
+                                    "background".into()
+                                };
                                 (name, *c)
                             })
                             .collect();
-                        v.sort_by(|a, b| b.1.cmp(&a.1));
+                        v.sort_by_key(|x| std::cmp::Reverse(x.1));
                         v
                     })
                     .unwrap_or_default();
@@ -541,7 +549,8 @@ impl Score {
                 self.pairs[bin(g)] += 1;
                 if g < TOUCHING {
                     self.touching_pairs += 1;
-                    self.touching_split += usize::from(!merged_pair.contains(&(x.min(y), x.max(y))));
+                    self.touching_split +=
+                        usize::from(!merged_pair.contains(&(x.min(y), x.max(y))));
                 }
             }
         }
@@ -690,7 +699,9 @@ pub fn scenes(kind: Kind, first: u64, n: usize) -> Vec<(u64, Scene)> {
             let yaml = format!(
                 "{LAYOUT}generate: {{ count: {count}, seed: {seed}, {layout}, region: {REGION} }}\n"
             );
-            Scene::from_yaml(&yaml, "bench.yaml").ok().map(|s| (seed, s))
+            Scene::from_yaml(&yaml, "bench.yaml")
+                .ok()
+                .map(|s| (seed, s))
         })
         .take(n)
         .collect()

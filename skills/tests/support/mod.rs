@@ -1,0 +1,3 @@
+//! Helpers shared by the perception tests.
+
+pub mod perception_score;
