@@ -129,8 +129,10 @@ pub struct PerceptionConfig {
     /// Neighbours on an organised frame link only when their difference is further than this
     /// from the viewing ray (see `clusters::GridLinks::min_angle`).
     pub link_min_angle_deg: f64,
-    /// Half-width of the pixel window searched for neighbours (organised frames): 2 bridges a
-    /// pixel the tests dropped, which at 1.3-1.5 m is a third of a small object's pixels.
+    /// Half-width of the pixel window searched for neighbours (organised frames). 1, the eight
+    /// neighbours: with the range filter, the pixels set aside (a third of a small object's at
+    /// 1.3-1.5 m) no longer cut objects apart, and 2 (which bridges a set-aside pixel) merged
+    /// more pairs 1-2 cm apart and cost twice the time (BENCHMARKS.md).
     pub grid_radius: usize,
     /// A link that skips a pixel is refused when that pixel sees farther than both its ends by
     /// more than this (m): the camera looks through a gap there, the table between two objects.
@@ -199,7 +201,7 @@ impl Default for PerceptionConfig {
             outline_border_margin: 0.1,
             cluster_tolerance: 0.015,
             link_min_angle_deg: 15.0,
-            grid_radius: 2,
+            grid_radius: 1,
             gap_depth: 0.01,
             normal_radius: 1,
             surface_step: 0.008,
