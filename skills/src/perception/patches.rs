@@ -1,13 +1,13 @@
-//! Compact surface patches (superpixels) inside each euclidean cluster: the units whose planes
-//! the convexity test (`regions.rs`) compares, in place of single pixels.
+//! Compact surface patches (superpixels) inside each euclidean cluster: the nodes of the graph
+//! the normalised cut (`cuts.rs`) is made on, in place of single pixels.
 //!
-//! A pixel's own normal is too noisy to say whether two neighbours meet at a crease: at the
-//! SR4000's noise (4 mm on a bright face at 1.3 m, about a centimetre on a dark one at 1.4 m)
-//! and 5-6 mm pixels, a 3 x 3 normal is off by tens of degrees. A patch of a few pixels across
-//! fixes a plane to a few degrees, as LCCP's supervoxels do. The patches are SLIC clusters on the
-//! pixel grid: seeds one per `size` x `size` tile, each pixel given to the seed nearest in a
-//! distance that weighs its 3-D offset (over `spread`) against its image offset (over `size`),
-//! two rounds, then split into their connected pieces. A patch never spans two euclidean
+//! Why patches: the cut's eigenvector on a graph of pixels would cost more than the rest of the
+//! pipeline, and a neck between two objects is a few pixels wide anyway: a graph of patches a few
+//! pixels across, linked by the summed pixel links between them, has the same narrow places with
+//! one node per `size` x `size` tile. The patches are SLIC clusters on the pixel grid: seeds one
+//! per tile, each pixel given to the seed nearest in a distance that weighs its 3-D offset (over
+//! `spread`) against its image offset (over `size`), two rounds, then split into their connected
+//! pieces. A patch never spans two euclidean
 //! clusters, and the 3-D term keeps it on one side of a step or a gap that the clustering
 //! bridged: the pixels beyond lie nearer to the seeds on their own side.
 
