@@ -7,8 +7,10 @@
 //! ```
 //!
 //! Each `FIELD=...` names a `PerceptionConfig` field and the values to try (numbers or
-//! `true`/`false`); every value of every field is tried alone against the defaults. Without
-//! fields, the defaults alone. `FRAMES` (default 30) is the frames per scene kind.
+//! `true`/`false`); every value of every field is tried alone against the base, which is the
+//! defaults changed by any `base:FIELD=V` arguments. Without fields, the base alone. `FRAMES`
+//! (default 30) is the frames per scene kind. Printed per setting and kind: the scorer's report
+//! (`tests/support/perception_score.rs`), then a line over all kinds.
 
 #[path = "../tests/support/perception_score.rs"]
 mod perception_score;
@@ -25,8 +27,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         None => 30,
     };
-    let mut configs: Vec<(String, PerceptionConfig)> =
-        vec![("defaults".into(), PerceptionConfig::default())];
+    let mut configs: Vec<(String, PerceptionConfig)> = Vec::new();
     let mut base = serde_json::to_value(PerceptionConfig::default())?;
     let mut fields = Vec::new();
     for arg in args {
@@ -39,7 +40,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         fields.push(arg);
     }
     let base_config: PerceptionConfig = serde_json::from_value(base.clone())?;
-    configs[0] = ("base".into(), base_config);
+    configs.push(("base".into(), base_config));
     for arg in fields {
         let (field, values) = arg.split_once('=').ok_or("expected FIELD=V1,V2")?;
         for v in values.split(',') {

@@ -1,5 +1,5 @@
 //! Pieces of one object put back together: a handle, a spout or a knob that came out as a small
-//! cluster of its own joins the cluster it touches, and a lid joins the body it stands on.
+//! cluster of its own joins the cluster it touches.
 //!
 //! The clustering parts two surfaces wherever the camera sees a step between them, and a cup's
 //! handle or a teapot's spout stands in front of its body with such a step (and mixed pixels
@@ -16,6 +16,8 @@
 //! more pairs of objects than it joined lids: the seed's teapot lid stays with its body anyway.
 
 use std::collections::HashMap;
+
+use super::pitch::visible_area;
 
 /// How [`join_appendages`] decides.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,20 +48,9 @@ pub fn join_appendages(
     if clusters.len() < 2 || points.len() != n {
         return (clusters, 0);
     }
-    let o = s.viewpoint;
     let mut area: Vec<f64> = clusters
         .iter()
-        .map(|m| {
-            m.iter()
-                .map(|&i| {
-                    let p = points[i as usize];
-                    let d = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
-                    (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) as f64
-                })
-                .sum::<f64>()
-                * s.pitch
-                * s.pitch
-        })
+        .map(|m| visible_area(points, m, s.viewpoint, s.pitch))
         .collect();
     let mut label = vec![u32::MAX; n];
     for (k, m) in clusters.iter().enumerate() {
@@ -170,13 +161,15 @@ mod tests {
 
     #[test]
     fn a_small_piece_joins_the_cluster_it_touches_and_large_ones_stay() {
-        // Columns 0-13 and 17-29: 14 and 13 x 20 pixels of 25 mm^2 (70 and 65 cm^2); a
-        // one-column strip (5 cm^2) between them, a pixel from the first.
-        let clusters = vec![columns(0..14), columns(15..16), columns(17..30)];
+        // Columns 0-13 and 18-29: 14 and 12 x 20 pixels of 25 mm^2 (70 and 60 cm^2); a
+        // one-column strip (5 cm^2) at column 14, touching the first only (the second is three
+        // columns off, beyond the window).
+        let clusters = vec![columns(0..14), columns(14..15), columns(18..30)];
         let (out, joins) = join_appendages(&frame(), clusters, 30, 20, &settings());
         assert_eq!(joins, 1);
-        assert_eq!(out.len(), 2);
-        assert_eq!(out.iter().map(Vec::len).sum::<usize>(), 560);
+        let mut sizes: Vec<usize> = out.iter().map(Vec::len).collect();
+        sizes.sort_unstable();
+        assert_eq!(sizes, [240, 300], "the strip joined the first block");
     }
 
     #[test]

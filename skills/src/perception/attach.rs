@@ -7,8 +7,8 @@
 //! Why: the tests that keep a cluster from bridging two objects (the jump-edge pair test, the
 //! camera's confidence, the mixed-pixel test; `jump_edges.rs`) take the pixels that *could* be a
 //! bridge, and on a frame at 1.2-1.5 m that is a large share of a small object's pixels (its
-//! outline, its grazing faces, its dark patches: measured on the clutter benchmark, about half of
-//! the on-surface pixels of the objects 1.2-1.45 m away, `examples/perception_sweep.rs`). Left
+//! outline, its grazing faces, its dark patches: a third to a half of the on-surface pixels of
+//! the clutter benchmark's objects 1.2-1.45 m away, before the range filter). Left
 //! out, they pull the Gaussian's mean toward the object's well-lit middle and away from the
 //! visible surface's centroid (issue 12), and a cluster holds under half of what the camera saw
 //! of its object. Joined to the object they touch, they count for it without linking anything.

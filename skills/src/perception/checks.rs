@@ -139,7 +139,8 @@ pub enum PerceptionWarning {
         valid_points: usize,
         /// Of those, the points in the height band above the plane that objects are taken from.
         above_table: usize,
-        /// [`PerceptionConfig::min_height`] (m).
+        /// The bottom of that band (m): [`PerceptionConfig::min_height`] or the plane's noise
+        /// band, whichever is higher.
         min_height_m: f64,
         /// [`PerceptionConfig::max_height`] (m).
         max_height_m: f64,
@@ -357,6 +358,9 @@ pub(crate) struct CheckInput<'a> {
     pub objects: &'a [ObjectGaussian],
     /// The settings the answer was found with.
     pub config: &'a PerceptionConfig,
+    /// The height (m) above the plane objects were taken from: `min_height` or the plane's
+    /// noise band, whichever is higher.
+    pub min_height: f64,
 }
 
 /// Every warning for one perception result, in the order of the module's list.
@@ -486,8 +490,7 @@ fn no_objects(input: &CheckInput<'_>) -> Option<PerceptionWarning> {
     }
     let c = input.config;
     let plane = &input.fit.plane;
-    // The band the pipeline took objects from: above the plane's noise band or `min_height`.
-    let low = c.min_height.max(c.noise_band * input.fit.rms);
+    let low = input.min_height;
     let mut valid_points = 0;
     let mut above_table = 0;
     for (ok, p) in input.valid.iter().zip(input.base) {

@@ -1,9 +1,9 @@
 //! Euclidean clustering: two candidate points belong to one object when a chain of candidates
 //! links them with steps shorter than the tolerance.
 //!
-//! On an organised frame the steps are looked for among the pixels of a `(2r+1)^2` window, which
-//! holds every point within the tolerance on a surface seen from the camera (at 1 m an SR4000
-//! pixel is 4 mm wide, so r = 2 covers a centimetre and bridges a dropped pixel). Unorganised
+//! On an organised frame the steps are looked for among the pixels of a `(2r+1)^2` window: with
+//! r = 1 the eight neighbours (at 1 m an SR4000 pixel is 4 mm wide), with r = 2 also the pixels
+//! beyond a dropped one. Unorganised
 //! clouds use a hash of voxels one tolerance wide, whose 27 neighbours hold every point within
 //! it.
 

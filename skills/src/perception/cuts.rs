@@ -9,35 +9,45 @@
 //! joined through a few links across the gap, a neck; two touching objects through the links
 //! along their contact, where the surface test, noisy as it is pixel by pixel, rejects most of
 //! them (a crease or a step); one object's halves through every link across it, most of them
-//! accepted. The cut that minimises the *conductance* (the weight of the links cut over the
-//! smaller side's total link weight) finds the neck wherever it is, and its conductance says how
-//! narrow it is, summed over the whole boundary instead of judged pixel by pixel.
+//! accepted. The graph's Fiedler vector orders the cluster so that its narrow places come
+//! between low and high values (the normalised cut's relaxation), and each threshold of that
+//! order is a cut, measured by its *neck*: the weight of the links it cuts over the square root
+//! of a quarter of the smaller side's volume (its summed link weights, about four links a
+//! pixel, so the root is about the side's width in pixels). A neck narrow for the pieces it joins
+//! scores low wherever it is; the middle of a long roll is as wide as the roll and scores about
+//! one. Plain conductance (over the volume itself) also scores a long object's middle as low as
+//! a neck between two compact objects; on the clutter benchmark the two did the same (89.4 %
+//! found either way, at their best thresholds), and the neck, which reads the same at any
+//! range and size, was kept.
 //!
-//! The graph is over the cluster's patches (`patches.rs`, SLIC superpixels of about 25 pixels),
-//! not its pixels, so the eigenvector costs little: edge weights are the summed pixel links
-//! between two patches (1 for a link the surface test accepts, `rejected_weight` for one it
-//! rejects), a patch's volume all its links. The cut is the best threshold of the graph's
-//! Fiedler vector (power iteration on the normalised adjacency, the trivial eigenvector
-//! deflated), and a cluster is split there when the conductance is under `max_conductance` and
-//! both sides show the camera at least `min_area`: a handle, a spout or a knob is a neck too,
-//! but only an object-sized piece is cut off (issue 12: keep small appendages with the region
-//! they touch, split only where both sides are object-sized). Each side is cut again, to
-//! `MAX_DEPTH` levels.
+//! The graph is over the cluster's patches (`patches.rs`, SLIC superpixels of up to `patch_size`
+//! squared pixels), not its pixels, so the eigenvector costs little: edge weights are the summed
+//! pixel links (the clustering's own, in its window) between two patches (1 for a link the
+//! surface test accepts, `rejected_weight` for one it rejects), a patch's volume all its links.
+//! The Fiedler vector comes from power iteration on the normalised adjacency with the trivial
+//! eigenvector deflated, and a cluster is split at its best threshold when the neck is under
+//! `max_neck` and both sides show the camera at least `min_area`: a handle, a spout or a knob is
+//! a neck too, but only an object-sized piece is cut off (issue 12: keep small appendages with
+//! the region they touch, split only where both sides are object-sized). Each side is cut
+//! again, to `MAX_DEPTH` levels.
 
 use std::collections::HashMap;
 
 use super::patches::patches;
+use super::pitch::visible_area;
 
 /// How [`split_clusters`] decides.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CutSettings {
-    /// Cut where the neck is narrower than this (its link weight over the square root of the
-    /// smaller side's link count, about that side's width in pixels).
+    /// Cut where the neck (see the module docs) is under this; 0 cuts nothing.
     pub max_neck: f64,
     /// Each side of a cut shows the camera at least this area (m^2).
     pub min_area: f64,
     /// Weight of a link the surface test rejects (an accepted link weighs 1).
     pub rejected_weight: f64,
+    /// Half-width (pixels) of the window two linked pixels lie in: the clustering's, so the
+    /// cut sees every link the clustering made.
+    pub radius: usize,
     /// Side (pixels) of the tiles the patches are seeded in.
     pub patch_size: usize,
     /// Distance (m) over which a pixel's 3-D offset from a patch centre is weighed.
@@ -85,19 +95,16 @@ pub fn split_clusters(
     if points.len() != n {
         return (clusters, 0);
     }
-    let o = s.viewpoint;
-    let pixel_area = |i: u32| {
-        let p = points[i as usize];
-        let d = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
-        (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) as f64 * s.pitch * s.pitch
-    };
+    if s.max_neck <= 0.0 {
+        return (clusters, 0);
+    }
     let mut out = Vec::new();
     let mut cuts = 0;
     let mut patch_of = vec![u32::MAX; n];
     // Only clusters large enough to hold two objects are cut.
     let (small, large): (Vec<Vec<u32>>, Vec<Vec<u32>>) = clusters
         .into_iter()
-        .partition(|m| m.iter().map(|&i| pixel_area(i)).sum::<f64>() < 2.0 * s.min_area);
+        .partition(|m| visible_area(points, m, s.viewpoint, s.pitch) < 2.0 * s.min_area);
     out.extend(small);
     let mut of_cluster: Vec<Vec<Vec<u32>>> = vec![Vec::new(); large.len()];
     for (c, patch) in patches(points, &large, width, height, s.patch_size, s.patch_spread) {
@@ -115,31 +122,38 @@ pub fn split_clusters(
         }
         let mut between: Vec<(usize, usize, f64)> = Vec::new();
         let mut inner = vec![0.0; parts.len()];
+        // Every link of the clustering's window, each pixel pair once (the half window after
+        // the pixel).
+        let r = s.radius as isize;
         for &i in &cluster {
             let i = i as usize;
-            let (u, v) = (i % width, i / width);
-            for j in [
-                (u + 1 < width).then(|| i + 1),
-                (v + 1 < height).then(|| i + width),
-            ]
-            .into_iter()
-            .flatten()
-            {
-                if patch_of[j] == u32::MAX || !linked(i, j) {
-                    continue;
-                }
-                // Links inside a patch count whole: only the links between patches can be cut,
-                // and only theirs are weighed (the surface test is the costly part).
-                let (a, b) = (patch_of[i] as usize, patch_of[j] as usize);
-                if a == b {
-                    inner[a] += 2.0;
-                } else {
-                    let w = if accepted(i, j) {
-                        1.0
+            let (u, v) = ((i % width) as isize, (i / width) as isize);
+            for dv in 0..=r {
+                for du in -r..=r {
+                    if dv == 0 && du <= 0 {
+                        continue;
+                    }
+                    let (uu, vv) = (u + du, v + dv);
+                    if uu < 0 || uu >= width as isize || vv >= height as isize {
+                        continue;
+                    }
+                    let j = vv as usize * width + uu as usize;
+                    if patch_of[j] == u32::MAX || !linked(i, j) {
+                        continue;
+                    }
+                    // Links inside a patch count whole: only the links between patches can be
+                    // cut, and only theirs are weighed (the surface test is the costly part).
+                    let (a, b) = (patch_of[i] as usize, patch_of[j] as usize);
+                    if a == b {
+                        inner[a] += 2.0;
                     } else {
-                        s.rejected_weight
-                    };
-                    between.push((a.min(b), a.max(b), w));
+                        let w = if accepted(i, j) {
+                            1.0
+                        } else {
+                            s.rejected_weight
+                        };
+                        between.push((a.min(b), a.max(b), w));
+                    }
                 }
             }
         }
@@ -155,7 +169,7 @@ pub fn split_clusters(
         let g = Graph {
             area: parts
                 .iter()
-                .map(|m| m.iter().map(|&i| pixel_area(i)).sum())
+                .map(|m| visible_area(points, m, s.viewpoint, s.pitch))
                 .collect(),
             patches: parts,
             edges,
@@ -180,7 +194,7 @@ pub fn split_clusters(
     (out, cuts)
 }
 
-/// Cuts the patch set `nodes` of `g` at its best conductance while that is under the limit and
+/// Cuts the patch set `nodes` of `g` at its narrowest neck while that is under the limit and
 /// both sides are object-sized, recursively; pushes the final pieces. Returns the cuts made.
 fn bisect(
     g: &Graph,
@@ -201,8 +215,8 @@ fn bisect(
     1 + bisect(g, left, s, depth + 1, out) + bisect(g, right, s, depth + 1, out)
 }
 
-/// The sweep cut of the Fiedler vector of `nodes`' subgraph with the least conductance among
-/// those with both sides object-sized, if that conductance is under the limit.
+/// The sweep cut of the Fiedler vector of `nodes`' subgraph with the narrowest neck among those
+/// with both sides object-sized, if that neck is under the limit.
 fn best_cut(g: &Graph, nodes: &[usize], s: &CutSettings) -> Option<(Vec<usize>, Vec<usize>)> {
     let m = nodes.len();
     let index: HashMap<usize, usize> = nodes.iter().enumerate().map(|(a, &k)| (k, a)).collect();
@@ -220,8 +234,9 @@ fn best_cut(g: &Graph, nodes: &[usize], s: &CutSettings) -> Option<(Vec<usize>, 
         .map(|a| g.inner[nodes[a]] + local[a].iter().map(|e| e.1).sum::<f64>())
         .collect();
     if degree.iter().any(|d| *d <= 0.0) {
-        // A patch with no link at all inside this set: the set is not one piece.
-        return split_disconnected(nodes, &local);
+        // A patch with no link inside this set (the clustering linked it through a side the
+        // cut already took away): no eigenvector to trust; the set stays whole.
+        return None;
     }
     let sqrt_d: Vec<f64> = degree.iter().map(|d| d.sqrt()).collect();
     let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
@@ -300,31 +315,6 @@ fn best_cut(g: &Graph, nodes: &[usize], s: &CutSettings) -> Option<(Vec<usize>, 
     Some((left, right))
 }
 
-/// The connected pieces of `nodes` when some have no link inside the set (conductance 0).
-fn split_disconnected(
-    nodes: &[usize],
-    local: &[Vec<(usize, f64)>],
-) -> Option<(Vec<usize>, Vec<usize>)> {
-    let m = nodes.len();
-    let mut seen = vec![false; m];
-    let mut stack = vec![0];
-    seen[0] = true;
-    while let Some(a) = stack.pop() {
-        for &(b, _) in &local[a] {
-            if !seen[b] {
-                seen[b] = true;
-                stack.push(b);
-            }
-        }
-    }
-    if seen.iter().all(|x| *x) {
-        return None;
-    }
-    let left = (0..m).filter(|&a| seen[a]).map(|a| nodes[a]).collect();
-    let right = (0..m).filter(|&a| !seen[a]).map(|a| nodes[a]).collect();
-    Some((left, right))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -349,6 +339,7 @@ mod tests {
             max_neck: 0.5,
             min_area: 0.0015,
             rejected_weight: 0.1,
+            radius: 1,
             patch_size: 5,
             patch_spread: 0.01,
             pitch: 0.005,

@@ -27,9 +27,10 @@
 //! here with its types) and [`write_labelled_ply`] writes the clusters.
 //!
 //! Why the pixel grid and not a kd-tree: the SR4000 frame is organised, so the points near a
-//! pixel are the pixels near it. Looking at a 5 x 5 window is exact for every neighbour a kd-tree
-//! radius search would return on a surface seen from the camera, and it costs a constant per
-//! pixel with no tree to build. Unorganised clouds (from files) fall back to a voxel hash and
+//! pixel are the pixels near it. Looking at a small window (the eight neighbours by default) is
+//! the neighbourhood a surface seen from the camera has, it costs a constant per pixel with no
+//! tree to build, and unlike a radius search it never links two objects because one's edge
+//! happens to lie within the tolerance of the other's behind it. Unorganised clouds (from files) fall back to a voxel hash and
 //! plain euclidean clustering: the image-based stages need the image.
 
 mod appendages;
@@ -37,6 +38,7 @@ mod attach;
 mod checks;
 mod cloud_io;
 mod clusters;
+mod config;
 mod cuts;
 mod denoise;
 mod error;
@@ -61,11 +63,11 @@ pub use checks::{
 pub use cloud_io::{
     CloudFile, CloudIoError, ReadOptions, WriteError, object_colour, read_cloud, write_labelled_ply,
 };
+pub use config::PerceptionConfig;
 pub use error::PerceptionError;
 pub use gaussian::ObjectGaussian;
 pub use pipeline::{
-    CloudView, LABEL_INVALID, LABEL_NONE, LABEL_TABLE, Perception, PerceptionConfig, perceive,
-    perceive_cloud,
+    CloudView, LABEL_INVALID, LABEL_NONE, LABEL_TABLE, Perception, perceive, perceive_cloud,
 };
 pub use plane::{PlaneFit, TablePlane};
 pub use pose::{camera_in_robot_base, nominal_camera_in_robot_base, pose_parts};

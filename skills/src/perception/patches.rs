@@ -43,12 +43,17 @@ pub fn patches(
             out.push((c, members.clone()));
             continue;
         }
-        // Seeds: per tile the member nearest the tile's centre.
-        let tiles_x = width.div_ceil(size);
-        let tiles = tiles_x * height.div_ceil(size);
-        let mut best: Vec<Option<(u32, usize)>> = vec![None; tiles];
+        // Seeds: per tile of the cluster's bounding box, the member nearest the tile's centre.
+        let (mut u0, mut v0, mut u1, mut v1) = (usize::MAX, usize::MAX, 0, 0);
         for &i in members {
             let (u, v) = (i as usize % width, i as usize / width);
+            (u0, v0, u1, v1) = (u0.min(u), v0.min(v), u1.max(u), v1.max(v));
+        }
+        let tiles_x = (u1 - u0) / size + 1;
+        let tiles = tiles_x * ((v1 - v0) / size + 1);
+        let mut best: Vec<Option<(u32, usize)>> = vec![None; tiles];
+        for &i in members {
+            let (u, v) = (i as usize % width - u0, i as usize / width - v0);
             let tile = (v / size) * tiles_x + u / size;
             let (cu, cv) = ((u / size) * size + size / 2, (v / size) * size + size / 2);
             let d = u.abs_diff(cu).pow(2) + v.abs_diff(cv).pow(2);
@@ -69,7 +74,7 @@ pub fn patches(
         for _ in 0..ROUNDS {
             for (m, &i) in members.iter().enumerate() {
                 let (u, v) = (i as usize % width, i as usize / width);
-                let (tu, tv) = ((u / size) as isize, (v / size) as isize);
+                let (tu, tv) = (((u - u0) / size) as isize, ((v - v0) / size) as isize);
                 let p = points[i as usize];
                 let mut best = (f32::INFINITY, assign[m]);
                 // The seeds of the pixel's tile and the eight around it.
@@ -123,7 +128,7 @@ pub fn patches(
                 }
             }
         }
-        // Connected pieces of each patch (4-connected in the image).
+        // Connected pieces of each patch (8-connected in the image).
         let base = out.len();
         for (m, &i) in members.iter().enumerate() {
             owner[i as usize] = (base + assign[m]) as u32;
@@ -146,17 +151,19 @@ pub fn patches(
                         stack.push(j as u32);
                     }
                 };
-                if u > 0 {
-                    visit(i as usize - 1);
-                }
-                if u + 1 < width {
-                    visit(i as usize + 1);
-                }
-                if v > 0 {
-                    visit(i as usize - width);
-                }
-                if v + 1 < height {
-                    visit(i as usize + width);
+                // 8-connected, as the clustering's links are.
+                for dv in -1isize..=1 {
+                    for du in -1isize..=1 {
+                        let (uu, vv) = (u as isize + du, v as isize + dv);
+                        if (du, dv) != (0, 0)
+                            && uu >= 0
+                            && vv >= 0
+                            && (uu as usize) < width
+                            && (vv as usize) < height
+                        {
+                            visit(vv as usize * width + uu as usize);
+                        }
+                    }
                 }
             }
             pieces.push(got);

@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 use super::attach::attach_to_nearest;
 use super::checks::{self, CheckInput, PerceptionWarning};
 use super::clusters::{GridLinks, UNLABELLED, voxel_clusters};
+use super::config::PerceptionConfig;
 use super::cuts::CutSettings;
 use super::denoise::bilateral;
 use super::error::PerceptionError;
@@ -40,288 +41,6 @@ pub const LABEL_NONE: u32 = u32::MAX - 2;
 /// fitted in: 7 x 7 pixels, 2-3 cm at table range, enough to fix a plane through the noise and
 /// small enough to stay on one face of a box.
 const BRIDGE_PLANE_WINDOW: usize = 3;
-
-/// Perception settings.
-///
-/// Where our defaults differ from the seed's, the field says why. Nothing is downsampled: every
-/// pixel of the 176 x 144 frame is used. The segmentation's values (from `denoise_radius` to
-/// `appendage_reach`) were chosen over the clutter benchmark's 120 frames (spread, 1-4 cm
-/// clutter of 6 and 12 objects, touching pairs; camera 0.8-1.5 m, noise, calibration error and
-/// variation on), never on one frame: the sweep, its command and the alternatives' figures are
-/// in BENCHMARKS.md ("Perception in clutter").
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct PerceptionConfig {
-    /// Half-width (pixels) of the edge-preserving range filter applied to organised frames
-    /// first (`denoise.rs`); 0 turns it off (for a camera that filters on board, as the
-    /// SR4000's `AM_DENOISE_ANF` mode does).
-    pub denoise_radius: usize,
-    /// The filter's range scale (m): a neighbour this much nearer or farther weighs e^-1/2.
-    pub denoise_range_sigma: f64,
-    /// Jump-edge test: a neighbour pair whose difference is within this angle of the viewing
-    /// ray is a depth discontinuity (docs/hardware.md: keep 10..170 degrees).
-    pub jump_edge_min_angle_deg: f64,
-    /// A pixel whose confidence is under this neither fits the plane nor links (0 turns it
-    /// off; see `jump_edges::drop_low_confidence`); it may still join the object it touches
-    /// (`attach.rs`). The camera's confidence falls as the expected spread of the pixel's range
-    /// (its noise and the local variation of the range) grows; 0.2 is where that spread reaches
-    /// 2 cm on the simulator's model of the map, `1 / (1 + spread² / (1 cm)²)`, the ±1 cm of
-    /// the datasheet's accuracy
-    /// (`perception_sim::the_confidence_threshold_keeps_object_surfaces_and_drops_mixed_pixels`
-    /// measures it). On the real camera, check it against a frame.
-    pub min_confidence: f64,
-    /// Mixed-pixel test on the pixels above the table (organised frames): a pixel whose range
-    /// lies between those of its two row (or column) neighbours while they are farther apart
-    /// than `mixed_step`, and whose range does not go on at that slope beyond them, does not
-    /// link (see `jump_edges::mixed_pixels` for why); it may still join the object it touches.
-    pub drop_mixed_pixels: bool,
-    /// The mixed-pixel test's step (m). 2 cm: at 1.5 cm the test also takes the noisy faces of
-    /// far objects and splits them (BENCHMARKS.md).
-    pub mixed_step: f64,
-    /// Merge clusters that are one surface cut apart by pixels without a usable range (a
-    /// saturated band across a face, a dropped join) or hidden behind something nearer (an
-    /// occluder in front of the middle): organised frames only, see `gaps::bridge_gaps` for the
-    /// test and what it can get wrong.
-    pub bridge_gaps: bool,
-    /// Fewest image rows and columns on which the two pieces must continue each other's local
-    /// plane for [`PerceptionConfig::bridge_gaps`] to merge them (and more of them must agree
-    /// than disagree). One line can be a coincidence of noise; three are a surface.
-    pub bridge_min_lines: usize,
-    /// RANSAC inlier distance (m). The seed used 0.03 m, 0.01-0.02 for a clean frame; 0.02 is
-    /// 4 sigma of the SR4000's noise at table range.
-    pub plane_threshold: f64,
-    /// RANSAC three-point hypotheses drawn per frame (at least 1).
-    pub ransac_iterations: usize,
-    /// Points each RANSAC hypothesis is scored on (the winner is refined on all of them).
-    pub ransac_score_sample: usize,
-    /// Horizontal prior: the plane's normal may tilt this far from the robot's z axis.
-    pub max_plane_tilt_deg: f64,
-    /// Fewest inliers for a plane to count as the table.
-    pub min_plane_inliers: usize,
-    /// Seed of RANSAC's sampler: the same frame and seed always give the same plane.
-    pub seed: u64,
-    /// Points are objects from the plane's noise band ([`PerceptionConfig::noise_band`] times
-    /// the fit's RMS) up, or from this height (m) if that is higher, so an object keeps its
-    /// lowest visible points wherever the table's own noise allows: 1.2 cm on the simulator's
-    /// frames (RMS about 4 mm), where a fixed cut was 1.5 cm (the seed kept 0.01-0.03 m).
-    pub min_height: f64,
-    /// The noise band above the plane, in RMS of the plane's inliers: 3, where a table pixel
-    /// rises above it once in 700.
-    pub noise_band: f64,
-    /// ... up to this height (m).
-    pub max_height: f64,
-    /// Keep only clusters over the table's outline (the hull of the plane's inliers).
-    pub table_outline: bool,
-    /// Growth of the outline (m).
-    pub outline_margin: f64,
-    /// A cluster is an object on the table when at least this fraction of its points is over
-    /// the outline.
-    pub outline_min_fraction: f64,
-    /// A cluster on the image border may instead come this close to the outline (m): the table
-    /// in front of it can be out of view.
-    pub outline_border_margin: f64,
-    /// Clustering tolerance (m): two pixels within `grid_radius` of each other link when their
-    /// points are nearer than this. The seed used 0.03 m with a radius search over unorganised
-    /// points; on the pixel grid, with the range filter, neighbours on a surface are 4-12 mm
-    /// apart (12 on a far top seen near grazing), and 1.5 cm keeps objects 1-2 cm apart from
-    /// linking across the camera's two-pitch footprint, which 2 cm did not (BENCHMARKS.md).
-    pub cluster_tolerance: f64,
-    /// Neighbours on an organised frame link only when their difference is further than this
-    /// from the viewing ray (see `clusters::GridLinks::min_angle`).
-    pub link_min_angle_deg: f64,
-    /// Half-width of the pixel window searched for neighbours (organised frames). 1, the eight
-    /// neighbours: with the range filter, the pixels set aside (a third of a small object's at
-    /// 1.3-1.5 m) no longer cut objects apart, and 2 (which bridges a set-aside pixel) merged
-    /// more pairs 1-2 cm apart and cost twice the time (BENCHMARKS.md).
-    pub grid_radius: usize,
-    /// A link that skips a pixel is refused when that pixel sees farther than both its ends by
-    /// more than this (m): the camera looks through a gap there, the table between two objects.
-    pub gap_depth: f64,
-    /// Half-width (pixels) of the window each pixel's normal is estimated in (organised
-    /// frames; `surfaces.rs`).
-    pub normal_radius: usize,
-    /// Surface test (`surfaces.rs`): two neighbours are on one surface when each lies within
-    /// this distance (m) of the other's tangent plane, along its viewing ray (twice that for a
-    /// clearly convex pair, an edge of one object) ...
-    pub surface_step: f64,
-    /// ... and their normals do not turn toward each other (a concave crease, where two
-    /// touching objects meet) by more than this angle (degrees).
-    pub crease_deg: f64,
-    /// A cluster is cut where its neck (the link weight across, over the square root of the
-    /// smaller side's link count, about that side's width in pixels) is under this (`cuts.rs`).
-    pub max_neck: f64,
-    /// ... and both sides show the camera at least this area (m^2): 15 cm², the teapot's spout
-    /// or handle seen side-on (7.5 x 2 cm), under what the seed's objects show wherever they
-    /// stand, unless another hides most of one.
-    pub min_object_area: f64,
-    /// Weight of a link the surface test rejects, against 1 for one it accepts.
-    pub rejected_link_weight: f64,
-    /// Side (pixels) of the tiles the cut's surface patches are seeded in (`patches.rs`).
-    pub patch_size: usize,
-    /// Distance (m) over which a pixel's 3-D offset from a patch centre is weighed.
-    pub patch_spread: f64,
-    /// A cluster showing the camera less than this area (m^2) joins the cluster it touches
-    /// (a handle, a spout; `appendages.rs`) ...
-    pub appendage_area: f64,
-    /// ... when it has a pixel within this distance (m) of that cluster's.
-    pub appendage_reach: f64,
-    /// Fewest points of an object (seed: 30).
-    pub min_cluster_size: usize,
-    /// Most points of an object; larger clusters are dropped (default: a whole frame, so none).
-    pub max_cluster_size: usize,
-    /// Occlusion flag: a pixel of something else within this many pixels ...
-    pub occlusion_window: usize,
-    /// ... nearer to the camera by more than this (m).
-    pub occlusion_jump: f64,
-}
-
-impl Default for PerceptionConfig {
-    fn default() -> Self {
-        Self {
-            denoise_radius: 2,
-            denoise_range_sigma: 0.01,
-            jump_edge_min_angle_deg: 10.0,
-            min_confidence: 0.2,
-            drop_mixed_pixels: true,
-            mixed_step: 0.02,
-            bridge_gaps: true,
-            bridge_min_lines: 3,
-            plane_threshold: 0.02,
-            ransac_iterations: 200,
-            ransac_score_sample: 1000,
-            max_plane_tilt_deg: 15.0,
-            min_plane_inliers: 500,
-            seed: 1,
-            min_height: 0.005,
-            noise_band: 3.0,
-            max_height: 0.6,
-            table_outline: true,
-            outline_margin: 0.02,
-            outline_min_fraction: 0.1,
-            outline_border_margin: 0.1,
-            cluster_tolerance: 0.015,
-            link_min_angle_deg: 15.0,
-            grid_radius: 1,
-            gap_depth: 0.01,
-            normal_radius: 1,
-            surface_step: 0.008,
-            crease_deg: 30.0,
-            max_neck: 0.5,
-            min_object_area: 0.0015,
-            rejected_link_weight: 0.1,
-            patch_size: 7,
-            patch_spread: 0.01,
-            appendage_area: 0.001,
-            appendage_reach: 0.015,
-            min_cluster_size: 30,
-            max_cluster_size: 176 * 144,
-            occlusion_window: 3,
-            occlusion_jump: 0.03,
-        }
-    }
-}
-
-impl PerceptionConfig {
-    /// The first unusable setting.
-    pub fn check(&self) -> Result<(), PerceptionError> {
-        let bad = |field: &'static str, reason: &str| {
-            Err(PerceptionError::BadConfig {
-                field,
-                reason: reason.to_string(),
-            })
-        };
-        let pos = |v: f64| v.is_finite() && v > 0.0;
-        let pixels = |v: usize, most: usize| (1..=most).contains(&v);
-        if self.denoise_radius > 5 || !pos(self.denoise_range_sigma) {
-            return bad(
-                "denoise_radius",
-                "must be 0..5 pixels, with a positive denoise_range_sigma",
-            );
-        }
-        if !(0.0..90.0).contains(&self.jump_edge_min_angle_deg) {
-            return bad("jump_edge_min_angle_deg", "must be in 0..90");
-        }
-        if !(0.0..1.0).contains(&self.min_confidence) {
-            return bad("min_confidence", "must be in 0..1");
-        }
-        if !pos(self.mixed_step) {
-            return bad("mixed_step", "must be positive");
-        }
-        if !pos(self.plane_threshold) {
-            return bad("plane_threshold", "must be positive");
-        }
-        if self.ransac_iterations == 0 || self.ransac_score_sample < 3 {
-            return bad(
-                "ransac_iterations",
-                "needs at least one iteration on 3 points",
-            );
-        }
-        if !(0.0..90.0).contains(&self.max_plane_tilt_deg) {
-            return bad("max_plane_tilt_deg", "must be in 0..90");
-        }
-        if !(self.min_height.is_finite() && self.max_height > self.min_height) {
-            return bad("min_height", "must be finite and below max_height");
-        }
-        if !(self.noise_band.is_finite() && self.noise_band >= 0.0) {
-            return bad("noise_band", "must be 0 or more");
-        }
-        if !pos(self.cluster_tolerance) {
-            return bad("cluster_tolerance", "must be positive");
-        }
-        if !pixels(self.grid_radius, 10) {
-            return bad("grid_radius", "must be 1..10 pixels");
-        }
-        if !pos(self.gap_depth) {
-            return bad("gap_depth", "must be positive");
-        }
-        if !pixels(self.normal_radius, 5) {
-            return bad("normal_radius", "must be 1..5 pixels");
-        }
-        if !pos(self.surface_step) {
-            return bad("surface_step", "must be positive");
-        }
-        if !(0.0..=180.0).contains(&self.crease_deg) {
-            return bad("crease_deg", "must be in 0..180");
-        }
-        if !(self.max_neck.is_finite() && self.max_neck >= 0.0) {
-            return bad("max_neck", "must be 0 or more");
-        }
-        if !(self.min_object_area.is_finite() && self.min_object_area >= 0.0) {
-            return bad("min_object_area", "must be 0 or more");
-        }
-        if !(0.0..=1.0).contains(&self.rejected_link_weight) {
-            return bad("rejected_link_weight", "must be in 0..1");
-        }
-        if !pixels(self.patch_size, 20) || !pos(self.patch_spread) {
-            return bad(
-                "patch_size",
-                "must be 1..20 pixels, with a positive patch_spread",
-            );
-        }
-        if !(self.appendage_area.is_finite()
-            && self.appendage_area >= 0.0
-            && pos(self.appendage_reach))
-        {
-            return bad(
-                "appendage_area",
-                "must be 0 or more, with a positive appendage_reach",
-            );
-        }
-        if self.min_cluster_size == 0 || self.max_cluster_size < self.min_cluster_size {
-            return bad(
-                "min_cluster_size",
-                "must be at least 1 and at most max_cluster_size",
-            );
-        }
-        if self.bridge_min_lines == 0 {
-            return bad("bridge_min_lines", "must be at least 1");
-        }
-        if !(self.outline_margin.is_finite() && self.occlusion_jump.is_finite()) {
-            return bad("outline_margin", "must be finite");
-        }
-        Ok(())
-    }
-}
 
 /// A cloud to perceive: organised (`height > 1`, row-major pixels) or not (`height == 1`).
 /// Points are in the camera frame (NaN where there is no return).
@@ -409,7 +128,7 @@ pub fn perceive_cloud(
 ) -> Result<Perception, PerceptionError> {
     config.check()?;
     let n = cloud.points.len();
-    if cloud.width * cloud.height != n {
+    if cloud.width.checked_mul(cloud.height) != Some(n) {
         return Err(PerceptionError::SizeMismatch {
             width: cloud.width,
             height: cloud.height,
@@ -603,6 +322,7 @@ pub fn perceive_cloud(
                     max_neck: config.max_neck,
                     min_area: config.min_object_area,
                     rejected_weight: config.rejected_link_weight,
+                    radius: config.grid_radius,
                     patch_size: config.patch_size,
                     patch_spread: config.patch_spread,
                     pitch: 0.0,
@@ -761,6 +481,7 @@ pub fn perceive_cloud(
         outline: outline.as_ref(),
         objects: &objects,
         config,
+        min_height: f64::from(hmin),
     });
     Ok(Perception {
         plane: fit,

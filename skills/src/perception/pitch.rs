@@ -47,6 +47,22 @@ pub fn angular_pitch(
     ))
 }
 
+/// The area (m^2) the pixels `members` cover across the rays from `viewpoint`: each pixel at
+/// range r covers (r x pitch)^2. What a piece of an object shows the camera, whatever its range.
+pub fn visible_area(points: &[[f32; 3]], members: &[u32], viewpoint: [f32; 3], pitch: f64) -> f64 {
+    let o = viewpoint;
+    members
+        .iter()
+        .map(|&i| {
+            let p = points[i as usize];
+            let d = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
+            f64::from(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+        })
+        .sum::<f64>()
+        * pitch
+        * pitch
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

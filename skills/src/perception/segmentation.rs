@@ -2,9 +2,10 @@
 //! meet, with the pieces of one object put back.
 //!
 //! 1. The *core* pixels (above the table, valid, confident, not mixed) link to those within
-//!    `links.radius` pixels and the tolerance, not along the viewing ray (`clusters.rs`), and
-//!    not past a pixel between them that sees farther than both (the camera looking through a
-//!    gap, the table between two objects: a pixel without a range is only a hole).
+//!    `links.radius` pixels and the tolerance, not along the viewing ray (`clusters.rs`). With a
+//!    window wider than the eight neighbours, a link that skips pixels does not run past one
+//!    that sees farther than both ends (the camera looking through a gap, the table between two
+//!    objects; a pixel without a range is only a hole).
 //! 2. Each cluster is cut at its narrowest neck while both sides are object-sized
 //!    (`cuts.rs`), its links weighed by the surface test (`surfaces.rs`: no depth step, no
 //!    concave crease between the two pixels' tangent planes).
@@ -17,6 +18,7 @@
 use super::appendages::{AppendageSettings, join_appendages};
 use super::clusters::{GridLinks, grid_clusters};
 use super::cuts::{CutSettings, split_clusters};
+use super::pitch::visible_area;
 use super::surfaces::{SurfaceTest, normals};
 
 /// Settings of [`segment`].
@@ -77,22 +79,20 @@ pub fn segment(
         .iter()
         .map(|p| ((p[0] - o[0]).powi(2) + (p[1] - o[1]).powi(2) + (p[2] - o[2]).powi(2)).sqrt())
         .collect();
-    // A link that skips a pixel does not run past one that sees farther than both ends.
+    // A link that skips pixels (a window over one pixel wide) does not run past one that sees
+    // farther than both ends: every pixel on the line between them is looked at.
     let through_gap = |i: usize, j: usize| {
         let (ui, vi) = ((i % width) as isize, (i / width) as isize);
         let (du, dv) = ((j % width) as isize - ui, (j / width) as isize - vi);
-        if du.abs() < 2 && dv.abs() < 2 {
+        let steps = du.abs().max(dv.abs());
+        if steps < 2 {
             return false;
         }
         let far = range[i].max(range[j]) + s.gap_depth as f32;
-        [
-            (du.div_euclid(2), dv.div_euclid(2)),
-            ((du + 1).div_euclid(2), (dv + 1).div_euclid(2)),
-        ]
-        .into_iter()
-        .any(|(a, b)| {
+        (1..steps).any(|t| {
+            let (a, b) = ((du * t).div_euclid(steps), (dv * t).div_euclid(steps));
             let m = (vi + b) as usize * width + (ui + a) as usize;
-            m != i && m != j && range[m] > far
+            range[m] > far
         })
     };
     let clusters = grid_clusters(
@@ -108,16 +108,12 @@ pub fn segment(
     // Normals only where a cut may be made: the clusters large enough to hold two objects.
     let pitch = s.pitch;
     let mut cuttable = vec![false; n];
-    for m in &clusters {
-        let area: f64 = m
-            .iter()
-            .map(|&i| f64::from(range[i as usize]).powi(2))
-            .sum::<f64>()
-            * pitch
-            * pitch;
-        if area >= 2.0 * s.cuts.min_area {
-            for &i in m {
-                cuttable[i as usize] = true;
+    if s.cuts.max_neck > 0.0 {
+        for m in &clusters {
+            if visible_area(points, m, o, pitch) >= 2.0 * s.cuts.min_area {
+                for &i in m {
+                    cuttable[i as usize] = true;
+                }
             }
         }
     }
@@ -137,14 +133,11 @@ pub fn segment(
         width,
         height,
         |i, j| s.links.link(points[i], points[j]),
-        // Without a normal on both sides the surface test has nothing to say.
-        |i, j| {
-            !(normal[i][0].is_finite() && normal[j][0].is_finite())
-                || test.accepts(points, &normal, i, j)
-        },
+        |i, j| test.accepts(points, &normal, i, j),
         &CutSettings {
             pitch,
             viewpoint: o,
+            radius: s.links.radius,
             ..s.cuts
         },
     );
@@ -190,6 +183,7 @@ mod tests {
                 max_neck: 0.0,
                 min_area: 0.0015,
                 rejected_weight: 0.1,
+                radius: 2,
                 patch_size: 5,
                 patch_spread: 0.01,
                 pitch: 0.0,

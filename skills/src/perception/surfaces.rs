@@ -13,12 +13,11 @@
 //! pixel within `step` of the other's tangent plane, measured along the viewing ray) and the
 //! crease test (normals within `crease` of each other, unless the pair turns convex).
 //!
-//! The normal is the cross product of the pixel's row and column tangents, each the sum of the
-//! central differences over its 3 x 3 neighbourhood between pixels on its surface (within the
-//! link tolerance, not across the viewing ray): the average 3-D gradient of PCL's integral-image
-//! normal estimation, without the integral image (the window is small). A pixel without two
-//! usable differences each way gets no normal and does not link; it can still join the object it
-//! touches (`attach.rs`).
+//! The normal is the cross product of the pixel's row and column tangents, each the sum of its
+//! neighbours' differences (within the link tolerance) weighted by their column or row offset
+//! over the window: the average 3-D gradient of PCL's integral-image normal estimation, without
+//! the integral image (the window is small). A pixel whose neighbours lie on a line gets no
+//! normal, and a pair without both normals has nothing to say: the test accepts it.
 //!
 //! How it is used: not to link pixels (pixel by pixel it also cuts faces of one object apart
 //! wherever the noise makes a pair look like a crease; measured in BENCHMARKS.md), but to weigh
@@ -133,13 +132,14 @@ impl SurfaceTest {
 }
 
 impl SurfaceTest {
-    /// Whether pixels `i` and `j` lie on one smooth or convex surface.
+    /// Whether pixels `i` and `j` lie on one smooth or convex surface; `true` when either has
+    /// no normal (no evidence against).
     #[inline]
     pub fn accepts(&self, points: &[[f32; 3]], normals: &Normals, i: usize, j: usize) -> bool {
         let (p, q) = (points[i], points[j]);
         let (m, n) = (normals[i], normals[j]);
         if !(m[0].is_finite() && n[0].is_finite()) {
-            return false;
+            return true;
         }
         let dot = |a: [f32; 3], b: [f32; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
         let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];

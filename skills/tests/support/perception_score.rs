@@ -13,7 +13,8 @@
 //!   none holding most), or **missed** (no cluster holds even 20 of its pixels);
 //! - a **merged pair** is two objects that each give more than 10 % of one cluster, counted by
 //!   the gap between their real shapes;
-//! - a **touching pair** (shapes under 1 mm apart) is split when no cluster merges it.
+//! - a **touching pair** (shapes under 1 mm apart) is split when both are found, each in a
+//!   cluster of its own.
 //!
 //! Objects with fewer than [`VISIBLE`] visible pixels are not asked for. An object that is not
 //! found and has fewer resolvable pixels ([`resolvable`]) than a cluster needs is counted apart
@@ -287,9 +288,9 @@ pub struct Score {
     pub merges: [usize; 6],
     /// Pairs of asked objects per gap bin.
     pub pairs: [usize; 6],
-    /// Touching pairs (both asked) and how many came apart.
+    /// Touching pairs (both asked) ...
     pub touching_pairs: usize,
-    /// ... of which split.
+    /// ... of which split: both found, in clusters of their own.
     pub touching_split: usize,
     /// Per [`ONE_GAUSSIAN`] kind: frames seen, frames with more than one cluster of it.
     pub one_gaussian: HashMap<String, (usize, usize)>,
@@ -385,10 +386,12 @@ impl Score {
                 *share[l].entry(truth.id[i]).or_default() += 1;
             }
         }
+        // Issue 12: "no other object contributes more than 10 % of that cluster": other objects,
+        // not the table or the background a cluster's edge pixels may see.
         let impure = |k: usize, me: i32| {
             share[k]
                 .iter()
-                .any(|(id, c)| *id != me && *c as f64 > 0.1 * size[k] as f64)
+                .any(|(id, c)| *id >= 0 && *id != me && *c as f64 > 0.1 * size[k] as f64)
         };
         let mut exact = true;
         let mut fates: HashMap<i32, Fate> = HashMap::new();
@@ -488,6 +491,7 @@ impl Score {
                 ));
             }
         }
+        let spurious_before = self.spurious;
         self.spurious += share
             .iter()
             .zip(&size)
@@ -508,7 +512,6 @@ impl Score {
             .copied()
             .filter(|id| matches!(fates.get(id), Some(f) if *f != Fate::Unresolvable))
             .collect();
-        let mut merged_pair = std::collections::HashSet::new();
         for k in 0..k_count {
             let t = 0.1 * size[k] as f64;
             let members: Vec<i32> = asked
@@ -532,7 +535,6 @@ impl Score {
                 }
                 inside[best.2] = true;
                 let (x, y) = (members[best.1], members[best.2]);
-                merged_pair.insert((x.min(y), x.max(y)));
                 self.merges[bin(best.0)] += 1;
                 exact = false;
                 self.notes.push(format!(
@@ -548,13 +550,17 @@ impl Score {
                 let g = truth.gaps[x as usize][y as usize];
                 self.pairs[bin(g)] += 1;
                 if g < TOUCHING {
+                    // Split: both found, each in a cluster of its own.
                     self.touching_pairs += 1;
-                    self.touching_split +=
-                        usize::from(!merged_pair.contains(&(x.min(y), x.max(y))));
+                    let split = matches!(
+                        (fates.get(&x), fates.get(&y)),
+                        (Some(Fate::Found(a)), Some(Fate::Found(b))) if a != b
+                    );
+                    self.touching_split += usize::from(split);
                 }
             }
         }
-        exact &= self.spurious == 0;
+        exact &= self.spurious == spurious_before;
         self.frames_exact += usize::from(exact);
     }
 
