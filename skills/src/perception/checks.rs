@@ -28,9 +28,10 @@ use std::fmt;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
+use super::config::PerceptionConfig;
 use super::gaussian::ObjectGaussian;
 use super::outline::{Outline, convex_hull};
-use super::pipeline::{CloudView, LABEL_TABLE, PerceptionConfig};
+use super::pipeline::{CloudView, LABEL_TABLE};
 use super::plane::PlaneFit;
 
 /// Largest tilt (degrees) of the fitted table's normal from the robot's z axis that a right
