@@ -77,14 +77,15 @@ fn check_errors(s: &Score) {
 /// issue 12 asks for more:
 ///
 /// - objects found: spread at least 97 %, clutter at least 95 % (measured 98.2, 98.2 and
-///   96.5 %; issue 12 asks 97 % of all); in the touching-pair scenes the share is reported
-///   (63.5 %: a merged pair costs both objects);
+///   96.1 %; issue 12 asks 97 % of all); in the touching-pair scenes the share is reported
+///   (63.1 %: a merged pair costs both objects);
 /// - merged pairs: none on the spread scenes, none 2 cm or more apart anywhere (measured: every
 ///   merged pair 1-2 cm apart, where the camera's footprint is 1-1.3 cm wide; issue 12 asks none
 ///   at 1 cm or more);
-/// - touching pairs: more than half split (measured 40 of 61);
+/// - touching pairs: more than half split, both found in clusters of their own (measured 36 of
+///   62);
 /// - the cups, the teapot and the paper towel come out as one Gaussian in at least 95 % of the
-///   frames they are seen in, over all kinds (measured 227 of 234; issue 12 asks every frame: the
+///   frames they are seen in, over all kinds (measured 229 of 234; issue 12 asks every frame: the
 ///   paper towel lying along the view at 1.3-1.45 m comes out in two, its far half sampled so
 ///   near grazing that the mixed-pixel test takes a band across it, and a cup touching another
 ///   object leaves part of itself in that object's cluster).

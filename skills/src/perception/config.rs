@@ -173,7 +173,7 @@ impl Default for PerceptionConfig {
             normal_radius: 1,
             surface_step: 0.008,
             crease_deg: 30.0,
-            max_neck: 0.5,
+            max_neck: 1.0,
             min_object_area: 0.0015,
             rejected_link_weight: 0.1,
             patch_size: 7,

@@ -12,10 +12,11 @@
 //! accepted. The graph's Fiedler vector orders the cluster so that its narrow places come
 //! between low and high values (the normalised cut's relaxation), and each threshold of that
 //! order is a cut, measured by its *neck*: the weight of the links it cuts over the square root
-//! of a quarter of the smaller side's volume (its summed link weights, about four links a
-//! pixel, so the root is about the side's width in pixels). A neck narrow for the pieces it joins
-//! scores low wherever it is; the middle of a long roll is as wide as the roll and scores about
-//! one. Plain conductance (over the volume itself) also scores a long object's middle as low as
+//! of a quarter of the smaller side's volume (its summed link weights, about eight a pixel with
+//! the eight-neighbour links, so the root is about the side's width in pixels times 1.4). A neck
+//! narrow for the pieces it joins scores low wherever it is; a cut across the middle of one
+//! object, compact or long, crosses about three links per boundary pixel of its width and scores
+//! about twice the threshold. Plain conductance (over the volume itself) also scores a long object's middle as low as
 //! a neck between two compact objects; on the clutter benchmark the two did the same (89.4 %
 //! found either way, at their best thresholds), and the neck, which reads the same at any
 //! range and size, was kept.
