@@ -70,7 +70,14 @@ pub fn patches(
                 seeds.push((tile, points[*i as usize], [u as f32, v as f32]));
             }
         }
-        let mut assign = vec![0usize; members.len()];
+        // Each pixel starts with its own tile's seed.
+        let mut assign: Vec<usize> = members
+            .iter()
+            .map(|&i| {
+                let (u, v) = (i as usize % width - u0, i as usize / width - v0);
+                by_tile[(v / size) * tiles_x + u / size] as usize
+            })
+            .collect();
         for _ in 0..ROUNDS {
             for (m, &i) in members.iter().enumerate() {
                 let (u, v) = (i as usize % width, i as usize / width);
