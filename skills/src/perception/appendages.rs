@@ -17,6 +17,7 @@
 
 use std::collections::HashMap;
 
+use super::grid::window;
 use super::pitch::visible_area;
 
 /// How [`join_appendages`] decides.
@@ -67,7 +68,6 @@ pub fn join_appendages(
         x
     }
     let reach2 = (s.reach * s.reach) as f32;
-    let r = s.radius as isize;
     // Smallest first, each into the larger cluster (as joined so far) it touches most.
     let mut order: Vec<usize> = (0..clusters.len())
         .filter(|&k| area[k] < s.max_area)
@@ -83,28 +83,20 @@ pub fn join_appendages(
         count.clear();
         for &i in &clusters[k] {
             let i = i as usize;
-            let (u, v) = ((i % width) as isize, (i / width) as isize);
             let p = points[i];
-            for dv in -r..=r {
-                for du in -r..=r {
-                    let (uu, vv) = (u + du, v + dv);
-                    if uu < 0 || vv < 0 || uu >= width as isize || vv >= height as isize {
-                        continue;
-                    }
-                    let j = vv as usize * width + uu as usize;
-                    let l = label[j];
-                    if l == u32::MAX {
-                        continue;
-                    }
-                    let other = root(&mut parent, l as usize);
-                    if other == me {
-                        continue;
-                    }
-                    let q = points[j];
-                    let d = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
-                    if d < reach2 {
-                        *count.entry(other).or_default() += 1;
-                    }
+            for (_, _, j) in window(i % width, i / width, s.radius, width, height) {
+                let l = label[j];
+                if l == u32::MAX {
+                    continue;
+                }
+                let other = root(&mut parent, l as usize);
+                if other == me {
+                    continue;
+                }
+                let q = points[j];
+                let d = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
+                if d < reach2 {
+                    *count.entry(other).or_default() += 1;
                 }
             }
         }

@@ -13,6 +13,8 @@
 //! visible surface's centroid (issue 12), and a cluster holds under half of what the camera saw
 //! of its object. Joined to the object they touch, they count for it without linking anything.
 
+use super::grid::window;
+
 /// Assigns each `attachable` pixel (not a core pixel) of an organised `width` x `height` frame
 /// to the cluster of its nearest labelled core pixel within `radius` pixels and `tolerance` (m),
 /// skipping neighbours whose difference runs within the link angle of the viewing ray (a step
@@ -38,7 +40,6 @@ pub fn attach_to_nearest(
     let tol2 = (tolerance * tolerance) as f32;
     let cos = min_angle.cos() as f32;
     let cos2 = cos * cos;
-    let r = radius as isize;
     let o = viewpoint;
     let mut joined = Vec::new();
     for v in 0..height {
@@ -51,29 +52,18 @@ pub fn attach_to_nearest(
             let ray = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
             let rr = ray[0] * ray[0] + ray[1] * ray[1] + ray[2] * ray[2];
             let mut best = (tol2, u32::MAX);
-            for dv in -r..=r {
-                let vv = v as isize + dv;
-                if vv < 0 || vv >= height as isize {
+            for (_, _, j) in window(u, v, radius, width, height) {
+                // Core pixels only: a pixel joined in this pass does not carry others.
+                if attachable[j] || (label[j] as usize) >= clusters {
                     continue;
                 }
-                for du in -r..=r {
-                    let uu = u as isize + du;
-                    if uu < 0 || uu >= width as isize {
-                        continue;
-                    }
-                    let j = vv as usize * width + uu as usize;
-                    // Core pixels only: a pixel joined in this pass does not carry others.
-                    if attachable[j] || (label[j] as usize) >= clusters {
-                        continue;
-                    }
-                    let q = points[j];
-                    let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
-                    let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                    if dd < best.0 {
-                        let along = ray[0] * d[0] + ray[1] * d[1] + ray[2] * d[2];
-                        if along * along <= cos2 * rr * dd {
-                            best = (dd, label[j]);
-                        }
+                let q = points[j];
+                let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
+                let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                if dd < best.0 {
+                    let along = ray[0] * d[0] + ray[1] * d[1] + ray[2] * d[2];
+                    if along * along <= cos2 * rr * dd {
+                        best = (dd, label[j]);
                     }
                 }
             }

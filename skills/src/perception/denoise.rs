@@ -13,6 +13,8 @@
 //! place of the bilateral's Gaussian because it has the same shape near zero, ends, and costs
 //! no `exp` per neighbour (half the filter's time, measured with `perf`).
 
+use super::grid::window;
+
 /// Filters the ranges of the `mask`ed pixels of an organised `width` x `height` cloud (camera
 /// frame, NaN = no return) over a `(2 radius + 1)^2` window of all pixels with a return; the
 /// other pixels are returned as they were.
@@ -79,19 +81,9 @@ pub fn bilateral(
                     }
                 }
             } else {
-                for dv in -r..=r {
-                    let vv = v as isize + dv;
-                    if vv < 0 || vv >= height as isize {
-                        continue;
-                    }
-                    for du in -r..=r {
-                        let uu = u as isize + du;
-                        if uu < 0 || uu >= width as isize {
-                            continue;
-                        }
-                        let k = (dv + r) as usize * side + (du + r) as usize;
-                        add(range[vv as usize * width + uu as usize], k);
-                    }
+                for (du, dv, j) in window(u, v, radius, width, height) {
+                    let k = (dv + r) as usize * side + (du + r) as usize;
+                    add(range[j], k);
                 }
             }
             let s = sum / weight / ri;

@@ -44,6 +44,7 @@ mod denoise;
 mod error;
 mod gaps;
 mod gaussian;
+mod grid;
 mod jump_edges;
 mod local_plane;
 mod outline;

@@ -24,6 +24,8 @@
 //! the links the normalised cut (`cuts.rs`) sums along a boundary, where a crease between two
 //! touching objects shows as a line of rejected links and the noise does not.
 
+use super::grid::window;
+
 /// A unit normal per pixel (robot frame, turned to the camera), NaN where there is none.
 pub type Normals = Vec<[f32; 3]>;
 
@@ -49,7 +51,6 @@ pub fn normals(
     let lim2 = (lim * lim) as f32;
     let sub = |a: [f32; 3], b: [f32; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
     let norm2 = |d: [f32; 3]| d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-    let r = radius as isize;
     for v in 0..height {
         for u in 0..width {
             let i = v * width + u;
@@ -61,28 +62,17 @@ pub fn normals(
             // neighbour's difference weighted by its column (row) offset.
             let mut tu = [0.0f32; 3];
             let mut tv = [0.0f32; 3];
-            for dv in -r..=r {
-                let vv = v as isize + dv;
-                if vv < 0 || vv >= height as isize {
+            for (du, dv, j) in window(u, v, radius, width, height) {
+                if (du, dv) == (0, 0) || !core[j] {
                     continue;
                 }
-                for du in -r..=r {
-                    let uu = u as isize + du;
-                    if uu < 0 || uu >= width as isize || (du == 0 && dv == 0) {
-                        continue;
-                    }
-                    let j = vv as usize * width + uu as usize;
-                    if !core[j] {
-                        continue;
-                    }
-                    let d = sub(points[j], p);
-                    if norm2(d) >= lim2 {
-                        continue;
-                    }
-                    let (a, b) = (du as f32, dv as f32);
-                    tu = [tu[0] + a * d[0], tu[1] + a * d[1], tu[2] + a * d[2]];
-                    tv = [tv[0] + b * d[0], tv[1] + b * d[1], tv[2] + b * d[2]];
+                let d = sub(points[j], p);
+                if norm2(d) >= lim2 {
+                    continue;
                 }
+                let (a, b) = (du as f32, dv as f32);
+                tu = [tu[0] + a * d[0], tu[1] + a * d[1], tu[2] + a * d[2]];
+                tv = [tv[0] + b * d[0], tv[1] + b * d[1], tv[2] + b * d[2]];
             }
             let c = [
                 tu[1] * tv[2] - tu[2] * tv[1],
