@@ -72,8 +72,9 @@ fn warnings_are_in_the_json_and_on_stderr_and_the_exit_stays_zero() {
     assert_eq!(quality["occluded"], object["occluded"]);
     assert_eq!(quality["touches_border"], object["touches_border"]);
 
-    // A tolerance under the point spacing: nothing found, and two warnings that say why.
-    let out = perceive(&cloud, &["--cluster-tolerance", "0.005"]);
+    // A tolerance far under the point spacing (1 mm, against 3.5 mm between neighbouring
+    // rays at the can's range): nothing found, and two warnings that say why.
+    let out = perceive(&cloud, &["--cluster-tolerance", "0.001"]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     let result = json(&out);
     assert_eq!(result["objects"], serde_json::json!([]));
@@ -85,7 +86,7 @@ fn warnings_are_in_the_json_and_on_stderr_and_the_exit_stays_zero() {
     assert_eq!(kinds, ["no_objects", "tolerance_below_spacing"], "{result}");
     let spacing = &warnings[1];
     let mm = spacing["spacing_m"].as_f64().unwrap() * 1000.0;
-    assert!((4.0..9.0).contains(&mm), "{spacing}");
+    assert!((3.0..9.0).contains(&mm), "{spacing}");
     let message = spacing["message"].as_str().unwrap();
     assert!(
         message.contains(&format!("{mm:.1} mm between")),

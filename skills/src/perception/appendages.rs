@@ -33,6 +33,9 @@ pub struct AppendageSettings {
     pub viewpoint: [f32; 3],
     /// Angular pitch of the pixels (rad): a pixel at range r covers (r x pitch)^2.
     pub pitch: f64,
+    /// Fewest pixels of a body an appendage may join (an object's, `min_cluster_size`): pieces
+    /// join objects, never each other, so the rule cannot grow clusters the clustering did not.
+    pub min_body: usize,
 }
 
 /// Joins the appendages among `clusters` (pixel indices of an organised `width` x `height`
@@ -60,6 +63,7 @@ pub fn join_appendages(
         }
     }
     let mut parent: Vec<usize> = (0..clusters.len()).collect();
+    let mut pixels: Vec<usize> = clusters.iter().map(Vec::len).collect();
     fn root(parent: &mut [usize], mut x: usize) -> usize {
         while parent[x] != x {
             parent[x] = parent[parent[x]];
@@ -102,12 +106,13 @@ pub fn join_appendages(
         }
         let body = count
             .iter()
-            .filter(|(l, _)| area[**l] > area[me])
+            .filter(|(l, _)| area[**l] > area[me] && pixels[**l] >= s.min_body)
             .max_by_key(|(l, c)| (**c, usize::MAX - **l))
             .map(|(l, _)| *l);
         if let Some(body) = body {
             parent[me] = body;
             area[body] += area[me];
+            pixels[body] += pixels[me];
             joins += 1;
         }
     }
@@ -135,6 +140,7 @@ mod tests {
             radius: 2,
             viewpoint: [0.0, 0.0, 1.0],
             pitch: 0.005,
+            min_body: 30,
         }
     }
 

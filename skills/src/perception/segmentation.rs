@@ -152,6 +152,7 @@ pub fn segment(
             radius: s.links.radius,
             viewpoint: o,
             pitch,
+            min_body: s.min_size,
         },
     );
     clusters.retain(|m| (s.min_size..=s.max_size).contains(&m.len()));
