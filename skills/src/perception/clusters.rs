@@ -9,6 +9,8 @@
 
 use std::collections::HashMap;
 
+use super::grid::window;
+
 /// Label of a point in no cluster.
 pub const UNLABELLED: u32 = u32::MAX;
 
@@ -29,6 +31,26 @@ pub struct GridLinks {
 }
 
 impl GridLinks {
+    /// The link test with its squares worked out once, for the inner loops.
+    pub fn test(&self) -> LinkTest {
+        let cos = self.min_angle.cos() as f32;
+        LinkTest {
+            viewpoint: self.viewpoint,
+            tol2: (self.tolerance * self.tolerance) as f32,
+            cos2: cos * cos,
+        }
+    }
+}
+
+/// [`GridLinks`]'s test between two points, ready to apply.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkTest {
+    viewpoint: [f32; 3],
+    tol2: f32,
+    cos2: f32,
+}
+
+impl LinkTest {
     /// Whether points `p` and `q` are near enough to link and their difference runs across
     /// the viewing ray of `p`.
     #[inline]
@@ -38,10 +60,8 @@ impl GridLinks {
         let rr = ray[0] * ray[0] + ray[1] * ray[1] + ray[2] * ray[2];
         let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
         let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-        let tol2 = (self.tolerance * self.tolerance) as f32;
-        let cos = self.min_angle.cos() as f32;
         let along = ray[0] * d[0] + ray[1] * d[1] + ray[2] * d[2];
-        dd < tol2 && along * along <= cos * cos * rr * dd
+        dd < self.tol2 && along * along <= self.cos2 * rr * dd
     }
 }
 
@@ -59,40 +79,12 @@ pub fn grid_clusters(
     max_size: usize,
     accept: impl Fn(usize, usize) -> bool,
 ) -> Vec<Vec<u32>> {
-    let (radius, tolerance) = (links.radius, links.tolerance);
-    let o = links.viewpoint;
-    let cos = links.min_angle.cos() as f32;
-    let cos2 = cos * cos;
-    let tol2 = (tolerance * tolerance) as f32;
-    let r = radius as isize;
+    let test = links.test();
     flood_fill(candidate, min_size, max_size, |i, fill| {
-        let (u, v) = ((i % width) as isize, (i / width) as isize);
         let p = points[i];
-        let ray = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
-        let rr = ray[0] * ray[0] + ray[1] * ray[1] + ray[2] * ray[2];
-        for dv in -r..=r {
-            let vv = v + dv;
-            if vv < 0 || vv >= height as isize {
-                continue;
-            }
-            for du in -r..=r {
-                let uu = u + du;
-                if uu < 0 || uu >= width as isize {
-                    continue;
-                }
-                let j = vv as usize * width + uu as usize;
-                if !fill.open(j) {
-                    continue;
-                }
-                let q = points[j];
-                let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
-                let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                if dd < tol2 {
-                    let along = ray[0] * d[0] + ray[1] * d[1] + ray[2] * d[2];
-                    if along * along <= cos2 * rr * dd && accept(i, j) {
-                        fill.take(j);
-                    }
-                }
+        for (_, _, j) in window(i % width, i / width, links.radius, width, height) {
+            if fill.open(j) && test.link(p, points[j]) && accept(i, j) {
+                fill.take(j);
             }
         }
     })

@@ -4,23 +4,54 @@
 
 /// The pixels of the `(2 radius + 1)^2` window around pixel `(u, v)` of a `width` x `height`
 /// image that lie inside it, the pixel itself included: `(du, dv, index)`, row by row.
-pub fn window(
-    u: usize,
-    v: usize,
-    radius: usize,
+pub fn window(u: usize, v: usize, radius: usize, width: usize, height: usize) -> Window {
+    let (u0, v0) = (u.saturating_sub(radius), v.saturating_sub(radius));
+    let u1 = (u + radius).min(width.saturating_sub(1));
+    let v1 = (v + radius).min(height.saturating_sub(1));
+    Window {
+        centre: (u as isize, v as isize),
+        width,
+        cols: (u0, u1),
+        rows_end: v1,
+        at: (u0, v0),
+        done: width == 0 || height == 0 || u >= width || v >= height,
+    }
+}
+
+/// The iterator of [`window`]: the clipped rows and columns, worked out once.
+#[derive(Debug, Clone)]
+pub struct Window {
+    centre: (isize, isize),
     width: usize,
-    height: usize,
-) -> impl Iterator<Item = (isize, isize, usize)> {
-    let r = radius as isize;
-    let (u, v) = (u as isize, v as isize);
-    let (w, h) = (width as isize, height as isize);
-    (-r..=r)
-        .filter(move |dv| (0..h).contains(&(v + dv)))
-        .flat_map(move |dv| {
-            (-r..=r)
-                .filter(move |du| (0..w).contains(&(u + du)))
-                .map(move |du| (du, dv, ((v + dv) * w + u + du) as usize))
-        })
+    cols: (usize, usize),
+    rows_end: usize,
+    at: (usize, usize),
+    done: bool,
+}
+
+impl Iterator for Window {
+    type Item = (isize, isize, usize);
+
+    #[inline]
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.done {
+            return None;
+        }
+        let (uu, vv) = self.at;
+        let item = (
+            uu as isize - self.centre.0,
+            vv as isize - self.centre.1,
+            vv * self.width + uu,
+        );
+        if uu < self.cols.1 {
+            self.at.0 += 1;
+        } else if vv < self.rows_end {
+            self.at = (self.cols.0, vv + 1);
+        } else {
+            self.done = true;
+        }
+        Some(item)
+    }
 }
 
 #[cfg(test)]

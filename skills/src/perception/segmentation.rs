@@ -19,7 +19,7 @@ use super::appendages::{AppendageSettings, join_appendages};
 use super::clusters::{GridLinks, grid_clusters};
 use super::cuts::{CutSettings, split_clusters};
 use super::pitch::visible_area;
-use super::surfaces::{SurfaceTest, normals};
+use super::surfaces::{NormalField, SurfaceTest};
 
 /// Settings of [`segment`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -117,7 +117,8 @@ pub fn segment(
             }
         }
     }
-    let normal = normals(
+    let link = s.links.test();
+    let normal = NormalField::new(
         points,
         &cuttable,
         width,
@@ -132,8 +133,8 @@ pub fn segment(
         clusters,
         width,
         height,
-        |i, j| s.links.link(points[i], points[j]),
-        |i, j| test.accepts(points, &normal, i, j),
+        |i, j| link.link(points[i], points[j]),
+        |i, j| test.accepts(points, |k| normal.at(k), i, j),
         &CutSettings {
             pitch,
             viewpoint: o,

@@ -26,74 +26,106 @@
 
 use super::grid::window;
 
-/// A unit normal per pixel (robot frame, turned to the camera), NaN where there is none.
-pub type Normals = Vec<[f32; 3]>;
-
 /// Normals of the `core` pixels of an organised `width` x `height` frame (`points` in the robot
 /// frame), from the core neighbours within `radius` pixels. `tolerance` (m) per pixel of offset
-/// bounds the differences used; `viewpoint` is the camera's centre.
-pub fn normals(
-    points: &[[f32; 3]],
-    core: &[bool],
+/// bounds the differences used; `viewpoint` is the camera's centre. Each normal is worked out
+/// when first asked for ([`NormalField::at`]): the cut asks only at its patches' boundaries.
+pub struct NormalField<'a> {
+    points: &'a [[f32; 3]],
+    core: &'a [bool],
     width: usize,
     height: usize,
-    tolerance: f64,
+    lim2: f32,
     viewpoint: [f32; 3],
     radius: usize,
-) -> Normals {
-    let n = points.len();
-    let mut out = vec![[f32::NAN; 3]; n];
-    if width * height != n || core.len() != n {
-        return out;
-    }
-    // A neighbour `radius` pixels off may be that many link tolerances away.
-    let lim = tolerance * radius.max(1) as f64;
-    let lim2 = (lim * lim) as f32;
-    let sub = |a: [f32; 3], b: [f32; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-    let norm2 = |d: [f32; 3]| d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-    for v in 0..height {
-        for u in 0..width {
-            let i = v * width + u;
-            if !core[i] {
-                continue;
-            }
-            let p = points[i];
-            // The average gradient along the rows and the columns: the sum of each usable
-            // neighbour's difference weighted by its column (row) offset.
-            let mut tu = [0.0f32; 3];
-            let mut tv = [0.0f32; 3];
-            for (du, dv, j) in window(u, v, radius, width, height) {
-                if (du, dv) == (0, 0) || !core[j] {
-                    continue;
-                }
-                let d = sub(points[j], p);
-                if norm2(d) >= lim2 {
-                    continue;
-                }
-                let (a, b) = (du as f32, dv as f32);
-                tu = [tu[0] + a * d[0], tu[1] + a * d[1], tu[2] + a * d[2]];
-                tv = [tv[0] + b * d[0], tv[1] + b * d[1], tv[2] + b * d[2]];
-            }
-            let c = [
-                tu[1] * tv[2] - tu[2] * tv[1],
-                tu[2] * tv[0] - tu[0] * tv[2],
-                tu[0] * tv[1] - tu[1] * tv[0],
-            ];
-            let len = norm2(c).sqrt();
-            // Degenerate (neighbours on one line, or none): no normal.
-            if len.is_nan() || len <= 1e-12 {
-                continue;
-            }
-            let to_camera = sub(viewpoint, p);
-            let s = if c[0] * to_camera[0] + c[1] * to_camera[1] + c[2] * to_camera[2] < 0.0 {
-                -1.0 / len
-            } else {
-                1.0 / len
-            };
-            out[i] = [c[0] * s, c[1] * s, c[2] * s];
+    /// Per pixel its normal once worked out; `None` before.
+    memo: std::cell::RefCell<Vec<Option<[f32; 3]>>>,
+}
+
+impl<'a> NormalField<'a> {
+    /// The field over a frame (see the type's docs).
+    pub fn new(
+        points: &'a [[f32; 3]],
+        core: &'a [bool],
+        width: usize,
+        height: usize,
+        tolerance: f64,
+        viewpoint: [f32; 3],
+        radius: usize,
+    ) -> Self {
+        // A neighbour `radius` pixels off may be that many link tolerances away.
+        let lim = tolerance * radius.max(1) as f64;
+        Self {
+            points,
+            core,
+            width,
+            height,
+            lim2: (lim * lim) as f32,
+            viewpoint,
+            radius,
+            memo: std::cell::RefCell::new(vec![None; points.len()]),
         }
     }
-    out
+
+    /// The unit normal of pixel `i`, turned to the camera; NaN where it has none (not a core
+    /// pixel, neighbours on a line, or a frame whose size does not match).
+    pub fn at(&self, i: usize) -> [f32; 3] {
+        if let Some(Some(n)) = self.memo.borrow().get(i) {
+            return *n;
+        }
+        let n = self.compute(i);
+        if let Some(slot) = self.memo.borrow_mut().get_mut(i) {
+            *slot = Some(n);
+        }
+        n
+    }
+
+    fn compute(&self, i: usize) -> [f32; 3] {
+        let none = [f32::NAN; 3];
+        let (width, height) = (self.width, self.height);
+        if width * height != self.points.len() || self.core.len() != self.points.len() {
+            return none;
+        }
+        if !self.core.get(i).copied().unwrap_or(false) {
+            return none;
+        }
+        let sub = |a: [f32; 3], b: [f32; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+        let norm2 = |d: [f32; 3]| d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        let p = self.points[i];
+        // The average gradient along the rows and the columns: the sum of each usable
+        // neighbour's difference weighted by its column (row) offset.
+        let mut tu = [0.0f32; 3];
+        let mut tv = [0.0f32; 3];
+        for (du, dv, j) in window(i % width, i / width, self.radius, width, height) {
+            if (du, dv) == (0, 0) || !self.core[j] {
+                continue;
+            }
+            let d = sub(self.points[j], p);
+            if norm2(d) >= self.lim2 {
+                continue;
+            }
+            let (a, b) = (du as f32, dv as f32);
+            tu = [tu[0] + a * d[0], tu[1] + a * d[1], tu[2] + a * d[2]];
+            tv = [tv[0] + b * d[0], tv[1] + b * d[1], tv[2] + b * d[2]];
+        }
+        let c = [
+            tu[1] * tv[2] - tu[2] * tv[1],
+            tu[2] * tv[0] - tu[0] * tv[2],
+            tu[0] * tv[1] - tu[1] * tv[0],
+        ];
+        let len = norm2(c).sqrt();
+        // Degenerate (neighbours on one line, or none): no normal.
+        if len.is_nan() || len <= 1e-12 {
+            return none;
+        }
+        let to_camera = sub(self.viewpoint, p);
+        let s = if c[0] * to_camera[0] + c[1] * to_camera[1] + c[2] * to_camera[2] < 0.0 {
+            -1.0 / len
+        } else {
+            1.0 / len
+        };
+        [c[0] * s, c[1] * s, c[2] * s]
+    }
 }
 
 /// The surface test between two neighbouring pixels (see the module docs).
@@ -125,9 +157,15 @@ impl SurfaceTest {
     /// Whether pixels `i` and `j` lie on one smooth or convex surface; `true` when either has
     /// no normal (no evidence against).
     #[inline]
-    pub fn accepts(&self, points: &[[f32; 3]], normals: &Normals, i: usize, j: usize) -> bool {
+    pub fn accepts(
+        &self,
+        points: &[[f32; 3]],
+        normal: impl Fn(usize) -> [f32; 3],
+        i: usize,
+        j: usize,
+    ) -> bool {
         let (p, q) = (points[i], points[j]);
-        let (m, n) = (normals[i], normals[j]);
+        let (m, n) = (normal(i), normal(j));
         if !(m[0].is_finite() && n[0].is_finite()) {
             return true;
         }
@@ -183,58 +221,64 @@ mod tests {
     #[test]
     fn a_plane_has_its_normal_turned_to_the_camera() {
         let pts = grid(|x, _| 0.2 * x);
-        let n = normals(&pts, &[true; 81], 9, 9, 0.02, [0.0, 0.0, 1.0], 1);
-        let c = n[4 * 9 + 4];
+        let core = [true; 81];
+        let n = NormalField::new(&pts, &core, 9, 9, 0.02, [0.0, 0.0, 1.0], 1);
+        let c = n.at(4 * 9 + 4);
         let want = [-0.2f32, 0.0, 1.0];
         let l = (want[0] * want[0] + 1.0f32).sqrt();
         for k in 0..3 {
             assert!((c[k] - want[k] / l).abs() < 1e-4, "{c:?}");
         }
-        let on_border = n[0];
+        let on_border = n.at(0);
         for k in 0..3 {
             assert!((on_border[k] - want[k] / l).abs() < 1e-4, "{on_border:?}");
         }
-        let alone = normals(
-            &pts,
-            &[false, true, false].repeat(27),
-            9,
-            9,
-            0.02,
-            [0.0; 3],
-            1,
-        );
+        assert_eq!(n.at(0), on_border, "a normal asked for twice is the same");
+        let sparse = [false, true, false].repeat(27);
+        let alone = NormalField::new(&pts, &sparse, 9, 9, 0.02, [0.0; 3], 1);
         assert!(
-            alone[1][0].is_nan(),
+            alone.at(1)[0].is_nan(),
             "a pixel whose neighbours lie on one line has none"
         );
+        assert!(alone.at(0)[0].is_nan(), "a pixel outside the core has none");
     }
 
     #[test]
     fn a_ridge_links_a_valley_does_not_and_a_step_does_not() {
         let t = test();
+        let core = [true; 81];
         // Pixel (4, 4) is on the crease x = 0; (3, 4) and (5, 4) beside it.
         let (left, mid, right) = (4 * 9 + 3, 4 * 9 + 4, 4 * 9 + 5);
         // A roof (convex ridge along x = 0) and a valley, 45 degrees each side.
         let roof = grid(|x, _| -x.abs());
-        let n = normals(&roof, &[true; 81], 9, 9, 0.02, t.viewpoint, 1);
-        assert!(t.accepts(&roof, &n, left, mid) && t.accepts(&roof, &n, mid, right));
+        let n = NormalField::new(&roof, &core, 9, 9, 0.02, t.viewpoint, 1);
+        let at = |k| n.at(k);
+        assert!(t.accepts(&roof, at, left, mid) && t.accepts(&roof, at, mid, right));
         assert!(
-            t.accepts(&roof, &n, left - 2, left - 1),
+            t.accepts(&roof, at, left - 2, left - 1),
             "one face is smooth"
         );
         let valley = grid(|x, _| x.abs());
-        let n = normals(&valley, &[true; 81], 9, 9, 0.02, t.viewpoint, 1);
-        assert!(!t.accepts(&valley, &n, left, mid) && !t.accepts(&valley, &n, mid, right));
+        let n = NormalField::new(&valley, &core, 9, 9, 0.02, t.viewpoint, 1);
+        let at = |k| n.at(k);
+        assert!(!t.accepts(&valley, at, left, mid) && !t.accepts(&valley, at, mid, right));
         assert!(
-            t.accepts(&valley, &n, left - 2, left - 1),
+            t.accepts(&valley, at, left - 2, left - 1),
             "one face is smooth"
         );
-        // A 1 cm step between two flat halves.
+        // A 1 cm step between two flat halves, with the normals there flat.
         let pts = grid(|x, _| if x > 0.0 { 0.01 } else { 0.0 });
-        let mut n = normals(&pts, &[true; 81], 9, 9, 0.02, t.viewpoint, 1);
-        n[mid] = [0.0, 0.0, 1.0];
-        n[right] = [0.0, 0.0, 1.0];
-        assert!(!t.accepts(&pts, &n, mid, right));
-        assert!(t.accepts(&pts, &n, mid - 1, mid));
+        let n = NormalField::new(&pts, &core, 9, 9, 0.02, t.viewpoint, 1);
+        let flat = |k| {
+            if k == mid || k == right {
+                [0.0, 0.0, 1.0]
+            } else {
+                n.at(k)
+            }
+        };
+        assert!(!t.accepts(&pts, flat, mid, right));
+        assert!(t.accepts(&pts, flat, mid - 1, mid));
+        // Without a normal on either side there is no evidence against a link.
+        assert!(t.accepts(&pts, |_| [f32::NAN; 3], mid, right));
     }
 }
