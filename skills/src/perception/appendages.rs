@@ -17,8 +17,7 @@
 
 use std::collections::HashMap;
 
-use super::grid::window;
-use super::pitch::visible_area;
+use super::grid::{Frame, window};
 
 /// How [`join_appendages`] decides.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -29,33 +28,24 @@ pub struct AppendageSettings {
     pub reach: f64,
     /// Half-width (pixels) of the window touching pixels are looked for in.
     pub radius: usize,
-    /// The camera's centre, in the points' frame.
-    pub viewpoint: [f32; 3],
-    /// Angular pitch of the pixels (rad): a pixel at range r covers (r x pitch)^2.
-    pub pitch: f64,
     /// Fewest pixels of a body an appendage may join (an object's, `min_cluster_size`): pieces
     /// join objects, never each other, so the rule cannot grow clusters the clustering did not.
     pub min_body: usize,
 }
 
-/// Joins the appendages among `clusters` (pixel indices of an organised `width` x `height`
-/// frame, robot-frame `points`) to their bodies. Returns the clusters, each sorted, in the
+/// Joins the appendages among `clusters` (pixel indices of `frame`) to their bodies. Returns the clusters, each sorted, in the
 /// order of their first pixel, and how many were joined.
 pub fn join_appendages(
-    points: &[[f32; 3]],
+    frame: &Frame<'_>,
     clusters: Vec<Vec<u32>>,
-    width: usize,
-    height: usize,
     s: &AppendageSettings,
 ) -> (Vec<Vec<u32>>, usize) {
-    let n = width * height;
-    if clusters.len() < 2 || points.len() != n {
+    if clusters.len() < 2 || !frame.consistent() {
         return (clusters, 0);
     }
-    let mut area: Vec<f64> = clusters
-        .iter()
-        .map(|m| visible_area(points, m, s.viewpoint, s.pitch))
-        .collect();
+    let (points, width, height) = (frame.points, frame.width, frame.height);
+    let n = points.len();
+    let mut area: Vec<f64> = clusters.iter().map(|m| frame.area(m)).collect();
     let mut label = vec![u32::MAX; n];
     for (k, m) in clusters.iter().enumerate() {
         for &i in m {
@@ -138,9 +128,18 @@ mod tests {
             max_area: 0.001,
             reach: 0.015,
             radius: 2,
+            min_body: 30,
+        }
+    }
+
+    /// The test frames' camera: 1 m above, 5 mm pixels.
+    fn at(pts: &[[f32; 3]]) -> Frame<'_> {
+        Frame {
+            points: pts,
+            width: 30,
+            height: 20,
             viewpoint: [0.0, 0.0, 1.0],
             pitch: 0.005,
-            min_body: 30,
         }
     }
 
@@ -163,7 +162,7 @@ mod tests {
         // one-column strip (5 cm^2) at column 14, touching the first only (the second is three
         // columns off, beyond the window).
         let clusters = vec![columns(0..14), columns(14..15), columns(18..30)];
-        let (out, joins) = join_appendages(&frame(), clusters, 30, 20, &settings());
+        let (out, joins) = join_appendages(&at(&frame()), clusters, &settings());
         assert_eq!(joins, 1);
         let mut sizes: Vec<usize> = out.iter().map(Vec::len).collect();
         sizes.sort_unstable();
@@ -178,7 +177,7 @@ mod tests {
             pts[i as usize][2] = 0.05;
         }
         let clusters = vec![columns(0..14), columns(15..16)];
-        let (out, joins) = join_appendages(&pts, clusters, 30, 20, &settings());
+        let (out, joins) = join_appendages(&at(&pts), clusters, &settings());
         assert_eq!((out.len(), joins), (2, 0));
     }
 }

@@ -34,8 +34,8 @@
 
 use std::collections::HashMap;
 
+use super::grid::Frame;
 use super::patches::patches;
-use super::pitch::visible_area;
 
 /// How [`split_clusters`] decides.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -53,10 +53,6 @@ pub struct CutSettings {
     pub patch_size: usize,
     /// Distance (m) over which a pixel's 3-D offset from a patch centre is weighed.
     pub patch_spread: f64,
-    /// Angular pitch of the pixels (rad): a pixel at range r covers (r x pitch)^2.
-    pub pitch: f64,
-    /// The camera's centre, in the points' frame.
-    pub viewpoint: [f32; 3],
 }
 
 /// Levels of cuts below a cluster: up to 2^4 objects in one cluster.
@@ -84,28 +80,23 @@ struct Graph {
 /// `accepted(i, j)` whether the surface test accepts the link. Returns the objects and how many
 /// cuts were made.
 pub fn split_clusters(
-    points: &[[f32; 3]],
+    frame: &Frame<'_>,
     clusters: Vec<Vec<u32>>,
-    width: usize,
-    height: usize,
     linked: impl Fn(usize, usize) -> bool,
     accepted: impl Fn(usize, usize) -> bool,
     s: &CutSettings,
 ) -> (Vec<Vec<u32>>, usize) {
-    let n = width * height;
-    if points.len() != n {
-        return (clusters, 0);
-    }
-    if s.max_neck <= 0.0 {
+    if !frame.consistent() || s.max_neck <= 0.0 {
         return (clusters, 0);
     }
     let mut out = Vec::new();
     let mut cuts = 0;
-    let mut patch_of = vec![u32::MAX; n];
+    let (points, width, height) = (frame.points, frame.width, frame.height);
+    let mut patch_of = vec![u32::MAX; points.len()];
     // Only clusters large enough to hold two objects are cut.
     let (small, large): (Vec<Vec<u32>>, Vec<Vec<u32>>) = clusters
         .into_iter()
-        .partition(|m| visible_area(points, m, s.viewpoint, s.pitch) < 2.0 * s.min_area);
+        .partition(|m| frame.area(m) < 2.0 * s.min_area);
     out.extend(small);
     let mut of_cluster: Vec<Vec<Vec<u32>>> = vec![Vec::new(); large.len()];
     for (c, patch) in patches(points, &large, width, height, s.patch_size, s.patch_spread) {
@@ -168,10 +159,7 @@ pub fn split_clusters(
             edges[b].push((a, w));
         }
         let g = Graph {
-            area: parts
-                .iter()
-                .map(|m| visible_area(points, m, s.viewpoint, s.pitch))
-                .collect(),
+            area: parts.iter().map(|m| frame.area(m)).collect(),
             patches: parts,
             edges,
             inner,
@@ -335,6 +323,17 @@ mod tests {
         (pts, members)
     }
 
+    /// The test frames' camera: 1 m above, 5 mm pixels.
+    fn frame(pts: &[[f32; 3]], width: usize, height: usize) -> Frame<'_> {
+        Frame {
+            points: pts,
+            width,
+            height,
+            viewpoint: [0.0, 0.0, 1.0],
+            pitch: 0.005,
+        }
+    }
+
     fn settings() -> CutSettings {
         CutSettings {
             max_neck: 0.5,
@@ -343,18 +342,14 @@ mod tests {
             radius: 1,
             patch_size: 5,
             patch_spread: 0.01,
-            pitch: 0.005,
-            viewpoint: [0.0, 0.0, 1.0],
         }
     }
 
     fn cut(width: usize, height: usize, shape: impl Fn(usize, usize) -> bool) -> Vec<usize> {
         let (pts, members) = cluster(width, height, shape);
         let (out, _) = split_clusters(
-            &pts,
+            &frame(&pts, width, height),
             vec![members],
-            width,
-            height,
             |_, _| true,
             |_, _| true,
             &settings(),
@@ -388,10 +383,8 @@ mod tests {
         let (pts, members) = cluster(40, 20, |_, _| true);
         let s = settings();
         let (out, _) = split_clusters(
-            &pts,
+            &frame(&pts, 40, 20),
             vec![members.clone()],
-            40,
-            20,
             |_, _| true,
             |_, _| true,
             &s,
@@ -399,7 +392,8 @@ mod tests {
         assert_eq!(out.len(), 1);
         // ... unless the surface test rejects the links across the contact (a crease).
         let crease = |i: usize, j: usize| (i % 40 < 20) == (j % 40 < 20);
-        let (out, cuts) = split_clusters(&pts, vec![members], 40, 20, |_, _| true, crease, &s);
+        let (out, cuts) =
+            split_clusters(&frame(&pts, 40, 20), vec![members], |_, _| true, crease, &s);
         assert_eq!((out.len(), cuts), (2, 1));
     }
 }

@@ -1,6 +1,36 @@
-//! The pixel window every stage on the organised frame looks at: the neighbours of a pixel
-//! within a radius, clipped at the image border, in one place so the border arithmetic is
-//! written (and tested) once.
+//! The organised frame the segmentation stages share ([`Frame`]: its points, its size, the
+//! camera's centre and angular pitch), and the pixel window every stage looks at: the
+//! neighbours of a pixel within a radius, clipped at the image border, in one place so the
+//! border arithmetic is written (and tested) once.
+
+use super::pitch::visible_area;
+
+/// An organised frame as the segmentation sees it.
+#[derive(Debug, Clone, Copy)]
+pub struct Frame<'a> {
+    /// Robot-frame points, row by row (NaN where there is no return).
+    pub points: &'a [[f32; 3]],
+    /// Pixels per row.
+    pub width: usize,
+    /// Rows.
+    pub height: usize,
+    /// The camera's centre, in the points' frame.
+    pub viewpoint: [f32; 3],
+    /// The camera's angular pitch (rad; `pitch::angular_pitch`).
+    pub pitch: f64,
+}
+
+impl Frame<'_> {
+    /// Whether the points fill the `width` x `height` grid.
+    pub fn consistent(&self) -> bool {
+        self.width.checked_mul(self.height) == Some(self.points.len())
+    }
+
+    /// The area (m^2) the pixels `members` show the camera (`pitch::visible_area`).
+    pub fn area(&self, members: &[u32]) -> f64 {
+        visible_area(self.points, members, self.viewpoint, self.pitch)
+    }
+}
 
 /// The pixels of the `(2 radius + 1)^2` window around pixel `(u, v)` of a `width` x `height`
 /// image that lie inside it, the pixel itself included: `(du, dv, index)`, row by row.

@@ -325,8 +325,6 @@ pub fn perceive_cloud(
                     radius: config.grid_radius,
                     patch_size: config.patch_size,
                     patch_spread: config.patch_spread,
-                    pitch: 0.0,
-                    viewpoint,
                 },
                 appendage_area: config.appendage_area,
                 appendage_reach: config.appendage_reach,

@@ -18,6 +18,7 @@
 use super::appendages::{AppendageSettings, join_appendages};
 use super::clusters::{GridLinks, grid_clusters};
 use super::cuts::{CutSettings, split_clusters};
+use super::grid::Frame;
 use super::pitch::visible_area;
 use super::surfaces::{NormalField, SurfaceTest};
 
@@ -62,7 +63,7 @@ pub struct Segments {
 
 /// Segments the `core` pixels of an organised `width` x `height` frame (`points` in the robot
 /// frame, NaN where there is no point; pixels outside the core keep their points, which the
-/// gap test reads). `settings.cuts.pitch` and `viewpoint` are filled in here.
+/// gap test reads).
 pub fn segment(
     points: &[[f32; 3]],
     core: &[bool],
@@ -128,31 +129,30 @@ pub fn segment(
         s.normal_radius,
     );
     let test = SurfaceTest::new(o, s.step, s.crease);
-    let (clusters, cuts) = split_clusters(
+    let frame = Frame {
         points,
-        clusters,
         width,
         height,
+        viewpoint: o,
+        pitch,
+    };
+    let (clusters, cuts) = split_clusters(
+        &frame,
+        clusters,
         |i, j| link.link(points[i], points[j]),
         |i, j| test.accepts(points, |k| normal.at(k), i, j),
         &CutSettings {
-            pitch,
-            viewpoint: o,
             radius: s.links.radius,
             ..s.cuts
         },
     );
     let (mut clusters, appendages) = join_appendages(
-        points,
+        &frame,
         clusters,
-        width,
-        height,
         &AppendageSettings {
             max_area: s.appendage_area,
             reach: s.appendage_reach,
             radius: s.links.radius,
-            viewpoint: o,
-            pitch,
             min_body: s.min_size,
         },
     );
@@ -188,8 +188,6 @@ mod tests {
                 radius: 2,
                 patch_size: 5,
                 patch_spread: 0.01,
-                pitch: 0.0,
-                viewpoint,
             },
             appendage_area: 0.0,
             appendage_reach: 0.015,
