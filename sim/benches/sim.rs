@@ -29,18 +29,7 @@ generate:
 /// The soup box to grasp and 9 other Table-I objects cluttered around it: the issue-11 speed
 /// target's table (10 objects).
 fn ten_objects() -> Scene {
-    let yaml = "
-objects:
-  - { from: soup_box, position: [0.62, -0.05] }
-generate:
-  from: [tape_roll, white_porcelain_cup, coffee_filters_small, paper_towel, assam_tea_box,
-         can_of_peas, peppermint_tea_box, cookies, paper_cup]
-  count: 9
-  seed: 5
-  clutter: true
-  region: [0.42, -0.55, 1.1, 0.55]
-";
-    Scene::from_yaml(yaml, "bench-10.yaml").expect("bench scene")
+    Scene::from_yaml(include_str!("ten_objects.yaml"), "ten_objects.yaml").expect("bench scene")
 }
 
 /// Run the scripted mission: look (two frames), approach, descend, pinch, lift, hold, until

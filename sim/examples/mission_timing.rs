@@ -13,18 +13,11 @@ use rosie_sim::script::{PinchParams, PinchScript, plan_top_pinch};
 use rosie_sim::{Scene, Simulation};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let yaml = "
-objects:
-  - { from: soup_box, position: [0.62, -0.05] }
-generate:
-  from: [tape_roll, white_porcelain_cup, coffee_filters_small, paper_towel, assam_tea_box,
-         can_of_peas, peppermint_tea_box, cookies, paper_cup]
-  count: 9
-  seed: 5
-  clutter: true
-  region: [0.42, -0.55, 1.1, 0.55]
-";
-    let scene = Scene::from_yaml(yaml, "bench-10.yaml")?;
+    // The bench's scene (`sim/benches/sim.rs`), so the two time the same table.
+    let scene = Scene::from_yaml(
+        include_str!("../benches/ten_objects.yaml"),
+        "ten_objects.yaml",
+    )?;
     let seconds: u64 = match std::env::args().nth(1) {
         Some(s) => s.parse()?,
         None => 60,

@@ -7,40 +7,32 @@
 //! Why: the tests that keep a cluster from bridging two objects (the jump-edge pair test, the
 //! camera's confidence, the mixed-pixel test; `jump_edges.rs`) take the pixels that *could* be a
 //! bridge, and on a frame at 1.2-1.5 m that is a large share of a small object's pixels (its
-//! outline, its grazing faces, its dark patches: a third to a half of the on-surface pixels of
-//! the clutter benchmark's objects 1.2-1.45 m away, before the range filter). Left
+//! outline, its grazing faces, its dark patches). Left
 //! out, they pull the Gaussian's mean toward the object's well-lit middle and away from the
 //! visible surface's centroid (issue 12), and a cluster holds under half of what the camera saw
 //! of its object. Joined to the object they touch, they count for it without linking anything.
 
+use super::clusters::GridLinks;
 use super::grid::window;
 
 /// Assigns each `attachable` pixel (not a core pixel) of an organised `width` x `height` frame
-/// to the cluster of its nearest labelled core pixel within `radius` pixels and `tolerance` (m),
-/// skipping neighbours whose difference runs within the link angle of the viewing ray (a step
-/// across a depth discontinuity, as in `clusters::grid_clusters`). `label` holds each core
-/// pixel's cluster (`< clusters`) and is updated in place; returns how many pixels joined.
-#[allow(clippy::too_many_arguments)]
+/// to the cluster of its nearest labelled core pixel among those it would link to (`links`: the
+/// clustering's window, tolerance and viewing-ray test, `clusters::GridLinks`). `label` holds
+/// each core pixel's cluster (`< clusters`) and is updated in place; returns the pixels joined
+/// with their clusters.
 pub fn attach_to_nearest(
     points: &[[f32; 3]],
     attachable: &[bool],
     label: &mut [u32],
     clusters: usize,
-    width: usize,
-    height: usize,
-    radius: usize,
-    tolerance: f64,
-    viewpoint: [f32; 3],
-    min_angle: f64,
+    (width, height): (usize, usize),
+    links: &GridLinks,
 ) -> Vec<(u32, u32)> {
     let n = points.len();
-    if width * height != n || attachable.len() != n || label.len() != n {
+    if width.checked_mul(height) != Some(n) || attachable.len() != n || label.len() != n {
         return Vec::new();
     }
-    let tol2 = (tolerance * tolerance) as f32;
-    let cos = min_angle.cos() as f32;
-    let cos2 = cos * cos;
-    let o = viewpoint;
+    let test = links.test();
     let mut joined = Vec::new();
     for v in 0..height {
         for u in 0..width {
@@ -49,26 +41,20 @@ pub fn attach_to_nearest(
                 continue;
             }
             let p = points[i];
-            let ray = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
-            let rr = ray[0] * ray[0] + ray[1] * ray[1] + ray[2] * ray[2];
-            let mut best = (tol2, u32::MAX);
-            for (_, _, j) in window(u, v, radius, width, height) {
+            let mut best: Option<(f32, u32)> = None;
+            for (_, _, j) in window(u, v, links.radius, width, height) {
                 // Core pixels only: a pixel joined in this pass does not carry others.
                 if attachable[j] || (label[j] as usize) >= clusters {
                     continue;
                 }
-                let q = points[j];
-                let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
-                let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                if dd < best.0 {
-                    let along = ray[0] * d[0] + ray[1] * d[1] + ray[2] * d[2];
-                    if along * along <= cos2 * rr * dd {
-                        best = (dd, label[j]);
-                    }
+                if let Some(dd) = test.linked_distance2(p, points[j])
+                    && best.is_none_or(|(b, _)| dd < b)
+                {
+                    best = Some((dd, label[j]));
                 }
             }
-            if best.1 != u32::MAX {
-                joined.push((i as u32, best.1));
+            if let Some((_, k)) = best {
+                joined.push((i as u32, k));
             }
         }
     }
@@ -101,12 +87,13 @@ mod tests {
             &attachable,
             &mut label,
             2,
-            6,
-            1,
-            2,
-            0.02,
-            [0.0, 0.0, 0.0],
-            15f64.to_radians(),
+            (6, 1),
+            &GridLinks {
+                radius: 2,
+                tolerance: 0.02,
+                viewpoint: [0.0, 0.0, 0.0],
+                min_angle: 15f64.to_radians(),
+            },
         );
         assert_eq!(joined, [(2, 0)]);
         assert_eq!(label, [0, 0, 0, 1, 1, u32::MAX]);

@@ -74,9 +74,10 @@ pub const FLAT_MIN_WIDTH_SD: f64 = 0.05;
 /// neighbours (1.4 spacings), the surfaces seen obliquely (a face at 60 degrees from face-on has
 /// its pixels 2 spacings apart) and the range noise break the links, and objects come apart
 /// into pieces `min_cluster_size` then drops. Measured on the can of peas at 0.8 m (3.5 mm
-/// across the rays there, 5 mm between the can's neighbouring pixels) with the earlier
-/// pipeline (no range filter, no joining of the pixels that do not link): nothing found at
-/// tolerances of 5 and 6 mm, a fifth of its pixels at 8 mm, a third at 10 mm, 80 % at 15 mm.
+/// across the rays there, 5 mm between the can's neighbouring pixels) with the pipeline of
+/// commit f9f5699 (no range filter, no joining of the pixels that do not link; `rosie perceive
+/// peas.pcd --cluster-tolerance T` there): nothing found at tolerances of 5 and 6 mm, a fifth
+/// of its pixels at 8 mm, a third at 10 mm, 80 % at 15 mm.
 pub const SPACING_FACTOR: f64 = 2.0;
 
 /// Points of an unorganised cloud whose nearest neighbour is measured for the spacing.

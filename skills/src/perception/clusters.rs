@@ -55,13 +55,19 @@ impl LinkTest {
     /// the viewing ray of `p`.
     #[inline]
     pub fn link(&self, p: [f32; 3], q: [f32; 3]) -> bool {
+        self.linked_distance2(p, q).is_some()
+    }
+
+    /// The squared distance (m^2) from `p` to `q` when they link ([`LinkTest::link`]).
+    #[inline]
+    pub fn linked_distance2(&self, p: [f32; 3], q: [f32; 3]) -> Option<f32> {
         let o = self.viewpoint;
         let ray = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
         let rr = ray[0] * ray[0] + ray[1] * ray[1] + ray[2] * ray[2];
         let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
         let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         let along = ray[0] * d[0] + ray[1] * d[1] + ray[2] * d[2];
-        dd < self.tol2 && along * along <= self.cos2 * rr * dd
+        (dd < self.tol2 && along * along <= self.cos2 * rr * dd).then_some(dd)
     }
 }
 

@@ -14,12 +14,13 @@
 //! order is a cut, measured by its *neck*: the weight of the links it cuts over the square root
 //! of a quarter of the smaller side's volume (its summed link weights, about eight a pixel with
 //! the eight-neighbour links, so the root is about the side's width in pixels times 1.4). A neck
-//! narrow for the pieces it joins scores low wherever it is; a cut across the middle of one
-//! object, compact or long, crosses about three links per boundary pixel of its width and scores
-//! about twice the threshold. Plain conductance (over the volume itself) also scores a long object's middle as low as
-//! a neck between two compact objects; on the clutter benchmark the two did the same (89.4 %
-//! found either way, at their best thresholds), and the neck, which reads the same at any
-//! range and size, was kept.
+//! narrow for the pieces it joins scores low wherever it is; a straight cut across one object,
+//! compact or long, crosses about three links per pixel of its width and, with the smaller side
+//! at least as long as the object is wide, scores about three (the default threshold is 1).
+//! Plain conductance (over the volume itself) also scores a long object's middle as low as a
+//! neck between two compact objects, and its threshold depends on the clusters' size; the neck
+//! reads the same at any range and size. (The two were tried during development on an earlier
+//! cut graph and found as many objects at their best thresholds; that code is not kept.)
 //!
 //! The graph is over the cluster's patches (`patches.rs`, SLIC superpixels of up to `patch_size`
 //! squared pixels), not its pixels, so the eigenvector costs little: edge weights are the summed

@@ -11,7 +11,7 @@
 //! difference, `(1 - (dr / 3 range_sigma)^2)^2` (zero beyond three `range_sigma`: a step of a
 //! few centimetres is left alone), times a Gaussian of its image distance; the biweight in
 //! place of the bilateral's Gaussian because it has the same shape near zero, ends, and costs
-//! no `exp` per neighbour (half the filter's time, measured with `perf`).
+//! no `exp` per neighbour.
 
 use super::grid::window;
 

@@ -11,6 +11,8 @@
 //! clusters, and the 3-D term keeps it on one side of a step or a gap that the clustering
 //! bridged: the pixels beyond lie nearer to the seeds on their own side.
 
+use super::grid::window;
+
 /// Rounds of assignment and update.
 const ROUNDS: usize = 2;
 
@@ -158,19 +160,9 @@ pub fn patches(
                         stack.push(j as u32);
                     }
                 };
-                // 8-connected, as the clustering's links are.
-                for dv in -1isize..=1 {
-                    for du in -1isize..=1 {
-                        let (uu, vv) = (u as isize + du, v as isize + dv);
-                        if (du, dv) != (0, 0)
-                            && uu >= 0
-                            && vv >= 0
-                            && (uu as usize) < width
-                            && (vv as usize) < height
-                        {
-                            visit(vv as usize * width + uu as usize);
-                        }
-                    }
+                // 8-connected, as the clustering's links are (the pixel itself is already in).
+                for (_, _, j) in window(u, v, 1, width, height) {
+                    visit(j);
                 }
             }
             pieces.push(got);

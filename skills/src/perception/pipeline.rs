@@ -300,6 +300,12 @@ pub fn perceive_cloud(
     } else {
         None
     };
+    let links = GridLinks {
+        radius: config.grid_radius,
+        tolerance: config.cluster_tolerance,
+        viewpoint,
+        min_angle: config.link_min_angle_deg.to_radians(),
+    };
     let (mut cuts, mut appendages) = (0, 0);
     let mut clusters = if organised {
         let seg = segment(
@@ -308,12 +314,7 @@ pub fn perceive_cloud(
             cloud.width,
             cloud.height,
             &SegmentSettings {
-                links: GridLinks {
-                    radius: config.grid_radius,
-                    tolerance: config.cluster_tolerance,
-                    viewpoint,
-                    min_angle: config.link_min_angle_deg.to_radians(),
-                },
+                links,
                 gap_depth: config.gap_depth,
                 normal_radius: config.normal_radius,
                 step: config.surface_step,
@@ -417,12 +418,8 @@ pub fn perceive_cloud(
             &attachable,
             &mut labels,
             clusters.len(),
-            cloud.width,
-            cloud.height,
-            config.grid_radius,
-            config.cluster_tolerance,
-            viewpoint,
-            config.link_min_angle_deg.to_radians(),
+            (cloud.width, cloud.height),
+            &links,
         );
         attached = joined.len();
         for (i, k) in joined {
