@@ -35,9 +35,13 @@ pub fn bilateral(
     {
         return points.to_vec();
     }
+    // A pixel without a return gets a range so far off that its weight is zero (see `add`).
     let range: Vec<f32> = points
         .iter()
-        .map(|p| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt())
+        .map(|p| {
+            let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+            if r.is_finite() { r } else { NO_RETURN }
+        })
         .collect();
     let cut2 = (9.0 * range_sigma * range_sigma) as f32;
     let r = radius as isize;
@@ -57,19 +61,18 @@ pub fn bilateral(
         for u in 0..width {
             let i = v * width + u;
             let ri = range[i];
-            if !mask[i] || !ri.is_finite() || ri <= 0.0 {
+            if !mask[i] || ri == NO_RETURN || ri <= 0.0 {
                 continue;
             }
             let (mut sum, mut weight) = (0.0f32, 0.0f32);
+            // Without a branch: beyond the cut (a pixel without a return included) `t` is 0, so
+            // the neighbour adds +-0 to both sums, which leaves them as they were, bit for bit.
             let mut add = |rj: f32, k: usize| {
                 let d = rj - ri;
-                // NaN (no return) fails the comparison and weighs nothing.
-                if d * d < cut2 {
-                    let t = 1.0 - d * d / cut2;
-                    let w = t * t * spatial[k];
-                    sum += w * rj;
-                    weight += w;
-                }
+                let t = (1.0 - d * d / cut2).max(0.0);
+                let w = t * t * spatial[k];
+                sum += w * rj;
+                weight += w;
             };
             if u >= radius && v >= radius && u + radius < width && v + radius < height {
                 // Inside the frame: whole window rows, no bounds to test per neighbour.
@@ -93,6 +96,10 @@ pub fn bilateral(
     }
     out
 }
+
+/// The range given to a pixel without a return: far beyond any cut, and finite, so that its
+/// zero weight times it is zero (a NaN or an infinity would make the sums NaN).
+const NO_RETURN: f32 = -1.0e9;
 
 #[cfg(test)]
 mod tests {

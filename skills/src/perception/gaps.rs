@@ -105,8 +105,30 @@ pub fn bridge_gaps(
         let p = points[i];
         Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64)
     };
-    let range = |i: usize| (at(i) - o).norm();
     let tol = settings.tolerance;
+    // Each line (row, then column: its first pixel, the step to the next, its length) is
+    // scanned from its first cluster pixel to its last: before the first nothing is open, and
+    // after the last nothing opens, so nothing there can vote.
+    let lines: Vec<(usize, usize, std::ops::RangeInclusive<usize>)> = (0..height)
+        .map(|v| (v * width, 1usize, width))
+        .chain((0..width).map(|u| (u, width, height)))
+        .filter_map(|(start, step, len)| {
+            let labelled = |s: &usize| label[start + s * step] != u32::MAX;
+            let first = (0..len).find(labelled)?;
+            let last = (0..len).rev().find(labelled)?;
+            Some((start, step, first..=last))
+        })
+        .collect();
+    // The range of every pixel scanned, worked out once: the scan asks for an open end's range
+    // at every pixel it passes.
+    let mut ranges = vec![f64::NAN; n];
+    for (start, step, span) in &lines {
+        for s in span.clone() {
+            let i = start + s * step;
+            ranges[i] = (at(i) - o).norm();
+        }
+    }
+    let range = |i: usize| ranges[i];
 
     // Evidence per pair of clusters (smaller index first): rows/columns agreeing, disagreeing.
     let mut votes: std::collections::HashMap<(u32, u32), (usize, usize)> = Default::default();
@@ -116,16 +138,13 @@ pub fn bridge_gaps(
             .entry(i)
             .or_insert_with(|| local_plane(points, &label, width, height, i, settings.window))
     };
-    let lines = (0..height)
-        .map(|v| (v * width, 1usize, width))
-        .chain((0..width).map(|u| (u, width, height)));
-    for (start, step, len) in lines {
+    for (start, step, span) in lines {
         // The cluster pixels still open on this line: each is the last pixel of a run of its
         // cluster, followed only by pixels without a usable range or nearer than it by more
         // than the tolerance. With each, its position on the line, the range of the farthest
         // usable pixel since it, and how many usable (so nearer) pixels lie since it.
         let mut open: Vec<(usize, usize, f64, usize, f64)> = Vec::new();
-        for s in 0..len {
+        for s in span {
             let i = start + s * step;
             let k = label[i];
             if !usable[i] {

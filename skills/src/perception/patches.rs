@@ -45,17 +45,21 @@ pub fn patches(
             out.push((c, members.clone()));
             continue;
         }
+        // Each member's column and row, worked out once (the rounds below ask for them often).
+        let uv: Vec<(usize, usize)> = members
+            .iter()
+            .map(|&i| (i as usize % width, i as usize / width))
+            .collect();
         // Seeds: per tile of the cluster's bounding box, the member nearest the tile's centre.
         let (mut u0, mut v0, mut u1, mut v1) = (usize::MAX, usize::MAX, 0, 0);
-        for &i in members {
-            let (u, v) = (i as usize % width, i as usize / width);
+        for &(u, v) in &uv {
             (u0, v0, u1, v1) = (u0.min(u), v0.min(v), u1.max(u), v1.max(v));
         }
         let tiles_x = (u1 - u0) / size + 1;
         let tiles = tiles_x * ((v1 - v0) / size + 1);
         let mut best: Vec<Option<(u32, usize)>> = vec![None; tiles];
-        for &i in members {
-            let (u, v) = (i as usize % width - u0, i as usize / width - v0);
+        for (&i, &(u, v)) in members.iter().zip(&uv) {
+            let (u, v) = (u - u0, v - v0);
             let tile = (v / size) * tiles_x + u / size;
             let (cu, cv) = ((u / size) * size + size / 2, (v / size) * size + size / 2);
             let d = u.abs_diff(cu).pow(2) + v.abs_diff(cv).pow(2);
@@ -73,17 +77,18 @@ pub fn patches(
             }
         }
         // Each pixel starts with its own tile's seed.
-        let mut assign: Vec<usize> = members
+        let tile_of: Vec<(isize, isize)> = uv
             .iter()
-            .map(|&i| {
-                let (u, v) = (i as usize % width - u0, i as usize / width - v0);
-                by_tile[(v / size) * tiles_x + u / size] as usize
-            })
+            .map(|&(u, v)| (((u - u0) / size) as isize, ((v - v0) / size) as isize))
+            .collect();
+        let mut assign: Vec<usize> = tile_of
+            .iter()
+            .map(|&(tu, tv)| by_tile[tv as usize * tiles_x + tu as usize] as usize)
             .collect();
         for _ in 0..ROUNDS {
             for (m, &i) in members.iter().enumerate() {
-                let (u, v) = (i as usize % width, i as usize / width);
-                let (tu, tv) = (((u - u0) / size) as isize, ((v - v0) / size) as isize);
+                let (u, v) = uv[m];
+                let (tu, tv) = tile_of[m];
                 let p = points[i as usize];
                 let mut best = (f32::INFINITY, assign[m]);
                 // The seeds of the pixel's tile and the eight around it.
@@ -116,7 +121,7 @@ pub fn patches(
             let mut sum = vec![([0.0f64; 3], [0.0f64; 2], 0usize); seeds.len()];
             for (m, &i) in members.iter().enumerate() {
                 let p = points[i as usize];
-                let (u, v) = (i as usize % width, i as usize / width);
+                let (u, v) = uv[m];
                 let s = &mut sum[assign[m]];
                 for (acc, c) in s.0.iter_mut().zip(p) {
                     *acc += c as f64;

@@ -181,20 +181,19 @@ pub fn fit(points: &[[f32; 3]], candidates: &[u32], s: &RansacSettings) -> Resul
             offset: -normal.dot(&mean),
         };
     }
-    let (count, _, _) = inlier_moments(points, candidates, &plane, s.threshold);
+    // The final inliers and their residual, in one pass.
+    let (mut count, mut sum) = (0usize, 0.0);
+    for &i in candidates {
+        let r = plane.height(&v3(&points[i as usize]));
+        if r.abs() < s.threshold {
+            count += 1;
+            sum += r * r;
+        }
+    }
     if count < s.min_inliers {
         return Err(count);
     }
-    let rms = {
-        let mut sum = 0.0;
-        for &i in candidates {
-            let r = plane.height(&v3(&points[i as usize]));
-            if r.abs() < s.threshold {
-                sum += r * r;
-            }
-        }
-        (sum / count as f64).sqrt()
-    };
+    let rms = (sum / count as f64).sqrt();
     Ok(PlaneFit {
         plane,
         inliers: count,
@@ -213,7 +212,8 @@ fn inlier_moments(
 ) -> (usize, Vector3<f64>, Matrix3<f64>) {
     // Shifted sums (about the first inlier) keep the covariance accurate in f64.
     let mut origin: Option<Vector3<f64>> = None;
-    let (mut n, mut s1, mut s2) = (0usize, Vector3::zeros(), Matrix3::zeros());
+    // The six distinct second moments (xx, xy, xz, yy, yz, zz).
+    let (mut n, mut s1, mut s2) = (0usize, Vector3::zeros(), [0.0f64; 6]);
     for &i in candidates {
         let p = v3(&points[i as usize]);
         if plane.height(&p).abs() >= threshold {
@@ -223,12 +223,23 @@ fn inlier_moments(
         let d = p - o;
         n += 1;
         s1 += d;
-        s2 += d * d.transpose();
+        for (acc, v) in s2.iter_mut().zip([
+            d.x * d.x,
+            d.x * d.y,
+            d.x * d.z,
+            d.y * d.y,
+            d.y * d.z,
+            d.z * d.z,
+        ]) {
+            *acc += v;
+        }
     }
     if n == 0 {
         return (0, Vector3::zeros(), Matrix3::zeros());
     }
     let m = s1 / n as f64;
+    let [xx, xy, xz, yy, yz, zz] = s2;
+    let s2 = Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
     let cov = s2 / n as f64 - m * m.transpose();
     (n, m + origin.unwrap_or_default(), cov)
 }
