@@ -50,7 +50,10 @@ pub struct PerceptionConfig {
     pub bridge_gaps: bool,
     /// Fewest image rows and columns on which the two pieces must continue each other's local
     /// plane for [`PerceptionConfig::bridge_gaps`] to merge them (and more of them must agree
-    /// than disagree). One line can be a coincidence of noise; three are a surface.
+    /// than disagree). One line can be a coincidence of noise. Five, chosen on the clutter
+    /// benchmark (BENCHMARKS.md): with three, the end of a lying roll and the face of a box
+    /// 2 cm behind and beside it, two pixels apart across a jump edge, continued each other's
+    /// plane on four lines and merged; five cost three objects in 794 and no carton's bands.
     pub bridge_min_lines: usize,
     /// RANSAC inlier distance (m). The seed used 0.03 m, 0.01-0.02 for a clean frame; 0.02 is
     /// 4 sigma of the SR4000's noise at table range.
@@ -152,7 +155,7 @@ impl Default for PerceptionConfig {
             drop_mixed_pixels: true,
             mixed_step: 0.02,
             bridge_gaps: true,
-            bridge_min_lines: 3,
+            bridge_min_lines: 5,
             plane_threshold: 0.02,
             ransac_iterations: 200,
             ransac_score_sample: 1000,

@@ -26,14 +26,20 @@
 //! squared pixels), not its pixels, so the eigenvector costs little: edge weights are the summed
 //! pixel links (the clustering's own, in its window) between two patches (1 for a link the
 //! surface test accepts, `rejected_weight` for one it rejects), a patch's volume all its links.
-//! The Fiedler vector comes from power iteration on the normalised adjacency with the trivial
-//! eigenvector deflated, and a cluster is split at its best threshold when the neck is under
+//! The Fiedler vector is the normalised adjacency's eigenvector next after the trivial one,
+//! from nalgebra's dense symmetric eigensolver (a cluster has 4-80 patches on the clutter
+//! benchmark; only a graph of over [`DENSE_NODES`] falls back to power iteration, which at 150
+//! rounds had not converged on 302 of 326 graphs of the benchmark's frames and left a mix of
+//! eigenvectors: the exact vector found 10 more objects of 794, BENCHMARKS.md). A cluster is
+//! split at the vector's best threshold when the neck is under
 //! `max_neck` and both sides show the camera at least `min_area`: a handle, a spout or a knob is
 //! a neck too, but only an object-sized piece is cut off (issue 12: keep small appendages with
 //! the region they touch, split only where both sides are object-sized). Each side is cut
 //! again, to `MAX_DEPTH` levels.
 
 use std::collections::HashMap;
+
+use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
 use super::grid::Frame;
 use super::patches::patches;
@@ -58,6 +64,9 @@ pub struct CutSettings {
 
 /// Levels of cuts below a cluster: up to 2^4 objects in one cluster.
 const MAX_DEPTH: usize = 4;
+/// Subgraphs of up to this many patches get their Fiedler vector from the dense eigensolver
+/// (exact, in time cubic in the patches: bounded here), larger ones from power iteration.
+const DENSE_NODES: usize = 128;
 /// Most rounds of the power iteration ...
 const ROUNDS: usize = 150;
 /// ... which stops when a round moves the unit vector by less than this (squared).
@@ -235,37 +244,11 @@ fn best_cut(g: &Graph, nodes: &[usize], s: &CutSettings) -> Option<(Vec<usize>, 
         let l = norm(&sqrt_d);
         sqrt_d.iter().map(|x| x / l).collect()
     };
-    // Power iteration on (I + D^-1/2 W D^-1/2) / 2, whose eigenvalues lie in [0, 1], from a
-    // fixed start (the nodes' order: deterministic), with the trivial vector deflated.
-    let mut x: Vec<f64> = (0..m).map(|a| (a as f64 + 0.5) / m as f64 - 0.5).collect();
-    let mut y = vec![0.0; m];
-    for round in 0..ROUNDS {
-        let dot: f64 = x.iter().zip(&trivial).map(|(a, b)| a * b).sum();
-        for a in 0..m {
-            x[a] -= dot * trivial[a];
-        }
-        for a in 0..m {
-            let mut acc = g.inner[nodes[a]] * x[a] / degree[a];
-            for &(b, w) in &local[a] {
-                acc += w * x[b] / (sqrt_d[a] * sqrt_d[b]);
-            }
-            y[a] = 0.5 * (x[a] + acc);
-        }
-        let l = norm(&y);
-        if l.is_nan() || l <= 0.0 {
-            return None;
-        }
-        let mut change = 0.0;
-        for a in 0..m {
-            let v = y[a] / l;
-            change += (v - x[a]) * (v - x[a]);
-            x[a] = v;
-        }
-        // Converged: the order of the sweep no longer moves.
-        if round > 10 && change < CONVERGED {
-            break;
-        }
-    }
+    let x = if m <= DENSE_NODES {
+        fiedler_dense(g, nodes, &local, &degree, &sqrt_d, &trivial)?
+    } else {
+        fiedler_power(g, nodes, &local, &degree, &sqrt_d, &trivial)?
+    };
     // Sweep: nodes by D^-1/2 x, each prefix a cut.
     let mut order: Vec<usize> = (0..m).collect();
     order.sort_by(|&a, &b| {
@@ -303,6 +286,92 @@ fn best_cut(g: &Graph, nodes: &[usize], s: &CutSettings) -> Option<(Vec<usize>, 
     let left = order[..=p].iter().map(|&a| nodes[a]).collect();
     let right = order[p + 1..].iter().map(|&a| nodes[a]).collect();
     Some((left, right))
+}
+
+/// The Fiedler vector of a small subgraph, exactly: of the eigenvectors of the normalised
+/// adjacency `D^-1/2 W D^-1/2` (inner links on the diagonal), the one with the largest
+/// eigenvalue once the trivial eigenvector `D^1/2 1` is taken out. Each candidate is projected
+/// off the trivial vector first, so a subgraph in two pieces (eigenvalue 1 twice) still gives
+/// the vector that tells them apart.
+fn fiedler_dense(
+    g: &Graph,
+    nodes: &[usize],
+    local: &[Vec<(usize, f64)>],
+    degree: &[f64],
+    sqrt_d: &[f64],
+    trivial: &[f64],
+) -> Option<Vec<f64>> {
+    let m = nodes.len();
+    let mut a = DMatrix::<f64>::zeros(m, m);
+    for i in 0..m {
+        a[(i, i)] = g.inner[nodes[i]] / degree[i];
+        for &(j, w) in &local[i] {
+            a[(i, j)] = w / (sqrt_d[i] * sqrt_d[j]);
+        }
+    }
+    let eig = SymmetricEigen::try_new(a, f64::EPSILON, 0)?;
+    let t = DVector::from_column_slice(trivial);
+    let mut best: Option<(f64, DVector<f64>)> = None;
+    for (k, &lambda) in eig.eigenvalues.iter().enumerate() {
+        let v = eig.eigenvectors.column(k);
+        let off = v - &t * t.dot(&v);
+        let len = off.norm();
+        // Half of it or more along the trivial vector: the trivial eigenvector itself.
+        if len.is_nan() || len <= 0.5 {
+            continue;
+        }
+        if best.as_ref().is_none_or(|(l, _)| lambda > *l) {
+            best = Some((lambda, off / len));
+        }
+    }
+    best.map(|(_, v)| v.iter().copied().collect())
+}
+
+/// The Fiedler vector of a large subgraph, approximately: power iteration on
+/// `(I + D^-1/2 W D^-1/2) / 2`, whose eigenvalues lie in [0, 1], from a fixed start (the nodes'
+/// order: deterministic), with the trivial vector deflated.
+fn fiedler_power(
+    g: &Graph,
+    nodes: &[usize],
+    local: &[Vec<(usize, f64)>],
+    degree: &[f64],
+    sqrt_d: &[f64],
+    trivial: &[f64],
+) -> Option<Vec<f64>> {
+    let m = nodes.len();
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    // Power iteration on (I + D^-1/2 W D^-1/2) / 2, whose eigenvalues lie in [0, 1], from a
+    // fixed start (the nodes' order: deterministic), with the trivial vector deflated.
+    let mut x: Vec<f64> = (0..m).map(|a| (a as f64 + 0.5) / m as f64 - 0.5).collect();
+    let mut y = vec![0.0; m];
+    for round in 0..ROUNDS {
+        let dot: f64 = x.iter().zip(trivial).map(|(a, b)| a * b).sum();
+        for a in 0..m {
+            x[a] -= dot * trivial[a];
+        }
+        for a in 0..m {
+            let mut acc = g.inner[nodes[a]] * x[a] / degree[a];
+            for &(b, w) in &local[a] {
+                acc += w * x[b] / (sqrt_d[a] * sqrt_d[b]);
+            }
+            y[a] = 0.5 * (x[a] + acc);
+        }
+        let l = norm(&y);
+        if l.is_nan() || l <= 0.0 {
+            return None;
+        }
+        let mut change = 0.0;
+        for a in 0..m {
+            let v = y[a] / l;
+            change += (v - x[a]) * (v - x[a]);
+            x[a] = v;
+        }
+        // Converged: the order of the sweep no longer moves.
+        if round > 10 && change < CONVERGED {
+            break;
+        }
+    }
+    Some(x)
 }
 
 #[cfg(test)]
@@ -396,5 +465,99 @@ mod tests {
         let (out, cuts) =
             split_clusters(&frame(&pts, 40, 20), vec![members], |_, _| true, crease, &s);
         assert_eq!((out.len(), cuts), (2, 1));
+    }
+
+    /// Two chains of six patches, each patch linked to the next (weight 4) and holding 8 of its
+    /// own, the chains joined end to end by one weak link: the graph the cut sees of two objects
+    /// touching at a point.
+    fn two_chains() -> Graph {
+        let n = 12;
+        let mut edges = vec![Vec::new(); n];
+        for a in 0..n - 1 {
+            let w = if a == 5 { 0.5 } else { 4.0 };
+            edges[a].push((a + 1, w));
+            edges[a + 1].push((a, w));
+        }
+        Graph {
+            patches: vec![Vec::new(); n],
+            area: vec![0.001; n],
+            edges,
+            inner: vec![8.0; n],
+        }
+    }
+
+    /// What the eigenvector functions take, for the whole of `g`.
+    struct Spectral {
+        nodes: Vec<usize>,
+        local: Vec<Vec<(usize, f64)>>,
+        degree: Vec<f64>,
+        sqrt_d: Vec<f64>,
+        trivial: Vec<f64>,
+    }
+
+    impl Spectral {
+        fn of(g: &Graph) -> Self {
+            let n = g.inner.len();
+            let local = g.edges.clone();
+            let degree: Vec<f64> = (0..n)
+                .map(|a| g.inner[a] + local[a].iter().map(|e| e.1).sum::<f64>())
+                .collect();
+            let sqrt_d: Vec<f64> = degree.iter().map(|d| d.sqrt()).collect();
+            let l = sqrt_d.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let trivial = sqrt_d.iter().map(|x| x / l).collect();
+            Self {
+                nodes: (0..n).collect(),
+                local,
+                degree,
+                sqrt_d,
+                trivial,
+            }
+        }
+    }
+
+    /// The sweep order of `x` (by `x / sqrt(degree)`) split where it changes sign.
+    fn sides(g: &Graph, x: &[f64]) -> Vec<bool> {
+        let degree: Vec<f64> = (0..g.inner.len())
+            .map(|a| g.inner[a] + g.edges[a].iter().map(|e| e.1).sum::<f64>())
+            .collect();
+        x.iter()
+            .zip(&degree)
+            .map(|(v, d)| v / d.sqrt() > 0.0)
+            .collect()
+    }
+
+    #[test]
+    fn the_exact_and_the_iterated_fiedler_vectors_part_the_same_two_chains() {
+        let g = two_chains();
+        let s = Spectral::of(&g);
+        let dense =
+            fiedler_dense(&g, &s.nodes, &s.local, &s.degree, &s.sqrt_d, &s.trivial).unwrap();
+        let power =
+            fiedler_power(&g, &s.nodes, &s.local, &s.degree, &s.sqrt_d, &s.trivial).unwrap();
+        let trivial = s.trivial;
+        // Orthogonal to the trivial vector, unit length.
+        let dot: f64 = dense.iter().zip(&trivial).map(|(a, b)| a * b).sum();
+        assert!(dot.abs() < 1e-9, "{dot}");
+        let len: f64 = dense.iter().map(|x| x * x).sum::<f64>().sqrt();
+        assert!((len - 1.0).abs() < 1e-9);
+        // Both put the first chain on one side and the second on the other.
+        let want: Vec<bool> = (0..12).map(|a| a < 6).collect();
+        let flip = |v: Vec<bool>| -> Vec<bool> { v.into_iter().map(|b| !b).collect() };
+        for x in [dense, power] {
+            let got = sides(&g, &x);
+            assert!(got == want || flip(got.clone()) == want, "{got:?}");
+        }
+    }
+
+    #[test]
+    fn a_graph_in_two_pieces_is_told_apart_by_the_dense_vector() {
+        // The weak link cut: eigenvalue 1 twice, the trivial vector and the pieces' indicator.
+        let mut g = two_chains();
+        g.edges[5].retain(|e| e.0 != 6);
+        g.edges[6].retain(|e| e.0 != 5);
+        let s = Spectral::of(&g);
+        let x = fiedler_dense(&g, &s.nodes, &s.local, &s.degree, &s.sqrt_d, &s.trivial).unwrap();
+        let got = sides(&g, &x);
+        assert!(got[..6].iter().all(|&b| b == got[0]) && got[6..].iter().all(|&b| b != got[0]));
     }
 }

@@ -67,52 +67,54 @@ pub fn patches(
                 best[tile] = Some((i, d));
             }
         }
-        let mut seeds: Vec<(usize, [f32; 3], [f32; 2])> = Vec::new();
-        let mut by_tile: Vec<u32> = vec![u32::MAX; tiles];
+        let mut seeds: Vec<([f32; 3], [f32; 2])> = Vec::new();
+        // The seed of each tile, on a grid with a border of empty tiles all round, so that the
+        // nine tiles around any pixel's are all on the grid.
+        let stride = tiles_x + 2;
+        let mut by_tile: Vec<u32> = vec![u32::MAX; stride * (tiles / tiles_x + 2)];
         for (tile, b) in best.iter().enumerate() {
             if let Some((i, _)) = b {
                 let (u, v) = (*i as usize % width, *i as usize / width);
-                by_tile[tile] = seeds.len() as u32;
-                seeds.push((tile, points[*i as usize], [u as f32, v as f32]));
+                by_tile[(tile / tiles_x + 1) * stride + tile % tiles_x + 1] = seeds.len() as u32;
+                seeds.push((points[*i as usize], [u as f32, v as f32]));
             }
         }
-        // Each pixel starts with its own tile's seed.
-        let tile_of: Vec<(isize, isize)> = uv
+        // Each pixel's tile on that grid; each pixel starts with its own tile's seed.
+        let tile_of: Vec<usize> = uv
             .iter()
-            .map(|&(u, v)| (((u - u0) / size) as isize, ((v - v0) / size) as isize))
+            .map(|&(u, v)| ((v - v0) / size + 1) * stride + (u - u0) / size + 1)
             .collect();
-        let mut assign: Vec<usize> = tile_of
-            .iter()
-            .map(|&(tu, tv)| by_tile[tv as usize * tiles_x + tu as usize] as usize)
-            .collect();
+        let mut assign: Vec<usize> = tile_of.iter().map(|&t| by_tile[t] as usize).collect();
+        let around = [
+            0,
+            1,
+            2,
+            stride,
+            stride + 1,
+            stride + 2,
+            2 * stride,
+            2 * stride + 1,
+            2 * stride + 2,
+        ];
         for _ in 0..ROUNDS {
             for (m, &i) in members.iter().enumerate() {
                 let (u, v) = uv[m];
-                let (tu, tv) = tile_of[m];
                 let p = points[i as usize];
                 let mut best = (f32::INFINITY, assign[m]);
-                // The seeds of the pixel's tile and the eight around it.
-                for dv in [-1, 0, 1] {
-                    for du in [-1, 0, 1] {
-                        let (x, y) = (tu + du, tv + dv);
-                        if x < 0 || y < 0 || x as usize >= tiles_x {
-                            continue;
-                        }
-                        let Some(&k) = by_tile.get(y as usize * tiles_x + x as usize) else {
-                            continue;
-                        };
-                        if k == u32::MAX {
-                            continue;
-                        }
-                        let k = k as usize;
-                        let (_, c, q) = seeds[k];
-                        let d3 =
-                            (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2);
-                        let d2 = (u as f32 - q[0]).powi(2) + (v as f32 - q[1]).powi(2);
-                        let d = d3 * w_3d + d2 * w_img;
-                        if d < best.0 {
-                            best = (d, k);
-                        }
+                // The seeds of the pixel's tile and the eight around it, row by row.
+                let corner = tile_of[m] - stride - 1;
+                for offset in around {
+                    let k = by_tile[corner + offset];
+                    if k == u32::MAX {
+                        continue;
+                    }
+                    let k = k as usize;
+                    let (c, q) = seeds[k];
+                    let d3 = (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2);
+                    let d2 = (u as f32 - q[0]).powi(2) + (v as f32 - q[1]).powi(2);
+                    let d = d3 * w_3d + d2 * w_img;
+                    if d < best.0 {
+                        best = (d, k);
                     }
                 }
                 assign[m] = best.1;
@@ -133,12 +135,12 @@ pub fn patches(
             for (k, (c, q, count)) in sum.into_iter().enumerate() {
                 if count > 0 {
                     let c_n = count as f64;
-                    seeds[k].1 = [
+                    seeds[k].0 = [
                         (c[0] / c_n) as f32,
                         (c[1] / c_n) as f32,
                         (c[2] / c_n) as f32,
                     ];
-                    seeds[k].2 = [(q[0] / c_n) as f32, (q[1] / c_n) as f32];
+                    seeds[k].1 = [(q[0] / c_n) as f32, (q[1] / c_n) as f32];
                 }
             }
         }
