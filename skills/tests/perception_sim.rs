@@ -76,19 +76,20 @@ fn check_errors(s: &Score) {
 /// What it asserts is what is met, measured (BENCHMARKS.md, "Perception in clutter"), where
 /// issue 12 asks for more:
 ///
-/// - objects found: spread at least 97 %, clutter at least 95 % (measured 98.2, 98.2 and
+/// - objects found: spread at least 97 %, clutter at least 95 % (measured 97.6, 97.6 and
 ///   96.1 %; issue 12 asks 97 % of all); in the touching-pair scenes the share is reported
-///   (63.1 %: a merged pair costs both objects);
+///   (68.5 %: a merged pair costs both objects);
 /// - merged pairs: none on the spread scenes, none 2 cm or more apart anywhere (measured: every
 ///   merged pair 1-2 cm apart, where the camera's footprint is 1-1.3 cm wide; issue 12 asks none
 ///   at 1 cm or more);
-/// - touching pairs: more than half split, both found in clusters of their own (measured 36 of
+/// - touching pairs: at least 60 % split, both found in clusters of their own (measured 41 of
 ///   62);
 /// - the cups, the teapot and the paper towel come out as one Gaussian in at least 95 % of the
-///   frames they are seen in, over all kinds (measured 229 of 234; issue 12 asks every frame: the
+///   frames they are seen in, over all kinds (measured 228 of 234; issue 12 asks every frame: the
 ///   paper towel lying along the view at 1.3-1.45 m comes out in two, its far half sampled so
-///   near grazing that the mixed-pixel test takes a band across it, and a cup touching another
-///   object leaves part of itself in that object's cluster).
+///   near grazing that the mixed-pixel test takes a band across it, a cup touching another
+///   object leaves part of itself in that object's cluster, and once a teapot's spout side
+///   stands apart).
 #[test]
 fn clutter_benchmark() {
     let spread = score(Kind::Spread);
@@ -131,7 +132,7 @@ fn clutter_benchmark() {
         touching.touching_pairs
     );
     assert!(
-        touching.touching_split * 2 > touching.touching_pairs,
+        touching.touching_split * 5 >= touching.touching_pairs * 3,
         "{} of {} touching pairs split",
         touching.touching_split,
         touching.touching_pairs
