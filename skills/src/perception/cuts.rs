@@ -37,8 +37,6 @@
 //! the region they touch, split only where both sides are object-sized). Each side is cut
 //! again, to `MAX_DEPTH` levels.
 
-use std::collections::HashMap;
-
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
 use super::grid::Frame;
@@ -218,14 +216,19 @@ fn bisect(
 /// with both sides object-sized, if that neck is under the limit.
 fn best_cut(g: &Graph, nodes: &[usize], s: &CutSettings) -> Option<(Vec<usize>, Vec<usize>)> {
     let m = nodes.len();
-    let index: HashMap<usize, usize> = nodes.iter().enumerate().map(|(a, &k)| (k, a)).collect();
+    // Each patch's place in `nodes`, if it is one of them.
+    let mut index = vec![usize::MAX; g.patches.len()];
+    for (a, &k) in nodes.iter().enumerate() {
+        index[k] = a;
+    }
     // The subgraph: local edges, and each node's degree within it (its inner links included).
     let local: Vec<Vec<(usize, f64)>> = nodes
         .iter()
         .map(|&k| {
             g.edges[k]
                 .iter()
-                .filter_map(|&(b, w)| index.get(&b).map(|&lb| (lb, w)))
+                .filter(|&&(b, _)| index[b] != usize::MAX)
+                .map(|&(b, w)| (index[b], w))
                 .collect()
         })
         .collect();

@@ -96,7 +96,7 @@ pub fn patches(
             2 * stride + 1,
             2 * stride + 2,
         ];
-        for _ in 0..ROUNDS {
+        for round in 0..ROUNDS {
             for (m, &i) in members.iter().enumerate() {
                 let (u, v) = uv[m];
                 let p = points[i as usize];
@@ -119,7 +119,11 @@ pub fn patches(
                 }
                 assign[m] = best.1;
             }
-            // Update: each seed to its members' mean.
+            // Update: each seed to its members' mean (not after the last assignment, which
+            // is the result).
+            if round + 1 == ROUNDS {
+                break;
+            }
             let mut sum = vec![([0.0f64; 3], [0.0f64; 2], 0usize); seeds.len()];
             for (m, &i) in members.iter().enumerate() {
                 let p = points[i as usize];
@@ -214,9 +218,6 @@ pub fn patches(
             owner[i as usize] = u32::MAX;
             piece[i as usize] = u32::MAX;
         }
-    }
-    for (_, m) in &mut out {
-        m.sort_unstable();
     }
     out
 }
