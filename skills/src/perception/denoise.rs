@@ -16,10 +16,12 @@
 use super::grid::window;
 
 /// Filters the ranges of the `mask`ed pixels of an organised `width` x `height` cloud (camera
-/// frame, NaN = no return) over a `(2 radius + 1)^2` window of all pixels with a return; the
+/// frame, NaN = no return; `ranges` its points' distances from the camera,
+/// `jump_edges::ranges`) over a `(2 radius + 1)^2` window of all pixels with a return; the
 /// other pixels are returned as they were.
 pub fn bilateral(
     points: &[[f32; 3]],
+    ranges: &[f32],
     mask: &[bool],
     width: usize,
     height: usize,
@@ -29,6 +31,7 @@ pub fn bilateral(
     let n = points.len();
     if width * height != n
         || mask.len() != n
+        || ranges.len() != n
         || radius == 0
         || range_sigma.is_nan()
         || range_sigma <= 0.0
@@ -36,12 +39,9 @@ pub fn bilateral(
         return points.to_vec();
     }
     // A pixel without a return gets a range so far off that its weight is zero (see `add`).
-    let range: Vec<f32> = points
+    let range: Vec<f32> = ranges
         .iter()
-        .map(|p| {
-            let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-            if r.is_finite() { r } else { NO_RETURN }
-        })
+        .map(|&r| if r.is_finite() { r } else { NO_RETURN })
         .collect();
     let cut2 = (9.0 * range_sigma * range_sigma) as f32;
     let r = radius as isize;
@@ -103,6 +103,7 @@ const NO_RETURN: f32 = -1.0e9;
 
 #[cfg(test)]
 mod tests {
+    use super::super::jump_edges::ranges;
     use super::*;
 
     /// A 20 x 10 frame looking down z: range 1 m left of column 10, 1.05 m right of it, with
@@ -121,7 +122,7 @@ mod tests {
     #[test]
     fn noise_is_averaged_and_a_step_is_kept() {
         let pts = step();
-        let out = bilateral(&pts, &[true; 200], 20, 10, 2, 0.008);
+        let out = bilateral(&pts, &ranges(&pts), &[true; 200], 20, 10, 2, 0.008);
         // Inside each side the ±4 mm alternation is mostly averaged away.
         for i in [5 * 20 + 4, 5 * 20 + 15] {
             let want = if i % 20 < 10 { 1.0 } else { 1.05 };
@@ -131,7 +132,7 @@ mod tests {
         assert!((out[5 * 20 + 9][2] - 1.0).abs() < 0.002);
         assert!((out[5 * 20 + 10][2] - 1.05).abs() < 0.002);
         // Unmasked pixels are left as they were.
-        let none = bilateral(&pts, &[false; 200], 20, 10, 2, 0.008);
+        let none = bilateral(&pts, &ranges(&pts), &[false; 200], 20, 10, 2, 0.008);
         assert_eq!(none, pts);
     }
 }

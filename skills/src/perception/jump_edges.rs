@@ -46,34 +46,44 @@
 //! BENCHMARKS.md ("Perception in clutter", `drop_mixed_pixels` and `mixed_step`).
 
 /// Mark the pixels of an organised `width` x `height` cloud (camera frame, NaN = no return) that
-/// are valid and not on a jump edge. `min_angle` in radians (10 degrees in the seed).
-pub fn valid_mask(points: &[[f32; 3]], width: usize, height: usize, min_angle: f64) -> Vec<bool> {
-    let mut keep: Vec<bool> = points.iter().map(finite).collect();
-    if width * height != points.len() {
+/// are valid and not on a jump edge. `has_return[i]` says whether pixel `i` has a point (three
+/// finite coordinates, [`finite`]); `min_angle` in radians (10 degrees in the seed).
+pub fn valid_mask(
+    points: &[[f32; 3]],
+    has_return: &[bool],
+    width: usize,
+    height: usize,
+    min_angle: f64,
+) -> Vec<bool> {
+    let mut keep = has_return.to_vec();
+    if width * height != points.len() || has_return.len() != points.len() {
         return keep;
     }
     let cos_max = min_angle.cos() as f32;
     let cos2 = cos_max * cos_max;
-    // Jump pairs are found on the original validity, then removed.
-    let valid = keep.clone();
-    let is_jump = |a: &[f32; 3], b: &[f32; 3]| {
-        let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-        let vd = a[0] * d[0] + a[1] * d[1] + a[2] * d[2];
-        let vv = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
-        let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-        dd > 0.0 && vd * vd > cos2 * vv * dd
-    };
+    // Jump pairs are found on the original validity (`has_return`), then removed from `keep`.
     for v in 0..height {
         for u in 0..width {
             let i = v * width + u;
-            if !valid[i] {
+            if !has_return[i] {
                 continue;
             }
-            if u + 1 < width && valid[i + 1] && is_jump(&points[i], &points[i + 1]) {
+            let a = &points[i];
+            // Worked out once: both of the pixel's pairs (with the pixel right of it and the
+            // one below) ask for the ray's squared length, times the cosine's square.
+            let vv = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+            let limit = cos2 * vv;
+            let is_jump = |b: &[f32; 3]| {
+                let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+                let vd = a[0] * d[0] + a[1] * d[1] + a[2] * d[2];
+                let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                dd > 0.0 && vd * vd > limit * dd
+            };
+            if u + 1 < width && has_return[i + 1] && is_jump(&points[i + 1]) {
                 keep[i] = false;
                 keep[i + 1] = false;
             }
-            if v + 1 < height && valid[i + width] && is_jump(&points[i], &points[i + width]) {
+            if v + 1 < height && has_return[i + width] && is_jump(&points[i + width]) {
                 keep[i] = false;
                 keep[i + width] = false;
             }
@@ -108,45 +118,51 @@ pub fn drop_low_confidence(keep: &mut [bool], confidence: &[f32], min_confidence
 }
 
 /// Drop the mixed pixels among the `candidate` pixels of an organised `width` x `height` cloud
-/// (camera frame, NaN = no return): a pixel whose range lies strictly between the ranges of its
-/// two neighbours on its image row, or on its column, while those neighbours are farther apart
-/// than `tolerance` (m), unless the range goes on at that slope beyond them. The neighbours are
-/// any pixels with a return, whatever their own tests said (a mixed pixel's neighbours across
-/// the edge often have a low confidence themselves).
+/// (camera frame, NaN = no return; `range` is each point's distance from the camera, [`ranges`]):
+/// a pixel whose range lies strictly between the ranges of its two neighbours on its image row,
+/// or on its column, while those neighbours are farther apart than `tolerance` (m), unless the
+/// range goes on at that slope beyond them. The neighbours are any pixels with a return,
+/// whatever their own tests said (a mixed pixel's neighbours across the edge often have a low
+/// confidence themselves).
 /// Returns how many candidates were dropped. See the module docs for why.
 pub fn mixed_pixels(
     points: &[[f32; 3]],
+    range: &[f32],
     width: usize,
     height: usize,
     candidate: &mut [bool],
     tolerance: f64,
 ) -> usize {
-    if width * height != points.len() || candidate.len() != points.len() {
+    let n = points.len();
+    if width * height != n || candidate.len() != n || range.len() != n {
         return 0;
     }
     let tol2 = (tolerance * tolerance) as f32;
-    let range = |p: &[f32; 3]| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-    // Whether `p` lies between `a` and `b` along the ray while `a` and `b` are farther apart
-    // than the tolerance, and the range does not go on at the same slope beyond them (`a2`
-    // before `a`, `b2` after `b`): a grazing face keeps its slope, a step between two surfaces
-    // flattens out on both sides. NaN compares false.
-    let bridges =
-        |a2: Option<&[f32; 3]>, a: &[f32; 3], p: &[f32; 3], b: &[f32; 3], b2: Option<&[f32; 3]>| {
-            let (ra, rp, rb) = (range(a), range(p), range(b));
-            let between = (ra < rp && rp < rb) || (rb < rp && rp < ra);
-            let apart = {
-                let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-                d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > tol2
-            };
-            let slope_goes_on = match (a2, b2) {
-                (Some(a2), Some(b2)) => {
-                    let outer = (ra - range(a2)).abs().min((range(b2) - rb).abs());
-                    UNIFORM_SLOPE * outer >= (rb - ra).abs()
-                }
-                _ => false,
-            };
-            between && apart && !slope_goes_on
+    // Whether pixel `p` lies between `a` and `b` along the ray while `a` and `b` are farther
+    // apart than the tolerance, and the range does not go on at the same slope beyond them
+    // (`a2` before `a`, `b2` after `b`): a grazing face keeps its slope, a step between two
+    // surfaces flattens out on both sides. NaN compares false. Most pixels are not between
+    // their neighbours, and the other two tests are left unasked for them.
+    let bridges = |a2: Option<usize>, a: usize, p: usize, b: usize, b2: Option<usize>| {
+        let (ra, rp, rb) = (range[a], range[p], range[b]);
+        let between = (ra < rp && rp < rb) || (rb < rp && rp < ra);
+        if !between {
+            return false;
+        }
+        let apart = {
+            let (a, b) = (&points[a], &points[b]);
+            let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+            d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > tol2
         };
+        let slope_goes_on = match (a2, b2) {
+            (Some(a2), Some(b2)) => {
+                let outer = (ra - range[a2]).abs().min((range[b2] - rb).abs());
+                UNIFORM_SLOPE * outer >= (rb - ra).abs()
+            }
+            _ => false,
+        };
+        apart && !slope_goes_on
+    };
     let mut dropped = 0;
     for v in 0..height {
         for u in 0..width {
@@ -154,24 +170,23 @@ pub fn mixed_pixels(
             if !candidate[i] {
                 continue;
             }
-            let p = &points[i];
             let on_row = u > 0
                 && u + 1 < width
                 && bridges(
-                    (u > 1).then(|| &points[i - 2]),
-                    &points[i - 1],
-                    p,
-                    &points[i + 1],
-                    (u + 2 < width).then(|| &points[i + 2]),
+                    (u > 1).then(|| i - 2),
+                    i - 1,
+                    i,
+                    i + 1,
+                    (u + 2 < width).then(|| i + 2),
                 );
             let on_column = v > 0
                 && v + 1 < height
                 && bridges(
-                    (v > 1).then(|| &points[i - 2 * width]),
-                    &points[i - width],
-                    p,
-                    &points[i + width],
-                    (v + 2 < height).then(|| &points[i + 2 * width]),
+                    (v > 1).then(|| i - 2 * width),
+                    i - width,
+                    i,
+                    i + width,
+                    (v + 2 < height).then(|| i + 2 * width),
                 );
             if on_row || on_column {
                 candidate[i] = false;
@@ -195,9 +210,25 @@ pub fn finite(p: &[f32; 3]) -> bool {
     p[0].is_finite() && p[1].is_finite() && p[2].is_finite()
 }
 
+/// Each point's distance from the camera (camera frame; NaN or infinite without a return): in
+/// one place, so that every test that compares ranges (the filter, the mixed pixels, the
+/// occlusion flags) compares the same numbers.
+pub fn ranges(points: &[[f32; 3]]) -> Vec<f32> {
+    points.iter().map(range).collect()
+}
+
+/// A point's distance from the camera (see [`ranges`]).
+pub fn range(p: &[f32; 3]) -> f32 {
+    (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn returns(points: &[[f32; 3]]) -> Vec<bool> {
+        points.iter().map(finite).collect()
+    }
 
     /// A 6 x 1 row seeing a wall at 1 m, then a wall at 1.5 m.
     fn step_row() -> Vec<[f32; 3]> {
@@ -212,7 +243,7 @@ mod tests {
 
     #[test]
     fn the_pixels_either_side_of_a_depth_step_are_dropped() {
-        let keep = valid_mask(&step_row(), 6, 1, 10f64.to_radians());
+        let keep = valid_mask(&step_row(), &[true; 6], 6, 1, 10f64.to_radians());
         assert_eq!(keep, [true, true, false, false, true, true]);
     }
 
@@ -239,7 +270,7 @@ mod tests {
             })
             .collect();
         row[0] = [f32::NAN; 3];
-        let keep = valid_mask(&row, 6, 1, 10f64.to_radians());
+        let keep = valid_mask(&row, &returns(&row), 6, 1, 10f64.to_radians());
         assert_eq!(keep, [false, true, true, true, true, true]);
     }
 
@@ -261,10 +292,13 @@ mod tests {
         // Foreground at 0.85 m, background 3 cm behind, one pixel half way: each half-step is
         // 15 degrees off the ray, past the angle test, and 1.5 cm from both surfaces.
         let row = row_at(&[0.85, 0.85, 0.85, 0.865, 0.88, 0.88, 0.88]);
-        let keep = valid_mask(&row, 7, 1, 10f64.to_radians());
+        let keep = valid_mask(&row, &returns(&row), 7, 1, 10f64.to_radians());
         assert!(keep[3], "the angle test keeps it");
         let mut candidate = vec![true; 7];
-        assert_eq!(mixed_pixels(&row, 7, 1, &mut candidate, 0.02), 1);
+        assert_eq!(
+            mixed_pixels(&row, &ranges(&row), 7, 1, &mut candidate, 0.02),
+            1
+        );
         assert_eq!(candidate, [true, true, true, false, true, true, true]);
     }
 
@@ -273,7 +307,10 @@ mod tests {
         // 20 % and 80 % of the way across a 3 cm jump: each is between neighbours 2.4 cm apart.
         let row = row_at(&[0.85, 0.85, 0.85, 0.856, 0.874, 0.88, 0.88]);
         let mut candidate = vec![true; 7];
-        assert_eq!(mixed_pixels(&row, 7, 1, &mut candidate, 0.02), 2);
+        assert_eq!(
+            mixed_pixels(&row, &ranges(&row), 7, 1, &mut candidate, 0.02),
+            2
+        );
         assert_eq!(candidate, [true, true, true, false, false, true, true]);
     }
 
@@ -288,7 +325,10 @@ mod tests {
         let jump = row_at(&[0.85, 0.85, 0.851, 0.849, 0.9, 0.899, 0.9]);
         for row in [slant, step, jump] {
             let mut candidate = vec![true; 7];
-            assert_eq!(mixed_pixels(&row, 7, 1, &mut candidate, 0.02), 0);
+            assert_eq!(
+                mixed_pixels(&row, &ranges(&row), 7, 1, &mut candidate, 0.02),
+                0
+            );
         }
     }
 
@@ -300,16 +340,25 @@ mod tests {
             .map(|p| [p[1], p[0], p[2]])
             .collect();
         let mut candidate = vec![true; 7];
-        assert_eq!(mixed_pixels(&column, 1, 7, &mut candidate, 0.02), 1);
+        assert_eq!(
+            mixed_pixels(&column, &ranges(&column), 1, 7, &mut candidate, 0.02),
+            1
+        );
         assert!(!candidate[3]);
         // Not a candidate (on the table, or dropped before): nothing to do.
         let mut none = vec![false; 7];
-        assert_eq!(mixed_pixels(&column, 1, 7, &mut none, 0.02), 0);
+        assert_eq!(
+            mixed_pixels(&column, &ranges(&column), 1, 7, &mut none, 0.02),
+            0
+        );
         // A neighbour without a return decides nothing.
         let mut row = row_at(&[0.85, 0.85, 0.85, 0.865, 0.88, 0.88, 0.88]);
         row[4] = [f32::NAN; 3];
         let mut candidate = vec![true; 7];
-        assert_eq!(mixed_pixels(&row, 7, 1, &mut candidate, 0.02), 0);
+        assert_eq!(
+            mixed_pixels(&row, &ranges(&row), 7, 1, &mut candidate, 0.02),
+            0
+        );
     }
 
     #[test]
@@ -319,7 +368,7 @@ mod tests {
         // row's ends there is no pixel beyond to say so, and the test drops the pixel.)
         let ramp: Vec<[f32; 3]> = (0..7).map(|k| [0.0, 0.0, 1.0 + 0.012 * k as f32]).collect();
         let mut candidate = vec![true; 7];
-        mixed_pixels(&ramp, 7, 1, &mut candidate, 0.02);
+        mixed_pixels(&ramp, &ranges(&ramp), 7, 1, &mut candidate, 0.02);
         assert!(candidate[2..5].iter().all(|c| *c), "{candidate:?}");
         // A 3 cm step with one pixel half way: flat on both sides, so that pixel is mixed.
         let step: Vec<[f32; 3]> = [1.0, 1.0, 1.0, 1.015, 1.03, 1.03, 1.03]
@@ -327,7 +376,10 @@ mod tests {
             .map(|z| [0.0, 0.0, *z])
             .collect();
         let mut candidate = vec![true; 7];
-        assert_eq!(mixed_pixels(&step, 7, 1, &mut candidate, 0.02), 1);
+        assert_eq!(
+            mixed_pixels(&step, &ranges(&step), 7, 1, &mut candidate, 0.02),
+            1
+        );
         assert!(!candidate[3]);
     }
 }

@@ -21,7 +21,7 @@ use super::denoise::bilateral;
 use super::error::PerceptionError;
 use super::gaps::{GapSettings, bridge_gaps};
 use super::gaussian::{ObjectGaussian, edge_flags};
-use super::jump_edges::{drop_low_confidence, finite, mixed_pixels, valid_mask};
+use super::jump_edges::{self, drop_low_confidence, finite, mixed_pixels, ranges, valid_mask};
 use super::outline::Outline;
 use super::pitch::angular_pitch;
 use super::plane::{self, PlaneFit, RansacSettings};
@@ -149,9 +149,19 @@ pub fn perceive_cloud(
         return Err(PerceptionError::BadPose);
     }
     let organised = cloud.organised();
+    // Per pixel, worked out once: whether it has a return (the jump-edge test and the move into
+    // the robot frame ask) and its range from the camera (the filter, the mixed pixels and the
+    // occlusion flags ask).
+    let has_return: Vec<bool> = cloud.points.iter().map(finite).collect();
+    let mut range = if organised {
+        ranges(cloud.points)
+    } else {
+        Vec::new()
+    };
     let valid = if organised {
         let mut keep = valid_mask(
             cloud.points,
+            &has_return,
             cloud.width,
             cloud.height,
             config.jump_edge_min_angle_deg.to_radians(),
@@ -161,24 +171,24 @@ pub fn perceive_cloud(
         }
         keep
     } else {
-        cloud.points.iter().map(finite).collect()
+        has_return.clone()
     };
 
     // Into the robot frame: every point with a range (the ones the tests above dropped may
     // still join an object, `attach.rs`), the valid ones listed for the plane.
     let pose = camera_in_robot_base.cast::<f32>();
-    let mut base = vec![[f32::NAN; 3]; n];
+    let to_base = |p: &[f32; 3]| {
+        let q = pose * Point3::new(p[0], p[1], p[2]);
+        [q.x, q.y, q.z]
+    };
+    let mut base: Vec<[f32; 3]> = cloud
+        .points
+        .iter()
+        .zip(&has_return)
+        .map(|(p, &ok)| if ok { to_base(p) } else { [f32::NAN; 3] })
+        .collect();
     let mut indices = Vec::with_capacity(n);
-    for i in 0..n {
-        let p = cloud.points[i];
-        if finite(&p) {
-            let q = pose * Point3::new(p[0], p[1], p[2]);
-            base[i] = [q.x, q.y, q.z];
-            if valid[i] {
-                indices.push(i as u32);
-            }
-        }
-    }
+    indices.extend((0..n as u32).filter(|&i| valid[i as usize]));
 
     let settings = RansacSettings {
         threshold: config.plane_threshold,
@@ -201,19 +211,17 @@ pub fn perceive_cloud(
         pl.offset as f32,
     );
     let thr = config.plane_threshold as f32;
-    let mut labels = vec![LABEL_INVALID; n];
-    let mut height = vec![f32::NAN; n];
-    for i in 0..n {
-        let p = base[i];
-        height[i] = nx * p[0] + ny * p[1] + nz * p[2] + d;
-    }
-    for &i in &indices {
-        labels[i as usize] = if height[i as usize].abs() < thr {
-            LABEL_TABLE
-        } else {
-            LABEL_NONE
-        };
-    }
+    let plane_height = |p: &[f32; 3]| nx * p[0] + ny * p[1] + nz * p[2] + d;
+    let mut height: Vec<f32> = base.iter().map(plane_height).collect();
+    let mut labels: Vec<u32> = valid
+        .iter()
+        .zip(&height)
+        .map(|(&ok, h)| match ok {
+            false => LABEL_INVALID,
+            true if h.abs() < thr => LABEL_TABLE,
+            true => LABEL_NONE,
+        })
+        .collect();
 
     // The table's outline.
     let outline = config.table_outline.then(|| {
@@ -248,49 +256,66 @@ pub fn perceive_cloud(
     };
     // The pixels standing above the table, filtered (`denoise.rs`): their points and heights
     // from here on are the filtered ones.
-    let filtered;
-    let camera_points = if organised && config.denoise_radius > 0 {
+    let (filtered, filtered_range);
+    let (camera_points, camera_range) = if organised && config.denoise_radius > 0 {
+        let band_top = hmax + config.plane_threshold as f32;
         let above: Vec<bool> = height
             .iter()
-            .map(|h| *h > 0.5 * hmin && *h < hmax + config.plane_threshold as f32)
+            .map(|h| *h > 0.5 * hmin && *h < band_top)
             .collect();
         filtered = bilateral(
             cloud.points,
+            &range,
             &above,
             cloud.width,
             cloud.height,
             config.denoise_radius,
             config.denoise_range_sigma,
         );
+        let mut moved = range.clone();
         for i in (0..n).filter(|&i| above[i]) {
-            let p = filtered[i];
-            let q = pose * Point3::new(p[0], p[1], p[2]);
-            base[i] = [q.x, q.y, q.z];
-            height[i] = nx * q.x + ny * q.y + nz * q.z + d;
+            let p = &filtered[i];
+            base[i] = to_base(p);
+            height[i] = plane_height(&base[i]);
+            moved[i] = jump_edges::range(p);
         }
-        &filtered[..]
+        filtered_range = moved;
+        (&filtered[..], &filtered_range[..])
     } else {
-        cloud.points
+        (cloud.points, &range[..])
     };
-    let mut candidate = vec![false; n];
-    for &i in &indices {
-        let h = height[i as usize];
-        candidate[i as usize] = h > hmin && h < hmax;
-    }
+    let in_band = |h: f32| h > hmin && h < hmax;
+    let mut candidate: Vec<bool> = valid
+        .iter()
+        .zip(&height)
+        .map(|(&ok, &h)| ok && in_band(h))
+        .collect();
     let mut mixed = 0;
     if organised && config.drop_mixed_pixels {
-        let above = candidate.clone();
         mixed = mixed_pixels(
             camera_points,
+            camera_range,
             cloud.width,
             cloud.height,
             &mut candidate,
             config.mixed_step,
         );
-        for i in 0..n {
-            if above[i] && !candidate[i] {
-                labels[i] = LABEL_INVALID;
-            }
+    }
+    // In one pass over the final candidates: the mixed pixels (valid and in the band, no longer
+    // candidates) are labelled invalid, and what the gap bridging may trust (`usable`), what
+    // may join an object (`attachable`) and the ranges of the occlusion flags (valid pixels
+    // only) are set.
+    let mut usable = Vec::with_capacity(n);
+    let mut attachable = Vec::with_capacity(n);
+    for i in 0..n {
+        let (ok, cand, banded) = (valid[i], candidate[i], in_band(height[i]));
+        if ok && banded && !cand {
+            labels[i] = LABEL_INVALID;
+        }
+        usable.push(labels[i] != LABEL_INVALID);
+        attachable.push(!cand && banded);
+        if organised && !ok {
+            range[i] = f32::NAN;
         }
     }
 
@@ -381,7 +406,6 @@ pub fn perceive_cloud(
     }
     let mut bridged = 0;
     if organised && config.bridge_gaps {
-        let usable: Vec<bool> = labels.iter().map(|l| *l != LABEL_INVALID).collect();
         bridged = bridge_gaps(
             &base,
             &usable,
@@ -410,9 +434,6 @@ pub fn perceive_cloud(
     if organised {
         // The pixels above the table that could not be trusted to link: they join the object
         // they touch (`attach.rs`).
-        let attachable: Vec<bool> = (0..n)
-            .map(|i| !candidate[i] && height[i] > hmin && height[i] < hmax)
-            .collect();
         let joined = attach_to_nearest(
             &base,
             &attachable,
@@ -430,22 +451,6 @@ pub fn perceive_cloud(
         }
     }
 
-    let range: Vec<f32> = if organised {
-        cloud
-            .points
-            .iter()
-            .zip(&valid)
-            .map(|(p, ok)| {
-                if *ok {
-                    (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt()
-                } else {
-                    f32::NAN
-                }
-            })
-            .collect()
-    } else {
-        Vec::new()
-    };
     let mut objects = Vec::with_capacity(clusters.len());
     for (k, members) in clusters.iter().enumerate() {
         let Some(mut g) = ObjectGaussian::of_points(&base, members, FrameId::RobotBase) else {
