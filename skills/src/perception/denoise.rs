@@ -57,44 +57,93 @@ pub fn bilateral(
         })
         .collect();
     let mut out = points.to_vec();
+    // Whether pixel `i` is filtered: masked, with a return.
+    let wanted = |i: usize| mask[i] && range[i] != NO_RETURN && range[i] > 0.0;
+    // The filtered point of pixel `i` from its sums.
+    let filtered = |i: usize, sum: f32, weight: f32| {
+        let s = sum / weight / range[i];
+        let p = points[i];
+        [p[0] * s, p[1] * s, p[2] * s]
+    };
+    // The sums of a row's inner pixels (whole window inside the frame), one per pixel.
+    let (mut sums, mut weights) = (vec![0.0f32; width], vec![0.0f32; width]);
     for v in 0..height {
-        for u in 0..width {
+        // Inner columns of an inner row: from `radius` to `width - radius`.
+        let inner = if v >= radius && v + radius < height && width > 2 * radius {
+            radius..width - radius
+        } else {
+            0..0
+        };
+        for u in (0..width).filter(|u| !inner.contains(u)) {
             let i = v * width + u;
-            let ri = range[i];
-            if !mask[i] || ri == NO_RETURN || ri <= 0.0 {
+            if !wanted(i) {
                 continue;
             }
+            let ri = range[i];
             let (mut sum, mut weight) = (0.0f32, 0.0f32);
-            // Without a branch: beyond the cut (a pixel without a return included) `t` is 0, so
-            // the neighbour adds +-0 to both sums, which leaves them as they were, bit for bit.
-            let mut add = |rj: f32, k: usize| {
-                let d = rj - ri;
-                let t = (1.0 - d * d / cut2).max(0.0);
-                let w = t * t * spatial[k];
+            for (du, dv, j) in window(u, v, radius, width, height) {
+                let k = (dv + r) as usize * side + (du + r) as usize;
+                let rj = range[j];
+                let w = biweight(rj - ri, cut2) * spatial[k];
                 sum += w * rj;
                 weight += w;
-            };
-            if u >= radius && v >= radius && u + radius < width && v + radius < height {
-                // Inside the frame: whole window rows, no bounds to test per neighbour.
-                for (row, dv) in (v - radius..=v + radius).enumerate() {
-                    let start = dv * width + u - radius;
-                    let ranges = &range[start..start + side];
-                    for (col, &rj) in ranges.iter().enumerate() {
-                        add(rj, row * side + col);
-                    }
-                }
-            } else {
-                for (du, dv, j) in window(u, v, radius, width, height) {
-                    let k = (dv + r) as usize * side + (du + r) as usize;
-                    add(range[j], k);
+            }
+            out[i] = filtered(i, sum, weight);
+        }
+        // The inner pixels from the first filtered one to the last.
+        let Some(first) = inner.clone().find(|&u| wanted(v * width + u)) else {
+            continue;
+        };
+        let last = inner
+            .rev()
+            .find(|&u| wanted(v * width + u))
+            .unwrap_or(first);
+        let len = last + 1 - first;
+        let centre = &range[v * width + first..][..len];
+        let (sum, weight) = (&mut sums[..len], &mut weights[..len]);
+        sum.fill(0.0);
+        weight.fill(0.0);
+        // One window offset at a time across the whole span, rather than one pixel's whole
+        // window at a time: each pixel still adds its neighbours in the window's order (row by
+        // row), so its sums are the same bit for bit, and the loop over the span has no
+        // dependence from one pixel to the next, which the compiler vectorises. Beyond the cut
+        // (a pixel without a return included) the weight is 0, and the neighbour adds +-0 to
+        // both sums, which leaves them as they were.
+        for dv in 0..side {
+            let start = (v + dv - radius) * width + first - radius;
+            for du in 0..side {
+                let spatial_k = spatial[dv * side + du];
+                let neighbours = &range[start + du..][..len];
+                for (((s, w), &ri), &rj) in sum
+                    .iter_mut()
+                    .zip(weight.iter_mut())
+                    .zip(centre)
+                    .zip(neighbours)
+                {
+                    let wj = biweight(rj - ri, cut2) * spatial_k;
+                    *s += wj * rj;
+                    *w += wj;
                 }
             }
-            let s = sum / weight / ri;
-            let p = points[i];
-            out[i] = [p[0] * s, p[1] * s, p[2] * s];
+        }
+        for (k, u) in (first..=last).enumerate() {
+            let i = v * width + u;
+            if wanted(i) {
+                out[i] = filtered(i, sum[k], weight[k]);
+            }
         }
     }
     out
+}
+
+/// Tukey's biweight of a range difference `d` without its spatial factor, `(1 - d^2 /
+/// cut2)^2`, zero beyond the cut. (`t > 0 ? t : 0` is `t.max(0.0)` for every `t` this sees,
+/// and compiles to one instruction where `max` takes three.)
+#[inline]
+fn biweight(d: f32, cut2: f32) -> f32 {
+    let t = 1.0 - d * d / cut2;
+    let t = if t > 0.0 { t } else { 0.0 };
+    t * t
 }
 
 /// The range given to a pixel without a return: far beyond any cut, and finite, so that its
