@@ -529,8 +529,13 @@ fn median(v: &mut [f64]) -> Option<f64> {
 /// Indices of the points the spacing is measured at: the objects' points, else every valid one.
 fn reference_points(input: &CheckInput<'_>) -> (Vec<usize>, SpacingRange) {
     let n = input.objects.len();
-    let objects: Vec<usize> = (0..input.labels.len())
-        .filter(|&i| (input.labels[i] as usize) < n && input.valid.get(i) == Some(&true))
+    let objects: Vec<usize> = input
+        .labels
+        .iter()
+        .zip(input.valid)
+        .enumerate()
+        .filter(|(_, (label, ok))| (**label as usize) < n && **ok)
+        .map(|(i, _)| i)
         .collect();
     if objects.is_empty() {
         let all = (0..input.valid.len()).filter(|&i| input.valid[i]).collect();

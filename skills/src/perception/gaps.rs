@@ -193,15 +193,17 @@ pub fn bridge_gaps(
                 }
             }
             // Pixel i is part of the run after every other open end: it keeps an end open only
-            // when it is nearer than that end (an occluder).
-            open.retain_mut(|(a, _, farthest, nearer, _)| {
-                if label[*a] == k {
-                    return false;
-                }
-                *farthest = farthest.max(r);
-                *nearer += 1;
-                r < range(*a) - tol
-            });
+            // when it is nearer than that end (an occluder). (Most pixels find no end open.)
+            if !open.is_empty() {
+                open.retain_mut(|(a, _, farthest, nearer, _)| {
+                    if label[*a] == k {
+                        return false;
+                    }
+                    *farthest = farthest.max(r);
+                    *nearer += 1;
+                    r < range(*a) - tol
+                });
+            }
             if k != u32::MAX {
                 open.push((i, s, f64::NEG_INFINITY, 0, f64::NEG_INFINITY));
             }

@@ -101,7 +101,6 @@ pub fn edge_flags(
 ) -> (bool, bool) {
     let mut border = false;
     let mut occluded = false;
-    let w = window as isize;
     for &i in members {
         let i = i as usize;
         let (u, v) = (i % width, i / width);
@@ -124,23 +123,16 @@ pub fn edge_flags(
             continue;
         }
         let limit = range[i] - jump as f32;
-        'window: for dv in -w..=w {
-            let vv = v as isize + dv;
-            if vv < 0 || vv >= height as isize {
-                continue;
-            }
-            for du in -w..=w {
-                let uu = u as isize + du;
-                if uu < 0 || uu >= width as isize {
-                    continue;
-                }
-                let j = vv as usize * width + uu as usize;
-                if label[j] != me && range[j] < limit {
-                    occluded = true;
-                    break 'window;
-                }
-            }
-        }
+        // The window clipped at the image border once, then whole rows of it.
+        let (u0, u1) = (u.saturating_sub(window), (u + window).min(width - 1));
+        let (v0, v1) = (v.saturating_sub(window), (v + window).min(height - 1));
+        occluded = (v0..=v1).any(|vv| {
+            let row = vv * width + u0..=vv * width + u1;
+            label[row.clone()]
+                .iter()
+                .zip(&range[row])
+                .any(|(&l, &r)| l != me && r < limit)
+        });
         if border && occluded {
             break;
         }

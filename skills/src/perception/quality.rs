@@ -52,19 +52,25 @@ pub fn visible_fraction(members: &[u32], width: usize) -> f64 {
     if members.is_empty() || width == 0 {
         return 1.0;
     }
-    let mut pixels: Vec<(usize, usize)> = members
-        .iter()
-        .map(|&i| (i as usize / width, i as usize % width))
-        .collect();
-    pixels.sort_unstable();
+    // Pixel indices in increasing order are the pixels row by row, each row left to right:
+    // members in that order (as the pipeline gives them) are read as they are, others sorted.
+    let sorted;
+    let pixels = if members.is_sorted() {
+        members
+    } else {
+        let mut m = members.to_vec();
+        m.sort_unstable();
+        sorted = m;
+        &sorted[..]
+    };
     let mut span = 0usize;
     let mut k = 0;
     while k < pixels.len() {
-        let row = pixels[k].0;
-        let first = pixels[k].1;
+        let first = pixels[k] as usize;
+        let row_end = (first / width + 1) * width;
         let mut last = first;
-        while k < pixels.len() && pixels[k].0 == row {
-            last = pixels[k].1;
+        while k < pixels.len() && (pixels[k] as usize) < row_end {
+            last = pixels[k] as usize;
             k += 1;
         }
         span += last - first + 1;
