@@ -56,38 +56,64 @@ pub fn valid_mask(
     min_angle: f64,
 ) -> Vec<bool> {
     let mut keep = has_return.to_vec();
-    if width * height != points.len() || has_return.len() != points.len() {
+    let n = points.len();
+    if n == 0 || width * height != n || has_return.len() != n {
         return keep;
     }
     let cos_max = min_angle.cos() as f32;
     let cos2 = cos_max * cos_max;
-    // Jump pairs are found on the original validity (`has_return`), then removed from `keep`.
-    for v in 0..height {
-        for u in 0..width {
-            let i = v * width + u;
-            if !has_return[i] {
-                continue;
-            }
-            let a = &points[i];
-            // Worked out once: both of the pixel's pairs (with the pixel right of it and the
-            // one below) ask for the ray's squared length, times the cosine's square.
-            let vv = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
-            let limit = cos2 * vv;
-            let is_jump = |b: &[f32; 3]| {
-                let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-                let vd = a[0] * d[0] + a[1] * d[1] + a[2] * d[2];
-                let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                dd > 0.0 && vd * vd > limit * dd
-            };
-            if u + 1 < width && has_return[i + 1] && is_jump(&points[i + 1]) {
-                keep[i] = false;
-                keep[i + 1] = false;
-            }
-            if v + 1 < height && has_return[i + width] && is_jump(&points[i + width]) {
-                keep[i] = false;
-                keep[i + width] = false;
-            }
+    // The test of every pair, its right neighbour's and the one below's, first, over the whole
+    // frame at once, on the coordinates split into one array each: a loop with no dependence
+    // from one pair to the next, which the compiler vectorises (the pairs that wrap to the
+    // next row, and those of a pixel without a return, are computed and not used).
+    let (mut xs, mut ys, mut zs) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut limit = vec![0.0; n];
+    let split = xs
+        .iter_mut()
+        .zip(&mut ys)
+        .zip(zs.iter_mut().zip(&mut limit));
+    for (a, ((x, y), (z, l))) in points.iter().zip(split) {
+        (*x, *y, *z) = (a[0], a[1], a[2]);
+        // The ray's squared length times the cosine's square, asked for by both pairs of a
+        // pixel.
+        *l = cos2 * (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    }
+    // Whether each pixel `k` and pixel `k + step` (both with a return) are a jump pair; false
+    // where there is no such pixel.
+    let jumps = |step: usize| {
+        let m = n.saturating_sub(step);
+        let mut jump = vec![false; n];
+        let (ax, ay, az, al, ah) = (&xs[..m], &ys[..m], &zs[..m], &limit[..m], &has_return[..m]);
+        let (bx, by, bz, bh) = (
+            &xs[n - m..],
+            &ys[n - m..],
+            &zs[n - m..],
+            &has_return[n - m..],
+        );
+        for k in 0..m {
+            let d = [bx[k] - ax[k], by[k] - ay[k], bz[k] - az[k]];
+            let vd = ax[k] * d[0] + ay[k] * d[1] + az[k] * d[2];
+            let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            jump[k] = ah[k] & bh[k] & (dd > 0.0) & (vd * vd > al[k] * dd);
         }
+        jump
+    };
+    let mut right = jumps(1);
+    // The last pixel of a row has no right neighbour (the next pixel starts the next row).
+    for v in 0..height {
+        right[v * width + width - 1] = false;
+    }
+    let below = jumps(width);
+    // Both pixels of a jump pair are dropped: a pixel is kept with its return and no jump to
+    // its right, left, below or above.
+    for (keep, (&r, &b)) in keep.iter_mut().zip(right.iter().zip(&below)) {
+        *keep &= !r & !b;
+    }
+    for (keep, &r) in keep[1..].iter_mut().zip(&right) {
+        *keep &= !r;
+    }
+    for (keep, &b) in keep[width..].iter_mut().zip(&below) {
+        *keep &= !b;
     }
     keep
 }
