@@ -46,38 +46,74 @@
 //! BENCHMARKS.md ("Perception in clutter", `drop_mixed_pixels` and `mixed_step`).
 
 /// Mark the pixels of an organised `width` x `height` cloud (camera frame, NaN = no return) that
-/// are valid and not on a jump edge. `min_angle` in radians (10 degrees in the seed).
-pub fn valid_mask(points: &[[f32; 3]], width: usize, height: usize, min_angle: f64) -> Vec<bool> {
-    let mut keep: Vec<bool> = points.iter().map(finite).collect();
-    if width * height != points.len() {
+/// are valid and not on a jump edge. `has_return[i]` says whether pixel `i` has a point (three
+/// finite coordinates, [`finite`]); `min_angle` in radians (10 degrees in the seed).
+pub fn valid_mask(
+    points: &[[f32; 3]],
+    has_return: &[bool],
+    width: usize,
+    height: usize,
+    min_angle: f64,
+) -> Vec<bool> {
+    let mut keep = has_return.to_vec();
+    let n = points.len();
+    if n == 0 || width * height != n || has_return.len() != n {
         return keep;
     }
     let cos_max = min_angle.cos() as f32;
     let cos2 = cos_max * cos_max;
-    // Jump pairs are found on the original validity, then removed.
-    let valid = keep.clone();
-    let is_jump = |a: &[f32; 3], b: &[f32; 3]| {
-        let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-        let vd = a[0] * d[0] + a[1] * d[1] + a[2] * d[2];
-        let vv = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
-        let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-        dd > 0.0 && vd * vd > cos2 * vv * dd
-    };
-    for v in 0..height {
-        for u in 0..width {
-            let i = v * width + u;
-            if !valid[i] {
-                continue;
-            }
-            if u + 1 < width && valid[i + 1] && is_jump(&points[i], &points[i + 1]) {
-                keep[i] = false;
-                keep[i + 1] = false;
-            }
-            if v + 1 < height && valid[i + width] && is_jump(&points[i], &points[i + width]) {
-                keep[i] = false;
-                keep[i + width] = false;
-            }
+    // The test of every pair, its right neighbour's and the one below's, first, over the whole
+    // frame at once, on the coordinates split into one array each: a loop with no dependence
+    // from one pair to the next, which the compiler vectorises (the pairs that wrap to the
+    // next row, and those of a pixel without a return, are computed and not used).
+    let (mut xs, mut ys, mut zs) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut limit = vec![0.0; n];
+    let split = xs
+        .iter_mut()
+        .zip(&mut ys)
+        .zip(zs.iter_mut().zip(&mut limit));
+    for (a, ((x, y), (z, l))) in points.iter().zip(split) {
+        (*x, *y, *z) = (a[0], a[1], a[2]);
+        // The ray's squared length times the cosine's square, asked for by both pairs of a
+        // pixel.
+        *l = cos2 * (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    }
+    // Whether each pixel `k` and pixel `k + step` (both with a return) are a jump pair; false
+    // where there is no such pixel.
+    let jumps = |step: usize| {
+        let m = n.saturating_sub(step);
+        let mut jump = vec![false; n];
+        let (ax, ay, az, al, ah) = (&xs[..m], &ys[..m], &zs[..m], &limit[..m], &has_return[..m]);
+        let (bx, by, bz, bh) = (
+            &xs[n - m..],
+            &ys[n - m..],
+            &zs[n - m..],
+            &has_return[n - m..],
+        );
+        for k in 0..m {
+            let d = [bx[k] - ax[k], by[k] - ay[k], bz[k] - az[k]];
+            let vd = ax[k] * d[0] + ay[k] * d[1] + az[k] * d[2];
+            let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            jump[k] = ah[k] & bh[k] & (dd > 0.0) & (vd * vd > al[k] * dd);
         }
+        jump
+    };
+    let mut right = jumps(1);
+    // The last pixel of a row has no right neighbour (the next pixel starts the next row).
+    for v in 0..height {
+        right[v * width + width - 1] = false;
+    }
+    let below = jumps(width);
+    // Both pixels of a jump pair are dropped: a pixel is kept with its return and no jump to
+    // its right, left, below or above.
+    for (keep, (&r, &b)) in keep.iter_mut().zip(right.iter().zip(&below)) {
+        *keep &= !r & !b;
+    }
+    for (keep, &r) in keep[1..].iter_mut().zip(&right) {
+        *keep &= !r;
+    }
+    for (keep, &b) in keep[width..].iter_mut().zip(&below) {
+        *keep &= !b;
     }
     keep
 }
@@ -108,45 +144,51 @@ pub fn drop_low_confidence(keep: &mut [bool], confidence: &[f32], min_confidence
 }
 
 /// Drop the mixed pixels among the `candidate` pixels of an organised `width` x `height` cloud
-/// (camera frame, NaN = no return): a pixel whose range lies strictly between the ranges of its
-/// two neighbours on its image row, or on its column, while those neighbours are farther apart
-/// than `tolerance` (m), unless the range goes on at that slope beyond them. The neighbours are
-/// any pixels with a return, whatever their own tests said (a mixed pixel's neighbours across
-/// the edge often have a low confidence themselves).
+/// (camera frame, NaN = no return; `range` is each point's distance from the camera, [`ranges`]):
+/// a pixel whose range lies strictly between the ranges of its two neighbours on its image row,
+/// or on its column, while those neighbours are farther apart than `tolerance` (m), unless the
+/// range goes on at that slope beyond them. The neighbours are any pixels with a return,
+/// whatever their own tests said (a mixed pixel's neighbours across the edge often have a low
+/// confidence themselves).
 /// Returns how many candidates were dropped. See the module docs for why.
 pub fn mixed_pixels(
     points: &[[f32; 3]],
+    range: &[f32],
     width: usize,
     height: usize,
     candidate: &mut [bool],
     tolerance: f64,
 ) -> usize {
-    if width * height != points.len() || candidate.len() != points.len() {
+    let n = points.len();
+    if width * height != n || candidate.len() != n || range.len() != n {
         return 0;
     }
     let tol2 = (tolerance * tolerance) as f32;
-    let range = |p: &[f32; 3]| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-    // Whether `p` lies between `a` and `b` along the ray while `a` and `b` are farther apart
-    // than the tolerance, and the range does not go on at the same slope beyond them (`a2`
-    // before `a`, `b2` after `b`): a grazing face keeps its slope, a step between two surfaces
-    // flattens out on both sides. NaN compares false.
-    let bridges =
-        |a2: Option<&[f32; 3]>, a: &[f32; 3], p: &[f32; 3], b: &[f32; 3], b2: Option<&[f32; 3]>| {
-            let (ra, rp, rb) = (range(a), range(p), range(b));
-            let between = (ra < rp && rp < rb) || (rb < rp && rp < ra);
-            let apart = {
-                let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-                d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > tol2
-            };
-            let slope_goes_on = match (a2, b2) {
-                (Some(a2), Some(b2)) => {
-                    let outer = (ra - range(a2)).abs().min((range(b2) - rb).abs());
-                    UNIFORM_SLOPE * outer >= (rb - ra).abs()
-                }
-                _ => false,
-            };
-            between && apart && !slope_goes_on
+    // Whether pixel `p` lies between `a` and `b` along the ray while `a` and `b` are farther
+    // apart than the tolerance, and the range does not go on at the same slope beyond them
+    // (`a2` before `a`, `b2` after `b`): a grazing face keeps its slope, a step between two
+    // surfaces flattens out on both sides. NaN compares false. Most pixels are not between
+    // their neighbours, and the other two tests are left unasked for them.
+    let bridges = |a2: Option<usize>, a: usize, p: usize, b: usize, b2: Option<usize>| {
+        let (ra, rp, rb) = (range[a], range[p], range[b]);
+        let between = (ra < rp && rp < rb) || (rb < rp && rp < ra);
+        if !between {
+            return false;
+        }
+        let apart = {
+            let (a, b) = (&points[a], &points[b]);
+            let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+            d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > tol2
         };
+        let slope_goes_on = match (a2, b2) {
+            (Some(a2), Some(b2)) => {
+                let outer = (ra - range[a2]).abs().min((range[b2] - rb).abs());
+                UNIFORM_SLOPE * outer >= (rb - ra).abs()
+            }
+            _ => false,
+        };
+        apart && !slope_goes_on
+    };
     let mut dropped = 0;
     for v in 0..height {
         for u in 0..width {
@@ -154,24 +196,23 @@ pub fn mixed_pixels(
             if !candidate[i] {
                 continue;
             }
-            let p = &points[i];
             let on_row = u > 0
                 && u + 1 < width
                 && bridges(
-                    (u > 1).then(|| &points[i - 2]),
-                    &points[i - 1],
-                    p,
-                    &points[i + 1],
-                    (u + 2 < width).then(|| &points[i + 2]),
+                    (u > 1).then(|| i - 2),
+                    i - 1,
+                    i,
+                    i + 1,
+                    (u + 2 < width).then(|| i + 2),
                 );
             let on_column = v > 0
                 && v + 1 < height
                 && bridges(
-                    (v > 1).then(|| &points[i - 2 * width]),
-                    &points[i - width],
-                    p,
-                    &points[i + width],
-                    (v + 2 < height).then(|| &points[i + 2 * width]),
+                    (v > 1).then(|| i - 2 * width),
+                    i - width,
+                    i,
+                    i + width,
+                    (v + 2 < height).then(|| i + 2 * width),
                 );
             if on_row || on_column {
                 candidate[i] = false;
@@ -195,9 +236,25 @@ pub fn finite(p: &[f32; 3]) -> bool {
     p[0].is_finite() && p[1].is_finite() && p[2].is_finite()
 }
 
+/// Each point's distance from the camera (camera frame; NaN or infinite without a return): in
+/// one place, so that every test that compares ranges (the filter, the mixed pixels, the
+/// occlusion flags) compares the same numbers.
+pub fn ranges(points: &[[f32; 3]]) -> Vec<f32> {
+    points.iter().map(range).collect()
+}
+
+/// A point's distance from the camera (see [`ranges`]).
+pub fn range(p: &[f32; 3]) -> f32 {
+    (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn returns(points: &[[f32; 3]]) -> Vec<bool> {
+        points.iter().map(finite).collect()
+    }
 
     /// A 6 x 1 row seeing a wall at 1 m, then a wall at 1.5 m.
     fn step_row() -> Vec<[f32; 3]> {
@@ -212,7 +269,7 @@ mod tests {
 
     #[test]
     fn the_pixels_either_side_of_a_depth_step_are_dropped() {
-        let keep = valid_mask(&step_row(), 6, 1, 10f64.to_radians());
+        let keep = valid_mask(&step_row(), &[true; 6], 6, 1, 10f64.to_radians());
         assert_eq!(keep, [true, true, false, false, true, true]);
     }
 
@@ -239,7 +296,7 @@ mod tests {
             })
             .collect();
         row[0] = [f32::NAN; 3];
-        let keep = valid_mask(&row, 6, 1, 10f64.to_radians());
+        let keep = valid_mask(&row, &returns(&row), 6, 1, 10f64.to_radians());
         assert_eq!(keep, [false, true, true, true, true, true]);
     }
 
@@ -261,10 +318,13 @@ mod tests {
         // Foreground at 0.85 m, background 3 cm behind, one pixel half way: each half-step is
         // 15 degrees off the ray, past the angle test, and 1.5 cm from both surfaces.
         let row = row_at(&[0.85, 0.85, 0.85, 0.865, 0.88, 0.88, 0.88]);
-        let keep = valid_mask(&row, 7, 1, 10f64.to_radians());
+        let keep = valid_mask(&row, &returns(&row), 7, 1, 10f64.to_radians());
         assert!(keep[3], "the angle test keeps it");
         let mut candidate = vec![true; 7];
-        assert_eq!(mixed_pixels(&row, 7, 1, &mut candidate, 0.02), 1);
+        assert_eq!(
+            mixed_pixels(&row, &ranges(&row), 7, 1, &mut candidate, 0.02),
+            1
+        );
         assert_eq!(candidate, [true, true, true, false, true, true, true]);
     }
 
@@ -273,7 +333,10 @@ mod tests {
         // 20 % and 80 % of the way across a 3 cm jump: each is between neighbours 2.4 cm apart.
         let row = row_at(&[0.85, 0.85, 0.85, 0.856, 0.874, 0.88, 0.88]);
         let mut candidate = vec![true; 7];
-        assert_eq!(mixed_pixels(&row, 7, 1, &mut candidate, 0.02), 2);
+        assert_eq!(
+            mixed_pixels(&row, &ranges(&row), 7, 1, &mut candidate, 0.02),
+            2
+        );
         assert_eq!(candidate, [true, true, true, false, false, true, true]);
     }
 
@@ -288,7 +351,10 @@ mod tests {
         let jump = row_at(&[0.85, 0.85, 0.851, 0.849, 0.9, 0.899, 0.9]);
         for row in [slant, step, jump] {
             let mut candidate = vec![true; 7];
-            assert_eq!(mixed_pixels(&row, 7, 1, &mut candidate, 0.02), 0);
+            assert_eq!(
+                mixed_pixels(&row, &ranges(&row), 7, 1, &mut candidate, 0.02),
+                0
+            );
         }
     }
 
@@ -300,16 +366,25 @@ mod tests {
             .map(|p| [p[1], p[0], p[2]])
             .collect();
         let mut candidate = vec![true; 7];
-        assert_eq!(mixed_pixels(&column, 1, 7, &mut candidate, 0.02), 1);
+        assert_eq!(
+            mixed_pixels(&column, &ranges(&column), 1, 7, &mut candidate, 0.02),
+            1
+        );
         assert!(!candidate[3]);
         // Not a candidate (on the table, or dropped before): nothing to do.
         let mut none = vec![false; 7];
-        assert_eq!(mixed_pixels(&column, 1, 7, &mut none, 0.02), 0);
+        assert_eq!(
+            mixed_pixels(&column, &ranges(&column), 1, 7, &mut none, 0.02),
+            0
+        );
         // A neighbour without a return decides nothing.
         let mut row = row_at(&[0.85, 0.85, 0.85, 0.865, 0.88, 0.88, 0.88]);
         row[4] = [f32::NAN; 3];
         let mut candidate = vec![true; 7];
-        assert_eq!(mixed_pixels(&row, 7, 1, &mut candidate, 0.02), 0);
+        assert_eq!(
+            mixed_pixels(&row, &ranges(&row), 7, 1, &mut candidate, 0.02),
+            0
+        );
     }
 
     #[test]
@@ -319,7 +394,7 @@ mod tests {
         // row's ends there is no pixel beyond to say so, and the test drops the pixel.)
         let ramp: Vec<[f32; 3]> = (0..7).map(|k| [0.0, 0.0, 1.0 + 0.012 * k as f32]).collect();
         let mut candidate = vec![true; 7];
-        mixed_pixels(&ramp, 7, 1, &mut candidate, 0.02);
+        mixed_pixels(&ramp, &ranges(&ramp), 7, 1, &mut candidate, 0.02);
         assert!(candidate[2..5].iter().all(|c| *c), "{candidate:?}");
         // A 3 cm step with one pixel half way: flat on both sides, so that pixel is mixed.
         let step: Vec<[f32; 3]> = [1.0, 1.0, 1.0, 1.015, 1.03, 1.03, 1.03]
@@ -327,7 +402,10 @@ mod tests {
             .map(|z| [0.0, 0.0, *z])
             .collect();
         let mut candidate = vec![true; 7];
-        assert_eq!(mixed_pixels(&step, 7, 1, &mut candidate, 0.02), 1);
+        assert_eq!(
+            mixed_pixels(&step, &ranges(&step), 7, 1, &mut candidate, 0.02),
+            1
+        );
         assert!(!candidate[3]);
     }
 }
