@@ -88,11 +88,11 @@ pub fn grid_clusters(
     let test = links.test();
     flood_fill(candidate, min_size, max_size, |i, fill| {
         let p = points[i];
-        for (_, _, j) in window(i % width, i / width, links.radius, width, height) {
+        window(i % width, i / width, links.radius, width, height).for_each(|(_, _, j)| {
             if fill.open(j) && test.link(p, points[j]) && accept(i, j) {
                 fill.take(j);
             }
-        }
+        });
     })
 }
 

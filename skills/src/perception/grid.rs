@@ -82,6 +82,29 @@ impl Iterator for Window {
         }
         Some(item)
     }
+
+    /// The rest of the window, row by row, as two plain loops: `for_each` and the adapters
+    /// built on `fold` take this path, with no test per pixel of where the next one is (the
+    /// clustering, the patches' flood and the normals visit every window of the frame).
+    #[inline]
+    fn fold<B, F: FnMut(B, Self::Item) -> B>(self, init: B, mut f: F) -> B {
+        let mut acc = init;
+        if self.done {
+            return acc;
+        }
+        let (cu, cv) = self.centre;
+        let (u0, u1) = self.cols;
+        let (mut uu, v0) = self.at;
+        for vv in v0..=self.rows_end {
+            let row = vv * self.width;
+            let dv = vv as isize - cv;
+            for u in uu..=u1 {
+                acc = f(acc, (u as isize - cu, dv, row + u));
+            }
+            uu = u0;
+        }
+        acc
+    }
 }
 
 #[cfg(test)]
@@ -98,5 +121,25 @@ mod tests {
         assert_eq!(end, [2, 3, 6, 7]);
         assert_eq!(window(1, 1, 1, 4, 3).count(), 9);
         assert_eq!(window(0, 0, 0, 1, 1).collect::<Vec<_>>(), [(0, 0, 0)]);
+    }
+
+    #[test]
+    fn folding_the_window_visits_what_stepping_through_it_does() {
+        for (u, v) in [(0, 0), (3, 0), (1, 1), (3, 2), (2, 1)] {
+            for radius in 0..3 {
+                let stepped: Vec<_> = window(u, v, radius, 4, 3).collect();
+                let mut folded = Vec::new();
+                window(u, v, radius, 4, 3).for_each(|x| folded.push(x));
+                assert_eq!(folded, stepped, "({u}, {v}) radius {radius}");
+                // Part way through, the rest.
+                let mut w = window(u, v, radius, 4, 3);
+                let first = w.next();
+                let rest: Vec<_> = w.fold(Vec::new(), |mut a, x| {
+                    a.push(x);
+                    a
+                });
+                assert_eq!(first.into_iter().chain(rest).collect::<Vec<_>>(), stepped);
+            }
+        }
     }
 }

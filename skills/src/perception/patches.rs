@@ -16,6 +16,10 @@ use super::grid::window;
 /// Rounds of assignment and update.
 const ROUNDS: usize = 2;
 
+/// Where an empty tile's stand-in seed lies (m, pixels): its squared distance, weighed, stays
+/// finite in f32 and is beyond any real seed's.
+const FAR: f32 = 1.0e12;
+
 /// Pieces of a patch smaller than this join the neighbouring patch they touch most.
 const MIN_PIECE: usize = 4;
 
@@ -79,6 +83,16 @@ pub fn patches(
                 seeds.push((points[*i as usize], [u as f32, v as f32]));
             }
         }
+        // An empty tile holds a seed so far away that it never wins: the search below then
+        // needs no test per tile. A pixel's own tile always has a real seed (the tile's member
+        // nearest its centre), which beats it.
+        let nowhere = seeds.len() as u32;
+        seeds.push(([FAR; 3], [FAR; 2]));
+        for k in &mut by_tile {
+            if *k == u32::MAX {
+                *k = nowhere;
+            }
+        }
         // Each pixel's tile on that grid; each pixel starts with its own tile's seed.
         let tile_of: Vec<usize> = uv
             .iter()
@@ -104,11 +118,7 @@ pub fn patches(
                 // The seeds of the pixel's tile and the eight around it, row by row.
                 let corner = tile_of[m] - stride - 1;
                 for offset in around {
-                    let k = by_tile[corner + offset];
-                    if k == u32::MAX {
-                        continue;
-                    }
-                    let k = k as usize;
+                    let k = by_tile[corner + offset] as usize;
                     let (c, q) = seeds[k];
                     let d3 = (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2);
                     let d2 = (u as f32 - q[0]).powi(2) + (v as f32 - q[1]).powi(2);
@@ -172,9 +182,7 @@ pub fn patches(
                     }
                 };
                 // 8-connected, as the clustering's links are (the pixel itself is already in).
-                for (_, _, j) in window(u, v, 1, width, height) {
-                    visit(j);
-                }
+                window(u, v, 1, width, height).for_each(|(_, _, j)| visit(j));
             }
             pieces.push(got);
         }

@@ -96,18 +96,18 @@ impl<'a> NormalField<'a> {
         // neighbour's difference weighted by its column (row) offset.
         let mut tu = [0.0f32; 3];
         let mut tv = [0.0f32; 3];
-        for (du, dv, j) in window(i % width, i / width, self.radius, width, height) {
+        window(i % width, i / width, self.radius, width, height).for_each(|(du, dv, j)| {
             if (du, dv) == (0, 0) || !self.core[j] {
-                continue;
+                return;
             }
             let d = sub(self.points[j], p);
             if norm2(d) >= self.lim2 {
-                continue;
+                return;
             }
             let (a, b) = (du as f32, dv as f32);
             tu = [tu[0] + a * d[0], tu[1] + a * d[1], tu[2] + a * d[2]];
             tv = [tv[0] + b * d[0], tv[1] + b * d[1], tv[2] + b * d[2]];
-        }
+        });
         let c = [
             tu[1] * tv[2] - tu[2] * tv[1],
             tu[2] * tv[0] - tu[0] * tv[2],
