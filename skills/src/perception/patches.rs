@@ -6,8 +6,9 @@
 //! pixels across, linked by the summed pixel links between them, has the same narrow places with
 //! one node per `size` x `size` tile. The patches are SLIC clusters on the pixel grid: seeds one
 //! per tile, each pixel given to the seed nearest in a distance that weighs its 3-D offset (over
-//! `spread`) against its image offset (over `size`), two rounds, then split into their connected
-//! pieces. A patch never spans two euclidean
+//! `spread`) against its image offset (over `size`), among the seeds of the four tiles nearest
+//! it (the usual nine cost twice as much and found the same objects on the clutter benchmark), two
+//! rounds, then split into their connected pieces. A patch never spans two euclidean
 //! clusters, and the 3-D term keeps it on one side of a step or a gap that the clustering
 //! bridged: the pixels beyond lie nearer to the seeds on their own side.
 
@@ -73,7 +74,7 @@ pub fn patches(
         }
         let mut seeds: Vec<([f32; 3], [f32; 2])> = Vec::new();
         // The seed of each tile, on a grid with a border of empty tiles all round, so that the
-        // nine tiles around any pixel's are all on the grid.
+        // tiles next to any pixel's are all on the grid.
         let stride = tiles_x + 2;
         let mut by_tile: Vec<u32> = vec![u32::MAX; stride * (tiles / tiles_x + 2)];
         for (tile, b) in best.iter().enumerate() {
@@ -99,25 +100,19 @@ pub fn patches(
             .map(|&(u, v)| ((v - v0) / size + 1) * stride + (u - u0) / size + 1)
             .collect();
         let mut assign: Vec<usize> = tile_of.iter().map(|&t| by_tile[t] as usize).collect();
-        let around = [
-            0,
-            1,
-            2,
-            stride,
-            stride + 1,
-            stride + 2,
-            2 * stride,
-            2 * stride + 1,
-            2 * stride + 2,
-        ];
         for round in 0..ROUNDS {
             for (m, &i) in members.iter().enumerate() {
                 let (u, v) = uv[m];
                 let p = points[i as usize];
                 let mut best = (f32::INFINITY, assign[m]);
-                // The seeds of the pixel's tile and the eight around it, row by row.
-                let corner = tile_of[m] - stride - 1;
-                for offset in around {
+                // The seeds of the four tiles nearest the pixel, row by row: its own and the
+                // three towards the quarter of its tile it lies in. A seed of a tile on the
+                // other side lies at least half a tile farther in the image than those.
+                let (du, dv) = ((u - u0) % size, (v - v0) % size);
+                let corner = tile_of[m]
+                    - if dv < size / 2 { stride } else { 0 }
+                    - usize::from(du < size / 2);
+                for offset in [0, 1, stride, stride + 1] {
                     let k = by_tile[corner + offset] as usize;
                     let (c, q) = seeds[k];
                     let d3 = (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2);
