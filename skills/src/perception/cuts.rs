@@ -26,18 +26,19 @@
 //! squared pixels), not its pixels, so the eigenvector costs little: edge weights are the summed
 //! pixel links (the clustering's own, in its window) between two patches (1 for a link the
 //! surface test accepts, `rejected_weight` for one it rejects), a patch's volume all its links.
-//! The Fiedler vector is the normalised adjacency's eigenvector next after the trivial one,
-//! from nalgebra's dense symmetric eigensolver (a cluster has 4-80 patches on the clutter
-//! benchmark; only a graph of over [`DENSE_NODES`] falls back to power iteration, which at 150
-//! rounds had not converged on 302 of 326 graphs of the benchmark's frames and left a mix of
-//! eigenvectors: the exact vector found 10 more objects of 794, BENCHMARKS.md). A cluster is
+//! The Fiedler vector is the normalised adjacency's eigenvector next after the trivial one:
+//! its eigenvalue from nalgebra's dense symmetric solver, the vector by inverse iteration
+//! ([`fiedler_dense`]; a cluster has 4-80 patches on the clutter benchmark). Only a graph of
+//! over [`DENSE_NODES`] falls back to power iteration, which at 150 rounds had not converged on
+//! 302 of 326 graphs of the benchmark's frames and left a mix of eigenvectors: the exact
+//! vector found 10 more objects of 794 (BENCHMARKS.md). A cluster is
 //! split at the vector's best threshold when the neck is under
 //! `max_neck` and both sides show the camera at least `min_area`: a handle, a spout or a knob is
 //! a neck too, but only an object-sized piece is cut off (issue 12: keep small appendages with
 //! the region they touch, split only where both sides are object-sized). Each side is cut
 //! again, to `MAX_DEPTH` levels.
 
-use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use nalgebra::{DMatrix, DVector};
 
 use super::grid::Frame;
 use super::patches::patches;
@@ -65,6 +66,12 @@ const MAX_DEPTH: usize = 4;
 /// Subgraphs of up to this many patches get their Fiedler vector from the dense eigensolver
 /// (exact, in time cubic in the patches: bounded here), larger ones from power iteration.
 const DENSE_NODES: usize = 128;
+/// How far above the Fiedler value the inverse iteration is shifted, relative to it: close
+/// enough that each solve shrinks the other eigenvectors' share by a million or more, far
+/// enough from it that the shifted matrix keeps an LU factorisation.
+const INVERSE_SHIFT: f64 = 1e-9;
+/// Solves of the inverse iteration.
+const INVERSE_STEPS: usize = 2;
 /// Most rounds of the power iteration ...
 const ROUNDS: usize = 150;
 /// ... which stops when a round moves the unit vector by less than this (squared).
@@ -292,10 +299,16 @@ fn best_cut(g: &Graph, nodes: &[usize], s: &CutSettings) -> Option<(Vec<usize>, 
 }
 
 /// The Fiedler vector of a small subgraph, exactly: of the eigenvectors of the normalised
-/// adjacency `D^-1/2 W D^-1/2` (inner links on the diagonal), the one with the largest
-/// eigenvalue once the trivial eigenvector `D^1/2 1` is taken out. Each candidate is projected
-/// off the trivial vector first, so a subgraph in two pieces (eigenvalue 1 twice) still gives
-/// the vector that tells them apart.
+/// adjacency `A = D^-1/2 W D^-1/2` (inner links on the diagonal), the one with the largest
+/// eigenvalue once the trivial eigenvector `t = D^1/2 1` (eigenvalue 1) is taken out.
+///
+/// `B = A - 2 t t'` has `A`'s other eigenvectors and eigenvalues, and `t` at -1, below them all
+/// (a normalised adjacency's lie in [-1, 1]): `B`'s largest eigenvalue is the Fiedler value,
+/// also when the subgraph is in two pieces (eigenvalue 1 twice, one left in `B`). nalgebra
+/// gives the eigenvalues alone; the vector comes from inverse iteration, `(B - s I) y = x` with
+/// `s` just above that eigenvalue, which takes it to the eigenvector in two solves of one LU
+/// factorisation: half the instructions of every eigenvector at once, and the same cuts on the
+/// clutter benchmark.
 fn fiedler_dense(
     g: &Graph,
     nodes: &[usize],
@@ -305,29 +318,37 @@ fn fiedler_dense(
     trivial: &[f64],
 ) -> Option<Vec<f64>> {
     let m = nodes.len();
-    let mut a = DMatrix::<f64>::zeros(m, m);
+    let mut b = DMatrix::<f64>::zeros(m, m);
     for i in 0..m {
-        a[(i, i)] = g.inner[nodes[i]] / degree[i];
+        b[(i, i)] = g.inner[nodes[i]] / degree[i];
         for &(j, w) in &local[i] {
-            a[(i, j)] = w / (sqrt_d[i] * sqrt_d[j]);
+            b[(i, j)] = w / (sqrt_d[i] * sqrt_d[j]);
         }
     }
-    let eig = SymmetricEigen::try_new(a, f64::EPSILON, 0)?;
     let t = DVector::from_column_slice(trivial);
-    let mut best: Option<(f64, DVector<f64>)> = None;
-    for (k, &lambda) in eig.eigenvalues.iter().enumerate() {
-        let v = eig.eigenvectors.column(k);
-        let off = v - &t * t.dot(&v);
-        let len = off.norm();
-        // Half of it or more along the trivial vector: the trivial eigenvector itself.
-        if len.is_nan() || len <= 0.5 {
-            continue;
-        }
-        if best.as_ref().is_none_or(|(l, _)| lambda > *l) {
-            best = Some((lambda, off / len));
-        }
+    b.ger(-2.0, &t, &t, 1.0);
+    // The eigenvalue search iterates until it converges, which a NaN would never let it do.
+    if !b.iter().all(|x| x.is_finite()) {
+        return None;
     }
-    best.map(|(_, v)| v.iter().copied().collect())
+    let top = b.symmetric_eigenvalues().max();
+    let shift = top + INVERSE_SHIFT * top.abs().max(1.0);
+    for k in 0..m {
+        b[(k, k)] -= shift;
+    }
+    let lu = b.lu();
+    // From the nodes' order (deterministic), off the trivial vector.
+    let mut x = DVector::from_fn(m, |a, _| (a as f64 + 0.5) / m as f64 - 0.5);
+    for _ in 0..INVERSE_STEPS {
+        x -= &t * t.dot(&x);
+        x = lu.solve(&x)?;
+        let len = x.norm();
+        if !(len.is_finite() && len > 0.0) {
+            return None;
+        }
+        x /= len;
+    }
+    Some(x.iter().copied().collect())
 }
 
 /// The Fiedler vector of a large subgraph, approximately: power iteration on
