@@ -100,29 +100,35 @@ pub fn patches(
             .map(|&(u, v)| ((v - v0) / size + 1) * stride + (u - u0) / size + 1)
             .collect();
         let mut assign: Vec<usize> = tile_of.iter().map(|&t| by_tile[t] as usize).collect();
+        // The seeds of the four tiles nearest each pixel, row by row from this corner: its own
+        // and the three towards the quarter of its tile it lies in. A seed of a tile on the
+        // other side lies at least half a tile farther in the image than those.
+        let corner: Vec<usize> = uv
+            .iter()
+            .zip(&tile_of)
+            .map(|(&(u, v), &t)| {
+                let (du, dv) = ((u - u0) % size, (v - v0) % size);
+                t - if dv < size / 2 { stride } else { 0 } - usize::from(du < size / 2)
+            })
+            .collect();
         for round in 0..ROUNDS {
             for (m, &i) in members.iter().enumerate() {
                 let (u, v) = uv[m];
                 let p = points[i as usize];
-                let mut best = (f32::INFINITY, assign[m]);
-                // The seeds of the four tiles nearest the pixel, row by row: its own and the
-                // three towards the quarter of its tile it lies in. A seed of a tile on the
-                // other side lies at least half a tile farther in the image than those.
-                let (du, dv) = ((u - u0) % size, (v - v0) % size);
-                let corner = tile_of[m]
-                    - if dv < size / 2 { stride } else { 0 }
-                    - usize::from(du < size / 2);
+                let (mut best, mut nearest) = (f32::INFINITY, assign[m]);
                 for offset in [0, 1, stride, stride + 1] {
-                    let k = by_tile[corner + offset] as usize;
+                    let k = by_tile[corner[m] + offset] as usize;
                     let (c, q) = seeds[k];
                     let d3 = (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2);
                     let d2 = (u as f32 - q[0]).powi(2) + (v as f32 - q[1]).powi(2);
                     let d = d3 * w_3d + d2 * w_img;
-                    if d < best.0 {
-                        best = (d, k);
-                    }
+                    // Selects, not a branch: which seed is nearest is a coin toss at every
+                    // patch border, and a mispredicted branch costs more than both moves.
+                    let nearer = d < best;
+                    best = if nearer { d } else { best };
+                    nearest = if nearer { k } else { nearest };
                 }
-                assign[m] = best.1;
+                assign[m] = nearest;
             }
             // Update: each seed to its members' mean (not after the last assignment, which
             // is the result).
