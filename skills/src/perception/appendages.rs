@@ -17,7 +17,7 @@
 
 use std::collections::HashMap;
 
-use super::grid::{Frame, window};
+use super::grid::{Frame, column_row, window};
 
 /// How [`join_appendages`] decides.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -78,7 +78,8 @@ pub fn join_appendages(
         for &i in &clusters[k] {
             let i = i as usize;
             let p = points[i];
-            for (_, _, j) in window(i % width, i / width, s.radius, width, height) {
+            let (u, v) = column_row(i, width);
+            for (_, _, j) in window(u, v, s.radius, width, height) {
                 let l = label[j];
                 if l == u32::MAX {
                     continue;

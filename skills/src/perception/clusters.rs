@@ -9,7 +9,7 @@
 
 use std::collections::HashMap;
 
-use super::grid::window;
+use super::grid::{column_row, window};
 
 /// Label of a point in no cluster.
 pub const UNLABELLED: u32 = u32::MAX;
@@ -88,7 +88,8 @@ pub fn grid_clusters(
     let test = links.test();
     flood_fill(candidate, min_size, max_size, |i, fill| {
         let p = points[i];
-        window(i % width, i / width, links.radius, width, height).for_each(|(_, _, j)| {
+        let (u, v) = column_row(i, width);
+        window(u, v, links.radius, width, height).for_each(|(_, _, j)| {
             if fill.open(j) && test.link(p, points[j]) && accept(i, j) {
                 fill.take(j);
             }
@@ -146,23 +147,23 @@ pub fn voxel_clusters(
 }
 
 /// The visiting state of a flood fill, handed to the neighbour search.
-struct Fill<'a> {
-    candidate: &'a [bool],
-    seen: Vec<bool>,
+struct Fill {
+    /// Per point: a candidate not yet in any cluster (one flag, one load per neighbour).
+    open: Vec<bool>,
     stack: Vec<u32>,
 }
 
-impl Fill<'_> {
+impl Fill {
     /// A candidate not yet in any cluster?
     #[inline]
     fn open(&self, j: usize) -> bool {
-        !self.seen[j] && self.candidate[j]
+        self.open[j]
     }
 
     /// Puts `j` into the cluster being grown.
     #[inline]
     fn take(&mut self, j: usize) {
-        self.seen[j] = true;
+        self.open[j] = false;
         self.stack.push(j as u32);
     }
 }
@@ -174,11 +175,10 @@ fn flood_fill(
     candidate: &[bool],
     min_size: usize,
     max_size: usize,
-    mut neighbours: impl FnMut(usize, &mut Fill<'_>),
+    mut neighbours: impl FnMut(usize, &mut Fill),
 ) -> Vec<Vec<u32>> {
     let mut fill = Fill {
-        candidate,
-        seen: vec![false; candidate.len()],
+        open: candidate.to_vec(),
         stack: Vec::new(),
     };
     let mut out = Vec::new();

@@ -40,7 +40,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::grid::Frame;
+use super::grid::{Frame, column_row};
 use super::patches::patches;
 
 /// How [`split_clusters`] decides.
@@ -134,7 +134,8 @@ pub fn split_clusters(
         let r = s.radius as isize;
         for &i in &cluster {
             let i = i as usize;
-            let (u, v) = ((i % width) as isize, (i / width) as isize);
+            let (u, v) = column_row(i, width);
+            let (u, v) = (u as isize, v as isize);
             for dv in 0..=r {
                 for du in -r..=r {
                     if dv == 0 && du <= 0 {

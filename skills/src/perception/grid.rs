@@ -32,6 +32,17 @@ impl Frame<'_> {
     }
 }
 
+/// Pixel `i`'s column and row in an image `width` pixels wide. In 32 bits where both fit (every
+/// organised frame here: its pixels are indexed by `u32`), a fraction of the latency of a
+/// 64-bit division, in the loops that ask it of every pixel they visit.
+#[inline]
+pub fn column_row(i: usize, width: usize) -> (usize, usize) {
+    match (u32::try_from(i), u32::try_from(width)) {
+        (Ok(i), Ok(w)) if w > 0 => ((i % w) as usize, (i / w) as usize),
+        _ => (i % width, i / width),
+    }
+}
+
 /// The pixels of the `(2 radius + 1)^2` window around pixel `(u, v)` of a `width` x `height`
 /// image that lie inside it, the pixel itself included: `(du, dv, index)`, row by row.
 pub fn window(u: usize, v: usize, radius: usize, width: usize, height: usize) -> Window {
@@ -121,6 +132,20 @@ mod tests {
         assert_eq!(end, [2, 3, 6, 7]);
         assert_eq!(window(1, 1, 1, 4, 3).count(), 9);
         assert_eq!(window(0, 0, 0, 1, 1).collect::<Vec<_>>(), [(0, 0, 0)]);
+    }
+
+    #[test]
+    fn column_and_row_agree_with_plain_division() {
+        for (i, w) in [
+            (0, 1),
+            (175, 176),
+            (176, 176),
+            (25_343, 176),
+            (1 << 40, 3),
+            (7, 1 << 33),
+        ] {
+            assert_eq!(column_row(i, w), (i % w, i / w), "{i} in {w}");
+        }
     }
 
     #[test]

@@ -12,7 +12,7 @@
 //! clusters, and the 3-D term keeps it on one side of a step or a gap that the clustering
 //! bridged: the pixels beyond lie nearer to the seeds on their own side.
 
-use super::grid::window;
+use super::grid::{column_row, window};
 
 /// Rounds of assignment and update.
 const ROUNDS: usize = 2;
@@ -53,7 +53,7 @@ pub fn patches(
         // Each member's column and row, worked out once (the rounds below ask for them often).
         let uv: Vec<(usize, usize)> = members
             .iter()
-            .map(|&i| (i as usize % width, i as usize / width))
+            .map(|&i| column_row(i as usize, width))
             .collect();
         // Seeds: per tile of the cluster's bounding box, the member nearest the tile's centre.
         let (mut u0, mut v0, mut u1, mut v1) = (usize::MAX, usize::MAX, 0, 0);
@@ -175,7 +175,7 @@ pub fn patches(
             let mut got = Vec::new();
             while let Some(i) = stack.pop() {
                 got.push(i);
-                let (u, v) = (i as usize % width, i as usize / width);
+                let (u, v) = column_row(i as usize, width);
                 let mut visit = |j: usize| {
                     if owner[j] == owner[i as usize] && piece[j] == u32::MAX {
                         piece[j] = id;

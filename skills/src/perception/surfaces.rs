@@ -24,7 +24,7 @@
 //! the links the normalised cut (`cuts.rs`) sums along a boundary, where a crease between two
 //! touching objects shows as a line of rejected links and the noise does not.
 
-use super::grid::window;
+use super::grid::{column_row, window};
 
 /// Normals of the `core` pixels of an organised `width` x `height` frame (`points` in the robot
 /// frame), from the core neighbours within `radius` pixels. `tolerance` (m) per pixel of offset
@@ -96,7 +96,8 @@ impl<'a> NormalField<'a> {
         // neighbour's difference weighted by its column (row) offset.
         let mut tu = [0.0f32; 3];
         let mut tv = [0.0f32; 3];
-        window(i % width, i / width, self.radius, width, height).for_each(|(du, dv, j)| {
+        let (u, v) = column_row(i, width);
+        window(u, v, self.radius, width, height).for_each(|(du, dv, j)| {
             if (du, dv) == (0, 0) || !self.core[j] {
                 return;
             }
