@@ -76,10 +76,15 @@ pub fn segment(
         return Segments::default();
     }
     let o = s.links.viewpoint;
-    let range: Vec<f32> = points
-        .iter()
-        .map(|p| ((p[0] - o[0]).powi(2) + (p[1] - o[1]).powi(2) + (p[2] - o[2]).powi(2)).sqrt())
-        .collect();
+    // Only a window over one pixel wide has links that skip pixels (see below).
+    let range: Vec<f32> = if s.links.radius >= 2 {
+        points
+            .iter()
+            .map(|p| ((p[0] - o[0]).powi(2) + (p[1] - o[1]).powi(2) + (p[2] - o[2]).powi(2)).sqrt())
+            .collect()
+    } else {
+        Vec::new()
+    };
     // A link that skips pixels (a window over one pixel wide) does not run past one that sees
     // farther than both ends: every pixel on the line between them is looked at.
     let through_gap = |i: usize, j: usize| {
