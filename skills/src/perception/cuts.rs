@@ -224,42 +224,13 @@ fn bisect(
 /// with both sides object-sized, if that neck is under the limit.
 fn best_cut(g: &Graph, nodes: &[usize], s: &CutSettings) -> Option<(Vec<usize>, Vec<usize>)> {
     let m = nodes.len();
-    // Each patch's place in `nodes`, if it is one of them.
-    let mut index = vec![usize::MAX; g.patches.len()];
-    for (a, &k) in nodes.iter().enumerate() {
-        index[k] = a;
-    }
-    // The subgraph: local edges, and each node's degree within it (its inner links included).
-    let local: Vec<Vec<(usize, f64)>> = nodes
-        .iter()
-        .map(|&k| {
-            g.edges[k]
-                .iter()
-                .filter(|&&(b, _)| index[b] != usize::MAX)
-                .map(|&(b, w)| (index[b], w))
-                .collect()
-        })
-        .collect();
-    let degree: Vec<f64> = (0..m)
-        .map(|a| g.inner[nodes[a]] + local[a].iter().map(|e| e.1).sum::<f64>())
-        .collect();
-    if degree.iter().any(|d| *d <= 0.0) {
-        // A patch with no link inside this set (the clustering linked it through a side the
-        // cut already took away): no eigenvector to trust; the set stays whole.
-        return None;
-    }
-    let sqrt_d: Vec<f64> = degree.iter().map(|d| d.sqrt()).collect();
-    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
-    // The trivial eigenvector of the normalised adjacency, D^1/2 1.
-    let trivial: Vec<f64> = {
-        let l = norm(&sqrt_d);
-        sqrt_d.iter().map(|x| x / l).collect()
-    };
+    let sub = Subgraph::of(g, nodes)?;
     let x = if m <= DENSE_NODES {
-        fiedler_dense(g, nodes, &local, &degree, &sqrt_d, &trivial)?
+        sub.fiedler_dense()?
     } else {
-        fiedler_power(g, nodes, &local, &degree, &sqrt_d, &trivial)?
+        sub.fiedler_power()?
     };
+    let (local, degree, sqrt_d) = (&sub.local, &sub.degree, &sub.sqrt_d);
     // Sweep: nodes by D^-1/2 x, each prefix a cut.
     let mut order: Vec<usize> = (0..m).collect();
     order.sort_by(|&a, &b| {
@@ -299,104 +270,152 @@ fn best_cut(g: &Graph, nodes: &[usize], s: &CutSettings) -> Option<(Vec<usize>, 
     Some((left, right))
 }
 
-/// The Fiedler vector of a small subgraph, exactly: of the eigenvectors of the normalised
-/// adjacency `A = D^-1/2 W D^-1/2` (inner links on the diagonal), the one with the largest
-/// eigenvalue once the trivial eigenvector `t = D^1/2 1` (eigenvalue 1) is taken out.
-///
-/// `B = A - 2 t t'` has `A`'s other eigenvectors and eigenvalues, and `t` at -1, below them all
-/// (a normalised adjacency's lie in [-1, 1]): `B`'s largest eigenvalue is the Fiedler value,
-/// also when the subgraph is in two pieces (eigenvalue 1 twice, one left in `B`). nalgebra
-/// gives the eigenvalues alone; the vector comes from inverse iteration, `(B - s I) y = x` with
-/// `s` just above that eigenvalue, which takes it to the eigenvector in two solves of one LU
-/// factorisation: half the instructions of every eigenvector at once, and the same cuts on the
-/// clutter benchmark.
-fn fiedler_dense(
-    g: &Graph,
-    nodes: &[usize],
-    local: &[Vec<(usize, f64)>],
-    degree: &[f64],
-    sqrt_d: &[f64],
-    trivial: &[f64],
-) -> Option<Vec<f64>> {
-    let m = nodes.len();
-    let mut b = DMatrix::<f64>::zeros(m, m);
-    for i in 0..m {
-        b[(i, i)] = g.inner[nodes[i]] / degree[i];
-        for &(j, w) in &local[i] {
-            b[(i, j)] = w / (sqrt_d[i] * sqrt_d[j]);
-        }
-    }
-    let t = DVector::from_column_slice(trivial);
-    b.ger(-2.0, &t, &t, 1.0);
-    // The eigenvalue search iterates until it converges, which a NaN would never let it do.
-    if !b.iter().all(|x| x.is_finite()) {
-        return None;
-    }
-    let top = b.symmetric_eigenvalues().max();
-    let shift = top + INVERSE_SHIFT * top.abs().max(1.0);
-    for k in 0..m {
-        b[(k, k)] -= shift;
-    }
-    let lu = b.lu();
-    // From the nodes' order (deterministic), off the trivial vector.
-    let mut x = DVector::from_fn(m, |a, _| (a as f64 + 0.5) / m as f64 - 0.5);
-    for _ in 0..INVERSE_STEPS {
-        x -= &t * t.dot(&x);
-        x = lu.solve(&x)?;
-        let len = x.norm();
-        if !(len.is_finite() && len > 0.0) {
-            return None;
-        }
-        x /= len;
-    }
-    Some(x.iter().copied().collect())
+/// A set of patches as the eigenvector searches take it: its links, degrees and trivial
+/// eigenvector.
+struct Subgraph<'a> {
+    g: &'a Graph,
+    nodes: &'a [usize],
+    /// Each node's links to the others of the set: (its place in `nodes`, weight).
+    local: Vec<Vec<(usize, f64)>>,
+    /// Each node's degree within the set, its inner links included.
+    degree: Vec<f64>,
+    sqrt_d: Vec<f64>,
+    /// The trivial eigenvector of the normalised adjacency, `D^1/2 1` made unit.
+    trivial: Vec<f64>,
 }
 
-/// The Fiedler vector of a large subgraph, approximately: power iteration on
-/// `(I + D^-1/2 W D^-1/2) / 2`, whose eigenvalues lie in [0, 1], from a fixed start (the nodes'
-/// order: deterministic), with the trivial vector deflated.
-fn fiedler_power(
-    g: &Graph,
-    nodes: &[usize],
-    local: &[Vec<(usize, f64)>],
-    degree: &[f64],
-    sqrt_d: &[f64],
-    trivial: &[f64],
-) -> Option<Vec<f64>> {
-    let m = nodes.len();
-    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
-    // Power iteration on (I + D^-1/2 W D^-1/2) / 2, whose eigenvalues lie in [0, 1], from a
-    // fixed start (the nodes' order: deterministic), with the trivial vector deflated.
-    let mut x: Vec<f64> = (0..m).map(|a| (a as f64 + 0.5) / m as f64 - 0.5).collect();
-    let mut y = vec![0.0; m];
-    for round in 0..ROUNDS {
-        let dot: f64 = x.iter().zip(trivial).map(|(a, b)| a * b).sum();
-        for a in 0..m {
-            x[a] -= dot * trivial[a];
+impl<'a> Subgraph<'a> {
+    /// The subgraph of `g` on `nodes`; `None` when a node has no link inside it (the
+    /// clustering linked it through a side a cut already took away): no eigenvector to trust,
+    /// and the set stays whole.
+    fn of(g: &'a Graph, nodes: &'a [usize]) -> Option<Self> {
+        // Each patch's place in `nodes`, if it is one of them.
+        let mut index = vec![usize::MAX; g.patches.len()];
+        for (a, &k) in nodes.iter().enumerate() {
+            index[k] = a;
         }
-        for a in 0..m {
-            let mut acc = g.inner[nodes[a]] * x[a] / degree[a];
-            for &(b, w) in &local[a] {
-                acc += w * x[b] / (sqrt_d[a] * sqrt_d[b]);
-            }
-            y[a] = 0.5 * (x[a] + acc);
-        }
-        let l = norm(&y);
-        if l.is_nan() || l <= 0.0 {
+        let local: Vec<Vec<(usize, f64)>> = nodes
+            .iter()
+            .map(|&k| {
+                g.edges[k]
+                    .iter()
+                    .filter(|&&(b, _)| index[b] != usize::MAX)
+                    .map(|&(b, w)| (index[b], w))
+                    .collect()
+            })
+            .collect();
+        let degree: Vec<f64> = (0..nodes.len())
+            .map(|a| g.inner[nodes[a]] + local[a].iter().map(|e| e.1).sum::<f64>())
+            .collect();
+        if degree.iter().any(|d| *d <= 0.0) {
             return None;
         }
-        let mut change = 0.0;
-        for a in 0..m {
-            let v = y[a] / l;
-            change += (v - x[a]) * (v - x[a]);
-            x[a] = v;
-        }
-        // Converged: the order of the sweep no longer moves.
-        if round > 10 && change < CONVERGED {
-            break;
-        }
+        let sqrt_d: Vec<f64> = degree.iter().map(|d| d.sqrt()).collect();
+        let l = sqrt_d.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let trivial = sqrt_d.iter().map(|x| x / l).collect();
+        Some(Self {
+            g,
+            nodes,
+            local,
+            degree,
+            sqrt_d,
+            trivial,
+        })
     }
-    Some(x)
+
+    /// The Fiedler vector of a small subgraph, exactly: of the eigenvectors of the normalised
+    /// adjacency `A = D^-1/2 W D^-1/2` (inner links on the diagonal), the one with the largest
+    /// eigenvalue once the trivial eigenvector `t = D^1/2 1` (eigenvalue 1) is taken out.
+    ///
+    /// `B = A - 2 t t'` has `A`'s other eigenvectors and eigenvalues, and `t` at -1, below them all
+    /// (a normalised adjacency's lie in [-1, 1]): `B`'s largest eigenvalue is the Fiedler value,
+    /// also when the subgraph is in two pieces (eigenvalue 1 twice, one left in `B`). nalgebra
+    /// gives the eigenvalues alone; the vector comes from inverse iteration, `(B - s I) y = x` with
+    /// `s` just above that eigenvalue, which takes it to the eigenvector in two solves of one LU
+    /// factorisation: half the instructions of every eigenvector at once, and the same cuts on the
+    /// clutter benchmark.
+    fn fiedler_dense(&self) -> Option<Vec<f64>> {
+        let (g, nodes, local, degree, sqrt_d) =
+            (self.g, self.nodes, &self.local, &self.degree, &self.sqrt_d);
+        let m = nodes.len();
+        let mut b = DMatrix::<f64>::zeros(m, m);
+        for i in 0..m {
+            b[(i, i)] = g.inner[nodes[i]] / degree[i];
+            for &(j, w) in &local[i] {
+                b[(i, j)] = w / (sqrt_d[i] * sqrt_d[j]);
+            }
+        }
+        let t = DVector::from_column_slice(&self.trivial);
+        b.ger(-2.0, &t, &t, 1.0);
+        // The eigenvalue search iterates until it converges, which a NaN would never let it do.
+        if !b.iter().all(|x| x.is_finite()) {
+            return None;
+        }
+        let top = b.symmetric_eigenvalues().max();
+        let shift = top + INVERSE_SHIFT * top.abs().max(1.0);
+        for k in 0..m {
+            b[(k, k)] -= shift;
+        }
+        let lu = b.lu();
+        // From the nodes' order (deterministic), off the trivial vector.
+        let mut x = DVector::from_fn(m, |a, _| (a as f64 + 0.5) / m as f64 - 0.5);
+        for _ in 0..INVERSE_STEPS {
+            x -= &t * t.dot(&x);
+            x = lu.solve(&x)?;
+            let len = x.norm();
+            if !(len.is_finite() && len > 0.0) {
+                return None;
+            }
+            x /= len;
+        }
+        Some(x.iter().copied().collect())
+    }
+
+    /// The Fiedler vector of a large subgraph, approximately: power iteration on
+    /// `(I + D^-1/2 W D^-1/2) / 2`, whose eigenvalues lie in [0, 1], from a fixed start (the nodes'
+    /// order: deterministic), with the trivial vector deflated.
+    fn fiedler_power(&self) -> Option<Vec<f64>> {
+        let (g, nodes, local, degree, sqrt_d, trivial) = (
+            self.g,
+            self.nodes,
+            &self.local,
+            &self.degree,
+            &self.sqrt_d,
+            &self.trivial,
+        );
+        let m = nodes.len();
+        let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let mut x: Vec<f64> = (0..m).map(|a| (a as f64 + 0.5) / m as f64 - 0.5).collect();
+        let mut y = vec![0.0; m];
+        for round in 0..ROUNDS {
+            let dot: f64 = x.iter().zip(trivial).map(|(a, b)| a * b).sum();
+            for a in 0..m {
+                x[a] -= dot * trivial[a];
+            }
+            for a in 0..m {
+                let mut acc = g.inner[nodes[a]] * x[a] / degree[a];
+                for &(b, w) in &local[a] {
+                    acc += w * x[b] / (sqrt_d[a] * sqrt_d[b]);
+                }
+                y[a] = 0.5 * (x[a] + acc);
+            }
+            let l = norm(&y);
+            if l.is_nan() || l <= 0.0 {
+                return None;
+            }
+            let mut change = 0.0;
+            for a in 0..m {
+                let v = y[a] / l;
+                change += (v - x[a]) * (v - x[a]);
+                x[a] = v;
+            }
+            // Converged: the order of the sweep no longer moves.
+            if round > 10 && change < CONVERGED {
+                break;
+            }
+        }
+        Some(x)
+    }
 }
 
 #[cfg(test)]
@@ -511,35 +530,6 @@ mod tests {
         }
     }
 
-    /// What the eigenvector functions take, for the whole of `g`.
-    struct Spectral {
-        nodes: Vec<usize>,
-        local: Vec<Vec<(usize, f64)>>,
-        degree: Vec<f64>,
-        sqrt_d: Vec<f64>,
-        trivial: Vec<f64>,
-    }
-
-    impl Spectral {
-        fn of(g: &Graph) -> Self {
-            let n = g.inner.len();
-            let local = g.edges.clone();
-            let degree: Vec<f64> = (0..n)
-                .map(|a| g.inner[a] + local[a].iter().map(|e| e.1).sum::<f64>())
-                .collect();
-            let sqrt_d: Vec<f64> = degree.iter().map(|d| d.sqrt()).collect();
-            let l = sqrt_d.iter().map(|x| x * x).sum::<f64>().sqrt();
-            let trivial = sqrt_d.iter().map(|x| x / l).collect();
-            Self {
-                nodes: (0..n).collect(),
-                local,
-                degree,
-                sqrt_d,
-                trivial,
-            }
-        }
-    }
-
     /// The sweep order of `x` (by `x / sqrt(degree)`) split where it changes sign.
     fn sides(g: &Graph, x: &[f64]) -> Vec<bool> {
         let degree: Vec<f64> = (0..g.inner.len())
@@ -554,14 +544,11 @@ mod tests {
     #[test]
     fn the_exact_and_the_iterated_fiedler_vectors_part_the_same_two_chains() {
         let g = two_chains();
-        let s = Spectral::of(&g);
-        let dense =
-            fiedler_dense(&g, &s.nodes, &s.local, &s.degree, &s.sqrt_d, &s.trivial).unwrap();
-        let power =
-            fiedler_power(&g, &s.nodes, &s.local, &s.degree, &s.sqrt_d, &s.trivial).unwrap();
-        let trivial = s.trivial;
+        let nodes: Vec<usize> = (0..12).collect();
+        let sub = Subgraph::of(&g, &nodes).unwrap();
+        let (dense, power) = (sub.fiedler_dense().unwrap(), sub.fiedler_power().unwrap());
         // Orthogonal to the trivial vector, unit length.
-        let dot: f64 = dense.iter().zip(&trivial).map(|(a, b)| a * b).sum();
+        let dot: f64 = dense.iter().zip(&sub.trivial).map(|(a, b)| a * b).sum();
         assert!(dot.abs() < 1e-9, "{dot}");
         let len: f64 = dense.iter().map(|x| x * x).sum::<f64>().sqrt();
         assert!((len - 1.0).abs() < 1e-9);
@@ -580,8 +567,8 @@ mod tests {
         let mut g = two_chains();
         g.edges[5].retain(|e| e.0 != 6);
         g.edges[6].retain(|e| e.0 != 5);
-        let s = Spectral::of(&g);
-        let x = fiedler_dense(&g, &s.nodes, &s.local, &s.degree, &s.sqrt_d, &s.trivial).unwrap();
+        let nodes: Vec<usize> = (0..12).collect();
+        let x = Subgraph::of(&g, &nodes).unwrap().fiedler_dense().unwrap();
         let got = sides(&g, &x);
         assert!(got[..6].iter().all(|&b| b == got[0]) && got[6..].iter().all(|&b| b != got[0]));
     }
