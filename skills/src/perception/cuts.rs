@@ -38,7 +38,7 @@
 //! the region they touch, split only where both sides are object-sized). Each side is cut
 //! again, to `MAX_DEPTH` levels.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, SymmetricTridiagonal};
 
 use super::grid::{Frame, column_row};
 use super::patches::patches;
@@ -329,11 +329,11 @@ impl<'a> Subgraph<'a> {
     ///
     /// `B = A - 2 t t'` has `A`'s other eigenvectors and eigenvalues, and `t` at -1, below them all
     /// (a normalised adjacency's lie in [-1, 1]): `B`'s largest eigenvalue is the Fiedler value,
-    /// also when the subgraph is in two pieces (eigenvalue 1 twice, one left in `B`). nalgebra
-    /// gives the eigenvalues alone; the vector comes from inverse iteration, `(B - s I) y = x` with
-    /// `s` just above that eigenvalue, which takes it to the eigenvector in two solves of one LU
-    /// factorisation: half the instructions of every eigenvector at once, and the same cuts on the
-    /// clutter benchmark.
+    /// also when the subgraph is in two pieces (eigenvalue 1 twice, one left in `B`). That
+    /// eigenvalue comes from nalgebra's tridiagonal form of `B` ([`largest_eigenvalue`]); the
+    /// vector from inverse iteration, `(B - s I) y = x` with `s` just above the eigenvalue, which
+    /// takes it to the eigenvector in two solves of one LU factorisation: under half the
+    /// instructions of every eigenvector at once, and the same cuts on the clutter benchmark.
     fn fiedler_dense(&self) -> Option<Vec<f64>> {
         let (g, nodes, local, degree, sqrt_d) =
             (self.g, self.nodes, &self.local, &self.degree, &self.sqrt_d);
@@ -347,11 +347,15 @@ impl<'a> Subgraph<'a> {
         }
         let t = DVector::from_column_slice(&self.trivial);
         b.ger(-2.0, &t, &t, 1.0);
-        // The eigenvalue search iterates until it converges, which a NaN would never let it do.
+        // A NaN would make every comparison of the eigenvalue search false.
         if !b.iter().all(|x| x.is_finite()) {
             return None;
         }
-        let top = b.symmetric_eigenvalues().max();
+        let tridiagonal = SymmetricTridiagonal::new(b.clone());
+        let top = largest_eigenvalue(
+            tridiagonal.diagonal().as_slice(),
+            tridiagonal.off_diagonal().as_slice(),
+        );
         let shift = top + INVERSE_SHIFT * top.abs().max(1.0);
         for k in 0..m {
             b[(k, k)] -= shift;
@@ -416,6 +420,59 @@ impl<'a> Subgraph<'a> {
         }
         Some(x)
     }
+}
+
+/// The largest eigenvalue of the symmetric tridiagonal matrix `T` with this `diagonal` and
+/// `off` diagonal, by bisection on Sturm counts: the pivots of `T - x I`'s LDL' factorisation,
+/// a recurrence along the diagonal, are negative as many times as `T` has eigenvalues below
+/// `x`. Hand-written because nalgebra finds every eigenvalue by QR iteration, where this needs
+/// one: that QR was 3.8 % of the 12-object bench frame's time under perf, this is a few
+/// hundred steps of the recurrence for a cluster's few dozen patches.
+fn largest_eigenvalue(diagonal: &[f64], off: &[f64]) -> f64 {
+    let m = diagonal.len();
+    // Gershgorin: every eigenvalue lies within a row's off-diagonal sum of its diagonal.
+    let reach = |k: usize| {
+        let before = if k > 0 { off[k - 1].abs() } else { 0.0 };
+        before + off.get(k).map_or(0.0, |o| o.abs())
+    };
+    let mut lo = (0..m)
+        .map(|k| diagonal[k] - reach(k))
+        .fold(f64::INFINITY, f64::min);
+    let mut hi = (0..m)
+        .map(|k| diagonal[k] + reach(k))
+        .fold(f64::NEG_INFINITY, f64::max);
+    // Eigenvalues below x; a zero pivot is moved off zero by a step too small to change it.
+    let tiny = f64::EPSILON * (hi - lo).abs().max(f64::MIN_POSITIVE);
+    let below = |x: f64| {
+        let mut count = 0;
+        let mut q = 1.0;
+        for k in 0..m {
+            let coupling = if k > 0 {
+                off[k - 1] * off[k - 1] / q
+            } else {
+                0.0
+            };
+            q = diagonal[k] - x - coupling;
+            if q == 0.0 {
+                q = -tiny;
+            }
+            count += usize::from(q < 0.0);
+        }
+        count
+    };
+    // At most 64 halvings reach the spacing of f64 around the eigenvalue.
+    for _ in 0..64 {
+        let mid = 0.5 * (lo + hi);
+        if !(mid > lo && mid < hi) {
+            break;
+        }
+        if below(mid) == m {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    hi
 }
 
 #[cfg(test)]
@@ -571,5 +628,30 @@ mod tests {
         let x = Subgraph::of(&g, &nodes).unwrap().fiedler_dense().unwrap();
         let got = sides(&g, &x);
         assert!(got[..6].iter().all(|&b| b == got[0]) && got[6..].iter().all(|&b| b != got[0]));
+    }
+
+    #[test]
+    fn the_largest_eigenvalue_by_bisection_is_nalgebras() {
+        // Tridiagonal matrices of 1 to 40 rows from a fixed sequence, zeros in the off
+        // diagonal included (a matrix in blocks).
+        let mut x = 0.3f64;
+        let mut next = || {
+            x = (x * 3.7 + 0.11).fract();
+            2.0 * x - 1.0
+        };
+        for m in 1..=40 {
+            let diagonal: Vec<f64> = (0..m).map(|_| next()).collect();
+            let off: Vec<f64> = (1..m)
+                .map(|k| if k % 7 == 0 { 0.0 } else { next() })
+                .collect();
+            let t = DMatrix::from_fn(m, m, |i, j| match i.abs_diff(j) {
+                0 => diagonal[i],
+                1 => off[i.min(j)],
+                _ => 0.0,
+            });
+            let want = t.symmetric_eigenvalues().max();
+            let got = largest_eigenvalue(&diagonal, &off);
+            assert!((got - want).abs() < 1e-12, "{m} rows: {got} against {want}");
+        }
     }
 }
