@@ -127,7 +127,9 @@ pub fn split_clusters(
                 patch_of[i as usize] = k as u32;
             }
         }
-        let mut between: Vec<(usize, usize, f64)> = Vec::new();
+        // Per patch `a`, the patches `b > a` it links to, with the links the surface test
+        // accepts and rejects: counts, so the weight does not depend on the order they come in.
+        let mut between: Vec<Vec<(usize, u32, u32)>> = vec![Vec::new(); parts.len()];
         let mut inner = vec![0.0; parts.len()];
         // Every link of the clustering's window, each pixel pair once (the half window after
         // the pixel).
@@ -155,24 +157,35 @@ pub fn split_clusters(
                     if a == b {
                         inner[a] += 2.0;
                     } else {
-                        let w = if accepted(i, j) {
-                            1.0
-                        } else {
-                            s.rejected_weight
+                        let ok = accepted(i, j);
+                        let (a, b) = (a.min(b), a.max(b));
+                        // A patch touches a handful of others: a short list, looked through.
+                        let at = match between[a].iter().position(|e| e.0 == b) {
+                            Some(k) => k,
+                            None => {
+                                between[a].push((b, 0, 0));
+                                between[a].len() - 1
+                            }
                         };
-                        between.push((a.min(b), a.max(b), w));
+                        let e = &mut between[a][at];
+                        if ok {
+                            e.1 += 1;
+                        } else {
+                            e.2 += 1;
+                        }
                     }
                 }
             }
         }
-        // Summed per pair of patches.
-        between.sort_unstable_by_key(|e| (e.0, e.1));
+        // Summed per pair of patches, each patch's list in the order of the patches it links.
         let mut edges: Vec<Vec<(usize, f64)>> = vec![Vec::new(); parts.len()];
-        for group in between.chunk_by(|x, y| (x.0, x.1) == (y.0, y.1)) {
-            let (a, b) = (group[0].0, group[0].1);
-            let w: f64 = group.iter().map(|e| e.2).sum();
-            edges[a].push((b, w));
-            edges[b].push((a, w));
+        for (a, links) in between.iter_mut().enumerate() {
+            links.sort_unstable_by_key(|e| e.0);
+            for &(b, accepted, rejected) in links.iter() {
+                let w = accepted as f64 + rejected as f64 * s.rejected_weight;
+                edges[a].push((b, w));
+                edges[b].push((a, w));
+            }
         }
         let g = Graph {
             area: parts.iter().map(|m| frame.area(m)).collect(),
