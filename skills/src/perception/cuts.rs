@@ -89,11 +89,11 @@ struct Graph {
     inner: Vec<f64>,
 }
 
-/// Splits each of the `clusters` (pixel indices of an organised `width` x `height` frame,
-/// robot-frame `points`) at its narrowest neck while both sides are object-sized (see the
-/// module docs). `linked(i, j)` is whether two 4-neighbours link at all (the euclidean test);
-/// `accepted(i, j)` whether the surface test accepts the link. Returns the objects and how many
-/// cuts were made.
+/// Splits each of the `clusters` (sorted pixel indices of an organised `width` x `height` frame,
+/// robot-frame `points`, as `grid_clusters` gives them) at its narrowest neck while both sides
+/// are object-sized (see the module docs). `linked(i, j)` is whether two 4-neighbours link at
+/// all (the euclidean test); `accepted(i, j)` whether the surface test accepts the link.
+/// Returns the objects, each sorted, and how many cuts were made.
 pub fn split_clusters(
     frame: &Frame<'_>,
     clusters: Vec<Vec<u32>>,
@@ -196,6 +196,15 @@ pub fn split_clusters(
         let all: Vec<usize> = (0..g.patches.len()).collect();
         let mut pieces = Vec::new();
         cuts += bisect(&g, all, s, 0, &mut pieces);
+        for &i in &cluster {
+            patch_of[i as usize] = u32::MAX;
+        }
+        if pieces.len() == 1 {
+            // Not cut: the cluster as it came, sorted already.
+            debug_assert!(cluster.is_sorted());
+            out.push(cluster);
+            continue;
+        }
         for piece in pieces {
             let mut m: Vec<u32> = piece
                 .iter()
@@ -203,9 +212,6 @@ pub fn split_clusters(
                 .collect();
             m.sort_unstable();
             out.push(m);
-        }
-        for &i in &cluster {
-            patch_of[i as usize] = u32::MAX;
         }
     }
     out.sort_by_key(|m| m[0]);
