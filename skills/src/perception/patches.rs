@@ -165,25 +165,45 @@ pub fn patches(
             owner[i as usize] = (base + assign[m]) as u32;
         }
         let mut pieces: Vec<Vec<u32>> = Vec::new();
+        // The eight neighbours of a pixel off the image border, row by row as `window` gives
+        // them: most pixels are, and need no clipping.
+        let ring = [
+            -(width as isize) - 1,
+            -(width as isize),
+            -(width as isize) + 1,
+            -1,
+            1,
+            width as isize - 1,
+            width as isize,
+            width as isize + 1,
+        ];
+        let mut stack = Vec::new();
         for &start in members {
             if piece[start as usize] != u32::MAX {
                 continue;
             }
             let id = pieces.len() as u32;
-            let mut stack = vec![start];
+            stack.push(start);
             piece[start as usize] = id;
             let mut got = Vec::new();
             while let Some(i) = stack.pop() {
                 got.push(i);
-                let (u, v) = column_row(i as usize, width);
+                let i = i as usize;
+                let (u, v) = column_row(i, width);
                 let mut visit = |j: usize| {
-                    if owner[j] == owner[i as usize] && piece[j] == u32::MAX {
+                    if owner[j] == owner[i] && piece[j] == u32::MAX {
                         piece[j] = id;
                         stack.push(j as u32);
                     }
                 };
                 // 8-connected, as the clustering's links are (the pixel itself is already in).
-                window(u, v, 1, width, height).for_each(|(_, _, j)| visit(j));
+                if u > 0 && v > 0 && u + 1 < width && v + 1 < height {
+                    for d in ring {
+                        visit(i.wrapping_add_signed(d));
+                    }
+                } else {
+                    window(u, v, 1, width, height).for_each(|(_, _, j)| visit(j));
+                }
             }
             pieces.push(got);
         }
