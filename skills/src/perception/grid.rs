@@ -43,6 +43,41 @@ pub fn column_row(i: usize, width: usize) -> (usize, usize) {
     }
 }
 
+/// Calls `f` with each of the eight neighbours of pixel `i` at `(u, v)` in a `width` x
+/// `height` image that lie inside it, row by row as [`window`] gives them (the pixel itself
+/// left out). Off the border, which is where most pixels are, the eight are fixed offsets from
+/// `i`, with no clipping: the patches' flood steps through them for every pixel it takes (the
+/// clustering's flood, whose test per neighbour is larger, gained nothing from it).
+#[inline]
+pub fn for_each_neighbour(
+    i: usize,
+    (u, v): (usize, usize),
+    width: usize,
+    height: usize,
+    mut f: impl FnMut(usize),
+) {
+    if u > 0 && v > 0 && u + 1 < width && v + 1 < height {
+        for j in [
+            i - width - 1,
+            i - width,
+            i - width + 1,
+            i - 1,
+            i + 1,
+            i + width - 1,
+            i + width,
+            i + width + 1,
+        ] {
+            f(j);
+        }
+    } else {
+        window(u, v, 1, width, height).for_each(|(_, _, j)| {
+            if j != i {
+                f(j);
+            }
+        });
+    }
+}
+
 /// The pixels of the `(2 radius + 1)^2` window around pixel `(u, v)` of a `width` x `height`
 /// image that lie inside it, the pixel itself included: `(du, dv, index)`, row by row.
 pub fn window(u: usize, v: usize, radius: usize, width: usize, height: usize) -> Window {
@@ -145,6 +180,20 @@ mod tests {
             (7, 1 << 33),
         ] {
             assert_eq!(column_row(i, w), (i % w, i / w), "{i} in {w}");
+        }
+    }
+
+    #[test]
+    fn the_neighbours_are_the_window_without_the_pixel() {
+        for (u, v) in [(0, 0), (3, 0), (1, 1), (2, 1), (3, 2), (0, 2)] {
+            let i = v * 4 + u;
+            let want: Vec<usize> = window(u, v, 1, 4, 3)
+                .map(|x| x.2)
+                .filter(|&j| j != i)
+                .collect();
+            let mut got = Vec::new();
+            for_each_neighbour(i, (u, v), 4, 3, |j| got.push(j));
+            assert_eq!(got, want, "({u}, {v})");
         }
     }
 

@@ -12,7 +12,7 @@
 //! clusters, and the 3-D term keeps it on one side of a step or a gap that the clustering
 //! bridged: the pixels beyond lie nearer to the seeds on their own side.
 
-use super::grid::{column_row, window};
+use super::grid::{column_row, for_each_neighbour};
 
 /// Rounds of assignment and update.
 const ROUNDS: usize = 2;
@@ -165,18 +165,6 @@ pub fn patches(
             owner[i as usize] = (base + assign[m]) as u32;
         }
         let mut pieces: Vec<Vec<u32>> = Vec::new();
-        // The eight neighbours of a pixel off the image border, row by row as `window` gives
-        // them: most pixels are, and need no clipping.
-        let ring = [
-            -(width as isize) - 1,
-            -(width as isize),
-            -(width as isize) + 1,
-            -1,
-            1,
-            width as isize - 1,
-            width as isize,
-            width as isize + 1,
-        ];
         let mut stack = Vec::new();
         for &start in members {
             if piece[start as usize] != u32::MAX {
@@ -196,14 +184,8 @@ pub fn patches(
                         stack.push(j as u32);
                     }
                 };
-                // 8-connected, as the clustering's links are (the pixel itself is already in).
-                if u > 0 && v > 0 && u + 1 < width && v + 1 < height {
-                    for d in ring {
-                        visit(i.wrapping_add_signed(d));
-                    }
-                } else {
-                    window(u, v, 1, width, height).for_each(|(_, _, j)| visit(j));
-                }
+                // 8-connected, as the clustering's links are.
+                for_each_neighbour(i, (u, v), width, height, &mut visit);
             }
             pieces.push(got);
         }
