@@ -91,9 +91,18 @@ pub fn bridge_gaps(
         return 0;
     }
     let mut label = vec![u32::MAX; n];
+    // Each row's and each column's first and last cluster pixel (column, row), from the
+    // members: a find along every line of the frame reads far more pixels than there are
+    // members.
+    let mut row_ends = vec![(usize::MAX, 0); height];
+    let mut column_ends = vec![(usize::MAX, 0); width];
     for (k, members) in clusters.iter().enumerate() {
         for &i in members {
             label[i as usize] = k as u32;
+            let (u, v) = (i as usize % width, i as usize / width);
+            let (row, column) = (&mut row_ends[v], &mut column_ends[u]);
+            *row = (row.0.min(u), row.1.max(u));
+            *column = (column.0.min(v), column.1.max(v));
         }
     }
     let o = Vector3::new(
@@ -106,18 +115,21 @@ pub fn bridge_gaps(
         Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64)
     };
     let tol = settings.tolerance;
-    // Each line (row, then column: its first pixel, the step to the next, its length) is
-    // scanned from its first cluster pixel to its last: before the first nothing is open, and
-    // after the last nothing opens, so nothing there can vote.
-    let lines: Vec<(usize, usize, std::ops::RangeInclusive<usize>)> = (0..height)
-        .map(|v| (v * width, 1usize, width))
-        .chain((0..width).map(|u| (u, width, height)))
-        .filter_map(|(start, step, len)| {
-            let labelled = |s: &usize| label[start + s * step] != u32::MAX;
-            let first = (0..len).find(labelled)?;
-            let last = (0..len).rev().find(labelled)?;
-            Some((start, step, first..=last))
-        })
+    // Each line (row, then column: its first pixel, the step to the next, its span) is scanned
+    // from its first cluster pixel to its last: before the first nothing is open, and after the
+    // last nothing opens, so nothing there can vote.
+    let lines: Vec<(usize, usize, std::ops::RangeInclusive<usize>)> = row_ends
+        .iter()
+        .enumerate()
+        .map(|(v, &ends)| (v * width, 1usize, ends))
+        .chain(
+            column_ends
+                .iter()
+                .enumerate()
+                .map(|(u, &ends)| (u, width, ends)),
+        )
+        .filter(|(_, _, (first, _))| *first != usize::MAX)
+        .map(|(start, step, (first, last))| (start, step, first..=last))
         .collect();
     // The range of every pixel scanned, worked out once: the scan asks for an open end's range
     // at every pixel it passes.
@@ -194,16 +206,19 @@ pub fn bridge_gaps(
             }
             // Pixel i is part of the run after every other open end: it keeps an end open only
             // when it is nearer than that end (an occluder). (Most pixels find no end open.)
-            if !open.is_empty() {
-                open.retain_mut(|(a, _, farthest, nearer, _)| {
-                    if label[*a] == k {
-                        return false;
-                    }
-                    *farthest = farthest.max(r);
-                    *nearer += 1;
-                    r < range(*a) - tol
-                });
+            // By hand rather than `retain_mut`: most pixels of a run find the one end of their
+            // own run open, and the call's setup cost more than the work.
+            let mut kept = 0;
+            for j in 0..open.len() {
+                let (a, sa, farthest, nearer, beyond) = open[j];
+                if label[a] == k {
+                    continue;
+                }
+                let range_a = range(a);
+                open[kept] = (a, sa, farthest.max(r), nearer + 1, beyond);
+                kept += usize::from(r < range_a - tol);
             }
+            open.truncate(kept);
             if k != u32::MAX {
                 open.push((i, s, f64::NEG_INFINITY, 0, f64::NEG_INFINITY));
             }
