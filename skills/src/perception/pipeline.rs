@@ -381,21 +381,26 @@ pub fn perceive_cloud(
             config.mixed_step,
         );
     }
-    // In one pass over the final candidates: the mixed pixels (valid and in the band, no longer
-    // candidates) are labelled invalid, and what the gap bridging may trust (`usable`), what
-    // may join an object (`attachable`) and the ranges of the occlusion flags (valid pixels
-    // only) are set.
-    let mut usable = Vec::with_capacity(n);
-    let mut attachable = Vec::with_capacity(n);
-    for i in 0..n {
-        let (ok, cand, banded) = (valid[i], candidate[i], in_band(height[i]));
-        if ok && banded && !cand {
-            labels[i] = LABEL_INVALID;
+    // From the final candidates: the mixed pixels (valid and in the band, no longer candidates)
+    // are labelled invalid, and what the gap bridging may trust (`usable`), what may join an
+    // object (`attachable`) and the ranges of the occlusion flags (valid pixels only) are set.
+    // One pass each, without a branch: loops the compiler vectorises.
+    let attachable: Vec<bool> = candidate
+        .iter()
+        .zip(&height)
+        .map(|(&cand, &h)| !cand && in_band(h))
+        .collect();
+    for (label, (&ok, &attach)) in labels.iter_mut().zip(valid.iter().zip(&attachable)) {
+        if ok && attach {
+            *label = LABEL_INVALID;
         }
-        usable.push(labels[i] != LABEL_INVALID);
-        attachable.push(!cand && banded);
-        if organised && !ok {
-            range[i] = f32::NAN;
+    }
+    let usable: Vec<bool> = labels.iter().map(|&l| l != LABEL_INVALID).collect();
+    if organised {
+        for (r, &ok) in range.iter_mut().zip(&valid) {
+            if !ok {
+                *r = f32::NAN;
+            }
         }
     }
 
