@@ -136,10 +136,10 @@ pub fn drop_low_confidence(keep: &mut [bool], confidence: &[f32], min_confidence
         return;
     }
     let c = min_confidence as f32;
+    // Without a branch (a NaN confidence is not under the threshold, and keeps the pixel): a
+    // loop the compiler vectorises.
     for (k, conf) in keep.iter_mut().zip(confidence) {
-        if *conf < c {
-            *k = false;
-        }
+        *k &= (*conf >= c) | conf.is_nan();
     }
 }
 
@@ -233,7 +233,7 @@ const UNIFORM_SLOPE: f32 = 3.0;
 
 /// A point with three finite coordinates.
 pub fn finite(p: &[f32; 3]) -> bool {
-    p[0].is_finite() && p[1].is_finite() && p[2].is_finite()
+    p[0].is_finite() & p[1].is_finite() & p[2].is_finite()
 }
 
 /// Each point's distance from the camera (camera frame; NaN or infinite without a return): in

@@ -296,10 +296,14 @@ pub fn perceive_cloud(
     let mut labels: Vec<u32> = valid
         .iter()
         .zip(&height)
-        .map(|(&ok, h)| match ok {
-            false => LABEL_INVALID,
-            true if h.abs() < thr => LABEL_TABLE,
-            true => LABEL_NONE,
+        .map(|(&ok, h)| {
+            // Both selects worked out, without a branch: a loop the compiler vectorises.
+            let on_table = if h.abs() < thr {
+                LABEL_TABLE
+            } else {
+                LABEL_NONE
+            };
+            if ok { on_table } else { LABEL_INVALID }
         })
         .collect();
 
@@ -341,7 +345,7 @@ pub fn perceive_cloud(
         let band_top = hmax + config.plane_threshold as f32;
         let above: Vec<bool> = height
             .iter()
-            .map(|h| *h > 0.5 * hmin && *h < band_top)
+            .map(|h| (*h > 0.5 * hmin) & (*h < band_top))
             .collect();
         filtered = bilateral(
             cloud.points,
@@ -364,11 +368,11 @@ pub fn perceive_cloud(
     } else {
         (cloud.points, &range[..])
     };
-    let in_band = |h: f32| h > hmin && h < hmax;
+    let in_band = |h: f32| (h > hmin) & (h < hmax);
     let mut candidate: Vec<bool> = valid
         .iter()
         .zip(&height)
-        .map(|(&ok, &h)| ok && in_band(h))
+        .map(|(&ok, &h)| ok & in_band(h))
         .collect();
     let mut mixed = 0;
     if organised && config.drop_mixed_pixels {
@@ -388,19 +392,15 @@ pub fn perceive_cloud(
     let attachable: Vec<bool> = candidate
         .iter()
         .zip(&height)
-        .map(|(&cand, &h)| !cand && in_band(h))
+        .map(|(&cand, &h)| !cand & in_band(h))
         .collect();
     for (label, (&ok, &attach)) in labels.iter_mut().zip(valid.iter().zip(&attachable)) {
-        if ok && attach {
-            *label = LABEL_INVALID;
-        }
+        *label = if ok & attach { LABEL_INVALID } else { *label };
     }
     let usable: Vec<bool> = labels.iter().map(|&l| l != LABEL_INVALID).collect();
     if organised {
         for (r, &ok) in range.iter_mut().zip(&valid) {
-            if !ok {
-                *r = f32::NAN;
-            }
+            *r = if ok { *r } else { f32::NAN };
         }
     }
 
