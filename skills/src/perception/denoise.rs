@@ -57,8 +57,8 @@ pub fn bilateral(
         })
         .collect();
     let mut out = points.to_vec();
-    // Whether pixel `i` is filtered: masked, with a return.
-    let wanted = |i: usize| mask[i] && range[i] != NO_RETURN && range[i] > 0.0;
+    // Whether pixel `i` is filtered: masked, with a return (`NO_RETURN` is negative).
+    let wanted = |i: usize| mask[i] && range[i] > 0.0;
     // The filtered point of pixel `i` from its sums.
     let filtered = |i: usize, sum: f32, weight: f32| {
         let s = sum / weight / range[i];

@@ -180,6 +180,10 @@ pub fn mixed_pixels(
             let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
             d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > tol2
         };
+        // Most pixels between their neighbours are on a surface, their neighbours close.
+        if !apart {
+            return false;
+        }
         let slope_goes_on = match (a2, b2) {
             (Some(a2), Some(b2)) => {
                 let outer = (ra - range[a2]).abs().min((range[b2] - rb).abs());
@@ -187,40 +191,39 @@ pub fn mixed_pixels(
             }
             _ => false,
         };
-        apart && !slope_goes_on
+        !slope_goes_on
     };
-    let mut dropped = 0;
-    for v in 0..height {
-        for u in 0..width {
-            let i = v * width + u;
-            if !candidate[i] {
-                continue;
-            }
-            let on_row = u > 0
-                && u + 1 < width
-                && bridges(
-                    (u > 1).then(|| i - 2),
-                    i - 1,
-                    i,
-                    i + 1,
-                    (u + 2 < width).then(|| i + 2),
-                );
-            let on_column = v > 0
-                && v + 1 < height
-                && bridges(
-                    (v > 1).then(|| i - 2 * width),
-                    i - width,
-                    i,
-                    i + width,
-                    (v + 2 < height).then(|| i + 2 * width),
-                );
-            if on_row || on_column {
-                candidate[i] = false;
-                dropped += 1;
-            }
+    // The candidates found first, then dropped: the test reads no candidate flag, and a scan
+    // for the set flags alone is a tight loop over the frame, most of which is no candidate.
+    let mut mixed = Vec::new();
+    for (i, _) in candidate.iter().enumerate().filter(|(_, c)| **c) {
+        let (u, v) = (i % width, i / width);
+        let on_row = u > 0
+            && u + 1 < width
+            && bridges(
+                (u > 1).then(|| i - 2),
+                i - 1,
+                i,
+                i + 1,
+                (u + 2 < width).then(|| i + 2),
+            );
+        let on_column = v > 0
+            && v + 1 < height
+            && bridges(
+                (v > 1).then(|| i - 2 * width),
+                i - width,
+                i,
+                i + width,
+                (v + 2 < height).then(|| i + 2 * width),
+            );
+        if on_row || on_column {
+            mixed.push(i);
         }
     }
-    dropped
+    for &i in &mixed {
+        candidate[i] = false;
+    }
+    mixed.len()
 }
 
 /// A range step across a pixel (from its neighbour before to its neighbour after) up to this
