@@ -531,8 +531,23 @@ pub fn perceive_cloud(
         for (i, k) in joined {
             clusters[k as usize].push(i);
         }
-        for members in &mut clusters {
-            members.sort_unstable();
+        // Each cluster's members in image order. The labels hold every member's cluster, so
+        // one scan of them gives that order, at a fraction of the sorts' cost, when the
+        // clusters are disjoint: when as many pixels are labelled as there are members (a
+        // pixel in two clusters would be labelled once). Otherwise they are sorted.
+        let k = clusters.len();
+        let labelled = labels.iter().filter(|&&l| (l as usize) < k).count();
+        if labelled == clusters.iter().map(Vec::len).sum::<usize>() {
+            clusters.iter_mut().for_each(Vec::clear);
+            for (i, &l) in labels.iter().enumerate() {
+                if let Some(members) = clusters.get_mut(l as usize) {
+                    members.push(i as u32);
+                }
+            }
+        } else {
+            for members in &mut clusters {
+                members.sort_unstable();
+            }
         }
     }
 
