@@ -132,12 +132,15 @@ pub fn bridge_gaps(
         .map(|(start, step, (first, last))| (start, step, first..=last))
         .collect();
     // The range of every pixel scanned, worked out once: the scan asks for an open end's range
-    // at every pixel it passes.
+    // at every pixel it passes. (Most pixels are on a row's span and a column's: one still
+    // without a range is one the rows left, or one without a point, whose range is NaN again.)
     let mut ranges = vec![f64::NAN; n];
     for (start, step, span) in &lines {
         for s in span.clone() {
             let i = start + s * step;
-            ranges[i] = (at(i) - o).norm();
+            if ranges[i].is_nan() {
+                ranges[i] = (at(i) - o).norm();
+            }
         }
     }
     let range = |i: usize| ranges[i];
