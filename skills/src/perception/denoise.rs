@@ -94,8 +94,12 @@ pub fn bilateral(
         // The inner pixels in runs of filtered ones: a row crosses objects and the table between
         // them, and only the objects are filtered. Short gaps stay in the run (`RUN_GAP`: the
         // pixels in them are summed and not used).
+        // (The test of `wanted` on the row's slices, a tighter loop than a lookup per pixel.)
         runs.clear();
-        for u in inner.filter(|&u| wanted(v * width + u)) {
+        let inner_row = v * width + inner.start..v * width + inner.end;
+        let row = mask[inner_row.clone()].iter().zip(&range[inner_row]);
+        let to_filter = row.enumerate().filter(|(_, (m, r))| **m && **r > 0.0);
+        for u in to_filter.map(|(k, _)| inner.start + k) {
             match runs.last_mut() {
                 Some((_, last)) if u - *last <= RUN_GAP => *last = u,
                 _ => runs.push((u, u)),
@@ -147,11 +151,10 @@ fn chunk_sums(
     // The window's top-left neighbour of the chunk's first pixel.
     let corner = centre - radius * width - radius;
     for dv in 0..side {
-        for du in 0..side {
-            let spatial_k = spatial[dv * side + du];
-            let rj: &[f32; CHUNK] = range[corner + dv * width + du..][..CHUNK]
-                .try_into()
-                .unwrap();
+        // The window's row for the whole chunk, read once; each offset a chunk of it.
+        let row = &range[corner + dv * width..][..side - 1 + CHUNK];
+        for (&spatial_k, rj) in spatial[dv * side..][..side].iter().zip(row.windows(CHUNK)) {
+            let rj: &[f32; CHUNK] = rj.try_into().unwrap();
             for k in 0..CHUNK {
                 let w = biweight(rj[k] - ri[k], cut2) * spatial_k;
                 sum[k] += w * rj[k];
