@@ -57,20 +57,19 @@ pub fn bilateral(
         })
         .collect();
     let mut out = points.to_vec();
-    // Whether pixel `i` is filtered: masked, with a return (`NO_RETURN` is negative).
-    let wanted = |i: usize| mask[i] && range[i] > 0.0;
+    // Whether pixel `i` is filtered: masked, with a return.
+    let wanted = |i: usize| mask[i] && range[i] != NO_RETURN && range[i] > 0.0;
     // The filtered point of pixel `i` from its sums.
     let filtered = |i: usize, sum: f32, weight: f32| {
         let s = sum / weight / range[i];
         let p = points[i];
         [p[0] * s, p[1] * s, p[2] * s]
     };
-    // A row's runs of inner pixels to filter (first and last column).
-    let mut runs: Vec<(usize, usize)> = Vec::new();
+    // The sums of a row's inner pixels (whole window inside the frame), one per pixel.
+    let (mut sums, mut weights) = (vec![0.0f32; width], vec![0.0f32; width]);
     for v in 0..height {
-        // Inner columns of an inner row: from `radius` to `width - radius` (at least a chunk's
-        // worth of them; a narrower frame is all border).
-        let inner = if v >= radius && v + radius < height && width >= 2 * radius + CHUNK {
+        // Inner columns of an inner row: from `radius` to `width - radius`.
+        let inner = if v >= radius && v + radius < height && width > 2 * radius {
             radius..width - radius
         } else {
             0..0
@@ -91,78 +90,50 @@ pub fn bilateral(
             }
             out[i] = filtered(i, sum, weight);
         }
-        // The inner pixels in runs of filtered ones: a row crosses objects and the table between
-        // them, and only the objects are filtered. Short gaps stay in the run (`RUN_GAP`: the
-        // pixels in them are summed and not used).
-        // (The test of `wanted` on the row's slices, a tighter loop than a lookup per pixel.)
-        runs.clear();
-        let inner_row = v * width + inner.start..v * width + inner.end;
-        let row = mask[inner_row.clone()].iter().zip(&range[inner_row]);
-        let to_filter = row.enumerate().filter(|(_, (m, r))| **m && **r > 0.0);
-        for u in to_filter.map(|(k, _)| inner.start + k) {
-            match runs.last_mut() {
-                Some((_, last)) if u - *last <= RUN_GAP => *last = u,
-                _ => runs.push((u, u)),
+        // The inner pixels from the first filtered one to the last.
+        let Some(first) = inner.clone().find(|&u| wanted(v * width + u)) else {
+            continue;
+        };
+        let last = inner
+            .rev()
+            .find(|&u| wanted(v * width + u))
+            .unwrap_or(first);
+        let len = last + 1 - first;
+        let centre = &range[v * width + first..][..len];
+        let (sum, weight) = (&mut sums[..len], &mut weights[..len]);
+        sum.fill(0.0);
+        weight.fill(0.0);
+        // One window offset at a time across the whole span, rather than one pixel's whole
+        // window at a time: each pixel still adds its neighbours in the window's order (row by
+        // row), so its sums are the same bit for bit, and the loop over the span has no
+        // dependence from one pixel to the next, which the compiler vectorises. Beyond the cut
+        // (a pixel without a return included) the weight is 0, and the neighbour adds +-0 to
+        // both sums, which leaves them as they were.
+        for dv in 0..side {
+            let start = (v + dv - radius) * width + first - radius;
+            for du in 0..side {
+                let spatial_k = spatial[dv * side + du];
+                let neighbours = &range[start + du..][..len];
+                for (((s, w), &ri), &rj) in sum
+                    .iter_mut()
+                    .zip(weight.iter_mut())
+                    .zip(centre)
+                    .zip(neighbours)
+                {
+                    let wj = biweight(rj - ri, cut2) * spatial_k;
+                    *s += wj * rj;
+                    *w += wj;
+                }
             }
         }
-        for &(first, last) in &runs {
-            // The run in chunks of `CHUNK` pixels, the last one moved back to end at the run's
-            // last pixel (or to start at the first inner column): its pixels before that are
-            // worked out twice, the same way.
-            let mut start = first;
-            while start <= last {
-                let u0 = start.min((last + 1).saturating_sub(CHUNK)).max(radius);
-                let (sum, weight) =
-                    chunk_sums(&range, v * width + u0, width, radius, &spatial, cut2);
-                for (k, u) in (u0..u0 + CHUNK).enumerate() {
-                    let i = v * width + u;
-                    if u >= start && u <= last && wanted(i) {
-                        out[i] = filtered(i, sum[k], weight[k]);
-                    }
-                }
-                start = u0 + CHUNK;
+        for (k, u) in (first..=last).enumerate() {
+            let i = v * width + u;
+            if wanted(i) {
+                out[i] = filtered(i, sum[k], weight[k]);
             }
         }
     }
     out
-}
-
-/// The sums (weighted ranges, weights) of the `CHUNK` pixels of a row from pixel `centre` on,
-/// whose windows lie inside the frame.
-///
-/// One window offset at a time across the chunk, rather than one pixel's whole window at a
-/// time: each pixel still adds its neighbours in the window's order (row by row), so its sums
-/// are the same bit for bit, and the loop over the chunk has no dependence from one pixel to
-/// the next, which the compiler vectorises; the chunk's sums stay in registers across the
-/// window. Beyond the cut (a pixel without a return included) the weight is 0, and the
-/// neighbour adds +-0 to both sums, which leaves them as they were.
-#[inline]
-fn chunk_sums(
-    range: &[f32],
-    centre: usize,
-    width: usize,
-    radius: usize,
-    spatial: &[f32],
-    cut2: f32,
-) -> ([f32; CHUNK], [f32; CHUNK]) {
-    let side = 2 * radius + 1;
-    let ri: &[f32; CHUNK] = range[centre..][..CHUNK].try_into().unwrap();
-    let (mut sum, mut weight) = ([0.0f32; CHUNK], [0.0f32; CHUNK]);
-    // The window's top-left neighbour of the chunk's first pixel.
-    let corner = centre - radius * width - radius;
-    for dv in 0..side {
-        // The window's row for the whole chunk, read once; each offset a chunk of it.
-        let row = &range[corner + dv * width..][..side - 1 + CHUNK];
-        for (&spatial_k, rj) in spatial[dv * side..][..side].iter().zip(row.windows(CHUNK)) {
-            let rj: &[f32; CHUNK] = rj.try_into().unwrap();
-            for k in 0..CHUNK {
-                let w = biweight(rj[k] - ri[k], cut2) * spatial_k;
-                sum[k] += w * rj[k];
-                weight[k] += w;
-            }
-        }
-    }
-    (sum, weight)
 }
 
 /// Tukey's biweight of a range difference `d` without its spatial factor, `(1 - d^2 /
@@ -178,14 +149,6 @@ fn biweight(d: f32, cut2: f32) -> f32 {
 /// The range given to a pixel without a return: far beyond any cut, and finite, so that its
 /// zero weight times it is zero (a NaN or an infinity would make the sums NaN).
 const NO_RETURN: f32 = -1.0e9;
-
-/// Pixels whose sums [`chunk_sums`] works out together.
-const CHUNK: usize = 8;
-
-/// The widest gap (pixels) between two runs of pixels to filter on a row that are filtered as
-/// one: summing a pixel's window costs about as much as a run's setup per window offset at 8
-/// pixels.
-const RUN_GAP: usize = 8;
 
 #[cfg(test)]
 mod tests {
