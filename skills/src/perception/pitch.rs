@@ -3,7 +3,7 @@
 //! pixel count into an area (`appendages.rs`, `cuts.rs`) and a range into a point spacing
 //! (`checks.rs`).
 
-use nalgebra::Vector3;
+use nalgebra::{ComplexField, Vector3};
 
 /// The median angle (rad) between the rays from `viewpoint` of horizontally adjacent pixels
 /// with a point, over about 2,000 pairs spread over the frame, and how many pairs it is the
@@ -26,25 +26,33 @@ pub fn angular_pitch(
         let d = Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64) - o;
         d.try_normalize(0.0)
     };
+    // The cosine of each pair's angle, as nalgebra's `angle` works it out before its `acos`;
+    // the median angle is the `acos` of the median cosine (`acos` falls as its argument
+    // rises), one `acos` rather than one per pair. A pair at a zero angle (cosine 1) or
+    // without a finite angle is left out, as before.
+    let cosine = |a: Vector3<f64>, b: Vector3<f64>| {
+        let (n1, n2) = (a.norm(), b.norm());
+        if n1 == 0.0 || n2 == 0.0 {
+            return 1.0;
+        }
+        (a.dot(&b) / (n1 * n2)).clamp(-1.0, 1.0)
+    };
     let step = (points.len() / 2048).max(1);
-    let mut angles: Vec<f64> = (0..points.len())
+    let mut cosines: Vec<f64> = (0..points.len())
         .step_by(step)
         .filter(|&i| i % width + 1 < width)
-        .filter_map(|i| {
-            let (a, b) = (ray(points[i])?, ray(points[i + 1])?);
-            Some(a.angle(&b))
-        })
-        .filter(|a| a.is_finite() && *a > 0.0)
+        .filter_map(|i| Some(cosine(ray(points[i])?, ray(points[i + 1])?)))
+        .filter(|c| *c < 1.0)
         .collect();
-    if angles.is_empty() {
+    if cosines.is_empty() {
         return None;
     }
-    let mid = angles.len() / 2;
-    let samples = angles.len();
-    Some((
-        *angles.select_nth_unstable_by(mid, f64::total_cmp).1,
-        samples,
-    ))
+    let mid = cosines.len() / 2;
+    let samples = cosines.len();
+    // Largest cosine first: the angles' ascending order.
+    let median = *cosines.select_nth_unstable_by(mid, |a, b| b.total_cmp(a)).1;
+    // nalgebra's `acos` (`angle` used it), so the pitch is what it was, bit for bit.
+    Some((ComplexField::acos(median), samples))
 }
 
 /// The area (m^2) the pixels `members` cover across the rays from `viewpoint`: each pixel at
@@ -66,6 +74,37 @@ pub fn visible_area(points: &[[f32; 3]], members: &[u32], viewpoint: [f32; 3], p
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_median_cosine_gives_the_median_angle() {
+        // A 40 x 30 frame of rays with uneven steps between columns (a lens with distortion,
+        // noise), some without a return.
+        let (w, h) = (40, 30);
+        let pts: Vec<[f32; 3]> = (0..w * h)
+            .map(|i| {
+                let (u, v) = (i % w, i / w);
+                if (u * 7 + v * 3) % 11 == 0 {
+                    return [f32::NAN; 3];
+                }
+                let a = u as f32 * 0.004 + ((u * u + v) % 5) as f32 * 1e-4;
+                let r = 1.0 + ((u + 2 * v) % 7) as f32 * 0.01;
+                [r * a.sin(), v as f32 * 0.004, r * a.cos()]
+            })
+            .collect();
+        let (got, n) = angular_pitch(&pts, w, h, [0.0; 3]).unwrap();
+        // Every pair's angle, by nalgebra, and their median.
+        let ray =
+            |p: [f32; 3]| Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64).try_normalize(0.0);
+        let mut angles: Vec<f64> = (0..w * h)
+            .filter(|&i| i % w + 1 < w)
+            .filter_map(|i| Some(ray(pts[i])?.angle(&ray(pts[i + 1])?)))
+            .filter(|a| a.is_finite() && *a > 0.0)
+            .collect();
+        assert_eq!(n, angles.len());
+        let mid = angles.len() / 2;
+        let want = *angles.select_nth_unstable_by(mid, f64::total_cmp).1;
+        assert_eq!(got, want);
+    }
 
     #[test]
     fn the_pitch_is_measured_from_the_rays() {
