@@ -267,8 +267,15 @@ pub fn perceive_cloud(
     let pose_move = Move::new(camera_in_robot_base);
     let to_base = |p: &[f32; 3]| pose_move.apply(p);
     let mut base = pose_move.apply_all(cloud.points, &has_return);
-    let mut indices = Vec::with_capacity(n);
-    indices.extend((0..n as u32).filter(|&i| valid[i as usize]));
+    // Every index written, the count moved on only past a valid one: no branch per pixel on
+    // which pixels are valid (a pattern the branch predictor cannot learn).
+    let mut indices = vec![0u32; n];
+    let mut valid_count = 0;
+    for (i, &ok) in valid.iter().enumerate() {
+        indices[valid_count] = i as u32;
+        valid_count += usize::from(ok);
+    }
+    indices.truncate(valid_count);
 
     let settings = RansacSettings {
         threshold: config.plane_threshold,
