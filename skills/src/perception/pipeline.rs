@@ -7,7 +7,7 @@
 //! let the pixels set aside join the object they touch, give one Gaussian per cluster, and check
 //! the answer (`checks.rs`).
 
-use nalgebra::{Isometry3, Vector3};
+use nalgebra::{Isometry3, Point3, Vector3};
 use rosie_drivers::RangeFrame;
 use rosie_drivers::frames::FrameId;
 use serde::{Deserialize, Serialize};
@@ -41,94 +41,6 @@ pub const LABEL_NONE: u32 = u32::MAX - 2;
 /// fitted in: 7 x 7 pixels, 2-3 cm at table range, enough to fix a plane through the noise and
 /// small enough to stay on one face of a box.
 const BRIDGE_PLANE_WINDOW: usize = 3;
-
-/// The move of a point into the robot frame, `pose * p` for the pose in `f32`, worked out as
-/// nalgebra works it out for a unit quaternion (`t = 2 (v x p)`, then `w t + v x t + p`, plus
-/// the translation, in its order of operations, so the same bit for bit) but written out per
-/// coordinate, for a loop over the frame that the compiler vectorises ([`Move::apply_all`]):
-/// nalgebra's generic code, a point at a time, took 1.6 M instructions a frame.
-#[derive(Debug, Clone, Copy)]
-struct Move {
-    /// The quaternion's vector part and scalar.
-    v: [f32; 3],
-    w: f32,
-    translation: [f32; 3],
-}
-
-impl Move {
-    fn new(pose: &Isometry3<f64>) -> Self {
-        let pose = pose.cast::<f32>();
-        let (q, t) = (pose.rotation.quaternion(), pose.translation.vector);
-        Self {
-            v: [q.i, q.j, q.k],
-            w: q.w,
-            translation: [t.x, t.y, t.z],
-        }
-    }
-
-    /// The point `p` moved.
-    #[inline]
-    fn apply(&self, p: &[f32; 3]) -> [f32; 3] {
-        let [x, y, z] = self.apply_each([[p[0]], [p[1]], [p[2]]]);
-        [x[0], y[0], z[0]]
-    }
-
-    /// The points moved (NaN where there is no return), sixteen at a time: their coordinates
-    /// copied into one array each, which the compiler moves a vector at a time (a point's own
-    /// three coordinates are worked out in different ways, and do not fit one). Sixteen took
-    /// fewer instructions than four or eight.
-    fn apply_all(&self, points: &[[f32; 3]], has_return: &[bool]) -> Vec<[f32; 3]> {
-        const BLOCK: usize = 16;
-        let mut moved = vec![[f32::NAN; 3]; points.len()];
-        let blocks = moved
-            .chunks_mut(BLOCK)
-            .zip(points.chunks(BLOCK).zip(has_return.chunks(BLOCK)));
-        for (moved, (points, has_return)) in blocks {
-            let Ok(block) = <&[[f32; 3]; BLOCK]>::try_from(points) else {
-                for (q, (p, &ok)) in moved.iter_mut().zip(points.iter().zip(has_return)) {
-                    if ok {
-                        *q = self.apply(p);
-                    }
-                }
-                continue;
-            };
-            let mut coordinates = [[0.0; BLOCK]; 3];
-            for (k, p) in block.iter().enumerate() {
-                for c in 0..3 {
-                    coordinates[c][k] = p[c];
-                }
-            }
-            let [x, y, z] = self.apply_each(coordinates);
-            for (k, (q, &ok)) in moved.iter_mut().zip(has_return).enumerate() {
-                if ok {
-                    *q = [x[k], y[k], z[k]];
-                }
-            }
-        }
-        moved
-    }
-
-    /// The points of coordinates `p` (x, y and z, one array each) moved, coordinate arrays in
-    /// the same layout.
-    #[inline]
-    fn apply_each<const N: usize>(&self, p: [[f32; N]; 3]) -> [[f32; N]; 3] {
-        let ([vx, vy, vz], w) = (self.v, self.w);
-        let [x, y, z] = p;
-        let mut out = [[0.0; N]; 3];
-        for k in 0..N {
-            // t = 2 (v x p)
-            let tx = (vy * z[k] - vz * y[k]) * 2.0;
-            let ty = (vz * x[k] - vx * z[k]) * 2.0;
-            let tz = (vx * y[k] - vy * x[k]) * 2.0;
-            // v x t
-            let (cx, cy, cz) = (vy * tz - vz * ty, vz * tx - vx * tz, vx * ty - vy * tx);
-            out[0][k] = tx * w + cx + x[k] + self.translation[0];
-            out[1][k] = ty * w + cy + y[k] + self.translation[1];
-            out[2][k] = tz * w + cz + z[k] + self.translation[2];
-        }
-        out
-    }
-}
 
 /// A cloud to perceive: organised (`height > 1`, row-major pixels) or not (`height == 1`).
 /// Points are in the camera frame (NaN where there is no return).
@@ -264,9 +176,17 @@ pub fn perceive_cloud(
 
     // Into the robot frame: every point with a range (the ones the tests above dropped may
     // still join an object, `attach.rs`), the valid ones listed for the plane.
-    let pose_move = Move::new(camera_in_robot_base);
-    let to_base = |p: &[f32; 3]| pose_move.apply(p);
-    let mut base = pose_move.apply_all(cloud.points, &has_return);
+    let pose = camera_in_robot_base.cast::<f32>();
+    let to_base = |p: &[f32; 3]| {
+        let q = pose * Point3::new(p[0], p[1], p[2]);
+        [q.x, q.y, q.z]
+    };
+    let mut base: Vec<[f32; 3]> = cloud
+        .points
+        .iter()
+        .zip(&has_return)
+        .map(|(p, &ok)| if ok { to_base(p) } else { [f32::NAN; 3] })
+        .collect();
     // Every index written, the count moved on only past a valid one: no branch per pixel on
     // which pixels are valid (a pattern the branch predictor cannot learn).
     let mut indices = vec![0u32; n];
