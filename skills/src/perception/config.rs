@@ -139,7 +139,7 @@ pub struct PerceptionConfig {
     pub min_cluster_size: usize,
     /// Most points of an object; larger clusters are dropped (default: a whole frame, so none).
     pub max_cluster_size: usize,
-    /// Occlusion flag: a pixel of something else within this many pixels ...
+    /// Occlusion flag: a pixel of something else within this many pixels (1..20) ...
     pub occlusion_window: usize,
     /// ... nearer to the camera by more than this (m).
     pub occlusion_jump: f64,
@@ -286,6 +286,9 @@ impl PerceptionConfig {
         if self.bridge_min_lines == 0 {
             return bad("bridge_min_lines", "must be at least 1");
         }
+        if !pixels(self.occlusion_window, 20) {
+            return bad("occlusion_window", "must be 1..20 pixels");
+        }
         if !(self.outline_margin.is_finite() && self.occlusion_jump.is_finite()) {
             return bad("outline_margin", "must be finite");
         }
@@ -300,7 +303,7 @@ mod tests {
     #[test]
     fn the_defaults_pass_and_each_bound_is_checked() {
         assert!(PerceptionConfig::default().check().is_ok());
-        let bad: [fn(&mut PerceptionConfig); 14] = [
+        let bad: [fn(&mut PerceptionConfig); 16] = [
             |c| c.denoise_radius = 6,
             |c| c.denoise_range_sigma = 0.0,
             |c| c.mixed_step = f64::NAN,
@@ -315,6 +318,8 @@ mod tests {
             |c| c.patch_size = 21,
             |c| c.patch_spread = -0.01,
             |c| c.appendage_reach = 0.0,
+            |c| c.occlusion_window = 0,
+            |c| c.occlusion_window = usize::MAX,
         ];
         for (k, change) in bad.iter().enumerate() {
             let mut c = PerceptionConfig::default();

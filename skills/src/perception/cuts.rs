@@ -27,8 +27,9 @@
 //! pixel links (the clustering's own, in its window) between two patches (1 for a link the
 //! surface test accepts, `rejected_weight` for one it rejects), a patch's volume all its links.
 //! The Fiedler vector is the normalised adjacency's eigenvector next after the trivial one:
-//! its eigenvalue from nalgebra's dense symmetric solver, the vector by inverse iteration
-//! ([`fiedler_dense`]; a cluster has 4-80 patches on the clutter benchmark). Only a graph of
+//! its eigenvalue by bisection on nalgebra's tridiagonal form of the matrix, the vector by
+//! inverse iteration (`Subgraph::fiedler_dense`; a cluster has 4-80 patches on the clutter
+//! benchmark). Only a graph of
 //! over [`DENSE_NODES`] falls back to power iteration, which at 150 rounds had not converged on
 //! 302 of 326 graphs of the benchmark's frames and left a mix of eigenvectors: the exact
 //! vector found 10 more objects of 794 (BENCHMARKS.md). A cluster is
@@ -66,9 +67,10 @@ const MAX_DEPTH: usize = 4;
 /// Subgraphs of up to this many patches get their Fiedler vector from the dense eigensolver
 /// (exact, in time cubic in the patches: bounded here), larger ones from power iteration.
 const DENSE_NODES: usize = 128;
-/// How far above the Fiedler value the inverse iteration is shifted, relative to it: close
-/// enough that each solve shrinks the other eigenvectors' share by a million or more, far
-/// enough from it that the shifted matrix keeps an LU factorisation.
+/// How far above the Fiedler value the inverse iteration is shifted (absolute: the value lies in
+/// [-1, 1]). `B - s I` is then negative definite, so never singular, and each solve shrinks an
+/// eigenvector whose eigenvalue lies `g` below the Fiedler value by `1e-9 / g` against it: by a
+/// million or more for a gap of 1e-3.
 const INVERSE_SHIFT: f64 = 1e-9;
 /// Solves of the inverse iteration.
 const INVERSE_STEPS: usize = 2;
@@ -128,7 +130,8 @@ pub fn split_clusters(
             }
         }
         // Per patch `a`, the patches `b > a` it links to, with the links the surface test
-        // accepts and rejects: counts, so the weight does not depend on the order they come in.
+        // accepts and rejects: counts, so the weight does not depend on the order they come in
+        // (the sum of the weights one by one did, in its last bits).
         let mut between: Vec<Vec<(usize, u32, u32)>> = vec![Vec::new(); parts.len()];
         let mut inner = vec![0.0; parts.len()];
         // Every link of the clustering's window, each pixel pair once (the half window after
@@ -298,6 +301,7 @@ struct Subgraph<'a> {
     local: Vec<Vec<(usize, f64)>>,
     /// Each node's degree within the set, its inner links included.
     degree: Vec<f64>,
+    /// The square roots of `degree`.
     sqrt_d: Vec<f64>,
     /// The trivial eigenvector of the normalised adjacency, `D^1/2 1` made unit.
     trivial: Vec<f64>,
@@ -350,9 +354,12 @@ impl<'a> Subgraph<'a> {
     /// (a normalised adjacency's lie in [-1, 1]): `B`'s largest eigenvalue is the Fiedler value,
     /// also when the subgraph is in two pieces (eigenvalue 1 twice, one left in `B`). That
     /// eigenvalue comes from nalgebra's tridiagonal form of `B` ([`largest_eigenvalue`]); the
-    /// vector from inverse iteration, `(B - s I) y = x` with `s` just above the eigenvalue, which
-    /// takes it to the eigenvector in two solves of one LU factorisation: under half the
-    /// instructions of every eigenvector at once, and the same cuts on the clutter benchmark.
+    /// vector from inverse iteration, `(B - s I) y = x` with `s` just above the eigenvalue: two
+    /// solves of one LU factorisation, under half the instructions of every eigenvector at
+    /// once, and the same cuts on the clutter benchmark. Two solves take the start vector to
+    /// the eigenvector unless the start is nearly orthogonal to it, or the next eigenvalue lies
+    /// within about 1e-6 (then the vector is a mix of the two, which sweeps about as well);
+    /// the start is the nodes' order, which follows the image.
     fn fiedler_dense(&self) -> Option<Vec<f64>> {
         let (g, nodes, local, degree, sqrt_d) =
             (self.g, self.nodes, &self.local, &self.degree, &self.sqrt_d);
@@ -375,7 +382,7 @@ impl<'a> Subgraph<'a> {
             tridiagonal.diagonal().as_slice(),
             tridiagonal.off_diagonal().as_slice(),
         );
-        let shift = top + INVERSE_SHIFT * top.abs().max(1.0);
+        let shift = top + INVERSE_SHIFT;
         for k in 0..m {
             b[(k, k)] -= shift;
         }
@@ -445,8 +452,8 @@ impl<'a> Subgraph<'a> {
 /// `off` diagonal, by bisection on Sturm counts: the pivots of `T - x I`'s LDL' factorisation,
 /// a recurrence along the diagonal, are negative as many times as `T` has eigenvalues below
 /// `x`. Hand-written because nalgebra finds every eigenvalue by QR iteration, where this needs
-/// one: that QR was 3.8 % of the 12-object bench frame's time under perf, this is a few
-/// hundred steps of the recurrence for a cluster's few dozen patches.
+/// one: that QR was 3.8 % of the 12-object bench frame's time under perf, this is at most 64
+/// halvings of a recurrence as long as the matrix (about 5,000 steps for 80 patches).
 fn largest_eigenvalue(diagonal: &[f64], off: &[f64]) -> f64 {
     let m = diagonal.len();
     // Gershgorin: every eigenvalue lies within a row's off-diagonal sum of its diagonal.

@@ -38,7 +38,7 @@ pub fn bilateral(
     {
         return points.to_vec();
     }
-    // A pixel without a return gets a range so far off that its weight is zero (see `add`).
+    // A pixel without a return gets a range so far off that its weight is zero (`biweight`).
     let range: Vec<f32> = ranges
         .iter()
         .map(|&r| if r.is_finite() { r } else { NO_RETURN })

@@ -124,8 +124,14 @@ pub fn edge_flags(
         }
         let limit = range[i] - jump as f32;
         // The window clipped at the image border once, then whole rows of it.
-        let (u0, u1) = (u.saturating_sub(window), (u + window).min(width - 1));
-        let (v0, v1) = (v.saturating_sub(window), (v + window).min(height - 1));
+        let (u0, u1) = (
+            u.saturating_sub(window),
+            u.saturating_add(window).min(width - 1),
+        );
+        let (v0, v1) = (
+            v.saturating_sub(window),
+            v.saturating_add(window).min(height - 1),
+        );
         occluded = (v0..=v1).any(|vv| {
             let row = vv * width + u0..=vv * width + u1;
             label[row.clone()]

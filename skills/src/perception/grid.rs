@@ -56,6 +56,7 @@ pub fn for_each_neighbour(
     height: usize,
     mut f: impl FnMut(usize),
 ) {
+    debug_assert_eq!(i, v * width + u, "pixel {i} is not at ({u}, {v})");
     if u > 0 && v > 0 && u + 1 < width && v + 1 < height {
         for j in [
             i - width - 1,

@@ -17,8 +17,9 @@ use super::grid::{column_row, for_each_neighbour};
 /// Rounds of assignment and update.
 const ROUNDS: usize = 2;
 
-/// Where an empty tile's stand-in seed lies (m, pixels): its squared distance, weighed, stays
-/// finite in f32 and is beyond any real seed's.
+/// Where an empty tile's stand-in seed lies (m, pixels): far beyond any point of a camera frame
+/// (within some 1e10 m of the origin), so beyond any real seed, and its squared distance,
+/// weighed, finite in f32 at the patch spreads that make sense.
 const FAR: f32 = 1.0e12;
 
 /// Pieces of a patch smaller than this join the neighbouring patch they touch most.
@@ -79,12 +80,12 @@ pub fn patches(
         let mut by_tile: Vec<u32> = vec![u32::MAX; stride * (tiles / tiles_x + 2)];
         for (tile, b) in best.iter().enumerate() {
             if let Some((i, _)) = b {
-                let (u, v) = (*i as usize % width, *i as usize / width);
+                let (u, v) = column_row(*i as usize, width);
                 by_tile[(tile / tiles_x + 1) * stride + tile % tiles_x + 1] = seeds.len() as u32;
                 seeds.push((points[*i as usize], [u as f32, v as f32]));
             }
         }
-        // An empty tile holds a seed so far away that it never wins: the search below then
+        // An empty tile holds a seed so far away that it does not win: the search below then
         // needs no test per tile. A pixel's own tile always has a real seed (the tile's member
         // nearest its centre), which beats it.
         let nowhere = seeds.len() as u32;
@@ -198,7 +199,7 @@ pub fn patches(
             let mut count: std::collections::HashMap<u32, usize> = Default::default();
             for &i in p {
                 let i = i as usize;
-                let (u, v) = (i % width, i / width);
+                let (u, v) = column_row(i, width);
                 let around = [
                     (u > 0).then(|| i - 1),
                     (u + 1 < width).then(|| i + 1),

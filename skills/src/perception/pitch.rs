@@ -26,10 +26,11 @@ pub fn angular_pitch(
         let d = Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64) - o;
         d.try_normalize(0.0)
     };
-    // The cosine of each pair's angle, as nalgebra's `angle` works it out before its `acos`;
-    // the median angle is the `acos` of the median cosine (`acos` falls as its argument
-    // rises), one `acos` rather than one per pair. A pair at a zero angle (cosine 1) or
-    // without a finite angle is left out, as before.
+    // The cosine of each pair's angle; the median angle is the `acos` of the median cosine
+    // (`acos` falls as its argument rises): one `acos` rather than 2,000, which were 3.5 % of
+    // a 6-object frame's time under perf. The cosine is worked out as nalgebra's `angle` does
+    // before its `acos`, so the pitch is what that gave, bit for bit. A pair at a zero angle
+    // (cosine 1) or without a finite angle is left out.
     let cosine = |a: Vector3<f64>, b: Vector3<f64>| {
         let (n1, n2) = (a.norm(), b.norm());
         if n1 == 0.0 || n2 == 0.0 {

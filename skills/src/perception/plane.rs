@@ -216,7 +216,10 @@ fn inlier_moments(
     let (mut n, mut s1, mut s2) = (0usize, Vector3::zeros(), [0.0f64; 6]);
     for &i in candidates {
         let p = v3(&points[i as usize]);
-        if plane.height(&p).abs() >= threshold {
+        // A NaN height (a point that overflowed on its way into the robot frame) is no inlier,
+        // as in the final count.
+        let h = plane.height(&p).abs();
+        if h.is_nan() || h >= threshold {
             continue;
         }
         let o = *origin.get_or_insert(p);
