@@ -18,6 +18,7 @@
 use std::collections::HashMap;
 
 use super::grid::{Frame, column_row, window};
+use super::joins::ClusterJoins;
 
 /// How [`join_appendages`] decides.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -52,15 +53,7 @@ pub fn join_appendages(
             label[i as usize] = k as u32;
         }
     }
-    let mut parent: Vec<usize> = (0..clusters.len()).collect();
-    let mut pixels: Vec<usize> = clusters.iter().map(Vec::len).collect();
-    fn root(parent: &mut [usize], mut x: usize) -> usize {
-        while parent[x] != x {
-            parent[x] = parent[parent[x]];
-            x = parent[x];
-        }
-        x
-    }
+    let mut joined = ClusterJoins::new(&clusters);
     let reach2 = (s.reach * s.reach) as f32;
     // Smallest first, each into the larger cluster (as joined so far) it touches most.
     let mut order: Vec<usize> = (0..clusters.len())
@@ -70,7 +63,7 @@ pub fn join_appendages(
     let mut joins = 0;
     let mut count: HashMap<usize, usize> = HashMap::new();
     for k in order {
-        let me = root(&mut parent, k);
+        let me = joined.root(k);
         if area[me] >= s.max_area {
             continue;
         }
@@ -84,7 +77,7 @@ pub fn join_appendages(
                 if l == u32::MAX {
                     continue;
                 }
-                let other = root(&mut parent, l as usize);
+                let other = joined.root(l as usize);
                 if other == me {
                     continue;
                 }
@@ -97,25 +90,16 @@ pub fn join_appendages(
         }
         let body = count
             .iter()
-            .filter(|(l, _)| area[**l] > area[me] && pixels[**l] >= s.min_body)
+            .filter(|(l, _)| area[**l] > area[me] && joined.pixels(**l) >= s.min_body)
             .max_by_key(|(l, c)| (**c, usize::MAX - **l))
             .map(|(l, _)| *l);
         if let Some(body) = body {
-            parent[me] = body;
+            joined.join(body, me);
             area[body] += area[me];
-            pixels[body] += pixels[me];
             joins += 1;
         }
     }
-    let mut merged: Vec<Vec<u32>> = vec![Vec::new(); clusters.len()];
-    for (k, m) in clusters.into_iter().enumerate() {
-        let to = root(&mut parent, k);
-        merged[to].extend(m);
-    }
-    let mut out: Vec<Vec<u32>> = merged.into_iter().filter(|m| !m.is_empty()).collect();
-    for m in &mut out {
-        m.sort_unstable();
-    }
+    let mut out = joined.gather(clusters);
     out.sort_by_key(|m| m[0]);
     (out, joins)
 }

@@ -53,7 +53,8 @@ pub struct PerceptionConfig {
     /// than disagree). One line can be a coincidence of noise. Five, chosen on the clutter
     /// benchmark (BENCHMARKS.md): with three, the end of a lying roll and the face of a box
     /// 2 cm behind and beside it, two pixels apart across a jump edge, continued each other's
-    /// plane on four lines and merged; five cost three objects in 794 and no carton's bands.
+    /// plane on four lines and merged; five cost three objects in 794 (the sweep's
+    /// `bridge_min_lines=3` row).
     pub bridge_min_lines: usize,
     /// RANSAC inlier distance (m). The seed used 0.03 m, 0.01-0.02 for a clean frame; 0.02 is
     /// 4 sigma of the SR4000's noise at table range.

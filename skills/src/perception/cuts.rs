@@ -30,9 +30,10 @@
 //! its eigenvalue by bisection on nalgebra's tridiagonal form of the matrix, the vector by
 //! inverse iteration (`Subgraph::fiedler_dense`; a cluster has 4-80 patches on the clutter
 //! benchmark). Only a graph of
-//! over [`DENSE_NODES`] falls back to power iteration, which at 150 rounds had not converged on
-//! 302 of 326 graphs of the benchmark's frames and left a mix of eigenvectors: the exact
-//! vector found 10 more objects of 794 (BENCHMARKS.md). A cluster is
+//! over [`DENSE_NODES`] falls back to power iteration, which where it has not converged in its
+//! 150 rounds (most of the benchmark's graphs, in a development count) sweeps a mix of
+//! eigenvectors; the exact vector finds more objects (BENCHMARKS.md, "Perception in clutter").
+//! A cluster is
 //! split at the vector's best threshold when the neck is under
 //! `max_neck` and both sides show the camera at least `min_area`: a handle, a spout or a knob is
 //! a neck too, but only an object-sized piece is cut off (issue 12: keep small appendages with
@@ -452,7 +453,9 @@ impl<'a> Subgraph<'a> {
 /// `off` diagonal, by bisection on Sturm counts: the pivots of `T - x I`'s LDL' factorisation,
 /// a recurrence along the diagonal, are negative as many times as `T` has eigenvalues below
 /// `x`. Hand-written because nalgebra finds every eigenvalue by QR iteration, where this needs
-/// one: that QR was 3.8 % of the 12-object bench frame's time under perf, this is at most 64
+/// one: that QR was 3.8 % of the 12-object bench frame's time at 8df0089 (`perf record -F 4000
+/// taskset -c 1 target/release/examples/perceive_timing bench-12.pcd --runs 400`, the frame from
+/// `skills/benches/pcl/compare.sh`), this is at most 64
 /// halvings of a recurrence as long as the matrix (about 5,000 steps for 80 patches).
 fn largest_eigenvalue(diagonal: &[f64], off: &[f64]) -> f64 {
     let m = diagonal.len();

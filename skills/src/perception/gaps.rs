@@ -54,6 +54,7 @@
 
 use nalgebra::Vector3;
 
+use super::joins::ClusterJoins;
 use super::local_plane::Plane;
 
 /// How [`bridge_gaps`] decides.
@@ -234,42 +235,20 @@ pub fn bridge_gaps(
         .filter(|(_, (yes, no))| *yes >= settings.min_lines && yes > no)
         .collect();
     pairs.sort_by(|a, b| b.1.0.cmp(&a.1.0).then(a.0.cmp(&b.0)));
-    let mut parent: Vec<usize> = (0..clusters.len()).collect();
-    let mut size: Vec<usize> = clusters.iter().map(Vec::len).collect();
-    fn root(parent: &mut [usize], mut x: usize) -> usize {
-        while parent[x] != x {
-            parent[x] = parent[parent[x]];
-            x = parent[x];
-        }
-        x
-    }
+    let mut joins = ClusterJoins::new(clusters);
     let mut merges = 0;
     for ((a, b), _) in pairs {
-        let (ra, rb) = (root(&mut parent, a as usize), root(&mut parent, b as usize));
-        if ra == rb || size[ra] + size[rb] > settings.max_size {
+        let (ra, rb) = (joins.root(a as usize), joins.root(b as usize));
+        if ra == rb || joins.pixels(ra) + joins.pixels(rb) > settings.max_size {
             continue;
         }
-        let (keep, gone) = (ra.min(rb), ra.max(rb));
-        parent[gone] = keep;
-        size[keep] += size[gone];
+        joins.join(ra.min(rb), ra.max(rb));
         merges += 1;
     }
     if merges == 0 {
         return 0;
     }
-    let mut merged: Vec<Vec<u32>> = vec![Vec::new(); clusters.len()];
-    for (k, members) in clusters.iter_mut().enumerate() {
-        let r = root(&mut parent, k);
-        merged[r].extend(std::mem::take(members));
-    }
-    *clusters = merged
-        .into_iter()
-        .filter(|m| !m.is_empty())
-        .map(|mut m| {
-            m.sort_unstable();
-            m
-        })
-        .collect();
+    *clusters = joins.gather(std::mem::take(clusters));
     merges
 }
 

@@ -45,6 +45,7 @@ mod error;
 mod gaps;
 mod gaussian;
 mod grid;
+mod joins;
 mod jump_edges;
 mod local_plane;
 mod outline;

@@ -7,7 +7,8 @@
 //! one node per `size` x `size` tile. The patches are SLIC clusters on the pixel grid: seeds one
 //! per tile, each pixel given to the seed nearest in a distance that weighs its 3-D offset (over
 //! `spread`) against its image offset (over `size`), among the seeds of the four tiles nearest
-//! it (the usual nine cost twice as much and found the same objects on the clutter benchmark), two
+//! it (the usual nine took 1.2 M more instructions on the bench frame and, tried on the clutter
+//! benchmark during development, found the same objects), two
 //! rounds, then split into their connected pieces. A patch never spans two euclidean
 //! clusters, and the 3-D term keeps it on one side of a step or a gap that the clustering
 //! bridged: the pixels beyond lie nearer to the seeds on their own side.

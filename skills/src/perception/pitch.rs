@@ -28,7 +28,8 @@ pub fn angular_pitch(
     };
     // The cosine of each pair's angle; the median angle is the `acos` of the median cosine
     // (`acos` falls as its argument rises): one `acos` rather than 2,000, which were 3.5 % of
-    // a 6-object frame's time under perf. The cosine is worked out as nalgebra's `angle` does
+    // a 6-object frame's time at 4cae393 (`perf record` of `perceive_timing` on the
+    // clutter-6-s1000 frame of `skills/benches/pcl/compare.sh`). The cosine is worked out as nalgebra's `angle` does
     // before its `acos`, so the pitch is what that gave, bit for bit. A pair at a zero angle
     // (cosine 1) or without a finite angle is left out.
     let cosine = |a: Vector3<f64>, b: Vector3<f64>| {
