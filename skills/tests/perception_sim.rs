@@ -132,7 +132,7 @@ fn clutter_benchmark() {
         touching.touching_pairs
     );
     assert!(
-        touching.touching_split * 5 >= touching.touching_pairs * 3,
+        touching.touching_split * 10 >= touching.touching_pairs * 7,
         "{} of {} touching pairs split",
         touching.touching_split,
         touching.touching_pairs

@@ -131,6 +131,16 @@ pub struct PerceptionConfig {
     pub patch_size: usize,
     /// Distance (m) over which a pixel's 3-D offset from a patch centre is weighed.
     pub patch_spread: f64,
+    /// Two of the cut's patches that meet in a valley with their planes more than this angle
+    /// (degrees) apart (LCCP's convexity test, `convexity.rs`: where a can touches a box, the
+    /// crease the pixel test cannot see) are linked as weakly as the links the surface test
+    /// rejects; 0 weighs no valley. 18 was chosen on the clutter benchmark (BENCHMARKS.md).
+    pub patch_crease_deg: f64,
+    /// A cut is refused when one side rests on the other: its lowest point stands higher above
+    /// the table than the other side's lowest by more than this share of the other side's
+    /// height (`cuts.rs`; a teapot's lid and shoulder on its body). 0.7 was chosen on the
+    /// clutter benchmark (BENCHMARKS.md); a large value refuses no cut.
+    pub resting_share: f64,
     /// A cluster showing the camera less than this area (m^2) joins the cluster it touches
     /// (a handle, a spout; `appendages.rs`) ...
     pub appendage_area: f64,
@@ -182,6 +192,8 @@ impl Default for PerceptionConfig {
             rejected_link_weight: 0.1,
             patch_size: 7,
             patch_spread: 0.01,
+            patch_crease_deg: 18.0,
+            resting_share: 0.7,
             appendage_area: 0.001,
             appendage_reach: 0.015,
             min_cluster_size: 30,
@@ -269,6 +281,12 @@ impl PerceptionConfig {
                 "must be 1..20 pixels, with a positive patch_spread",
             );
         }
+        if !(0.0..=180.0).contains(&self.patch_crease_deg) {
+            return bad("patch_crease_deg", "must be in 0..180");
+        }
+        if self.resting_share.is_nan() || self.resting_share < 0.0 {
+            return bad("resting_share", "must be 0 or more");
+        }
         if !(self.appendage_area.is_finite()
             && self.appendage_area >= 0.0
             && pos(self.appendage_reach))
@@ -304,7 +322,7 @@ mod tests {
     #[test]
     fn the_defaults_pass_and_each_bound_is_checked() {
         assert!(PerceptionConfig::default().check().is_ok());
-        let bad: [fn(&mut PerceptionConfig); 16] = [
+        let bad: [fn(&mut PerceptionConfig); 19] = [
             |c| c.denoise_radius = 6,
             |c| c.denoise_range_sigma = 0.0,
             |c| c.mixed_step = f64::NAN,
@@ -318,6 +336,9 @@ mod tests {
             |c| c.rejected_link_weight = 0.0,
             |c| c.patch_size = 21,
             |c| c.patch_spread = -0.01,
+            |c| c.patch_crease_deg = f64::NAN,
+            |c| c.resting_share = f64::NAN,
+            |c| c.resting_share = -0.1,
             |c| c.appendage_reach = 0.0,
             |c| c.occlusion_window = 0,
             |c| c.occlusion_window = usize::MAX,

@@ -26,6 +26,9 @@
 //! squared pixels), not its pixels, so the eigenvector costs little: edge weights are the summed
 //! pixel links (the clustering's own, in its window) between two patches (1 for a link the
 //! surface test accepts, `rejected_weight` for one it rejects), a patch's volume all its links.
+//! Two patches whose planes meet in a valley (`convexity.rs`: LCCP's convexity test, the crease
+//! where a can touches a box, too gradual for the pixel test) have their summed weight scaled by
+//! `rejected_weight` again.
 //! The Fiedler vector is the normalised adjacency's eigenvector next after the trivial one:
 //! its eigenvalue by bisection on nalgebra's tridiagonal form of the matrix, the vector by
 //! inverse iteration (`Subgraph::fiedler_dense`; a cluster has 4-80 patches on the clutter
@@ -37,11 +40,13 @@
 //! split at the vector's best threshold when the neck is under
 //! `max_neck` and both sides show the camera at least `min_area`: a handle, a spout or a knob is
 //! a neck too, but only an object-sized piece is cut off (issue 12: keep small appendages with
-//! the region they touch, split only where both sides are object-sized). Each side is cut
-//! again, to `MAX_DEPTH` levels.
+//! the region they touch, split only where both sides are object-sized). Nor is a side cut off
+//! that rests on the other ([`rests_on`]: a teapot's lid and shoulder on its body, which meet it
+//! in a valley too). Each side is cut again, to `MAX_DEPTH` levels.
 
 use nalgebra::{DMatrix, DVector, SymmetricTridiagonal};
 
+use super::convexity::PatchSurface;
 use super::grid::{Frame, column_row};
 use super::patches::patches;
 
@@ -61,6 +66,17 @@ pub struct CutSettings {
     pub patch_size: usize,
     /// Distance (m) over which a pixel's 3-D offset from a patch centre is weighed.
     pub patch_spread: f64,
+    /// Two patches meeting in a valley whose normals are further apart than the angle of this
+    /// cosine (`convexity.rs`) are linked at `rejected_weight` times their links' weight; 1 or
+    /// more weighs no valley.
+    pub concave_cos: f64,
+    /// A cut is refused when one side's lowest point stands higher above the table than the
+    /// other's lowest by more than this share of the other's height span: the side rests on
+    /// the other (a lid, a teapot's top). Above 1 refuses only a side wholly above the other;
+    /// infinite refuses none.
+    pub resting_share: f64,
+    /// The table's unit normal, up (the points' frame).
+    pub up: [f64; 3],
 }
 
 /// Levels of cuts below a cluster: up to 2^4 objects in one cluster.
@@ -86,6 +102,8 @@ struct Graph {
     patches: Vec<Vec<u32>>,
     /// Visible area (m^2) of each patch.
     area: Vec<f64>,
+    /// Lowest and highest point of each patch along the table's normal (m).
+    heights: Vec<(f64, f64)>,
     /// Summed link weight between two patches, both ways (`edges[a]` lists `(b, w)`).
     edges: Vec<Vec<(usize, f64)>>,
     /// Weight of the links inside each patch, counted both ways.
@@ -181,18 +199,47 @@ pub fn split_clusters(
                 }
             }
         }
-        // Summed per pair of patches, each patch's list in the order of the patches it links.
+        // Summed per pair of patches, each patch's list in the order of the patches it links;
+        // a pair meeting in a valley weighs as its rejected links do.
+        let surfaces: Vec<Option<PatchSurface>> = if s.concave_cos < 1.0 {
+            parts
+                .iter()
+                .map(|m| PatchSurface::of(points, m, frame.viewpoint))
+                .collect()
+        } else {
+            vec![None; parts.len()]
+        };
         let mut edges: Vec<Vec<(usize, f64)>> = vec![Vec::new(); parts.len()];
         for (a, links) in between.iter_mut().enumerate() {
             links.sort_unstable_by_key(|e| e.0);
             for &(b, accepted, rejected) in links.iter() {
-                let w = accepted as f64 + rejected as f64 * s.rejected_weight;
+                let mut w = accepted as f64 + rejected as f64 * s.rejected_weight;
+                if let (Some(pa), Some(pb)) = (&surfaces[a], &surfaces[b])
+                    && pa.concave_with(pb, s.concave_cos)
+                {
+                    w *= s.rejected_weight;
+                }
                 edges[a].push((b, w));
                 edges[b].push((a, w));
             }
         }
+        let up = s.up;
+        let height = |i: u32| {
+            let p = points[i as usize];
+            up[0] * p[0] as f64 + up[1] * p[1] as f64 + up[2] * p[2] as f64
+        };
         let g = Graph {
             area: parts.iter().map(|m| frame.area(m)).collect(),
+            heights: parts
+                .iter()
+                .map(|m| {
+                    m.iter()
+                        .map(|&i| height(i))
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), h| {
+                            (lo.min(h), hi.max(h))
+                        })
+                })
+                .collect(),
             patches: parts,
             edges,
             inner,
@@ -240,7 +287,29 @@ fn bisect(
         out.push(nodes);
         return 0;
     };
+    if rests_on(g, &left, &right, s.resting_share) || rests_on(g, &right, &left, s.resting_share) {
+        out.push(nodes);
+        return 0;
+    }
     1 + bisect(g, left, s, depth + 1, out) + bisect(g, right, s, depth + 1, out)
+}
+
+/// Whether the patches `top` rest on the patches `base`: the lowest point of `top` stands
+/// higher above the table than the lowest of `base` by more than `share` of `base`'s height
+/// span. Every object stands on the table; the seed's set has none stacked on another, so a piece
+/// of one cluster that rests on the other piece is part of the same object: a teapot's lid and
+/// shoulder above the body they sit on, which meet it in a valley (`convexity.rs`) as a
+/// touching object does. Two objects side by side both reach down toward the table (or to where
+/// a nearer one hides them, which is lower than the top of the one behind).
+fn rests_on(g: &Graph, top: &[usize], base: &[usize], share: f64) -> bool {
+    let span = |side: &[usize]| {
+        side.iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &k| {
+                (lo.min(g.heights[k].0), hi.max(g.heights[k].1))
+            })
+    };
+    let (t, b) = (span(top), span(base));
+    t.0 > b.0 + share * (b.1 - b.0)
 }
 
 /// The sweep cut of the Fiedler vector of `nodes`' subgraph with the narrowest neck among those
@@ -542,6 +611,9 @@ mod tests {
             radius: 1,
             patch_size: 5,
             patch_spread: 0.01,
+            concave_cos: 1.0,
+            resting_share: 0.7,
+            up: [0.0, 0.0, 1.0],
         }
     }
 
@@ -597,6 +669,66 @@ mod tests {
         assert_eq!((out.len(), cuts), (2, 1));
     }
 
+    #[test]
+    fn two_faces_meeting_in_a_valley_are_cut_there() {
+        // Two 20 x 20 faces along a full 20-pixel contact, each rising 25 degrees away from it
+        // (their normals 50 degrees apart): every link accepted, so only the patches' planes
+        // see the valley.
+        let (mut pts, members) = cluster(40, 20, |_, _| true);
+        for (i, p) in pts.iter_mut().enumerate() {
+            let off = ((i % 40) as f32 - 19.5).abs() * 0.005;
+            p[2] = off * 25f32.to_radians().tan();
+        }
+        let split = |concave_cos: f64| {
+            let s = CutSettings {
+                concave_cos,
+                ..settings()
+            };
+            let f = frame(&pts, 40, 20);
+            split_clusters(&f, vec![members.clone()], |_, _| true, |_, _| true, &s).0
+        };
+        assert_eq!(split(1.0).len(), 1, "without the valley weight: one face");
+        let out = split(18f64.to_radians().cos());
+        assert_eq!(out.len(), 2);
+        assert!(
+            out.iter()
+                .all(|m| m.iter().all(|&i| (i % 40 < 20) == (m[0] % 40 < 20)))
+        );
+    }
+
+    #[test]
+    fn a_piece_resting_on_the_other_is_not_cut_off() {
+        // The two blobs and the neck of the first test, the left one a face rising from the
+        // table to 10 cm (a body seen from the side); the right one either rises from the table
+        // too (an object beside it: cut) or lies at 9-10 cm (on top of it: kept).
+        let shape = |u: usize, v: usize| !(20..24).contains(&u) || (9..11).contains(&v);
+        let (mut pts, members) = cluster(44, 20, shape);
+        let left = pts.clone();
+        let sizes = |pts: &[[f32; 3]]| {
+            let f = frame(pts, 44, 20);
+            let out = split_clusters(
+                &f,
+                vec![members.clone()],
+                |_, _| true,
+                |_, _| true,
+                &settings(),
+            );
+            out.0.len()
+        };
+        for (i, p) in pts.iter_mut().enumerate() {
+            let v = (i / 44) as f32;
+            p[2] = 0.1 * v / 19.0;
+        }
+        assert_eq!(sizes(&pts), 2, "side by side");
+        for (i, p) in pts.iter_mut().enumerate() {
+            if i % 44 >= 22 {
+                p[2] = 0.09 + 0.01 * (i / 44) as f32 / 19.0;
+            }
+        }
+        assert_eq!(sizes(&pts), 1, "resting on the left one");
+        assert_eq!(sizes(&left), 2, "flat: no side above the other");
+    }
+
     /// Two chains of six patches, each patch linked to the next (weight 4) and holding 8 of its
     /// own, the chains joined end to end by one weak link: the graph the cut sees of two objects
     /// touching at a point.
@@ -611,6 +743,7 @@ mod tests {
         Graph {
             patches: vec![Vec::new(); n],
             area: vec![0.001; n],
+            heights: vec![(0.0, 0.1); n],
             edges,
             inner: vec![8.0; n],
         }

@@ -26,6 +26,12 @@ impl Plane {
     /// [`MIN_PLANE_POINTS`] or lie on a line (a strip one pixel wide fixes no plane): their
     /// variance across the line must be at least `4` times their variance off the plane.
     pub fn fit(points: &[Vector3<f64>]) -> Option<Self> {
+        Self::fit_spread(points, 4.0)
+    }
+
+    /// [`Plane::fit`] with the points' variance across the line at least `spread` times their
+    /// variance off the plane.
+    pub fn fit_spread(points: &[Vector3<f64>], spread: f64) -> Option<Self> {
         if points.len() < MIN_PLANE_POINTS {
             return None;
         }
@@ -42,7 +48,7 @@ impl Plane {
         let (small, middle) = (eig.eigenvalues[order[0]], eig.eigenvalues[order[1]]);
         // Spread across the line well beyond the spread off the plane: points that lie on a
         // line fix no plane.
-        if middle < 4.0 * small.max(0.0) || middle < 1e-6 {
+        if middle < spread * small.max(0.0) || middle < 1e-6 {
             return None;
         }
         let normal = eig.eigenvectors.column(order[0]).into_owned();

@@ -39,6 +39,7 @@ mod checks;
 mod cloud_io;
 mod clusters;
 mod config;
+mod convexity;
 mod cuts;
 mod denoise;
 mod error;

@@ -1,0 +1,140 @@
+//! Where two surface patches meet in a valley: the local convexity criterion of LCCP (Stein et
+//! al., "Object Partitioning using Local Convexity", CVPR 2014), applied between the cut's
+//! patches (`patches.rs`) rather than between pixels.
+//!
+//! Why between patches: a can touching a box meets the box's face tangentially, so the crease
+//! between them opens gradually: one pitch from the contact (4-5 mm at 1.3 m) the can's surface
+//! has turned 7 degrees, two pitches 14. The pixel test (`surfaces.rs`, 30 degrees over a 3 x 3
+//! window) sees that valley as a smooth surface, and the touching pair stays one cluster. A patch
+//! is 7 pixels across (3 cm at table range); the planes of two patches on either side of the
+//! contact are 20 degrees and more apart, and turned toward each other. That is the convexity
+//! test: with both normals turned toward the camera, two patches whose centres `c_a`, `c_b` and
+//! normals `n_a`, `n_b` satisfy `(n_a - n_b) . (c_a - c_b) < 0` meet in a valley (on a ridge the
+//! normals lean away from each other, and the product is positive); it is a crease when the
+//! normals are also more than the threshold apart (LCCP's beta), not a flat face's noise.
+//!
+//! A single object has valleys too: a teapot's lid on its body, a handle on a cup. The cut keeps
+//! them: a handle is smaller than an object (`cuts.rs`, `min_area`), and a piece that rests on
+//! the other side is not cut off (`cuts.rs`, the resting test).
+
+use nalgebra::Vector3;
+
+use super::local_plane::Plane;
+
+/// Fewest pixels of a patch whose plane is trusted: a quarter of a full 7 x 7 patch. The
+/// smaller pieces lie at a cluster's border, slivers whose plane is set by a pixel or two.
+pub const MIN_PATCH_POINTS: usize = 12;
+
+/// A patch's points spread across its plane at least as much as off it (their middle variance at
+/// least their smallest): a looser test than the gap bridging's (`Plane::fit`, 4 times), because
+/// a patch is fitted to some 49 points rather than a handful, and a far, dark face's noise
+/// (about a centimetre at 1.4 m) is a third of a patch's width. On the clutter benchmark, in a
+/// development count (with `resting_share` at 0.65, not kept as a command), 4 found 742 of the
+/// 794 objects, 2 found 745, 1 and no check at all 748.
+const PATCH_PLANE_SPREAD: f64 = 1.0;
+
+/// A patch's plane: its centroid and its unit normal, turned toward the camera.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PatchSurface {
+    /// Centroid of the patch's points.
+    pub centre: Vector3<f64>,
+    /// Unit normal, on the camera's side.
+    pub normal: Vector3<f64>,
+}
+
+impl PatchSurface {
+    /// The plane of the pixels `members` of `points` seen from `viewpoint`; `None` when they are
+    /// fewer than [`MIN_PATCH_POINTS`] or fix no plane (`local_plane::Plane::fit_spread`).
+    pub fn of(points: &[[f32; 3]], members: &[u32], viewpoint: [f32; 3]) -> Option<Self> {
+        if members.len() < MIN_PATCH_POINTS {
+            return None;
+        }
+        let at: Vec<Vector3<f64>> = members
+            .iter()
+            .map(|&i| {
+                let p = points[i as usize];
+                Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64)
+            })
+            .collect();
+        let plane = Plane::fit_spread(&at, PATCH_PLANE_SPREAD)?;
+        let eye = Vector3::new(
+            viewpoint[0] as f64,
+            viewpoint[1] as f64,
+            viewpoint[2] as f64,
+        );
+        let normal = if plane.normal.dot(&(eye - plane.centre)) < 0.0 {
+            -plane.normal
+        } else {
+            plane.normal
+        };
+        Some(Self {
+            centre: plane.centre,
+            normal,
+        })
+    }
+
+    /// Whether this patch and `other` meet in a valley whose normals are more than the angle
+    /// whose cosine is `cos_crease` apart (see the module docs).
+    pub fn concave_with(&self, other: &Self, cos_crease: f64) -> bool {
+        let valley = (self.normal - other.normal).dot(&(self.centre - other.centre)) < 0.0;
+        valley && self.normal.dot(&other.normal) < cos_crease
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two 5 x 5 faces of 5 mm pixels, meeting along x = 0, each tilted by `tilt` (rad) about
+    /// the y axis: up at the outer edges (a valley) for a positive tilt, down (a ridge) for a
+    /// negative one; the camera 1 m above.
+    fn faces(tilt: f64) -> (PatchSurface, PatchSurface) {
+        let mut points = Vec::new();
+        for side in [-1.0f64, 1.0] {
+            for k in 0..25 {
+                let (a, y) = ((k % 5 + 1) as f64 * 0.005, (k / 5) as f64 * 0.005);
+                let x = side * a * tilt.cos();
+                let z = a * tilt.sin();
+                points.push([x as f32, y as f32, z as f32]);
+            }
+        }
+        let left: Vec<u32> = (0..25).collect();
+        let right: Vec<u32> = (25..50).collect();
+        let eye = [0.0, 0.0, 1.0];
+        (
+            PatchSurface::of(&points, &left, eye).expect("a plane"),
+            PatchSurface::of(&points, &right, eye).expect("a plane"),
+        )
+    }
+
+    #[test]
+    fn a_valley_past_the_angle_is_concave_and_a_ridge_is_not() {
+        let cos = 18f64.to_radians().cos();
+        // 15 degrees each way: the normals 30 degrees apart.
+        let (a, b) = faces(15f64.to_radians());
+        assert!(a.concave_with(&b, cos) && b.concave_with(&a, cos));
+        let (a, b) = faces(-15f64.to_radians());
+        assert!(!a.concave_with(&b, cos), "a ridge is convex");
+    }
+
+    #[test]
+    fn a_shallow_valley_is_a_face_not_a_crease() {
+        // 5 degrees each way: 10 apart, under the 18.
+        let (a, b) = faces(5f64.to_radians());
+        assert!(!a.concave_with(&b, 18f64.to_radians().cos()));
+    }
+
+    #[test]
+    fn normals_face_the_camera() {
+        let (a, _) = faces(0.0);
+        assert!(a.normal.z > 0.99, "{:?}", a.normal);
+    }
+
+    #[test]
+    fn too_few_points_or_a_line_fix_no_plane() {
+        let line: Vec<[f32; 3]> = (0..20).map(|k| [k as f32 * 0.005, 0.0, 0.0]).collect();
+        let all: Vec<u32> = (0..20).collect();
+        assert!(PatchSurface::of(&line, &all, [0.0, 0.0, 1.0]).is_none());
+        assert!(PatchSurface::of(&line, &all[..5], [0.0, 0.0, 1.0]).is_none());
+    }
+}
