@@ -430,6 +430,12 @@ impl Score {
                 e.0 += 1;
                 if pieces > 1 {
                     e.1 += 1;
+                    self.notes.push(format!(
+                        "seed {seed}: {} ({} visible px, {:.2} m away) in {pieces} pieces: {held:?}",
+                        truth.names[id as usize],
+                        vis.len(),
+                        truth.distances[id as usize],
+                    ));
                 }
             }
             let fate = match best {
