@@ -25,11 +25,11 @@
 
 use std::fmt;
 
-use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use super::config::PerceptionConfig;
 use super::gaussian::ObjectGaussian;
+use super::local_plane::point;
 use super::outline::{Outline, convex_hull};
 use super::pipeline::{CloudView, LABEL_TABLE};
 use super::plane::PlaneFit;
@@ -375,10 +375,6 @@ pub(crate) fn check(input: &CheckInput<'_>) -> Vec<PerceptionWarning> {
     out
 }
 
-fn v3(p: &[f32; 3]) -> Vector3<f64> {
-    Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64)
-}
-
 fn table_tilt(fit: &PlaneFit) -> Option<PerceptionWarning> {
     let tilt_deg = fit.tilt.to_degrees();
     let n = fit.plane.normal;
@@ -416,7 +412,7 @@ fn object_sizes(input: &CheckInput<'_>, out: &mut Vec<PerceptionWarning>) {
                 .iter()
                 .zip(input.base)
                 .filter(|(l, _)| **l == LABEL_TABLE)
-                .map(|(_, p)| v3(p));
+                .map(|(_, p)| point(p));
             own = Outline::from_points(plane, table);
             &own
         }
@@ -425,7 +421,7 @@ fn object_sizes(input: &CheckInput<'_>, out: &mut Vec<PerceptionWarning>) {
     let mut flat: Vec<Vec<[f64; 2]>> = vec![Vec::new(); objects.len()];
     let mut push = |i: usize| {
         if let Some(f) = flat.get_mut(input.labels[i] as usize) {
-            let d = v3(&input.base[i]) - outline.origin;
+            let d = point(&input.base[i]) - outline.origin;
             if d.iter().all(|c| c.is_finite()) {
                 f.push([d.dot(&outline.e1), d.dot(&outline.e2)]);
             }
@@ -498,7 +494,7 @@ fn no_objects(input: &CheckInput<'_>) -> Option<PerceptionWarning> {
     for (ok, p) in input.valid.iter().zip(input.base) {
         if *ok {
             valid_points += 1;
-            let h = plane.height(&v3(p));
+            let h = plane.height(&point(p));
             above_table += usize::from(h > low && h < c.max_height);
         }
     }
@@ -513,7 +509,7 @@ fn no_objects(input: &CheckInput<'_>) -> Option<PerceptionWarning> {
 }
 
 fn norm(p: &[f32; 3]) -> f64 {
-    v3(p).norm()
+    point(p).norm()
 }
 
 /// The median of `v` (reordered), `None` when empty.
@@ -570,11 +566,11 @@ fn spacing(input: &CheckInput<'_>) -> Option<PerceptionWarning> {
         let mut nearest: Vec<f64> = sample
             .iter()
             .filter_map(|&i| {
-                let p = v3(&cloud.points[i]);
+                let p = point(&cloud.points[i]);
                 // Exact duplicates (distance 0) are left out: they say nothing of the spacing.
                 valid
                     .iter()
-                    .map(|&j| (v3(&cloud.points[j]) - p).norm_squared())
+                    .map(|&j| (point(&cloud.points[j]) - p).norm_squared())
                     .filter(|d| *d > 0.0)
                     .min_by(f64::total_cmp)
                     .map(f64::sqrt)

@@ -133,13 +133,18 @@ pub struct PerceptionConfig {
     pub patch_spread: f64,
     /// Two of the cut's patches that meet in a valley with their planes more than this angle
     /// (degrees) apart (LCCP's convexity test, `convexity.rs`: where a can touches a box, the
-    /// crease the pixel test cannot see) are linked as weakly as the links the surface test
-    /// rejects; 0 weighs no valley. 18 was chosen on the clutter benchmark (BENCHMARKS.md).
+    /// crease the pixel test cannot see) have every link between them weighed as a link the
+    /// surface test rejects (`rejected_link_weight`, which so weighs both); 0 (and 180) weighs no
+    /// valley, and so does a `patch_size` of 3 or less (no patch has the 12 pixels a plane is
+    /// trusted on). 18 was chosen on the clutter benchmark (BENCHMARKS.md).
     pub patch_crease_deg: f64,
-    /// A cut is refused when one side rests on the other: its lowest point stands higher above
+    /// No cut is made where one side rests on the other: its lowest point stands higher above
     /// the table than the other side's lowest by more than this share of the other side's
-    /// height (`cuts.rs`; a teapot's lid and shoulder on its body). 0.7 was chosen on the
-    /// clutter benchmark (BENCHMARKS.md); a large value refuses no cut.
+    /// height span (`cuts.rs`; a teapot's lid and shoulder on its body). The price: an object
+    /// stacked on another is never cut from it (the seed's set has none), nor one standing
+    /// right behind a shorter one and linked to it, seen only above it. 0.7 was chosen on the
+    /// clutter benchmark (BENCHMARKS.md); 0 refuses every cut between sides that do not reach
+    /// equally low, infinity refuses none.
     pub resting_share: f64,
     /// A cluster showing the camera less than this area (m^2) joins the cluster it touches
     /// (a handle, a spout; `appendages.rs`) ...
@@ -322,7 +327,7 @@ mod tests {
     #[test]
     fn the_defaults_pass_and_each_bound_is_checked() {
         assert!(PerceptionConfig::default().check().is_ok());
-        let bad: [fn(&mut PerceptionConfig); 19] = [
+        let bad: [fn(&mut PerceptionConfig); 21] = [
             |c| c.denoise_radius = 6,
             |c| c.denoise_range_sigma = 0.0,
             |c| c.mixed_step = f64::NAN,
@@ -337,6 +342,8 @@ mod tests {
             |c| c.patch_size = 21,
             |c| c.patch_spread = -0.01,
             |c| c.patch_crease_deg = f64::NAN,
+            |c| c.patch_crease_deg = -1.0,
+            |c| c.patch_crease_deg = 181.0,
             |c| c.resting_share = f64::NAN,
             |c| c.resting_share = -0.1,
             |c| c.appendage_reach = 0.0,

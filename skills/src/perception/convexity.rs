@@ -19,10 +19,11 @@
 
 use nalgebra::Vector3;
 
-use super::local_plane::Plane;
+use super::local_plane::{Plane, point};
 
 /// Fewest pixels of a patch whose plane is trusted: a quarter of a full 7 x 7 patch. The
-/// smaller pieces lie at a cluster's border, slivers whose plane is set by a pixel or two.
+/// smaller pieces lie at a cluster's border, slivers whose plane is set by a pixel or two. (With
+/// a `patch_size` of 3 or less no patch has as many, and no valley is weighed.)
 pub const MIN_PATCH_POINTS: usize = 12;
 
 /// A patch's points spread across its plane at least as much as off it (their middle variance at
@@ -51,17 +52,10 @@ impl PatchSurface {
         }
         let at: Vec<Vector3<f64>> = members
             .iter()
-            .map(|&i| {
-                let p = points[i as usize];
-                Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64)
-            })
+            .map(|&i| point(&points[i as usize]))
             .collect();
         let plane = Plane::fit_spread(&at, PATCH_PLANE_SPREAD)?;
-        let eye = Vector3::new(
-            viewpoint[0] as f64,
-            viewpoint[1] as f64,
-            viewpoint[2] as f64,
-        );
+        let eye = point(&viewpoint);
         let normal = if plane.normal.dot(&(eye - plane.centre)) < 0.0 {
             -plane.normal
         } else {
@@ -76,9 +70,19 @@ impl PatchSurface {
     /// Whether this patch and `other` meet in a valley whose normals are more than the angle
     /// whose cosine is `cos_crease` apart (see the module docs).
     pub fn concave_with(&self, other: &Self, cos_crease: f64) -> bool {
-        let valley = (self.normal - other.normal).dot(&(self.centre - other.centre)) < 0.0;
-        valley && self.normal.dot(&other.normal) < cos_crease
+        let turn = (other.normal - self.normal).dot(&(other.centre - self.centre));
+        is_crease(turn, self.normal.dot(&other.normal), cos_crease)
     }
+}
+
+/// The concave half of the convexity test, shared by the patches here and the pixels'
+/// surface test (`surfaces.rs`): two surfaces meet in a crease when their normals turn toward
+/// each other along the step from one to the other (`turn`, the change of the normal's
+/// component along it: negative in a valley, positive on a ridge) and lie further apart than
+/// the angle whose cosine is `cos_crease` (`cos_between`, the normals' dot product).
+#[inline]
+pub fn is_crease<T: PartialOrd + Default>(turn: T, cos_between: T, cos_crease: T) -> bool {
+    turn < T::default() && cos_between < cos_crease
 }
 
 #[cfg(test)]
@@ -124,17 +128,42 @@ mod tests {
         assert!(!a.concave_with(&b, 18f64.to_radians().cos()));
     }
 
+    /// A 4 x 5 patch of 5 mm pixels on the plane z = 0.1 x.
+    fn tilted_patch() -> Vec<[f32; 3]> {
+        (0..20)
+            .map(|k| {
+                let (x, y) = ((k % 4) as f32 * 0.005, (k / 4) as f32 * 0.005);
+                [x, y, 0.1 * x]
+            })
+            .collect()
+    }
+
     #[test]
-    fn normals_face_the_camera() {
-        let (a, _) = faces(0.0);
-        assert!(a.normal.z > 0.99, "{:?}", a.normal);
+    fn normals_face_the_camera_on_either_side() {
+        let points = tilted_patch();
+        let all: Vec<u32> = (0..20).collect();
+        let above = PatchSurface::of(&points, &all, [0.0, 0.0, 1.0]).expect("a plane");
+        let below = PatchSurface::of(&points, &all, [0.0, 0.0, -1.0]).expect("a plane");
+        assert!(above.normal.z > 0.99 && below.normal.z < -0.99);
+        assert!((above.normal + below.normal).norm() < 1e-9);
     }
 
     #[test]
     fn too_few_points_or_a_line_fix_no_plane() {
-        let line: Vec<[f32; 3]> = (0..20).map(|k| [k as f32 * 0.005, 0.0, 0.0]).collect();
+        let points = tilted_patch();
         let all: Vec<u32> = (0..20).collect();
+        // 12 points on a plane are a patch's plane; 11, enough for the plane fit (6), are not.
+        assert!(PatchSurface::of(&points, &all[..MIN_PATCH_POINTS], [0.0, 0.0, 1.0]).is_some());
+        assert!(PatchSurface::of(&points, &all[..MIN_PATCH_POINTS - 1], [0.0, 0.0, 1.0]).is_none());
+        let line: Vec<[f32; 3]> = (0..20).map(|k| [k as f32 * 0.005, 0.0, 0.0]).collect();
         assert!(PatchSurface::of(&line, &all, [0.0, 0.0, 1.0]).is_none());
-        assert!(PatchSurface::of(&line, &all[..5], [0.0, 0.0, 1.0]).is_none());
+    }
+
+    #[test]
+    fn a_crease_is_a_valley_past_the_angle() {
+        let cos = 0.9;
+        assert!(is_crease(-0.1, 0.5, cos));
+        assert!(!is_crease(0.1, 0.5, cos), "a ridge");
+        assert!(!is_crease(-0.1, 0.95, cos), "within the angle");
     }
 }

@@ -27,8 +27,8 @@
 //! pixel links (the clustering's own, in its window) between two patches (1 for a link the
 //! surface test accepts, `rejected_weight` for one it rejects), a patch's volume all its links.
 //! Two patches whose planes meet in a valley (`convexity.rs`: LCCP's convexity test, the crease
-//! where a can touches a box, too gradual for the pixel test) have their summed weight scaled by
-//! `rejected_weight` again.
+//! where a can touches a box, too gradual for the pixel test) have every link between them
+//! weighed as a rejected one.
 //! The Fiedler vector is the normalised adjacency's eigenvector next after the trivial one:
 //! its eigenvalue by bisection on nalgebra's tridiagonal form of the matrix, the vector by
 //! inverse iteration (`Subgraph::fiedler_dense`; a cluster has 4-80 patches on the clutter
@@ -40,9 +40,9 @@
 //! split at the vector's best threshold when the neck is under
 //! `max_neck` and both sides show the camera at least `min_area`: a handle, a spout or a knob is
 //! a neck too, but only an object-sized piece is cut off (issue 12: keep small appendages with
-//! the region they touch, split only where both sides are object-sized). Nor is a side cut off
-//! that rests on the other ([`rests_on`]: a teapot's lid and shoulder on its body, which meet it
-//! in a valley too). Each side is cut again, to `MAX_DEPTH` levels.
+//! the region they touch, split only where both sides are object-sized). Nor is a threshold a
+//! cut where one side rests on the other ([`rests_on`]: a teapot's lid and shoulder on its body,
+//! which meet it in a valley too); the sweep takes the best threshold that passes both tests. Each side is cut again, to `MAX_DEPTH` levels.
 
 use nalgebra::{DMatrix, DVector, SymmetricTridiagonal};
 
@@ -66,14 +66,15 @@ pub struct CutSettings {
     pub patch_size: usize,
     /// Distance (m) over which a pixel's 3-D offset from a patch centre is weighed.
     pub patch_spread: f64,
-    /// Two patches meeting in a valley whose normals are further apart than the angle of this
-    /// cosine (`convexity.rs`) are linked at `rejected_weight` times their links' weight; 1 or
-    /// more weighs no valley.
+    /// Every link between two patches meeting in a valley whose normals are further apart than
+    /// the angle of this cosine (`convexity.rs`) weighs as a rejected link; 1 or more (no angle)
+    /// or -1 or less (past every angle) weighs no valley.
     pub concave_cos: f64,
-    /// A cut is refused when one side's lowest point stands higher above the table than the
+    /// No cut is made where one side's lowest point stands higher above the table than the
     /// other's lowest by more than this share of the other's height span: the side rests on
-    /// the other (a lid, a teapot's top). Above 1 refuses only a side wholly above the other;
-    /// infinite refuses none.
+    /// the other (a lid, a teapot's top; [`rests_on`]). 0 refuses every cut between sides that
+    /// do not reach equally low; above 1 refuses only a side wholly above the other; infinite
+    /// refuses none.
     pub resting_share: f64,
     /// The table's unit normal, up (the points' frame).
     pub up: [f64; 3],
@@ -200,8 +201,8 @@ pub fn split_clusters(
             }
         }
         // Summed per pair of patches, each patch's list in the order of the patches it links;
-        // a pair meeting in a valley weighs as its rejected links do.
-        let surfaces: Vec<Option<PatchSurface>> = if s.concave_cos < 1.0 {
+        // every link of a pair meeting in a valley weighs as a rejected one.
+        let surfaces: Vec<Option<PatchSurface>> = if s.concave_cos > -1.0 && s.concave_cos < 1.0 {
             parts
                 .iter()
                 .map(|m| PatchSurface::of(points, m, frame.viewpoint))
@@ -213,12 +214,15 @@ pub fn split_clusters(
         for (a, links) in between.iter_mut().enumerate() {
             links.sort_unstable_by_key(|e| e.0);
             for &(b, accepted, rejected) in links.iter() {
-                let mut w = accepted as f64 + rejected as f64 * s.rejected_weight;
-                if let (Some(pa), Some(pb)) = (&surfaces[a], &surfaces[b])
-                    && pa.concave_with(pb, s.concave_cos)
-                {
-                    w *= s.rejected_weight;
-                }
+                let valley = match (&surfaces[a], &surfaces[b]) {
+                    (Some(pa), Some(pb)) => pa.concave_with(pb, s.concave_cos),
+                    _ => false,
+                };
+                let w = if valley {
+                    (accepted + rejected) as f64 * s.rejected_weight
+                } else {
+                    accepted as f64 + rejected as f64 * s.rejected_weight
+                };
                 edges[a].push((b, w));
                 edges[b].push((a, w));
             }
@@ -232,13 +236,7 @@ pub fn split_clusters(
             area: parts.iter().map(|m| frame.area(m)).collect(),
             heights: parts
                 .iter()
-                .map(|m| {
-                    m.iter()
-                        .map(|&i| height(i))
-                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), h| {
-                            (lo.min(h), hi.max(h))
-                        })
-                })
+                .map(|m| span(m.iter().map(|&i| (height(i), height(i)))))
                 .collect(),
             patches: parts,
             edges,
@@ -287,33 +285,32 @@ fn bisect(
         out.push(nodes);
         return 0;
     };
-    if rests_on(g, &left, &right, s.resting_share) || rests_on(g, &right, &left, s.resting_share) {
-        out.push(nodes);
-        return 0;
-    }
     1 + bisect(g, left, s, depth + 1, out) + bisect(g, right, s, depth + 1, out)
 }
 
-/// Whether the patches `top` rest on the patches `base`: the lowest point of `top` stands
-/// higher above the table than the lowest of `base` by more than `share` of `base`'s height
-/// span. Every object stands on the table; the seed's set has none stacked on another, so a piece
-/// of one cluster that rests on the other piece is part of the same object: a teapot's lid and
-/// shoulder above the body they sit on, which meet it in a valley (`convexity.rs`) as a
-/// touching object does. Two objects side by side both reach down toward the table (or to where
-/// a nearer one hides them, which is lower than the top of the one behind).
-fn rests_on(g: &Graph, top: &[usize], base: &[usize], share: f64) -> bool {
-    let span = |side: &[usize]| {
-        side.iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &k| {
-                (lo.min(g.heights[k].0), hi.max(g.heights[k].1))
-            })
-    };
-    let (t, b) = (span(top), span(base));
-    t.0 > b.0 + share * (b.1 - b.0)
+/// The lowest and highest of height spans (m); `(inf, -inf)` for none.
+fn span(spans: impl Iterator<Item = (f64, f64)>) -> (f64, f64) {
+    spans.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (a, b)| {
+        (lo.min(a), hi.max(b))
+    })
+}
+
+/// Whether a side spanning heights `top` rests on a side spanning `base`: the lowest point of
+/// `top` stands higher above the table than the lowest of `base` by more than `share` of
+/// `base`'s height span. Every object of the seed's set stands on the table, none on another,
+/// so a piece of one cluster resting on the other piece is part of the same object: a teapot's
+/// lid and shoulder above the body they sit on, which meet it in a valley (`convexity.rs`) as a
+/// touching object does. Two objects side by side both reach down toward the table. What this
+/// gives up: an object stacked on another is never cut from it, and an object standing right
+/// behind a shorter one, seen only above it, rests on it by this test when the two are linked
+/// (touching, or within the clustering's tolerance). An infinite `share` refuses no cut.
+fn rests_on(top: (f64, f64), base: (f64, f64), share: f64) -> bool {
+    share.is_finite() && top.0 > base.0 + share * (base.1 - base.0)
 }
 
 /// The sweep cut of the Fiedler vector of `nodes`' subgraph with the narrowest neck among those
-/// with both sides object-sized, if that neck is under the limit.
+/// with both sides object-sized and neither resting on the other ([`rests_on`]), if that neck is
+/// under the limit.
 fn best_cut(g: &Graph, nodes: &[usize], s: &CutSettings) -> Option<(Vec<usize>, Vec<usize>)> {
     let m = nodes.len();
     let sub = Subgraph::of(g, nodes)?;
@@ -332,17 +329,31 @@ fn best_cut(g: &Graph, nodes: &[usize], s: &CutSettings) -> Option<(Vec<usize>, 
     });
     let total_vol: f64 = degree.iter().sum();
     let total_area: f64 = nodes.iter().map(|&k| g.area[k]).sum();
+    // The height spans of each suffix of the order (the side outside a prefix); the prefix's
+    // own grows with it.
+    let mut after = vec![(f64::INFINITY, f64::NEG_INFINITY); m + 1];
+    for p in (0..m).rev() {
+        after[p] = span([after[p + 1], g.heights[nodes[order[p]]]].into_iter());
+    }
     let mut inside = vec![false; m];
     let (mut vol, mut cut, mut area) = (0.0, 0.0, 0.0);
+    let mut heights = (f64::INFINITY, f64::NEG_INFINITY);
     let mut best: Option<(f64, usize)> = None;
     for (p, &a) in order.iter().enumerate().take(m - 1) {
         inside[a] = true;
         vol += degree[a];
         area += g.area[nodes[a]];
+        heights = span([heights, g.heights[nodes[a]]].into_iter());
         for &(b, w) in &local[a] {
             cut += if inside[b] { -w } else { w };
         }
         if area < s.min_area || total_area - area < s.min_area {
+            continue;
+        }
+        let outside = after[p + 1];
+        if rests_on(heights, outside, s.resting_share)
+            || rests_on(outside, heights, s.resting_share)
+        {
             continue;
         }
         // The cut's weight against the smaller side's breadth (the square root of its link
@@ -670,25 +681,31 @@ mod tests {
     }
 
     #[test]
-    fn two_faces_meeting_in_a_valley_are_cut_there() {
-        // Two 20 x 20 faces along a full 20-pixel contact, each rising 25 degrees away from it
-        // (their normals 50 degrees apart): every link accepted, so only the patches' planes
-        // see the valley.
-        let (mut pts, members) = cluster(40, 20, |_, _| true);
-        for (i, p) in pts.iter_mut().enumerate() {
-            let off = ((i % 40) as f32 - 19.5).abs() * 0.005;
-            p[2] = off * 25f32.to_radians().tan();
-        }
-        let split = |concave_cos: f64| {
+    fn two_faces_meeting_in_a_valley_are_cut_there_and_on_a_ridge_are_not() {
+        // Two 20 x 20 faces along a full 20-pixel contact, each rising (a valley) or falling (a
+        // ridge) 25 degrees away from it, their normals 50 degrees apart: every link accepted,
+        // so only the patches' planes see the fold.
+        let split = |rise: f32, concave_cos: f64| {
+            let (mut pts, members) = cluster(40, 20, |_, _| true);
+            for (i, p) in pts.iter_mut().enumerate() {
+                let off = ((i % 40) as f32 - 19.5).abs() * 0.005;
+                p[2] = rise * off * 25f32.to_radians().tan();
+            }
             let s = CutSettings {
                 concave_cos,
                 ..settings()
             };
             let f = frame(&pts, 40, 20);
-            split_clusters(&f, vec![members.clone()], |_, _| true, |_, _| true, &s).0
+            split_clusters(&f, vec![members], |_, _| true, |_, _| true, &s).0
         };
-        assert_eq!(split(1.0).len(), 1, "without the valley weight: one face");
-        let out = split(18f64.to_radians().cos());
+        let cos = 18f64.to_radians().cos();
+        assert_eq!(
+            split(1.0, 1.0).len(),
+            1,
+            "without the valley weight: one face"
+        );
+        assert_eq!(split(-1.0, cos).len(), 1, "a ridge: one object's edge");
+        let out = split(1.0, cos);
         assert_eq!(out.len(), 2);
         assert!(
             out.iter()
@@ -703,7 +720,7 @@ mod tests {
         // too (an object beside it: cut) or lies at 9-10 cm (on top of it: kept).
         let shape = |u: usize, v: usize| !(20..24).contains(&u) || (9..11).contains(&v);
         let (mut pts, members) = cluster(44, 20, shape);
-        let left = pts.clone();
+        let flat = pts.clone();
         let sizes = |pts: &[[f32; 3]]| {
             let f = frame(pts, 44, 20);
             let out = split_clusters(
@@ -726,7 +743,7 @@ mod tests {
             }
         }
         assert_eq!(sizes(&pts), 1, "resting on the left one");
-        assert_eq!(sizes(&left), 2, "flat: no side above the other");
+        assert_eq!(sizes(&flat), 2, "flat: no side above the other");
     }
 
     /// Two chains of six patches, each patch linked to the next (weight 4) and holding 8 of its

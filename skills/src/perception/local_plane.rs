@@ -1,8 +1,13 @@
 //! A plane fitted to a handful of neighbouring points (principal components), and where a
 //! viewing ray meets it: the local surface the gap bridging (`gaps.rs`) compares one side of a
-//! run with.
+//! run with, and the plane of a cut's patch (`convexity.rs`).
 
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+
+/// A point of a frame (f32, as the camera gives it) in the f64 the fits are made in.
+pub fn point(p: &[f32; 3]) -> Vector3<f64> {
+    Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64)
+}
 
 /// A plane through `centre` with unit `normal`.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,5 +1,6 @@
 //! The supporting plane by RANSAC, with the prior that it is horizontal in the robot frame.
 
+use super::local_plane::point;
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -89,10 +90,6 @@ impl SplitMix {
     }
 }
 
-fn v3(p: &[f32; 3]) -> Vector3<f64> {
-    Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64)
-}
-
 /// Fit the plane to `points` (robot frame) at the indices `candidates`. `Err(best_inliers)` when
 /// no horizontal hypothesis reaches `min_inliers`.
 pub fn fit(points: &[[f32; 3]], candidates: &[u32], s: &RansacSettings) -> Result<PlaneFit, usize> {
@@ -119,9 +116,9 @@ pub fn fit(points: &[[f32; 3]], candidates: &[u32], s: &RansacSettings) -> Resul
         if drawn >= needed.max(MIN_HYPOTHESES) {
             break;
         }
-        let a = v3(&points[candidates[rng.below(n)] as usize]);
-        let b = v3(&points[candidates[rng.below(n)] as usize]);
-        let c = v3(&points[candidates[rng.below(n)] as usize]);
+        let a = point(&points[candidates[rng.below(n)] as usize]);
+        let b = point(&points[candidates[rng.below(n)] as usize]);
+        let c = point(&points[candidates[rng.below(n)] as usize]);
         let cross = (b - a).cross(&(c - a));
         let norm = cross.norm();
         if norm < 1e-9 {
@@ -184,7 +181,7 @@ pub fn fit(points: &[[f32; 3]], candidates: &[u32], s: &RansacSettings) -> Resul
     // The final inliers and their residual, in one pass.
     let (mut count, mut sum) = (0usize, 0.0);
     for &i in candidates {
-        let r = plane.height(&v3(&points[i as usize]));
+        let r = plane.height(&point(&points[i as usize]));
         if r.abs() < s.threshold {
             count += 1;
             sum += r * r;
@@ -215,7 +212,7 @@ fn inlier_moments(
     // The six distinct second moments (xx, xy, xz, yy, yz, zz).
     let (mut n, mut s1, mut s2) = (0usize, Vector3::zeros(), [0.0f64; 6]);
     for &i in candidates {
-        let p = v3(&points[i as usize]);
+        let p = point(&points[i as usize]);
         // A NaN height (a point that overflowed on its way into the robot frame) is no inlier,
         // as in the final count.
         let h = plane.height(&p).abs();

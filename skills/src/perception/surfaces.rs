@@ -24,6 +24,7 @@
 //! the links the normalised cut (`cuts.rs`) sums along a boundary, where a crease between two
 //! touching objects shows as a line of rejected links and the noise does not.
 
+use super::convexity::is_crease;
 use super::grid::{column_row, window};
 
 /// Normals of the `core` pixels of an organised `width` x `height` frame (`points` in the robot
@@ -195,7 +196,7 @@ impl SurfaceTest {
         if along(md, m, rq) > step || along(nd, n, rp) > step {
             return false;
         }
-        !(turn < 0.0 && dot(m, n) < self.cos_crease)
+        !is_crease(turn, dot(m, n), self.cos_crease)
     }
 }
 
