@@ -26,6 +26,16 @@ impl TablePlane {
     }
 }
 
+/// About this many of the candidates (every k-th, in image order, so spread over the whole view)
+/// are what the least-squares refinement is fitted on; the final inlier count and residual are
+/// over all of them. Why: the refinement's two passes over a frame's ~20,000 valid points were
+/// the largest part of the plane's time and a tenth of the frame's (`perf record` of
+/// `perceive_timing`, BENCHMARKS.md), and 4,000 points spread over the table fix its normal to
+/// within a few thousandths of a degree (the range noise, a few millimetres, over a metre of
+/// table and the square root of the points): on the clutter benchmark every figure stayed the
+/// same with every point, every 4th or every 8th (BENCHMARKS.md).
+const REFINE_POINTS: usize = 4096;
+
 /// Probability of having drawn at least one all-inlier hypothesis at which the search stops.
 const CONFIDENCE: f64 = 0.9999;
 /// Fewest hypotheses drawn, whatever the inlier fraction.
@@ -38,7 +48,8 @@ const MIN_HYPOTHESES: usize = 20;
 /// and the normal is oriented up, so "above the plane" means above the table. Hypotheses are
 /// scored (MSAC: truncated squared residuals) on a fixed random subset of the points, which is
 /// as discriminating as the whole frame for a plane covering a good part of the view and costs a
-/// twentieth; the winner is refined by least squares on all its inliers.
+/// twentieth; the winner is refined by least squares on its inliers among some 4,000 points
+/// spread over the frame ([`REFINE_POINTS`]), and its inliers are counted among all.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PlaneFit {
     /// The fitted plane, refined by least squares on its inliers (robot base frame).
@@ -200,7 +211,8 @@ pub fn fit(points: &[[f32; 3]], candidates: &[u32], s: &RansacSettings) -> Resul
     })
 }
 
-/// Count, mean and 1/N covariance of the points within `threshold` of `plane`.
+/// Count, mean and 1/N covariance of the points within `threshold` of `plane`, among about
+/// [`REFINE_POINTS`] of the `candidates` spread over them.
 fn inlier_moments(
     points: &[[f32; 3]],
     candidates: &[u32],
@@ -211,7 +223,8 @@ fn inlier_moments(
     let mut origin: Option<Vector3<f64>> = None;
     // The six distinct second moments (xx, xy, xz, yy, yz, zz).
     let (mut n, mut s1, mut s2) = (0usize, Vector3::zeros(), [0.0f64; 6]);
-    for &i in candidates {
+    let stride = (candidates.len() / REFINE_POINTS).max(1);
+    for &i in candidates.iter().step_by(stride) {
         let p = point(&points[i as usize]);
         // A NaN height (a point that overflowed on its way into the robot frame) is no inlier,
         // as in the final count.
