@@ -90,46 +90,56 @@ pub fn bilateral(
             }
             out[i] = filtered(i, sum, weight);
         }
-        // The inner pixels from the first filtered one to the last.
-        let Some(first) = inner.clone().find(|&u| wanted(v * width + u)) else {
-            continue;
-        };
-        let last = inner
-            .rev()
-            .find(|&u| wanted(v * width + u))
-            .unwrap_or(first);
-        let len = last + 1 - first;
-        let centre = &range[v * width + first..][..len];
-        let (sum, weight) = (&mut sums[..len], &mut weights[..len]);
-        sum.fill(0.0);
-        weight.fill(0.0);
-        // One window offset at a time across the whole span, rather than one pixel's whole
-        // window at a time: each pixel still adds its neighbours in the window's order (row by
-        // row), so its sums are the same bit for bit, and the loop over the span has no
-        // dependence from one pixel to the next, which the compiler vectorises. Beyond the cut
-        // (a pixel without a return included) the weight is 0, and the neighbour adds +-0 to
-        // both sums, which leaves them as they were.
-        for dv in 0..side {
-            let start = (v + dv - radius) * width + first - radius;
-            for du in 0..side {
-                let spatial_k = spatial[dv * side + du];
-                let neighbours = &range[start + du..][..len];
-                for (((s, w), &ri), &rj) in sum
-                    .iter_mut()
-                    .zip(weight.iter_mut())
-                    .zip(centre)
-                    .zip(neighbours)
-                {
-                    let wj = biweight(rj - ri, cut2) * spatial_k;
-                    *s += wj * rj;
-                    *w += wj;
+        // The inner pixels in spans from a filtered one to a filtered one, a span ending where
+        // more than `SPAN_GAP` pixels in a row are not filtered (the table between two objects).
+        let row = v * width;
+        let mut u = inner.start;
+        while u < inner.end {
+            if !wanted(row + u) {
+                u += 1;
+                continue;
+            }
+            let first = u;
+            let mut last = u;
+            while u < inner.end && u - last <= SPAN_GAP {
+                if wanted(row + u) {
+                    last = u;
+                }
+                u += 1;
+            }
+            let len = last + 1 - first;
+            let centre = &range[row + first..][..len];
+            let (sum, weight) = (&mut sums[..len], &mut weights[..len]);
+            sum.fill(0.0);
+            weight.fill(0.0);
+            // One window offset at a time across the whole span, rather than one pixel's whole
+            // window at a time: each pixel still adds its neighbours in the window's order (row
+            // by row), so its sums are the same bit for bit, and the loop over the span has no
+            // dependence from one pixel to the next, which the compiler vectorises. Beyond the
+            // cut (a pixel without a return included) the weight is 0, and the neighbour adds
+            // +-0 to both sums, which leaves them as they were.
+            for dv in 0..side {
+                let start = (v + dv - radius) * width + first - radius;
+                for du in 0..side {
+                    let spatial_k = spatial[dv * side + du];
+                    let neighbours = &range[start + du..][..len];
+                    for (((s, w), &ri), &rj) in sum
+                        .iter_mut()
+                        .zip(weight.iter_mut())
+                        .zip(centre)
+                        .zip(neighbours)
+                    {
+                        let wj = biweight(rj - ri, cut2) * spatial_k;
+                        *s += wj * rj;
+                        *w += wj;
+                    }
                 }
             }
-        }
-        for (k, u) in (first..=last).enumerate() {
-            let i = v * width + u;
-            if wanted(i) {
-                out[i] = filtered(i, sum[k], weight[k]);
+            for (k, u) in (first..=last).enumerate() {
+                let i = row + u;
+                if wanted(i) {
+                    out[i] = filtered(i, sum[k], weight[k]);
+                }
             }
         }
     }
@@ -149,6 +159,11 @@ fn biweight(d: f32, cut2: f32) -> f32 {
 /// The range given to a pixel without a return: far beyond any cut, and finite, so that its
 /// zero weight times it is zero (a NaN or an infinity would make the sums NaN).
 const NO_RETURN: f32 = -1.0e9;
+
+/// A span of filtered pixels goes on across at most this many pixels that are not: a longer
+/// gap starts a new span (the work over a gap is wasted; a span's vector loop has a set-up of
+/// its own).
+const SPAN_GAP: usize = 8;
 
 #[cfg(test)]
 mod tests {
