@@ -13,7 +13,7 @@
 //! of its object. Joined to the object they touch, they count for it without linking anything.
 
 use super::clusters::GridLinks;
-use super::grid::window;
+use super::grid::{column_row, window};
 
 /// Assigns each `attachable` pixel (not a core pixel) of an organised `width` x `height` frame
 /// to the cluster of its nearest labelled core pixel among those it would link to (`links`: the
@@ -34,28 +34,28 @@ pub fn attach_to_nearest(
     }
     let test = links.test();
     let mut joined = Vec::new();
-    for v in 0..height {
-        for u in 0..width {
-            let i = v * width + u;
-            if !attachable[i] || (label[i] as usize) < clusters {
-                continue;
+    // The attachable pixels found by a scan of their flags alone (most pixels are not), each
+    // one's window by `for_each` (the window's plain loops).
+    for (i, _) in attachable.iter().enumerate().filter(|(_, a)| **a) {
+        if (label[i] as usize) < clusters {
+            continue;
+        }
+        let (u, v) = column_row(i, width);
+        let p = points[i];
+        let mut best: Option<(f32, u32)> = None;
+        window(u, v, links.radius, width, height).for_each(|(_, _, j)| {
+            // Core pixels only: a pixel joined in this pass does not carry others.
+            if attachable[j] || (label[j] as usize) >= clusters {
+                return;
             }
-            let p = points[i];
-            let mut best: Option<(f32, u32)> = None;
-            for (_, _, j) in window(u, v, links.radius, width, height) {
-                // Core pixels only: a pixel joined in this pass does not carry others.
-                if attachable[j] || (label[j] as usize) >= clusters {
-                    continue;
-                }
-                if let Some(dd) = test.linked_distance2(p, points[j])
-                    && best.is_none_or(|(b, _)| dd < b)
-                {
-                    best = Some((dd, label[j]));
-                }
+            if let Some(dd) = test.linked_distance2(p, points[j])
+                && best.is_none_or(|(b, _)| dd < b)
+            {
+                best = Some((dd, label[j]));
             }
-            if let Some((_, k)) = best {
-                joined.push((i as u32, k));
-            }
+        });
+        if let Some((_, k)) = best {
+            joined.push((i as u32, k));
         }
     }
     for &(i, k) in &joined {

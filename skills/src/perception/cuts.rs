@@ -236,7 +236,12 @@ pub fn split_clusters(
             area: parts.iter().map(|m| frame.area(m)).collect(),
             heights: parts
                 .iter()
-                .map(|m| span(m.iter().map(|&i| (height(i), height(i)))))
+                .map(|m| {
+                    span(m.iter().map(|&i| {
+                        let h = height(i);
+                        (h, h)
+                    }))
+                })
                 .collect(),
             patches: parts,
             edges,
