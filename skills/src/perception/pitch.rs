@@ -59,18 +59,30 @@ pub fn angular_pitch(
 
 /// The area (m^2) the pixels `members` cover across the rays from `viewpoint`: each pixel at
 /// range r covers (r x pitch)^2. What a piece of an object shows the camera, whatever its range.
+///
+/// Summed in four lanes (members 0, 4, 8, ... in one, 1, 5, 9, ... in the next), so that four
+/// additions are under way at once rather than each waiting for the last: the segmentation asks
+/// this of every cluster and every patch, several times (`perf` of `perceive_timing`: 3 % of a
+/// frame with one running sum).
 pub fn visible_area(points: &[[f32; 3]], members: &[u32], viewpoint: [f32; 3], pitch: f64) -> f64 {
     let o = viewpoint;
-    members
-        .iter()
-        .map(|&i| {
-            let p = points[i as usize];
-            let d = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
-            f64::from(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
-        })
-        .sum::<f64>()
-        * pitch
-        * pitch
+    let r2 = |i: u32| {
+        let p = points[i as usize];
+        let d = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
+        f64::from(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+    };
+    let mut lanes = [0.0f64; 4];
+    let chunks = members.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for (lane, &i) in lanes.iter_mut().zip(c) {
+            *lane += r2(i);
+        }
+    }
+    for (lane, &i) in lanes.iter_mut().zip(rest) {
+        *lane += r2(i);
+    }
+    ((lanes[0] + lanes[1]) + (lanes[2] + lanes[3])) * pitch * pitch
 }
 
 #[cfg(test)]
