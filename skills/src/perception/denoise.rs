@@ -43,7 +43,9 @@ pub fn bilateral(
         .iter()
         .map(|&r| if r.is_finite() { r } else { NO_RETURN })
         .collect();
-    let cut2 = (9.0 * range_sigma * range_sigma) as f32;
+    // The cut's inverse, so that each neighbour's weight costs a multiplication, not a division
+    // (the division was most of the filter's time).
+    let inv_cut2 = (1.0 / (9.0 * range_sigma * range_sigma)) as f32;
     let r = radius as isize;
     let side = 2 * radius + 1;
     // Gaussian of the image distance, sigma 0.75 radius.
@@ -84,7 +86,7 @@ pub fn bilateral(
             for (du, dv, j) in window(u, v, radius, width, height) {
                 let k = (dv + r) as usize * side + (du + r) as usize;
                 let rj = range[j];
-                let w = biweight(rj - ri, cut2) * spatial[k];
+                let w = biweight(rj - ri, inv_cut2) * spatial[k];
                 sum += w * rj;
                 weight += w;
             }
@@ -129,7 +131,7 @@ pub fn bilateral(
                         .zip(centre)
                         .zip(neighbours)
                     {
-                        let wj = biweight(rj - ri, cut2) * spatial_k;
+                        let wj = biweight(rj - ri, inv_cut2) * spatial_k;
                         *s += wj * rj;
                         *w += wj;
                     }
@@ -147,11 +149,11 @@ pub fn bilateral(
 }
 
 /// Tukey's biweight of a range difference `d` without its spatial factor, `(1 - d^2 /
-/// cut2)^2`, zero beyond the cut. (`t > 0 ? t : 0` is `t.max(0.0)` for every `t` this sees,
+/// cut2)^2` (given `inv_cut2`, `1 / cut2`), zero beyond the cut. (`t > 0 ? t : 0` is `t.max(0.0)` for every `t` this sees,
 /// and compiles to one instruction where `max` takes three.)
 #[inline]
-fn biweight(d: f32, cut2: f32) -> f32 {
-    let t = 1.0 - d * d / cut2;
+fn biweight(d: f32, inv_cut2: f32) -> f32 {
+    let t = 1.0 - d * d * inv_cut2;
     let t = if t > 0.0 { t } else { 0.0 };
     t * t
 }
