@@ -7,7 +7,7 @@
 //! let the pixels set aside join the object they touch, give one Gaussian per cluster, and check
 //! the answer (`checks.rs`).
 
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Isometry3, IsometryMatrix3, Point3, Vector3};
 use rosie_drivers::RangeFrame;
 use rosie_drivers::frames::FrameId;
 use serde::{Deserialize, Serialize};
@@ -175,8 +175,14 @@ pub fn perceive_cloud(
     };
 
     // Into the robot frame: every point with a range (the ones the tests above dropped may
-    // still join an object, `attach.rs`), the valid ones listed for the plane.
-    let pose = camera_in_robot_base.cast::<f32>();
+    // still join an object, `attach.rs`), the valid ones listed for the plane. By the pose's
+    // rotation matrix (nalgebra's `IsometryMatrix3`): a matrix times a point is 15 operations,
+    // the unit quaternion's rotation about twice that, and this is done to every pixel.
+    let pose = IsometryMatrix3::from_parts(
+        camera_in_robot_base.translation,
+        camera_in_robot_base.rotation.to_rotation_matrix(),
+    )
+    .cast::<f32>();
     let to_base = |p: &[f32; 3]| {
         let q = pose * Point3::new(p[0], p[1], p[2]);
         [q.x, q.y, q.z]
