@@ -36,6 +36,9 @@ impl TablePlane {
 /// same with every point, every 4th or every 8th (BENCHMARKS.md).
 const REFINE_POINTS: usize = 4096;
 
+/// Lanes of the sums over many points: independent running sums, added at the end.
+const LANES: usize = 8;
+
 /// Probability of having drawn at least one all-inlier hypothesis at which the search stops.
 const CONFIDENCE: f64 = 0.9999;
 /// Fewest hypotheses drawn, whatever the inlier fraction.
@@ -149,12 +152,24 @@ pub fn fit(points: &[[f32; 3]], candidates: &[u32], s: &RansacSettings) -> Resul
             normal.z as f32,
             offset as f32,
         );
-        let (mut cost, mut inliers) = (0.0f32, 0usize);
-        for p in &sample {
-            let r = nx * p[0] + ny * p[1] + nz * p[2] + d;
-            cost += (r * r).min(t2);
-            inliers += usize::from(r * r < t2);
+        // In eight lanes (sample points 0, 8, 16, ... in the first), so the additions need not
+        // wait for each other and the loop vectorises.
+        let (mut costs, mut counts) = ([0.0f32; LANES], [0u32; LANES]);
+        let chunks = sample.chunks_exact(LANES);
+        let rest = chunks.remainder();
+        let mut score = |points: &[[f32; 3]]| {
+            for ((c, k), p) in costs.iter_mut().zip(counts.iter_mut()).zip(points) {
+                let r = nx * p[0] + ny * p[1] + nz * p[2] + d;
+                *c += (r * r).min(t2);
+                *k += u32::from(r * r < t2);
+            }
+        };
+        for chunk in chunks {
+            score(chunk);
         }
+        score(rest);
+        let cost: f32 = costs.iter().sum();
+        let inliers = counts.iter().sum::<u32>() as usize;
         if best.is_none_or(|(c0, _)| cost < c0) {
             best = Some((cost, TablePlane { normal, offset }));
             let w = inliers as f64 / sample.len() as f64;
@@ -189,15 +204,23 @@ pub fn fit(points: &[[f32; 3]], candidates: &[u32], s: &RansacSettings) -> Resul
             offset: -normal.dot(&mean),
         };
     }
-    // The final inliers and their residual, in one pass.
-    let (mut count, mut sum) = (0usize, 0.0);
-    for &i in candidates {
-        let r = plane.height(&point(&points[i as usize]));
-        if r.abs() < s.threshold {
-            count += 1;
-            sum += r * r;
+    // The final inliers and their residual, in one pass, in lanes as the scores are.
+    let (mut counts, mut sums) = ([0usize; LANES], [0.0f64; LANES]);
+    let chunks = candidates.chunks_exact(LANES);
+    let rest = chunks.remainder();
+    let mut tally = |indices: &[u32]| {
+        for ((k, sum), &i) in counts.iter_mut().zip(sums.iter_mut()).zip(indices) {
+            let r = plane.height(&point(&points[i as usize]));
+            let inlier = r.abs() < s.threshold;
+            *k += usize::from(inlier);
+            *sum += if inlier { r * r } else { 0.0 };
         }
+    };
+    for chunk in chunks {
+        tally(chunk);
     }
+    tally(rest);
+    let (count, sum): (usize, f64) = (counts.iter().sum(), sums.iter().sum());
     if count < s.min_inliers {
         return Err(count);
     }
