@@ -146,6 +146,10 @@ pub struct PerceptionConfig {
     /// clutter benchmark (BENCHMARKS.md); 0 refuses every cut between sides that do not reach
     /// equally low, infinity refuses none.
     pub resting_share: f64,
+    /// Where a cut parts a cluster, each pixel of the patches along it goes to the side whose
+    /// patch plane it lies nearest (`seam.rs`), not with its whole patch: the patches straddle
+    /// the contact, and a cut between whole patches runs up to half a patch off it.
+    pub settle_seams: bool,
     /// A cluster showing the camera less than this area (m^2) joins the cluster it touches
     /// (a handle, a spout; `appendages.rs`) ...
     pub appendage_area: f64,
@@ -199,6 +203,7 @@ impl Default for PerceptionConfig {
             patch_spread: 0.01,
             patch_crease_deg: 18.0,
             resting_share: 0.7,
+            settle_seams: true,
             appendage_area: 0.001,
             appendage_reach: 0.015,
             min_cluster_size: 30,

@@ -42,13 +42,16 @@
 //! a neck too, but only an object-sized piece is cut off (issue 12: keep small appendages with
 //! the region they touch, split only where both sides are object-sized). Nor is a threshold a
 //! cut where one side rests on the other ([`rests_on`]: a teapot's lid and shoulder on its body,
-//! which meet it in a valley too); the sweep takes the best threshold that passes both tests. Each side is cut again, to `MAX_DEPTH` levels.
+//! which meet it in a valley too); the sweep takes the best threshold that passes both tests.
+//! Each side is cut again, to `MAX_DEPTH` levels. The pixels along the cuts then go to the side
+//! whose surface they lie on (`seam.rs`).
 
 use nalgebra::{DMatrix, DVector, SymmetricTridiagonal};
 
 use super::convexity::PatchSurface;
 use super::grid::{Frame, column_row};
 use super::patches::patches;
+use super::seam::settle;
 
 /// How [`split_clusters`] decides.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -78,6 +81,9 @@ pub struct CutSettings {
     pub resting_share: f64,
     /// The table's unit normal, up (the points' frame).
     pub up: [f64; 3],
+    /// Whether the pixels of the patches along a cut go to the side whose plane they lie
+    /// nearest (`seam.rs`) rather than with their whole patch.
+    pub settle_seams: bool,
 }
 
 /// Levels of cuts below a cluster: up to 2^4 objects in one cluster.
@@ -202,7 +208,8 @@ pub fn split_clusters(
         }
         // Summed per pair of patches, each patch's list in the order of the patches it links;
         // every link of a pair meeting in a valley weighs as a rejected one.
-        let surfaces: Vec<Option<PatchSurface>> = if s.concave_cos > -1.0 && s.concave_cos < 1.0 {
+        let valleys = s.concave_cos > -1.0 && s.concave_cos < 1.0;
+        let surfaces: Vec<Option<PatchSurface>> = if valleys || s.settle_seams {
             parts
                 .iter()
                 .map(|m| PatchSurface::of(points, m, frame.viewpoint))
@@ -215,7 +222,7 @@ pub fn split_clusters(
             links.sort_unstable_by_key(|e| e.0);
             for &(b, accepted, rejected) in links.iter() {
                 let valley = match (&surfaces[a], &surfaces[b]) {
-                    (Some(pa), Some(pb)) => pa.concave_with(pb, s.concave_cos),
+                    (Some(pa), Some(pb)) => valleys && pa.concave_with(pb, s.concave_cos),
                     _ => false,
                 };
                 let w = if valley {
@@ -257,6 +264,17 @@ pub fn split_clusters(
             // Not cut: the cluster as it came, sorted already.
             debug_assert!(cluster.is_sorted());
             out.push(cluster);
+            continue;
+        }
+        if s.settle_seams {
+            let mut side = vec![0; g.patches.len()];
+            for (k, piece) in pieces.iter().enumerate() {
+                for &p in piece {
+                    side[p] = k;
+                }
+            }
+            let sides = settle(points, &g.patches, &g.edges, &surfaces, &side, pieces.len());
+            out.extend(sides.into_iter().filter(|m| !m.is_empty()));
             continue;
         }
         for piece in pieces {
@@ -630,6 +648,7 @@ mod tests {
             concave_cos: 1.0,
             resting_share: 0.7,
             up: [0.0, 0.0, 1.0],
+            settle_seams: false,
         }
     }
 

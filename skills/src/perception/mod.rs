@@ -56,6 +56,7 @@ mod pitch;
 mod plane;
 mod pose;
 mod quality;
+mod seam;
 mod segmentation;
 mod surfaces;
 

@@ -372,6 +372,7 @@ pub fn perceive_cloud(
                     concave_cos: config.patch_crease_deg.to_radians().cos(),
                     resting_share: config.resting_share,
                     up: [pl.normal.x, pl.normal.y, pl.normal.z],
+                    settle_seams: config.settle_seams,
                 },
                 appendage_area: config.appendage_area,
                 appendage_reach: config.appendage_reach,

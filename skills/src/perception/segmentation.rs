@@ -196,6 +196,7 @@ mod tests {
                 concave_cos: 1.0,
                 resting_share: 0.7,
                 up: [0.0, 0.0, 1.0],
+                settle_seams: false,
             },
             appendage_area: 0.0,
             appendage_reach: 0.015,
