@@ -111,7 +111,7 @@ fn clutter_benchmark() {
     );
     for s in &clutter {
         assert!(
-            s.found_rate() >= 0.95,
+            s.found_rate() >= 0.96,
             "clutter: found {} of {}",
             s.found,
             s.asked
@@ -132,7 +132,7 @@ fn clutter_benchmark() {
         touching.touching_pairs
     );
     assert!(
-        touching.touching_split * 10 >= touching.touching_pairs * 7,
+        touching.touching_split * 4 >= touching.touching_pairs * 3,
         "{} of {} touching pairs split",
         touching.touching_split,
         touching.touching_pairs
@@ -146,6 +146,11 @@ fn clutter_benchmark() {
         split
     );
     assert!(seen >= 150, "{seen} frames of the one-Gaussian objects");
+    assert!(
+        all.merges[2] <= 1,
+        "{} pairs 1-2 cm apart merged",
+        all.merges[2]
+    );
     assert!(split * 20 <= seen, "{split} of {seen} frames in pieces");
 }
 

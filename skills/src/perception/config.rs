@@ -121,9 +121,13 @@ pub struct PerceptionConfig {
     /// pixels, the square root of a quarter of its summed link weights; `cuts.rs`) is under
     /// this; 0 cuts nothing.
     pub max_neck: f64,
-    /// ... and both sides show the camera at least this area (m^2): 15 cm², the teapot's spout
-    /// or handle seen side-on (7.5 x 2 cm), under what the seed's objects show wherever they
-    /// stand, unless another hides most of one.
+    /// ... and both sides show the camera at least this area (m^2): 10 cm², the bound of the
+    /// appendage rule (`appendage_area`), so that a piece is either small enough to join the
+    /// cluster it touches or large enough to be cut off as an object, under what the seed's
+    /// objects show wherever they stand, unless another hides most of one. The teapot's spout
+    /// seen side-on (7.5 x 2 cm) shows more than that; the valleys, the resting test and the
+    /// settled seams keep it on its body as often as 15 cm² did, and 15 cm² kept a tape roll in
+    /// the cluster of the shower gel 11 mm behind it (BENCHMARKS.md).
     pub min_object_area: f64,
     /// Weight of a link the surface test rejects, against 1 for one it accepts.
     pub rejected_link_weight: f64,
@@ -197,7 +201,7 @@ impl Default for PerceptionConfig {
             surface_step: 0.008,
             crease_deg: 30.0,
             max_neck: 1.0,
-            min_object_area: 0.0015,
+            min_object_area: 0.001,
             rejected_link_weight: 0.1,
             patch_size: 7,
             patch_spread: 0.01,

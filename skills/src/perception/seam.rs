@@ -8,9 +8,11 @@
 //! other side is given to the side of the plane (`convexity.rs`) it lies nearest, among its own
 //! patch's and its neighbouring patches' (the patches it links to): a pixel of the box lies in
 //! the box face's plane, whichever patch the grid put it in. Patches away from the cut keep
-//! their side whole. On the clutter benchmark this finds 95.0 % of the objects, not 94.5 % (755
-//! of 795 asked, against 750 of 794), and splits 3 touching pairs more, with one frame fewer of
-//! a cup, teapot or towel in pieces (BENCHMARKS.md, `settle_seams`).
+//! their side whole. On the clutter benchmark, against the same settings without it (the
+//! `settle_seams=false` row of BENCHMARKS.md), this finds 95.5 % of the objects, not 95.0 %,
+//! splits 52 touching pairs of 62, not 49 of 63, and leaves a cup, the teapot or the towel in
+//! pieces in 5 frames, not 8; the price is one pair 1-2 cm apart merged, not none (a teapot's
+//! handle, moved off its patch, linked to the can behind it).
 
 use super::convexity::PatchSurface;
 use super::local_plane::point;
