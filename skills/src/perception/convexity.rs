@@ -67,6 +67,11 @@ impl PatchSurface {
         })
     }
 
+    /// The distance (m) of `x` from this patch's plane.
+    pub fn distance(&self, x: &Vector3<f64>) -> f64 {
+        self.normal.dot(&(x - self.centre)).abs()
+    }
+
     /// Whether this patch and `other` meet in a valley whose normals are more than the angle
     /// whose cosine is `cos_crease` apart (see the module docs).
     pub fn concave_with(&self, other: &Self, cos_crease: f64) -> bool {

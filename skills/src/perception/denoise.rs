@@ -29,7 +29,7 @@ pub fn bilateral(
     range_sigma: f64,
 ) -> Vec<[f32; 3]> {
     let n = points.len();
-    if width * height != n
+    if width.checked_mul(height) != Some(n)
         || mask.len() != n
         || ranges.len() != n
         || radius == 0
@@ -46,6 +46,11 @@ pub fn bilateral(
     // The cut's inverse, so that each neighbour's weight costs a multiplication, not a division
     // (the division was most of the filter's time).
     let inv_cut2 = (1.0 / (9.0 * range_sigma * range_sigma)) as f32;
+    // A sigma so small that its inverse square overflows f32 filters nothing (every weight,
+    // the pixel's own included, would be 0 times infinity).
+    if !inv_cut2.is_finite() {
+        return points.to_vec();
+    }
     let r = radius as isize;
     let side = 2 * radius + 1;
     // Gaussian of the image distance, sigma 0.75 radius.
@@ -162,8 +167,8 @@ fn biweight(d: f32, inv_cut2: f32) -> f32 {
 /// zero weight times it is zero (a NaN or an infinity would make the sums NaN).
 const NO_RETURN: f32 = -1.0e9;
 
-/// A span of filtered pixels goes on across at most this many pixels that are not: a longer
-/// gap starts a new span (the work over a gap is wasted; a span's vector loop has a set-up of
+/// A span of filtered pixels goes on across fewer than this many pixels that are not: a gap of
+/// this many or more starts a new span (the work over a gap is wasted; a span's vector loop has a set-up of
 /// its own).
 const SPAN_GAP: usize = 8;
 

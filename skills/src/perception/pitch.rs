@@ -62,8 +62,8 @@ pub fn angular_pitch(
 ///
 /// Summed in four lanes (members 0, 4, 8, ... in one, 1, 5, 9, ... in the next), so that four
 /// additions are under way at once rather than each waiting for the last: the segmentation asks
-/// this of every cluster and every patch, several times (`perf` of `perceive_timing`: 3 % of a
-/// frame with one running sum).
+/// this of every cluster and every patch, several times (callgrind of `perception_instructions`
+/// at 8447a54: about 1 % of a frame's instructions, in four lanes).
 pub fn visible_area(points: &[[f32; 3]], members: &[u32], viewpoint: [f32; 3], pitch: f64) -> f64 {
     let o = viewpoint;
     let r2 = |i: u32| {

@@ -26,14 +26,16 @@ impl TablePlane {
     }
 }
 
-/// About this many of the candidates (every k-th, in image order, so spread over the whole view)
-/// are what the least-squares refinement is fitted on; the final inlier count and residual are
-/// over all of them. Why: the refinement's two passes over a frame's ~20,000 valid points were
-/// the largest part of the plane's time and a tenth of the frame's (`perf record` of
-/// `perceive_timing`, BENCHMARKS.md), and 4,000 points spread over the table fix its normal to
-/// within a few thousandths of a degree (the range noise, a few millimetres, over a metre of
-/// table and the square root of the points): on the clutter benchmark every figure stayed the
-/// same with every point, every 4th or every 8th (BENCHMARKS.md).
+/// The least-squares refinement is fitted on every k-th candidate (in image order, so spread over
+/// the whole view), k = n / this, rounded down (at least 1): between this many and twice as many
+/// points (5,000 of a frame's ~20,000); the final inlier count and residual are over all of them.
+/// Why: the refinement's two passes over every valid point were the largest part of the plane's
+/// time and a tenth of the frame's (`perf record` of `perceive_timing`, BENCHMARKS.md), and
+/// thousands of points spread over the table fix its normal to about a hundredth of a degree (an
+/// estimate: a few millimetres of range noise over the points' spread across the table, some 30
+/// cm, and the square root of their number). In a development measurement (the stride set by
+/// hand, not kept as a setting) every clutter benchmark figure stayed the same with every point,
+/// every 4th or every 8th.
 const REFINE_POINTS: usize = 4096;
 
 /// Lanes of the sums over many points: independent running sums, added at the end.

@@ -2,9 +2,10 @@
 //!
 //! Why: the cut (`cuts.rs`) is made between whole patches, and a patch is some 7 x 7 pixels
 //! seeded on a grid that knows nothing of where two objects meet, so the patches along a
-//! contact straddle it and the cut runs up to half a patch off the contact. On a cup of 150
-//! pixels touching a box, that is 20-30 of the box's pixels in the cup's cluster: over the 10 %
-//! of a cluster that issue 12 allows another object. Each pixel of a patch that touches the
+//! contact straddle it and the cut runs up to half a patch off the contact. On the clutter
+//! benchmark's touching scenes before this step (`PERCEPTION_DEBUG=1` at 8542370), a cup's or a
+//! box's cluster held 19 to 71 of its neighbour's pixels that way: for a cup of 150 pixels, over
+//! the 10 % of a cluster that issue 12 allows another object. Each pixel of a patch that touches the
 //! other side is given to the side of the plane (`convexity.rs`) it lies nearest, among its own
 //! patch's and its neighbouring patches' (the patches it links to): a pixel of the box lies in
 //! the box face's plane, whichever patch the grid put it in. Patches away from the cut keep
@@ -38,16 +39,18 @@ pub fn settle(
             out[side[k]].extend_from_slice(members);
             continue;
         }
-        let candidates = || edges[k].iter().map(|e| e.0).chain(std::iter::once(k));
+        // Its own patch first, so that a tie keeps the pixel where it is.
+        let candidates = || std::iter::once(k).chain(edges[k].iter().map(|e| e.0));
         for &i in members {
             let x = point(&points[i as usize]);
             let mut best: Option<(f64, usize)> = None;
             for q in candidates() {
-                if let Some(plane) = &surfaces[q] {
-                    let r = plane.normal.dot(&(x - plane.centre)).abs();
-                    if best.is_none_or(|(b, _)| r < b) {
-                        best = Some((r, side[q]));
-                    }
+                let Some(plane) = &surfaces[q] else {
+                    continue;
+                };
+                let r = plane.distance(&x);
+                if r.is_finite() && best.is_none_or(|(b, _)| r < b) {
+                    best = Some((r, side[q]));
                 }
             }
             out[best.map_or(side[k], |b| b.1)].push(i);
@@ -99,16 +102,61 @@ mod tests {
 
     #[test]
     fn patches_away_from_the_cut_keep_their_side_whole() {
-        // Two sides that touch nowhere: nothing moves, whatever the planes say.
+        // Patch 0 (side 0) holds 3 pixels on patch 2's plane, but touches only patch 1, of its
+        // own side; patch 1 touches patch 2 (side 1). Patch 0 is off the cut and keeps all.
         let mut points = face(0, 0.0);
+        points.extend([[0.02, 0.0, 0.05], [0.02, 0.005, 0.05], [0.02, 0.01, 0.05]]);
+        points.extend(face(5, 0.0));
+        points.extend(face(10, 0.05));
+        let patches: Vec<Vec<u32>> =
+            vec![(0..19).collect(), (19..35).collect(), (35..51).collect()];
+        let eye = [0.0, 0.0, 1.0];
+        let surfaces: Vec<_> = patches
+            .iter()
+            .map(|m| PatchSurface::of(&points, m, eye))
+            .collect();
+        let edges = vec![vec![(1, 1.0)], vec![(0, 1.0), (2, 1.0)], vec![(1, 1.0)]];
+        let out = settle(&points, &patches, &edges, &surfaces, &[0, 0, 1], 2);
+        assert!((0..19).all(|i| out[0].contains(&i)), "{out:?}");
+        assert_eq!(out[1], patches[2]);
+    }
+
+    #[test]
+    fn with_its_own_plane_a_straddling_patch_still_gives_up_the_other_face() {
+        // As the first test, the straddling patch with the plane it has in the pipeline (fitted
+        // to its 19 pixels, tilted a little by the 3 off it): its 16 pixels on z = 0 lie on it
+        // and on patch 2's, the 3 on z = 0.05 nearest patch 1's.
+        let mut points = face(0, 0.0);
+        points.extend([[0.02, 0.0, 0.05], [0.02, 0.005, 0.05], [0.02, 0.01, 0.05]]);
         points.extend(face(5, 0.05));
+        points.extend(face(10, 0.0));
+        let patches: Vec<Vec<u32>> =
+            vec![(0..19).collect(), (19..35).collect(), (35..51).collect()];
+        let eye = [0.0, 0.0, 1.0];
+        let surfaces: Vec<_> = patches
+            .iter()
+            .map(|m| PatchSurface::of(&points, m, eye))
+            .collect();
+        assert!(surfaces[0].is_some());
+        let edges = vec![vec![(1, 1.0), (2, 1.0)], vec![(0, 1.0)], vec![(0, 1.0)]];
+        let out = settle(&points, &patches, &edges, &surfaces, &[0, 1, 0], 2);
+        assert!((16..19).all(|i| out[1].contains(&i)), "{out:?}");
+        assert!((0..16).all(|i| out[0].contains(&i)), "{out:?}");
+    }
+
+    #[test]
+    fn a_tie_keeps_the_pixel_on_its_own_side() {
+        // Two coplanar faces side by side (z = 0 both): every pixel lies on both planes.
+        let mut points = face(0, 0.0);
+        points.extend(face(4, 0.0));
         let patches: Vec<Vec<u32>> = vec![(0..16).collect(), (16..32).collect()];
         let eye = [0.0, 0.0, 1.0];
         let surfaces: Vec<_> = patches
             .iter()
             .map(|m| PatchSurface::of(&points, m, eye))
             .collect();
-        let out = settle(&points, &patches, &[vec![], vec![]], &surfaces, &[1, 0], 2);
-        assert_eq!(out, vec![patches[1].clone(), patches[0].clone()]);
+        let edges = vec![vec![(1, 1.0)], vec![(0, 1.0)]];
+        let out = settle(&points, &patches, &edges, &surfaces, &[0, 1], 2);
+        assert_eq!(out, patches);
     }
 }
