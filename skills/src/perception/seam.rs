@@ -73,75 +73,64 @@ mod tests {
             .collect()
     }
 
-    #[test]
-    fn a_pixel_of_the_other_face_goes_to_its_side_and_the_rest_stay() {
-        // Patch 0 (side 0): 16 pixels on z = 0 and, straddling the contact, 3 on the other
-        // face's plane z = 0.05; patch 1 (side 1): 16 pixels on z = 0.05; patch 2 (side 0),
-        // linked to patch 0 only: away from the cut.
+    /// A test frame's points, patches and patch planes.
+    type Fixture = (Vec<[f32; 3]>, Vec<Vec<u32>>, Vec<Option<PatchSurface>>);
+
+    /// Three patches: patch 0, 16 pixels on z = 0 and 3 on z = 0.05; patches 1 and 2, 16
+    /// pixels each on the planes z = `second` and z = `third`. Each patch's plane as the
+    /// pipeline fits it (`None` for patch 0 without `own_plane`).
+    fn three_patches(second: f32, third: f32, own_plane: bool) -> Fixture {
         let mut points = face(0, 0.0);
         points.extend([[0.02, 0.0, 0.05], [0.02, 0.005, 0.05], [0.02, 0.01, 0.05]]);
-        points.extend(face(5, 0.05));
-        points.extend(face(10, 0.0));
+        points.extend(face(5, second));
+        points.extend(face(10, third));
         let patches: Vec<Vec<u32>> =
             vec![(0..19).collect(), (19..35).collect(), (35..51).collect()];
         let eye = [0.0, 0.0, 1.0];
-        // The straddling patch's own plane is no use to it: the test gives it none, so its
-        // pixels are told apart by the planes of the patches beside it.
-        let surfaces = vec![
-            None,
-            PatchSurface::of(&points, &patches[1], eye),
-            PatchSurface::of(&points, &patches[2], eye),
-        ];
+        let mut surfaces: Vec<_> = patches
+            .iter()
+            .map(|m| PatchSurface::of(&points, m, eye))
+            .collect();
+        if !own_plane {
+            surfaces[0] = None;
+        }
+        (points, patches, surfaces)
+    }
+
+    /// Patch 0 (side 0) straddling the contact with patch 1 (side 1, on z = 0.05), patch 2
+    /// (side 0, on z = 0) beside it away from the cut: the 3 pixels of patch 0 on z = 0.05 go to
+    /// side 1, the rest stays.
+    fn straddling_patch_gives_up_the_other_face(own_plane: bool) {
+        let (points, patches, surfaces) = three_patches(0.05, 0.0, own_plane);
+        assert_eq!(surfaces[0].is_some(), own_plane);
         let edges = vec![vec![(1, 1.0), (2, 1.0)], vec![(0, 1.0)], vec![(0, 1.0)]];
         let out = settle(&points, &patches, &edges, &surfaces, &[0, 1, 0], 2);
-        let moved: Vec<u32> = (16..19).collect();
-        assert!(moved.iter().all(|i| out[1].contains(i)), "{out:?}");
-        assert!((0..16).chain(35..51).all(|i| out[0].contains(&i)));
+        assert!((16..19).all(|i| out[1].contains(&i)), "{out:?}");
+        assert!(
+            (0..16).chain(35..51).all(|i| out[0].contains(&i)),
+            "{out:?}"
+        );
         assert_eq!(out[0].len() + out[1].len(), 51);
+    }
+
+    #[test]
+    fn a_pixel_of_the_other_face_goes_to_its_side_and_the_rest_stay() {
+        // Without its own plane, patch 0's pixels are told apart by its neighbours' planes ...
+        straddling_patch_gives_up_the_other_face(false);
+        // ... and with the plane it has in the pipeline (fitted to its 19 pixels, tilted a
+        // little by the 3 off it), the same.
+        straddling_patch_gives_up_the_other_face(true);
     }
 
     #[test]
     fn patches_away_from_the_cut_keep_their_side_whole() {
         // Patch 0 (side 0) holds 3 pixels on patch 2's plane, but touches only patch 1, of its
         // own side; patch 1 touches patch 2 (side 1). Patch 0 is off the cut and keeps all.
-        let mut points = face(0, 0.0);
-        points.extend([[0.02, 0.0, 0.05], [0.02, 0.005, 0.05], [0.02, 0.01, 0.05]]);
-        points.extend(face(5, 0.0));
-        points.extend(face(10, 0.05));
-        let patches: Vec<Vec<u32>> =
-            vec![(0..19).collect(), (19..35).collect(), (35..51).collect()];
-        let eye = [0.0, 0.0, 1.0];
-        let surfaces: Vec<_> = patches
-            .iter()
-            .map(|m| PatchSurface::of(&points, m, eye))
-            .collect();
+        let (points, patches, surfaces) = three_patches(0.0, 0.05, true);
         let edges = vec![vec![(1, 1.0)], vec![(0, 1.0), (2, 1.0)], vec![(1, 1.0)]];
         let out = settle(&points, &patches, &edges, &surfaces, &[0, 0, 1], 2);
         assert!((0..19).all(|i| out[0].contains(&i)), "{out:?}");
         assert_eq!(out[1], patches[2]);
-    }
-
-    #[test]
-    fn with_its_own_plane_a_straddling_patch_still_gives_up_the_other_face() {
-        // As the first test, the straddling patch with the plane it has in the pipeline (fitted
-        // to its 19 pixels, tilted a little by the 3 off it): its 16 pixels on z = 0 lie on it
-        // and on patch 2's, the 3 on z = 0.05 nearest patch 1's.
-        let mut points = face(0, 0.0);
-        points.extend([[0.02, 0.0, 0.05], [0.02, 0.005, 0.05], [0.02, 0.01, 0.05]]);
-        points.extend(face(5, 0.05));
-        points.extend(face(10, 0.0));
-        let patches: Vec<Vec<u32>> =
-            vec![(0..19).collect(), (19..35).collect(), (35..51).collect()];
-        let eye = [0.0, 0.0, 1.0];
-        let surfaces: Vec<_> = patches
-            .iter()
-            .map(|m| PatchSurface::of(&points, m, eye))
-            .collect();
-        assert!(surfaces[0].is_some());
-        let edges = vec![vec![(1, 1.0), (2, 1.0)], vec![(0, 1.0)], vec![(0, 1.0)]];
-        let out = settle(&points, &patches, &edges, &surfaces, &[0, 1, 0], 2);
-        assert!((16..19).all(|i| out[1].contains(&i)), "{out:?}");
-        assert!((0..16).all(|i| out[0].contains(&i)), "{out:?}");
     }
 
     #[test]
