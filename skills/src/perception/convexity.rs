@@ -34,50 +34,26 @@ pub const MIN_PATCH_POINTS: usize = 12;
 /// 794 objects, 2 found 745, 1 and no check at all 748.
 const PATCH_PLANE_SPREAD: f64 = 1.0;
 
-/// A patch's plane: its centroid and its unit normal, turned toward the camera.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PatchSurface {
-    /// Centroid of the patch's points.
-    pub centre: Vector3<f64>,
-    /// Unit normal, on the camera's side.
-    pub normal: Vector3<f64>,
+/// The plane of the pixels `members` of `points` (`local_plane::Plane::fit_spread`), its normal
+/// turned toward `viewpoint`; `None` when they are fewer than [`MIN_PATCH_POINTS`] or fix no
+/// plane.
+pub fn patch_plane(points: &[[f32; 3]], members: &[u32], viewpoint: [f32; 3]) -> Option<Plane> {
+    if members.len() < MIN_PATCH_POINTS {
+        return None;
+    }
+    let at: Vec<Vector3<f64>> = members
+        .iter()
+        .map(|&i| point(&points[i as usize]))
+        .collect();
+    Some(Plane::fit_spread(&at, PATCH_PLANE_SPREAD)?.facing(&point(&viewpoint)))
 }
 
-impl PatchSurface {
-    /// The plane of the pixels `members` of `points` seen from `viewpoint`; `None` when they are
-    /// fewer than [`MIN_PATCH_POINTS`] or fix no plane (`local_plane::Plane::fit_spread`).
-    pub fn of(points: &[[f32; 3]], members: &[u32], viewpoint: [f32; 3]) -> Option<Self> {
-        if members.len() < MIN_PATCH_POINTS {
-            return None;
-        }
-        let at: Vec<Vector3<f64>> = members
-            .iter()
-            .map(|&i| point(&points[i as usize]))
-            .collect();
-        let plane = Plane::fit_spread(&at, PATCH_PLANE_SPREAD)?;
-        let eye = point(&viewpoint);
-        let normal = if plane.normal.dot(&(eye - plane.centre)) < 0.0 {
-            -plane.normal
-        } else {
-            plane.normal
-        };
-        Some(Self {
-            centre: plane.centre,
-            normal,
-        })
-    }
-
-    /// The distance (m) of `x` from this patch's plane.
-    pub fn distance(&self, x: &Vector3<f64>) -> f64 {
-        self.normal.dot(&(x - self.centre)).abs()
-    }
-
-    /// Whether this patch and `other` meet in a valley whose normals are more than the angle
-    /// whose cosine is `cos_crease` apart (see the module docs).
-    pub fn concave_with(&self, other: &Self, cos_crease: f64) -> bool {
-        let turn = (other.normal - self.normal).dot(&(other.centre - self.centre));
-        is_crease(turn, self.normal.dot(&other.normal), cos_crease)
-    }
+/// Whether the patch planes `a` and `b` (normals on the camera's side, [`patch_plane`]) meet in a
+/// valley whose normals are more than the angle whose cosine is `cos_crease` apart (see the
+/// module docs).
+pub fn concave(a: &Plane, b: &Plane, cos_crease: f64) -> bool {
+    let turn = (b.normal - a.normal).dot(&(b.centre - a.centre));
+    is_crease(turn, a.normal.dot(&b.normal), cos_crease)
 }
 
 /// The concave half of the convexity test, shared by the patches here and the pixels'
@@ -97,7 +73,7 @@ mod tests {
     /// Two 5 x 5 faces of 5 mm pixels, meeting along x = 0, each tilted by `tilt` (rad) about
     /// the y axis: up at the outer edges (a valley) for a positive tilt, down (a ridge) for a
     /// negative one; the camera 1 m above.
-    fn faces(tilt: f64) -> (PatchSurface, PatchSurface) {
+    fn faces(tilt: f64) -> (Plane, Plane) {
         let mut points = Vec::new();
         for side in [-1.0f64, 1.0] {
             for k in 0..25 {
@@ -111,8 +87,8 @@ mod tests {
         let right: Vec<u32> = (25..50).collect();
         let eye = [0.0, 0.0, 1.0];
         (
-            PatchSurface::of(&points, &left, eye).expect("a plane"),
-            PatchSurface::of(&points, &right, eye).expect("a plane"),
+            patch_plane(&points, &left, eye).expect("a plane"),
+            patch_plane(&points, &right, eye).expect("a plane"),
         )
     }
 
@@ -121,16 +97,16 @@ mod tests {
         let cos = 18f64.to_radians().cos();
         // 15 degrees each way: the normals 30 degrees apart.
         let (a, b) = faces(15f64.to_radians());
-        assert!(a.concave_with(&b, cos) && b.concave_with(&a, cos));
+        assert!(concave(&a, &b, cos) && concave(&b, &a, cos));
         let (a, b) = faces(-15f64.to_radians());
-        assert!(!a.concave_with(&b, cos), "a ridge is convex");
+        assert!(!concave(&a, &b, cos), "a ridge is convex");
     }
 
     #[test]
     fn a_shallow_valley_is_a_face_not_a_crease() {
         // 5 degrees each way: 10 apart, under the 18.
         let (a, b) = faces(5f64.to_radians());
-        assert!(!a.concave_with(&b, 18f64.to_radians().cos()));
+        assert!(!concave(&a, &b, 18f64.to_radians().cos()));
     }
 
     /// A 4 x 5 patch of 5 mm pixels on the plane z = 0.1 x.
@@ -147,8 +123,8 @@ mod tests {
     fn normals_face_the_camera_on_either_side() {
         let points = tilted_patch();
         let all: Vec<u32> = (0..20).collect();
-        let above = PatchSurface::of(&points, &all, [0.0, 0.0, 1.0]).expect("a plane");
-        let below = PatchSurface::of(&points, &all, [0.0, 0.0, -1.0]).expect("a plane");
+        let above = patch_plane(&points, &all, [0.0, 0.0, 1.0]).expect("a plane");
+        let below = patch_plane(&points, &all, [0.0, 0.0, -1.0]).expect("a plane");
         assert!(above.normal.z > 0.99 && below.normal.z < -0.99);
         assert!((above.normal + below.normal).norm() < 1e-9);
     }
@@ -158,10 +134,10 @@ mod tests {
         let points = tilted_patch();
         let all: Vec<u32> = (0..20).collect();
         // 12 points on a plane are a patch's plane; 11, enough for the plane fit (6), are not.
-        assert!(PatchSurface::of(&points, &all[..MIN_PATCH_POINTS], [0.0, 0.0, 1.0]).is_some());
-        assert!(PatchSurface::of(&points, &all[..MIN_PATCH_POINTS - 1], [0.0, 0.0, 1.0]).is_none());
+        assert!(patch_plane(&points, &all[..MIN_PATCH_POINTS], [0.0, 0.0, 1.0]).is_some());
+        assert!(patch_plane(&points, &all[..MIN_PATCH_POINTS - 1], [0.0, 0.0, 1.0]).is_none());
         let line: Vec<[f32; 3]> = (0..20).map(|k| [k as f32 * 0.005, 0.0, 0.0]).collect();
-        assert!(PatchSurface::of(&line, &all, [0.0, 0.0, 1.0]).is_none());
+        assert!(patch_plane(&line, &all, [0.0, 0.0, 1.0]).is_none());
     }
 
     #[test]

@@ -32,13 +32,11 @@
 //! The Fiedler vector is the normalised adjacency's eigenvector next after the trivial one:
 //! its eigenvalue by bisection on nalgebra's tridiagonal form of the matrix, the vector by
 //! inverse iteration (`Subgraph::fiedler_dense`; a cluster has 4-80 patches on the clutter
-//! benchmark). Only a graph of
-//! over [`DENSE_NODES`] falls back to power iteration, which where it has not converged in its
-//! 150 rounds (most of the benchmark's graphs, in a development count) sweeps a mix of
-//! eigenvectors; the exact vector finds more objects (BENCHMARKS.md, "Perception in clutter").
-//! A cluster is
-//! split at the vector's best threshold when the neck is under
-//! `max_neck` and both sides show the camera at least `min_area`: a handle, a spout or a knob is
+//! benchmark). Only a graph of over [`DENSE_NODES`] falls back to power iteration, which where
+//! it has not converged in its 150 rounds (most of the benchmark's graphs, in a development
+//! count) sweeps a mix of eigenvectors; the exact vector finds more objects (BENCHMARKS.md,
+//! "Perception in clutter"). A cluster is split at the vector's best threshold when the neck is
+//! under `max_neck` and both sides show the camera at least `min_area`: a handle, a spout or a knob is
 //! a neck too, but only an object-sized piece is cut off (issue 12: keep small appendages with
 //! the region they touch, split only where both sides are object-sized). Nor is a threshold a
 //! cut where one side rests on the other ([`rests_on`]: a teapot's lid and shoulder on its body,
@@ -48,8 +46,9 @@
 
 use nalgebra::{DMatrix, DVector, SymmetricTridiagonal};
 
-use super::convexity::PatchSurface;
+use super::convexity::{concave, patch_plane};
 use super::grid::{Frame, column_row};
+use super::local_plane::Plane;
 use super::patches::patches;
 use super::seam::settle;
 
@@ -209,10 +208,10 @@ pub fn split_clusters(
         // Summed per pair of patches, each patch's list in the order of the patches it links;
         // every link of a pair meeting in a valley weighs as a rejected one.
         let valleys = s.concave_cos > -1.0 && s.concave_cos < 1.0;
-        let surfaces: Vec<Option<PatchSurface>> = if valleys || s.settle_seams {
+        let surfaces: Vec<Option<Plane>> = if valleys || s.settle_seams {
             parts
                 .iter()
-                .map(|m| PatchSurface::of(points, m, frame.viewpoint))
+                .map(|m| patch_plane(points, m, frame.viewpoint))
                 .collect()
         } else {
             vec![None; parts.len()]
@@ -222,7 +221,7 @@ pub fn split_clusters(
             links.sort_unstable_by_key(|e| e.0);
             for &(b, accepted, rejected) in links.iter() {
                 let valley = match (&surfaces[a], &surfaces[b]) {
-                    (Some(pa), Some(pb)) => valleys && pa.concave_with(pb, s.concave_cos),
+                    (Some(pa), Some(pb)) => valleys && concave(pa, pb, s.concave_cos),
                     _ => false,
                 };
                 let w = if valley {

@@ -54,6 +54,7 @@
 
 use nalgebra::Vector3;
 
+use super::grid::column_row;
 use super::joins::ClusterJoins;
 use super::local_plane::Plane;
 
@@ -100,7 +101,7 @@ pub fn bridge_gaps(
     for (k, members) in clusters.iter().enumerate() {
         for &i in members {
             label[i as usize] = k as u32;
-            let (u, v) = (i as usize % width, i as usize / width);
+            let (u, v) = column_row(i as usize, width);
             let (row, column) = (&mut row_ends[v], &mut column_ends[u]);
             *row = (row.0.min(u), row.1.max(u));
             *column = (column.0.min(v), column.1.max(v));

@@ -57,7 +57,7 @@ pub fn valid_mask(
 ) -> Vec<bool> {
     let mut keep = has_return.to_vec();
     let n = points.len();
-    if n == 0 || width * height != n || has_return.len() != n {
+    if n == 0 || width.checked_mul(height) != Some(n) || has_return.len() != n {
         return keep;
     }
     let cos_max = min_angle.cos() as f32;
@@ -160,7 +160,7 @@ pub fn mixed_pixels(
     tolerance: f64,
 ) -> usize {
     let n = points.len();
-    if width * height != n || candidate.len() != n || range.len() != n {
+    if width.checked_mul(height) != Some(n) || candidate.len() != n || range.len() != n {
         return 0;
     }
     let tol2 = (tolerance * tolerance) as f32;

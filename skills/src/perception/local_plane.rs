@@ -60,6 +60,23 @@ impl Plane {
         Some(Self { centre, normal })
     }
 
+    /// The same plane with its normal on the side of `eye`.
+    pub fn facing(self, eye: &Vector3<f64>) -> Self {
+        if self.normal.dot(&(eye - self.centre)) < 0.0 {
+            Self {
+                normal: -self.normal,
+                ..self
+            }
+        } else {
+            self
+        }
+    }
+
+    /// The distance (m) of `x` from the plane.
+    pub fn distance(&self, x: &Vector3<f64>) -> f64 {
+        self.normal.dot(&(x - self.centre)).abs()
+    }
+
     /// Range along the unit ray `dir` from `origin` to the plane; `None` when the ray runs
     /// within [`MIN_INCIDENCE_COS`] of the plane or meets it behind the origin.
     pub fn range(&self, origin: &Vector3<f64>, dir: &Vector3<f64>) -> Option<f64> {

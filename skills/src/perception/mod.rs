@@ -48,6 +48,7 @@ mod gaussian;
 mod grid;
 mod joins;
 mod jump_edges;
+mod lanes;
 mod local_plane;
 mod outline;
 mod patches;

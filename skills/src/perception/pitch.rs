@@ -5,6 +5,8 @@
 
 use nalgebra::{ComplexField, Vector3};
 
+use super::lanes::for_each_in_lanes;
+
 /// The median angle (rad) between the rays from `viewpoint` of horizontally adjacent pixels
 /// with a point, over about 2,000 pairs spread over the frame, and how many pairs it is the
 /// median of; `None` without a pair.
@@ -29,8 +31,8 @@ pub fn angular_pitch(
     // The cosine of each pair's angle; the median angle is the `acos` of the median cosine
     // (`acos` falls as its argument rises): one `acos` rather than 2,000, which were 3.5 % of
     // a 6-object frame's time at 4cae393 (`perf record` of `perceive_timing` on the
-    // clutter-6-s1000 frame of `skills/benches/pcl/compare.sh`). The cosine is worked out as nalgebra's `angle` does
-    // before its `acos`, so the pitch is what that gave, bit for bit. A pair at a zero angle
+    // clutter-6-s1000 frame of `skills/benches/pcl/compare.sh`). The cosine is worked out as
+    // nalgebra's `angle` does before its `acos`, so the pitch is what that gave, bit for bit. A pair at a zero angle
     // (cosine 1) or without a finite angle is left out.
     let cosine = |a: Vector3<f64>, b: Vector3<f64>| {
         let (n1, n2) = (a.norm(), b.norm());
@@ -60,8 +62,8 @@ pub fn angular_pitch(
 /// The area (m^2) the pixels `members` cover across the rays from `viewpoint`: each pixel at
 /// range r covers (r x pitch)^2. What a piece of an object shows the camera, whatever its range.
 ///
-/// Summed in four lanes (members 0, 4, 8, ... in one, 1, 5, 9, ... in the next), so that four
-/// additions are under way at once rather than each waiting for the last: the segmentation asks
+/// Summed in four lanes (`lanes.rs`), so that four additions are under way at once rather than
+/// each waiting for the last: the segmentation asks
 /// this of every cluster and every patch, several times (callgrind of `perception_instructions`
 /// at 8447a54: about 1 % of a frame's instructions, in four lanes).
 pub fn visible_area(points: &[[f32; 3]], members: &[u32], viewpoint: [f32; 3], pitch: f64) -> f64 {
@@ -72,16 +74,7 @@ pub fn visible_area(points: &[[f32; 3]], members: &[u32], viewpoint: [f32; 3], p
         f64::from(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
     };
     let mut lanes = [0.0f64; 4];
-    let chunks = members.chunks_exact(4);
-    let rest = chunks.remainder();
-    for c in chunks {
-        for (lane, &i) in lanes.iter_mut().zip(c) {
-            *lane += r2(i);
-        }
-    }
-    for (lane, &i) in lanes.iter_mut().zip(rest) {
-        *lane += r2(i);
-    }
+    for_each_in_lanes::<_, 4>(members, |lane, &i| lanes[lane] += r2(i));
     ((lanes[0] + lanes[1]) + (lanes[2] + lanes[3])) * pitch * pitch
 }
 

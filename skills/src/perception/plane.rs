@@ -1,5 +1,6 @@
 //! The supporting plane by RANSAC, with the prior that it is horizontal in the robot frame.
 
+use super::lanes::for_each_in_lanes;
 use super::local_plane::point;
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use serde::{Deserialize, Serialize};
@@ -53,8 +54,8 @@ const MIN_HYPOTHESES: usize = 20;
 /// and the normal is oriented up, so "above the plane" means above the table. Hypotheses are
 /// scored (MSAC: truncated squared residuals) on a fixed random subset of the points, which is
 /// as discriminating as the whole frame for a plane covering a good part of the view and costs a
-/// twentieth; the winner is refined by least squares on its inliers among some 4,000 points
-/// spread over the frame ([`REFINE_POINTS`]), and its inliers are counted among all.
+/// twentieth; the winner is refined by least squares on its inliers among every k-th point
+/// ([`REFINE_POINTS`]), and its inliers are counted among all.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PlaneFit {
     /// The fitted plane, refined by least squares on its inliers (robot base frame).
@@ -154,22 +155,13 @@ pub fn fit(points: &[[f32; 3]], candidates: &[u32], s: &RansacSettings) -> Resul
             normal.z as f32,
             offset as f32,
         );
-        // In eight lanes (sample points 0, 8, 16, ... in the first), so the additions need not
-        // wait for each other and the loop vectorises.
+        // In eight lanes (`lanes.rs`), so the additions need not wait for each other.
         let (mut costs, mut counts) = ([0.0f32; LANES], [0u32; LANES]);
-        let chunks = sample.chunks_exact(LANES);
-        let rest = chunks.remainder();
-        let mut score = |points: &[[f32; 3]]| {
-            for ((c, k), p) in costs.iter_mut().zip(counts.iter_mut()).zip(points) {
-                let r = nx * p[0] + ny * p[1] + nz * p[2] + d;
-                *c += (r * r).min(t2);
-                *k += u32::from(r * r < t2);
-            }
-        };
-        for chunk in chunks {
-            score(chunk);
-        }
-        score(rest);
+        for_each_in_lanes::<_, LANES>(&sample, |lane, p| {
+            let r = nx * p[0] + ny * p[1] + nz * p[2] + d;
+            costs[lane] += (r * r).min(t2);
+            counts[lane] += u32::from(r * r < t2);
+        });
         let cost: f32 = costs.iter().sum();
         let inliers = counts.iter().sum::<u32>() as usize;
         if best.is_none_or(|(c0, _)| cost < c0) {
@@ -208,20 +200,12 @@ pub fn fit(points: &[[f32; 3]], candidates: &[u32], s: &RansacSettings) -> Resul
     }
     // The final inliers and their residual, in one pass, in lanes as the scores are.
     let (mut counts, mut sums) = ([0usize; LANES], [0.0f64; LANES]);
-    let chunks = candidates.chunks_exact(LANES);
-    let rest = chunks.remainder();
-    let mut tally = |indices: &[u32]| {
-        for ((k, sum), &i) in counts.iter_mut().zip(sums.iter_mut()).zip(indices) {
-            let r = plane.height(&point(&points[i as usize]));
-            let inlier = r.abs() < s.threshold;
-            *k += usize::from(inlier);
-            *sum += if inlier { r * r } else { 0.0 };
-        }
-    };
-    for chunk in chunks {
-        tally(chunk);
-    }
-    tally(rest);
+    for_each_in_lanes::<_, LANES>(candidates, |lane, &i| {
+        let r = plane.height(&point(&points[i as usize]));
+        let inlier = r.abs() < s.threshold;
+        counts[lane] += usize::from(inlier);
+        sums[lane] += if inlier { r * r } else { 0.0 };
+    });
     let (count, sum): (usize, f64) = (counts.iter().sum(), sums.iter().sum());
     if count < s.min_inliers {
         return Err(count);

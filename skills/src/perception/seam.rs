@@ -15,8 +15,7 @@
 //! pieces in 5 frames, not 8; the price is one pair 1-2 cm apart merged, not none (a teapot's
 //! handle, moved off its patch, linked to the can behind it).
 
-use super::convexity::PatchSurface;
-use super::local_plane::point;
+use super::local_plane::{Plane, point};
 
 /// The pixels of each side, given `patches` (their pixels), the patch graph's `edges` (each
 /// patch's linked patches), each patch's plane (`surfaces`, `None` where it has none), and the
@@ -28,7 +27,7 @@ pub fn settle(
     points: &[[f32; 3]],
     patches: &[Vec<u32>],
     edges: &[Vec<(usize, f64)>],
-    surfaces: &[Option<PatchSurface>],
+    surfaces: &[Option<Plane>],
     side: &[usize],
     sides: usize,
 ) -> Vec<Vec<u32>> {
@@ -64,6 +63,7 @@ pub fn settle(
 
 #[cfg(test)]
 mod tests {
+    use super::super::convexity::patch_plane;
     use super::*;
 
     /// 16 pixels of 5 mm on the plane z = `z`, starting at column `u0` of a 4-row strip.
@@ -74,7 +74,7 @@ mod tests {
     }
 
     /// A test frame's points, patches and patch planes.
-    type Fixture = (Vec<[f32; 3]>, Vec<Vec<u32>>, Vec<Option<PatchSurface>>);
+    type Fixture = (Vec<[f32; 3]>, Vec<Vec<u32>>, Vec<Option<Plane>>);
 
     /// Three patches: patch 0, 16 pixels on z = 0 and 3 on z = 0.05; patches 1 and 2, 16
     /// pixels each on the planes z = `second` and z = `third`. Each patch's plane as the
@@ -89,7 +89,7 @@ mod tests {
         let eye = [0.0, 0.0, 1.0];
         let mut surfaces: Vec<_> = patches
             .iter()
-            .map(|m| PatchSurface::of(&points, m, eye))
+            .map(|m| patch_plane(&points, m, eye))
             .collect();
         if !own_plane {
             surfaces[0] = None;
@@ -142,7 +142,7 @@ mod tests {
         let eye = [0.0, 0.0, 1.0];
         let surfaces: Vec<_> = patches
             .iter()
-            .map(|m| PatchSurface::of(&points, m, eye))
+            .map(|m| patch_plane(&points, m, eye))
             .collect();
         let edges = vec![vec![(1, 1.0)], vec![(0, 1.0)]];
         let out = settle(&points, &patches, &edges, &surfaces, &[0, 1], 2);
