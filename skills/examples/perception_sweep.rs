@@ -9,8 +9,9 @@
 //! Each `FIELD=...` names a `PerceptionConfig` field and the values to try (numbers or
 //! `true`/`false`); every value of every field is tried alone against the base, which is the
 //! defaults changed by any `base:FIELD=V` arguments. Without fields, the base alone. `FRAMES`
-//! (default 30) is the frames per scene kind. Printed per setting and kind: the scorer's report
-//! (`tests/support/perception_score.rs`), then a line over all kinds.
+//! (default 30) is the frames per scene kind; `FIRST_SEED` in the environment (default 1000,
+//! the clutter benchmark's) the first scene seed tried. Printed per setting and kind: the
+//! scorer's report (`tests/support/perception_score.rs`), then a line over all kinds.
 
 #[path = "../tests/support/perception_score.rs"]
 mod perception_score;
@@ -57,12 +58,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Kind::Clutter(12),
         Kind::Touching,
     ];
+    // The seeds from `FIRST_SEED` (default 1000, the benchmark's): another range gives frames
+    // the defaults were not chosen on, to check a choice against.
+    let first: u64 = match std::env::var("FIRST_SEED") {
+        Ok(v) => v.parse()?,
+        Err(_) => 1000,
+    };
     let rendered: Vec<(Kind, Vec<(u64, perception_score::Rendered)>)> = kinds
         .iter()
         .map(|k| {
             (
                 *k,
-                scenes(*k, 1000, frames)
+                scenes(*k, first, frames)
                     .into_iter()
                     .map(|(seed, s)| (seed, render(&s, seed)))
                     .collect(),

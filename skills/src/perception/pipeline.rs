@@ -292,8 +292,12 @@ pub fn perceive_cloud(
         let mut moved = range.clone();
         for i in (0..n).filter(|&i| above[i]) {
             let p = &filtered[i];
-            base[i] = to_base(p);
-            height[i] = plane_height(&base[i]);
+            // The height from the point in hand, not read back from `base`: a load of the
+            // 12-byte point just stored there waits for the store (no forwarding across its
+            // two parts), a stall `perf annotate` put at 3 % of the frame.
+            let q = to_base(p);
+            base[i] = q;
+            height[i] = plane_height(&q);
             moved[i] = jump_edges::range(p);
         }
         filtered_range = moved;
