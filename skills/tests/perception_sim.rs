@@ -76,20 +76,18 @@ fn check_errors(s: &Score) {
 /// What it asserts is what is met, measured (BENCHMARKS.md, "Perception in clutter"), where
 /// issue 12 asks for more:
 ///
-/// - objects found: spread at least 97 %, clutter at least 95 % (measured 97.6, 97.6 and
-///   96.1 %; issue 12 asks 97 % of all); in the touching-pair scenes the share is reported
-///   (68.5 %: a merged pair costs both objects);
-/// - merged pairs: none on the spread scenes, none 2 cm or more apart anywhere (measured: every
-///   merged pair 1-2 cm apart, where the camera's footprint is 1-1.3 cm wide; issue 12 asks none
-///   at 1 cm or more);
-/// - touching pairs: at least 60 % split, both found in clusters of their own (measured 41 of
-///   62);
+/// - objects found: spread at least 97 %, clutter at least 96 % (measured 98.2, 97.6 and
+///   97.4 %; issue 12 asks 97 % of all, and all kinds come to 96.0 %); in the touching-pair
+///   scenes the share is reported (88.7 %: a merged pair costs both objects);
+/// - merged pairs: none on the spread scenes, none 2 cm or more apart anywhere, at most one 1-2
+///   cm apart (measured: one, 10.0 mm apart, where the camera's footprint is 1-1.3 cm wide;
+///   issue 12 asks none at 1 cm or more);
+/// - touching pairs: at least 75 % split, both found in clusters of their own (measured 54 of
+///   63);
 /// - the cups, the teapot and the paper towel come out as one Gaussian in at least 95 % of the
-///   frames they are seen in, over all kinds (measured 228 of 234; issue 12 asks every frame: the
-///   paper towel lying along the view at 1.3-1.45 m comes out in two, its far half sampled so
-///   near grazing that the mixed-pixel test takes a band across it, a cup touching another
-///   object leaves part of itself in that object's cluster, and once a teapot's spout side
-///   stands apart).
+///   frames they are seen in, over all kinds (measured 230 of 234; issue 12 asks every frame:
+///   the paper towel comes out in two where an object in front of it parts or narrows its
+///   view, and a blue cup touching another object leaves its rim in that object's cluster).
 #[test]
 fn clutter_benchmark() {
     let spread = score(Kind::Spread);

@@ -136,6 +136,12 @@ pub struct PerceptionConfig {
     pub patch_size: usize,
     /// Distance (m) over which a pixel's 3-D offset from a patch centre is weighed.
     pub patch_spread: f64,
+    /// Angle (degrees) between a pixel's normal and a patch's mean normal that weighs as much in
+    /// the pixel's choice of patch as a 3-D offset of `patch_spread` (`patches.rs`, after VCCS:
+    /// the patches follow a crease instead of straddling it, so the valley test below sees two
+    /// faces, not their blend); 0 weighs no normals. 13 was chosen on six sets of frames of the
+    /// clutter benchmark (BENCHMARKS.md).
+    pub patch_normal_deg: f64,
     /// Two of the cut's patches that meet in a valley with their planes more than this angle
     /// (degrees) apart (LCCP's convexity test, `convexity.rs`: where a can touches a box, the
     /// crease the pixel test cannot see) have every link between them weighed as a link the
@@ -206,6 +212,7 @@ impl Default for PerceptionConfig {
             rejected_link_weight: 0.1,
             patch_size: 7,
             patch_spread: 0.01,
+            patch_normal_deg: 13.0,
             patch_crease_deg: 18.0,
             resting_share: 0.7,
             settle_seams: true,
@@ -296,6 +303,9 @@ impl PerceptionConfig {
                 "must be 1..20 pixels, with a positive patch_spread",
             );
         }
+        if !(0.0..=90.0).contains(&self.patch_normal_deg) {
+            return bad("patch_normal_deg", "must be in 0..90");
+        }
         if !(0.0..=180.0).contains(&self.patch_crease_deg) {
             return bad("patch_crease_deg", "must be in 0..180");
         }
@@ -337,7 +347,7 @@ mod tests {
     #[test]
     fn the_defaults_pass_and_each_bound_is_checked() {
         assert!(PerceptionConfig::default().check().is_ok());
-        let bad: [fn(&mut PerceptionConfig); 21] = [
+        let bad: [fn(&mut PerceptionConfig); 24] = [
             |c| c.denoise_radius = 6,
             |c| c.denoise_range_sigma = 0.0,
             |c| c.mixed_step = f64::NAN,
@@ -351,6 +361,9 @@ mod tests {
             |c| c.rejected_link_weight = 0.0,
             |c| c.patch_size = 21,
             |c| c.patch_spread = -0.01,
+            |c| c.patch_normal_deg = f64::NAN,
+            |c| c.patch_normal_deg = -1.0,
+            |c| c.patch_normal_deg = 91.0,
             |c| c.patch_crease_deg = f64::NAN,
             |c| c.patch_crease_deg = -1.0,
             |c| c.patch_crease_deg = 181.0,

@@ -49,7 +49,7 @@ use nalgebra::{DMatrix, DVector, SymmetricTridiagonal};
 use super::convexity::{concave, patch_plane};
 use super::grid::{Frame, column_row};
 use super::local_plane::Plane;
-use super::patches::patches;
+use super::patches::{PatchShape, patches};
 use super::seam::settle;
 
 /// How [`split_clusters`] decides.
@@ -68,6 +68,9 @@ pub struct CutSettings {
     pub patch_size: usize,
     /// Distance (m) over which a pixel's 3-D offset from a patch centre is weighed.
     pub patch_spread: f64,
+    /// Weight of a pixel's normal difference from a patch, `1 - cos`, against the offsets
+    /// (`patches.rs`); 0 weighs no normals.
+    pub patch_normal_weight: f64,
     /// Every link between two patches meeting in a valley whose normals are further apart than
     /// the angle of this cosine (`convexity.rs`) weighs as a rejected link; 1 or more (no angle)
     /// or -1 or less (past every angle) weighs no valley.
@@ -119,13 +122,15 @@ struct Graph {
 /// Splits each of the `clusters` (sorted pixel indices of an organised `width` x `height` frame,
 /// robot-frame `points`, as `grid_clusters` gives them) at its narrowest neck while both sides
 /// are object-sized (see the module docs). `linked(i, j)` is whether two 4-neighbours link at
-/// all (the euclidean test); `accepted(i, j)` whether the surface test accepts the link.
+/// all (the euclidean test); `accepted(i, j)` whether the surface test accepts the link;
+/// `normal(i)` pixel `i`'s unit normal (NaN where it has none), which the patches weigh.
 /// Returns the objects, each sorted, and how many cuts were made.
 pub fn split_clusters(
     frame: &Frame<'_>,
     clusters: Vec<Vec<u32>>,
     linked: impl Fn(usize, usize) -> bool,
     accepted: impl Fn(usize, usize) -> bool,
+    normal: impl Fn(usize) -> [f32; 3],
     s: &CutSettings,
 ) -> (Vec<Vec<u32>>, usize) {
     if !frame.consistent() || s.max_neck <= 0.0 {
@@ -141,7 +146,12 @@ pub fn split_clusters(
         .partition(|m| frame.area(m) < 2.0 * s.min_area);
     out.extend(small);
     let mut of_cluster: Vec<Vec<Vec<u32>>> = vec![Vec::new(); large.len()];
-    for (c, patch) in patches(points, &large, width, height, s.patch_size, s.patch_spread) {
+    let shape = PatchShape {
+        size: s.patch_size,
+        spread: s.patch_spread,
+        normal_weight: s.patch_normal_weight,
+    };
+    for (c, patch) in patches(points, &large, width, height, &shape, normal) {
         of_cluster[c].push(patch);
     }
     for (cluster, parts) in large.into_iter().zip(of_cluster) {
@@ -644,11 +654,17 @@ mod tests {
             radius: 1,
             patch_size: 5,
             patch_spread: 0.01,
+            patch_normal_weight: 0.0,
             concave_cos: 1.0,
             resting_share: 0.7,
             up: [0.0, 0.0, 1.0],
             settle_seams: false,
         }
+    }
+
+    /// No pixel has a normal: the patches weigh offsets alone.
+    fn no_normal(_: usize) -> [f32; 3] {
+        [f32::NAN; 3]
     }
 
     fn cut(width: usize, height: usize, shape: impl Fn(usize, usize) -> bool) -> Vec<usize> {
@@ -658,6 +674,7 @@ mod tests {
             vec![members],
             |_, _| true,
             |_, _| true,
+            no_normal,
             &settings(),
         );
         let mut sizes: Vec<usize> = out.iter().map(Vec::len).collect();
@@ -693,13 +710,20 @@ mod tests {
             vec![members.clone()],
             |_, _| true,
             |_, _| true,
+            no_normal,
             &s,
         );
         assert_eq!(out.len(), 1);
         // ... unless the surface test rejects the links across the contact (a crease).
         let crease = |i: usize, j: usize| (i % 40 < 20) == (j % 40 < 20);
-        let (out, cuts) =
-            split_clusters(&frame(&pts, 40, 20), vec![members], |_, _| true, crease, &s);
+        let (out, cuts) = split_clusters(
+            &frame(&pts, 40, 20),
+            vec![members],
+            |_, _| true,
+            crease,
+            no_normal,
+            &s,
+        );
         assert_eq!((out.len(), cuts), (2, 1));
     }
 
@@ -719,7 +743,7 @@ mod tests {
                 ..settings()
             };
             let f = frame(&pts, 40, 20);
-            split_clusters(&f, vec![members], |_, _| true, |_, _| true, &s).0
+            split_clusters(&f, vec![members], |_, _| true, |_, _| true, no_normal, &s).0
         };
         let cos = 18f64.to_radians().cos();
         assert_eq!(
@@ -751,6 +775,7 @@ mod tests {
                 vec![members.clone()],
                 |_, _| true,
                 |_, _| true,
+                no_normal,
                 &settings(),
             );
             out.0.len()

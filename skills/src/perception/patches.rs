@@ -12,6 +12,19 @@
 //! rounds, then split into their connected pieces. A patch never spans two euclidean
 //! clusters, and the 3-D term keeps it on one side of a step or a gap that the clustering
 //! bridged: the pixels beyond lie nearer to the seeds on their own side.
+//!
+//! A third term weighs the pixel's normal against the patch's mean normal, `1 - cos` of the
+//! angle between them, as VCCS's supervoxels do (the patches LCCP's convexity test is made
+//! on). Why: where a cup touches a box there is no step for the 3-D term to see, and a patch
+//! seeded on the grid straddles the contact, half cup, half box, its plane a blend of both that
+//! the valley test (`convexity.rs`) takes for a smooth surface. With the normals weighed, the
+//! patches along the contact take one face each. A pixel's normal is noisy (a 3 x 3 window at
+//! the camera's noise), but it is weighed against the mean of a patch's, and it moves a pixel
+//! only between patches whose offsets are alike. Measured on six sets of 30 frames a kind of
+//! the clutter benchmark (BENCHMARKS.md, "Perception in clutter"), it finds 32 objects more
+//! (4474 of 4721), merges 2 pairs fewer at 1 cm or more (19) and splits 10 touching pairs more
+//! (284 of 368), for 2.6 M instructions more on the 12-object bench frame (33.0 M): the
+//! normals of every pixel of a cluster that may be cut, not only of those on a patch border.
 
 use super::grid::{column_row, for_each_neighbour};
 
@@ -26,25 +39,58 @@ const FAR: f32 = 1.0e12;
 /// Pieces of a patch smaller than this join the neighbouring patch they touch most.
 const MIN_PIECE: usize = 4;
 
+/// How [`patches`] weighs a pixel's distance to a patch.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PatchShape {
+    /// Side (pixels) of the tiles the seeds are laid on; an image offset of this weighs 1.
+    pub size: usize,
+    /// A 3-D offset (m) of this weighs 1.
+    pub spread: f64,
+    /// Weight of `1 - cos` of the angle between the pixel's normal and the patch's mean normal
+    /// ([`normal_weight`]); 0 weighs no normals.
+    pub normal_weight: f64,
+}
+
+/// The weight of `1 - cos` that makes a normal difference of `degrees` weigh 1, as much as an
+/// offset of the spread; 0 for 0 degrees (no normals weighed).
+pub fn normal_weight(degrees: f64) -> f64 {
+    let gap = 1.0 - degrees.to_radians().cos();
+    if gap > 0.0 { 1.0 / gap } else { 0.0 }
+}
+
 /// SLIC patches of the `clusters` (pixel indices into an organised `width` x `height` frame,
-/// robot-frame `points`): seeds every `size` pixels, 3-D distances weighed over `spread` (m).
-/// Returns each patch with the index of its cluster; a cluster of at most `2 size^2` pixels is
-/// one patch.
+/// robot-frame `points`), seeded and weighed as `shape` says; `normal(i)` is pixel `i`'s unit
+/// normal (NaN where it has none, and then its normal weighs nothing). Returns each patch with
+/// the index of its cluster; a cluster of at most `2 size^2` pixels is one patch.
 pub fn patches(
     points: &[[f32; 3]],
     clusters: &[Vec<u32>],
     width: usize,
     height: usize,
-    size: usize,
-    spread: f64,
+    shape: &PatchShape,
+    normal: impl Fn(usize) -> [f32; 3],
 ) -> Vec<(usize, Vec<u32>)> {
     let n = width * height;
-    let size = size.max(1);
+    let size = shape.size.max(1);
     let mut out = Vec::new();
     if points.len() != n {
         return clusters.iter().cloned().enumerate().collect();
     }
-    let (w_img, w_3d) = (1.0 / (size * size) as f32, (1.0 / (spread * spread)) as f32);
+    let (w_img, w_3d) = (
+        1.0 / (size * size) as f32,
+        (1.0 / (shape.spread * shape.spread)) as f32,
+    );
+    let w_n = shape.normal_weight as f32;
+    let weigh_normals = w_n > 0.0;
+    // A normal as the patches take it: unit, or zero where there is none (a zero normal adds
+    // nothing to a patch's sum and is told apart by its length).
+    let unit = |v: [f32; 3]| {
+        if v.iter().all(|x| x.is_finite()) {
+            v
+        } else {
+            [0.0; 3]
+        }
+    };
     let mut owner = vec![u32::MAX; n];
     let mut piece = vec![u32::MAX; n];
     for (c, members) in clusters.iter().enumerate() {
@@ -52,11 +98,17 @@ pub fn patches(
             out.push((c, members.clone()));
             continue;
         }
-        // Each member's column and row, worked out once (the rounds below ask for them often).
+        // Each member's column and row, and its normal when they are weighed, worked out once
+        // (the rounds below ask for them often).
         let uv: Vec<(usize, usize)> = members
             .iter()
             .map(|&i| column_row(i as usize, width))
             .collect();
+        let normals: Vec<[f32; 3]> = if weigh_normals {
+            members.iter().map(|&i| unit(normal(i as usize))).collect()
+        } else {
+            Vec::new()
+        };
         // Seeds: per tile of the cluster's bounding box, the member nearest the tile's centre.
         let (mut u0, mut v0, mut u1, mut v1) = (usize::MAX, usize::MAX, 0, 0);
         for &(u, v) in &uv {
@@ -75,6 +127,8 @@ pub fn patches(
             }
         }
         let mut seeds: Vec<([f32; 3], [f32; 2])> = Vec::new();
+        // Each seed's mean normal (zero where none is known or none is weighed).
+        let mut seed_normal: Vec<[f32; 3]> = Vec::new();
         // The seed of each tile, on a grid with a border of empty tiles all round, so that the
         // tiles next to any pixel's are all on the grid.
         let stride = tiles_x + 2;
@@ -84,6 +138,11 @@ pub fn patches(
                 let (u, v) = column_row(*i as usize, width);
                 by_tile[(tile / tiles_x + 1) * stride + tile % tiles_x + 1] = seeds.len() as u32;
                 seeds.push((points[*i as usize], [u as f32, v as f32]));
+                seed_normal.push(if weigh_normals {
+                    unit(normal(*i as usize))
+                } else {
+                    [0.0; 3]
+                });
             }
         }
         // An empty tile holds a seed so far away that it does not win: the search below then
@@ -91,6 +150,7 @@ pub fn patches(
         // nearest its centre), which beats it.
         let nowhere = seeds.len() as u32;
         seeds.push(([FAR; 3], [FAR; 2]));
+        seed_normal.push([0.0; 3]);
         for k in &mut by_tile {
             if *k == u32::MAX {
                 *k = nowhere;
@@ -117,13 +177,21 @@ pub fn patches(
             for (m, &i) in members.iter().enumerate() {
                 let (u, v) = uv[m];
                 let p = points[i as usize];
+                let pn = if weigh_normals { normals[m] } else { [0.0; 3] };
                 let (mut best, mut nearest) = (f32::INFINITY, assign[m]);
                 for offset in [0, 1, stride, stride + 1] {
                     let k = by_tile[corner[m] + offset] as usize;
                     let (c, q) = seeds[k];
                     let d3 = (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2);
                     let d2 = (u as f32 - q[0]).powi(2) + (v as f32 - q[1]).powi(2);
-                    let d = d3 * w_3d + d2 * w_img;
+                    let sn = seed_normal[k];
+                    let cos = pn[0] * sn[0] + pn[1] * sn[1] + pn[2] * sn[2];
+                    // Where either normal is unknown the term is left out (a zero normal's
+                    // squared length is 0), so that it favours no seed.
+                    let known = (pn[0] * pn[0] + pn[1] * pn[1] + pn[2] * pn[2]) > 0.5
+                        && (sn[0] * sn[0] + sn[1] * sn[1] + sn[2] * sn[2]) > 0.5;
+                    let dn = if known { 1.0 - cos } else { 0.0 };
+                    let d = d3 * w_3d + d2 * w_img + dn * w_n;
                     // Selects, not a branch: which seed is nearest is a coin toss at every
                     // patch border, and a mispredicted branch costs more than both moves.
                     let nearer = d < best;
@@ -138,6 +206,11 @@ pub fn patches(
                 break;
             }
             let mut sum = vec![([0.0f64; 3], [0.0f64; 2], 0usize); seeds.len()];
+            let mut normal_sum = vec![[0.0f32; 3]; if weigh_normals { seeds.len() } else { 0 }];
+            for (m, &k) in assign.iter().enumerate().filter(|_| weigh_normals) {
+                let (q, s) = (normals[m], &mut normal_sum[k]);
+                *s = [s[0] + q[0], s[1] + q[1], s[2] + q[2]];
+            }
             for (m, &i) in members.iter().enumerate() {
                 let p = points[i as usize];
                 let (u, v) = uv[m];
@@ -158,6 +231,14 @@ pub fn patches(
                         (c[2] / c_n) as f32,
                     ];
                     seeds[k].1 = [(q[0] / c_n) as f32, (q[1] / c_n) as f32];
+                    if let Some(s) = normal_sum.get(k) {
+                        let len = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt();
+                        seed_normal[k] = if len > 0.0 {
+                            [s[0] / len, s[1] / len, s[2] / len]
+                        } else {
+                            [0.0; 3]
+                        };
+                    }
                 }
             }
         }
@@ -239,6 +320,56 @@ pub fn patches(
 mod tests {
     use super::*;
 
+    /// Tiles of `size` pixels, offsets over 1 cm, normals weighed by `normal_weight`.
+    fn shape(size: usize, normal_weight: f64) -> PatchShape {
+        PatchShape {
+            size,
+            spread: 0.01,
+            normal_weight,
+        }
+    }
+
+    #[test]
+    fn a_normal_difference_weighs_one_at_its_angle() {
+        let w = normal_weight(13.0);
+        assert!((w * (1.0 - 13f64.to_radians().cos()) - 1.0).abs() < 1e-12);
+        assert_eq!(normal_weight(0.0), 0.0);
+    }
+
+    #[test]
+    fn with_the_normals_weighed_the_patches_take_one_face_of_a_crease_each() {
+        // 40 x 20 pixels, 5 mm apart, 1 m from the camera: two faces meeting without a step in
+        // a valley along column 22 (inside a tile of 5), each rising 25 degrees away from it.
+        let (w, h, crease) = (40, 20, 22);
+        let tilt = 25f32.to_radians();
+        let pts: Vec<[f32; 3]> = (0..w * h)
+            .map(|i| {
+                let (u, v) = (i % w, i / w);
+                let off = (u as f32 - crease as f32).abs() * 0.005;
+                [u as f32 * 0.005, v as f32 * 0.005, 1.0 - off * tilt.tan()]
+            })
+            .collect();
+        let normal = |i: usize| {
+            let side = if i % w < crease { 1.0 } else { -1.0 };
+            [side * tilt.sin(), 0.0, -tilt.cos()]
+        };
+        let straddling = |normal_weight: f64| {
+            let all: Vec<u32> = (0..(w * h) as u32).collect();
+            patches(&pts, &[all], w, h, &shape(5, normal_weight), normal)
+                .iter()
+                .filter(|(_, m)| {
+                    let left = m.iter().filter(|&&i| (i as usize % w) < crease).count();
+                    left > 0 && left < m.len()
+                })
+                .count()
+        };
+        assert!(
+            straddling(0.0) > 0,
+            "without normals a patch straddles the crease"
+        );
+        assert_eq!(straddling(normal_weight(13.0)), 0);
+    }
+
     #[test]
     fn a_plane_is_cut_into_compact_patches_and_a_step_stays_between_them() {
         // 40 x 20 pixels of a plane at 1 m, 5 mm apart; the right half 2 cm nearer.
@@ -251,7 +382,7 @@ mod tests {
             })
             .collect();
         let all: Vec<u32> = (0..(w * h) as u32).collect();
-        let p = patches(&pts, &[all], w, h, 5, 0.01);
+        let p = patches(&pts, &[all], w, h, &shape(5, 0.0), |_| [f32::NAN; 3]);
         assert_eq!(p.iter().map(|x| x.1.len()).sum::<usize>(), w * h);
         assert!(p.len() >= 16 && p.len() <= 40, "{} patches", p.len());
         for (c, patch) in &p {

@@ -23,6 +23,7 @@ use super::gaps::{GapSettings, bridge_gaps};
 use super::gaussian::{ObjectGaussian, edge_flags};
 use super::jump_edges::{self, drop_low_confidence, finite, mixed_pixels, ranges, valid_mask};
 use super::outline::Outline;
+use super::patches::normal_weight;
 use super::pitch::angular_pitch;
 use super::plane::{self, PlaneFit, RansacSettings};
 use super::quality::visible_fraction;
@@ -373,6 +374,7 @@ pub fn perceive_cloud(
                     radius: config.grid_radius,
                     patch_size: config.patch_size,
                     patch_spread: config.patch_spread,
+                    patch_normal_weight: normal_weight(config.patch_normal_deg),
                     concave_cos: config.patch_crease_deg.to_radians().cos(),
                     resting_share: config.resting_share,
                     up: [pl.normal.x, pl.normal.y, pl.normal.z],

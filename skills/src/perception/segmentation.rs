@@ -146,6 +146,7 @@ pub fn segment(
         clusters,
         |i, j| link.link(points[i], points[j]),
         |i, j| test.accepts(points, |k| normal.at(k), i, j),
+        |i| normal.at(i),
         &CutSettings {
             radius: s.links.radius,
             ..s.cuts
@@ -193,6 +194,7 @@ mod tests {
                 radius: 2,
                 patch_size: 5,
                 patch_spread: 0.01,
+                patch_normal_weight: 0.0,
                 concave_cos: 1.0,
                 resting_share: 0.7,
                 up: [0.0, 0.0, 1.0],
