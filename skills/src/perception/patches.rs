@@ -82,13 +82,13 @@ pub fn patches(
     );
     let w_n = shape.normal_weight as f32;
     let weigh_normals = w_n > 0.0;
-    // A normal as the patches take it: unit, or zero where there is none (a zero normal adds
-    // nothing to a patch's sum and is told apart by its length).
+    // A normal as the patches take it: the unit normal and 1, or zeros where there is none (a
+    // zero normal adds nothing to a patch's sum, and its 0 leaves the term out).
     let unit = |v: [f32; 3]| {
         if v.iter().all(|x| x.is_finite()) {
-            v
+            [v[0], v[1], v[2], 1.0]
         } else {
-            [0.0; 3]
+            [0.0; 4]
         }
     };
     let mut owner = vec![u32::MAX; n];
@@ -104,7 +104,7 @@ pub fn patches(
             .iter()
             .map(|&i| column_row(i as usize, width))
             .collect();
-        let normals: Vec<[f32; 3]> = if weigh_normals {
+        let normals: Vec<[f32; 4]> = if weigh_normals {
             members.iter().map(|&i| unit(normal(i as usize))).collect()
         } else {
             Vec::new()
@@ -127,8 +127,8 @@ pub fn patches(
             }
         }
         let mut seeds: Vec<([f32; 3], [f32; 2])> = Vec::new();
-        // Each seed's mean normal (zero where none is known or none is weighed).
-        let mut seed_normal: Vec<[f32; 3]> = Vec::new();
+        // Each seed's mean normal and 1 (zeros where none is known or none is weighed).
+        let mut seed_normal: Vec<[f32; 4]> = Vec::new();
         // The seed of each tile, on a grid with a border of empty tiles all round, so that the
         // tiles next to any pixel's are all on the grid.
         let stride = tiles_x + 2;
@@ -141,7 +141,7 @@ pub fn patches(
                 seed_normal.push(if weigh_normals {
                     unit(normal(*i as usize))
                 } else {
-                    [0.0; 3]
+                    [0.0; 4]
                 });
             }
         }
@@ -150,7 +150,7 @@ pub fn patches(
         // nearest its centre), which beats it.
         let nowhere = seeds.len() as u32;
         seeds.push(([FAR; 3], [FAR; 2]));
-        seed_normal.push([0.0; 3]);
+        seed_normal.push([0.0; 4]);
         for k in &mut by_tile {
             if *k == u32::MAX {
                 *k = nowhere;
@@ -177,7 +177,7 @@ pub fn patches(
             for (m, &i) in members.iter().enumerate() {
                 let (u, v) = uv[m];
                 let p = points[i as usize];
-                let pn = if weigh_normals { normals[m] } else { [0.0; 3] };
+                let pn = if weigh_normals { normals[m] } else { [0.0; 4] };
                 let (mut best, mut nearest) = (f32::INFINITY, assign[m]);
                 for offset in [0, 1, stride, stride + 1] {
                     let k = by_tile[corner[m] + offset] as usize;
@@ -186,11 +186,9 @@ pub fn patches(
                     let d2 = (u as f32 - q[0]).powi(2) + (v as f32 - q[1]).powi(2);
                     let sn = seed_normal[k];
                     let cos = pn[0] * sn[0] + pn[1] * sn[1] + pn[2] * sn[2];
-                    // Where either normal is unknown the term is left out (a zero normal's
-                    // squared length is 0), so that it favours no seed.
-                    let known = (pn[0] * pn[0] + pn[1] * pn[1] + pn[2] * pn[2]) > 0.5
-                        && (sn[0] * sn[0] + sn[1] * sn[1] + sn[2] * sn[2]) > 0.5;
-                    let dn = if known { 1.0 - cos } else { 0.0 };
+                    // Where either normal is unknown its 0 leaves the term out, so that it
+                    // favours no seed (times 1 where both are known: the term exactly).
+                    let dn = (1.0 - cos) * pn[3] * sn[3];
                     let d = d3 * w_3d + d2 * w_img + dn * w_n;
                     // Selects, not a branch: which seed is nearest is a coin toss at every
                     // patch border, and a mispredicted branch costs more than both moves.
@@ -234,9 +232,9 @@ pub fn patches(
                     if let Some(s) = normal_sum.get(k) {
                         let len = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt();
                         seed_normal[k] = if len > 0.0 {
-                            [s[0] / len, s[1] / len, s[2] / len]
+                            [s[0] / len, s[1] / len, s[2] / len, 1.0]
                         } else {
-                            [0.0; 3]
+                            [0.0; 4]
                         };
                     }
                 }
