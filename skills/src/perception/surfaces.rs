@@ -98,8 +98,8 @@ impl<'a> NormalField<'a> {
         let mut tu = [0.0f32; 3];
         let mut tv = [0.0f32; 3];
         let (u, v) = column_row(i, width);
-        window(u, v, self.radius, width, height).for_each(|(du, dv, j)| {
-            if (du, dv) == (0, 0) || !self.core[j] {
+        let mut add = |du: isize, dv: isize, j: usize| {
+            if !self.core[j] {
                 return;
             }
             let d = sub(self.points[j], p);
@@ -109,7 +109,31 @@ impl<'a> NormalField<'a> {
             let (a, b) = (du as f32, dv as f32);
             tu = [tu[0] + a * d[0], tu[1] + a * d[1], tu[2] + a * d[2]];
             tv = [tv[0] + b * d[0], tv[1] + b * d[1], tv[2] + b * d[2]];
-        });
+        };
+        if self.radius == 1 && u > 0 && v > 0 && u + 1 < width && v + 1 < height {
+            // Off the border with the 3 x 3 window, which is most normals the cut and its
+            // patches ask for: the eight neighbours at fixed offsets, in the window's order (so
+            // the sums are the same bit for bit), without the window's clipping.
+            for (du, dv) in [
+                (-1, -1),
+                (0, -1),
+                (1, -1),
+                (-1, 0),
+                (1, 0),
+                (-1, 1),
+                (0, 1),
+                (1, 1),
+            ] {
+                let j = (i as isize + dv * width as isize + du) as usize;
+                add(du, dv, j);
+            }
+        } else {
+            window(u, v, self.radius, width, height).for_each(|(du, dv, j)| {
+                if (du, dv) != (0, 0) {
+                    add(du, dv, j);
+                }
+            });
+        }
         let c = [
             tu[1] * tv[2] - tu[2] * tv[1],
             tu[2] * tv[0] - tu[0] * tv[2],
