@@ -23,8 +23,9 @@
 //! only between patches whose offsets are alike. Measured on six sets of 30 frames a kind of
 //! the clutter benchmark (BENCHMARKS.md, "Perception in clutter"), it finds 32 objects more
 //! (4474 of 4721), merges 2 pairs fewer at 1 cm or more (19) and splits 10 touching pairs more
-//! (284 of 368), for 2.6 M instructions more on the 12-object bench frame (33.0 M): the
-//! normals of every pixel of a cluster that may be cut, not only of those on a patch border.
+//! (284 of 368), for 1.1 M instructions more on the 12-object bench frame (31.5 M at b810edf):
+//! the normals of every pixel of a cluster that may be cut, not only of those on a patch
+//! border, and the term itself.
 
 use super::grid::{column_row, for_each_neighbour};
 
