@@ -77,7 +77,7 @@ fn check_errors(s: &Score) {
 /// issue 12 asks for more:
 ///
 /// - objects found: spread at least 97 %, clutter at least 96 % (measured 98.2, 97.6 and
-///   97.4 %; issue 12 asks 97 % of all, and all kinds come to 96.0 %); in the touching-pair
+///   97.8 %; issue 12 asks 97 % of all, and all kinds come to 96.1 %); in the touching-pair
 ///   scenes the share is reported (88.7 %: a merged pair costs both objects);
 /// - merged pairs: none on the spread scenes, none 2 cm or more apart anywhere, at most one 1-2
 ///   cm apart (measured: one, 10.0 mm apart, where the camera's footprint is 1-1.3 cm wide;
@@ -85,9 +85,10 @@ fn check_errors(s: &Score) {
 /// - touching pairs: at least 75 % split, both found in clusters of their own (measured 54 of
 ///   63);
 /// - the cups, the teapot and the paper towel come out as one Gaussian in at least 95 % of the
-///   frames they are seen in, over all kinds (measured 230 of 234; issue 12 asks every frame:
+///   frames they are seen in, over all kinds (measured 229 of 234; issue 12 asks every frame:
 ///   the paper towel comes out in two where an object in front of it parts or narrows its
-///   view, and a blue cup touching another object leaves its rim in that object's cluster).
+///   view, a blue cup touching another object leaves its rim in that object's cluster, and
+///   once a quarter of the teapot stands apart).
 #[test]
 fn clutter_benchmark() {
     let spread = score(Kind::Spread);

@@ -139,8 +139,9 @@ pub struct PerceptionConfig {
     /// Angle (degrees) between a pixel's normal and a patch's mean normal that weighs as much in
     /// the pixel's choice of patch as a 3-D offset of `patch_spread` (`patches.rs`, after VCCS:
     /// the patches follow a crease instead of straddling it, so the valley test below sees two
-    /// faces, not their blend); 0 weighs no normals. 13 was chosen on six sets of frames of the
-    /// clutter benchmark (BENCHMARKS.md).
+    /// faces, not their blend); 0 weighs no normals, and an angle under 1 degree is refused (it
+    /// would weigh normals over every offset). 13 was chosen on six sets of frames of the
+    /// clutter benchmark and checked on three more (BENCHMARKS.md).
     pub patch_normal_deg: f64,
     /// Two of the cut's patches that meet in a valley with their planes more than this angle
     /// (degrees) apart (LCCP's convexity test, `convexity.rs`: where a can touches a box, the
@@ -303,8 +304,8 @@ impl PerceptionConfig {
                 "must be 1..20 pixels, with a positive patch_spread",
             );
         }
-        if !(0.0..=90.0).contains(&self.patch_normal_deg) {
-            return bad("patch_normal_deg", "must be in 0..90");
+        if !(self.patch_normal_deg == 0.0 || (1.0..=90.0).contains(&self.patch_normal_deg)) {
+            return bad("patch_normal_deg", "must be 0 (no normals) or in 1..90");
         }
         if !(0.0..=180.0).contains(&self.patch_crease_deg) {
             return bad("patch_crease_deg", "must be in 0..180");
@@ -347,7 +348,7 @@ mod tests {
     #[test]
     fn the_defaults_pass_and_each_bound_is_checked() {
         assert!(PerceptionConfig::default().check().is_ok());
-        let bad: [fn(&mut PerceptionConfig); 24] = [
+        let bad: [fn(&mut PerceptionConfig); 25] = [
             |c| c.denoise_radius = 6,
             |c| c.denoise_range_sigma = 0.0,
             |c| c.mixed_step = f64::NAN,
@@ -364,6 +365,7 @@ mod tests {
             |c| c.patch_normal_deg = f64::NAN,
             |c| c.patch_normal_deg = -1.0,
             |c| c.patch_normal_deg = 91.0,
+            |c| c.patch_normal_deg = 0.01,
             |c| c.patch_crease_deg = f64::NAN,
             |c| c.patch_crease_deg = -1.0,
             |c| c.patch_crease_deg = 181.0,

@@ -11,21 +11,28 @@
 //! benchmark during development, found the same objects), two
 //! rounds, then split into their connected pieces. A patch never spans two euclidean
 //! clusters, and the 3-D term keeps it on one side of a step or a gap that the clustering
-//! bridged: the pixels beyond lie nearer to the seeds on their own side.
+//! bridged: the pixels beyond lie nearer to the seeds on their own side (but see below).
 //!
 //! A third term weighs the pixel's normal against the patch's mean normal, `1 - cos` of the
 //! angle between them, as VCCS's supervoxels do (the patches LCCP's convexity test is made
 //! on). Why: where a cup touches a box there is no step for the 3-D term to see, and a patch
 //! seeded on the grid straddles the contact, half cup, half box, its plane a blend of both that
 //! the valley test (`convexity.rs`) takes for a smooth surface. With the normals weighed, the
-//! patches along the contact take one face each. A pixel's normal is noisy (a 3 x 3 window at
-//! the camera's noise), but it is weighed against the mean of a patch's, and it moves a pixel
-//! only between patches whose offsets are alike. Measured on six sets of 30 frames a kind of
-//! the clutter benchmark (BENCHMARKS.md, "Perception in clutter"), it finds 32 objects more
-//! (4474 of 4721), merges 2 pairs fewer at 1 cm or more (19) and splits 10 touching pairs more
-//! (284 of 368), for 1.1 M instructions more on the 12-object bench frame (31.5 M at b810edf):
-//! the normals of every pixel of a cluster that may be cut, not only of those on a patch
-//! border, and the term itself.
+//! patches along the contact take one face each. Measured on the clutter benchmark's frames
+//! (BENCHMARKS.md, "Perception in clutter"): on the six sets of 30 frames a kind it was chosen
+//! on, 4479 objects found of 4721 (4442 without), 20 merged pairs at 1 cm or more (21), 286
+//! touching pairs split of 368 (274); on three sets it was not chosen on, 2237 of 2371 found
+//! (2228), 8 merged pairs (11), 147 touching pairs split (139). It costs 1.2 M instructions a
+//! frame on the 12-object bench frame (31.6 M): the normals of every pixel of a cluster that
+//! may be cut, not only of those on a patch border, and the term.
+//!
+//! What it gives up: a pixel's normal is noisy (a 3 x 3 window at the camera's noise), and a
+//! normal far off its patch's can outweigh a step of a centimetre or two, which the 3-D term
+//! alone keeps patches from straddling (in a development measurement on a plane with a 2 cm
+//! step inside a tile and 4 mm of noise, 58 patches of 20 frames straddled it, 7 without the
+//! normals). The links' own tests still see such a step; and capping the term at 1 to 8 times
+//! an offset's weight found 22 to 48 objects fewer over the six sets: a crease's evidence is
+//! worth more here than the step's.
 
 use super::grid::{column_row, for_each_neighbour};
 
@@ -83,9 +90,9 @@ pub fn patches(
     );
     let w_n = shape.normal_weight as f32;
     let weigh_normals = w_n > 0.0;
-    // A normal as the patches take it: the unit normal and 1, or zeros where there is none (a
-    // zero normal adds nothing to a patch's sum, and its 0 leaves the term out).
-    let unit = |v: [f32; 3]| {
+    // A normal as the patches take it, flagged: the unit normal and 1, or zeros where there is
+    // none (a zero normal adds nothing to a patch's sum, and its 0 leaves the term out).
+    let flagged = |v: [f32; 3]| {
         if v.iter().all(|x| x.is_finite()) {
             [v[0], v[1], v[2], 1.0]
         } else {
@@ -106,7 +113,10 @@ pub fn patches(
             .map(|&i| column_row(i as usize, width))
             .collect();
         let normals: Vec<[f32; 4]> = if weigh_normals {
-            members.iter().map(|&i| unit(normal(i as usize))).collect()
+            members
+                .iter()
+                .map(|&i| flagged(normal(i as usize)))
+                .collect()
         } else {
             Vec::new()
         };
@@ -117,12 +127,16 @@ pub fn patches(
         }
         let tiles_x = (u1 - u0) / size + 1;
         let tiles = tiles_x * ((v1 - v0) / size + 1);
-        let mut best: Vec<Option<(u32, usize)>> = vec![None; tiles];
-        for (&i, &(u, v)) in members.iter().zip(&uv) {
+        // Where normals are weighed, a member with one comes first: a seed without a normal
+        // leaves the term out for every pixel, which is the term's best value, not a neutral
+        // one, and would draw the pixels of both faces of a crease.
+        let mut best: Vec<Option<(u32, (bool, usize))>> = vec![None; tiles];
+        for (m, (&i, &(u, v))) in members.iter().zip(&uv).enumerate() {
             let (u, v) = (u - u0, v - v0);
             let tile = (v / size) * tiles_x + u / size;
             let (cu, cv) = ((u / size) * size + size / 2, (v / size) * size + size / 2);
-            let d = u.abs_diff(cu).pow(2) + v.abs_diff(cv).pow(2);
+            let unknown = weigh_normals && normals[m][3] == 0.0;
+            let d = (unknown, u.abs_diff(cu).pow(2) + v.abs_diff(cv).pow(2));
             if best[tile].is_none_or(|(_, e)| d < e) {
                 best[tile] = Some((i, d));
             }
@@ -140,7 +154,7 @@ pub fn patches(
                 by_tile[(tile / tiles_x + 1) * stride + tile % tiles_x + 1] = seeds.len() as u32;
                 seeds.push((points[*i as usize], [u as f32, v as f32]));
                 seed_normal.push(if weigh_normals {
-                    unit(normal(*i as usize))
+                    flagged(normal(*i as usize))
                 } else {
                     [0.0; 4]
                 });
@@ -206,9 +220,11 @@ pub fn patches(
             }
             let mut sum = vec![([0.0f64; 3], [0.0f64; 2], 0usize); seeds.len()];
             let mut normal_sum = vec![[0.0f32; 3]; if weigh_normals { seeds.len() } else { 0 }];
-            for (m, &k) in assign.iter().enumerate().filter(|_| weigh_normals) {
-                let (q, s) = (normals[m], &mut normal_sum[k]);
-                *s = [s[0] + q[0], s[1] + q[1], s[2] + q[2]];
+            if weigh_normals {
+                for (m, &k) in assign.iter().enumerate() {
+                    let (q, s) = (normals[m], &mut normal_sum[k]);
+                    *s = [s[0] + q[0], s[1] + q[1], s[2] + q[2]];
+                }
             }
             for (m, &i) in members.iter().enumerate() {
                 let p = points[i as usize];
@@ -232,11 +248,11 @@ pub fn patches(
                     seeds[k].1 = [(q[0] / c_n) as f32, (q[1] / c_n) as f32];
                     if let Some(s) = normal_sum.get(k) {
                         let len = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt();
-                        seed_normal[k] = if len > 0.0 {
-                            [s[0] / len, s[1] / len, s[2] / len, 1.0]
-                        } else {
-                            [0.0; 4]
-                        };
+                        // No member with a normal (or normals that cancel): the seed keeps the
+                        // one it had.
+                        if len > 1e-6 {
+                            seed_normal[k] = [s[0] / len, s[1] / len, s[2] / len, 1.0];
+                        }
                     }
                 }
             }
@@ -332,41 +348,98 @@ mod tests {
     fn a_normal_difference_weighs_one_at_its_angle() {
         let w = normal_weight(13.0);
         assert!((w * (1.0 - 13f64.to_radians().cos()) - 1.0).abs() < 1e-12);
+        assert!((normal_weight(90.0) - 1.0).abs() < 1e-12);
         assert_eq!(normal_weight(0.0), 0.0);
     }
 
-    #[test]
-    fn with_the_normals_weighed_the_patches_take_one_face_of_a_crease_each() {
-        // 40 x 20 pixels, 5 mm apart, 1 m from the camera: two faces meeting without a step in
-        // a valley along column 22 (inside a tile of 5), each rising 25 degrees away from it.
-        let (w, h, crease) = (40, 20, 22);
+    /// Two faces meeting without a step in a valley along column `crease` of a 40 x 20 frame,
+    /// 5 mm pixels 1 m from the camera, each rising 25 degrees away from it; with each pixel's
+    /// normal.
+    fn crease_frame(crease: usize) -> (Vec<[f32; 3]>, impl Fn(usize) -> [f32; 3]) {
         let tilt = 25f32.to_radians();
-        let pts: Vec<[f32; 3]> = (0..w * h)
+        let pts = (0..800)
             .map(|i| {
-                let (u, v) = (i % w, i / w);
+                let (u, v) = (i % 40, i / 40);
                 let off = (u as f32 - crease as f32).abs() * 0.005;
                 [u as f32 * 0.005, v as f32 * 0.005, 1.0 - off * tilt.tan()]
             })
             .collect();
-        let normal = |i: usize| {
-            let side = if i % w < crease { 1.0 } else { -1.0 };
+        let normal = move |i: usize| {
+            let side = if i % 40 < crease { 1.0 } else { -1.0 };
             [side * tilt.sin(), 0.0, -tilt.cos()]
         };
-        let straddling = |normal_weight: f64| {
-            let all: Vec<u32> = (0..(w * h) as u32).collect();
-            patches(&pts, &[all], w, h, &shape(5, normal_weight), normal)
-                .iter()
-                .filter(|(_, m)| {
-                    let left = m.iter().filter(|&&i| (i as usize % w) < crease).count();
-                    left > 0 && left < m.len()
-                })
-                .count()
+        (pts, normal)
+    }
+
+    /// How many of the frame's patches hold pixels of both sides of column `crease`.
+    fn straddling(patches: &[(usize, Vec<u32>)], crease: usize) -> usize {
+        patches
+            .iter()
+            .filter(|(_, m)| {
+                let left = m.iter().filter(|&&i| (i as usize % 40) < crease).count();
+                left > 0 && left < m.len()
+            })
+            .count()
+    }
+
+    #[test]
+    fn with_the_normals_weighed_the_patches_take_one_face_of_a_crease_each() {
+        // The crease inside a tile of 5 (column 22), so that a tile's patch straddles it.
+        let (pts, normal) = crease_frame(22);
+        let all: Vec<u32> = (0..800).collect();
+        let run = |w: f64| {
+            patches(
+                &pts,
+                std::slice::from_ref(&all),
+                40,
+                20,
+                &shape(5, w),
+                &normal,
+            )
         };
         assert!(
-            straddling(0.0) > 0,
-            "without normals a patch straddles the crease"
+            straddling(&run(0.0), 22) > 0,
+            "without normals a patch straddles"
         );
-        assert_eq!(straddling(normal_weight(13.0)), 0);
+        assert_eq!(straddling(&run(normal_weight(13.0)), 22), 0);
+    }
+
+    #[test]
+    fn a_seed_pixel_without_a_normal_does_not_draw_both_faces() {
+        // The crease of the test above, with no normal at the pixel nearest each tile's centre
+        // (the seeds' first choice), the crease column's tile centre among them: the seeds are
+        // taken from pixels that have one, and still no patch straddles the crease.
+        let (pts, normal) = crease_frame(22);
+        let holes = |i: usize| {
+            let (u, v) = (i % 40, i / 40);
+            if u % 5 == 2 && v % 5 == 2 {
+                [f32::NAN; 3]
+            } else {
+                normal(i)
+            }
+        };
+        let all: Vec<u32> = (0..800).collect();
+        let p = patches(&pts, &[all], 40, 20, &shape(5, normal_weight(13.0)), holes);
+        assert_eq!(straddling(&p, 22), 0);
+    }
+
+    #[test]
+    fn normals_that_are_all_unknown_weigh_nothing() {
+        // The crease frame with no normal anywhere: the same patches as with no normals
+        // weighed.
+        let (pts, _) = crease_frame(22);
+        let all: Vec<u32> = (0..800).collect();
+        let none = |_: usize| [f32::NAN; 3];
+        let weighed = patches(
+            &pts,
+            std::slice::from_ref(&all),
+            40,
+            20,
+            &shape(5, 40.0),
+            none,
+        );
+        let plain = patches(&pts, &[all], 40, 20, &shape(5, 0.0), none);
+        assert_eq!(weighed, plain);
     }
 
     #[test]

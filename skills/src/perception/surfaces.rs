@@ -30,7 +30,8 @@ use super::grid::{column_row, window};
 /// Normals of the `core` pixels of an organised `width` x `height` frame (`points` in the robot
 /// frame), from the core neighbours within `radius` pixels. `tolerance` (m) per pixel of offset
 /// bounds the differences used; `viewpoint` is the camera's centre. Each normal is worked out
-/// when first asked for ([`NormalField::at`]): the cut asks only at its patches' boundaries.
+/// when first asked for ([`NormalField::at`]): the cut's patches ask for every pixel of a
+/// cluster that may be cut, and no one for the rest of the frame.
 pub struct NormalField<'a> {
     points: &'a [[f32; 3]],
     core: &'a [bool],
@@ -242,6 +243,67 @@ mod tests {
 
     fn test() -> SurfaceTest {
         SurfaceTest::new([0.0, 0.0, 1.0], 0.006, 30f64.to_radians())
+    }
+
+    #[test]
+    fn the_fixed_offsets_sum_what_the_window_sums_bit_for_bit() {
+        // A noisy, bumpy surface with a seventh of its pixels outside the core: every interior
+        // normal at radius 1 (the fixed offsets) against the same sums taken through the
+        // window, as the border and other radii take them.
+        let (w, h) = (31, 23);
+        let pts: Vec<[f32; 3]> = (0..w * h)
+            .map(|i| {
+                let (u, v) = ((i % w) as f32, (i / w) as f32);
+                let bump = 0.003 * ((i * 7919) % 13) as f32 / 13.0;
+                [u * 0.005, v * 0.005, 1.0 + 0.01 * (0.3 * u).sin() + bump]
+            })
+            .collect();
+        let core: Vec<bool> = (0..w * h).map(|i| (i * 31) % 7 != 0).collect();
+        let field = NormalField::new(&pts, &core, w, h, 0.02, [0.0, 0.0, 0.0], 1);
+        let by_window = |i: usize| {
+            let p = pts[i];
+            let (mut tu, mut tv) = ([0.0f32; 3], [0.0f32; 3]);
+            let (u, v) = column_row(i, w);
+            window(u, v, 1, w, h).for_each(|(du, dv, j)| {
+                if (du, dv) == (0, 0) || !core[j] {
+                    return;
+                }
+                let d = [pts[j][0] - p[0], pts[j][1] - p[1], pts[j][2] - p[2]];
+                if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] >= field.lim2 {
+                    return;
+                }
+                let (a, b) = (du as f32, dv as f32);
+                tu = [tu[0] + a * d[0], tu[1] + a * d[1], tu[2] + a * d[2]];
+                tv = [tv[0] + b * d[0], tv[1] + b * d[1], tv[2] + b * d[2]];
+            });
+            let c = [
+                tu[1] * tv[2] - tu[2] * tv[1],
+                tu[2] * tv[0] - tu[0] * tv[2],
+                tu[0] * tv[1] - tu[1] * tv[0],
+            ];
+            let len = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+            let s = if c[0] * -p[0] + c[1] * -p[1] + c[2] * -p[2] < 0.0 {
+                -1.0 / len
+            } else {
+                1.0 / len
+            };
+            [c[0] * s, c[1] * s, c[2] * s]
+        };
+        let mut compared = 0;
+        for v in 1..h - 1 {
+            for u in 1..w - 1 {
+                let i = v * w + u;
+                if !core[i] {
+                    continue;
+                }
+                let (got, want) = (field.at(i), by_window(i));
+                if want.iter().all(|x| x.is_finite()) {
+                    assert_eq!(got.map(f32::to_bits), want.map(f32::to_bits), "pixel {i}");
+                    compared += 1;
+                }
+            }
+        }
+        assert!(compared > 400, "{compared} normals compared");
     }
 
     #[test]
