@@ -124,11 +124,12 @@ pub struct PerceptionConfig {
     /// ... and both sides show the camera at least this area (m^2): 10 cm², set equal to the
     /// default bound of the appendage rule (`appendage_area`; the two are set apart), so that
     /// by default a piece is either small enough to join the cluster it touches or large enough
-    /// to be cut off as an object (the settled seams then move a few pixels either way), under what the seed's
-    /// objects show wherever they stand, unless another hides most of one. The teapot's spout
-    /// seen side-on (7.5 x 2 cm) shows more than that; the valleys, the resting test and the
-    /// settled seams keep it on its body as often as 15 cm² did, and 15 cm² kept a tape roll in
-    /// the cluster of the shower gel 11 mm behind it (BENCHMARKS.md).
+    /// to be cut off as an object (the settled seams then move a few pixels either way), under
+    /// what the seed's objects show wherever they stand, unless another hides most of one. The
+    /// teapot's spout seen side-on (7.5 x 2 cm) shows more than that; the valleys, the resting
+    /// test and the settled seams keep it on its body as often as 15 cm² did, and where 10 cm²
+    /// was chosen (3ac419b) 15 cm² kept a tape roll in the cluster of the shower gel 11 mm
+    /// behind it (BENCHMARKS.md).
     pub min_object_area: f64,
     /// Weight of a link the surface test rejects, against 1 for one it accepts.
     pub rejected_link_weight: f64,

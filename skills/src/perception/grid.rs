@@ -43,37 +43,39 @@ pub fn column_row(i: usize, width: usize) -> (usize, usize) {
     }
 }
 
-/// Calls `f` with each of the eight neighbours of pixel `i` at `(u, v)` in a `width` x
-/// `height` image that lie inside it, row by row as [`window`] gives them (the pixel itself
-/// left out). Off the border, which is where most pixels are, the eight are fixed offsets from
-/// `i`, with no clipping: the patches' flood steps through them for every pixel it takes (the
-/// clustering's flood, whose test per neighbour is larger, gained nothing from it).
+/// Calls `f(du, dv, j)` with each of the eight neighbours `j` of pixel `i` at `(u, v)` in a
+/// `width` x `height` image that lie inside it, and their offsets, row by row as [`window`]
+/// gives them (the pixel itself left out). Off the border, which is where most pixels are, the
+/// eight are fixed offsets from `i`, with no clipping: the patches' flood steps through them
+/// for every pixel it takes, and the normals (`surfaces.rs`) for every pixel of a cluster the
+/// cut may part (the clustering's flood, whose test per neighbour is larger, gained nothing
+/// from it).
 #[inline]
 pub fn for_each_neighbour(
     i: usize,
     (u, v): (usize, usize),
     width: usize,
     height: usize,
-    mut f: impl FnMut(usize),
+    mut f: impl FnMut(isize, isize, usize),
 ) {
     debug_assert_eq!(i, v * width + u, "pixel {i} is not at ({u}, {v})");
     if u > 0 && v > 0 && u + 1 < width && v + 1 < height {
-        for j in [
-            i - width - 1,
-            i - width,
-            i - width + 1,
-            i - 1,
-            i + 1,
-            i + width - 1,
-            i + width,
-            i + width + 1,
+        for (du, dv, j) in [
+            (-1, -1, i - width - 1),
+            (0, -1, i - width),
+            (1, -1, i - width + 1),
+            (-1, 0, i - 1),
+            (1, 0, i + 1),
+            (-1, 1, i + width - 1),
+            (0, 1, i + width),
+            (1, 1, i + width + 1),
         ] {
-            f(j);
+            f(du, dv, j);
         }
     } else {
-        window(u, v, 1, width, height).for_each(|(_, _, j)| {
+        window(u, v, 1, width, height).for_each(|(du, dv, j)| {
             if j != i {
-                f(j);
+                f(du, dv, j);
             }
         });
     }
@@ -188,12 +190,10 @@ mod tests {
     fn the_neighbours_are_the_window_without_the_pixel() {
         for (u, v) in [(0, 0), (3, 0), (1, 1), (2, 1), (3, 2), (0, 2)] {
             let i = v * 4 + u;
-            let want: Vec<usize> = window(u, v, 1, 4, 3)
-                .map(|x| x.2)
-                .filter(|&j| j != i)
-                .collect();
+            let want: Vec<(isize, isize, usize)> =
+                window(u, v, 1, 4, 3).filter(|x| x.2 != i).collect();
             let mut got = Vec::new();
-            for_each_neighbour(i, (u, v), 4, 3, |j| got.push(j));
+            for_each_neighbour(i, (u, v), 4, 3, |du, dv, j| got.push((du, dv, j)));
             assert_eq!(got, want, "({u}, {v})");
         }
     }

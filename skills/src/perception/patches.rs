@@ -28,11 +28,11 @@
 //!
 //! What it gives up: a pixel's normal is noisy (a 3 x 3 window at the camera's noise), and a
 //! normal far off its patch's can outweigh a step of a centimetre or two, which the 3-D term
-//! alone keeps patches from straddling (in a development measurement on a plane with a 2 cm
-//! step inside a tile and 4 mm of noise, 58 patches of 20 frames straddled it, 7 without the
-//! normals). The links' own tests still see such a step; and capping the term at 1 to 8 times
-//! an offset's weight found 22 to 48 objects fewer over the six sets: a crease's evidence is
-//! worth more here than the step's.
+//! alone keeps patches from straddling (in a review's development measurement, not kept, on a
+//! plane with a 2 cm step inside a tile and 4 mm of noise: 58 patches of 20 frames straddled
+//! it, 7 without the normals). The links' own tests still see such a step; and capping the
+//! term at 1 to 8 times an offset's weight (a development switch, not kept) found 22 to 48
+//! objects fewer over the six sets: a crease's evidence is worth more here than the step's.
 
 use super::grid::{column_row, for_each_neighbour};
 
@@ -130,15 +130,16 @@ pub fn patches(
         // Where normals are weighed, a member with one comes first: a seed without a normal
         // leaves the term out for every pixel, which is the term's best value, not a neutral
         // one, and would draw the pixels of both faces of a crease.
-        let mut best: Vec<Option<(u32, (bool, usize))>> = vec![None; tiles];
-        for (m, (&i, &(u, v))) in members.iter().zip(&uv).enumerate() {
+        // Per tile, the member chosen (its place in `members`) and its key.
+        let mut best: Vec<Option<(usize, (bool, usize))>> = vec![None; tiles];
+        for (m, &(u, v)) in uv.iter().enumerate() {
             let (u, v) = (u - u0, v - v0);
             let tile = (v / size) * tiles_x + u / size;
             let (cu, cv) = ((u / size) * size + size / 2, (v / size) * size + size / 2);
             let unknown = weigh_normals && normals[m][3] == 0.0;
             let d = (unknown, u.abs_diff(cu).pow(2) + v.abs_diff(cv).pow(2));
             if best[tile].is_none_or(|(_, e)| d < e) {
-                best[tile] = Some((i, d));
+                best[tile] = Some((m, d));
             }
         }
         let mut seeds: Vec<([f32; 3], [f32; 2])> = Vec::new();
@@ -149,15 +150,11 @@ pub fn patches(
         let stride = tiles_x + 2;
         let mut by_tile: Vec<u32> = vec![u32::MAX; stride * (tiles / tiles_x + 2)];
         for (tile, b) in best.iter().enumerate() {
-            if let Some((i, _)) = b {
-                let (u, v) = column_row(*i as usize, width);
+            if let Some((m, _)) = b {
+                let (i, (u, v)) = (members[*m] as usize, uv[*m]);
                 by_tile[(tile / tiles_x + 1) * stride + tile % tiles_x + 1] = seeds.len() as u32;
-                seeds.push((points[*i as usize], [u as f32, v as f32]));
-                seed_normal.push(if weigh_normals {
-                    flagged(normal(*i as usize))
-                } else {
-                    [0.0; 4]
-                });
+                seeds.push((points[i], [u as f32, v as f32]));
+                seed_normal.push(if weigh_normals { normals[*m] } else { [0.0; 4] });
             }
         }
         // An empty tile holds a seed so far away that it does not win: the search below then
@@ -283,7 +280,7 @@ pub fn patches(
                     }
                 };
                 // 8-connected, as the clustering's links are.
-                for_each_neighbour(i, (u, v), width, height, &mut visit);
+                for_each_neighbour(i, (u, v), width, height, |_, _, j| visit(j));
             }
             pieces.push(got);
         }

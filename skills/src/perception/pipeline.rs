@@ -295,7 +295,8 @@ pub fn perceive_cloud(
             let p = &filtered[i];
             // The height from the point in hand, not read back from `base`: a load of the
             // 12-byte point just stored there waits for the store (no forwarding across its
-            // two parts), a stall `perf annotate` put at 3 % of the frame.
+            // two parts), a stall `perf annotate` of `perceive_timing` on clutter-6-s1000 put
+            // at 3 % of the frame (043b0b4; a development A/B gained about 1 %).
             let q = to_base(p);
             base[i] = q;
             height[i] = plane_height(&q);

@@ -32,8 +32,8 @@ pub fn angular_pitch(
     // (`acos` falls as its argument rises): one `acos` rather than 2,000, which were 3.5 % of
     // a 6-object frame's time at 4cae393 (`perf record` of `perceive_timing` on the
     // clutter-6-s1000 frame of `skills/benches/pcl/compare.sh`). The cosine is worked out as
-    // nalgebra's `angle` does before its `acos`, so the pitch is what that gave, bit for bit. A pair at a zero angle
-    // (cosine 1) or without a finite angle is left out.
+    // nalgebra's `angle` does before its `acos`, so the pitch is what that gave, bit for bit. A
+    // pair at a zero angle (cosine 1) or without a finite angle is left out.
     let cosine = |a: Vector3<f64>, b: Vector3<f64>| {
         let (n1, n2) = (a.norm(), b.norm());
         if n1 == 0.0 || n2 == 0.0 {
@@ -63,9 +63,9 @@ pub fn angular_pitch(
 /// range r covers (r x pitch)^2. What a piece of an object shows the camera, whatever its range.
 ///
 /// Summed in four lanes (`lanes.rs`), so that four additions are under way at once rather than
-/// each waiting for the last: the segmentation asks
-/// this of every cluster and every patch, several times (callgrind of `perception_instructions`
-/// at 8447a54: about 1 % of a frame's instructions, in four lanes).
+/// each waiting for the last: the segmentation asks this of every cluster and every patch,
+/// several times (callgrind of `perception_instructions` at 8447a54: about 1 % of a frame's
+/// instructions, in four lanes).
 pub fn visible_area(points: &[[f32; 3]], members: &[u32], viewpoint: [f32; 3], pitch: f64) -> f64 {
     let o = viewpoint;
     let r2 = |i: u32| {

@@ -10,10 +10,12 @@
 //! patch's and its neighbouring patches' (the patches it links to): a pixel of the box lies in
 //! the box face's plane, whichever patch the grid put it in. Patches away from the cut keep
 //! their side whole. On the clutter benchmark, against the same settings without it (the
-//! `settle_seams=false` row of BENCHMARKS.md), this finds 95.5 % of the objects, not 95.0 %,
-//! splits 52 touching pairs of 62, not 49 of 63, and leaves a cup, the teapot or the towel in
-//! pieces in 5 frames, not 8; the price is one pair 1-2 cm apart merged, not none (a teapot's
-//! handle, moved off its patch, linked to the can behind it).
+//! `settle_seams=false` row of BENCHMARKS.md's sweep), it leaves a cup, the teapot or the towel
+//! in pieces in 5 frames, not 7, and finds as many objects (96.1 %) and splits as many touching
+//! pairs (54 of 63). Where it was added (3ac419b, before the patches weighed normals) it found
+//! 95.5 % of the objects, not 95.0 %, and split 52 touching pairs of 62, not 49 of 63, at the
+//! price of one pair 1-2 cm apart merged (a teapot's handle, moved off its patch, linked to the
+//! can behind it); that pair is merged with or without it now.
 
 use super::local_plane::{Plane, point};
 

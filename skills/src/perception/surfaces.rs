@@ -25,7 +25,7 @@
 //! touching objects shows as a line of rejected links and the noise does not.
 
 use super::convexity::is_crease;
-use super::grid::{column_row, window};
+use super::grid::{column_row, for_each_neighbour, window};
 
 /// Normals of the `core` pixels of an organised `width` x `height` frame (`points` in the robot
 /// frame), from the core neighbours within `radius` pixels. `tolerance` (m) per pixel of offset
@@ -111,23 +111,11 @@ impl<'a> NormalField<'a> {
             tu = [tu[0] + a * d[0], tu[1] + a * d[1], tu[2] + a * d[2]];
             tv = [tv[0] + b * d[0], tv[1] + b * d[1], tv[2] + b * d[2]];
         };
-        if self.radius == 1 && u > 0 && v > 0 && u + 1 < width && v + 1 < height {
-            // Off the border with the 3 x 3 window, which is most normals the cut and its
-            // patches ask for: the eight neighbours at fixed offsets, in the window's order (so
-            // the sums are the same bit for bit), without the window's clipping.
-            for (du, dv) in [
-                (-1, -1),
-                (0, -1),
-                (1, -1),
-                (-1, 0),
-                (1, 0),
-                (-1, 1),
-                (0, 1),
-                (1, 1),
-            ] {
-                let j = (i as isize + dv * width as isize + du) as usize;
-                add(du, dv, j);
-            }
+        if self.radius == 1 {
+            // The 3 x 3 window, which is every normal the cut and its patches ask for by
+            // default: its eight neighbours at fixed offsets off the border (`grid.rs`), in the
+            // window's order, so the sums are the window's bit for bit.
+            for_each_neighbour(i, (u, v), width, height, &mut add);
         } else {
             window(u, v, self.radius, width, height).for_each(|(du, dv, j)| {
                 if (du, dv) != (0, 0) {
