@@ -76,13 +76,13 @@ fn check_errors(s: &Score) {
 /// What it asserts is what is met, measured (BENCHMARKS.md, "Perception in clutter"), where
 /// issue 12 asks for more:
 ///
-/// - objects found: spread at least 97 %, clutter at least 96 % (measured 98.2, 97.6 and
-///   97.8 %; issue 12 asks 97 % of all, and all kinds come to 96.1 %); in the touching-pair
-///   scenes the share is reported (88.7 %: a merged pair costs both objects);
+/// - objects found: spread at least 97 %, clutter at least 96 %, all kinds at least 96.5 %
+///   (measured 98.8, 98.8 and 98.1 %, all kinds 96.9 %; issue 12 asks 97 % of all); in the
+///   touching-pair scenes the share is reported (90.0 %: a merged pair costs both objects);
 /// - merged pairs: none on the spread scenes, none 2 cm or more apart anywhere, at most one 1-2
 ///   cm apart (measured: one, 10.0 mm apart, where the camera's footprint is 1-1.3 cm wide;
 ///   issue 12 asks none at 1 cm or more);
-/// - touching pairs: at least 75 % split, both found in clusters of their own (measured 54 of
+/// - touching pairs: at least 75 % split, both found in clusters of their own (measured 56 of
 ///   63);
 /// - the cups, the teapot and the paper towel come out as one Gaussian in at least 95 % of the
 ///   frames they are seen in, over all kinds (measured 229 of 234; issue 12 asks every frame:
@@ -143,6 +143,12 @@ fn clutter_benchmark() {
     println!(
         "one Gaussian: {} of {seen} frames of the cups, teapot and paper towel in pieces",
         split
+    );
+    assert!(
+        all.found_rate() >= 0.965,
+        "all kinds: found {} of {}",
+        all.found,
+        all.asked
     );
     assert!(seen >= 150, "{seen} frames of the one-Gaussian objects");
     assert!(

@@ -168,6 +168,23 @@ pub struct PerceptionConfig {
     pub appendage_area: f64,
     /// ... when it has a pixel within this distance (m) of that cluster's.
     pub appendage_reach: f64,
+    /// Passes (each one pixel deep) in which the pixels of a face seen near grazing join the
+    /// cluster whose surface they continue along a row or column (`grazing.rs`: a far box's
+    /// side or top, whose pixels step 2-4 cm along the ray and link to nothing); 0 joins none.
+    /// 8 covers the widest such face the benchmark's frames show; more found no more objects.
+    pub grazing_passes: usize,
+    /// Longest step (m) between two pixels of such a face: 4 cm, twice the mixed-pixel test's
+    /// step, the steps of a face at a few degrees at 1.5 m (5 cm joined more pixels of what
+    /// lies behind, and merged 2 pairs more over nine sets of frames).
+    pub grazing_max_step: f64,
+    /// A pixel with pixels of two clusters within this many pixels joins neither: 6 (4 merged 8
+    /// pairs more over nine sets of frames, 8 found as many objects as 6).
+    pub grazing_exclusion: usize,
+    /// Only pixels at least this confident join a face: under 0.05 the SR4000's pixel is a mix
+    /// with what lies behind it (on the benchmark's frames 26 of 26 pixels more than 5 cm off
+    /// any surface that the growth took without this floor had a confidence under 0.05 or were
+    /// behind the object; BENCHMARKS.md).
+    pub grazing_min_confidence: f64,
     /// Fewest points of an object (seed: 30).
     pub min_cluster_size: usize,
     /// Most points of an object; larger clusters are dropped (default: a whole frame, so none).
@@ -220,6 +237,10 @@ impl Default for PerceptionConfig {
             settle_seams: true,
             appendage_area: 0.001,
             appendage_reach: 0.015,
+            grazing_passes: 8,
+            grazing_max_step: 0.04,
+            grazing_exclusion: 6,
+            grazing_min_confidence: 0.05,
             min_cluster_size: 30,
             max_cluster_size: 176 * 144,
             occlusion_window: 3,
@@ -323,6 +344,18 @@ impl PerceptionConfig {
                 "must be 0 or more, with a positive appendage_reach",
             );
         }
+        if !(pos(self.grazing_max_step)
+            && self.grazing_passes <= 100
+            && self.grazing_exclusion <= 20)
+        {
+            return bad(
+                "grazing_max_step",
+                "must be positive, with grazing_passes at most 100 and grazing_exclusion at most 20 pixels",
+            );
+        }
+        if !(0.0..1.0).contains(&self.grazing_min_confidence) {
+            return bad("grazing_min_confidence", "must be in 0..1");
+        }
         if self.min_cluster_size == 0 || self.max_cluster_size < self.min_cluster_size {
             return bad(
                 "min_cluster_size",
@@ -349,7 +382,7 @@ mod tests {
     #[test]
     fn the_defaults_pass_and_each_bound_is_checked() {
         assert!(PerceptionConfig::default().check().is_ok());
-        let bad: [fn(&mut PerceptionConfig); 25] = [
+        let bad: [fn(&mut PerceptionConfig); 30] = [
             |c| c.denoise_radius = 6,
             |c| c.denoise_range_sigma = 0.0,
             |c| c.mixed_step = f64::NAN,
@@ -373,6 +406,11 @@ mod tests {
             |c| c.resting_share = f64::NAN,
             |c| c.resting_share = -0.1,
             |c| c.appendage_reach = 0.0,
+            |c| c.grazing_max_step = 0.0,
+            |c| c.grazing_max_step = f64::NAN,
+            |c| c.grazing_passes = 101,
+            |c| c.grazing_exclusion = 21,
+            |c| c.grazing_min_confidence = 1.0,
             |c| c.occlusion_window = 0,
             |c| c.occlusion_window = usize::MAX,
         ];
@@ -381,13 +419,15 @@ mod tests {
             change(&mut c);
             assert!(c.check().is_err(), "setting {k} passed");
         }
-        let good: [fn(&mut PerceptionConfig); 6] = [
+        let good: [fn(&mut PerceptionConfig); 8] = [
             |c| c.denoise_radius = 0,
             |c| c.grid_radius = 10,
             |c| c.max_neck = 0.0,
             |c| c.rejected_link_weight = 1.0,
             |c| c.patch_size = 1,
             |c| c.appendage_area = 0.0,
+            |c| c.grazing_passes = 0,
+            |c| c.grazing_exclusion = 0,
         ];
         for (k, change) in good.iter().enumerate() {
             let mut c = PerceptionConfig::default();

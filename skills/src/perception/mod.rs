@@ -45,6 +45,7 @@ mod denoise;
 mod error;
 mod gaps;
 mod gaussian;
+mod grazing;
 mod grid;
 mod joins;
 mod jump_edges;

@@ -21,6 +21,7 @@ use super::denoise::bilateral;
 use super::error::PerceptionError;
 use super::gaps::{GapSettings, bridge_gaps};
 use super::gaussian::{ObjectGaussian, edge_flags};
+use super::grazing::{GrazingSettings, join_grazing_faces};
 use super::jump_edges::{self, drop_low_confidence, finite, mixed_pixels, ranges, valid_mask};
 use super::outline::Outline;
 use super::patches::normal_weight;
@@ -99,6 +100,10 @@ pub struct Perception {
     /// joined the object they touch.
     #[serde(default)]
     pub attached: usize,
+    /// Pixels of faces seen near grazing that joined the cluster whose face they continue
+    /// (`grazing.rs`).
+    #[serde(default)]
+    pub grazing: usize,
     /// Clusters cut in two where two objects met (`cuts.rs`).
     #[serde(default)]
     pub cuts: usize,
@@ -459,7 +464,7 @@ pub fn perceive_cloud(
         }
     }
     debug_assert!(clusters.len() < UNLABELLED as usize - 3);
-    let mut attached = 0;
+    let (mut attached, mut grazing) = (0, 0);
     if organised {
         // The pixels above the table that could not be trusted to link: they join the object
         // they touch (`attach.rs`).
@@ -474,6 +479,43 @@ pub fn perceive_cloud(
         attached = joined.len();
         for (i, k) in joined {
             clusters[k as usize].push(i);
+        }
+        // The pixels of faces seen near grazing, which link to nothing and lie too far from
+        // a core pixel to attach: they join the cluster whose face they continue
+        // (`grazing.rs`).
+        if config.grazing_passes > 0 {
+            let k = clusters.len();
+            // In the band (which a pixel without a return is not), in no cluster, not the
+            // table, and confident enough: one pass each, without a branch.
+            let k32 = k as u32;
+            let mut loose: Vec<bool> = labels
+                .iter()
+                .zip(candidate.iter().zip(&attachable))
+                .map(|(&l, (&c, &a))| (c | a) & (l >= k32) & (l != LABEL_TABLE))
+                .collect();
+            if let Some(confidence) = cloud.confidence {
+                let floor = config.grazing_min_confidence as f32;
+                for (x, &c) in loose.iter_mut().zip(confidence) {
+                    // A NaN confidence is not under the floor (as in the confidence test).
+                    *x &= (c >= floor) | c.is_nan();
+                }
+            }
+            let joined = join_grazing_faces(
+                &base,
+                &loose,
+                &mut labels,
+                k,
+                (cloud.width, cloud.height),
+                &GrazingSettings {
+                    max_step: config.grazing_max_step as f32,
+                    passes: config.grazing_passes,
+                    exclusion: config.grazing_exclusion,
+                },
+            );
+            grazing = joined.len();
+            for (i, k) in joined {
+                clusters[k as usize].push(i);
+            }
         }
         // Each cluster's members in image order. The labels hold every member's cluster, so
         // one scan of them gives that order, at a fraction of the sorts' cost, when the
@@ -535,6 +577,7 @@ pub fn perceive_cloud(
         mixed_pixels: mixed,
         bridged,
         attached,
+        grazing,
         cuts,
         appendages,
         warnings,
