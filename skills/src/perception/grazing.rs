@@ -32,7 +32,7 @@
 //! cm or more, not 1. The gain is on the six sets the benchmark's frames are one of: the three
 //! held out find 2 objects fewer (2235 of 2370), within a set's noise.
 
-use super::grid::column_row;
+use super::grid::{column_row, set_flags};
 
 /// Two steps agree when they differ by less than this (m) ...
 pub const AGREE_ABSOLUTE: f32 = 0.005;
@@ -73,39 +73,42 @@ pub fn join_grazing_faces(
         return joined;
     }
     let in_cluster = |l: u32| (l as usize) < clusters;
-    // The exclusion is asked of the clusters as they were before the growth, and only of a
-    // pixel about to join (most loose pixels are far from any face).
-    let before = label.to_vec();
     let max2 = s.max_step * s.max_step;
     // Each pass asks the pixels whose answer may have changed: in the first, every loose
     // pixel; then those within two pixels along a row or column of a pixel the pass before
     // joined (the pixels `continued_cluster` reads). `asked` holds the pass a pixel was last
-    // put on the list in, so it is listed once (255 passes at most, the marks a byte).
+    // put on the list in, so it is listed once, or `NEAR_TWO` once it is found near two
+    // clusters, which no growth undoes: the exclusion is asked only of a pixel about to join
+    // (most loose pixels are far from any face), and once.
+    const NEAR_TWO: u8 = u8::MAX;
     let mut asked = vec![0u8; n];
-    let mut ask: Vec<usize> = (0..n)
-        .filter(|&p| loose[p] && !in_cluster(label[p]))
+    let mut ask: Vec<usize> = set_flags(loose)
+        .filter(|&p| !in_cluster(label[p]))
         .collect();
     let mut this_pass: Vec<(usize, u32)> = Vec::new();
-    for pass in 1..=s.passes.min(255) {
+    for pass in 1..=s.passes.min(usize::from(NEAR_TWO - 1)) {
         this_pass.clear();
         for &p in &ask {
-            if in_cluster(label[p]) {
+            let Some(k) = continued_cluster(points, loose, label, clusters, p, width, max2) else {
                 continue;
-            }
-            if let Some(k) = continued_cluster(points, loose, label, clusters, p, width, max2)
-                && one_cluster_near(&before, clusters, p, (width, height), s.exclusion)
-            {
+            };
+            if no_other_cluster_near(label, clusters, k, p, (width, height), s.exclusion) {
                 this_pass.push((p, k));
+            } else {
+                asked[p] = NEAR_TWO;
             }
         }
         if this_pass.is_empty() {
             break;
         }
         // Written after the pass: every pixel of it read the labels as they stood before.
-        ask.clear();
         for &(p, k) in &this_pass {
             label[p] = k;
             joined.push((p as u32, k));
+        }
+        ask.clear();
+        let mark = pass as u8;
+        for &(p, _) in &this_pass {
             let (u, v) = column_row(p, width);
             let near = [
                 (u >= 1).then(|| p - 1),
@@ -117,9 +120,8 @@ pub fn join_grazing_faces(
                 (v + 1 < height).then(|| p + width),
                 (v + 2 < height).then(|| p + 2 * width),
             ];
-            let mark = pass as u8;
             for q in near.into_iter().flatten() {
-                if loose[q] && !in_cluster(label[q]) && asked[q] != mark {
+                if loose[q] && !in_cluster(label[q]) && asked[q] != mark && asked[q] != NEAR_TWO {
                     asked[q] = mark;
                     ask.push(q);
                 }
@@ -129,28 +131,27 @@ pub fn join_grazing_faces(
     joined
 }
 
-/// Whether pixels of one cluster at most lie within `radius` pixels of pixel `p`.
-fn one_cluster_near(
+/// Whether no pixel of a cluster other than `k` lies within `radius` pixels of pixel `p`. Per
+/// row of the window, as one reduction over its slice without a branch per pixel (a loop the
+/// compiler vectorises): this is asked of every pixel about to join, 13 x 13 labels each by
+/// default.
+fn no_other_cluster_near(
     label: &[u32],
     clusters: usize,
+    k: u32,
     p: usize,
     (width, height): (usize, usize),
     radius: usize,
 ) -> bool {
     let (u, v) = column_row(p, width);
     let (u0, u1) = (u.saturating_sub(radius), (u + radius + 1).min(width));
-    let mut seen: Option<u32> = None;
-    for row in v.saturating_sub(radius)..(v + radius + 1).min(height) {
-        for &l in &label[row * width + u0..row * width + u1] {
-            if (l as usize) < clusters {
-                if seen.is_some_and(|k| k != l) {
-                    return false;
-                }
-                seen = Some(l);
-            }
-        }
-    }
-    true
+    let clusters = clusters.min(u32::MAX as usize) as u32;
+    (v.saturating_sub(radius)..(v + radius + 1).min(height)).all(|row| {
+        let slice = &label[row * width + u0..row * width + u1];
+        !slice
+            .iter()
+            .fold(false, |other, &l| other | ((l < clusters) & (l != k)))
+    })
 }
 
 /// The cluster whose face pixel `p` continues along its row or column, if exactly one does.
@@ -310,6 +311,28 @@ mod tests {
         assert!(join_grazing_faces(&pts, &loose, &mut label, 1, (4, 1), &s).is_empty());
         // A frame whose sizes do not agree joins nothing.
         assert!(join_grazing_faces(&pts, &loose, &mut label, 1, (3, 1), &settings()).is_empty());
+    }
+
+    #[test]
+    fn pixels_joining_in_one_pass_side_by_side_join_once() {
+        // Two rows of the first test's face: the two pixels next to the cluster join in the
+        // same pass and are neighbours; the next pass must not ask either of them again.
+        let pts: Vec<[f32; 3]> = (0..8)
+            .map(|i| {
+                let (u, v) = (i % 4, i / 4);
+                [
+                    0.006 * u as f32,
+                    0.006 * v as f32,
+                    [0.0, 0.0, 0.03, 0.06][u],
+                ]
+            })
+            .collect();
+        let loose = [false, false, true, true, false, false, true, true];
+        let mut label = [0, 0, NONE, NONE, 0, 0, NONE, NONE];
+        let mut joined = join_grazing_faces(&pts, &loose, &mut label, 1, (4, 2), &settings());
+        assert_eq!(label, [0; 8]);
+        joined.sort_unstable();
+        assert_eq!(joined, [(2, 0), (3, 0), (6, 0), (7, 0)]);
     }
 
     #[test]

@@ -32,6 +32,25 @@ impl Frame<'_> {
     }
 }
 
+/// The indices of the set `flags`, in order. A frame's flags (the pixels set aside, the loose
+/// ones) are mostly unset and the set ones lie together: a block of 32 flags is skipped by one
+/// reduction (a loop the compiler vectorises), and only a block with a flag set is scanned flag
+/// by flag.
+pub fn set_flags(flags: &[bool]) -> impl Iterator<Item = usize> + '_ {
+    const BLOCK: usize = 32;
+    flags
+        .chunks(BLOCK)
+        .enumerate()
+        .filter(|(_, block)| block.iter().fold(false, |any, &f| any | f))
+        .flat_map(|(b, block)| {
+            block
+                .iter()
+                .enumerate()
+                .filter(|(_, f)| **f)
+                .map(move |(i, _)| b * BLOCK + i)
+        })
+}
+
 /// Pixel `i`'s column and row in an image `width` pixels wide. In 32 bits where both fit (every
 /// organised frame here: its pixels are indexed by `u32`), a fraction of the latency of a
 /// 64-bit division, in the loops that ask it of every pixel they visit.
@@ -159,6 +178,18 @@ impl Iterator for Window {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn set_flags_lists_every_set_flag_in_order_across_blocks() {
+        let mut flags = vec![false; 100];
+        for i in [0, 31, 32, 33, 63, 64, 99] {
+            flags[i] = true;
+        }
+        let got: Vec<usize> = set_flags(&flags).collect();
+        assert_eq!(got, [0, 31, 32, 33, 63, 64, 99]);
+        assert_eq!(set_flags(&[]).count(), 0);
+        assert_eq!(set_flags(&[false; 70]).count(), 0);
+    }
 
     #[test]
     fn the_window_is_clipped_at_the_border_and_never_wraps_to_the_next_row() {
