@@ -1,14 +1,16 @@
 //! The warnings of a perception result and the objects' fit quality, on simulated SR4000 frames:
 //! each warning on a frame that must trigger it and on one that must not (the same frame with
-//! the right camera pose or setting, where there is one), so each test can fail both ways.
+//! the right camera pose or setting, where there is one), so each test can fail both ways; and
+//! what the pipeline takes from a frame's confidences (refused when not one per point; the
+//! floor of the faces seen near grazing).
 
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use rosie_drivers::RangeFrame;
 use rosie_drivers::frames::FrameId;
 use rosie_sim::{Scene, Simulation};
 use rosie_skills::perception::{
-    CloudView, MAX_TABLE_TILT_DEG, Perception, PerceptionConfig, PerceptionWarning, SpacingBasis,
-    SpacingRange, perceive, perceive_cloud,
+    CloudView, MAX_TABLE_TILT_DEG, Perception, PerceptionConfig, PerceptionError,
+    PerceptionWarning, SpacingBasis, SpacingRange, perceive, perceive_cloud,
 };
 
 /// Frame and believed camera pose (camera in the robot base) of `scene` with trial `seed`.
@@ -275,4 +277,57 @@ fn each_object_has_a_fit_quality_and_unorganised_clouds_are_fully_visible() {
     };
     let p = perceive_cloud(view, &camera, &config()).unwrap();
     assert!(p.objects.iter().all(|g| g.visible_fraction == 1.0));
+}
+
+/// The README's frame of 12 objects in 1-4 cm clutter (`docs/perception/clutter.yaml`, seed
+/// 1002), with faces seen near grazing.
+fn clutter() -> (RangeFrame, Isometry3<f64>) {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../docs/perception/clutter.yaml"
+    );
+    let yaml = std::fs::read_to_string(path).expect("the README's scene");
+    render(&Scene::from_yaml(&yaml, path).unwrap(), 1002)
+}
+
+#[test]
+fn confidences_not_one_per_point_are_refused() {
+    let (mut frame, camera) = peas();
+    let points = frame.points.len();
+    frame.confidence.truncate(points - 1);
+    assert_eq!(
+        perceive(&frame, &camera, &config()).unwrap_err(),
+        PerceptionError::ConfidenceMismatch {
+            points,
+            confidences: points - 1
+        }
+    );
+}
+
+#[test]
+fn only_confident_pixels_join_a_grazing_face_and_a_nan_confidence_is_not_under_the_floor() {
+    let (frame, camera) = clutter();
+    let joined = |frame: &RangeFrame, floor: f64| {
+        let mut c = config();
+        c.grazing_min_confidence = floor;
+        perceive(frame, &camera, &c).unwrap().grazing
+    };
+    let by_floor: Vec<usize> = [0.0, 0.05, 0.5, 0.99]
+        .iter()
+        .map(|&f| joined(&frame, f))
+        .collect();
+    assert!(
+        by_floor
+            .windows(2)
+            .all(|w| w[0] > w[1] || (w[0] == 0 && w[1] == 0))
+            && by_floor[1] > 0,
+        "pixels joined by floor 0, 0.05, 0.5, 0.99: {by_floor:?}"
+    );
+    let mut unknown = frame.clone();
+    unknown.confidence.iter_mut().for_each(|c| *c = f32::NAN);
+    assert_eq!(joined(&unknown, 0.99), joined(&unknown, 0.0));
+    assert!(joined(&unknown, 0.99) > 0);
+    let mut c = config();
+    c.grazing_passes = 0;
+    assert_eq!(perceive(&frame, &camera, &c).unwrap().grazing, 0);
 }

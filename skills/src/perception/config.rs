@@ -177,13 +177,15 @@ pub struct PerceptionConfig {
     /// step, the steps of a face at a few degrees at 1.5 m (5 cm joined more pixels of what
     /// lies behind, and merged 2 pairs more over nine sets of frames).
     pub grazing_max_step: f64,
-    /// A pixel with pixels of two clusters within this many pixels joins neither: 6 (4 merged 8
-    /// pairs more over nine sets of frames, 8 found as many objects as 6).
+    /// A pixel with pixels of another cluster within this many pixels joins neither: 6 (over
+    /// nine sets of frames 4 found 10 objects fewer and merged 5 pairs more, 8 found as many
+    /// as 6; BENCHMARKS.md).
     pub grazing_exclusion: usize,
-    /// Only pixels at least this confident join a face: under 0.05 the SR4000's pixel is a mix
-    /// with what lies behind it (on the benchmark's frames 26 of 26 pixels more than 5 cm off
-    /// any surface that the growth took without this floor had a confidence under 0.05 or were
-    /// behind the object; BENCHMARKS.md).
+    /// Only pixels at least this confident join a face: under 0.05 the SR4000's pixel is mostly
+    /// a mix with what lies behind it. Without the floor the growth took such pixels, whose
+    /// noise-free point is metres behind, into the cluster of the object in front: as many
+    /// objects found, but a Gaussian's mean up to 35 mm from its pixels' noise-free centroid,
+    /// not 13 (BENCHMARKS.md).
     pub grazing_min_confidence: f64,
     /// Fewest points of an object (seed: 30).
     pub min_cluster_size: usize,
@@ -344,14 +346,14 @@ impl PerceptionConfig {
                 "must be 0 or more, with a positive appendage_reach",
             );
         }
-        if !(pos(self.grazing_max_step)
-            && self.grazing_passes <= 100
-            && self.grazing_exclusion <= 20)
-        {
-            return bad(
-                "grazing_max_step",
-                "must be positive, with grazing_passes at most 100 and grazing_exclusion at most 20 pixels",
-            );
+        if !pos(self.grazing_max_step) {
+            return bad("grazing_max_step", "must be positive");
+        }
+        if self.grazing_passes > 100 {
+            return bad("grazing_passes", "must be at most 100");
+        }
+        if self.grazing_exclusion > 20 {
+            return bad("grazing_exclusion", "must be at most 20 pixels");
         }
         if !(0.0..1.0).contains(&self.grazing_min_confidence) {
             return bad("grazing_min_confidence", "must be in 0..1");

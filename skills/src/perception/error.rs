@@ -13,6 +13,14 @@ pub enum PerceptionError {
         /// Points actually held.
         len: usize,
     },
+    /// The cloud's confidences are not one per point.
+    #[error("the cloud holds {points} points but {confidences} confidences")]
+    ConfidenceMismatch {
+        /// Points held.
+        points: usize,
+        /// Confidences held.
+        confidences: usize,
+    },
     /// The camera pose (optical frame in the robot base) has a NaN or infinite translation or
     /// rotation, so the points cannot be moved into the robot frame.
     #[error("the camera pose is not finite")]

@@ -24,13 +24,20 @@
 //!
 //! The risk is a neighbour's pixels: where two objects stand within a few centimetres, the
 //! loose pixels between them, and the far one's own grazing face, continue the near one's
-//! surface as well as anything. So a pixel within `exclusion` pixels of two clusters is left
-//! alone. Measured on nine sets of 120 frames (BENCHMARKS.md): with an exclusion of 6 pixels
-//! the growth finds 21 objects more of 7,091 than without it, with as many merged pairs at 1 cm
-//! or more (28) and 7 touching pairs more split; with 4 pixels it finds 4 fewer than without
-//! it and merges 9 pairs more; on the benchmark's frames alone no exclusion merges 9 pairs at 1
-//! cm or more, not 1. The gain is on the six sets the benchmark's frames are one of: the three
-//! held out find 2 objects fewer (2235 of 2370), within a set's noise.
+//! surface as well as anything. So a pixel with a pixel of another cluster within `exclusion`
+//! pixels, as the labels stand at the start of the pass (earlier passes' joins included), is
+//! left alone. Measured on nine sets of 120 frames (BENCHMARKS.md): with an exclusion of 6
+//! pixels the growth finds 21 objects more of some 7,090 than without it, with as many merged
+//! pairs at 1 cm or more (28) and 7 touching pairs more split; with 4 pixels it finds 10 fewer
+//! than with 6 and merges 5 pairs more; on the benchmark's frames alone no exclusion merges 9
+//! pairs at 1 cm or more, not 1. The gain is on the six sets the benchmark's frames are one of:
+//! the three held out find 2 objects fewer (2235 of 2370), within a set's noise.
+//!
+//! What it can get wrong: a loose pixel is any pixel in the height band outside the clusters,
+//! so the pixels of a cluster dropped as too small or outside the table's outline (a sleeve
+//! reaching in from the image border) are loose too, and a cluster takes up to `passes` of them
+//! in a row wherever their steps go on from its own. The exclusion does not see such a dropped
+//! cluster. Each joined pixel is counted in the result's `grazing`.
 
 use super::grid::{column_row, set_flags};
 
@@ -46,9 +53,11 @@ pub const AGREE_RELATIVE: f32 = 0.3;
 /// How far the faces are followed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GrazingSettings {
-    /// Longest 3-D step (m) from a pixel of the face to the next.
+    /// Longest 3-D step (m) from a pixel of the face to the next; one that is not positive
+    /// (or NaN) joins nothing.
     pub max_step: f32,
-    /// Passes of the growth, each one pixel deep; 0 joins nothing.
+    /// Passes of the growth, each one pixel deep; 0 joins nothing, and more than 254 run as
+    /// 254 (the passes are marked in a byte; the configuration allows 100).
     pub passes: usize,
     /// A pixel with pixels of two clusters within this many pixels (the Chebyshev distance on
     /// the image) joins neither.
@@ -69,7 +78,8 @@ pub fn join_grazing_faces(
 ) -> Vec<(u32, u32)> {
     let n = points.len();
     let mut joined = Vec::new();
-    if width.checked_mul(height) != Some(n) || loose.len() != n || label.len() != n {
+    let sizes_agree = width.checked_mul(height) == Some(n) && loose.len() == n && label.len() == n;
+    if !sizes_agree || s.max_step.is_nan() || s.max_step <= 0.0 {
         return joined;
     }
     let in_cluster = |l: u32| (l as usize) < clusters;
@@ -77,16 +87,17 @@ pub fn join_grazing_faces(
     // Each pass asks the pixels whose answer may have changed: in the first, every loose
     // pixel; then those within two pixels along a row or column of a pixel the pass before
     // joined (the pixels `continued_cluster` reads). `asked` holds the pass a pixel was last
-    // put on the list in, so it is listed once, or `NEAR_TWO` once it is found near two
-    // clusters, which no growth undoes: the exclusion is asked only of a pixel about to join
-    // (most loose pixels are far from any face), and once.
-    const NEAR_TWO: u8 = u8::MAX;
+    // put on the list in, so it is listed once, or `NEAR_OTHER` once it is found near another
+    // cluster than the one it continues, which no growth undoes (the cluster it continues is
+    // within the window too: it is a neighbour): the exclusion is asked only of a pixel about
+    // to join (most loose pixels are far from any face), and once.
+    const NEAR_OTHER: u8 = u8::MAX;
     let mut asked = vec![0u8; n];
     let mut ask: Vec<usize> = set_flags(loose)
         .filter(|&p| !in_cluster(label[p]))
         .collect();
     let mut this_pass: Vec<(usize, u32)> = Vec::new();
-    for pass in 1..=s.passes.min(usize::from(NEAR_TWO - 1)) {
+    for pass in 1..=s.passes.min(usize::from(NEAR_OTHER - 1)) {
         this_pass.clear();
         for &p in &ask {
             let Some(k) = continued_cluster(points, loose, label, clusters, p, width, max2) else {
@@ -95,7 +106,7 @@ pub fn join_grazing_faces(
             if no_other_cluster_near(label, clusters, k, p, (width, height), s.exclusion) {
                 this_pass.push((p, k));
             } else {
-                asked[p] = NEAR_TWO;
+                asked[p] = NEAR_OTHER;
             }
         }
         if this_pass.is_empty() {
@@ -121,7 +132,7 @@ pub fn join_grazing_faces(
                 (v + 2 < height).then(|| p + 2 * width),
             ];
             for q in near.into_iter().flatten() {
-                if loose[q] && !in_cluster(label[q]) && asked[q] != mark && asked[q] != NEAR_TWO {
+                if loose[q] && !in_cluster(label[q]) && asked[q] != mark && asked[q] != NEAR_OTHER {
                     asked[q] = mark;
                     ask.push(q);
                 }
@@ -144,9 +155,10 @@ fn no_other_cluster_near(
     radius: usize,
 ) -> bool {
     let (u, v) = column_row(p, width);
-    let (u0, u1) = (u.saturating_sub(radius), (u + radius + 1).min(width));
+    let reach = radius.saturating_add(1);
+    let (u0, u1) = (u.saturating_sub(radius), u.saturating_add(reach).min(width));
     let clusters = clusters.min(u32::MAX as usize) as u32;
-    (v.saturating_sub(radius)..(v + radius + 1).min(height)).all(|row| {
+    (v.saturating_sub(radius)..v.saturating_add(reach).min(height)).all(|row| {
         let slice = &label[row * width + u0..row * width + u1];
         !slice
             .iter()
@@ -333,6 +345,102 @@ mod tests {
         assert_eq!(label, [0; 8]);
         joined.sort_unstable();
         assert_eq!(joined, [(2, 0), (3, 0), (6, 0), (7, 0)]);
+    }
+
+    #[test]
+    fn a_pixel_next_to_the_border_has_no_step_before_its_neighbour() {
+        // Pixel 1's neighbour in the cluster is pixel 0, with nothing before it: only the step
+        // after pixel 1 can agree, and it does.
+        let pts = row(&[0.0, 0.03, 0.06]);
+        let loose = [false, true, true];
+        let mut label = [0, NONE, NONE];
+        join_grazing_faces(&pts, &loose, &mut label, 1, (3, 1), &settings());
+        assert_eq!(label, [0, 0, 0]);
+    }
+
+    #[test]
+    fn a_step_continues_only_its_own_cluster_and_its_own_face() {
+        let s = GrazingSettings {
+            exclusion: 0,
+            ..settings()
+        };
+        // The step before pixel 2 runs from cluster 1 into cluster 0: it is no face of cluster
+        // 0, and the step after pixel 2 (flat) does not agree either.
+        let pts = row(&[0.0, 0.03, 0.06, 0.06]);
+        let loose = [false, false, true, true];
+        let mut label = [1, 0, NONE, NONE];
+        assert!(join_grazing_faces(&pts, &loose, &mut label, 2, (4, 1), &s).is_empty());
+        // The step after pixel 2 agrees, but ends on a pixel of another cluster: no face of
+        // cluster 0 goes on through it.
+        let pts = row(&[0.0, 0.0, 0.03, 0.06]);
+        let loose = [false, false, true, false];
+        let mut label = [0, 0, NONE, 1];
+        assert!(join_grazing_faces(&pts, &loose, &mut label, 2, (4, 1), &s).is_empty());
+        // ... nor on a pixel that is neither loose nor clustered (set aside for good).
+        let mut label = [0, 0, NONE, NONE];
+        assert!(join_grazing_faces(&pts, &loose, &mut label, 1, (4, 1), &s).is_empty());
+    }
+
+    #[test]
+    fn another_cluster_in_the_window_rows_above_or_below_excludes_a_pixel() {
+        // The first test's face on row 1 of a 3-row image, and a pixel of cluster 1 on row 0 or
+        // row 2: diagonally next to the first loose pixel (8), which it then excludes with an
+        // exclusion of 1, or three columns off, which it does not.
+        let face = [0.0, 0.0, 0.0, 0.03, 0.058];
+        let pts: Vec<[f32; 3]> = (0..15)
+            .map(|i| {
+                let (u, v) = (i % 5, i / 5);
+                [0.006 * u as f32, 0.006 * v as f32, face[u] + 0.5 * v as f32]
+            })
+            .collect();
+        let mut loose = [false; 15];
+        loose[8] = true;
+        loose[9] = true;
+        let s = GrazingSettings {
+            exclusion: 1,
+            ..settings()
+        };
+        for (other, excluded) in [
+            (0, false),
+            (2, true),
+            (4, true),
+            (10, false),
+            (12, true),
+            (14, true),
+        ] {
+            let mut label = [NONE; 15];
+            label[5..8].fill(0);
+            label[other] = 1;
+            let joined = join_grazing_faces(&pts, &loose, &mut label, 2, (5, 3), &s);
+            assert_eq!(
+                joined.iter().any(|j| j.0 == 8),
+                !excluded,
+                "cluster 1 at {other}: {joined:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_neighbour_without_a_return_is_not_a_step() {
+        let pts = [
+            [0.0, 0.0, 0.0],
+            [0.006, 0.0, 0.0],
+            [f32::NAN; 3],
+            [0.018, 0.0, 0.09],
+        ];
+        let loose = [false, false, true, true];
+        let mut label = [0, 0, NONE, NONE];
+        assert!(join_grazing_faces(&pts, &loose, &mut label, 1, (4, 1), &settings()).is_empty());
+        // Nor does a step limit that is not positive join anything.
+        let pts = row(&[0.0, 0.0, 0.03, 0.06]);
+        for max_step in [0.0, -0.04, f32::NAN] {
+            let s = GrazingSettings {
+                max_step,
+                ..settings()
+            };
+            let mut label = [0, 0, NONE, NONE];
+            assert!(join_grazing_faces(&pts, &loose, &mut label, 1, (4, 1), &s).is_empty());
+        }
     }
 
     #[test]

@@ -141,6 +141,14 @@ pub fn perceive_cloud(
             len: n,
         });
     }
+    if let Some(c) = cloud.confidence
+        && c.len() != n
+    {
+        return Err(PerceptionError::ConfidenceMismatch {
+            points: n,
+            confidences: c.len(),
+        });
+    }
     let pose_ok = camera_in_robot_base
         .translation
         .vector
