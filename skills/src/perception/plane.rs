@@ -55,7 +55,7 @@ const MIN_HYPOTHESES: usize = 20;
 /// scored (MSAC: truncated squared residuals) on a fixed random subset of the points, which is
 /// as discriminating as the whole frame for a plane covering a good part of the view and costs a
 /// twentieth; the winner is refined by least squares on its inliers among every k-th point
-/// ([`REFINE_POINTS`]), and its inliers are counted among all.
+/// (4,096, `REFINE_POINTS`), and its inliers are counted among all.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PlaneFit {
     /// The fitted plane, refined by least squares on its inliers (robot base frame).
