@@ -29,9 +29,12 @@ use super::grid::{column_row, for_each_neighbour, window};
 
 /// Normals of the `core` pixels of an organised `width` x `height` frame (`points` in the robot
 /// frame), from the core neighbours within `radius` pixels. `tolerance` (m) per pixel of offset
-/// bounds the differences used; `viewpoint` is the camera's centre. Each normal is worked out
-/// when first asked for ([`NormalField::at`]): the cut's patches ask for every pixel of a
-/// cluster that may be cut, and no one for the rest of the frame.
+/// bounds the differences used; `viewpoint` is the camera's centre. The normals of the core
+/// pixels are worked out when the field is made, in one pass over them: the core is the pixels
+/// of the clusters that may be cut, whose every normal the cut's patches and its surface test
+/// ask for, and no one asks for the rest of the frame. (A memo filled on first asking, as
+/// before, did the same work behind a check on every ask: bench-12's frame took 0.12 M
+/// instructions and about 1 % of its time more, results bit for bit the same.)
 pub struct NormalField<'a> {
     points: &'a [[f32; 3]],
     core: &'a [bool],
@@ -40,8 +43,8 @@ pub struct NormalField<'a> {
     lim2: f32,
     viewpoint: [f32; 3],
     radius: usize,
-    /// Per pixel its normal once worked out; `None` before.
-    memo: std::cell::RefCell<Vec<Option<[f32; 3]>>>,
+    /// Per pixel its normal (NaN where it has none).
+    normals: Vec<[f32; 3]>,
 }
 
 impl<'a> NormalField<'a> {
@@ -57,7 +60,7 @@ impl<'a> NormalField<'a> {
     ) -> Self {
         // A neighbour `radius` pixels off may be that many link tolerances away.
         let lim = tolerance * radius.max(1) as f64;
-        Self {
+        let mut field = Self {
             points,
             core,
             width,
@@ -65,21 +68,22 @@ impl<'a> NormalField<'a> {
             lim2: (lim * lim) as f32,
             viewpoint,
             radius,
-            memo: std::cell::RefCell::new(vec![None; points.len()]),
+            normals: Vec::new(),
+        };
+        let mut normals = vec![[f32::NAN; 3]; points.len()];
+        if core.len() == points.len() {
+            for i in super::grid::set_flags(core) {
+                normals[i] = field.compute(i);
+            }
         }
+        field.normals = normals;
+        field
     }
 
     /// The unit normal of pixel `i`, turned to the camera; NaN where it has none (not a core
     /// pixel, neighbours on a line, or a frame whose size does not match).
     pub fn at(&self, i: usize) -> [f32; 3] {
-        if let Some(Some(n)) = self.memo.borrow().get(i) {
-            return *n;
-        }
-        let n = self.compute(i);
-        if let Some(slot) = self.memo.borrow_mut().get_mut(i) {
-            *slot = Some(n);
-        }
-        n
+        self.normals.get(i).copied().unwrap_or([f32::NAN; 3])
     }
 
     fn compute(&self, i: usize) -> [f32; 3] {
