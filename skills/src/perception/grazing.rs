@@ -59,8 +59,8 @@ pub struct GrazingSettings {
     /// Passes of the growth, each one pixel deep; 0 joins nothing, and more than 254 run as
     /// 254 (the passes are marked in a byte; the configuration allows 100).
     pub passes: usize,
-    /// A pixel with pixels of two clusters within this many pixels (the Chebyshev distance on
-    /// the image) joins neither.
+    /// A pixel with a pixel of another cluster than the one it continues within this many
+    /// pixels (the Chebyshev distance on the image) joins none.
     pub exclusion: usize,
 }
 
