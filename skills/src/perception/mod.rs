@@ -12,8 +12,9 @@
 //!   of surface patches, weighed by a smoothness and convexity test between neighbours), and
 //!   the small pieces (a handle, a spout) joined back;
 //! - the joining of clusters that are one surface cut apart by missing ranges or an occluder (a
-//!   saturated band across a carton's face), and of the pixels that could not be trusted to
-//!   link to the object they touch;
+//!   saturated band across a carton's face), of the pixels that could not be trusted to link to
+//!   the object they touch, and of the pixels of a face seen near grazing to the cluster whose
+//!   face they continue;
 //! - one [`ObjectGaussian`] per cluster (mean, 1/N covariance, border and occlusion flags, and
 //!   how much of its silhouette it fills: [`FitQuality`]).
 //!

@@ -4,8 +4,9 @@
 //! the ranges of what stands on it, set aside the mixed pixels among those (the ones that would
 //! bridge two objects), segment (`segmentation.rs`), keep the clusters inside the table's
 //! outline, join the clusters that are one surface cut apart by missing ranges or an occluder,
-//! let the pixels set aside join the object they touch, give one Gaussian per cluster, and check
-//! the answer (`checks.rs`).
+//! let the pixels set aside join the object they touch and those of a face seen near grazing the
+//! cluster whose face they continue (`grazing.rs`), give one Gaussian per cluster, and check the
+//! answer (`checks.rs`).
 
 use nalgebra::{Isometry3, IsometryMatrix3, Point3, Vector3};
 use rosie_drivers::RangeFrame;
