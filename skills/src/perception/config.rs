@@ -163,6 +163,14 @@ pub struct PerceptionConfig {
     /// patch plane it lies nearest (`seam.rs`), not with its whole patch: the patches straddle
     /// the contact, and a cut between whole patches runs up to half a patch off it.
     pub settle_seams: bool,
+    /// No cut is made in a part of a cluster whose pixels lie on one cylinder of the seed's
+    /// radii (1.5-6 cm) within this RMS distance (m): a paper towel lying on its side, narrowed
+    /// by an object in front, is one object (`cylinder.rs`); 0 turns the test off. 4 mm, the
+    /// camera's noise on a bright face at 1.3 m: over nine sets of the clutter benchmark it
+    /// left a cup, the teapot or the towel in pieces in 60 frames, not 73, and found as many
+    /// objects (3 mm: 64 frames; 5 and 6 mm: 58 and 57, but 4 and 10 objects fewer;
+    /// BENCHMARKS.md).
+    pub cylinder_rms: f64,
     /// A cluster showing the camera less than this area (m^2) joins the cluster it touches
     /// (a handle, a spout; `appendages.rs`) ...
     pub appendage_area: f64,
@@ -237,6 +245,7 @@ impl Default for PerceptionConfig {
             patch_crease_deg: 18.0,
             resting_share: 0.7,
             settle_seams: true,
+            cylinder_rms: 0.004,
             appendage_area: 0.001,
             appendage_reach: 0.015,
             grazing_passes: 8,
@@ -346,6 +355,9 @@ impl PerceptionConfig {
                 "must be 0 or more, with a positive appendage_reach",
             );
         }
+        if !(self.cylinder_rms.is_finite() && self.cylinder_rms >= 0.0) {
+            return bad("cylinder_rms", "must be 0 or more");
+        }
         if !pos(self.grazing_max_step) {
             return bad("grazing_max_step", "must be positive");
         }
@@ -384,7 +396,7 @@ mod tests {
     #[test]
     fn the_defaults_pass_and_each_bound_is_checked() {
         assert!(PerceptionConfig::default().check().is_ok());
-        let bad: [fn(&mut PerceptionConfig); 30] = [
+        let bad: [fn(&mut PerceptionConfig); 32] = [
             |c| c.denoise_radius = 6,
             |c| c.denoise_range_sigma = 0.0,
             |c| c.mixed_step = f64::NAN,
@@ -408,6 +420,8 @@ mod tests {
             |c| c.resting_share = f64::NAN,
             |c| c.resting_share = -0.1,
             |c| c.appendage_reach = 0.0,
+            |c| c.cylinder_rms = -0.001,
+            |c| c.cylinder_rms = f64::NAN,
             |c| c.grazing_max_step = 0.0,
             |c| c.grazing_max_step = f64::NAN,
             |c| c.grazing_passes = 101,
@@ -421,7 +435,7 @@ mod tests {
             change(&mut c);
             assert!(c.check().is_err(), "setting {k} passed");
         }
-        let good: [fn(&mut PerceptionConfig); 8] = [
+        let good: [fn(&mut PerceptionConfig); 9] = [
             |c| c.denoise_radius = 0,
             |c| c.grid_radius = 10,
             |c| c.max_neck = 0.0,
@@ -429,6 +443,7 @@ mod tests {
             |c| c.patch_size = 1,
             |c| c.appendage_area = 0.0,
             |c| c.grazing_passes = 0,
+            |c| c.cylinder_rms = 0.0,
             |c| c.grazing_exclusion = 0,
         ];
         for (k, change) in good.iter().enumerate() {

@@ -47,6 +47,7 @@
 use nalgebra::{DMatrix, DVector, SymmetricTridiagonal};
 
 use super::convexity::{concave, patch_plane};
+use super::cylinder::{fit_cylinder, is_one_cylinder};
 use super::grid::{Frame, column_row};
 use super::local_plane::Plane;
 use super::patches::{PatchShape, patches};
@@ -86,6 +87,9 @@ pub struct CutSettings {
     /// Whether the pixels of the patches along a cut go to the side whose plane they lie
     /// nearest (`seam.rs`) rather than with their whole patch.
     pub settle_seams: bool,
+    /// No cut is made in a set of patches whose pixels lie on one cylinder of the seed's radii
+    /// within this RMS distance (m; `cylinder.rs`); 0 fits none.
+    pub cylinder_rms: f64,
 }
 
 /// Levels of cuts below a cluster: up to 2^4 objects in one cluster.
@@ -151,7 +155,7 @@ pub fn split_clusters(
         spread: s.patch_spread,
         normal_weight: s.patch_normal_weight,
     };
-    for (c, patch) in patches(points, &large, width, height, &shape, normal) {
+    for (c, patch) in patches(points, &large, width, height, &shape, &normal) {
         of_cluster[c].push(patch);
     }
     for (cluster, parts) in large.into_iter().zip(of_cluster) {
@@ -265,7 +269,7 @@ pub fn split_clusters(
         };
         let all: Vec<usize> = (0..g.patches.len()).collect();
         let mut pieces = Vec::new();
-        cuts += bisect(&g, all, s, 0, &mut pieces);
+        cuts += bisect(frame, &normal, &g, all, s, 0, &mut pieces);
         for &i in &cluster {
             patch_of[i as usize] = u32::MAX;
         }
@@ -299,9 +303,12 @@ pub fn split_clusters(
     (out, cuts)
 }
 
-/// Cuts the patch set `nodes` of `g` at its narrowest neck while that is under the limit and
-/// both sides are object-sized, recursively; pushes the final pieces. Returns the cuts made.
+/// Cuts the patch set `nodes` of `g` at its narrowest neck while that is under the limit, both
+/// sides are object-sized and the set is not one cylinder (`normal` gives each pixel's normal),
+/// recursively; pushes the final pieces. Returns the cuts made.
 fn bisect(
+    frame: &Frame<'_>,
+    normal: &dyn Fn(usize) -> [f32; 3],
     g: &Graph,
     nodes: Vec<usize>,
     s: &CutSettings,
@@ -317,7 +324,21 @@ fn bisect(
         out.push(nodes);
         return 0;
     };
-    1 + bisect(g, left, s, depth + 1, out) + bisect(g, right, s, depth + 1, out)
+    // One cylinder's surface, narrowed where something in front hides it, is not two objects
+    // (`cylinder.rs`).
+    if s.cylinder_rms > 0.0 {
+        let pixels: Vec<usize> = nodes
+            .iter()
+            .flat_map(|&k| g.patches[k].iter().map(|&i| i as usize))
+            .collect();
+        let fit = fit_cylinder(frame.points, normal, &pixels);
+        if is_one_cylinder(fit, s.cylinder_rms) {
+            out.push(nodes);
+            return 0;
+        }
+    }
+    1 + bisect(frame, normal, g, left, s, depth + 1, out)
+        + bisect(frame, normal, g, right, s, depth + 1, out)
 }
 
 /// The lowest and highest of height spans (m); `(inf, -inf)` for none.
@@ -659,6 +680,7 @@ mod tests {
             resting_share: 0.7,
             up: [0.0, 0.0, 1.0],
             settle_seams: false,
+            cylinder_rms: 0.0,
         }
     }
 

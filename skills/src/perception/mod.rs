@@ -42,6 +42,7 @@ mod clusters;
 mod config;
 mod convexity;
 mod cuts;
+mod cylinder;
 mod denoise;
 mod error;
 mod gaps;

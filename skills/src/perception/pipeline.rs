@@ -394,6 +394,7 @@ pub fn perceive_cloud(
                     resting_share: config.resting_share,
                     up: [pl.normal.x, pl.normal.y, pl.normal.z],
                     settle_seams: config.settle_seams,
+                    cylinder_rms: config.cylinder_rms,
                 },
                 appendage_area: config.appendage_area,
                 appendage_reach: config.appendage_reach,

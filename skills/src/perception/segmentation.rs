@@ -199,6 +199,7 @@ mod tests {
                 resting_share: 0.7,
                 up: [0.0, 0.0, 1.0],
                 settle_seams: false,
+                cylinder_rms: 0.0,
             },
             appendage_area: 0.0,
             appendage_reach: 0.015,
