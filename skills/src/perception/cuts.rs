@@ -41,6 +41,8 @@
 //! the region they touch, split only where both sides are object-sized). Nor is a threshold a
 //! cut where one side rests on the other ([`rests_on`]: a teapot's lid and shoulder on its body,
 //! which meet it in a valley too); the sweep takes the best threshold that passes both tests.
+//! And no cut is made in a set of patches whose pixels lie on one cylinder (`cylinder.rs`: a
+//! paper towel lying on its side, narrowed by an object in front of it, is one object).
 //! Each side is cut again, to `MAX_DEPTH` levels. The pixels along the cuts then go to the side
 //! whose surface they lie on (`seam.rs`).
 

@@ -9,8 +9,8 @@
 //!   denoising, which the simulator's raw frames lack), then the mixed-pixel test;
 //! - euclidean clustering on the pixel grid that does not link past a pixel seeing through a
 //!   gap, each cluster cut at its narrowest neck between object-sized parts (a normalised cut
-//!   of surface patches, weighed by a smoothness and convexity test between neighbours), and
-//!   the small pieces (a handle, a spout) joined back;
+//!   of surface patches, weighed by a smoothness and convexity test between neighbours; never
+//!   inside one cylinder's surface), and the small pieces (a handle, a spout) joined back;
 //! - the joining of clusters that are one surface cut apart by missing ranges or an occluder (a
 //!   saturated band across a carton's face), of the pixels that could not be trusted to link to
 //!   the object they touch, and of the pixels of a face seen near grazing to the cluster whose
