@@ -12,7 +12,7 @@
 //! more, 441 touching pairs split, against 440).
 //!
 //! The fit: the axis is the direction the pixels' normals are most nearly perpendicular to (the
-//! eigenvector of the smallest eigenvalue of their scatter `sum n n'`, which must be small:
+//! eigenvector of the smallest eigenvalue of their mean scatter `n n'`, which must be small:
 //! [`MAX_OFF_AXIS`]), the section a circle
 //! fitted by least squares to the points projected on the plane across the axis (the algebraic
 //! fit of Kåsa: `x² + y² + D x + E y + F = 0`, linear in `D`, `E`, `F`), and the test the RMS
@@ -51,9 +51,9 @@ pub struct CylinderFit {
 }
 
 /// The cylinder that the `pixels` of `points` lie on, their unit normals (`normal`, NaN where
-/// unknown, left out) giving its axis; `None` with fewer than 20 normals or pixels, a pixel
-/// outside `points`, normals off any one plane by more than [`MAX_OFF_AXIS`], or where no circle
-/// fits.
+/// unknown, left out) giving its axis; `None` with fewer than [`MIN_NORMALS`] normals, a pixel
+/// outside `points` or a point that is not finite, normals off any one plane by more than
+/// [`MAX_OFF_AXIS`], or where no circle fits.
 pub fn fit_cylinder(
     points: &[[f32; 3]],
     normal: impl Fn(usize) -> [f32; 3],
@@ -153,9 +153,10 @@ pub fn is_one_cylinder(fit: Option<CylinderFit>, max_rms: f64) -> bool {
     })
 }
 
-/// Normals facing out from the axis on the whole: a cylinder's pixel normals scatter by tens of
-/// degrees at the camera's noise (`surfaces.rs`), but their mean cosine with the outward
-/// direction stays well above this; a valley's is below 0.
+/// Normals facing out from the axis on the whole: a cylinder's pixel normals scatter around the
+/// outward direction within the plane across the axis (by tens of degrees at the camera's noise,
+/// `surfaces.rs`; off that plane they stay within [`MAX_OFF_AXIS`]), but their mean cosine with
+/// it stays well above this; a valley's is below 0.
 pub const MIN_OUTWARD: f64 = 0.5;
 
 #[cfg(test)]
@@ -163,7 +164,7 @@ mod tests {
     use super::*;
 
     /// Points and outward normals of a cylinder of `radius` about the y axis through `centre`,
-    /// over the angles `from..to` (rad, 0 up the z axis) and 10 cm of its length.
+    /// over the angles `from..to` (rad, 0 up the z axis) and 9 cm of its length.
     fn cylinder(centre: [f32; 3], radius: f32, from: f32, to: f32) -> Vec<([f32; 3], [f32; 3])> {
         let mut out = Vec::new();
         for a in 0..20 {
@@ -230,6 +231,22 @@ mod tests {
             .collect();
         assert_eq!(fit(&unknown), None);
         assert!(!is_one_cylinder(None, 0.004));
+    }
+
+    #[test]
+    fn a_roll_along_x_is_fitted_as_one_along_y_is_and_a_few_pixels_are_not_enough() {
+        // The first test's roll turned to lie along x (the basis across the axis is then built
+        // from y, not x).
+        let along_x: Vec<_> = cylinder([0.0, 0.0, 0.1], 0.035, -1.2, 1.2)
+            .into_iter()
+            .map(|(p, n)| ([p[1], p[0], p[2]], [n[1], n[0], n[2]]))
+            .collect();
+        let f = fit(&along_x).expect("a fit");
+        assert!((f.radius - 0.035).abs() < 1e-4 && f.rms < 1e-4, "{f:?}");
+        assert!(f.axis.x.abs() > 0.999 && f.outward > 0.999, "{f:?}");
+        // Under 20 pixels with a normal: no fit.
+        let few: Vec<_> = along_x.into_iter().take(19).collect();
+        assert_eq!(fit(&few), None);
     }
 
     #[test]
