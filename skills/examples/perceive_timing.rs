@@ -2,11 +2,14 @@
 //! the same file, so the two can be run side by side on identical frames (BENCHMARKS.md):
 //!
 //! ```text
-//! cargo run --release -p rosie-skills --example perceive_timing -- FRAME.pcd --runs 20
+//! cargo run --release -p rosie-skills --example perceive_timing -- FRAME.pcd --runs 20 \
+//!   [--set FIELD=VALUE ...]
 //! ```
 //!
-//! The file is read once; the camera pose is its VIEWPOINT. Prints one JSON line: the median,
-//! min and max of the runs in ms, and the clusters found.
+//! The file is read once; the camera pose is its VIEWPOINT. `--set` changes a perception
+//! setting from its default (a JSON value, as `perception_sweep` takes them), so one binary
+//! times a stage on and off (BENCHMARKS.md's same-binary A/Bs). Prints one JSON line: the
+//! median, min and max of the runs in ms, and the clusters found.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -17,7 +20,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let file = PathBuf::from(
         args.first()
-            .ok_or("usage: perceive_timing FRAME.pcd [--runs N]")?,
+            .ok_or("usage: perceive_timing FRAME.pcd [--runs N] [--set FIELD=VALUE ...]")?,
     );
     let runs: usize = match args.iter().position(|a| a == "--runs") {
         Some(i) => args.get(i + 1).ok_or("--runs needs a number")?.parse()?,
@@ -36,7 +39,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         width: cloud.width,
         height: cloud.height,
     };
-    let config = PerceptionConfig::default();
+    let mut settings = serde_json::to_value(PerceptionConfig::default())?;
+    for (k, arg) in args.iter().enumerate() {
+        if arg == "--set" {
+            let set = args.get(k + 1).ok_or("--set needs FIELD=VALUE")?;
+            let (field, value) = set.split_once('=').ok_or("expected --set FIELD=VALUE")?;
+            settings[field] = serde_json::from_str(value)?;
+        }
+    }
+    let config: PerceptionConfig = serde_json::from_value(settings)?;
     let mut times = Vec::with_capacity(runs);
     let mut clusters = 0;
     for _ in 0..runs {

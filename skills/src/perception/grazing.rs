@@ -100,7 +100,9 @@ pub fn join_grazing_faces(
     for pass in 1..=s.passes.min(usize::from(NEAR_OTHER - 1)) {
         this_pass.clear();
         for &p in &ask {
-            let Some(k) = continued_cluster(points, loose, label, clusters, p, width, max2) else {
+            let Some(k) =
+                continued_cluster(points, loose, label, clusters, p, (width, height), max2)
+            else {
                 continue;
             };
             if no_other_cluster_near(label, clusters, k, p, (width, height), s.exclusion) {
@@ -173,10 +175,9 @@ fn continued_cluster(
     label: &[u32],
     clusters: usize,
     p: usize,
-    width: usize,
+    (width, height): (usize, usize),
     max2: f32,
 ) -> Option<u32> {
-    let height = points.len() / width;
     let (u, v) = column_row(p, width);
     let sub = |a: [f32; 3], b: [f32; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
     let norm2 = |d: [f32; 3]| d[0] * d[0] + d[1] * d[1] + d[2] * d[2];

@@ -71,7 +71,8 @@ impl<'a> NormalField<'a> {
             normals: Vec::new(),
         };
         let mut normals = vec![[f32::NAN; 3]; points.len()];
-        if core.len() == points.len() {
+        // A frame whose sizes do not agree has no normals (checked once, here).
+        if width.checked_mul(height) == Some(points.len()) && core.len() == points.len() {
             for i in super::grid::set_flags(core) {
                 normals[i] = field.compute(i);
             }
@@ -86,15 +87,10 @@ impl<'a> NormalField<'a> {
         self.normals.get(i).copied().unwrap_or([f32::NAN; 3])
     }
 
+    /// The normal of core pixel `i` of a frame whose sizes agree (`new` asks only those).
     fn compute(&self, i: usize) -> [f32; 3] {
         let none = [f32::NAN; 3];
         let (width, height) = (self.width, self.height);
-        if width * height != self.points.len() || self.core.len() != self.points.len() {
-            return none;
-        }
-        if !self.core.get(i).copied().unwrap_or(false) {
-            return none;
-        }
         let sub = |a: [f32; 3], b: [f32; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
         let norm2 = |d: [f32; 3]| d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         let p = self.points[i];
