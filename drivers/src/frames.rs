@@ -16,6 +16,7 @@ use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vect
 use serde::{Deserialize, Serialize};
 
 use crate::arm::JointVector;
+use crate::body::LinkRadii;
 use crate::hand::{Finger, HandJoints};
 use crate::hand_kinematics::HandKinematics;
 use crate::lwr4::Lwr4;
@@ -197,6 +198,8 @@ pub struct RobotModel {
     pub arm: Lwr4,
     /// The hand's finger geometry in the palm frame, giving the fingertips.
     pub hand: HandKinematics,
+    /// Radii of the arm's link capsules ([`RobotBody`](crate::body::RobotBody)).
+    pub links: LinkRadii,
     /// Calibration offsets applied to the arm, pan-tilt and camera mounts.
     pub calibration: Calibration,
 }
@@ -212,6 +215,7 @@ impl Default for RobotModel {
             camera_origin_in_head: Vector3::new(0.03, 0.0, 0.06),
             arm: Lwr4::default(),
             hand: HandKinematics::default(),
+            links: LinkRadii::default(),
             calibration: Calibration::default(),
         }
     }

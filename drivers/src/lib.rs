@@ -33,6 +33,7 @@
 
 mod arm;
 pub mod arm_loop;
+pub mod body;
 mod camera;
 mod error;
 pub mod frames;

@@ -1,11 +1,13 @@
 //! The robot's collision geometry at one configuration: the LWR-4's upper arm, forearm and wrist
-//! as capsules, the palm as a box, each finger segment as a capsule. Each piece knows how many of
+//! as capsules, the palm as a box, each finger segment as a capsule, as
+//! `rosie_drivers::body::RobotBody` poses them (the shapes the motion controller keeps clear). Each piece knows how many of
 //! the arm's joints move it, so a force on it becomes joint torques through the right Jacobian.
 //! The pieces collide with the table and the objects, not with each other or the robot's torso:
 //! self-collision is the motion controller's business and is not simulated.
 
-use nalgebra::{Isometry3, Point3, Translation3, Vector3};
+use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d::shape::SharedShape;
+use rosie_drivers::body::{BodyPart, Capsule, HandShape, PartShape, RobotBody};
 use rosie_drivers::frames::RobotModel;
 use rosie_drivers::{ChainFrames, Finger, HandJoints, JointVector};
 
@@ -77,17 +79,43 @@ pub struct RobotGeometry {
     pub pieces: Vec<Piece>,
 }
 
-fn capsule(kind: PieceKind, a: Vector3<f64>, b: Vector3<f64>, r: f64) -> Piece {
+fn capsule(kind: PieceKind, c: &Capsule) -> Piece {
     Piece {
         kind,
         shape: SharedShape::capsule(
-            Point3::from(a.cast::<f32>()),
-            Point3::from(b.cast::<f32>()),
-            r as f32,
+            Point3::from(c.a.cast::<f32>()),
+            Point3::from(c.b.cast::<f32>()),
+            c.radius as f32,
         ),
         pose: Isometry3::identity(),
-        centre: (a + b) * 0.5,
-        radius: (a - b).norm() * 0.5 + r,
+        centre: (c.a + c.b) * 0.5,
+        radius: (c.a - c.b).norm() * 0.5 + c.radius,
+    }
+}
+
+/// The simulator's piece for one part of the robot's body (`rosie_drivers::body`, the shapes
+/// the motion controller measures its clearances from).
+fn piece(part: BodyPart, shape: &PartShape) -> Piece {
+    let kind = match part {
+        BodyPart::UpperArm | BodyPart::Forearm | BodyPart::Wrist => PieceKind::ArmLink {
+            moving: part.moving_joints(),
+        },
+        BodyPart::Palm => PieceKind::Palm,
+        BodyPart::Finger { finger, segment } => PieceKind::Finger { finger, segment },
+    };
+    match shape {
+        PartShape::Capsule(c) => capsule(kind, c),
+        PartShape::Cuboid(b) => Piece {
+            kind,
+            shape: SharedShape::cuboid(
+                b.half_extents.x as f32,
+                b.half_extents.y as f32,
+                b.half_extents.z as f32,
+            ),
+            pose: b.pose.cast::<f32>(),
+            centre: b.pose.translation.vector,
+            radius: b.half_extents.norm(),
+        },
     }
 }
 
@@ -96,33 +124,24 @@ impl RobotGeometry {
     pub fn new(model: &RobotModel, q: &JointVector, hand: &HandJoints) -> Self {
         let arm_base_in_world = model.arm_base_in_world();
         let chain = model.arm.chain(q);
-        let w = |i: usize| (arm_base_in_world * chain.joints[i]).translation.vector;
-        let flange_in_world = arm_base_in_world * chain.flange;
-        let palm_in_world = flange_in_world * model.palm_in_flange;
-        let he = model.hand.palm_half_extents;
-        let palm_back = (palm_in_world * Point3::new(0.0, 0.0, -2.0 * he.z)).coords;
-        let mut pieces = vec![
-            capsule(PieceKind::ArmLink { moving: 3 }, w(1), w(3), 0.065),
-            capsule(PieceKind::ArmLink { moving: 5 }, w(3), w(5), 0.06),
-            capsule(PieceKind::ArmLink { moving: 7 }, w(5), palm_back, 0.05),
-        ];
-        let palm_box = palm_in_world * Translation3::new(0.0, 0.0, -he.z);
-        pieces.push(Piece {
-            kind: PieceKind::Palm,
-            shape: SharedShape::cuboid(he.x as f32, he.y as f32, he.z as f32),
-            pose: palm_box.cast::<f32>(),
-            centre: palm_box.translation.vector,
-            radius: he.norm(),
-        });
-        let mut geometry = Self {
+        let palm_in_world = arm_base_in_world * chain.flange * model.palm_in_flange;
+        let body = RobotBody::pose(
+            &arm_base_in_world,
+            &chain,
+            &model.palm_in_flange,
+            &model.links,
+            &HandShape::new(&model.hand, hand),
+        );
+        Self {
             arm_base_in_world,
             chain,
             palm_in_world,
             fingers: model.hand.fingers(hand),
-            pieces,
-        };
-        geometry.push_finger_pieces(model.hand.finger_radius);
-        geometry
+            pieces: body
+                .parts()
+                .map(|(part, shape)| piece(part, shape))
+                .collect(),
+        }
     }
 
     /// Pose the fingers again at `hand`, the arm where it is: after a physics step, whose arm
@@ -130,29 +149,18 @@ impl RobotGeometry {
     pub fn pose_fingers(&mut self, model: &RobotModel, hand: &HandJoints) {
         self.pieces.truncate(FINGER_PIECES_START);
         self.fingers = model.hand.fingers(hand);
-        self.push_finger_pieces(model.hand.finger_radius);
-    }
-
-    /// Append each finger segment of `self.fingers` as a capsule of `radius`, in piece order.
-    fn push_finger_pieces(&mut self, radius: f64) {
-        let palm_in_world = self.palm_in_world;
-        for (f, chain) in Finger::ALL.iter().zip(&self.fingers) {
-            for (s, (a, b)) in chain.segments.iter().enumerate() {
-                let (a, b) = (
-                    (palm_in_world * Point3::from(*a)).coords,
-                    (palm_in_world * Point3::from(*b)).coords,
-                );
-                self.pieces.push(capsule(
-                    PieceKind::Finger {
-                        finger: *f,
-                        segment: s,
-                    },
-                    a,
-                    b,
-                    radius,
-                ));
-            }
-        }
+        let body = RobotBody::pose(
+            &self.arm_base_in_world,
+            &self.chain,
+            &model.palm_in_flange,
+            &model.links,
+            &HandShape::new(&model.hand, hand),
+        );
+        self.pieces.extend(
+            body.parts()
+                .skip(FINGER_PIECES_START)
+                .map(|(part, shape)| piece(part, shape)),
+        );
     }
 }
 

@@ -44,6 +44,7 @@ fn target() -> MotionTarget {
         },
         task: TaskWeights::default(),
         joints: None,
+        via: None,
     }
 }
 

@@ -125,7 +125,15 @@ fn device_paced(seed: u64) -> (Trace, MotionStatus) {
 fn stepped(seed: u64) -> (Trace, MotionStatus) {
     let (sim, mut handle, driver) = rig(seed);
     let mut trace = Trace::new();
-    let running = sim.run_arm_cycle(driver);
+    // The device-paced loop runs without a hand; so does this one (the same cycle, its finger
+    // capsules left in the open pre-shape), so that only the pacing differs.
+    let mut driver = driver;
+    let running = sim.run_arm_cycle(
+        move |arm: &mut dyn Arm, _: Option<&rosie_drivers::HandState>| {
+            let _ = driver.run_once(arm);
+            rosie_drivers::arm_loop::CycleFlow::Continue
+        },
+    );
     for _ in 0..CYCLES {
         sim.step();
         trace.push(sim.world().arm.q);

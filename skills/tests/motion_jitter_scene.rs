@@ -33,6 +33,7 @@ fn every_goal_of_the_jitter_example_is_reached_within_its_three_seconds() {
             field: scene::field(goals[k as usize % 2]),
             task: TaskWeights::default(),
             joints: None,
+            via: None,
         };
         let mut arrived = false;
         // 3 s of 2 ms cycles.

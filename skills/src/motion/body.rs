@@ -1,153 +1,161 @@
-//! Where the arm is in the world, and the spheres that stand for its body.
+//! The arm and hand as the repellers see them: the robot's own collision shapes
+//! ([`rosie_drivers::body`]), posed from the measured joints every field step.
+//!
+//! Why the robot's shapes and not spheres of our own: the spheres this replaced (two on each
+//! link, one 7 cm ball for all four fingers) both over- and under-covered the arm. The ball put a
+//! floor 10-15 cm above the table under every hand goal, and the flange, the wrist and the finger
+//! segments stuck out of their spheres, so they touched obstacles while the controller's
+//! clearance stayed positive. The simulator collides these very capsules and this box.
+//!
+//! Each part meets each repeller at one *witness*: the point of the part nearest to it, as a
+//! sphere (the capsule's axis point with the capsule's radius, or the box's own point with radius
+//! 0), so the field's sphere and plane clearances apply unchanged and the witness's velocity, a
+//! point of a rigid link, is what the repeller acts on.
 
-use nalgebra::{Point3, Vector3};
+use nalgebra::Vector3;
+use rosie_drivers::body::{BODY_PARTS, HandShape, LinkRadii, PartShape, RobotBody};
+use rosie_drivers::frames::RobotModel;
 use rosie_drivers::ik::HandMount;
-use rosie_drivers::{ChainFrames, JOINTS};
+use rosie_drivers::{ChainFrames, HandJoints, HandKinematics};
 use serde::{Deserialize, Serialize};
 
-use super::error::{MotionError, finite, positive};
+use super::error::{MotionError, positive};
 
-/// Where a body sphere sits.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub enum SphereAnchor {
-    /// On the segment from joint `from`'s origin to joint `to`'s origin, at `fraction` of the way
-    /// (the link between them is moved by the first `to` joints).
-    Link {
-        /// Index (0-based, as in [`ChainFrames::joints`]) of the joint whose origin starts the
-        /// segment.
-        from: usize,
-        /// Index of the joint whose origin ends it: greater than `from`, below 7.
-        to: usize,
-        /// Where on the segment, 0 at `from`'s origin to 1 at `to`'s.
-        fraction: f64,
-    },
-    /// Fixed in the hand: the centre's position in the palm frame (m), moved by all 7 joints.
-    Hand(Vector3<f64>),
-}
-
-/// One sphere of the arm's body.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct BodySphere {
-    /// Where its centre is on the arm.
-    pub anchor: SphereAnchor,
-    /// Radius (m): the link's or the hand's extent around the centre, so a repeller's clearance
-    /// is measured from the arm's surface.
-    pub radius: f64,
-}
-
-/// A body sphere posed at one configuration.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlacedSphere {
-    /// Centre in the world (m).
-    pub centre: Vector3<f64>,
-    /// Centre in the arm-base frame (m), for the Jacobian.
-    pub centre_in_arm_base: Vector3<f64>,
-    /// The sphere's radius (m), as in its [`BodySphere`].
-    pub radius: f64,
-    /// How many joints move it (the first `moving`): the `moving` argument of
-    /// [`Lwr4::jacobian_of_point`](rosie_drivers::Lwr4::jacobian_of_point).
-    pub moving: usize,
-    /// True for the hand's spheres (handled by modulating the hand's velocity).
-    pub on_hand: bool,
-}
-
-/// The spheres covering the arm and hand.
-///
-/// The repellers act on the whole arm, not only on the tool: the LWR-4's upper arm, forearm and
-/// wrist are covered by spheres on the links (on the segments between joint origins, with the
-/// radii of the link capsules), and the hand by two (palm, and fingers around the grasp centre).
-/// Each sphere knows how many joints move it, so its velocity is `J_point · qd` through the
-/// drivers' `jacobian_of_point`.
+/// The robot's collision shapes as the controller poses them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ArmBody {
-    /// The spheres, at most [`MAX_BODY_SPHERES`].
-    pub spheres: Vec<BodySphere>,
-}
-
-/// At most this many body spheres (the IK's extra rows are held in a fixed array).
-pub const MAX_BODY_SPHERES: usize = 16;
-
-impl Default for ArmBody {
-    /// Upper arm (joint 2 to joint 4, radius 6.5 cm), forearm (joint 4 to joint 6, 6 cm), the
-    /// wrist, and the hand: the palm and the open fingers.
-    fn default() -> Self {
-        let link = |from, to, fraction, radius| BodySphere {
-            anchor: SphereAnchor::Link { from, to, fraction },
-            radius,
-        };
-        Self {
-            spheres: vec![
-                link(1, 3, 0.5, 0.065),
-                link(1, 3, 1.0, 0.07),
-                link(3, 5, 0.5, 0.06),
-                link(3, 5, 1.0, 0.06),
-                BodySphere {
-                    anchor: SphereAnchor::Hand(Vector3::new(0.0, 0.0, -0.1)),
-                    radius: 0.05,
-                },
-                BodySphere {
-                    anchor: SphereAnchor::Hand(Vector3::new(0.0, 0.0, -0.015)),
-                    radius: 0.075,
-                },
-                BodySphere {
-                    anchor: SphereAnchor::Hand(Vector3::new(0.0, 0.0, 0.07)),
-                    radius: 0.07,
-                },
-            ],
-        }
-    }
+    /// Radii of the link capsules.
+    pub links: LinkRadii,
+    /// The hand's geometry: palm box and finger capsules.
+    pub hand: HandKinematics,
+    /// The hand joints assumed until the hand reports its own (`MotionDriver::set_hand`): the
+    /// open pinch pre-shape.
+    pub initial_hand: HandJoints,
 }
 
 impl ArmBody {
-    /// A [`MotionError`] for more than [`MAX_BODY_SPHERES`] spheres, a radius that is not finite
-    /// and positive, a link anchor with `from >= to`, `to >= 7` or a fraction outside [0, 1], or
-    /// a hand offset that is not finite.
-    pub fn validate(&self) -> Result<(), MotionError> {
-        if self.spheres.len() > MAX_BODY_SPHERES {
-            return Err(MotionError::InvalidParameter {
-                what: "arm body",
-                reason: format!("{} spheres, at most {MAX_BODY_SPHERES}", self.spheres.len()),
-            });
+    /// The shapes of the robot `model`.
+    pub fn for_robot(model: &RobotModel) -> Self {
+        Self {
+            links: model.links,
+            hand: model.hand.clone(),
+            initial_hand: HandJoints::pinch_open(),
         }
-        for s in &self.spheres {
-            positive("body sphere radius", s.radius)?;
-            match s.anchor {
-                SphereAnchor::Link { from, to, fraction } => {
-                    if from >= to || to >= JOINTS || !(0.0..=1.0).contains(&fraction) {
-                        return Err(MotionError::InvalidParameter {
-                            what: "body sphere anchor",
-                            reason: format!("link {from}->{to} at {fraction}"),
-                        });
-                    }
-                }
-                SphereAnchor::Hand(p) => finite("body sphere offset", p.iter())?,
-            }
+    }
+
+    /// A [`MotionError`] unless every radius and the palm's half-extents are finite and positive.
+    pub fn validate(&self) -> Result<(), MotionError> {
+        positive("upper arm radius", self.links.upper_arm)?;
+        positive("forearm radius", self.links.forearm)?;
+        positive("wrist radius", self.links.wrist)?;
+        positive("finger radius", self.hand.finger_radius)?;
+        for h in self.hand.palm_half_extents.iter() {
+            positive("palm half-extent", *h)?;
         }
         Ok(())
     }
 
-    /// Pose sphere `i` at the chain frames `chain` (arm-base frame), the arm and hand mounted as
-    /// `mount`. Panics if `i` is out of range.
-    pub fn place(&self, i: usize, chain: &ChainFrames, mount: &HandMount) -> PlacedSphere {
-        let s = &self.spheres[i];
-        let (in_base, moving, on_hand) = match s.anchor {
-            SphereAnchor::Link { from, to, fraction } => {
-                let a = chain.joints[from].translation.vector;
-                let b = chain.joints[to].translation.vector;
-                (a + (b - a) * fraction, to, false)
+    /// The fingers' shape at `joints`.
+    pub fn hand_shape(&self, joints: &HandJoints) -> HandShape {
+        HandShape::new(&self.hand, joints)
+    }
+
+    /// The body at `chain` (arm-base frame), mounted as `mount`, the fingers as `hand`: in the
+    /// world.
+    pub fn pose(&self, chain: &ChainFrames, mount: &HandMount, hand: &HandShape) -> RobotBody {
+        RobotBody::pose(
+            &mount.arm_base_in_world,
+            chain,
+            &mount.palm_in_flange,
+            &self.links,
+            hand,
+        )
+    }
+}
+
+/// Where a part meets a repeller: a sphere of `radius` at `centre` (world) standing for the
+/// part's nearest point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Witness {
+    /// The point of the part's core (capsule axis, box) nearest the repeller (m, world).
+    pub centre: Vector3<f64>,
+    /// The part's extent around it (m): the capsule's radius, 0 for the box.
+    pub radius: f64,
+}
+
+/// The witness of `shape` against a sphere repeller centred at `centre`.
+pub fn witness_to_point(shape: &PartShape, centre: &Vector3<f64>) -> Witness {
+    match shape {
+        PartShape::Capsule(c) => Witness {
+            centre: c.axis_point_nearest(centre),
+            radius: c.radius,
+        },
+        PartShape::Cuboid(b) => Witness {
+            centre: b.point_nearest(centre),
+            radius: 0.0,
+        },
+    }
+}
+
+/// The witness of `shape` against a plane with unit normal `normal`: its lowest point along it.
+pub fn witness_to_plane(shape: &PartShape, normal: &Vector3<f64>) -> Witness {
+    match shape {
+        PartShape::Capsule(c) => Witness {
+            centre: if normal.dot(&c.a) <= normal.dot(&c.b) {
+                c.a
+            } else {
+                c.b
+            },
+            radius: c.radius,
+        },
+        PartShape::Cuboid(b) => {
+            let corners = b.corners();
+            let lowest = corners
+                .iter()
+                .min_by(|p, q| normal.dot(p).total_cmp(&normal.dot(q)))
+                .copied()
+                .unwrap_or(b.pose.translation.vector);
+            Witness {
+                centre: lowest,
+                radius: 0.0,
             }
-            SphereAnchor::Hand(p) => (
-                (chain.flange * mount.palm_in_flange * Point3::from(p)).coords,
-                JOINTS,
-                true,
-            ),
-        };
-        PlacedSphere {
-            centre: (mount.arm_base_in_world * Point3::from(in_base)).coords,
-            centre_in_arm_base: in_base,
-            radius: s.radius,
-            moving,
-            on_hand,
+        }
+    }
+}
+
+/// The number of parts the controller weighs: every part of the robot's body.
+pub const MAX_BODY_PARTS: usize = BODY_PARTS;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rosie_drivers::JointVector;
+
+    #[test]
+    fn witnesses_are_the_nearest_points() {
+        let model = RobotModel::default();
+        let body = ArmBody::for_robot(&model);
+        let mount = HandMount::from_robot(&model);
+        let q = JointVector::from_column_slice(&[0.0, -0.4, 0.0, 1.5, 0.0, -1.0, 0.0]);
+        let posed = body.pose(
+            &model.arm.chain(&q),
+            &mount,
+            &body.hand_shape(&body.initial_hand),
+        );
+        let up = Vector3::z();
+        for (part, shape) in posed.parts() {
+            let w = witness_to_plane(shape, &up);
+            // No point of the part is lower than its witness's lowest point.
+            let lowest = match shape {
+                PartShape::Capsule(c) => c.a.z.min(c.b.z) - c.radius,
+                PartShape::Cuboid(b) => b.corners().iter().map(|p| p.z).fold(f64::MAX, f64::min),
+            };
+            assert!((w.centre.z - w.radius - lowest).abs() < 1e-12, "{part:?}");
+            // Against a point far above, the witness is on the part and nearest to it.
+            let far = Vector3::new(0.5, 0.0, 3.0);
+            let w = witness_to_point(shape, &far);
+            let d = (far - w.centre).norm() - w.radius;
+            assert!(d > 0.0 && d < 3.0, "{part:?}: {d}");
         }
     }
 }

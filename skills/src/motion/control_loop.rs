@@ -8,9 +8,11 @@ use triple_buffer::{Input, Output, triple_buffer};
 
 use nalgebra::{Vector3, Vector6};
 use rosie_drivers::arm_loop::{ArmCycle, CycleFlow};
+use rosie_drivers::body::{HandShape, RobotBody};
 use rosie_drivers::frames::RobotModel;
 use rosie_drivers::{
-    ARM_CYCLE, Arm, ArmState, DriverError, HandState, Jacobian, JointCommand, JointVector, Lwr4,
+    ARM_CYCLE, Arm, ArmState, ChainFrames, DriverError, HandJoints, HandState, Jacobian,
+    JointCommand, JointVector, Lwr4,
 };
 use serde::{Deserialize, Serialize};
 
@@ -19,7 +21,7 @@ use rosie_drivers::ik::{
     PreferredPosture, TaskWeights, WeightedDls,
 };
 
-use super::body::{ArmBody, MAX_BODY_SPHERES};
+use super::body::{ArmBody, MAX_BODY_PARTS};
 use super::error::{MotionError, finite, positive};
 use super::field::VectorField;
 use super::joint_move::JointGoal;
@@ -32,7 +34,7 @@ pub struct MotionConfig {
     /// The arm base in the world and the palm on the flange: where goals (palm poses in the
     /// world) are solved from.
     pub mount: HandMount,
-    /// The spheres that stand for the arm and hand against the repellers.
+    /// The robot's collision shapes, which the repellers keep clear.
     pub body: ArmBody,
     /// Damping and regularisation of the IK step.
     pub dls: DlsConfig,
@@ -77,7 +79,7 @@ impl MotionConfig {
         let soft = JointCommand::soft(JointVector::zeros());
         Self {
             mount: HandMount::from_robot(model),
-            body: ArmBody::default(),
+            body: ArmBody::for_robot(model),
             dls: DlsConfig::default(),
             limits: LimitFractions::default(),
             joint_weighting: JointLimitWeighting::default(),
@@ -132,9 +134,14 @@ pub struct MotionTarget {
     /// How the IK weighs the hand's position against its orientation.
     pub task: TaskWeights,
     /// A joint-space move: when set, the loop follows it and the field's attractor is not used
-    /// (its repellers only count for the reported clearance).
+    /// (its repellers still keep the arm clear).
     #[serde(default)]
     pub joints: Option<JointGoal>,
+    /// A joint-space move to make first, then the field: the way out of a local minimum that
+    /// [`MotionPreview`](crate::motion::MotionPreview) found (a configuration the reach query
+    /// gives for the goal). Ignored with `joints`.
+    #[serde(default)]
+    pub via: Option<JointGoal>,
 }
 
 impl MotionTarget {
@@ -145,6 +152,7 @@ impl MotionTarget {
             field: VectorField::default(),
             task: TaskWeights::default(),
             joints: None,
+            via: None,
         }
     }
 
@@ -161,6 +169,9 @@ impl MotionTarget {
         self.field.validate()?;
         self.task.validate()?;
         if let Some(g) = &self.joints {
+            g.validate(limits)?;
+        }
+        if let Some(g) = &self.via {
             g.validate(limits)?;
         }
         Ok(())
@@ -226,8 +237,10 @@ pub struct MotionController {
     v_ik: JointVector,
     twist: Vector6<f64>,
     next_ik: Duration,
-    rows: [JointRow; MAX_BODY_SPHERES],
+    rows: [JointRow; MAX_BODY_PARTS],
     phase: MotionPhase,
+    hand: HandShape,
+    hand_joints: HandJoints,
 }
 
 /// What one field + IK step found.
@@ -256,7 +269,6 @@ impl MotionController {
             limits,
             dls,
             monitor: ProgressMonitor::new(config.progress),
-            config,
             target_id: 0,
             engaged: false,
             q_cmd: JointVector::zeros(),
@@ -268,9 +280,33 @@ impl MotionController {
                 row: JointVector::zeros(),
                 velocity: 0.0,
                 weight: 0.0,
-            }; MAX_BODY_SPHERES],
+            }; MAX_BODY_PARTS],
             phase: MotionPhase::Cartesian,
+            hand: config.body.hand_shape(&config.body.initial_hand),
+            hand_joints: config.body.initial_hand,
+            config,
         })
+    }
+
+    /// The hand's joints as last measured: the finger capsules the repellers act on follow the
+    /// pre-shape. Re-posed only when a joint moved by more than a milliradian.
+    pub fn set_hand(&mut self, joints: &HandJoints) {
+        let moved = joints
+            .to_array()
+            .iter()
+            .zip(self.hand_joints.to_array())
+            .any(|(a, b)| (a - b).abs() > 1e-3);
+        if moved && joints.to_array().iter().all(|v| v.is_finite()) {
+            self.hand_joints = *joints;
+            self.hand = self.config.body.hand_shape(joints);
+        }
+    }
+
+    /// The robot's body at arm joints `q`, the fingers as last measured (world frame).
+    pub fn body_at(&self, q: &JointVector) -> RobotBody {
+        self.config
+            .body
+            .pose(&self.model.chain(q), &self.config.mount, &self.hand)
     }
 
     /// The configuration it was made with.
@@ -312,6 +348,8 @@ impl MotionController {
             self.monitor.retarget(target.id, state.stamp, has_goal);
             self.phase = if target.joints.is_some() {
                 MotionPhase::Joint
+            } else if target.field.attractor.is_some() && target.via.is_some() {
+                MotionPhase::Via
             } else if target.field.attractor.is_some() && self.needs_elbow_flip(&state.q) {
                 MotionPhase::ToReady
             } else {
@@ -362,21 +400,28 @@ impl MotionController {
         lead: f64,
     ) -> Result<JointVector, MotionError> {
         let now = state.stamp;
-        if self.phase == MotionPhase::ToReady
-            && self.config.ready.error(&state.q) <= self.config.ready_handover
-        {
-            // Ready: take up the Cartesian goal, with a full stall time and a smooth start.
+        let via = match self.phase {
+            MotionPhase::ToReady => Some(self.config.ready),
+            MotionPhase::Via => target.via,
+            _ => None,
+        };
+        if via.is_some_and(|g| g.error(&state.q) <= self.config.ready_handover) {
+            // There: take up the Cartesian goal, with a full stall time and a smooth start.
             self.phase = MotionPhase::Cartesian;
             self.twist = Vector6::zeros();
             self.monitor.restart(now);
         }
         let goal = match self.phase {
             MotionPhase::Joint => target.joints,
-            MotionPhase::ToReady => Some(self.config.ready),
+            MotionPhase::ToReady | MotionPhase::Via => via,
             MotionPhase::Cartesian => None,
         };
         if let Some(goal) = goal {
-            let (clearance, hand) = self.body_clearance(&state.q, &target.field);
+            let chain = self.model.chain(&state.q);
+            let mount = &self.config.mount;
+            let body = self.config.body.pose(&chain, mount, &self.hand);
+            let clearance = target.field.clearance(&body);
+            let hand = mount.hand(&chain);
             let cartesian = target.field.attractor.as_ref().map(|a| a.error(&hand));
             let sigma = self.monitor.last().sigma_min;
             self.monitor.update_joint(
@@ -389,12 +434,54 @@ impl MotionController {
                 sigma,
                 lead,
             );
-            return Ok(goal.velocity(&state.q));
+            let qd = goal.velocity(&state.q);
+            // Kept clear where the arm is being taken: the commanded joints, which lead the
+            // compliant arm's measured ones.
+            let guard_chain = self.model.chain(&self.q_cmd);
+            let guard = self.config.body.pose(&guard_chain, mount, &self.hand);
+            return Ok(self.keep_clear(&guard_chain, &guard, &target.field, &qd));
         }
         let step = self.ik_step(&state.q, target)?;
         self.monitor
             .update(now, step.goal_error, step.clearance, step.sigma_min, lead);
         Ok(step.qd)
+    }
+
+    /// A joint move's velocity `qd`, changed as little as it can be (least squares) so that
+    /// every part of `body` the field's repellers act on moves away from them as fast as they
+    /// ask (`Repulsion::speed`, weighted by their strength), where it would not already: the
+    /// ready move and a way out go around known obstacles too, rather than through them.
+    fn keep_clear(
+        &mut self,
+        chain: &ChainFrames,
+        body: &RobotBody,
+        field: &VectorField,
+        qd: &JointVector,
+    ) -> JointVector {
+        let base_rot_inv = self.config.mount.arm_base_in_world.rotation.inverse();
+        let arm_base_in_world = self.config.mount.arm_base_in_world;
+        let mut h = nalgebra::SMatrix::<f64, 7, 7>::identity();
+        let mut g = *qd;
+        let mut any = false;
+        for (part, shape) in body.parts() {
+            let Some((r, witness)) = field.repulsion(part, shape) else {
+                continue;
+            };
+            let at = arm_base_in_world.inverse_transform_point(&nalgebra::Point3::from(witness));
+            let jp = Lwr4::jacobian_of_point(chain, &at.coords, part.moving_joints());
+            let row: JointVector = jp.fixed_rows::<3>(0).transpose() * (base_rot_inv * r.normal);
+            if row.dot(qd) >= r.speed {
+                continue;
+            }
+            let w = KEEP_CLEAR_WEIGHT * r.strength;
+            h += row * row.transpose() * w;
+            g += row * (r.speed * w);
+            any = true;
+        }
+        if !any {
+            return *qd;
+        }
+        h.cholesky().map_or(*qd, |c| c.solve(&g))
     }
 
     /// Joint 4 is bent the other way from the ready posture's: the field cannot get there.
@@ -403,23 +490,6 @@ impl MotionController {
         self.config
             .elbow_flip
             .is_some_and(|t| q[3] * ready.signum() < -t)
-    }
-
-    /// Smallest clearance of the body spheres to the field's repellers, and the hand pose.
-    fn body_clearance(
-        &self,
-        q: &JointVector,
-        field: &VectorField,
-    ) -> (f64, nalgebra::Isometry3<f64>) {
-        let mount = &self.config.mount;
-        let chain = self.model.chain(q);
-        let clearance = (0..self.config.body.spheres.len())
-            .map(|i| {
-                let s = self.config.body.place(i, &chain, mount);
-                field.clearance(&s.centre, s.radius)
-            })
-            .fold(f64::INFINITY, f64::min);
-        (clearance, mount.hand(&chain))
     }
 
     /// The arm stopped itself: disengage until it commands again.
@@ -466,19 +536,22 @@ impl MotionController {
         );
         self.twist += Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z);
 
-        // Repellers: modulate the hand's velocity, rows for the links.
+        // Repellers: modulate the hand's velocity for the palm and fingers, rows for the links.
+        let guard_q = if self.engaged { self.q_cmd } else { *q };
+        let guard_chain = self.model.chain(&guard_q);
+        let body = self.config.body.pose(&guard_chain, mount, &self.hand);
         let mut v_hand = self.twist.fixed_rows::<3>(0).into_owned();
-        let mut clearance = f64::INFINITY;
+        let w_hand = self.twist.fixed_rows::<3>(3).into_owned();
         let mut n_rows = 0;
         let base_rot_inv = mount.arm_base_in_world.rotation.inverse();
-        for i in 0..self.config.body.spheres.len() {
-            let s = self.config.body.place(i, &chain, mount);
-            if s.on_hand {
-                clearance = clearance.min(field.clearance(&s.centre, s.radius));
-                v_hand = field.modulate(&s.centre, s.radius, &v_hand);
-            } else if let Some(r) = field.repulsion(&s.centre, s.radius) {
-                clearance = clearance.min(r.clearance);
-                let jp = Lwr4::jacobian_of_point(&chain, &s.centre_in_arm_base, s.moving);
+        for (part, shape) in body.parts() {
+            if part.on_hand() {
+                v_hand = field.modulate(part, shape, &hand.translation.vector, &v_hand, &w_hand);
+            } else if let Some((r, witness)) = field.repulsion(part, shape) {
+                let at = mount
+                    .arm_base_in_world
+                    .inverse_transform_point(&nalgebra::Point3::from(witness));
+                let jp = Lwr4::jacobian_of_point(&chain, &at.coords, part.moving_joints());
                 let n = base_rot_inv * r.normal;
                 self.rows[n_rows] = JointRow {
                     row: jp.fixed_rows::<3>(0).transpose() * n,
@@ -486,10 +559,9 @@ impl MotionController {
                     weight: self.config.link_weight * r.strength,
                 };
                 n_rows += 1;
-            } else {
-                clearance = clearance.min(field.clearance(&s.centre, s.radius));
             }
         }
+        let clearance = field.clearance(&body);
         let mut twist = self.twist;
         twist.fixed_rows_mut::<3>(0).copy_from(&v_hand);
 
@@ -527,6 +599,14 @@ impl MotionController {
         })
     }
 }
+
+/// Weight of a part's clearance against the joint move's own velocity in
+/// [`MotionController::keep_clear`] (per (m/s)² against per (rad/s)²), at full strength: 100, so
+/// that a part heading into a repeller is turned away almost entirely (98 % of its velocity
+/// toward it removed, for a point about 0.7 m out along the arm); at the field's link weight of 4
+/// only two thirds was, and a fingertip on a joint-space way in dipped a fraction of a
+/// millimetre into the table (`examples/reach_benchmark.rs`, seed 99).
+const KEEP_CLEAR_WEIGHT: f64 = 100.0;
 
 fn limit_norm(v: &Vector3<f64>, max: f64) -> Vector3<f64> {
     let n = v.norm();
@@ -617,6 +697,12 @@ impl MotionDriver {
         Ok(())
     }
 
+    /// The hand's measured joints, for the finger capsules ([`MotionController::set_hand`]);
+    /// the arm backend's cycle passes them on its own.
+    pub fn set_hand(&mut self, joints: &HandJoints) {
+        self.controller.set_hand(joints);
+    }
+
     /// The controller it runs, to inspect its state.
     pub fn controller(&self) -> &MotionController {
         &self.controller
@@ -628,7 +714,10 @@ impl MotionDriver {
 /// running — the driver holds the arm and reports `Faulted` until recovered — but a lost link
 /// ends it.
 impl ArmCycle for MotionDriver {
-    fn run_cycle(&mut self, arm: &mut dyn Arm, _hand: Option<&HandState>) -> CycleFlow {
+    fn run_cycle(&mut self, arm: &mut dyn Arm, hand: Option<&HandState>) -> CycleFlow {
+        if let Some(h) = hand {
+            self.controller.set_hand(&h.joints);
+        }
         match self.run_once(arm) {
             Err(MotionError::Arm(DriverError::ConnectionLost { .. })) => CycleFlow::Stop,
             _ => CycleFlow::Continue,
@@ -654,7 +743,16 @@ impl MotionHandle {
             field,
             task,
             joints: None,
+            via: None,
         })
+    }
+
+    /// Follow `target` (its id is replaced by a fresh one, which is returned): a field, with a
+    /// joint-space way first if it has a `via` — what [`MotionPreview`](crate::motion::MotionPreview)
+    /// found. Refused, and the current goal kept, if it is invalid.
+    pub fn follow(&mut self, mut target: MotionTarget) -> Result<u64, MotionError> {
+        target.id = self.next_id;
+        self.send(target)
     }
 
     /// Move in joint space to `goal` (see [`JointGoal`]); `Arrived` once every

@@ -3,6 +3,9 @@
 use nalgebra::{Isometry3, Matrix3, Unit, Vector3, Vector6};
 use serde::{Deserialize, Serialize};
 
+use rosie_drivers::body::{BodyPart, PartShape, RobotBody};
+
+use super::body::{witness_to_plane, witness_to_point};
 use super::error::{MotionError, finite, positive};
 
 /// At most this many repellers of each kind (the controller's per-cycle work is bounded).
@@ -153,6 +156,86 @@ impl Influence {
     }
 }
 
+/// How one repeller acts on each kind of body part: the arm's links (upper arm, forearm, wrist),
+/// the palm, the fingers. `None`: it does not act on that kind at all.
+///
+/// Why per kind: the table must keep the links and the palm well clear but let the fingertips
+/// come down to the height a grasp of a 4 cm object needs; and the target of a grasp must keep
+/// repelling the arm while the palm and fingers close around it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Influences {
+    /// On the upper arm, forearm and wrist.
+    pub arm: Option<Influence>,
+    /// On the palm.
+    pub palm: Option<Influence>,
+    /// On the finger segments.
+    pub fingers: Option<Influence>,
+}
+
+impl Influences {
+    /// The same influence on every part.
+    pub fn all(influence: Influence) -> Self {
+        Self {
+            arm: Some(influence),
+            palm: Some(influence),
+            fingers: Some(influence),
+        }
+    }
+
+    /// The influence on `part`, if any.
+    pub fn on(&self, part: BodyPart) -> Option<&Influence> {
+        match part {
+            BodyPart::Palm => self.palm.as_ref(),
+            BodyPart::Finger { .. } => self.fingers.as_ref(),
+            BodyPart::UpperArm | BodyPart::Forearm | BodyPart::Wrist => self.arm.as_ref(),
+        }
+    }
+
+    /// This one with the palm and fingers left free: for the target of a grasp, which the hand
+    /// must close around while the arm keeps clear of it.
+    pub fn sparing_hand(self) -> Self {
+        Self {
+            palm: None,
+            fingers: None,
+            ..self
+        }
+    }
+
+    /// A [`MotionError`] unless every influence given is valid.
+    pub fn validate(&self) -> Result<(), MotionError> {
+        [self.arm, self.palm, self.fingers]
+            .iter()
+            .flatten()
+            .try_for_each(Influence::validate)
+    }
+}
+
+/// The table's influence on the links: felt from 5 cm, kept 1 cm clear, pushed out at up to
+/// 0.1 m/s (the values the controller has used since it was built; the links never need to come
+/// near the table).
+pub const TABLE_ON_ARM: Influence = Influence {
+    range: 0.05,
+    safety: 0.01,
+    push_speed: 0.1,
+};
+
+/// The table's influence on the palm and fingers: felt from [`HAND_TABLE_MARGIN`], kept 5 mm
+/// clear (about the arm base's calibration error, 0-5 mm), pushed out at up to 0.05 m/s. The
+/// grasp planner keeps every planned hand pose at least [`HAND_TABLE_MARGIN`] above the table
+/// (`HandModel::table_margin`), so the table never slows a planned grasp.
+pub const TABLE_ON_HAND: Influence = Influence {
+    range: HAND_TABLE_MARGIN,
+    safety: 0.005,
+    push_speed: 0.05,
+};
+
+/// How far above the table a planned hand keeps its palm and fingertips' surfaces (m): the
+/// range of [`TABLE_ON_HAND`]. 1.5 cm: three times the table's safety distance, so the push-out
+/// (at 5 mm) has room, and small enough that a top grasp's fingertips reach below the middle of
+/// a 5 cm-tall object (the seed grasps objects from 4 cm up; for those the pinch is above the
+/// middle).
+pub const HAND_TABLE_MARGIN: f64 = 0.015;
+
 /// A plane the robot stays on the positive side of (the table top, a wall).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PlaneRepeller {
@@ -160,20 +243,21 @@ pub struct PlaneRepeller {
     pub point: Vector3<f64>,
     /// Unit normal toward the free side (world).
     pub normal: Unit<Vector3<f64>>,
-    /// How its effect ramps up with a body's clearance from the plane.
-    pub influence: Influence,
+    /// How its effect ramps up with a part's clearance from the plane, per kind of part.
+    pub influence: Influences,
 }
 
 impl PlaneRepeller {
-    /// The table top at height `z`, free side up.
+    /// The table top at height `z`, free side up: [`TABLE_ON_ARM`] on the links,
+    /// [`TABLE_ON_HAND`] on the palm and fingers.
     pub fn table(z: f64) -> Self {
         Self {
             point: Vector3::new(0.0, 0.0, z),
             normal: Vector3::z_axis(),
-            influence: Influence {
-                range: 0.05,
-                safety: 0.01,
-                push_speed: 0.1,
+            influence: Influences {
+                arm: Some(TABLE_ON_ARM),
+                palm: Some(TABLE_ON_HAND),
+                fingers: Some(TABLE_ON_HAND),
             },
         }
     }
@@ -202,8 +286,8 @@ pub struct SphereRepeller {
     pub centre: Vector3<f64>,
     /// Radius of the obstacle (m); clearances are measured from this surface.
     pub radius: f64,
-    /// How its effect ramps up with a body's clearance from the sphere.
-    pub influence: Influence,
+    /// How its effect ramps up with a part's clearance from the sphere, per kind of part.
+    pub influence: Influences,
 }
 
 impl SphereRepeller {
@@ -213,11 +297,20 @@ impl SphereRepeller {
         Self {
             centre,
             radius,
-            influence: Influence {
+            influence: Influences::all(Influence {
                 range: 0.12,
                 safety: 0.02,
                 push_speed: 0.15,
-            },
+            }),
+        }
+    }
+
+    /// This sphere acting on the arm's links only: the target of a grasp, which the palm and
+    /// fingers must close around.
+    pub fn sparing_hand(self) -> Self {
+        Self {
+            influence: self.influence.sparing_hand(),
+            ..self
         }
     }
 
@@ -334,61 +427,124 @@ impl VectorField {
         self.spheres.iter().try_for_each(SphereRepeller::validate)
     }
 
-    /// Smallest clearance of a body sphere from every repeller (infinite with none).
-    pub fn clearance(&self, centre: &Vector3<f64>, radius: f64) -> f64 {
-        let p = self.planes.iter().map(|r| r.clearance(centre, radius).0);
-        let s = self.spheres.iter().map(|r| r.clearance(centre, radius).0);
-        p.chain(s).fold(f64::INFINITY, f64::min)
+    /// Every repeller that acts on `part`, met at its witness on `shape`: the clearance (m,
+    /// negative inside), the unit direction away from the repeller, the witness's centre, its
+    /// influence, and whether it is a sphere (which the hand goes around) or a plane.
+    pub fn acting_on<'a>(
+        &'a self,
+        part: BodyPart,
+        shape: &'a PartShape,
+    ) -> impl Iterator<Item = Contact<'a>> + 'a {
+        let planes = self.planes.iter().filter_map(move |r| {
+            let inf = r.influence.on(part)?;
+            let w = witness_to_plane(shape, &r.normal);
+            let (clearance, normal) = r.clearance(&w.centre, w.radius);
+            Some(Contact {
+                clearance,
+                normal,
+                witness: w.centre,
+                influence: inf,
+                sphere: false,
+            })
+        });
+        let spheres = self.spheres.iter().filter_map(move |r| {
+            let inf = r.influence.on(part)?;
+            let w = witness_to_point(shape, &r.centre);
+            let (clearance, normal) = r.clearance(&w.centre, w.radius);
+            Some(Contact {
+                clearance,
+                normal,
+                witness: w.centre,
+                influence: inf,
+                sphere: true,
+            })
+        });
+        planes.chain(spheres)
     }
 
-    /// Modulate the hand's linear velocity `v` for one body sphere of the hand: remove the part
-    /// toward each active repeller (turning it along a sphere's surface) and push out inside the
-    /// safety distance.
-    pub fn modulate(&self, centre: &Vector3<f64>, radius: f64, v: &Vector3<f64>) -> Vector3<f64> {
+    /// Smallest clearance of any part of `body` from every repeller that acts on it (infinite
+    /// with none).
+    pub fn clearance(&self, body: &RobotBody) -> f64 {
+        body.parts()
+            .flat_map(|(part, shape)| self.acting_on(part, shape))
+            .map(|c| c.clearance)
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Modulate the hand's linear velocity `v` (world), the hand turning at `w` about
+    /// `hand_origin`, for one part of the hand: for each repeller that acts on it, remove the
+    /// part of its witness's velocity toward the repeller (turning it along a sphere's surface)
+    /// and push out inside the safety distance. The witness's velocity includes the turn
+    /// (`v + w x r`), so a fingertip swung toward the table by a rotation is held back too.
+    pub fn modulate(
+        &self,
+        part: BodyPart,
+        shape: &PartShape,
+        hand_origin: &Vector3<f64>,
+        v: &Vector3<f64>,
+        w: &Vector3<f64>,
+    ) -> Vector3<f64> {
         let mut out = *v;
-        for r in &self.planes {
-            let (d, n) = r.clearance(centre, radius);
-            out = deflect(&out, &n, r.influence.strength(d), false)
-                + n * r.influence.push(d) * push_only(d, &r.influence);
-        }
-        for r in &self.spheres {
-            let (d, n) = r.clearance(centre, radius);
-            out = deflect(&out, &n, r.influence.strength(d), true)
-                + n * r.influence.push(d) * push_only(d, &r.influence);
+        for c in self.acting_on(part, shape) {
+            let turn = w.cross(&(c.witness - hand_origin));
+            let point = out + turn;
+            let deflected = deflect(
+                &point,
+                &c.normal,
+                c.influence.strength(c.clearance),
+                c.sphere,
+            );
+            out = deflected - turn
+                + c.normal * c.influence.push(c.clearance) * push_only(c.clearance, c.influence);
         }
         out
     }
 
-    /// The repulsion felt by a body sphere on a link: direction and speed away from the nearest
-    /// active repeller. `None` when every repeller is out of range.
-    pub fn repulsion(&self, centre: &Vector3<f64>, radius: f64) -> Option<Repulsion> {
-        let mut best: Option<Repulsion> = None;
+    /// The repulsion felt by a part of the arm: direction and speed away from the strongest
+    /// active repeller, and the witness it acts at (world). `None` when every repeller is out of
+    /// range.
+    pub fn repulsion(
+        &self,
+        part: BodyPart,
+        shape: &PartShape,
+    ) -> Option<(Repulsion, Vector3<f64>)> {
+        let mut best: Option<(Repulsion, Vector3<f64>)> = None;
         let mut nearest = f64::INFINITY;
-        let mut consider = |d: f64, n: Vector3<f64>, inf: &Influence| {
-            nearest = nearest.min(d);
-            let s = inf.strength(d);
-            if s > 0.0 && best.is_none_or(|b| s > b.strength) {
-                best = Some(Repulsion {
-                    normal: n,
-                    speed: inf.push(d),
-                    strength: s,
-                    clearance: d,
-                });
+        for c in self.acting_on(part, shape) {
+            nearest = nearest.min(c.clearance);
+            let s = c.influence.strength(c.clearance);
+            if s > 0.0 && best.is_none_or(|(b, _)| s > b.strength) {
+                best = Some((
+                    Repulsion {
+                        normal: c.normal,
+                        speed: c.influence.push(c.clearance),
+                        strength: s,
+                        clearance: c.clearance,
+                    },
+                    c.witness,
+                ));
             }
-        };
-        for r in &self.planes {
-            let (d, n) = r.clearance(centre, radius);
-            consider(d, n, &r.influence);
         }
-        for r in &self.spheres {
-            let (d, n) = r.clearance(centre, radius);
-            consider(d, n, &r.influence);
-        }
-        best.map(|mut b| {
+        best.map(|(mut b, p)| {
             b.clearance = nearest;
-            b
+            (b, p)
         })
     }
+}
+
+/// One repeller met by one part ([`VectorField::acting_on`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contact<'a> {
+    /// Clearance from the repeller's surface to the part's (m; negative when they overlap).
+    pub clearance: f64,
+    /// Unit direction away from the repeller at the witness (world).
+    pub normal: Vector3<f64>,
+    /// The witness: the point of the part's core nearest the repeller (world).
+    pub witness: Vector3<f64>,
+    /// The repeller's influence on this kind of part.
+    pub influence: &'a Influence,
+    /// A sphere (the hand goes around it) rather than a plane.
+    pub sphere: bool,
 }
 
 /// 1 inside the safety distance (the push-out applies), else 0.
@@ -428,6 +584,7 @@ fn deflect(v: &Vector3<f64>, n: &Vector3<f64>, strength: f64, turn: bool) -> Vec
 mod tests {
     use super::*;
     use nalgebra::{Translation3, UnitQuaternion};
+    use rosie_drivers::body::Capsule;
 
     fn pose(x: f64, y: f64, z: f64) -> Isometry3<f64> {
         Isometry3::from_parts(Translation3::new(x, y, z), UnitQuaternion::identity())
@@ -454,6 +611,20 @@ mod tests {
         }
     }
 
+    /// A ball of radius `r` at `c`: a capsule whose ends coincide.
+    fn ball(c: Vector3<f64>, r: f64) -> PartShape {
+        PartShape::Capsule(Capsule {
+            a: c,
+            b: c,
+            radius: r,
+        })
+    }
+
+    const FINGER: BodyPart = BodyPart::Finger {
+        finger: rosie_drivers::Finger::Fore,
+        segment: 2,
+    };
+
     #[test]
     fn sphere_turns_the_velocity_around_instead_of_stopping() {
         let f = VectorField {
@@ -461,16 +632,26 @@ mod tests {
             planes: vec![],
             spheres: vec![SphereRepeller::new(Vector3::new(0.2, 0.0, 0.0), 0.05)],
         };
+        let still = Vector3::zeros();
         // Heading straight at it, at the safety distance.
         let p = Vector3::new(0.2 - 0.05 - 0.02 - 0.03, 0.0, 0.0);
-        let v = f.modulate(&p, 0.03, &Vector3::new(0.2, 0.0, 0.0));
+        let v = f.modulate(
+            BodyPart::Palm,
+            &ball(p, 0.03),
+            &p,
+            &Vector3::new(0.2, 0.0, 0.0),
+            &still,
+        );
         assert!(v.x <= 1e-9, "no speed toward the sphere: {v}");
         assert!(v.norm() > 0.15, "speed kept: {v}");
         // Far away: untouched.
+        let far = Vector3::new(-1.0, 0.0, 0.0);
         let v = f.modulate(
-            &Vector3::new(-1.0, 0.0, 0.0),
-            0.03,
+            BodyPart::Palm,
+            &ball(far, 0.03),
+            &far,
             &Vector3::new(0.2, 0.0, 0.0),
+            &still,
         );
         assert_eq!(v, Vector3::new(0.2, 0.0, 0.0));
     }
@@ -482,12 +663,73 @@ mod tests {
             planes: vec![PlaneRepeller::table(0.75)],
             spheres: vec![],
         };
+        // A fingertip 1 cm above the table: inside the table's range for the hand, outside its
+        // safety distance.
+        let tip = Vector3::new(0.5, 0.0, 0.75 + 0.009 + 0.008);
         let v = f.modulate(
-            &Vector3::new(0.5, 0.0, 0.79), // at the safety distance
-            0.03,
+            FINGER,
+            &ball(tip, 0.009),
+            &tip,
             &Vector3::new(0.1, 0.0, -0.1),
+            &Vector3::zeros(),
         );
-        assert!(v.z > -1e-9 && (v.x - 0.1).abs() < 1e-12, "{v}");
+        assert!(v.z > -0.1 && v.z < 0.0 && (v.x - 0.1).abs() < 1e-12, "{v}");
+        // At the hand's safety distance it goes down no more.
+        let tip = Vector3::new(0.5, 0.0, 0.75 + 0.009 + TABLE_ON_HAND.safety);
+        let v = f.modulate(
+            FINGER,
+            &ball(tip, 0.009),
+            &tip,
+            &Vector3::new(0.1, 0.0, -0.1),
+            &Vector3::zeros(),
+        );
+        assert!(v.z > -1e-9, "{v}");
+    }
+
+    #[test]
+    fn a_turn_that_swings_a_fingertip_down_is_held_back_too() {
+        let f = VectorField {
+            attractor: None,
+            planes: vec![PlaneRepeller::table(0.75)],
+            spheres: vec![],
+        };
+        // The hand's origin 10 cm to the side of a fingertip at the safety distance, turning
+        // about x so that the tip goes down at 0.1 m/s.
+        let tip = Vector3::new(0.5, 0.1, 0.75 + 0.009 + TABLE_ON_HAND.safety);
+        let origin = Vector3::new(0.5, 0.0, tip.z);
+        let w = Vector3::new(-1.0, 0.0, 0.0);
+        assert!(w.cross(&(tip - origin)).z < -0.09);
+        let v = f.modulate(FINGER, &ball(tip, 0.009), &origin, &Vector3::zeros(), &w);
+        // The hand moves up so that the tip does not go down.
+        assert!((v + w.cross(&(tip - origin))).z > -1e-9, "{v}");
+    }
+
+    #[test]
+    fn the_table_keeps_the_arm_further_off_than_the_hand() {
+        let f = VectorField {
+            attractor: None,
+            planes: vec![PlaneRepeller::table(0.75)],
+            spheres: vec![],
+        };
+        // 3 cm above the table: the links feel it, the fingers do not.
+        let p = Vector3::new(0.5, 0.0, 0.75 + 0.05 + 0.03);
+        assert!(f.repulsion(BodyPart::Forearm, &ball(p, 0.05)).is_some());
+        let p = Vector3::new(0.5, 0.0, 0.75 + 0.009 + 0.03);
+        assert!(f.repulsion(FINGER, &ball(p, 0.009)).is_none());
+    }
+
+    #[test]
+    fn a_target_spares_the_hand_but_not_the_arm() {
+        let target = SphereRepeller::new(Vector3::zeros(), 0.05).sparing_hand();
+        let f = VectorField {
+            attractor: None,
+            planes: vec![],
+            spheres: vec![target],
+        };
+        let p = Vector3::new(0.0, 0.08, 0.0);
+        assert!(f.repulsion(BodyPart::Wrist, &ball(p, 0.01)).is_some());
+        assert_eq!(f.acting_on(BodyPart::Palm, &ball(p, 0.01)).count(), 0);
+        assert_eq!(f.acting_on(FINGER, &ball(p, 0.01)).count(), 0);
     }
 
     #[test]
@@ -497,9 +739,15 @@ mod tests {
             planes: vec![],
             spheres: vec![SphereRepeller::new(Vector3::zeros(), 0.1)],
         };
-        let r = f.repulsion(&Vector3::new(0.0, 0.15, 0.0), 0.03).unwrap();
+        let (r, witness) = f
+            .repulsion(BodyPart::Forearm, &ball(Vector3::new(0.0, 0.15, 0.0), 0.03))
+            .unwrap();
         assert!(r.normal.y > 0.99 && r.speed > 0.0);
-        assert!(f.repulsion(&Vector3::new(0.0, 1.0, 0.0), 0.03).is_none());
+        assert_eq!(witness, Vector3::new(0.0, 0.15, 0.0));
+        assert!(
+            f.repulsion(BodyPart::Forearm, &ball(Vector3::new(0.0, 1.0, 0.0), 0.03))
+                .is_none()
+        );
     }
 
     #[test]

@@ -27,15 +27,18 @@ mod control_loop;
 mod error;
 mod field;
 mod joint_move;
+mod preview;
 mod progress;
 
-pub use body::{ArmBody, BodySphere, MAX_BODY_SPHERES, PlacedSphere, SphereAnchor};
+pub use body::{ArmBody, MAX_BODY_PARTS, Witness, witness_to_plane, witness_to_point};
 pub use control_loop::{
     IkStep, MotionConfig, MotionController, MotionDriver, MotionHandle, MotionTarget, motion_loop,
 };
 pub use error::MotionError;
 pub use field::{
-    Attractor, Influence, MAX_REPELLERS, PlaneRepeller, Repulsion, SphereRepeller, VectorField,
+    Attractor, Contact, HAND_TABLE_MARGIN, Influence, Influences, MAX_REPELLERS, PlaneRepeller,
+    Repulsion, SphereRepeller, TABLE_ON_ARM, TABLE_ON_HAND, VectorField,
 };
 pub use joint_move::JointGoal;
+pub use preview::{MotionPreview, Preview, PreviewConfig, Shortfall};
 pub use progress::{MotionPhase, MotionProgress, MotionStatus, ProgressConfig};

@@ -34,8 +34,11 @@ pub enum MotionPhase {
     /// A joint-space move the skill asked for (`MotionHandle::move_joints`).
     Joint,
     /// On the way to the ready posture before following the Cartesian goal: the elbow was on
-    /// the other branch, or the field stalled with a joint at its limit.
+    /// the other branch.
     ToReady,
+    /// On a joint-space way to a configuration for the goal before following the field the
+    /// rest of the way ([`MotionTarget::via`](crate::motion::MotionTarget::via)).
+    Via,
 }
 
 /// One progress report.

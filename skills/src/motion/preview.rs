@@ -1,0 +1,327 @@
+//! The reach query that agrees with the controller: run the controller itself, ahead of time,
+//! on the arm's kinematics, and answer with what it did.
+//!
+//! Why a rollout and not an IK answer: the arm gets to a goal by following the vector field,
+//! not by jumping to an IK solution, so "an IK solution exists" was followed by an arrival in
+//! only a third to a half of the goals (issue 13: the field respects the table and the
+//! obstacles, the IK did not; the field can stall in a local minimum the IK never sees). Here
+//! the very [`MotionController`] that will drive the arm runs from the arm's measured joints
+//! with the same field, body model and limits, cycle by cycle on a virtual clock, the arm
+//! following every command exactly. "Arrives" means it arrived there, within the progress
+//! monitor's tolerance, and no part of the body entered a repeller on the way.
+//!
+//! When the plain field does not arrive (a stall near a joint limit, a local minimum in front
+//! of an obstacle, the horizon passed), the preview looks for a way out: configurations that put
+//! the hand on the goal from the arm's IK ([`ReachQuery`], several seeds), each clear of every
+//! repeller, are tried as a joint-space way in ([`MotionTarget::via`]: the controller moves there
+//! in joint space, keeping clear of the repellers, then follows the field the last centimetres).
+//! The first that arrives is the answer, and the skill hands exactly that target to the
+//! controller ([`MotionHandle::follow`](crate::motion::MotionHandle::follow)). A goal no way
+//! reaches is reported unreachable before the arm moves.
+//!
+//! The one difference from the real run is the arm's tracking: in the preview it follows each
+//! command exactly; the compliant arm lags a little behind its commands. The goal benchmark
+//! (`examples/reach_benchmark.rs`, BENCHMARKS.md) measures how often the two agree.
+//!
+//! Cost: a rollout is one controller cycle per 2 ms of arm time (a few microseconds each), so a
+//! 4 s approach costs a few milliseconds; it runs on the skill's side (a compute task), never
+//! on the arm's real-time thread.
+
+use std::time::Duration;
+
+use nalgebra::Isometry3;
+use rosie_drivers::ik::{Reach, ReachQuery, TaskWeights};
+use rosie_drivers::{ArmState, HandJoints, JointVector, Lwr4};
+use serde::{Deserialize, Serialize};
+
+use super::control_loop::{MotionConfig, MotionController, MotionTarget};
+use super::error::MotionError;
+use super::field::VectorField;
+use super::joint_move::JointGoal;
+use super::progress::MotionStatus;
+
+/// How a preview ended when the controller did not arrive.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Shortfall {
+    /// The arm's IK found no configuration that puts the hand on the goal within the joint
+    /// limits: out of reach.
+    NoConfiguration,
+    /// Configurations exist, but each puts some part of the body inside a repeller.
+    EveryConfigurationCollides,
+    /// The field (and every way in tried) stalled or ran out of time before arriving.
+    Stalled,
+    /// The field would take some part of the body inside a repeller on the way.
+    Enters,
+}
+
+/// What the preview found.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Preview {
+    /// The controller arrives following `target`.
+    Arrives {
+        /// The target to hand the controller (its `id` is set when it is sent); boxed, being
+        /// the size of a whole field.
+        target: Box<MotionTarget>,
+        /// Arm time the rollout took to arrive.
+        time: Duration,
+        /// The joints it arrived with (rad).
+        q: JointVector,
+        /// Smallest clearance of the body to the repellers on the way (m).
+        clearance: f64,
+        /// Rollouts run to find it (1: the plain field arrived).
+        rollouts: usize,
+    },
+    /// It does not arrive.
+    Unreachable {
+        /// Why not.
+        why: Shortfall,
+        /// How close the best rollout came: distance (m) and angle (rad) to the goal.
+        closest: (f64, f64),
+        /// Rollouts run.
+        rollouts: usize,
+    },
+}
+
+impl Preview {
+    /// True for [`Preview::Arrives`].
+    pub fn arrives(&self) -> bool {
+        matches!(self, Preview::Arrives { .. })
+    }
+}
+
+/// Settings of the preview.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PreviewConfig {
+    /// Longest arm time one rollout may take to arrive (the time a skill would wait).
+    pub horizon: Duration,
+    /// Seeds of the IK for the ways in, besides the start: the upper-arm rolls (joint 3, rad)
+    /// of the controller's preferred posture to start from.
+    pub rolls: [f64; 4],
+    /// Time constant of the arm's tracking of its commands in the rollout: each joint closes
+    /// the gap to its command as a first-order lag (zero: exactly).
+    pub tracking_lag: Duration,
+}
+
+impl Default for PreviewConfig {
+    fn default() -> Self {
+        Self {
+            horizon: Duration::from_secs(12),
+            rolls: [0.0, 0.8, -0.8, 1.6],
+            tracking_lag: Duration::from_millis(TRACKING_LAG_MS),
+        }
+    }
+}
+
+/// The default [`PreviewConfig::tracking_lag`] (ms).
+pub const TRACKING_LAG_MS: u64 = 40;
+
+/// Runs the controller ahead of time: see the module docs.
+#[derive(Debug, Clone)]
+pub struct MotionPreview {
+    controller: MotionController,
+    reach: ReachQuery,
+    /// Horizon and seeds.
+    pub config: PreviewConfig,
+}
+
+impl MotionPreview {
+    /// A preview of the controller for `model` with `config` (the very configuration the arm's
+    /// controller runs).
+    pub fn new(model: Lwr4, config: MotionConfig) -> Result<Self, MotionError> {
+        let reach = ReachQuery::new(model.clone(), config.mount)?;
+        Ok(Self {
+            controller: MotionController::new(model, config)?,
+            reach,
+            config: PreviewConfig::default(),
+        })
+    }
+
+    /// Would the controller, from joints `start` with the hand at `hand`, follow `field` (with
+    /// `task`) to its goal? A [`MotionError`] for an invalid field or start; a field without a
+    /// goal is an error too (there is nothing to arrive at).
+    pub fn preview(
+        &self,
+        start: &JointVector,
+        hand: &HandJoints,
+        field: &VectorField,
+        task: &TaskWeights,
+    ) -> Result<Preview, MotionError> {
+        let limits = self.controller.limits();
+        let plain = MotionTarget {
+            id: 1,
+            field: field.clone(),
+            task: *task,
+            joints: None,
+            via: None,
+        };
+        plain.validate(limits)?;
+        let Some(attractor) = field.attractor else {
+            return Err(MotionError::InvalidParameter {
+                what: "preview",
+                reason: "the field has no goal".into(),
+            });
+        };
+        super::error::finite("start joints", start.iter())?;
+        let mut rollouts = 0;
+        let mut closest = (f64::INFINITY, f64::INFINITY);
+        let mut why = Shortfall::Stalled;
+        let first = self.rollout(start, hand, &plain);
+        rollouts += 1;
+        if let Some(arrived) = first.arrived(&plain, rollouts) {
+            return Ok(arrived);
+        }
+        closest = first.closer(closest);
+        if first.entered {
+            why = Shortfall::Enters;
+        }
+
+        // Ways in: IK configurations for the goal, clear of the repellers.
+        let mut configurations: Vec<JointVector> = Vec::new();
+        let mut collided = false;
+        let posture = self.controller.config().posture.q;
+        let seeds = std::iter::once(*start).chain(self.config.rolls.iter().map(|&r| {
+            let mut q = posture;
+            q[2] = r;
+            q
+        }));
+        for seed in seeds {
+            let Ok(Reach::Reachable { q, .. }) = self.reach.reach(&attractor.goal, Some(&seed))
+            else {
+                continue;
+            };
+            if configurations.iter().any(|c| (c - q).amax() < 0.05) {
+                continue;
+            }
+            if field.clearance(&self.controller.body_at(&q)) <= 0.0 {
+                collided = true;
+                continue;
+            }
+            configurations.push(q);
+        }
+        if configurations.is_empty() && rollouts == 1 {
+            why = if collided {
+                Shortfall::EveryConfigurationCollides
+            } else if why == Shortfall::Enters {
+                why
+            } else {
+                Shortfall::NoConfiguration
+            };
+        }
+        for q in configurations {
+            let target = MotionTarget {
+                via: Some(JointGoal::new(q)),
+                ..plain.clone()
+            };
+            let run = self.rollout(start, hand, &target);
+            rollouts += 1;
+            if let Some(arrived) = run.arrived(&target, rollouts) {
+                return Ok(arrived);
+            }
+            closest = run.closer(closest);
+        }
+        Ok(Preview::Unreachable {
+            why,
+            closest,
+            rollouts,
+        })
+    }
+
+    /// The goal `palm_in_world` alone: is there a configuration for it at all (the arm's IK,
+    /// no field)? The cheap first filter before a preview.
+    pub fn configuration(&self, palm_in_world: &Isometry3<f64>, seed: &JointVector) -> bool {
+        self.reach
+            .reach(palm_in_world, Some(seed))
+            .is_ok_and(|r| r.is_reachable())
+    }
+
+    /// One rollout of `target` from `start`.
+    fn rollout(&self, start: &JointVector, hand: &HandJoints, target: &MotionTarget) -> Rollout {
+        let mut c = self.controller.clone();
+        c.set_hand(hand);
+        let cycle = c.config().cycle;
+        let steps = (self.config.horizon.as_nanos() / cycle.as_nanos().max(1)) as usize;
+        // The share of the gap to the command closed in one cycle.
+        let lag = self.config.tracking_lag.as_secs_f64();
+        let follow = if lag > 0.0 {
+            1.0 - (-cycle.as_secs_f64() / lag).exp()
+        } else {
+            1.0
+        };
+        let mut state = ArmState {
+            stamp: Duration::ZERO,
+            q: *start,
+            q_commanded: *start,
+            torque_measured: JointVector::zeros(),
+            torque_external: JointVector::zeros(),
+            commanding: true,
+        };
+        let mut out = Rollout {
+            time: Duration::ZERO,
+            q: *start,
+            clearance: f64::INFINITY,
+            entered: false,
+            arrived: false,
+            error: (f64::INFINITY, f64::INFINITY),
+        };
+        for _ in 0..steps {
+            let Ok(command) = c.cycle(&state, target) else {
+                break;
+            };
+            let p = c.progress();
+            if p.target == target.id {
+                out.clearance = out.clearance.min(p.clearance);
+                if p.clearance < 0.0 {
+                    out.entered = true;
+                    break;
+                }
+                out.error = (p.distance, p.angle);
+                match p.status {
+                    MotionStatus::Arrived => {
+                        out.arrived = true;
+                        break;
+                    }
+                    MotionStatus::Stalled | MotionStatus::Faulted => break,
+                    _ => {}
+                }
+            }
+            state.stamp += cycle;
+            state.q += (command.q - state.q) * follow;
+            state.q_commanded = command.q;
+        }
+        out.time = state.stamp;
+        out.q = state.q;
+        out
+    }
+}
+
+/// What one rollout did.
+struct Rollout {
+    time: Duration,
+    q: JointVector,
+    clearance: f64,
+    entered: bool,
+    arrived: bool,
+    error: (f64, f64),
+}
+
+impl Rollout {
+    fn arrived(&self, target: &MotionTarget, rollouts: usize) -> Option<Preview> {
+        (self.arrived && !self.entered).then(|| Preview::Arrives {
+            target: Box::new(target.clone()),
+            time: self.time,
+            q: self.q,
+            clearance: self.clearance,
+            rollouts,
+        })
+    }
+
+    /// The nearer of `other` and this rollout's last error (distance plus a tenth of the angle).
+    fn closer(&self, other: (f64, f64)) -> (f64, f64) {
+        let score = |e: (f64, f64)| e.0 + 0.1 * e.1;
+        if score(self.error) < score(other) {
+            self.error
+        } else {
+            other
+        }
+    }
+}
