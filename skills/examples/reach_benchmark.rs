@@ -32,10 +32,14 @@ use rosie_drivers::ik::{HandMount, TaskWeights};
 use rosie_drivers::{Arm, HandState};
 use rosie_sim::{Scene, Simulation};
 use rosie_skills::motion::{
-    Attractor, MotionConfig, MotionPreview, MotionStatus, PlaneRepeller, Preview, Shortfall,
-    SphereRepeller, VectorField, motion_loop,
+    Attractor, MotionConfig, MotionPreview, MotionStatus, PlaneRepeller, Preview, Pursuit,
+    PursuitState, SphereRepeller, VectorField, motion_loop,
 };
 use rosie_time::Clock;
+
+#[path = "support/draw.rs"]
+mod draw;
+use draw::Draw;
 
 /// The arm time a goal may take.
 const LIMIT: Duration = Duration::from_secs(12);
@@ -43,22 +47,6 @@ const LIMIT: Duration = Duration::from_secs(12);
 const ARRIVAL_DISTANCE: f64 = 0.005;
 /// ... and this angle (rad): 2 degrees.
 const ARRIVAL_ANGLE: f64 = 2.0 * PI / 180.0;
-
-/// splitmix64, for a seeded draw of goals.
-struct Draw(u64);
-
-impl Draw {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
 
 /// One goal of the draw.
 struct Goal {
@@ -232,6 +220,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut preview_ms = Vec::new();
     let mut deepest = f64::NEG_INFINITY;
     let mut missed = Vec::new();
+    let mut replans = 0;
     let (mut hand_infeasible, mut unreachable_arrived, mut unreachable_tried) = (0, 0, 0);
     for (k, g) in goals(n, seed, table).iter().enumerate() {
         near += usize::from(g.obstacle.is_some());
@@ -249,9 +238,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         preview_ms.push(started.elapsed().as_secs_f64() * 1e3);
         let infeasible = hand_collides(&believed, &hand, &g.palm, g.obstacle.as_ref(), table);
         let Preview::Arrives {
-            target,
-            time: previewed,
-            ..
+            time: previewed, ..
         } = p
         else {
             hand_infeasible += usize::from(infeasible);
@@ -288,20 +275,32 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         closest.1.to_degrees()
                     );
                 }
-                let _ = Shortfall::Stalled;
             }
             continue;
         };
         reachable += 1;
-        let via = target.via.is_some();
-        let id = handle.follow(*target)?;
+        // As a skill pursues a goal: the same preview again (deterministic, so the same
+        // target), followed, and previewed afresh from where the arm stalls, twice at most.
+        let mut pursuit = match Pursuit::start(
+            &preview,
+            &mut handle,
+            &q,
+            &hand,
+            field.clone(),
+            TaskWeights::default(),
+            2,
+        )? {
+            Ok(p) => p,
+            Err(why) => return Err(format!("goal {k}: previewed twice, {why:?} once").into()),
+        };
         let t0 = sim.clock().now();
-        let mut status = MotionStatus::Moving;
+        let mut status = PursuitState::Moving;
         while sim.clock().now() - t0 < LIMIT {
             sim.run_for(Duration::from_millis(10));
             let w = sim.world();
             let body = RobotBody::of_robot(&w.truth, &w.arm.q, &w.hand.joints);
             let (depth, part, sphere) = penetration(&body, g.obstacle.as_ref(), table);
+            let q_now = w.arm.q;
             drop(w);
             let pr = handle.progress();
             if depth > 0.0 && verbose {
@@ -316,7 +315,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
             deepest = deepest.max(depth);
             if trace == Some(k) && (sim.clock().now() - t0).as_millis() % 100 < 10 {
-                let w = sim.world();
                 println!(
                     "  {:.2} s {:?} {:?} {:.1} mm {:.2} deg clearance {:.1} mm sigma {:.3} q {:.2?}",
                     (sim.clock().now() - t0).as_secs_f64(),
@@ -326,14 +324,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     pr.angle.to_degrees(),
                     pr.clearance * 1e3,
                     pr.sigma_min,
-                    w.arm.q.as_slice()
+                    q_now.as_slice()
                 );
             }
-            if pr.target == id && pr.status == MotionStatus::Arrived {
-                status = MotionStatus::Arrived;
+            status = pursuit.poll(&preview, &mut handle, &q_now)?;
+            // Held back with nothing there (the arm lagging its commands on a fast move, which
+            // the monitor cannot tell from a push): keep going, as the benchmark has no
+            // contacts to back off from.
+            if !matches!(status, PursuitState::Moving | PursuitState::Blocked(_)) {
                 break;
             }
         }
+        replans += pursuit.replans;
+        let via = matches!(&p, Preview::Arrives { target, .. } if target.via.is_some());
         let elapsed = sim.clock().now() - t0;
         sim.run_for(Duration::from_millis(300));
         let w = sim.world();
@@ -367,7 +370,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     ""
                 },
                 if via { "via" } else { "field" },
-                status,
+                match status {
+                    PursuitState::Arrived(_) => "arrived".to_string(),
+                    other => format!("{other:?}"),
+                },
                 elapsed.as_secs_f64(),
                 previewed.as_secs_f64(),
                 e * 1e3,
@@ -383,6 +389,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if ready { "ready" } else { "folded" },
         rate(arrived, reachable)
     );
+    println!("re-previews after a stall: {replans}");
     println!(
         "unreachable: {shortfalls:?} ({hand_infeasible} with the hand alone at the goal inside the table or the obstacle); missed: {missed:?}"
     );

@@ -1,45 +1,213 @@
-//! The grasp planner's reachability filter, answered by the arm's own inverse kinematics.
+//! The grasp planner's reachability filter, answered by the arm's own controller run ahead of
+//! time ([`MotionPreview`]): a grasp is reachable when the controller, from the arm's joints,
+//! gets the hand to the grasp's approach pose avoiding the table, the obstacles and the target,
+//! and from there along the approach axis to the grasp pose, the target then sparing the palm
+//! and fingers (they must close around it) while still repelling the arm.
 //!
-//! The planner ranks grasps by cost and keeps the best one the arm can actually take (the
-//! paper's "checks if the new desired position is reachable by the hand using a
-//! position-inverse-kinematics algorithm"). The planner works in the robot base, where the
-//! perceived Gaussians are; the motion code's reach query works in the world: this adapter is the
-//! one place that joins the two.
+//! The planner works in the robot base, where the perceived Gaussians are; the motion code works
+//! in the world: this adapter is the one place that joins the two. It is where the paper's
+//! "checks if the new desired position is reachable by the hand using a position-inverse-
+//! kinematics algorithm" became a question to the controller itself: the IK answer was followed
+//! by an arrival only a third to a half of the time (issue 13).
+
+use nalgebra::{Isometry3, Translation3};
+use rosie_drivers::frames::RobotModel;
+use rosie_drivers::ik::TaskWeights;
+use rosie_drivers::{HandJoints, JointVector};
+use serde::{Deserialize, Serialize};
 
 use crate::grasp::Reachability;
-use nalgebra::Isometry3;
-use rosie_drivers::JointVector;
-use rosie_drivers::frames::RobotModel;
-use rosie_drivers::ik::{HandMount, IkError, ReachQuery};
+use crate::motion::{
+    Attractor, MotionConfig, MotionError, MotionPreview, MotionTarget, PlaneRepeller, Preview,
+    SphereRepeller, VectorField,
+};
+use crate::perception::ObjectGaussian;
 
-/// Reachability of a palm pose for the robot's arm.
+/// How far back from the grasp pose, along the hand's approach axis, the approach pose is (m):
+/// 10 cm, about the open fingers' length past the palm (the hand model's `finger_length`), so
+/// the fingers start clear of the object and close in along a straight line.
+pub const APPROACH_DISTANCE: f64 = 0.10;
+
+/// Standard deviations of a perceived object's Gaussian that its repeller spheres cover
+/// ([`SphereRepeller::cover_gaussian`]): 2, which covers the seen points of a box-like cluster
+/// (a uniform box's half-length is 1.73 standard deviations).
+pub const OBSTACLE_SIGMAS: f64 = 2.0;
+
+/// The approach pose for a grasp whose palm is at `palm` (any frame): `distance` back along the
+/// palm's z (the approach direction points along +z, toward the object).
+pub fn approach_pose(palm: &Isometry3<f64>, distance: f64) -> Isometry3<f64> {
+    let back = palm.rotation * nalgebra::Vector3::z() * -distance;
+    Translation3::from(back) * palm
+}
+
+/// The two legs of a grasp's approach, as previewed: hand them to the controller in turn
+/// ([`MotionHandle::follow`](crate::motion::MotionHandle::follow)).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ApproachPlan {
+    /// To the approach pose: the target repels every part.
+    pub to_approach: MotionTarget,
+    /// The joints the preview arrived there with.
+    pub q_approach: JointVector,
+    /// From there to the grasp pose: the target spares the palm and fingers.
+    pub to_grasp: MotionTarget,
+    /// The joints the preview arrived at the grasp with.
+    pub q_grasp: JointVector,
+    /// Arm time of the two legs in the preview (s).
+    pub seconds: f64,
+}
+
+/// Reachability of a grasp for the robot's arm, by previewing its approach.
 #[derive(Debug, Clone)]
 pub struct ArmReachability {
-    query: ReachQuery,
+    preview: MotionPreview,
     robot_base_in_world: Isometry3<f64>,
-    seed: Option<JointVector>,
+    start: JointVector,
+    hand: HandJoints,
+    table: Option<PlaneRepeller>,
+    obstacles: Vec<SphereRepeller>,
+    target: Vec<SphereRepeller>,
+    approach_distance: f64,
+    task: TaskWeights,
 }
 
 impl ArmReachability {
-    /// For the robot as modelled (its nominal calibration).
-    pub fn new(model: &RobotModel) -> Result<Self, IkError> {
+    /// For the robot as modelled (its nominal calibration), the arm's controller configured as
+    /// [`MotionConfig::for_robot`]; the arm assumed at its ready posture with the hand in the
+    /// open pinch until [`with_seed`](Self::with_seed) and [`with_hand`](Self::with_hand) say
+    /// where they are, and no table, obstacle or target until [`with_scene`](Self::with_scene).
+    pub fn new(model: &RobotModel) -> Result<Self, MotionError> {
+        let config = MotionConfig::for_robot(model);
+        let start = config.ready.q;
         Ok(ArmReachability {
-            query: ReachQuery::new(model.arm.clone(), HandMount::from_robot(model))?,
+            preview: MotionPreview::new(model.arm.clone(), config)?,
             robot_base_in_world: model.robot_base_in_world,
-            seed: None,
+            start,
+            hand: HandJoints::pinch_open(),
+            table: None,
+            obstacles: Vec::new(),
+            target: Vec::new(),
+            approach_distance: APPROACH_DISTANCE,
+            task: TaskWeights::default(),
         })
     }
 
-    /// Tries these joints first (the arm's current ones, so the answer stays near them).
+    /// The arm's current joints: the previews start from them.
     pub fn with_seed(mut self, q: JointVector) -> Self {
-        self.seed = Some(q);
+        self.start = q;
         self
+    }
+
+    /// The hand's pre-shape during the approach (the finger capsules the repellers act on).
+    pub fn with_hand(mut self, hand: HandJoints) -> Self {
+        self.hand = hand;
+        self
+    }
+
+    /// The table at `table_z` (robot base; its top, horizontal in the robot base), the obstacles
+    /// and the target as perceived (robot base). A [`MotionError`] for a Gaussian that is not
+    /// finite or not positive.
+    pub fn with_scene(
+        mut self,
+        table_z: f64,
+        target: &ObjectGaussian,
+        obstacles: &[ObjectGaussian],
+    ) -> Result<Self, MotionError> {
+        let table_point = self.robot_base_in_world * nalgebra::Point3::new(0.0, 0.0, table_z);
+        let up = self.robot_base_in_world.rotation * nalgebra::Vector3::z_axis();
+        let mut table = PlaneRepeller::table(table_point.z);
+        table.point = table_point.coords;
+        table.normal = up;
+        self.table = Some(table);
+        let cover = |g: &ObjectGaussian| {
+            let mean = self.robot_base_in_world * nalgebra::Point3::from(g.mean);
+            let r = self.robot_base_in_world.rotation.to_rotation_matrix();
+            let cov = r.matrix() * g.covariance * r.matrix().transpose();
+            SphereRepeller::cover_gaussian(&mean.coords, &cov, OBSTACLE_SIGMAS)
+        };
+        self.target = cover(target)?;
+        self.obstacles = Vec::new();
+        for o in obstacles {
+            self.obstacles.extend(cover(o)?);
+        }
+        Ok(self)
+    }
+
+    /// The two fields of a grasp's approach, `palm` the grasp pose in the world.
+    fn fields(&self, palm: &Isometry3<f64>) -> (VectorField, VectorField) {
+        let planes: Vec<PlaneRepeller> = self.table.iter().copied().collect();
+        let mut full = self.obstacles.clone();
+        full.extend(self.target.iter().copied());
+        let mut spared = self.obstacles.clone();
+        spared.extend(self.target.iter().map(|s| s.sparing_hand()));
+        (
+            VectorField {
+                attractor: Some(Attractor::new(approach_pose(palm, self.approach_distance))),
+                planes: planes.clone(),
+                spheres: full,
+            },
+            VectorField {
+                attractor: Some(Attractor::new(*palm)),
+                planes,
+                spheres: spared,
+            },
+        )
+    }
+
+    /// The previews of a grasp's two legs, for a log or a person asking why a grasp was
+    /// refused: the first leg's, and the second's when the first arrives. A [`MotionError`] for
+    /// a pose that is not finite.
+    pub fn previews(
+        &self,
+        palm_in_robot_base: &Isometry3<f64>,
+    ) -> Result<(Preview, Option<Preview>), MotionError> {
+        let palm = self.robot_base_in_world * palm_in_robot_base;
+        let (to_approach, to_grasp) = self.fields(&palm);
+        let first = self
+            .preview
+            .preview(&self.start, &self.hand, &to_approach, &self.task)?;
+        let second = match &first {
+            Preview::Arrives { q, .. } => {
+                Some(self.preview.preview(q, &self.hand, &to_grasp, &self.task)?)
+            }
+            Preview::Unreachable { .. } => None,
+        };
+        Ok((first, second))
+    }
+
+    /// The approach to the grasp with its palm at `palm_in_robot_base`, if the controller gets
+    /// there: both legs previewed, the second from where the first arrived.
+    pub fn approach(&self, palm_in_robot_base: &Isometry3<f64>) -> Option<ApproachPlan> {
+        let (first, second) = self.previews(palm_in_robot_base).ok()?;
+        let Preview::Arrives {
+            target: a,
+            q: q_approach,
+            time: t1,
+            ..
+        } = first
+        else {
+            return None;
+        };
+        let Some(Preview::Arrives {
+            target: g,
+            q: q_grasp,
+            time: t2,
+            ..
+        }) = second
+        else {
+            return None;
+        };
+        Some(ApproachPlan {
+            to_approach: *a,
+            q_approach,
+            to_grasp: *g,
+            q_grasp,
+            seconds: (t1 + t2).as_secs_f64(),
+        })
     }
 }
 
 impl Reachability for ArmReachability {
     fn reach(&self, palm: &Isometry3<f64>) -> Option<JointVector> {
-        let target = self.robot_base_in_world * palm;
-        self.query.reach(&target, self.seed.as_ref()).ok()?.joints()
+        self.approach(palm).map(|a| a.q_grasp)
     }
 }

@@ -19,7 +19,9 @@ pub mod motion;
 pub mod perception;
 mod robot;
 
-pub use arm_reach::ArmReachability;
+pub use arm_reach::{
+    APPROACH_DISTANCE, ApproachPlan, ArmReachability, OBSTACLE_SIGMAS, approach_pose,
+};
 pub use robot::{ArmMotion, Robot};
 
 use rosie_executive::Registry;

@@ -53,8 +53,9 @@ fn an_upright_cylinder_is_grasped_as_its_size_dictates() {
     let p = planner().plan(&bottle, &[], &[], TABLE, &AnyPose).unwrap();
     assert!(p.chosen.params.is_top(), "{:?}", p.chosen);
     assert!(!p.top_only);
-    // A wide pot, 24 cm across and 12 cm tall (centre above the table rule's half palm).
-    let pot = cylinder(0.6, 0.0, 0.12, 0.12);
+    // A wide pot, 24 cm across and 18 cm tall (centre high enough for the table rule: the
+    // hand's body 1.5 cm above the table, `relevance::top_only`).
+    let pot = cylinder(0.6, 0.0, 0.12, 0.18);
     let p = planner().plan(&pot, &[], &[], TABLE, &AnyPose).unwrap();
     assert!(!p.top_only);
     assert!(p.chosen.params.is_side(), "{:?}", p.chosen);

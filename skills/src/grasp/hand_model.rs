@@ -5,6 +5,8 @@ use nalgebra::Vector3;
 use rosie_drivers::{Finger, HandJoints, HandKinematics};
 use serde::{Deserialize, Serialize};
 
+use crate::motion::HAND_TABLE_MARGIN;
+
 /// The ten hand points and the hand's dimensions.
 ///
 /// The points: P0 the palm centre, P1 the thumb's base (the junction of thumb and fingers, "a
@@ -25,6 +27,16 @@ pub struct HandModel {
     pub finger_length: f64,
     /// Width of the palm (m): the paper's "palmwidth" in the table rule (9).
     pub palm_width: f64,
+    /// How far the hand's body (palm box and finger capsules, `rosie_drivers::body`) reaches
+    /// past the hand centre along its z (m): the lowest surface of a top grasp below the centre.
+    pub body_past_centre: f64,
+    /// How far it reaches along its -y (m): the lowest surface of a side grasp below the centre
+    /// (the hand's y points up in a side grasp).
+    pub body_below_centre: f64,
+    /// How far above the table a grasp keeps the hand's body (m): the table's range on the
+    /// hand in the motion controller ([`HAND_TABLE_MARGIN`]), so the table never slows a planned
+    /// approach.
+    pub table_margin: f64,
 }
 
 /// Names of the ten points, for logs.
@@ -62,11 +74,29 @@ impl HandModel {
         let fingers_tip = (fore.tip() + middle.tip()) * 0.5;
         let centre_in_palm = (thumb.tip() + fingers_tip) * 0.5;
         let finger_length = palm.iter().map(|p| p.z).fold(0.0, f64::max);
+        // The body's extremes in hand coordinates: finger capsule ends and palm box corners.
+        let r = k.finger_radius;
+        let ends = chains
+            .iter()
+            .flat_map(|c| c.segments.iter().flat_map(|(a, b)| [*a, *b]))
+            .map(|p| p - centre_in_palm);
+        let (mut past, mut below) = (f64::MIN, f64::MIN);
+        for p in ends {
+            past = past.max(p.z + r);
+            below = below.max(-p.y + r);
+        }
+        let he = k.palm_half_extents;
+        // The box spans palm z from -2 he.z to 0 and palm y from -he.y to he.y.
+        past = past.max(-centre_in_palm.z);
+        below = below.max(he.y + centre_in_palm.y);
         Self {
             points: palm.map(|p| p - centre_in_palm),
             centre_in_palm,
             finger_length,
             palm_width: 2.0 * k.palm_half_extents.y,
+            body_past_centre: past,
+            body_below_centre: below,
+            table_margin: HAND_TABLE_MARGIN,
         }
     }
 
@@ -103,5 +133,17 @@ mod tests {
             h.finger_length
         );
         assert!((h.palm_width - 0.11).abs() < 1e-12);
+        // The body's lowest surface in a side grasp: the palm box's edge, half its 11 cm
+        // below the palm centre, which is 1.75 cm below the hand centre (between the thumb's
+        // and the fore and middle fingers' bases).
+        assert!(
+            (h.body_below_centre - (0.055 + h.centre_in_palm.y)).abs() < 1e-12,
+            "{}",
+            h.body_below_centre
+        );
+        assert!((h.centre_in_palm.y - 0.0175).abs() < 0.005);
+        // In a top grasp: past the farthest fingertip point by at least the capsule's radius.
+        assert!(h.body_past_centre >= h.reach_past_centre() + 0.009 - 1e-12);
+        assert!(h.body_past_centre < h.reach_past_centre() + 0.03);
     }
 }

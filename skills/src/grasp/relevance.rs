@@ -7,15 +7,28 @@ use super::hand_model::HandModel;
 
 /// Table rule (9): an object whose centre is less than half a palm width above the table is
 /// grasped from the top (alpha = pi/2 only).
+///
+/// **Deviation:** "half a palm width" is the palm's edge exactly at the table for a side grasp
+/// centred on the object, and the palm is not the hand's lowest part: in our hand frame the
+/// palm box sits 1.75 cm below the hand centre. A side grasp is allowed only where the whole
+/// hand body (palm box and finger capsules, [`HandModel::body_below_centre`]) stays
+/// [`HandModel::table_margin`] above the table, which the motion controller's table repeller
+/// needs to let the hand arrive (issue 13); for the seed hand that is a centre 8.75 cm up, not
+/// 5.5 cm.
 pub fn top_only(mean: &Vector3<f64>, table_z: f64, hand: &HandModel) -> bool {
-    mean.z - table_z < hand.palm_width / 2.0
+    mean.z - table_z < hand.body_below_centre + hand.table_margin
 }
 
 /// The second half of (9), "delta > z_table + fingerlength", in our coordinates: a top grasp
-/// keeps every hand point above the table. A point at hand z `z_i` sits at height
-/// `mu_z + delta - z_i`, so delta must reach `z_table - mu_z + max z_i`.
+/// keeps the hand above the table. A point at hand z `z_i` sits at height `mu_z + delta - z_i`,
+/// so delta must reach `z_table - mu_z + max z_i`.
+///
+/// **Deviation:** as in [`top_only`], `max z_i` is the hand body's lowest surface (the fingertip
+/// capsules' radius included, [`HandModel::body_past_centre`]) and the hand keeps
+/// [`HandModel::table_margin`] above the table: the paper's points are the fingertips' centres,
+/// which would put the fingers' surfaces into the table.
 pub fn top_delta_min(mean: &Vector3<f64>, table_z: f64, hand: &HandModel) -> f64 {
-    table_z - mean.z + hand.reach_past_centre()
+    table_z - mean.z + hand.body_past_centre + hand.table_margin
 }
 
 /// Obstacle relevance (10)-(11): obstacle `j` counts when it is tall enough to reach the hand,

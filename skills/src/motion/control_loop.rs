@@ -544,18 +544,38 @@ impl MotionController {
         let w_hand = self.twist.fixed_rows::<3>(3).into_owned();
         let mut n_rows = 0;
         let base_rot_inv = mount.arm_base_in_world.rotation.inverse();
-        for (part, shape) in body.parts() {
+        // The hand's parts with the hand at the goal: each repeller holds a part back only
+        // where it would come nearer than it will be there (`Influence::up_to`).
+        let at_goal = field.attractor.as_ref().map(|a| {
+            let flange_in_world = a.goal * mount.palm_in_flange.inverse();
+            let placed = HandMount {
+                arm_base_in_world: flange_in_world * guard_chain.flange.inverse(),
+                palm_in_flange: mount.palm_in_flange,
+            };
+            self.config.body.pose(&guard_chain, &placed, &self.hand)
+        });
+        for (k, (part, shape)) in body.parts().enumerate() {
             if part.on_hand() {
-                v_hand = field.modulate(part, shape, &hand.translation.vector, &v_hand, &w_hand);
+                let goal_shape = at_goal.as_ref().map(|b| &b.shapes[k]);
+                v_hand = field.modulate(
+                    part,
+                    shape,
+                    goal_shape,
+                    &hand.translation.vector,
+                    &v_hand,
+                    &w_hand,
+                );
             } else if let Some((r, witness)) = field.repulsion(part, shape) {
                 let at = mount
                     .arm_base_in_world
                     .inverse_transform_point(&nalgebra::Point3::from(witness));
                 let jp = Lwr4::jacobian_of_point(&chain, &at.coords, part.moving_joints());
                 let n = base_rot_inv * r.normal;
+                // Held from coming nearer across the range; pushed out only inside the safety
+                // distance (`Repulsion::push_out`).
                 self.rows[n_rows] = JointRow {
                     row: jp.fixed_rows::<3>(0).transpose() * n,
-                    velocity: r.speed,
+                    velocity: r.push_out,
                     weight: self.config.link_weight * r.strength,
                 };
                 n_rows += 1;
@@ -583,14 +603,29 @@ impl MotionController {
         } else {
             JointVector::zeros()
         };
-        let solution = self.dls.solve(
-            &jw,
-            &twist,
-            &target.task,
-            &weights,
-            &self.rows[..n_rows],
-            &posture,
-        )?;
+        // The links' rows are one-sided: a link may move away from a repeller freely. Each row
+        // asks for the larger of its push-out and what the solution without the rows gives the
+        // link along it, so a row only holds a link back that would come nearer, and it changes
+        // continuously with the arm's state (not switched on and off by a test).
+        let solution = if n_rows == 0 {
+            self.dls
+                .solve(&jw, &twist, &target.task, &weights, &[], &posture)?
+        } else {
+            let free = self
+                .dls
+                .solve(&jw, &twist, &target.task, &weights, &[], &posture)?;
+            for r in &mut self.rows[..n_rows] {
+                r.velocity = r.velocity.max(r.row.dot(&free.qd));
+            }
+            self.dls.solve(
+                &jw,
+                &twist,
+                &target.task,
+                &weights,
+                &self.rows[..n_rows],
+                &posture,
+            )?
+        };
         Ok(IkStep {
             qd: solution.qd,
             goal_error: field.attractor.as_ref().map(|a| a.error(&hand)),

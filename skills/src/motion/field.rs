@@ -11,6 +11,9 @@ use super::error::{MotionError, finite, positive};
 /// At most this many repellers of each kind (the controller's per-cycle work is bounded).
 pub const MAX_REPELLERS: usize = 64;
 
+/// At most this many spheres cover one perceived object ([`SphereRepeller::cover_gaussian`]).
+pub const MAX_COVER_SPHERES: usize = 8;
+
 /// The point attractor to the goal pose of the hand.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Attractor {
@@ -132,6 +135,27 @@ impl Influence {
             });
         }
         Ok(())
+    }
+
+    /// This influence for a part that will end, at the goal, `goal_clearance` from the
+    /// repeller: felt only from that clearance in (with the safety distance at most half of it),
+    /// when that is nearer than the range.
+    ///
+    /// Why: a goal inside a repeller's range is a local minimum of the field. The hand slows as
+    /// it nears the goal and, at a sphere, slides along its surface instead, and stops short: a
+    /// top grasp's approach pose, 10 cm over the object, stalled 2 cm short of it in the Table-I
+    /// run (`examples/table1_reach.rs`) under the 12 cm range of the object's own repeller. The
+    /// part is held back only where it would come nearer than it will be at the goal; a goal
+    /// that is itself inside the repeller (`goal_clearance <= 0`) keeps the full influence.
+    pub fn up_to(&self, goal_clearance: f64) -> Influence {
+        if goal_clearance.is_nan() || goal_clearance <= 0.0 || goal_clearance >= self.range {
+            return *self;
+        }
+        Influence {
+            range: goal_clearance,
+            safety: self.safety.min(0.5 * goal_clearance),
+            push_speed: self.push_speed,
+        }
     }
 
     /// 0 outside the range, rising smoothly to 1 at the safety distance.
@@ -335,6 +359,52 @@ impl SphereRepeller {
         Ok(Self::new(*mean, sigmas * largest.sqrt()))
     }
 
+    /// Spheres covering the ellipsoid `sigmas` standard deviations around a perceived object
+    /// (its mean and covariance, world frame): at most [`MAX_COVER_SPHERES`], on its longest
+    /// axis. One sphere for a round object; for a long one (a lying roll, a bottle) a row of
+    /// them, where the one sphere of [`SphereRepeller::from_gaussian`] would reach half the
+    /// object's length out on every side and fill the space a grasp needs.
+    ///
+    /// Why it covers: the capsule of radius `b` (the ellipsoid's middle semi-axis) on the
+    /// longest axis from `-(a - b)` to `a - b` contains the ellipsoid (a point at `x` along the
+    /// axis lies within `b |x| / a` of it, and `|x| - (a - b) <= b |x| / a` for `|x| <= a`), and
+    /// spheres of radius `sqrt(b^2 + (s / 2)^2)` at spacing `s` along that segment contain the
+    /// capsule.
+    pub fn cover_gaussian(
+        mean: &Vector3<f64>,
+        covariance: &Matrix3<f64>,
+        sigmas: f64,
+    ) -> Result<Vec<Self>, MotionError> {
+        finite("obstacle mean", mean.iter())?;
+        finite("obstacle covariance", covariance.iter())?;
+        positive("sigmas", sigmas)?;
+        let sym = (covariance + covariance.transpose()) * 0.5;
+        let eig = sym.symmetric_eigen();
+        let mut order = [0, 1, 2];
+        order.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
+        let (l1, l2) = (eig.eigenvalues[order[0]], eig.eigenvalues[order[1]]);
+        if l1 <= 0.0 {
+            return Err(MotionError::InvalidParameter {
+                what: "obstacle covariance",
+                reason: "not positive".into(),
+            });
+        }
+        let a = sigmas * l1.sqrt();
+        let b = sigmas * l2.max(0.0).sqrt();
+        let half = a - b;
+        if half <= 1e-9 || b <= 1e-9 {
+            return Ok(vec![Self::new(*mean, a)]);
+        }
+        let axis: Vector3<f64> = eig.eigenvectors.column(order[0]).into_owned();
+        // Spheres at spacing s <= b along the segment, both ends included.
+        let n = ((2.0 * half / b).ceil() as usize + 1).min(MAX_COVER_SPHERES);
+        let s = 2.0 * half / (n - 1) as f64;
+        let r = (b * b + s * s / 4.0).sqrt();
+        Ok((0..n)
+            .map(|k| Self::new(mean + axis * (-half + s * k as f64), r))
+            .collect())
+    }
+
     /// Clearance (m, surface to surface, negative when they overlap) of a sphere (`centre` in the
     /// world, `radius` m) from this one, and the unit direction away (world z when the centres
     /// coincide).
@@ -389,8 +459,11 @@ pub struct Repulsion {
     /// Unit direction away from the strongest active repeller (the nearest, for equal
     /// influences).
     pub normal: Vector3<f64>,
-    /// Speed away from it (m/s).
+    /// Speed away from it (m/s): the gentle push across the range, growing inside the safety
+    /// distance ([`Influence::push`]).
     pub speed: f64,
+    /// Speed away from it inside the safety distance only, 0 outside it (m/s).
+    pub push_out: f64,
     /// Strength 0..1 of that repeller ([`Influence::strength`]).
     pub strength: f64,
     /// Smallest clearance to any repeller (m).
@@ -435,30 +508,14 @@ impl VectorField {
         part: BodyPart,
         shape: &'a PartShape,
     ) -> impl Iterator<Item = Contact<'a>> + 'a {
-        let planes = self.planes.iter().filter_map(move |r| {
-            let inf = r.influence.on(part)?;
-            let w = witness_to_plane(shape, &r.normal);
-            let (clearance, normal) = r.clearance(&w.centre, w.radius);
-            Some(Contact {
-                clearance,
-                normal,
-                witness: w.centre,
-                influence: inf,
-                sphere: false,
-            })
-        });
-        let spheres = self.spheres.iter().filter_map(move |r| {
-            let inf = r.influence.on(part)?;
-            let w = witness_to_point(shape, &r.centre);
-            let (clearance, normal) = r.clearance(&w.centre, w.radius);
-            Some(Contact {
-                clearance,
-                normal,
-                witness: w.centre,
-                influence: inf,
-                sphere: true,
-            })
-        });
+        let planes = self
+            .planes
+            .iter()
+            .filter_map(move |r| plane_contact(r, part, shape));
+        let spheres = self
+            .spheres
+            .iter()
+            .filter_map(move |r| sphere_contact(r, part, shape));
         planes.chain(spheres)
     }
 
@@ -476,26 +533,41 @@ impl VectorField {
     /// part of its witness's velocity toward the repeller (turning it along a sphere's surface)
     /// and push out inside the safety distance. The witness's velocity includes the turn
     /// (`v + w x r`), so a fingertip swung toward the table by a rotation is held back too.
+    /// `at_goal` is the same part with the hand at the goal: each repeller acts only where the
+    /// part would come nearer than it will be there ([`Influence::up_to`]).
     pub fn modulate(
         &self,
         part: BodyPart,
         shape: &PartShape,
+        at_goal: Option<&PartShape>,
         hand_origin: &Vector3<f64>,
         v: &Vector3<f64>,
         w: &Vector3<f64>,
     ) -> Vector3<f64> {
         let mut out = *v;
-        for c in self.acting_on(part, shape) {
+        let mut modulate_by = |c: Contact<'_>, goal_clearance: f64| {
+            let inf = c.influence.up_to(goal_clearance);
             let turn = w.cross(&(c.witness - hand_origin));
             let point = out + turn;
-            let deflected = deflect(
-                &point,
-                &c.normal,
-                c.influence.strength(c.clearance),
-                c.sphere,
-            );
-            out = deflected - turn
-                + c.normal * c.influence.push(c.clearance) * push_only(c.clearance, c.influence);
+            let deflected = deflect(&point, &c.normal, inf.strength(c.clearance), c.sphere);
+            out =
+                deflected - turn + c.normal * inf.push(c.clearance) * push_only(c.clearance, &inf);
+        };
+        for r in &self.planes {
+            if let Some(c) = plane_contact(r, part, shape) {
+                let g = at_goal
+                    .and_then(|s| plane_contact(r, part, s))
+                    .map_or(f64::INFINITY, |g| g.clearance);
+                modulate_by(c, g);
+            }
+        }
+        for r in &self.spheres {
+            if let Some(c) = sphere_contact(r, part, shape) {
+                let g = at_goal
+                    .and_then(|s| sphere_contact(r, part, s))
+                    .map_or(f64::INFINITY, |g| g.clearance);
+                modulate_by(c, g);
+            }
         }
         out
     }
@@ -518,6 +590,8 @@ impl VectorField {
                     Repulsion {
                         normal: c.normal,
                         speed: c.influence.push(c.clearance),
+                        push_out: c.influence.push(c.clearance)
+                            * push_only(c.clearance, c.influence),
                         strength: s,
                         clearance: c.clearance,
                     },
@@ -530,6 +604,42 @@ impl VectorField {
             (b, p)
         })
     }
+}
+
+/// The plane `r` met by `part`, if it acts on that kind of part.
+fn plane_contact<'a>(
+    r: &'a PlaneRepeller,
+    part: BodyPart,
+    shape: &PartShape,
+) -> Option<Contact<'a>> {
+    let influence = r.influence.on(part)?;
+    let w = witness_to_plane(shape, &r.normal);
+    let (clearance, normal) = r.clearance(&w.centre, w.radius);
+    Some(Contact {
+        clearance,
+        normal,
+        witness: w.centre,
+        influence,
+        sphere: false,
+    })
+}
+
+/// The sphere `r` met by `part`, if it acts on that kind of part.
+fn sphere_contact<'a>(
+    r: &'a SphereRepeller,
+    part: BodyPart,
+    shape: &PartShape,
+) -> Option<Contact<'a>> {
+    let influence = r.influence.on(part)?;
+    let w = witness_to_point(shape, &r.centre);
+    let (clearance, normal) = r.clearance(&w.centre, w.radius);
+    Some(Contact {
+        clearance,
+        normal,
+        witness: w.centre,
+        influence,
+        sphere: true,
+    })
 }
 
 /// One repeller met by one part ([`VectorField::acting_on`]).
@@ -638,6 +748,7 @@ mod tests {
         let v = f.modulate(
             BodyPart::Palm,
             &ball(p, 0.03),
+            None,
             &p,
             &Vector3::new(0.2, 0.0, 0.0),
             &still,
@@ -649,6 +760,7 @@ mod tests {
         let v = f.modulate(
             BodyPart::Palm,
             &ball(far, 0.03),
+            None,
             &far,
             &Vector3::new(0.2, 0.0, 0.0),
             &still,
@@ -669,6 +781,7 @@ mod tests {
         let v = f.modulate(
             FINGER,
             &ball(tip, 0.009),
+            None,
             &tip,
             &Vector3::new(0.1, 0.0, -0.1),
             &Vector3::zeros(),
@@ -679,6 +792,7 @@ mod tests {
         let v = f.modulate(
             FINGER,
             &ball(tip, 0.009),
+            None,
             &tip,
             &Vector3::new(0.1, 0.0, -0.1),
             &Vector3::zeros(),
@@ -699,7 +813,14 @@ mod tests {
         let origin = Vector3::new(0.5, 0.0, tip.z);
         let w = Vector3::new(-1.0, 0.0, 0.0);
         assert!(w.cross(&(tip - origin)).z < -0.09);
-        let v = f.modulate(FINGER, &ball(tip, 0.009), &origin, &Vector3::zeros(), &w);
+        let v = f.modulate(
+            FINGER,
+            &ball(tip, 0.009),
+            None,
+            &origin,
+            &Vector3::zeros(),
+            &w,
+        );
         // The hand moves up so that the tip does not go down.
         assert!((v + w.cross(&(tip - origin))).z > -1e-9, "{v}");
     }
@@ -758,6 +879,42 @@ mod tests {
         assert!(f.validate().is_ok());
         f.spheres = vec![SphereRepeller::new(Vector3::zeros(), -1.0)];
         assert!(f.validate().is_err());
+    }
+
+    #[test]
+    fn a_long_gaussian_is_covered_by_a_row_of_spheres_that_contains_its_ellipsoid() {
+        // A lying roll: 24 cm long (sd 6.9 cm along x), 11 cm across.
+        let cov = Matrix3::from_diagonal(&Vector3::new(0.0048, 0.0008, 0.0008));
+        let mean = Vector3::new(0.6, 0.0, 0.8);
+        let cover = SphereRepeller::cover_gaussian(&mean, &cov, 2.0).unwrap();
+        assert!(cover.len() > 2 && cover.len() <= MAX_COVER_SPHERES);
+        // Every point of the 2-sigma ellipsoid is inside some sphere.
+        let axes = [
+            0.0048f64.sqrt() * 2.0,
+            0.0008f64.sqrt() * 2.0,
+            0.0008f64.sqrt() * 2.0,
+        ];
+        for i in 0..200 {
+            let (t, p) = (i as f64 * 0.31, i as f64 * 0.17);
+            let unit = Vector3::new(t.cos() * p.sin(), t.sin() * p.sin(), p.cos());
+            let q = mean + Vector3::new(unit.x * axes[0], unit.y * axes[1], unit.z * axes[2]);
+            assert!(
+                cover
+                    .iter()
+                    .any(|s| (q - s.centre).norm() <= s.radius + 1e-9),
+                "{q} outside"
+            );
+        }
+        // Far tighter than the one sphere: it stays within 3 cm of the roll's side.
+        assert!(cover.iter().all(|s| s.radius < 0.08));
+        // A round object gets one sphere.
+        let round = Matrix3::from_diagonal(&Vector3::new(0.001, 0.001, 0.001));
+        assert_eq!(
+            SphereRepeller::cover_gaussian(&mean, &round, 2.0)
+                .unwrap()
+                .len(),
+            1
+        );
     }
 
     #[test]

@@ -29,6 +29,7 @@ mod field;
 mod joint_move;
 mod preview;
 mod progress;
+mod pursuit;
 
 pub use body::{ArmBody, MAX_BODY_PARTS, Witness, witness_to_plane, witness_to_point};
 pub use control_loop::{
@@ -36,9 +37,10 @@ pub use control_loop::{
 };
 pub use error::MotionError;
 pub use field::{
-    Attractor, Contact, HAND_TABLE_MARGIN, Influence, Influences, MAX_REPELLERS, PlaneRepeller,
-    Repulsion, SphereRepeller, TABLE_ON_ARM, TABLE_ON_HAND, VectorField,
+    Attractor, Contact, HAND_TABLE_MARGIN, Influence, Influences, MAX_COVER_SPHERES, MAX_REPELLERS,
+    PlaneRepeller, Repulsion, SphereRepeller, TABLE_ON_ARM, TABLE_ON_HAND, VectorField,
 };
 pub use joint_move::JointGoal;
 pub use preview::{MotionPreview, Preview, PreviewConfig, Shortfall};
 pub use progress::{MotionPhase, MotionProgress, MotionStatus, ProgressConfig};
+pub use pursuit::{Pursuit, PursuitState};

@@ -112,6 +112,10 @@ impl Default for PreviewConfig {
     }
 }
 
+/// An arrival within this share of the horizon is taken at once; a slower one only when no
+/// way in arrives sooner.
+const COMFORTABLE: f64 = 0.6;
+
 /// The default [`PreviewConfig::tracking_lag`] (ms).
 pub const TRACKING_LAG_MS: u64 = 40;
 
@@ -167,8 +171,14 @@ impl MotionPreview {
         let mut why = Shortfall::Stalled;
         let first = self.rollout(start, hand, &plain);
         rollouts += 1;
+        // An arrival that took most of the horizon is kept only if no way in does better: the
+        // real arm, lagging a little differently, may not make it in time.
+        let mut best: Option<Preview> = None;
         if let Some(arrived) = first.arrived(&plain, rollouts) {
-            return Ok(arrived);
+            if first.time <= self.config.horizon.mul_f64(COMFORTABLE) {
+                return Ok(arrived);
+            }
+            best = Some(arrived);
         }
         closest = first.closer(closest);
         if first.entered {
@@ -215,9 +225,24 @@ impl MotionPreview {
             let run = self.rollout(start, hand, &target);
             rollouts += 1;
             if let Some(arrived) = run.arrived(&target, rollouts) {
-                return Ok(arrived);
+                let faster = match &best {
+                    Some(Preview::Arrives { time, .. }) => run.time < *time,
+                    _ => true,
+                };
+                if faster {
+                    if run.time <= self.config.horizon.mul_f64(COMFORTABLE) {
+                        return Ok(arrived);
+                    }
+                    best = Some(arrived);
+                }
             }
             closest = run.closer(closest);
+        }
+        if let Some(mut arrived) = best {
+            if let Preview::Arrives { rollouts: r, .. } = &mut arrived {
+                *r = rollouts;
+            }
+            return Ok(arrived);
         }
         Ok(Preview::Unreachable {
             why,

@@ -1,0 +1,129 @@
+//! A goal pursued to the end: previewed before the arm moves, followed, and previewed again from
+//! wherever the arm is when it stalls.
+//!
+//! Why: the preview ([`MotionPreview`]) runs the controller on an arm that lags its commands as
+//! a first-order lag; the real compliant arm lags a little differently, and now and then that
+//! difference takes it into a local minimum the preview went past (a null-space limit cycle near
+//! the wrist's limit, one goal in 150 of the goal benchmark). The progress monitor reports it as
+//! `Stalled`; then the arm's state is what it is, and the question "how does the controller get
+//! to the goal from here?" has a fresh answer: the same preview, from the measured joints, which
+//! finds a joint-space way in where the field stalls. A goal that no way reaches from the start
+//! is reported before the arm moves.
+//!
+//! The skill owns a [`Pursuit`] and polls it at its tick rate with the arm's measured joints;
+//! nothing here blocks or runs on the arm's thread. Each re-preview costs what a preview does
+//! (a few milliseconds, tens at worst), so a robot skill runs `poll` on its compute executor.
+
+use rosie_drivers::ik::TaskWeights;
+use rosie_drivers::{HandJoints, JointVector};
+
+use super::control_loop::MotionHandle;
+use super::error::MotionError;
+use super::field::VectorField;
+use super::preview::{MotionPreview, Preview, Shortfall};
+use super::progress::{MotionProgress, MotionStatus};
+
+/// Where a pursuit stands.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PursuitState {
+    /// Following the previewed target.
+    Moving,
+    /// Arrived (the progress report that said so).
+    Arrived(MotionProgress),
+    /// Cannot get there: from the start, or from where it stalled with no retries left.
+    Unreachable(Shortfall),
+    /// Held back by a contact: the skill decides (back off, replan).
+    Blocked(MotionProgress),
+    /// The arm faulted: the skill recovers it (`MotionHandle::recover`) or gives up.
+    Faulted(MotionProgress),
+}
+
+/// One goal pursued: see the module docs.
+#[derive(Debug, Clone)]
+pub struct Pursuit {
+    field: VectorField,
+    task: TaskWeights,
+    hand: HandJoints,
+    id: u64,
+    retries: usize,
+    /// Re-previews made after a stall.
+    pub replans: usize,
+}
+
+impl Pursuit {
+    /// Preview `field` from the measured joints `q` and, when the controller gets there, hand it
+    /// the target. `Err` for an invalid field; `Ok(Err(shortfall))` when it does not get there
+    /// (the arm has not moved). `retries`: re-previews allowed after stalls.
+    pub fn start(
+        preview: &MotionPreview,
+        handle: &mut MotionHandle,
+        q: &JointVector,
+        hand: &HandJoints,
+        field: VectorField,
+        task: TaskWeights,
+        retries: usize,
+    ) -> Result<Result<Self, Shortfall>, MotionError> {
+        let mut pursuit = Self {
+            field,
+            task,
+            hand: *hand,
+            id: 0,
+            retries,
+            replans: 0,
+        };
+        Ok(match pursuit.plan(preview, handle, q)? {
+            None => Ok(pursuit),
+            Some(why) => Err(why),
+        })
+    }
+
+    /// Preview from `q` and follow; the shortfall when it does not get there.
+    fn plan(
+        &mut self,
+        preview: &MotionPreview,
+        handle: &mut MotionHandle,
+        q: &JointVector,
+    ) -> Result<Option<Shortfall>, MotionError> {
+        match preview.preview(q, &self.hand, &self.field, &self.task)? {
+            Preview::Arrives { target, .. } => {
+                self.id = handle.follow(*target)?;
+                Ok(None)
+            }
+            Preview::Unreachable { why, .. } => Ok(Some(why)),
+        }
+    }
+
+    /// The id of the target the controller follows now.
+    pub fn target_id(&self) -> u64 {
+        self.id
+    }
+
+    /// Where it stands, given the arm's measured joints `q`: on a stall, a fresh preview from
+    /// there (while retries last).
+    pub fn poll(
+        &mut self,
+        preview: &MotionPreview,
+        handle: &mut MotionHandle,
+        q: &JointVector,
+    ) -> Result<PursuitState, MotionError> {
+        let p = handle.progress();
+        if p.target != self.id {
+            return Ok(PursuitState::Moving);
+        }
+        Ok(match p.status {
+            MotionStatus::Arrived => PursuitState::Arrived(p),
+            MotionStatus::BlockedByContact => PursuitState::Blocked(p),
+            MotionStatus::Faulted => PursuitState::Faulted(p),
+            MotionStatus::Stalled if self.retries > 0 => {
+                self.retries -= 1;
+                self.replans += 1;
+                match self.plan(preview, handle, q)? {
+                    None => PursuitState::Moving,
+                    Some(why) => PursuitState::Unreachable(why),
+                }
+            }
+            MotionStatus::Stalled => PursuitState::Unreachable(Shortfall::Stalled),
+            MotionStatus::Moving | MotionStatus::Idle => PursuitState::Moving,
+        })
+    }
+}
