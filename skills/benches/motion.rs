@@ -1,7 +1,8 @@
 //! One cycle of the arm's motion controller: the vector field with 20 spherical repellers and
-//! the table plane, evaluated on the arm's body spheres, and the weighted DLS IK (the 240 Hz
-//! step); the full 2 ms cycle (IK when due, limits, integration), target under 20 us; and the
-//! reach query the grasp planner asks, reachable and not.
+//! the table plane, evaluated on the robot's 16 body parts (link capsules, palm box, finger
+//! capsules), and the weighted DLS IK (the 240 Hz step); the full 2 ms cycle (IK when due,
+//! limits, integration), target under 20 us; the preview a skill asks before it moves (the
+//! controller rolled out to arrival); and the IK reach query, reachable and not.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -12,8 +13,8 @@ use rosie_drivers::frames::RobotModel;
 use rosie_drivers::ik::{HandMount, ReachQuery, TaskWeights};
 use rosie_drivers::{ArmState, JointVector};
 use rosie_skills::motion::{
-    Attractor, MotionConfig, MotionController, MotionTarget, PlaneRepeller, SphereRepeller,
-    VectorField,
+    Attractor, MotionConfig, MotionController, MotionPreview, MotionTarget, PlaneRepeller,
+    SphereRepeller, VectorField,
 };
 
 fn target() -> MotionTarget {
@@ -82,6 +83,32 @@ fn bench(c: &mut Criterion) {
                 state.q = cmd.q;
                 state.q_commanded = cmd.q;
                 cmd
+            })
+        },
+    );
+
+    // The preview a skill asks before it moves the arm: the controller rolled out from the
+    // ready posture to a palm-down goal over the table, beside one of the obstacles.
+    let preview = MotionPreview::new(robot.arm.clone(), MotionConfig::for_robot(&robot)).unwrap();
+    let ready = MotionConfig::for_robot(&robot).ready.q;
+    let hand = rosie_drivers::HandJoints::pinch_open();
+    // A goal beside the spheres (the bench goal itself has every configuration inside one:
+    // the preview says so after one rollout).
+    let mut field = target.field.clone();
+    if let Some(a) = &mut field.attractor {
+        a.goal.translation.vector = Vector3::new(0.6, 0.1, 1.0);
+    }
+    let p = preview
+        .preview(&ready, &hand, &field, &TaskWeights::default())
+        .unwrap();
+    assert!(p.arrives(), "{p:?}");
+    c.bench_function(
+        "motion: preview, palm-down goal from ready (20 spheres + table)",
+        |b| {
+            b.iter(|| {
+                preview
+                    .preview(black_box(&ready), &hand, &field, &TaskWeights::default())
+                    .unwrap()
             })
         },
     );

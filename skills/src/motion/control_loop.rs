@@ -23,7 +23,7 @@ use rosie_drivers::ik::{
 
 use super::body::{ArmBody, MAX_BODY_PARTS};
 use super::error::{MotionError, finite, positive};
-use super::field::VectorField;
+use super::field::{MAX_REPELLERS, VectorField};
 use super::joint_move::JointGoal;
 use super::progress::{MotionPhase, MotionProgress, MotionStatus, ProgressConfig, ProgressMonitor};
 
@@ -464,7 +464,8 @@ impl MotionController {
         let mut g = *qd;
         let mut any = false;
         for (part, shape) in body.parts() {
-            let Some((r, witness)) = field.repulsion(part, shape) else {
+            let mut nearest = f64::INFINITY;
+            let Some((r, witness)) = field.repulsion(part, shape, &mut nearest) else {
                 continue;
             };
             let at = arm_base_in_world.inverse_transform_point(&nalgebra::Point3::from(witness));
@@ -554,18 +555,41 @@ impl MotionController {
             };
             self.config.body.pose(&guard_chain, &placed, &self.hand)
         });
+        // Quick reject: the spheres no part of the hand can feel, now or at the goal (every
+        // hand part lies within `HAND_REACH` of the palm's origin).
+        let palm_now = body_palm_origin(&body);
+        let palm_goal = at_goal.as_ref().map(body_palm_origin);
+        let mut near = [0u8; MAX_REPELLERS];
+        let mut n_near = 0;
+        // The clearance reported: the smallest of every part's to every repeller, a sphere left
+        // out counted at a lower bound of its clearance (beyond its reach, so that bound never
+        // decides anything).
+        let mut clearance = f64::INFINITY;
+        for (i, r) in field.spheres.iter().enumerate() {
+            let bound = (r.centre - palm_now).norm() - r.radius - HAND_REACH;
+            let feels =
+                |p: &Vector3<f64>| (r.centre - p).norm() - r.radius - HAND_REACH <= r.reach();
+            if bound <= r.reach() || palm_goal.as_ref().is_some_and(feels) {
+                near[n_near] = i as u8;
+                n_near += 1;
+            } else {
+                clearance = clearance.min(bound);
+            }
+        }
         for (k, (part, shape)) in body.parts().enumerate() {
             if part.on_hand() {
                 let goal_shape = at_goal.as_ref().map(|b| &b.shapes[k]);
-                v_hand = field.modulate(
+                v_hand = field.modulate_among(
+                    near[..n_near].iter().map(|&i| usize::from(i)),
                     part,
                     shape,
                     goal_shape,
                     &hand.translation.vector,
                     &v_hand,
                     &w_hand,
+                    &mut clearance,
                 );
-            } else if let Some((r, witness)) = field.repulsion(part, shape) {
+            } else if let Some((r, witness)) = field.repulsion(part, shape, &mut clearance) {
                 let at = mount
                     .arm_base_in_world
                     .inverse_transform_point(&nalgebra::Point3::from(witness));
@@ -581,7 +605,6 @@ impl MotionController {
                 n_rows += 1;
             }
         }
-        let clearance = field.clearance(&body);
         let mut twist = self.twist;
         twist.fixed_rows_mut::<3>(0).copy_from(&v_hand);
 
@@ -614,17 +637,26 @@ impl MotionController {
             let free = self
                 .dls
                 .solve(&jw, &twist, &target.task, &weights, &[], &posture)?;
+            let mut holds = false;
             for r in &mut self.rows[..n_rows] {
-                r.velocity = r.velocity.max(r.row.dot(&free.qd));
+                let along = r.row.dot(&free.qd);
+                holds |= along < r.velocity;
+                r.velocity = r.velocity.max(along);
             }
-            self.dls.solve(
-                &jw,
-                &twist,
-                &target.task,
-                &weights,
-                &self.rows[..n_rows],
-                &posture,
-            )?
+            // With no row holding a link back, every row asks for what the free solution
+            // already gives: it is the answer, and the second solve is saved.
+            if holds {
+                self.dls.solve(
+                    &jw,
+                    &twist,
+                    &target.task,
+                    &weights,
+                    &self.rows[..n_rows],
+                    &posture,
+                )?
+            } else {
+                free
+            }
         };
         Ok(IkStep {
             qd: solution.qd,
@@ -632,6 +664,20 @@ impl MotionController {
             clearance,
             sigma_min: solution.sigma_min,
         })
+    }
+}
+
+/// Every part of the hand (palm box, finger capsules with their radius) lies within this of
+/// the palm box's centre (m): the box's half-diagonal is 8.4 cm and the open fingers reach
+/// 14 cm past the palm surface, 2 cm from the centre; 0.2 m bounds both with room for any
+/// pre-shape.
+const HAND_REACH: f64 = 0.2;
+
+/// The palm box's centre in a posed body (world).
+fn body_palm_origin(body: &RobotBody) -> Vector3<f64> {
+    match body.shapes[3] {
+        rosie_drivers::body::PartShape::Cuboid(b) => b.pose.translation.vector,
+        rosie_drivers::body::PartShape::Capsule(c) => c.a,
     }
 }
 

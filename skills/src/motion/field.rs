@@ -329,6 +329,16 @@ impl SphereRepeller {
         }
     }
 
+    /// The farthest any of its influences reaches (m).
+    pub fn reach(&self) -> f64 {
+        let i = &self.influence;
+        [i.arm, i.palm, i.fingers]
+            .iter()
+            .flatten()
+            .map(|i| i.range)
+            .fold(0.0, f64::max)
+    }
+
     /// This sphere acting on the arm's links only: the target of a grasp, which the palm and
     /// fingers must close around.
     pub fn sparing_hand(self) -> Self {
@@ -544,8 +554,37 @@ impl VectorField {
         v: &Vector3<f64>,
         w: &Vector3<f64>,
     ) -> Vector3<f64> {
+        let mut nearest = f64::INFINITY;
+        self.modulate_among(
+            0..self.spheres.len(),
+            part,
+            shape,
+            at_goal,
+            hand_origin,
+            v,
+            w,
+            &mut nearest,
+        )
+    }
+
+    /// [`modulate`](Self::modulate) with only the spheres at indices `spheres` (the controller
+    /// leaves out those too far from the hand to act on any of its parts); `nearest` is lowered
+    /// to the part's smallest clearance to the repellers looked at.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn modulate_among(
+        &self,
+        spheres: impl IntoIterator<Item = usize>,
+        part: BodyPart,
+        shape: &PartShape,
+        at_goal: Option<&PartShape>,
+        hand_origin: &Vector3<f64>,
+        v: &Vector3<f64>,
+        w: &Vector3<f64>,
+        nearest: &mut f64,
+    ) -> Vector3<f64> {
         let mut out = *v;
         let mut modulate_by = |c: Contact<'_>, goal_clearance: f64| {
+            *nearest = nearest.min(c.clearance);
             let inf = c.influence.up_to(goal_clearance);
             let turn = w.cross(&(c.witness - hand_origin));
             let point = out + turn;
@@ -561,7 +600,7 @@ impl VectorField {
                 modulate_by(c, g);
             }
         }
-        for r in &self.spheres {
+        for r in spheres.into_iter().filter_map(|i| self.spheres.get(i)) {
             if let Some(c) = sphere_contact(r, part, shape) {
                 let g = at_goal
                     .and_then(|s| sphere_contact(r, part, s))
@@ -574,16 +613,18 @@ impl VectorField {
 
     /// The repulsion felt by a part of the arm: direction and speed away from the strongest
     /// active repeller, and the witness it acts at (world). `None` when every repeller is out of
-    /// range.
+    /// range. `nearest_overall` is lowered to the part's smallest clearance to any repeller.
     pub fn repulsion(
         &self,
         part: BodyPart,
         shape: &PartShape,
+        nearest_overall: &mut f64,
     ) -> Option<(Repulsion, Vector3<f64>)> {
         let mut best: Option<(Repulsion, Vector3<f64>)> = None;
         let mut nearest = f64::INFINITY;
         for c in self.acting_on(part, shape) {
             nearest = nearest.min(c.clearance);
+            *nearest_overall = nearest_overall.min(c.clearance);
             let s = c.influence.strength(c.clearance);
             if s > 0.0 && best.is_none_or(|(b, _)| s > b.strength) {
                 best = Some((
@@ -721,6 +762,11 @@ mod tests {
         }
     }
 
+    /// A fresh "nearest so far" for `repulsion`.
+    fn nearest() -> f64 {
+        f64::INFINITY
+    }
+
     /// A ball of radius `r` at `c`: a capsule whose ends coincide.
     fn ball(c: Vector3<f64>, r: f64) -> PartShape {
         PartShape::Capsule(Capsule {
@@ -834,9 +880,15 @@ mod tests {
         };
         // 3 cm above the table: the links feel it, the fingers do not.
         let p = Vector3::new(0.5, 0.0, 0.75 + 0.05 + 0.03);
-        assert!(f.repulsion(BodyPart::Forearm, &ball(p, 0.05)).is_some());
+        assert!(
+            f.repulsion(BodyPart::Forearm, &ball(p, 0.05), &mut nearest())
+                .is_some()
+        );
         let p = Vector3::new(0.5, 0.0, 0.75 + 0.009 + 0.03);
-        assert!(f.repulsion(FINGER, &ball(p, 0.009)).is_none());
+        assert!(
+            f.repulsion(FINGER, &ball(p, 0.009), &mut nearest())
+                .is_none()
+        );
     }
 
     #[test]
@@ -848,7 +900,10 @@ mod tests {
             spheres: vec![target],
         };
         let p = Vector3::new(0.0, 0.08, 0.0);
-        assert!(f.repulsion(BodyPart::Wrist, &ball(p, 0.01)).is_some());
+        assert!(
+            f.repulsion(BodyPart::Wrist, &ball(p, 0.01), &mut nearest())
+                .is_some()
+        );
         assert_eq!(f.acting_on(BodyPart::Palm, &ball(p, 0.01)).count(), 0);
         assert_eq!(f.acting_on(FINGER, &ball(p, 0.01)).count(), 0);
     }
@@ -861,13 +916,21 @@ mod tests {
             spheres: vec![SphereRepeller::new(Vector3::zeros(), 0.1)],
         };
         let (r, witness) = f
-            .repulsion(BodyPart::Forearm, &ball(Vector3::new(0.0, 0.15, 0.0), 0.03))
+            .repulsion(
+                BodyPart::Forearm,
+                &ball(Vector3::new(0.0, 0.15, 0.0), 0.03),
+                &mut nearest(),
+            )
             .unwrap();
         assert!(r.normal.y > 0.99 && r.speed > 0.0);
         assert_eq!(witness, Vector3::new(0.0, 0.15, 0.0));
         assert!(
-            f.repulsion(BodyPart::Forearm, &ball(Vector3::new(0.0, 1.0, 0.0), 0.03))
-                .is_none()
+            f.repulsion(
+                BodyPart::Forearm,
+                &ball(Vector3::new(0.0, 1.0, 0.0), 0.03),
+                &mut nearest()
+            )
+            .is_none()
         );
     }
 
