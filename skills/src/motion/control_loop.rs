@@ -23,7 +23,7 @@ use rosie_drivers::ik::{
 
 use super::body::{ArmBody, MAX_BODY_PARTS};
 use super::error::{MotionError, finite, positive};
-use super::field::{MAX_REPELLERS, VectorField};
+use super::field::{Braking, MAX_REPELLERS, Repulsion, VectorField};
 use super::joint_move::JointGoal;
 use super::progress::{MotionPhase, MotionProgress, MotionStatus, ProgressConfig, ProgressMonitor};
 
@@ -71,6 +71,14 @@ pub struct MotionConfig {
     pub elbow_flip: Option<f64>,
     /// The Cartesian goal is taken up once every joint is within this of the ready posture (rad).
     pub ready_handover: f64,
+    /// How long after the field asks the hand to slow it starts to (the IK step, the arm's lag
+    /// behind its commands): the repellers on the hand reach out by the distance it covers in
+    /// this time, and by its braking distance at `linear_acceleration`
+    /// ([`Influence::braking`](crate::motion::Influence::braking)).
+    pub braking_delay: Duration,
+    /// The deceleration (m/s²) the repellers on the hand count on to stop a part short of
+    /// their safety distance ([`Influence::braking`](crate::motion::Influence::braking)).
+    pub braking_deceleration: f64,
 }
 
 impl MotionConfig {
@@ -96,6 +104,11 @@ impl MotionConfig {
             ready: JointGoal::new(PreferredPosture::default().q),
             elbow_flip: Some(0.15),
             ready_handover: 0.1,
+            // The preview's tracking lag (40 ms, `preview::TRACKING_LAG_MS`) and a 240 Hz IK
+            // step (4 ms), rounded up.
+            braking_delay: Duration::from_millis(50),
+            // The hand's own acceleration limit above (`linear_acceleration`).
+            braking_deceleration: 1.5,
         }
     }
 
@@ -119,7 +132,9 @@ impl MotionConfig {
         if let Some(t) = self.elbow_flip {
             positive("elbow flip threshold", t)?;
         }
-        positive("ready handover", self.ready_handover)
+        positive("ready handover", self.ready_handover)?;
+        finite("braking delay", [self.braking_delay.as_secs_f64()].iter())?;
+        positive("braking deceleration", self.braking_deceleration)
     }
 }
 
@@ -439,7 +454,7 @@ impl MotionController {
             // compliant arm's measured ones.
             let guard_chain = self.model.chain(&self.q_cmd);
             let guard = self.config.body.pose(&guard_chain, mount, &self.hand);
-            return Ok(self.keep_clear(&guard_chain, &guard, &target.field, &qd));
+            return Ok(self.keep_clear(&guard_chain, &guard, &body, &target.field, &qd));
         }
         let step = self.ik_step(&state.q, target)?;
         self.monitor
@@ -455,6 +470,7 @@ impl MotionController {
         &mut self,
         chain: &ChainFrames,
         body: &RobotBody,
+        measured: &RobotBody,
         field: &VectorField,
         qd: &JointVector,
     ) -> JointVector {
@@ -463,9 +479,12 @@ impl MotionController {
         let mut h = nalgebra::SMatrix::<f64, 7, 7>::identity();
         let mut g = *qd;
         let mut any = false;
-        for (part, shape) in body.parts() {
+        for (k, (part, shape)) in body.parts().enumerate() {
             let mut nearest = f64::INFINITY;
-            let Some((r, witness)) = field.repulsion(part, shape, &mut nearest) else {
+            let Some((r, witness)) = stronger(
+                field.repulsion(part, shape, &mut nearest),
+                field.repulsion(part, &measured.shapes[k], &mut nearest),
+            ) else {
                 continue;
             };
             let at = arm_base_in_world.inverse_transform_point(&nalgebra::Point3::from(witness));
@@ -538,9 +557,13 @@ impl MotionController {
         self.twist += Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z);
 
         // Repellers: modulate the hand's velocity for the palm and fingers, rows for the links.
+        // Kept clear where the arm is commanded to (its commands lead the compliant arm) and
+        // where it is measured (it may swing past a command that turned back): each repeller
+        // acts on whichever pose of a part is nearer it.
         let guard_q = if self.engaged { self.q_cmd } else { *q };
         let guard_chain = self.model.chain(&guard_q);
         let body = self.config.body.pose(&guard_chain, mount, &self.hand);
+        let measured = self.config.body.pose(&chain, mount, &self.hand);
         let mut v_hand = self.twist.fixed_rows::<3>(0).into_owned();
         let w_hand = self.twist.fixed_rows::<3>(3).into_owned();
         let mut n_rows = 0;
@@ -555,6 +578,25 @@ impl MotionController {
             };
             self.config.body.pose(&guard_chain, &placed, &self.hand)
         });
+        // The hand's Jacobian in the world frame.
+        let hand_in_arm_base = mount.arm_base_in_world.inverse() * hand;
+        let jb = Lwr4::jacobian_of_point(&chain, &hand_in_arm_base.translation.vector, 7);
+        let r = mount.arm_base_in_world.rotation.to_rotation_matrix();
+        let mut jw = Jacobian::zeros();
+        jw.fixed_rows_mut::<3>(0)
+            .copy_from(&(r.matrix() * jb.fixed_rows::<3>(0)));
+        jw.fixed_rows_mut::<3>(3)
+            .copy_from(&(r.matrix() * jb.fixed_rows::<3>(3)));
+
+        // How the hand moves now (the commanded joint velocity through its Jacobian), for the
+        // repellers' braking distances.
+        let moving = jw * self.v_cmd;
+        let braking = Braking {
+            linear: moving.fixed_rows::<3>(0).into_owned(),
+            angular: moving.fixed_rows::<3>(3).into_owned(),
+            deceleration: self.config.braking_deceleration,
+            delay: self.config.braking_delay.as_secs_f64(),
+        };
         // Quick reject: the spheres no part of the hand can feel, now or at the goal (every
         // hand part lies within `HAND_REACH` of the palm's origin).
         let palm_now = body_palm_origin(&body);
@@ -579,17 +621,42 @@ impl MotionController {
         for (k, (part, shape)) in body.parts().enumerate() {
             if part.on_hand() {
                 let goal_shape = at_goal.as_ref().map(|b| &b.shapes[k]);
+                let mut strongest = None;
                 v_hand = field.modulate_among(
                     near[..n_near].iter().map(|&i| usize::from(i)),
                     part,
                     shape,
+                    Some(&measured.shapes[k]),
                     goal_shape,
                     &hand.translation.vector,
                     &v_hand,
                     &w_hand,
+                    &braking,
                     &mut clearance,
+                    &mut strongest,
                 );
-            } else if let Some((r, witness)) = field.repulsion(part, shape, &mut clearance) {
+                // The modulated twist is what the hand is asked for; near a singularity the
+                // joints cannot give it, so the part also gets a row of its own, as a link does:
+                // held from coming nearer, pushed out inside the safety distance.
+                if let Some((r, witness)) = strongest {
+                    let at = mount
+                        .arm_base_in_world
+                        .inverse_transform_point(&nalgebra::Point3::from(witness));
+                    let jp = Lwr4::jacobian_of_point(&chain, &at.coords, part.moving_joints());
+                    // Weighed as a joint move's clearance is, not as a link's: the hand task
+                    // itself is what drives the part in (a turn swinging a fingertip down), and
+                    // at the links' weight of 4 it won.
+                    self.rows[n_rows] = JointRow {
+                        row: jp.fixed_rows::<3>(0).transpose() * (base_rot_inv * r.normal),
+                        velocity: r.push_out,
+                        weight: KEEP_CLEAR_WEIGHT,
+                    };
+                    n_rows += 1;
+                }
+            } else if let Some((r, witness)) = stronger(
+                field.repulsion(part, shape, &mut clearance),
+                field.repulsion(part, &measured.shapes[k], &mut clearance),
+            ) {
                 let at = mount
                     .arm_base_in_world
                     .inverse_transform_point(&nalgebra::Point3::from(witness));
@@ -607,16 +674,6 @@ impl MotionController {
         }
         let mut twist = self.twist;
         twist.fixed_rows_mut::<3>(0).copy_from(&v_hand);
-
-        // The hand's Jacobian in the world frame.
-        let hand_in_arm_base = mount.arm_base_in_world.inverse() * hand;
-        let jb = Lwr4::jacobian_of_point(&chain, &hand_in_arm_base.translation.vector, 7);
-        let r = mount.arm_base_in_world.rotation.to_rotation_matrix();
-        let mut jw = Jacobian::zeros();
-        jw.fixed_rows_mut::<3>(0)
-            .copy_from(&(r.matrix() * jb.fixed_rows::<3>(0)));
-        jw.fixed_rows_mut::<3>(3)
-            .copy_from(&(r.matrix() * jb.fixed_rows::<3>(3)));
 
         let weights = self.config.joint_weighting.weights(q, &self.limits);
         let posture = if field.attractor.is_some() {
@@ -672,6 +729,17 @@ impl MotionController {
 /// 14 cm past the palm surface, 2 cm from the centre; 0.2 m bounds both with room for any
 /// pre-shape.
 const HAND_REACH: f64 = 0.2;
+
+/// The stronger of two repulsions of one part (at its commanded and its measured pose).
+fn stronger(
+    a: Option<(Repulsion, Vector3<f64>)>,
+    b: Option<(Repulsion, Vector3<f64>)>,
+) -> Option<(Repulsion, Vector3<f64>)> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(if b.0.strength > a.0.strength { b } else { a }),
+        (a, b) => a.or(b),
+    }
+}
 
 /// The palm box's centre in a posed body (world).
 fn body_palm_origin(body: &RobotBody) -> Vector3<f64> {

@@ -138,22 +138,46 @@ impl Influence {
     }
 
     /// This influence for a part that will end, at the goal, `goal_clearance` from the
-    /// repeller: felt only from that clearance in (with the safety distance at most half of it),
-    /// when that is nearer than the range.
+    /// repeller: felt only from that clearance in, when that is nearer than the range and
+    /// beyond the safety distance.
     ///
     /// Why: a goal inside a repeller's range is a local minimum of the field. The hand slows as
     /// it nears the goal and, at a sphere, slides along its surface instead, and stops short: a
     /// top grasp's approach pose, 10 cm over the object, stalled 2 cm short of it in the Table-I
     /// run (`examples/table1_reach.rs`) under the 12 cm range of the object's own repeller. The
-    /// part is held back only where it would come nearer than it will be at the goal; a goal
-    /// that is itself inside the repeller (`goal_clearance <= 0`) keeps the full influence.
+    /// part is held back only where it would come nearer than it will be at the goal. A goal
+    /// that puts the part inside the safety distance keeps the full influence: it is not a goal
+    /// the arm should reach (a fingertip 1 mm over the table, which the compliant arm's swing
+    /// took 2.7 mm into it in the goal benchmark), and the preview calls it unreachable.
     pub fn up_to(&self, goal_clearance: f64) -> Influence {
-        if goal_clearance.is_nan() || goal_clearance <= 0.0 || goal_clearance >= self.range {
+        if goal_clearance.is_nan() || goal_clearance <= self.safety || goal_clearance >= self.range
+        {
             return *self;
         }
         Influence {
             range: goal_clearance,
-            safety: self.safety.min(0.5 * goal_clearance),
+            ..*self
+        }
+    }
+
+    /// This influence for a part heading toward the repeller at `speed` (m/s; 0 or less when
+    /// it is not): range and safety distance both moved out by the distance the part covers in
+    /// `delay` (s) at that speed, and the range by its braking distance at `deceleration`
+    /// (m/s²) too, so that the part starts to slow where it can still stop.
+    ///
+    /// Why: the table's 1.5 cm range on the hand is ample for a hand arriving at a grasp, which
+    /// decelerates, but not for one swinging down at the field's 0.25 m/s top speed, which
+    /// covers it in 60 ms; near the arm's singularities the joints cannot turn the hand that
+    /// fast, and a fingertip went 2.7 mm into the table in the goal benchmark
+    /// (`examples/reach_benchmark.rs`, seed 7).
+    pub fn braking(&self, speed: f64, deceleration: f64, delay: f64) -> Influence {
+        if speed.is_nan() || speed <= 0.0 || deceleration <= 0.0 {
+            return *self;
+        }
+        let lead = speed * delay.max(0.0);
+        Influence {
+            range: self.range + lead + speed * speed / (2.0 * deceleration),
+            safety: self.safety + lead,
             push_speed: self.push_speed,
         }
     }
@@ -472,7 +496,9 @@ pub struct Repulsion {
     /// Speed away from it (m/s): the gentle push across the range, growing inside the safety
     /// distance ([`Influence::push`]).
     pub speed: f64,
-    /// Speed away from it inside the safety distance only, 0 outside it (m/s).
+    /// What the part's speed away from it must at least be (m/s): its push-out inside the
+    /// safety distance; outside, 0, or for a hand part minus the fastest it may head in and
+    /// still stop at the safety distance.
     pub push_out: f64,
     /// Strength 0..1 of that repeller ([`Influence::strength`]).
     pub strength: f64,
@@ -529,6 +555,14 @@ impl VectorField {
         planes.chain(spheres)
     }
 
+    /// Whether some part of `body` is inside the safety distance of a repeller that acts on it:
+    /// a configuration the field would push out of, so not one to move to.
+    pub fn intrudes(&self, body: &RobotBody) -> bool {
+        body.parts()
+            .flat_map(|(part, shape)| self.acting_on(part, shape))
+            .any(|c| c.clearance < c.influence.safety)
+    }
+
     /// Smallest clearance of any part of `body` from every repeller that acts on it (infinite
     /// with none).
     pub fn clearance(&self, body: &RobotBody) -> f64 {
@@ -559,41 +593,87 @@ impl VectorField {
             0..self.spheres.len(),
             part,
             shape,
+            None,
             at_goal,
             hand_origin,
             v,
             w,
+            &Braking::default(),
             &mut nearest,
+            &mut None,
         )
     }
 
     /// [`modulate`](Self::modulate) with only the spheres at indices `spheres` (the controller
     /// leaves out those too far from the hand to act on any of its parts); `nearest` is lowered
-    /// to the part's smallest clearance to the repellers looked at.
+    /// to the part's smallest clearance to the repellers looked at. With `also` (the same part
+    /// where the arm is measured, `shape` being where it is commanded), each repeller acts on
+    /// whichever of the two is nearer it. `braking` says how the hand is moving now and how fast
+    /// it can slow ([`Influence::braking`]); its default leaves the influences as they are. `strongest` is set to the strongest repeller's repulsion on the part and its
+    /// witness, when it is stronger than the one given.
     #[allow(clippy::too_many_arguments)]
-    pub(crate) fn modulate_among(
-        &self,
+    pub(crate) fn modulate_among<'a>(
+        &'a self,
         spheres: impl IntoIterator<Item = usize>,
         part: BodyPart,
         shape: &PartShape,
+        also: Option<&PartShape>,
         at_goal: Option<&PartShape>,
         hand_origin: &Vector3<f64>,
         v: &Vector3<f64>,
         w: &Vector3<f64>,
+        braking: &Braking,
         nearest: &mut f64,
+        strongest: &mut Option<(Repulsion, Vector3<f64>)>,
     ) -> Vector3<f64> {
         let mut out = *v;
         let mut modulate_by = |c: Contact<'_>, goal_clearance: f64| {
             *nearest = nearest.min(c.clearance);
-            let inf = c.influence.up_to(goal_clearance);
             let turn = w.cross(&(c.witness - hand_origin));
             let point = out + turn;
-            let deflected = deflect(&point, &c.normal, inf.strength(c.clearance), c.sphere);
+            // Heading in as asked, or as the arm is moving now: whichever is faster.
+            let moving = braking.linear + braking.angular.cross(&(c.witness - hand_origin));
+            let toward = (-point.dot(&c.normal)).max(-moving.dot(&c.normal));
+            let inf = c.influence.up_to(goal_clearance).braking(
+                toward,
+                braking.deceleration,
+                braking.delay,
+            );
+            let strength = inf.strength(c.clearance);
+            // The fastest the witness may head in and still stop at the safety distance.
+            let allowed = braking.allowed(c.clearance - c.influence.safety);
+            if strength > 0.0 && strongest.is_none_or(|(r, _)| strength > r.strength) {
+                let push = inf.push(c.clearance);
+                let push_out = push * push_only(c.clearance, &inf);
+                *strongest = Some((
+                    Repulsion {
+                        normal: c.normal,
+                        speed: push,
+                        push_out: if push_out > 0.0 { push_out } else { -allowed },
+                        strength,
+                        clearance: c.clearance,
+                    },
+                    c.witness,
+                ));
+            }
+            let mut deflected = deflect(&point, &c.normal, inf.strength(c.clearance), c.sphere);
+            // And never faster in than it can stop from (a bound, not a ramp: the smooth
+            // strength alone let a fingertip swinging down at 0.2 m/s keep most of its speed
+            // into the last centimetre).
+            let heading_in = -deflected.dot(&c.normal);
+            if braking.deceleration > 0.0 && heading_in > allowed {
+                deflected += c.normal * (heading_in - allowed);
+            }
             out =
                 deflected - turn + c.normal * inf.push(c.clearance) * push_only(c.clearance, &inf);
         };
+        let nearer = |c: Contact<'a>, d: Option<Contact<'a>>| match d {
+            Some(d) if d.clearance < c.clearance => d,
+            _ => c,
+        };
         for r in &self.planes {
             if let Some(c) = plane_contact(r, part, shape) {
+                let c = nearer(c, also.and_then(|s| plane_contact(r, part, s)));
                 let g = at_goal
                     .and_then(|s| plane_contact(r, part, s))
                     .map_or(f64::INFINITY, |g| g.clearance);
@@ -602,6 +682,7 @@ impl VectorField {
         }
         for r in spheres.into_iter().filter_map(|i| self.spheres.get(i)) {
             if let Some(c) = sphere_contact(r, part, shape) {
+                let c = nearer(c, also.and_then(|s| sphere_contact(r, part, s)));
                 let g = at_goal
                     .and_then(|s| sphere_contact(r, part, s))
                     .map_or(f64::INFINITY, |g| g.clearance);
@@ -644,6 +725,37 @@ impl VectorField {
             b.clearance = nearest;
             (b, p)
         })
+    }
+}
+
+/// How the hand is moving and how it slows, for [`Influence::braking`] in
+/// [`VectorField::modulate_among`]. The default (all zero) leaves the influences as they are.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct Braking {
+    /// The hand's linear velocity now (world, m/s): its Jacobian times the commanded joint
+    /// velocity.
+    pub linear: Vector3<f64>,
+    /// Its angular velocity now (world, rad/s).
+    pub angular: Vector3<f64>,
+    /// How fast it can slow (m/s²).
+    pub deceleration: f64,
+    /// How long before it starts to (s).
+    pub delay: f64,
+}
+
+impl Braking {
+    /// The fastest a part `gap` (m) from where it must stop may head in, and still stop there:
+    /// the `v` with `v delay + v^2 / (2 deceleration) = gap`; 0 at or inside it, and no bound
+    /// (infinite) without a deceleration.
+    pub(crate) fn allowed(&self, gap: f64) -> f64 {
+        if self.deceleration <= 0.0 {
+            return f64::INFINITY;
+        }
+        if gap.is_nan() || gap <= 0.0 {
+            return 0.0;
+        }
+        let (a, t) = (self.deceleration, self.delay.max(0.0));
+        a * ((t * t + 2.0 * gap / a).sqrt() - t)
     }
 }
 

@@ -50,7 +50,8 @@ pub enum Shortfall {
     EveryConfigurationCollides,
     /// The field (and every way in tried) stalled or ran out of time before arriving.
     Stalled,
-    /// The field would take some part of the body inside a repeller on the way.
+    /// The field would take some part of the body inside a repeller, or inside its safety
+    /// distance, on the way.
     Enters,
 }
 
@@ -115,6 +116,10 @@ impl Default for PreviewConfig {
 /// An arrival within this share of the horizon is taken at once; a slower one only when no
 /// way in arrives sooner.
 const COMFORTABLE: f64 = 0.6;
+
+/// The body's clearance below which a rollout checks every part against its repellers'
+/// safety distances (m): the largest safety distance of the default repellers (2 cm).
+const SAFETY_CHECK_BELOW: f64 = 0.02;
 
 /// The default [`PreviewConfig::tracking_lag`] (ms).
 pub const TRACKING_LAG_MS: u64 = 40;
@@ -202,7 +207,7 @@ impl MotionPreview {
             if configurations.iter().any(|c| (c - q).amax() < 0.05) {
                 continue;
             }
-            if field.clearance(&self.controller.body_at(&q)) <= 0.0 {
+            if field.intrudes(&self.controller.body_at(&q)) {
                 collided = true;
                 continue;
             }
@@ -288,14 +293,23 @@ impl MotionPreview {
             arrived: false,
             error: (f64::INFINITY, f64::INFINITY),
         };
-        for _ in 0..steps {
+        for step in 0..steps {
             let Ok(command) = c.cycle(&state, target) else {
                 break;
             };
             let p = c.progress();
             if p.target == target.id {
                 out.clearance = out.clearance.min(p.clearance);
-                if p.clearance < 0.0 {
+                // Entering a repeller, or coming inside its safety distance (checked every
+                // 10 ms, where the reported clearance is small enough for it to matter): the
+                // safety distance is the real arm's margin for swinging a little further than
+                // the rollout's does (a fingertip the rollout took 3.5 mm over the table went
+                // 2.3 mm into it on the simulated arm).
+                let intruded = p.clearance < 0.0
+                    || (step % 5 == 0
+                        && p.clearance < SAFETY_CHECK_BELOW
+                        && target.field.intrudes(&c.body_at(&state.q)));
+                if intruded {
                     out.entered = true;
                     break;
                 }

@@ -1,0 +1,190 @@
+//! One Table-I trial of issue 13 (perceive, plan, approach), shared by
+//! `examples/table1_reach.rs`, which runs 20 placements of each object, and
+//! `tests/table1_reach.rs`, which runs a few. What it measures is on the example.
+
+use std::f64::consts::PI;
+use std::time::Duration;
+
+use rosie_drivers::arm_loop::CycleFlow;
+use rosie_drivers::frames::FrameId;
+use rosie_drivers::ik::HandMount;
+use rosie_drivers::{Arm, HandState};
+use rosie_sim::{Scene, Simulation};
+use rosie_skills::grasp::GraspPlanner;
+use rosie_skills::motion::{MotionConfig, MotionHandle, MotionStatus, MotionTarget, motion_loop};
+use rosie_skills::perception::{PerceptionConfig, perceive};
+use rosie_skills::{ArmReachability, approach_pose};
+use rosie_time::Clock;
+
+/// Arm time each leg may take.
+pub const LIMIT: Duration = Duration::from_secs(12);
+/// Reached within this distance (m) and angle (rad: 2 degrees).
+pub const TOLERANCE: (f64, f64) = (0.005, 2.0 * PI / 180.0);
+
+/// What one trial came to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Outcome {
+    /// Both legs reached.
+    Reached,
+    /// The approach pose reached, the grasp pose not.
+    GraspMissed,
+    /// The approach pose not reached.
+    ApproachMissed,
+    /// The planner found no grasp the preview could reach.
+    NoGrasp,
+    /// Perception found no object.
+    NotSeen,
+}
+
+/// Run `target` on the arm until it arrives or `LIMIT` passes; the hand's error to `goal` as
+/// the robot measures it, after 0.3 s to settle.
+pub fn run_leg(
+    sim: &Simulation,
+    handle: &mut MotionHandle,
+    mount: &HandMount,
+    target: MotionTarget,
+    goal: &nalgebra::Isometry3<f64>,
+) -> Result<(f64, f64, MotionStatus, f64), Box<dyn std::error::Error>> {
+    let id = handle.follow(target)?;
+    let t0 = sim.clock().now();
+    let mut status = MotionStatus::Moving;
+    while sim.clock().now() - t0 < LIMIT {
+        sim.run_for(Duration::from_millis(10));
+        let p = handle.progress();
+        if p.target == id {
+            status = p.status;
+            if status == MotionStatus::Arrived {
+                break;
+            }
+        }
+    }
+    let took = (sim.clock().now() - t0).as_secs_f64();
+    sim.run_for(Duration::from_millis(300));
+    let w = sim.world();
+    let hand = mount.hand(&w.believed.arm.chain(&w.arm.q));
+    Ok((
+        (hand.translation.vector - goal.translation.vector).norm(),
+        (hand.rotation.inverse() * goal.rotation).angle(),
+        status,
+        took,
+    ))
+}
+
+pub fn trial(
+    object: &str,
+    seed: u64,
+    verbose: bool,
+) -> Result<(Outcome, Option<bool>), Box<dyn std::error::Error>> {
+    let mut d = super::draw::Draw(seed ^ 0x7ab1e1);
+    let (x, y, yaw) = (
+        d.range(0.50, 0.72),
+        d.range(-0.25, 0.10),
+        d.range(0.0, 360.0),
+    );
+    let scene = Scene::from_yaml(
+        &format!(
+            "objects:\n  - {{ from: {object}, position: [{x:.4}, {y:.4}], yaw_deg: {yaw:.1} }}\n"
+        ),
+        "table1_reach.yaml",
+    )?;
+    let sim = Simulation::new(&scene, seed);
+    let (frame, camera, believed, q, hand) = {
+        let mut w = sim.world();
+        let frame = w.capture();
+        let camera = w
+            .believed_frames()
+            .frame_in(FrameId::Camera, FrameId::RobotBase)
+            .map_err(|e| format!("camera frame: {e:?}"))?;
+        (frame, camera, w.believed.clone(), w.arm.q, w.hand.joints)
+    };
+    let seen = perceive(&frame, &camera, &PerceptionConfig::default())?;
+    let Some(k) = (0..seen.objects.len()).max_by_key(|&k| seen.objects[k].count) else {
+        return Ok((Outcome::NotSeen, None));
+    };
+    let target = seen.objects[k].clone();
+    let others: Vec<_> = (0..seen.objects.len())
+        .filter(|&j| j != k)
+        .map(|j| seen.objects[j].clone())
+        .collect();
+    let table_z = seen.plane.plane.z_at(target.mean.x, target.mean.y);
+    let reach = ArmReachability::new(&believed)?
+        .with_seed(q)
+        .with_hand(hand)
+        .with_scene(table_z, &target, &others)?;
+    let Ok(plan) = GraspPlanner::default().plan(&target, &others, &[], table_z, &reach) else {
+        if verbose {
+            // Why: the best few grasps as the planner ranks them without the arm, and what
+            // the preview said of each leg.
+            let any = GraspPlanner::default().plan(
+                &target,
+                &others,
+                &[],
+                table_z,
+                &rosie_skills::grasp::AnyPose,
+            )?;
+            println!(
+                "{object:22} seed {seed:3}: no grasp reachable; target {:.3?}, sd {:.3?}, top only {}",
+                target.mean.as_slice(),
+                target.covariance.diagonal().map(f64::sqrt).as_slice(),
+                any.top_only
+            );
+            for c in any.candidates.iter().take(4) {
+                let (a, g) = reach.previews(&c.palm_in_robot_base)?;
+                let say = |p: &rosie_skills::motion::Preview| match p {
+                    rosie_skills::motion::Preview::Arrives { .. } => "arrives".to_string(),
+                    rosie_skills::motion::Preview::Unreachable { why, closest, .. } => {
+                        format!("{why:?} ({:.0} mm)", closest.0 * 1e3)
+                    }
+                };
+                println!(
+                    "    alpha {:.2} beta {:.2} delta {:.3} palm {:.3?}: approach {}, grasp {}",
+                    c.params.alpha,
+                    c.params.beta,
+                    c.params.delta,
+                    c.palm_in_robot_base.translation.vector.as_slice(),
+                    say(&a),
+                    g.as_ref().map_or("-".into(), say)
+                );
+            }
+        }
+        return Ok((Outcome::NoGrasp, None));
+    };
+    let top = plan.chosen.params.is_top();
+    let approach = reach
+        .approach(&plan.chosen.palm_in_robot_base)
+        .ok_or("the chosen grasp's approach previewed once, not twice")?;
+
+    let config = MotionConfig::for_robot(&believed);
+    let (mut handle, mut driver) = motion_loop(believed.arm.clone(), config)?;
+    let _arm_loop = sim.run_arm_cycle(move |arm: &mut dyn Arm, hand: Option<&HandState>| {
+        if let Some(h) = hand {
+            driver.set_hand(&h.joints);
+        }
+        let _ = driver.run_once(arm);
+        CycleFlow::Continue
+    });
+    let mount = HandMount::from_robot(&believed);
+    let grasp = believed.robot_base_in_world * plan.chosen.palm_in_robot_base;
+    let pre = approach_pose(&grasp, rosie_skills::APPROACH_DISTANCE);
+    let (e1, a1, s1, t1) = run_leg(&sim, &mut handle, &mount, approach.to_approach, &pre)?;
+    let first = e1 <= TOLERANCE.0 && a1 <= TOLERANCE.1;
+    let (e2, a2, s2, t2) = run_leg(&sim, &mut handle, &mount, approach.to_grasp, &grasp)?;
+    let second = e2 <= TOLERANCE.0 && a2 <= TOLERANCE.1;
+    if verbose || !(first && second) {
+        println!(
+            "{object:22} seed {seed:3} {}: approach {s1:?} {:.1} mm {:.1} deg in {t1:.1} s (previewed {:.1} s for both), grasp {s2:?} {:.1} mm {:.1} deg in {t2:.1} s",
+            if top { "top " } else { "side" },
+            e1 * 1e3,
+            a1.to_degrees(),
+            approach.seconds,
+            e2 * 1e3,
+            a2.to_degrees()
+        );
+    }
+    let outcome = match (first, second) {
+        (true, true) => Outcome::Reached,
+        (true, false) => Outcome::GraspMissed,
+        _ => Outcome::ApproachMissed,
+    };
+    Ok((outcome, Some(top)))
+}
