@@ -166,3 +166,50 @@ impl RobotGeometry {
 
 /// The index of the first finger piece: after the three arm links and the palm.
 const FINGER_PIECES_START: usize = 4;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use parry3d::query;
+
+    /// The controller keeps clear of `rosie_drivers::body::RobotBody`; the simulator collides
+    /// these pieces. They must be the same shapes: a point just outside one is outside the other,
+    /// one just inside is inside, for every part, at a bent arm and a closed hand too.
+    #[test]
+    fn the_pieces_are_the_drivers_body_shapes() {
+        let model = RobotModel::default();
+        let q = JointVector::from_column_slice(&[0.3, -0.6, 0.4, 1.2, -0.3, -0.9, 0.5]);
+        for hand in [HandJoints::pinch_open(), HandJoints::pinch_closed()] {
+            let geometry = RobotGeometry::new(&model, &q, &hand);
+            let body = RobotBody::of_robot(&model, &q, &hand);
+            assert_eq!(geometry.pieces.len(), body.shapes.len());
+            for (piece, (part, shape)) in geometry.pieces.iter().zip(body.parts()) {
+                // Probe along a few directions from the shape's core.
+                let core = match shape {
+                    PartShape::Capsule(c) => (c.a + c.b) * 0.5,
+                    PartShape::Cuboid(b) => b.pose.translation.vector,
+                };
+                for dir in [Vector3::x(), Vector3::y(), Vector3::z(), -Vector3::z()] {
+                    for d in [0.001, 0.2] {
+                        let p = core + dir * d;
+                        let inside_body = match shape {
+                            PartShape::Capsule(c) => {
+                                (p - c.axis_point_nearest(&p)).norm() < c.radius
+                            }
+                            PartShape::Cuboid(b) => (b.point_nearest(&p) - p).norm() < 1e-12,
+                        };
+                        let inside_piece = query::distance(
+                            &piece.pose,
+                            piece.shape.as_ref(),
+                            &Isometry3::translation(p.x as f32, p.y as f32, p.z as f32),
+                            &parry3d::shape::Ball::new(1e-6),
+                        )
+                        .unwrap()
+                            < 1e-4;
+                        assert_eq!(inside_body, inside_piece, "{part:?} at {p}");
+                    }
+                }
+            }
+        }
+    }
+}

@@ -124,21 +124,50 @@ impl WeightedDls {
         rows: &[JointRow],
         posture: &JointVector,
     ) -> Result<DlsSolution, IkError> {
-        let wt = Vector6::new(
-            task.position,
-            task.position,
-            task.position,
-            task.orientation,
-            task.orientation,
-            task.orientation,
-        );
-        // Conditioning of the weighted Jacobian Wt^½ J Wq^-½.
+        let sigma_min = self.sigma_min(jacobian, task, joint_weights);
+        self.solve_at(
+            jacobian,
+            twist,
+            task,
+            joint_weights,
+            rows,
+            posture,
+            sigma_min,
+        )
+    }
+
+    /// The smallest singular value of the weighted Jacobian `Wt^½ J Wq^-½` (from the 6x6
+    /// eigenvalues of its product with its transpose), which sets the damping. It depends on
+    /// the Jacobian and the weights only, so a caller solving twice at one configuration (with
+    /// and without extra rows) works it out once and calls [`solve_at`](Self::solve_at).
+    pub fn sigma_min(
+        &self,
+        jacobian: &Jacobian,
+        task: &TaskWeights,
+        joint_weights: &JointVector,
+    ) -> f64 {
+        let wt = task_weights(task);
         let scaled = Jacobian::from_fn(|r, c| {
             jacobian[(r, c)] * wt[r].sqrt() / joint_weights[c].max(1e-9).sqrt()
         });
         let jjt = scaled * scaled.transpose();
-        let smallest = jjt.symmetric_eigenvalues().min().max(0.0);
-        let sigma_min = smallest.sqrt();
+        jjt.symmetric_eigenvalues().min().max(0.0).sqrt()
+    }
+
+    /// [`solve`](Self::solve) with the smallest singular value already worked out
+    /// ([`sigma_min`](Self::sigma_min) of the same Jacobian and weights).
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve_at(
+        &self,
+        jacobian: &Jacobian,
+        twist: &Vector6<f64>,
+        task: &TaskWeights,
+        joint_weights: &JointVector,
+        rows: &[JointRow],
+        posture: &JointVector,
+        sigma_min: f64,
+    ) -> Result<DlsSolution, IkError> {
+        let wt = task_weights(task);
         let lambda = self.damping_for(sigma_min);
 
         // Normal equations.
@@ -172,6 +201,18 @@ impl WeightedDls {
             damping: lambda,
         })
     }
+}
+
+/// The task weights as one per row of the Jacobian: position three times, then orientation.
+fn task_weights(task: &TaskWeights) -> Vector6<f64> {
+    Vector6::new(
+        task.position,
+        task.position,
+        task.position,
+        task.orientation,
+        task.orientation,
+        task.orientation,
+    )
 }
 
 #[cfg(test)]

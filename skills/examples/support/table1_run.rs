@@ -11,7 +11,10 @@ use rosie_drivers::ik::HandMount;
 use rosie_drivers::{Arm, HandState};
 use rosie_sim::{Scene, Simulation};
 use rosie_skills::grasp::GraspPlanner;
-use rosie_skills::motion::{MotionConfig, MotionHandle, MotionStatus, MotionTarget, motion_loop};
+use rosie_skills::motion::{
+    MotionConfig, MotionHandle, MotionPreview, MotionStatus, MotionTarget, Pursuit, PursuitState,
+    Shortfall, motion_loop,
+};
 use rosie_skills::perception::{PerceptionConfig, perceive};
 use rosie_skills::{ArmReachability, approach_pose};
 use rosie_time::Clock;
@@ -41,20 +44,58 @@ pub enum Outcome {
 pub fn run_leg(
     sim: &Simulation,
     handle: &mut MotionHandle,
+    preview: &MotionPreview,
     mount: &HandMount,
     target: MotionTarget,
     goal: &nalgebra::Isometry3<f64>,
 ) -> Result<(f64, f64, MotionStatus, f64), Box<dyn std::error::Error>> {
-    let id = handle.follow(target)?;
+    // As a skill pursues a leg: previewed from where the arm is (the approach leg's start is
+    // the preview's own, so the same target; the grasp leg starts where the arm really
+    // arrived), followed, and previewed again where it stalls, twice at most.
+    let (q, hand_joints) = {
+        let w = sim.world();
+        (w.arm.q, w.hand.joints)
+    };
     let t0 = sim.clock().now();
     let mut status = MotionStatus::Moving;
-    while sim.clock().now() - t0 < LIMIT {
-        sim.run_for(Duration::from_millis(10));
-        let p = handle.progress();
-        if p.target == id {
-            status = p.status;
-            if status == MotionStatus::Arrived {
-                break;
+    match Pursuit::start(
+        preview,
+        handle,
+        &q,
+        &hand_joints,
+        target.field,
+        target.task,
+        2,
+    )? {
+        Err(why) => {
+            status = if why == Shortfall::Stalled {
+                MotionStatus::Stalled
+            } else {
+                MotionStatus::Idle
+            }
+        }
+        Ok(mut pursuit) => {
+            while sim.clock().now() - t0 < LIMIT {
+                sim.run_for(Duration::from_millis(10));
+                let q = sim.world().arm.q;
+                match pursuit.poll(preview, handle, &q)? {
+                    PursuitState::Arrived(_) => {
+                        status = MotionStatus::Arrived;
+                        break;
+                    }
+                    PursuitState::Unreachable(_) => {
+                        status = MotionStatus::Stalled;
+                        break;
+                    }
+                    PursuitState::Faulted(_) => {
+                        status = MotionStatus::Faulted;
+                        break;
+                    }
+                    // Held back: by the object itself (a finger on it, which the mission
+                    // backs off from), or by the arm's lag on a fast move; counted as it ends.
+                    PursuitState::Blocked(_) => status = MotionStatus::BlockedByContact,
+                    PursuitState::Moving => status = MotionStatus::Moving,
+                }
             }
         }
     }
@@ -155,6 +196,7 @@ pub fn trial(
         .ok_or("the chosen grasp's approach previewed once, not twice")?;
 
     let config = MotionConfig::for_robot(&believed);
+    let preview = MotionPreview::new(believed.arm.clone(), config.clone())?;
     let (mut handle, mut driver) = motion_loop(believed.arm.clone(), config)?;
     let _arm_loop = sim.run_arm_cycle(move |arm: &mut dyn Arm, hand: Option<&HandState>| {
         if let Some(h) = hand {
@@ -166,9 +208,23 @@ pub fn trial(
     let mount = HandMount::from_robot(&believed);
     let grasp = believed.robot_base_in_world * plan.chosen.palm_in_robot_base;
     let pre = approach_pose(&grasp, rosie_skills::APPROACH_DISTANCE);
-    let (e1, a1, s1, t1) = run_leg(&sim, &mut handle, &mount, approach.to_approach, &pre)?;
+    let (e1, a1, s1, t1) = run_leg(
+        &sim,
+        &mut handle,
+        &preview,
+        &mount,
+        approach.to_approach,
+        &pre,
+    )?;
     let first = e1 <= TOLERANCE.0 && a1 <= TOLERANCE.1;
-    let (e2, a2, s2, t2) = run_leg(&sim, &mut handle, &mount, approach.to_grasp, &grasp)?;
+    let (e2, a2, s2, t2) = run_leg(
+        &sim,
+        &mut handle,
+        &preview,
+        &mount,
+        approach.to_grasp,
+        &grasp,
+    )?;
     let second = e2 <= TOLERANCE.0 && a2 <= TOLERANCE.1;
     if verbose || !(first && second) {
         println!(

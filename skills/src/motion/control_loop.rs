@@ -219,16 +219,15 @@ impl MotionTarget {
 /// would otherwise have to remember the same precondition; a skill that wants the arm out of
 /// the way still calls `move_to_ready` itself.
 ///
-/// **Local minima are reported, not resolved.** For some goal orientations (e.g. a side
+/// **Local minima are reported, and resolved ahead of time.** For some goals (e.g. a side
 /// approach turned by about ±2.75 rad, the palm facing back toward the robot) the field drives
-/// the wrist against its limit and the hand stops a few centimetres short: `Stalled`. Retrying
-/// from the ready posture was tried and does not help (the field falls into the same minimum
-/// from there), nor would a larger posture weight (the posture is the ready one). The fix with
-/// a chance is a joint move to a configuration the reach query ([`rosie_drivers::ik::ReachQuery`], which
-/// tries several upper-arm rolls) finds for the goal, then the field for the last centimetres;
-/// its IK iterations (33 us for a reachable pose, 1.4 ms when no seed gets there: `cargo bench -p
-/// rosie-skills --bench motion -- reach`) would have to run off the real-time thread (in the skill, which
-/// then calls `move_joints`) or be spread over cycles.
+/// the wrist against its limit and the hand stops a few centimetres short: `Stalled`. The loop
+/// does not search for a way out on the real-time thread; the skill asks
+/// [`MotionPreview`](crate::motion::MotionPreview) before it moves, which runs this controller
+/// ahead of time and, where the plain field stalls, finds a joint-space way in
+/// ([`MotionTarget::via`]: a configuration the reach query gives for the goal, the joint move
+/// there kept clear of the repellers, then the field for the last centimetres), and
+/// [`Pursuit`](crate::motion::Pursuit) asks again from wherever the arm stalls.
 ///
 /// [`motion_loop`] splits the controller into the two halves that live on different threads: the
 /// [`MotionHandle`] the async skill keeps (set a goal, read progress, recover) and the
@@ -687,13 +686,14 @@ impl MotionController {
         // asks for the larger of its push-out and what the solution without the rows gives the
         // link along it, so a row only holds a link back that would come nearer, and it changes
         // continuously with the arm's state (not switched on and off by a test).
+        let sigma = self.dls.sigma_min(&jw, &target.task, &weights);
         let solution = if n_rows == 0 {
             self.dls
-                .solve(&jw, &twist, &target.task, &weights, &[], &posture)?
+                .solve_at(&jw, &twist, &target.task, &weights, &[], &posture, sigma)?
         } else {
-            let free = self
-                .dls
-                .solve(&jw, &twist, &target.task, &weights, &[], &posture)?;
+            let free =
+                self.dls
+                    .solve_at(&jw, &twist, &target.task, &weights, &[], &posture, sigma)?;
             let mut holds = false;
             for r in &mut self.rows[..n_rows] {
                 let along = r.row.dot(&free.qd);
@@ -703,13 +703,14 @@ impl MotionController {
             // With no row holding a link back, every row asks for what the free solution
             // already gives: it is the answer, and the second solve is saved.
             if holds {
-                self.dls.solve(
+                self.dls.solve_at(
                     &jw,
                     &twist,
                     &target.task,
                     &weights,
                     &self.rows[..n_rows],
                     &posture,
+                    sigma,
                 )?
             } else {
                 free

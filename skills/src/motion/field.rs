@@ -467,12 +467,16 @@ impl SphereRepeller {
 ///   `min(gain·d, max_speed, sqrt(2·deceleration·d))`: a speed limit far away, a constant
 ///   deceleration on arrival and an exponential finish, so the hand arrives without overshoot;
 /// - **planar repellers** (the table top, walls) and **spherical repellers** (obstacles from
-///   perception, sized from their Gaussians). For the hand they *modulate* the attractor's
-///   velocity: near a repeller the component toward it is removed and, for a sphere, turned
-///   tangentially, so the hand slides around the obstacle instead of stopping in front of it
-///   (the local minimum of a plain potential field); inside the safety distance they push out.
-///   For points on the links they give a velocity away from the repeller, which the IK follows as
-///   extra weighted rows (see [`rosie_drivers::ik::WeightedDls`]).
+///   perception, their Gaussians covered by rows of spheres), each acting on the kinds of body
+///   part its [`Influences`] name, at each part's nearest point (its witness). For the palm and
+///   fingers they *modulate* the attractor's velocity: near a repeller the component of the
+///   witness's velocity toward it is removed and, for a sphere, turned tangentially, so the hand
+///   slides around the obstacle instead of stopping in front of it (the local minimum of a plain
+///   potential field); never faster in than the part can stop from; inside the safety distance
+///   they push out; and only where the part would come nearer than it will be at the goal
+///   ([`Influence::up_to`]). For the links, and for a hand part in range, they give one-sided
+///   rows the IK follows (see [`rosie_drivers::ik::WeightedDls`]): held from coming nearer,
+///   pushed out inside the safety distance.
 ///
 /// The field is plain data: a skill builds a new one and hands it to the running controller,
 /// which switches at the start of its next cycle (reconfigurable while running).
@@ -671,24 +675,57 @@ impl VectorField {
             Some(d) if d.clearance < c.clearance => d,
             _ => c,
         };
+        // How far out braking can stretch a repeller's range at the hand's speed now: a part
+        // beyond a repeller's range by more than this feels nothing from it (no strength, no
+        // push, and the braking bound allows more than the part's speed), so its goal clearance
+        // is not worked out and it is not modulated: exactly the same answer, less work.
+        let speed = v.norm().max(braking.linear.norm())
+            + (w.norm().max(braking.angular.norm())) * HAND_BOUND;
+        let stretch = if braking.deceleration > 0.0 {
+            speed * braking.delay.max(0.0) + speed * speed / (2.0 * braking.deceleration)
+        } else {
+            0.0
+        };
+        let mut skipped = f64::INFINITY;
         for r in &self.planes {
             if let Some(c) = plane_contact(r, part, shape) {
                 let c = nearer(c, also.and_then(|s| plane_contact(r, part, s)));
+                if c.clearance > c.influence.range + stretch {
+                    skipped = skipped.min(c.clearance);
+                    continue;
+                }
                 let g = at_goal
                     .and_then(|s| plane_contact(r, part, s))
                     .map_or(f64::INFINITY, |g| g.clearance);
                 modulate_by(c, g);
             }
         }
+        // A sphere too far from the part to act on it, however fast the hand moves now, is
+        // passed over on a bound (its clearance no nearer than the bound counts for `nearest`).
+        let bounds = [Some(shape), also].map(|s| s.map(bounding_sphere));
         for r in spheres.into_iter().filter_map(|i| self.spheres.get(i)) {
+            let bound = bounds
+                .iter()
+                .flatten()
+                .map(|(centre, radius)| (r.centre - centre).norm() - radius - r.radius)
+                .fold(f64::INFINITY, f64::min);
+            if bound > r.reach() + stretch {
+                skipped = skipped.min(bound);
+                continue;
+            }
             if let Some(c) = sphere_contact(r, part, shape) {
                 let c = nearer(c, also.and_then(|s| sphere_contact(r, part, s)));
+                if c.clearance > c.influence.range + stretch {
+                    skipped = skipped.min(c.clearance);
+                    continue;
+                }
                 let g = at_goal
                     .and_then(|s| sphere_contact(r, part, s))
                     .map_or(f64::INFINITY, |g| g.clearance);
                 modulate_by(c, g);
             }
         }
+        *nearest = nearest.min(skipped);
         out
     }
 
@@ -703,9 +740,8 @@ impl VectorField {
     ) -> Option<(Repulsion, Vector3<f64>)> {
         let mut best: Option<(Repulsion, Vector3<f64>)> = None;
         let mut nearest = f64::INFINITY;
-        for c in self.acting_on(part, shape) {
+        let mut consider = |c: Contact<'_>| {
             nearest = nearest.min(c.clearance);
-            *nearest_overall = nearest_overall.min(c.clearance);
             let s = c.influence.strength(c.clearance);
             if s > 0.0 && best.is_none_or(|(b, _)| s > b.strength) {
                 best = Some((
@@ -720,7 +756,27 @@ impl VectorField {
                     c.witness,
                 ));
             }
+        };
+        for c in self
+            .planes
+            .iter()
+            .filter_map(|r| plane_contact(r, part, shape))
+        {
+            consider(c);
         }
+        // Spheres beyond their reach of the part's bounding sphere are passed over on that
+        // bound (no strength, no push); it counts for `nearest_overall`.
+        let (centre, radius) = bounding_sphere(shape);
+        let mut skipped = f64::INFINITY;
+        for r in &self.spheres {
+            let bound = (r.centre - centre).norm() - radius - r.radius;
+            if bound > r.reach() {
+                skipped = skipped.min(bound);
+            } else if let Some(c) = sphere_contact(r, part, shape) {
+                consider(c);
+            }
+        }
+        *nearest_overall = nearest_overall.min(skipped).min(nearest);
         best.map(|(mut b, p)| {
             b.clearance = nearest;
             (b, p)
@@ -758,6 +814,18 @@ impl Braking {
         a * ((t * t + 2.0 * gap / a).sqrt() - t)
     }
 }
+
+/// A sphere that contains `shape`: its centre and radius (m).
+fn bounding_sphere(shape: &PartShape) -> (Vector3<f64>, f64) {
+    match shape {
+        PartShape::Capsule(c) => ((c.a + c.b) * 0.5, (c.b - c.a).norm() * 0.5 + c.radius),
+        PartShape::Cuboid(b) => (b.pose.translation.vector, b.half_extents.norm()),
+    }
+}
+
+/// How far any point of the hand is from the palm's origin, at most (m), for the bound on how
+/// fast a turn moves it: the open fingers reach 0.14 m past the palm surface.
+const HAND_BOUND: f64 = 0.2;
 
 /// The plane `r` met by `part`, if it acts on that kind of part.
 fn plane_contact<'a>(

@@ -24,9 +24,11 @@ use rosie_drivers::ik::JointMotionLimits;
 /// together. Halting is the controller's `hold`, as for any goal.
 ///
 /// The controller uses it on its own (see [`MotionController`](crate::motion::MotionController))
-/// when a Cartesian goal is set while the elbow is on the other branch, or after a stall with a
-/// joint held at its limit; skills use it directly through `MotionHandle::move_joints` and `move_to_ready` (e.g. to
-/// take the arm out of the camera's view).
+/// when a Cartesian goal is set while the elbow is on the other branch, and as the way in of a
+/// previewed target ([`MotionTarget::via`](crate::motion::MotionTarget::via)); skills use it
+/// directly through `MotionHandle::move_joints` and `move_to_ready` (e.g. to take the arm out of
+/// the camera's view). Every joint move keeps the arm clear of the field's repellers: its
+/// velocity is changed as little as it can be so that no part heads into one.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct JointGoal {
     /// The configuration (rad).

@@ -16,8 +16,18 @@
 //! it, paced by the device on the robot and by the physics step in the simulator
 //! ([`rosie_drivers::arm_loop`]). Where the field cannot go (the elbow on the other branch, as in
 //! the folded start), a joint-space move ([`JointGoal`]) takes the arm to the ready posture first.
-//! The same IK iterated to convergence, [`rosie_drivers::ik::ReachQuery`], answers the grasp
-//! planner's question "can the hand get to this pose, and with which joints?".
+//!
+//! The repellers act on the robot's own collision shapes ([`ArmBody`], from
+//! [`rosie_drivers::body`]: link capsules, the palm box, the finger capsules in the measured
+//! pre-shape), the shapes the simulator collides, each repeller on the kinds of part it names
+//! ([`Influences`]: the table keeps the links 1 cm off and the hand 5 mm, a grasp's target spares
+//! the palm and fingers).
+//!
+//! "Can the hand get there?" is answered by the controller itself: [`MotionPreview`] runs it
+//! ahead of time from the arm's joints, on the same field, body and limits, and answers with what
+//! it did, trying joint-space ways in (configurations from the arm's IK,
+//! [`rosie_drivers::ik::ReachQuery`]) where the field alone stalls; the skill hands the controller
+//! exactly the target it previewed. [`Pursuit`] previews again from wherever the real arm stalls.
 //!
 //! Frames: goals, repellers and progress are in the world frame; the arm's kinematics are in its
 //! base frame, placed by [`HandMount`](rosie_drivers::ik::HandMount).

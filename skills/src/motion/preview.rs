@@ -364,3 +364,166 @@ impl Rollout {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::motion::{Attractor, PlaneRepeller};
+    use nalgebra::{Translation3, UnitQuaternion, Vector3};
+    use rosie_drivers::frames::RobotModel;
+
+    const TABLE: f64 = 0.75;
+
+    fn preview() -> (MotionPreview, JointVector, HandJoints) {
+        let robot = RobotModel::default();
+        let config = MotionConfig::for_robot(&robot);
+        let ready = config.ready.q;
+        (
+            MotionPreview::new(robot.arm.clone(), config).unwrap(),
+            ready,
+            HandJoints::pinch_open(),
+        )
+    }
+
+    fn palm_down(x: f64, y: f64, z: f64) -> VectorField {
+        let down = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::PI);
+        VectorField {
+            attractor: Some(Attractor::new(Isometry3::from_parts(
+                Translation3::new(x, y, z),
+                down,
+            ))),
+            planes: vec![PlaneRepeller::table(TABLE)],
+            spheres: vec![],
+        }
+    }
+
+    #[test]
+    fn a_goal_over_the_table_arrives_and_the_answer_is_the_same_every_time() {
+        let (p, ready, hand) = preview();
+        let field = palm_down(0.6, -0.1, TABLE + 0.2);
+        let a = p
+            .preview(&ready, &hand, &field, &TaskWeights::default())
+            .unwrap();
+        let Preview::Arrives {
+            ref target,
+            time,
+            q,
+            clearance,
+            rollouts,
+        } = a
+        else {
+            panic!("{a:?}")
+        };
+        assert_eq!(rollouts, 1, "the plain field gets there");
+        assert!(target.via.is_none());
+        assert!(time > Duration::from_millis(100) && time < Duration::from_secs(8));
+        assert!(clearance > 0.0);
+        // The joints it arrived with put the palm on the goal.
+        let robot = RobotModel::default();
+        let mount = rosie_drivers::ik::HandMount::from_robot(&robot);
+        let palm = mount.hand(&robot.arm.chain(&q));
+        let goal = field.attractor.unwrap().goal;
+        assert!((palm.translation.vector - goal.translation.vector).norm() < 0.003);
+        // Deterministic: a skill previews, then hands exactly this target over.
+        let b = p
+            .preview(&ready, &hand, &field, &TaskWeights::default())
+            .unwrap();
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn a_goal_with_the_fingers_in_the_table_is_unreachable_before_the_arm_moves() {
+        let (p, ready, hand) = preview();
+        // Palm down 5 cm over the table: the open fingers reach 13 cm past the palm.
+        let r = p
+            .preview(
+                &ready,
+                &hand,
+                &palm_down(0.6, -0.1, TABLE + 0.05),
+                &TaskWeights::default(),
+            )
+            .unwrap();
+        assert!(
+            matches!(
+                r,
+                Preview::Unreachable {
+                    why: Shortfall::EveryConfigurationCollides,
+                    ..
+                }
+            ),
+            "{r:?}"
+        );
+    }
+
+    #[test]
+    fn a_goal_out_of_reach_has_no_configuration() {
+        let (p, ready, hand) = preview();
+        let r = p
+            .preview(
+                &ready,
+                &hand,
+                &palm_down(1.6, 0.0, TABLE + 0.2),
+                &TaskWeights::default(),
+            )
+            .unwrap();
+        assert!(
+            matches!(
+                r,
+                Preview::Unreachable {
+                    why: Shortfall::NoConfiguration,
+                    ..
+                }
+            ),
+            "{r:?}"
+        );
+    }
+
+    /// From the folded start the plain field goes by the ready posture (the controller's own
+    /// elbow flip) and takes most of the horizon; the preview then tries the joint-space ways
+    /// in and hands over the faster one.
+    #[test]
+    fn from_the_folded_start_the_faster_way_in_is_chosen() {
+        let (p, _, hand) = preview();
+        let folded = JointVector::from_column_slice(&[-0.9, 0.35, 0.0, -1.75, 0.0, 0.9, 0.0]);
+        let r = p
+            .preview(
+                &folded,
+                &hand,
+                &palm_down(0.6, -0.1, TABLE + 0.2),
+                &TaskWeights::default(),
+            )
+            .unwrap();
+        let Preview::Arrives {
+            target,
+            time,
+            rollouts,
+            ..
+        } = r
+        else {
+            panic!("{r:?}")
+        };
+        assert!(rollouts > 1, "only the plain field was run");
+        assert!(target.via.is_some(), "{target:?}");
+        assert!(
+            time < p.config.horizon.mul_f64(COMFORTABLE),
+            "{time:?}: not faster than going by the ready posture"
+        );
+    }
+
+    #[test]
+    fn a_field_without_a_goal_or_a_bad_start_is_an_error() {
+        let (p, ready, hand) = preview();
+        let mut field = palm_down(0.6, -0.1, TABLE + 0.2);
+        let mut bad = ready;
+        bad[2] = f64::NAN;
+        assert!(
+            p.preview(&bad, &hand, &field, &TaskWeights::default())
+                .is_err()
+        );
+        field.attractor = None;
+        assert!(
+            p.preview(&ready, &hand, &field, &TaskWeights::default())
+                .is_err()
+        );
+    }
+}

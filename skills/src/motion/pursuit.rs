@@ -127,3 +127,115 @@ impl Pursuit {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::motion::{Attractor, MotionConfig, PlaneRepeller, motion_loop};
+    use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+    use rosie_drivers::arm_loop::Pacing;
+    use rosie_drivers::frames::RobotModel;
+    use rosie_drivers::{ARM_CYCLE, Arm, ArmState, DriverError, JointCommand, Lwr4};
+    use std::time::Duration;
+
+    /// An arm that takes each command exactly, on a clock of its own.
+    struct Loopback {
+        model: Lwr4,
+        state: ArmState,
+    }
+
+    impl Arm for Loopback {
+        fn pacing(&self) -> Pacing {
+            Pacing::Device { nominal: ARM_CYCLE }
+        }
+        fn model(&self) -> &Lwr4 {
+            &self.model
+        }
+        fn read(&mut self) -> Result<ArmState, DriverError> {
+            self.state.stamp += ARM_CYCLE;
+            Ok(self.state.clone())
+        }
+        fn write(&mut self, command: &JointCommand) -> Result<(), DriverError> {
+            self.state.q = command.q;
+            self.state.q_commanded = command.q;
+            Ok(())
+        }
+        fn recover(&mut self) -> Result<(), DriverError> {
+            Ok(())
+        }
+        fn stop(&mut self) -> Result<(), DriverError> {
+            Ok(())
+        }
+    }
+
+    fn field(z: f64) -> VectorField {
+        let down = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::PI);
+        VectorField {
+            attractor: Some(Attractor::new(Isometry3::from_parts(
+                Translation3::new(0.6, -0.1, z),
+                down,
+            ))),
+            planes: vec![PlaneRepeller::table(0.75)],
+            spheres: vec![],
+        }
+    }
+
+    #[test]
+    fn a_pursuit_arrives_and_an_unreachable_goal_never_moves_the_arm() {
+        let robot = RobotModel::default();
+        let config = MotionConfig::for_robot(&robot);
+        let q0 = config.ready.q;
+        let preview = MotionPreview::new(robot.arm.clone(), config.clone()).unwrap();
+        let (mut handle, mut driver) = motion_loop(robot.arm.clone(), config).unwrap();
+        let mut arm = Loopback {
+            model: robot.arm.clone(),
+            state: ArmState {
+                stamp: Duration::ZERO,
+                q: q0,
+                q_commanded: q0,
+                torque_measured: JointVector::zeros(),
+                torque_external: JointVector::zeros(),
+                commanding: true,
+            },
+        };
+        let hand = HandJoints::pinch_open();
+        // The fingers in the table: refused, and nothing sent.
+        let refused = Pursuit::start(
+            &preview,
+            &mut handle,
+            &q0,
+            &hand,
+            field(0.80),
+            TaskWeights::default(),
+            1,
+        )
+        .unwrap();
+        assert!(refused.is_err(), "{refused:?}");
+        for _ in 0..200 {
+            driver.run_once(&mut arm).unwrap();
+        }
+        assert!((arm.state.q - q0).amax() < 1e-9, "the arm moved");
+        // A reachable goal: followed to arrival.
+        let mut pursuit = Pursuit::start(
+            &preview,
+            &mut handle,
+            &q0,
+            &hand,
+            field(0.95),
+            TaskWeights::default(),
+            1,
+        )
+        .unwrap()
+        .unwrap();
+        let mut state = PursuitState::Moving;
+        for _ in 0..5000 {
+            driver.run_once(&mut arm).unwrap();
+            state = pursuit.poll(&preview, &mut handle, &arm.state.q).unwrap();
+            if state != PursuitState::Moving {
+                break;
+            }
+        }
+        assert!(matches!(state, PursuitState::Arrived(_)), "{state:?}");
+        assert_eq!(pursuit.replans, 0);
+    }
+}
