@@ -3,7 +3,7 @@
 //!
 //! ```sh
 //! cargo run --release -p rosie-skills --example table1_reach -- [--placements N] [--seed S]
-//!     [--verbose]
+//!     [--object NAME] [--verbose]
 //! ```
 //!
 //! Each trial: the object alone on the table at a seeded place and turn (x 0.50-0.72 m, y -0.25
@@ -25,18 +25,23 @@ use table1_run::{Outcome, trial};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (mut placements, mut first, mut verbose) = (20u64, 1u64, false);
+    let mut only: Option<String> = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
             "--placements" => placements = args.next().ok_or("--placements N")?.parse()?,
             "--seed" => first = args.next().ok_or("--seed S")?.parse()?,
             "--verbose" => verbose = true,
+            "--object" => only = Some(args.next().ok_or("--object NAME")?),
             other => return Err(format!("unknown argument {other}").into()),
         }
     }
     let mut total = std::collections::BTreeMap::<Outcome, usize>::new();
     let (mut tops, mut sides) = (0, 0);
     for object in rosie_sim::library::names() {
+        if only.as_deref().is_some_and(|o| o != object) {
+            continue;
+        }
         let mut counts = std::collections::BTreeMap::<Outcome, usize>::new();
         for seed in first..first + placements {
             let (o, top) = trial(object, seed, verbose)?;

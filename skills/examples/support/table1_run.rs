@@ -78,6 +78,21 @@ pub fn run_leg(
             while sim.clock().now() - t0 < LIMIT {
                 sim.run_for(Duration::from_millis(10));
                 let q = sim.world().arm.q;
+                if std::env::var("TRACE_LEGS").is_ok()
+                    && (sim.clock().now() - t0).as_millis() % 200 < 10
+                {
+                    let p = handle.progress();
+                    println!(
+                        "  {:.1} s {:?} {:?} {:.1} mm {:.1} deg clearance {:.1} mm lead {:.3}",
+                        (sim.clock().now() - t0).as_secs_f64(),
+                        p.status,
+                        p.phase,
+                        p.distance * 1e3,
+                        p.angle.to_degrees(),
+                        p.clearance * 1e3,
+                        p.lead
+                    );
+                }
                 match pursuit.poll(preview, handle, &q)? {
                     PursuitState::Arrived(_) => {
                         status = MotionStatus::Arrived;

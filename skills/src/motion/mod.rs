@@ -53,4 +53,4 @@ pub use field::{
 pub use joint_move::JointGoal;
 pub use preview::{MotionPreview, Preview, PreviewConfig, Shortfall};
 pub use progress::{MotionPhase, MotionProgress, MotionStatus, ProgressConfig};
-pub use pursuit::{Pursuit, PursuitState};
+pub use pursuit::{Pursuit, PursuitState, patience};

@@ -14,6 +14,8 @@
 //! nothing here blocks or runs on the arm's thread. Each re-preview costs what a preview does
 //! (a few milliseconds, tens at worst), so a robot skill runs `poll` on its compute executor.
 
+use std::time::Duration;
+
 use rosie_drivers::ik::TaskWeights;
 use rosie_drivers::{HandJoints, JointVector};
 
@@ -46,6 +48,10 @@ pub struct Pursuit {
     hand: HandJoints,
     id: u64,
     retries: usize,
+    /// How long the preview took to arrive, and when the arm started on it (the first report
+    /// about the target): past [`patience`] of that it is previewed afresh, as after a stall.
+    previewed: Duration,
+    started: Option<Duration>,
     /// Re-previews made after a stall.
     pub replans: usize,
 }
@@ -69,6 +75,8 @@ impl Pursuit {
             hand: *hand,
             id: 0,
             retries,
+            previewed: Duration::ZERO,
+            started: None,
             replans: 0,
         };
         Ok(match pursuit.plan(preview, handle, q)? {
@@ -85,8 +93,10 @@ impl Pursuit {
         q: &JointVector,
     ) -> Result<Option<Shortfall>, MotionError> {
         match preview.preview(q, &self.hand, &self.field, &self.task)? {
-            Preview::Arrives { target, .. } => {
+            Preview::Arrives { target, time, .. } => {
                 self.id = handle.follow(*target)?;
+                self.previewed = time;
+                self.started = None;
                 Ok(None)
             }
             Preview::Unreachable { why, .. } => Ok(Some(why)),
@@ -110,7 +120,16 @@ impl Pursuit {
         if p.target != self.id {
             return Ok(PursuitState::Moving);
         }
-        Ok(match p.status {
+        let started = *self.started.get_or_insert(p.stamp);
+        // Moving for much longer than the preview took: a slow limit cycle the stall test
+        // does not catch (it sees progress back and forth). Treated as a stall.
+        let overdue = p.stamp.saturating_sub(started) > patience(self.previewed);
+        let status = if overdue && p.status == MotionStatus::Moving {
+            MotionStatus::Stalled
+        } else {
+            p.status
+        };
+        Ok(match status {
             MotionStatus::Arrived => PursuitState::Arrived(p),
             MotionStatus::BlockedByContact => PursuitState::Blocked(p),
             MotionStatus::Faulted => PursuitState::Faulted(p),
@@ -128,6 +147,14 @@ impl Pursuit {
     }
 }
 
+/// How long a pursuit waits on a target whose preview arrived in `previewed` before it
+/// previews again: half as long again and 2 s more (the real arm lags its commands a little
+/// differently from the preview's; 2 s is above the stall test's 1.5 s, so a stall is caught
+/// by that test first).
+pub fn patience(previewed: Duration) -> Duration {
+    previewed.mul_f64(1.5) + Duration::from_secs(2)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -136,7 +163,6 @@ mod tests {
     use rosie_drivers::arm_loop::Pacing;
     use rosie_drivers::frames::RobotModel;
     use rosie_drivers::{ARM_CYCLE, Arm, ArmState, DriverError, JointCommand, Lwr4};
-    use std::time::Duration;
 
     /// An arm that takes each command exactly, on a clock of its own.
     struct Loopback {
