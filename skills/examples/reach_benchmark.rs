@@ -22,6 +22,8 @@
 //! degrees from +x); 28 in 100 beside a sphere of radius 5-10 cm whose surface is 4-10 cm from
 //! the palm centre, horizontally, its centre no lower than its radius above the table.
 
+#[path = "support/arm_rig.rs"]
+mod arm_rig;
 #[path = "support/draw.rs"]
 mod draw;
 #[path = "support/goal_run.rs"]

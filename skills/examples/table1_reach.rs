@@ -16,6 +16,8 @@
 //! of each. The object is physically there: a finger that touches it on the way holds the hand
 //! back, and that counts as a miss.
 
+#[path = "support/arm_rig.rs"]
+mod arm_rig;
 #[path = "support/draw.rs"]
 mod draw;
 #[path = "support/table1_run.rs"]

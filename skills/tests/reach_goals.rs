@@ -3,6 +3,8 @@
 //! start, noise and calibration error on (`examples/reach_benchmark.rs` runs 100 per seed and
 //! prints what it measures).
 
+#[path = "../examples/support/arm_rig.rs"]
+mod arm_rig;
 #[path = "../examples/support/draw.rs"]
 mod draw;
 #[path = "../examples/support/goal_run.rs"]

@@ -2,6 +2,8 @@
 //! placements each): each Table-I object at one seeded placement, seen by the camera, planned
 //! for, and approached; the grasp and its approach pose are reached.
 
+#[path = "../examples/support/arm_rig.rs"]
+mod arm_rig;
 #[path = "../examples/support/draw.rs"]
 mod draw;
 #[path = "../examples/support/table1_run.rs"]

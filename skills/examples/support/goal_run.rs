@@ -8,14 +8,12 @@ use std::f64::consts::{FRAC_PI_2, PI};
 use std::time::{Duration, Instant};
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use rosie_drivers::arm_loop::CycleFlow;
 use rosie_drivers::body::{BodyPart, PartShape, RobotBody};
 use rosie_drivers::ik::{HandMount, TaskWeights};
-use rosie_drivers::{Arm, HandState};
 use rosie_sim::{Scene, Simulation};
 use rosie_skills::motion::{
-    Attractor, MotionConfig, MotionPreview, MotionStatus, PlaneRepeller, Preview, Pursuit,
-    PursuitState, SphereRepeller, VectorField, motion_loop,
+    Attractor, MotionStatus, PlaneRepeller, Preview, Pursuit, PursuitState, SphereRepeller,
+    VectorField,
 };
 use rosie_time::Clock;
 
@@ -226,16 +224,7 @@ pub fn run(o: &RunOptions) -> Result<Summary, Box<dyn std::error::Error>> {
         let w = sim.world();
         (w.believed.clone(), w.table.height)
     };
-    let config = MotionConfig::for_robot(&believed);
-    let preview = MotionPreview::new(believed.arm.clone(), config.clone())?;
-    let (mut handle, mut driver) = motion_loop(believed.arm.clone(), config)?;
-    let _arm_loop = sim.run_arm_cycle(move |arm: &mut dyn Arm, hand: Option<&HandState>| {
-        if let Some(h) = hand {
-            driver.set_hand(&h.joints);
-        }
-        let _ = driver.run_once(arm);
-        CycleFlow::Continue
-    });
+    let (preview, mut handle, _arm_loop) = super::arm_rig::drive(&sim, &believed)?;
     let mount = HandMount::from_robot(&believed);
 
     let (mut reachable, mut arrived, mut near) = (0, 0, 0);

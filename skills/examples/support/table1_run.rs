@@ -5,15 +5,12 @@
 use std::f64::consts::PI;
 use std::time::Duration;
 
-use rosie_drivers::arm_loop::CycleFlow;
 use rosie_drivers::frames::FrameId;
 use rosie_drivers::ik::HandMount;
-use rosie_drivers::{Arm, HandState};
 use rosie_sim::{Scene, Simulation};
 use rosie_skills::grasp::GraspPlanner;
 use rosie_skills::motion::{
-    MotionConfig, MotionHandle, MotionPreview, MotionStatus, MotionTarget, Pursuit, PursuitState,
-    Shortfall, motion_loop,
+    MotionHandle, MotionPreview, MotionStatus, MotionTarget, Pursuit, PursuitState, Shortfall,
 };
 use rosie_skills::perception::{PerceptionConfig, perceive};
 use rosie_skills::{ArmReachability, approach_pose};
@@ -210,16 +207,7 @@ pub fn trial(
         .approach(&plan.chosen.palm_in_robot_base)
         .ok_or("the chosen grasp's approach previewed once, not twice")?;
 
-    let config = MotionConfig::for_robot(&believed);
-    let preview = MotionPreview::new(believed.arm.clone(), config.clone())?;
-    let (mut handle, mut driver) = motion_loop(believed.arm.clone(), config)?;
-    let _arm_loop = sim.run_arm_cycle(move |arm: &mut dyn Arm, hand: Option<&HandState>| {
-        if let Some(h) = hand {
-            driver.set_hand(&h.joints);
-        }
-        let _ = driver.run_once(arm);
-        CycleFlow::Continue
-    });
+    let (preview, mut handle, _arm_loop) = super::arm_rig::drive(&sim, &believed)?;
     let mount = HandMount::from_robot(&believed);
     let grasp = believed.robot_base_in_world * plan.chosen.palm_in_robot_base;
     let pre = approach_pose(&grasp, rosie_skills::APPROACH_DISTANCE);

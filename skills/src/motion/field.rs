@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use rosie_drivers::body::{BodyPart, PartShape, RobotBody};
 
-use super::body::{witness_to_plane, witness_to_point};
+use super::body::{Witness, witness_to_plane, witness_to_point};
 use super::error::{MotionError, finite, positive};
 
 /// At most this many repellers of each kind (the controller's per-cycle work is bounded).
@@ -833,16 +833,14 @@ fn plane_contact<'a>(
     part: BodyPart,
     shape: &PartShape,
 ) -> Option<Contact<'a>> {
-    let influence = r.influence.on(part)?;
     let w = witness_to_plane(shape, &r.normal);
-    let (clearance, normal) = r.clearance(&w.centre, w.radius);
-    Some(Contact {
-        clearance,
-        normal,
-        witness: w.centre,
-        influence,
-        sphere: false,
-    })
+    contact(
+        &r.influence,
+        part,
+        &w,
+        r.clearance(&w.centre, w.radius),
+        false,
+    )
 }
 
 /// The sphere `r` met by `part`, if it acts on that kind of part.
@@ -851,15 +849,31 @@ fn sphere_contact<'a>(
     part: BodyPart,
     shape: &PartShape,
 ) -> Option<Contact<'a>> {
-    let influence = r.influence.on(part)?;
     let w = witness_to_point(shape, &r.centre);
-    let (clearance, normal) = r.clearance(&w.centre, w.radius);
+    contact(
+        &r.influence,
+        part,
+        &w,
+        r.clearance(&w.centre, w.radius),
+        true,
+    )
+}
+
+/// The contact of a repeller with `influence` and a part met at witness `w`, with the
+/// clearance and direction away that the repeller gives there.
+fn contact<'a>(
+    influence: &'a Influences,
+    part: BodyPart,
+    w: &Witness,
+    (clearance, normal): (f64, Vector3<f64>),
+    sphere: bool,
+) -> Option<Contact<'a>> {
     Some(Contact {
         clearance,
         normal,
         witness: w.centre,
-        influence,
-        sphere: true,
+        influence: influence.on(part)?,
+        sphere,
     })
 }
 
