@@ -3,7 +3,7 @@
 //!
 //! ```sh
 //! cargo run --release -p rosie-skills --example table1_reach -- [--placements N] [--seed S]
-//!     [--object NAME] [--verbose]
+//!     [--object NAME] [--bare] [--verbose]
 //! ```
 //!
 //! Each trial: the object alone on the table at a seeded place and turn (x 0.50-0.72 m, y -0.25
@@ -14,7 +14,8 @@
 //! approach on the simulated arm: the approach pose, then the grasp pose, each within 12 s.
 //! Counted as reached when the hand (as the robot measures it) ends within 5 mm and 2 degrees
 //! of each. The object is physically there: a finger that touches it on the way holds the hand
-//! back, and that counts as a miss.
+//! back, and that counts as a miss; with `--bare` the legs run on the same robot with the table
+//! bare, which measures the controller's reach alone.
 
 #[path = "support/arm_rig.rs"]
 mod arm_rig;
@@ -28,12 +29,14 @@ use table1_run::{Outcome, trial};
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (mut placements, mut first, mut verbose) = (20u64, 1u64, false);
     let mut only: Option<String> = None;
+    let mut with_object = true;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
             "--placements" => placements = args.next().ok_or("--placements N")?.parse()?,
             "--seed" => first = args.next().ok_or("--seed S")?.parse()?,
             "--verbose" => verbose = true,
+            "--bare" => with_object = false,
             "--object" => only = Some(args.next().ok_or("--object NAME")?),
             other => return Err(format!("unknown argument {other}").into()),
         }
@@ -46,7 +49,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         let mut counts = std::collections::BTreeMap::<Outcome, usize>::new();
         for seed in first..first + placements {
-            let (o, top) = trial(object, seed, verbose)?;
+            let (o, top) = trial(object, seed, verbose, with_object)?;
             *counts.entry(o).or_default() += 1;
             *total.entry(o).or_default() += 1;
             match top {

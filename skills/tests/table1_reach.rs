@@ -16,7 +16,7 @@ fn the_planned_grasp_of_each_table1_object_and_its_approach_are_reached() {
     let mut missed = Vec::new();
     let mut planned = 0;
     for object in rosie_sim::library::names() {
-        let (outcome, _) = trial(object, 11, false).unwrap();
+        let (outcome, _) = trial(object, 11, false, true).unwrap();
         if outcome <= Outcome::ApproachMissed {
             planned += 1;
         }

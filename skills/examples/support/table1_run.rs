@@ -127,6 +127,7 @@ pub fn trial(
     object: &str,
     seed: u64,
     verbose: bool,
+    with_object: bool,
 ) -> Result<(Outcome, Option<bool>), Box<dyn std::error::Error>> {
     let mut d = super::draw::Draw(seed ^ 0x7ab1e1);
     let (x, y, yaw) = (
@@ -207,12 +208,22 @@ pub fn trial(
         .approach(&plan.chosen.palm_in_robot_base)
         .ok_or("the chosen grasp's approach previewed once, not twice")?;
 
-    let (preview, mut handle, _arm_loop) = super::arm_rig::drive(&sim, &believed)?;
+    // With `with_object` false the legs run on the same robot with the table bare (the same
+    // seed's trial of an empty scene): the controller's reach alone, without the fingers
+    // meeting parts of the object its Gaussian does not cover.
+    let bare;
+    let sim = if with_object {
+        &sim
+    } else {
+        bare = Simulation::new(&Scene::from_yaml("objects: []\n", "bare.yaml")?, seed);
+        &bare
+    };
+    let (preview, mut handle, _arm_loop) = super::arm_rig::drive(sim, &believed)?;
     let mount = HandMount::from_robot(&believed);
     let grasp = believed.robot_base_in_world * plan.chosen.palm_in_robot_base;
     let pre = approach_pose(&grasp, rosie_skills::APPROACH_DISTANCE);
     let (e1, a1, s1, t1) = run_leg(
-        &sim,
+        sim,
         &mut handle,
         &preview,
         &mount,
@@ -221,7 +232,7 @@ pub fn trial(
     )?;
     let first = e1 <= TOLERANCE.0 && a1 <= TOLERANCE.1;
     let (e2, a2, s2, t2) = run_leg(
-        &sim,
+        sim,
         &mut handle,
         &preview,
         &mount,
