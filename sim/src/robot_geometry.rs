@@ -172,42 +172,82 @@ mod tests {
     use super::*;
     use parry3d::query;
 
+    /// Whether `p` (world) is inside the simulator's piece, by parry.
+    fn in_piece(piece: &Piece, p: &Vector3<f64>) -> bool {
+        let probe = Isometry3::translation(p.x as f32, p.y as f32, p.z as f32);
+        query::distance(
+            &piece.pose,
+            piece.shape.as_ref(),
+            &probe,
+            &parry3d::shape::Ball::new(1e-6),
+        )
+        .unwrap()
+            < 1e-5
+    }
+
+    /// Points 1 mm inside and 1 mm outside each of `shape`'s surfaces, by the drivers' own
+    /// geometry: across a capsule's middle in two directions and past both of its ends, and past
+    /// each face of a box.
+    fn straddling(shape: &PartShape) -> Vec<(Vector3<f64>, bool)> {
+        let mm = 1e-3;
+        match shape {
+            PartShape::Capsule(c) => {
+                let axis = (c.b - c.a).normalize();
+                let side = axis
+                    .cross(&Vector3::x())
+                    .try_normalize(1e-6)
+                    .unwrap_or_else(|| axis.cross(&Vector3::y()).normalize());
+                let other = axis.cross(&side);
+                let mid = (c.a + c.b) * 0.5;
+                let mut out = Vec::new();
+                for (from, dir) in [(mid, side), (mid, other), (c.b, axis), (c.a, -axis)] {
+                    out.push((from + dir * (c.radius - mm), true));
+                    out.push((from + dir * (c.radius + mm), false));
+                }
+                out
+            }
+            PartShape::Cuboid(b) => {
+                let mut out = Vec::new();
+                for k in 0..3 {
+                    for sign in [-1.0, 1.0] {
+                        let mut local = Vector3::zeros();
+                        local[k] = sign * (b.half_extents[k] - mm);
+                        out.push(((b.pose * nalgebra::Point3::from(local)).coords, true));
+                        local[k] = sign * (b.half_extents[k] + mm);
+                        out.push(((b.pose * nalgebra::Point3::from(local)).coords, false));
+                    }
+                }
+                out
+            }
+        }
+    }
+
     /// The controller keeps clear of `rosie_drivers::body::RobotBody`; the simulator collides
-    /// these pieces. They must be the same shapes: a point just outside one is outside the other,
-    /// one just inside is inside, for every part, at a bent arm and a closed hand too.
+    /// these pieces. They must be the same shapes: a point a millimetre inside a surface of one is
+    /// inside the other, a millimetre outside is outside, for every part, at a bent arm with the
+    /// hand open and closed, and after `pose_fingers` re-poses the fingers alone.
     #[test]
     fn the_pieces_are_the_drivers_body_shapes() {
         let model = RobotModel::default();
         let q = JointVector::from_column_slice(&[0.3, -0.6, 0.4, 1.2, -0.3, -0.9, 0.5]);
-        for hand in [HandJoints::pinch_open(), HandJoints::pinch_closed()] {
-            let geometry = RobotGeometry::new(&model, &q, &hand);
+        let mut refingered = RobotGeometry::new(&model, &q, &HandJoints::pinch_open());
+        refingered.pose_fingers(&model, &HandJoints::pinch_closed());
+        for (geometry, hand) in [
+            (
+                RobotGeometry::new(&model, &q, &HandJoints::pinch_open()),
+                HandJoints::pinch_open(),
+            ),
+            (
+                RobotGeometry::new(&model, &q, &HandJoints::pinch_closed()),
+                HandJoints::pinch_closed(),
+            ),
+            (refingered, HandJoints::pinch_closed()),
+        ] {
             let body = RobotBody::of_robot(&model, &q, &hand);
             assert_eq!(geometry.pieces.len(), body.shapes.len());
             for (piece, (part, shape)) in geometry.pieces.iter().zip(body.parts()) {
-                // Probe along a few directions from the shape's core.
-                let core = match shape {
-                    PartShape::Capsule(c) => (c.a + c.b) * 0.5,
-                    PartShape::Cuboid(b) => b.pose.translation.vector,
-                };
-                for dir in [Vector3::x(), Vector3::y(), Vector3::z(), -Vector3::z()] {
-                    for d in [0.001, 0.2] {
-                        let p = core + dir * d;
-                        let inside_body = match shape {
-                            PartShape::Capsule(c) => {
-                                (p - c.axis_point_nearest(&p)).norm() < c.radius
-                            }
-                            PartShape::Cuboid(b) => (b.point_nearest(&p) - p).norm() < 1e-12,
-                        };
-                        let inside_piece = query::distance(
-                            &piece.pose,
-                            piece.shape.as_ref(),
-                            &Isometry3::translation(p.x as f32, p.y as f32, p.z as f32),
-                            &parry3d::shape::Ball::new(1e-6),
-                        )
-                        .unwrap()
-                            < 1e-4;
-                        assert_eq!(inside_body, inside_piece, "{part:?} at {p}");
-                    }
+                for (p, inside) in straddling(shape) {
+                    assert_eq!(in_piece(piece, &p), inside, "{part:?} at {p}");
                 }
             }
         }

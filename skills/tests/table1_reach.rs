@@ -24,8 +24,9 @@ fn the_planned_grasp_of_each_table1_object_and_its_approach_are_reached() {
             missed.push((object, outcome));
         }
     }
-    // Every object gets a grasp; at most one approach is held back (a finger meeting an object
-    // larger than it was seen, which the mission's contact handling is for).
+    // At most one object without a grasp the preview can reach, and at most one approach held
+    // back (a finger meeting an object larger than it was seen, which the mission's contact
+    // handling is for).
     assert!(planned >= 14, "planned {planned} of 15: {missed:?}");
     assert!(missed.len() <= 1, "{missed:?}");
 }

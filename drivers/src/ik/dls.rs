@@ -13,9 +13,10 @@ type Matrix7 = SMatrix<f64, 7, 7>;
 
 /// One extra one-dimensional task: `row · qd` should be `velocity`, with this `weight`.
 ///
-/// The motion controller makes one per link sphere near an obstacle: `row` is `nᵀ J_p` (the
-/// sphere centre's linear Jacobian projected on the obstacle's outward normal, in the arm-base
-/// frame), `velocity` the speed away from the obstacle it should have (m/s).
+/// The motion controller makes one per body part near an obstacle: `row` is `nᵀ J_p` (the linear
+/// Jacobian of the part's point nearest the obstacle, projected on the obstacle's outward
+/// normal, in the arm-base frame), `velocity` the speed away from the obstacle it should have
+/// (m/s; negative: the fastest it may come nearer).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointRow {
     /// `a_k`: the joint-space row whose product with `qd` (rad/s) is the velocity this task

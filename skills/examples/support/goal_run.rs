@@ -36,6 +36,8 @@ pub struct Goal {
     pub obstacle: Option<SphereRepeller>,
 }
 
+/// The `n` goals of `seed`'s draw over a table whose top is at `table` (m): what the example's
+/// doc lists.
 pub fn goals(n: usize, seed: u64, table: f64) -> Vec<Goal> {
     let mut d = Draw(seed);
     (0..n)
@@ -140,6 +142,7 @@ pub fn penetration(
     deepest
 }
 
+/// The `p` quantile (0-1) of `v`, by rank (`v` sorted in place); NaN for none.
 pub fn percentile(v: &mut [f64], p: f64) -> f64 {
     if v.is_empty() {
         return f64::NAN;

@@ -36,8 +36,8 @@ pub enum Outcome {
     NotSeen,
 }
 
-/// Run `target` on the arm until it arrives or `LIMIT` passes; the hand's error to `goal` as
-/// the robot measures it, after 0.3 s to settle.
+/// Pursue `target`'s field on the arm until it arrives or `LIMIT` passes; the hand's error to
+/// `goal` as the robot measures it (after 0.3 s to settle), how the leg ended, and its time (s).
 pub fn run_leg(
     sim: &Simulation,
     handle: &mut MotionHandle,
@@ -123,6 +123,9 @@ pub fn run_leg(
     ))
 }
 
+/// One trial: `object` alone on the table at `seed`'s placement, seen, planned for and
+/// approached (the legs on a bare table unless `with_object`); the outcome and whether the grasp
+/// was from the top (`None` without one).
 pub fn trial(
     object: &str,
     seed: u64,

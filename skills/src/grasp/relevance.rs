@@ -84,5 +84,32 @@ mod tests {
         let h = HandModel::default();
         assert!(top_only(&Vector3::new(0.6, 0.0, 0.77), 0.75, &h));
         assert!(!top_only(&Vector3::new(0.6, 0.0, 0.85), 0.75, &h));
+        // 7 cm up: the paper's rule (half the 11 cm palm) allows a side grasp; ours does not,
+        // the palm box's edge would be 2.5 mm from the table, not 1.5 cm.
+        assert!(0.07 > h.palm_width / 2.0);
+        assert!(top_only(&Vector3::new(0.6, 0.0, 0.82), 0.75, &h));
+        // Just past the hand body's reach below its centre plus the margin: allowed.
+        let edge = h.body_below_centre + h.table_margin;
+        assert!(!top_only(
+            &Vector3::new(0.6, 0.0, 0.75 + edge + 1e-6),
+            0.75,
+            &h
+        ));
+        assert!(top_only(
+            &Vector3::new(0.6, 0.0, 0.75 + edge - 1e-6),
+            0.75,
+            &h
+        ));
+    }
+
+    #[test]
+    fn a_top_grasp_keeps_the_fingertips_surfaces_above_the_table_by_the_margin() {
+        let h = HandModel::default();
+        let mean = Vector3::new(0.6, 0.0, 0.77);
+        let delta = top_delta_min(&mean, 0.75, &h);
+        // The lowest surface of the hand, `body_past_centre` below the hand centre, which sits
+        // `delta` above the object's centre, is `table_margin` over the table.
+        let lowest = mean.z + delta - h.body_past_centre;
+        assert!((lowest - (0.75 + h.table_margin)).abs() < 1e-12);
     }
 }

@@ -151,11 +151,36 @@ mod tests {
                 PartShape::Cuboid(b) => b.corners().iter().map(|p| p.z).fold(f64::MAX, f64::min),
             };
             assert!((w.centre.z - w.radius - lowest).abs() < 1e-12, "{part:?}");
-            // Against a point far above, the witness is on the part and nearest to it.
-            let far = Vector3::new(0.5, 0.0, 3.0);
-            let w = witness_to_point(shape, &far);
-            let d = (far - w.centre).norm() - w.radius;
-            assert!(d > 0.0 && d < 3.0, "{part:?}: {d}");
+            // Against points around it, the witness is the part's nearest: no point sampled on
+            // the part's core (the capsule's axis, the box's surface and inside) is nearer.
+            for far in [
+                Vector3::new(0.5, 0.0, 3.0),
+                Vector3::new(0.9, -0.4, 0.7),
+                Vector3::new(0.2, 0.3, 1.1),
+            ] {
+                let w = witness_to_point(shape, &far);
+                let samples: Vec<Vector3<f64>> = match shape {
+                    PartShape::Capsule(c) => (0..=100)
+                        .map(|k| c.a + (c.b - c.a) * (k as f64 / 100.0))
+                        .collect(),
+                    PartShape::Cuboid(b) => (0..1000)
+                        .map(|k| {
+                            let f = |i: usize| ((k / i) % 10) as f64 / 4.5 - 1.0;
+                            let h = b.half_extents;
+                            (b.pose * nalgebra::Point3::new(f(1) * h.x, f(10) * h.y, f(100) * h.z))
+                                .coords
+                        })
+                        .collect(),
+                };
+                let best = samples
+                    .iter()
+                    .map(|p| (far - p).norm())
+                    .fold(f64::INFINITY, f64::min);
+                assert!(
+                    (far - w.centre).norm() <= best + 1e-9,
+                    "{part:?} from {far}"
+                );
+            }
         }
     }
 }

@@ -23,7 +23,7 @@ use rosie_drivers::ik::{
 
 use super::body::{ArmBody, MAX_BODY_PARTS};
 use super::error::{MotionError, finite, positive};
-use super::field::{Braking, MAX_REPELLERS, Repulsion, VectorField};
+use super::field::{Braking, Repulsion, VectorField};
 use super::joint_move::JointGoal;
 use super::progress::{MotionPhase, MotionProgress, MotionStatus, ProgressConfig, ProgressMonitor};
 
@@ -56,7 +56,7 @@ pub struct MotionConfig {
     pub linear_acceleration: f64,
     /// Largest change per second of the hand's commanded angular velocity (rad/s²).
     pub angular_acceleration: f64,
-    /// Weight of a link sphere's repulsion row at full strength (against 1 for the hand task).
+    /// Weight of a link's repulsion row at full strength (against 1 for the hand task).
     pub link_weight: f64,
     /// Joint stiffness (Nm/rad) of every command; low, so the arm yields to contacts.
     pub stiffness: JointVector,
@@ -69,11 +69,12 @@ pub struct MotionConfig {
     /// way from the preferred posture's by more than this (rad): the field cannot flip the
     /// elbow. `None`: never.
     pub elbow_flip: Option<f64>,
-    /// The Cartesian goal is taken up once every joint is within this of the ready posture (rad).
+    /// The Cartesian goal is taken up once every joint is within this of the ready posture, or
+    /// of a previewed way in ([`MotionTarget::via`]) (rad).
     pub ready_handover: f64,
     /// How long after the field asks the hand to slow it starts to (the IK step, the arm's lag
     /// behind its commands): the repellers on the hand reach out by the distance it covers in
-    /// this time, and by its braking distance at `linear_acceleration`
+    /// this time, and by its braking distance at `braking_deceleration`
     /// ([`Influence::braking`](crate::motion::Influence::braking)).
     pub braking_delay: Duration,
     /// The deceleration (m/s²) the repellers on the hand count on to stop a part short of
@@ -264,7 +265,8 @@ pub struct IkStep {
     pub qd: JointVector,
     /// Distance (m) and angle (rad) of the hand to the goal, if there is one.
     pub goal_error: Option<(f64, f64)>,
-    /// Smallest clearance of the body spheres to a repeller (m; infinite with none).
+    /// Smallest clearance of the body's parts to the repellers that act on them (m; infinite
+    /// with none; for a sphere too far to matter, a lower bound of it).
     pub clearance: f64,
     /// Smallest singular value of the weighted Jacobian (small: near a singularity).
     pub sigma_min: f64,
@@ -357,6 +359,10 @@ impl MotionController {
         finite("measured joint position", state.q.iter())?;
         finite("commanded joint position", state.q_commanded.iter())?;
         if target.id != self.target_id {
+            // A target handed in directly (not through `MotionHandle`, which checks it) is
+            // checked once, when it is new: too many repellers, a NaN goal or a joint goal out
+            // of the limits is an error, not a panic or a NaN command.
+            target.validate(&self.limits)?;
             self.target_id = target.id;
             let has_goal = target.joints.is_some() || target.field.attractor.is_some();
             self.monitor.retarget(target.id, state.stamp, has_goal);
@@ -461,10 +467,11 @@ impl MotionController {
         Ok(step.qd)
     }
 
-    /// A joint move's velocity `qd`, changed as little as it can be (least squares) so that
-    /// every part of `body` the field's repellers act on moves away from them as fast as they
-    /// ask (`Repulsion::speed`, weighted by their strength), where it would not already: the
-    /// ready move and a way out go around known obstacles too, rather than through them.
+    /// A joint move's velocity `qd`, changed as little as it can be (least squares) so that no
+    /// part of `body` (or of `measured`) the field's repellers act on heads into one, and one
+    /// inside a safety distance moves out (`Repulsion::push_out`, weighted by the strength),
+    /// where it would not already: the ready move and a way in go around known obstacles too,
+    /// rather than through them.
     fn keep_clear(
         &mut self,
         chain: &ChainFrames,
@@ -489,12 +496,15 @@ impl MotionController {
             let at = arm_base_in_world.inverse_transform_point(&nalgebra::Point3::from(witness));
             let jp = Lwr4::jacobian_of_point(chain, &at.coords, part.moving_joints());
             let row: JointVector = jp.fixed_rows::<3>(0).transpose() * (base_rot_inv * r.normal);
-            if row.dot(qd) >= r.speed {
+            // One-sided, as the field's rows: held from heading in, pushed out only inside the
+            // safety distance (a push across the whole range would hold the arm off a way-in
+            // configuration whose fingertips sit inside the table's range but clear of it).
+            if row.dot(qd) >= r.push_out {
                 continue;
             }
             let w = KEEP_CLEAR_WEIGHT * r.strength;
             h += row * row.transpose() * w;
-            g += row * (r.speed * w);
+            g += row * (r.push_out * w);
             any = true;
         }
         if !any {
@@ -596,38 +606,25 @@ impl MotionController {
             deceleration: self.config.braking_deceleration,
             delay: self.config.braking_delay.as_secs_f64(),
         };
-        // Quick reject: the spheres no part of the hand can feel, now or at the goal (every
-        // hand part lies within `HAND_REACH` of the palm's origin).
-        let palm_now = body_palm_origin(&body);
-        let palm_goal = at_goal.as_ref().map(body_palm_origin);
-        let mut near = [0u8; MAX_REPELLERS];
-        let mut n_near = 0;
-        // The clearance reported: the smallest of every part's to every repeller, a sphere left
-        // out counted at a lower bound of its clearance (beyond its reach, so that bound never
-        // decides anything).
+        // The clearance reported: the smallest of every part's to every repeller that acts on
+        // it (a sphere passed over counted at a lower bound of it).
         let mut clearance = f64::INFINITY;
-        for (i, r) in field.spheres.iter().enumerate() {
-            let bound = (r.centre - palm_now).norm() - r.radius - HAND_REACH;
-            let feels =
-                |p: &Vector3<f64>| (r.centre - p).norm() - r.radius - HAND_REACH <= r.reach();
-            if bound <= r.reach() || palm_goal.as_ref().is_some_and(feels) {
-                near[n_near] = i as u8;
-                n_near += 1;
-            } else {
-                clearance = clearance.min(bound);
-            }
-        }
+        // The farthest a hand part can be from the measured palm: the hand's extent, and how far
+        // the commanded palm is from the measured one.
+        let lever = HAND_REACH
+            + (body_palm_origin(&body) - body_palm_origin(&measured)).norm()
+            + (hand.translation.vector - body_palm_origin(&measured)).norm();
         for (k, (part, shape)) in body.parts().enumerate() {
             if part.on_hand() {
                 let goal_shape = at_goal.as_ref().map(|b| &b.shapes[k]);
                 let mut strongest = None;
-                v_hand = field.modulate_among(
-                    near[..n_near].iter().map(|&i| usize::from(i)),
+                v_hand = field.modulate_part(
                     part,
                     shape,
                     Some(&measured.shapes[k]),
                     goal_shape,
                     &hand.translation.vector,
+                    lever,
                     &v_hand,
                     &w_hand,
                     &braking,
@@ -673,6 +670,14 @@ impl MotionController {
                 };
                 n_rows += 1;
             }
+        }
+        // Each sphere turns the part of the velocity it removes along its surface, and a push
+        // adds to it: over many repellers in a row that can compound. The hand never goes
+        // faster than it was asked to plus the strongest push-out.
+        let cap = self.twist.fixed_rows::<3>(0).norm() + field.max_push();
+        let speed = v_hand.norm();
+        if speed > cap {
+            v_hand *= cap / speed;
         }
         let mut twist = self.twist;
         twist.fixed_rows_mut::<3>(0).copy_from(&v_hand);
@@ -951,5 +956,43 @@ impl MotionHandle {
     /// Acknowledge a fault: the loop recovers the arm at its next cycle.
     pub fn recover(&self) {
         self.recover.fetch_add(1, Ordering::AcqRel);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::motion::{Attractor, MAX_REPELLERS, SphereRepeller};
+    use nalgebra::{Isometry3, Vector3};
+    use rosie_drivers::frames::RobotModel;
+
+    /// A target handed to the cycle directly, not through the handle: checked when it is new,
+    /// and refused with an error rather than a panic (the cycle keeps a fixed-size row array).
+    #[test]
+    fn a_target_with_too_many_repellers_is_an_error_not_a_panic() {
+        let robot = RobotModel::default();
+        let mut c =
+            MotionController::new(robot.arm.clone(), MotionConfig::for_robot(&robot)).unwrap();
+        let q = c.config().ready.q;
+        let state = ArmState {
+            stamp: Duration::from_millis(2),
+            q,
+            q_commanded: q,
+            torque_measured: JointVector::zeros(),
+            torque_external: JointVector::zeros(),
+            commanding: true,
+        };
+        let mut target = MotionTarget::hold(1);
+        target.field.attractor = Some(Attractor::new(Isometry3::translation(0.6, 0.0, 1.0)));
+        target.field.spheres = (0..70)
+            .map(|i| SphereRepeller::new(Vector3::new(0.6, 0.01 * i as f64, 0.9), 0.03))
+            .collect();
+        assert!(matches!(
+            c.cycle(&state, &target),
+            Err(MotionError::TooManyRepellers { count: 70, .. })
+        ));
+        target.field.spheres.truncate(MAX_REPELLERS);
+        target.id = 2;
+        assert!(c.cycle(&state, &target).is_ok());
     }
 }

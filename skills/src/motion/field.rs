@@ -402,8 +402,9 @@ impl SphereRepeller {
     /// Why it covers: the capsule of radius `b` (the ellipsoid's middle semi-axis) on the
     /// longest axis from `-(a - b)` to `a - b` contains the ellipsoid (a point at `x` along the
     /// axis lies within `b |x| / a` of it, and `|x| - (a - b) <= b |x| / a` for `|x| <= a`), and
-    /// spheres of radius `sqrt(b^2 + (s / 2)^2)` at spacing `s` along that segment contain the
-    /// capsule.
+    /// spheres of radius `sqrt(b^2 + (s / 2)^2)` at spacing `s` along that segment, both ends
+    /// included, contain the capsule. The spacing is at most `b`, or larger when the count is
+    /// capped at [`MAX_COVER_SPHERES`], the radius growing with it.
     pub fn cover_gaussian(
         mean: &Vector3<f64>,
         covariance: &Matrix3<f64>,
@@ -490,8 +491,8 @@ pub struct VectorField {
     pub spheres: Vec<SphereRepeller>,
 }
 
-/// What the repellers do to one body sphere on a link ([`VectorField::repulsion`]); all in the
-/// world frame.
+/// What the repellers do to one part of the body ([`VectorField::repulsion`] for the links,
+/// the strongest one on a hand part in the controller's modulation); all in the world frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Repulsion {
     /// Unit direction away from the strongest active repeller (the nearest, for equal
@@ -559,6 +560,20 @@ impl VectorField {
         planes.chain(spheres)
     }
 
+    /// The largest push-out speed of any repeller on any part (m/s; 0 with none).
+    pub fn max_push(&self) -> f64 {
+        let influences = self
+            .planes
+            .iter()
+            .map(|r| &r.influence)
+            .chain(self.spheres.iter().map(|r| &r.influence));
+        influences
+            .flat_map(|i| [i.arm, i.palm, i.fingers])
+            .flatten()
+            .map(|i| i.push_speed)
+            .fold(0.0, f64::max)
+    }
+
     /// Whether some part of `body` is inside the safety distance of a repeller that acts on it:
     /// a configuration the field would push out of, so not one to move to.
     pub fn intrudes(&self, body: &RobotBody) -> bool {
@@ -593,13 +608,13 @@ impl VectorField {
         w: &Vector3<f64>,
     ) -> Vector3<f64> {
         let mut nearest = f64::INFINITY;
-        self.modulate_among(
-            0..self.spheres.len(),
+        self.modulate_part(
             part,
             shape,
             None,
             at_goal,
             hand_origin,
+            0.0,
             v,
             w,
             &Braking::default(),
@@ -608,22 +623,29 @@ impl VectorField {
         )
     }
 
-    /// [`modulate`](Self::modulate) with only the spheres at indices `spheres` (the controller
-    /// leaves out those too far from the hand to act on any of its parts); `nearest` is lowered
-    /// to the part's smallest clearance to the repellers looked at. With `also` (the same part
-    /// where the arm is measured, `shape` being where it is commanded), each repeller acts on
-    /// whichever of the two is nearer it. `braking` says how the hand is moving now and how fast
-    /// it can slow ([`Influence::braking`]); its default leaves the influences as they are. `strongest` is set to the strongest repeller's repulsion on the part and its
-    /// witness, when it is stronger than the one given.
+    /// [`modulate`](Self::modulate) as the controller asks it. With `also` (the same part where
+    /// the arm is measured, `shape` being where it is commanded), each repeller acts on whichever
+    /// of the two is nearer it. `braking` says how the hand is moving now and how fast it can
+    /// slow ([`Influence::braking`]); its default leaves the influences as they are. `nearest` is
+    /// lowered to the part's smallest clearance to the repellers that act on it (for a sphere
+    /// passed over, a lower bound of it). `strongest` is set to the strongest repeller's
+    /// repulsion on the part and its witness, when it is stronger than the one given.
+    ///
+    /// Two tests pass a repeller over without changing the answer: a sphere whose clearance
+    /// from the part's bounding sphere exceeds its range on this kind of part stretched by the
+    /// braking distance at an upper bound of any witness's speed (the hand's speed plus its turn
+    /// times `lever`, the farthest a part can be from `hand_origin`); and a contact whose
+    /// clearance exceeds the range stretched at that witness's own speed. Past either there is no
+    /// strength, no push, and the braking bound allows more than the witness's speed.
     #[allow(clippy::too_many_arguments)]
-    pub(crate) fn modulate_among<'a>(
+    pub(crate) fn modulate_part<'a>(
         &'a self,
-        spheres: impl IntoIterator<Item = usize>,
         part: BodyPart,
         shape: &PartShape,
         also: Option<&PartShape>,
         at_goal: Option<&PartShape>,
         hand_origin: &Vector3<f64>,
+        lever: f64,
         v: &Vector3<f64>,
         w: &Vector3<f64>,
         braking: &Braking,
@@ -631,13 +653,60 @@ impl VectorField {
         strongest: &mut Option<(Repulsion, Vector3<f64>)>,
     ) -> Vector3<f64> {
         let mut out = *v;
-        let mut modulate_by = |c: Contact<'_>, goal_clearance: f64| {
+        let nearer = |c: Contact<'a>, d: Option<Contact<'a>>| match d {
+            Some(d) if d.clearance < c.clearance => d,
+            _ => c,
+        };
+        let bounds = [Some(shape), also].map(|s| s.map(bounding_sphere));
+        let mut skipped = f64::INFINITY;
+        let n_planes = self.planes.len();
+        for k in 0..n_planes + self.spheres.len() {
+            // How fast a witness can head in now, at most: the hand's speed (as asked, which
+            // earlier repellers may have raised, or as it moves) and its turn at the lever.
+            let speed = out.norm().max(braking.linear.norm())
+                + w.norm().max(braking.angular.norm()) * lever;
+            let contact = if k < n_planes {
+                let r = &self.planes[k];
+                plane_contact(r, part, shape)
+                    .map(|c| nearer(c, also.and_then(|s| plane_contact(r, part, s))))
+            } else {
+                let r = &self.spheres[k - n_planes];
+                let Some(inf) = r.influence.on(part) else {
+                    continue;
+                };
+                let bound = bounds
+                    .iter()
+                    .flatten()
+                    .map(|(centre, radius)| (r.centre - centre).norm() - radius - r.radius)
+                    .fold(f64::INFINITY, f64::min);
+                if bound > inf.range + braking.stretch(speed) {
+                    skipped = skipped.min(bound);
+                    continue;
+                }
+                sphere_contact(r, part, shape)
+                    .map(|c| nearer(c, also.and_then(|s| sphere_contact(r, part, s))))
+            };
+            let Some(c) = contact else {
+                continue;
+            };
             *nearest = nearest.min(c.clearance);
             let turn = w.cross(&(c.witness - hand_origin));
             let point = out + turn;
             // Heading in as asked, or as the arm is moving now: whichever is faster.
             let moving = braking.linear + braking.angular.cross(&(c.witness - hand_origin));
             let toward = (-point.dot(&c.normal)).max(-moving.dot(&c.normal));
+            if c.clearance > c.influence.range + braking.stretch(toward) {
+                continue;
+            }
+            let goal_clearance = at_goal
+                .and_then(|s| {
+                    if k < n_planes {
+                        plane_contact(&self.planes[k], part, s)
+                    } else {
+                        sphere_contact(&self.spheres[k - n_planes], part, s)
+                    }
+                })
+                .map_or(f64::INFINITY, |g| g.clearance);
             let inf = c.influence.up_to(goal_clearance).braking(
                 toward,
                 braking.deceleration,
@@ -660,7 +729,7 @@ impl VectorField {
                     c.witness,
                 ));
             }
-            let mut deflected = deflect(&point, &c.normal, inf.strength(c.clearance), c.sphere);
+            let mut deflected = deflect(&point, &c.normal, strength, c.sphere);
             // And never faster in than it can stop from (a bound, not a ramp: the smooth
             // strength alone let a fingertip swinging down at 0.2 m/s keep most of its speed
             // into the last centimetre).
@@ -670,60 +739,6 @@ impl VectorField {
             }
             out =
                 deflected - turn + c.normal * inf.push(c.clearance) * push_only(c.clearance, &inf);
-        };
-        let nearer = |c: Contact<'a>, d: Option<Contact<'a>>| match d {
-            Some(d) if d.clearance < c.clearance => d,
-            _ => c,
-        };
-        // How far out braking can stretch a repeller's range at the hand's speed now: a part
-        // beyond a repeller's range by more than this feels nothing from it (no strength, no
-        // push, and the braking bound allows more than the part's speed), so its goal clearance
-        // is not worked out and it is not modulated: exactly the same answer, less work.
-        let speed = v.norm().max(braking.linear.norm())
-            + (w.norm().max(braking.angular.norm())) * HAND_BOUND;
-        let stretch = if braking.deceleration > 0.0 {
-            speed * braking.delay.max(0.0) + speed * speed / (2.0 * braking.deceleration)
-        } else {
-            0.0
-        };
-        let mut skipped = f64::INFINITY;
-        for r in &self.planes {
-            if let Some(c) = plane_contact(r, part, shape) {
-                let c = nearer(c, also.and_then(|s| plane_contact(r, part, s)));
-                if c.clearance > c.influence.range + stretch {
-                    skipped = skipped.min(c.clearance);
-                    continue;
-                }
-                let g = at_goal
-                    .and_then(|s| plane_contact(r, part, s))
-                    .map_or(f64::INFINITY, |g| g.clearance);
-                modulate_by(c, g);
-            }
-        }
-        // A sphere too far from the part to act on it, however fast the hand moves now, is
-        // passed over on a bound (its clearance no nearer than the bound counts for `nearest`).
-        let bounds = [Some(shape), also].map(|s| s.map(bounding_sphere));
-        for r in spheres.into_iter().filter_map(|i| self.spheres.get(i)) {
-            let bound = bounds
-                .iter()
-                .flatten()
-                .map(|(centre, radius)| (r.centre - centre).norm() - radius - r.radius)
-                .fold(f64::INFINITY, f64::min);
-            if bound > r.reach() + stretch {
-                skipped = skipped.min(bound);
-                continue;
-            }
-            if let Some(c) = sphere_contact(r, part, shape) {
-                let c = nearer(c, also.and_then(|s| sphere_contact(r, part, s)));
-                if c.clearance > c.influence.range + stretch {
-                    skipped = skipped.min(c.clearance);
-                    continue;
-                }
-                let g = at_goal
-                    .and_then(|s| sphere_contact(r, part, s))
-                    .map_or(f64::INFINITY, |g| g.clearance);
-                modulate_by(c, g);
-            }
         }
         *nearest = nearest.min(skipped);
         out
@@ -764,13 +779,18 @@ impl VectorField {
         {
             consider(c);
         }
-        // Spheres beyond their reach of the part's bounding sphere are passed over on that
-        // bound (no strength, no push); it counts for `nearest_overall`.
+        // Spheres beyond their range on this kind of part from the part's bounding sphere are
+        // passed over on that bound (no strength, no push), which counts for `nearest_overall`
+        // (a lower bound of the clearance); the repulsion's own `clearance` is of the repellers
+        // looked at.
         let (centre, radius) = bounding_sphere(shape);
         let mut skipped = f64::INFINITY;
         for r in &self.spheres {
+            let Some(inf) = r.influence.on(part) else {
+                continue;
+            };
             let bound = (r.centre - centre).norm() - radius - r.radius;
-            if bound > r.reach() {
+            if bound > inf.range {
                 skipped = skipped.min(bound);
             } else if let Some(c) = sphere_contact(r, part, shape) {
                 consider(c);
@@ -800,6 +820,15 @@ pub(crate) struct Braking {
 }
 
 impl Braking {
+    /// How far braking stretches a range at a witness speed `speed` toward the repeller (m):
+    /// the distance covered in the delay and the stopping distance; 0 without a deceleration.
+    pub(crate) fn stretch(&self, speed: f64) -> f64 {
+        if self.deceleration <= 0.0 || speed.is_nan() || speed <= 0.0 {
+            return 0.0;
+        }
+        speed * self.delay.max(0.0) + speed * speed / (2.0 * self.deceleration)
+    }
+
     /// The fastest a part `gap` (m) from where it must stop may head in, and still stop there:
     /// the `v` with `v delay + v^2 / (2 deceleration) = gap`; 0 at or inside it, and no bound
     /// (infinite) without a deceleration.
@@ -822,10 +851,6 @@ fn bounding_sphere(shape: &PartShape) -> (Vector3<f64>, f64) {
         PartShape::Cuboid(b) => (b.pose.translation.vector, b.half_extents.norm()),
     }
 }
-
-/// How far any point of the hand is from the palm's origin, at most (m), for the bound on how
-/// fast a turn moves it: the open fingers reach 0.14 m past the palm surface.
-const HAND_BOUND: f64 = 0.2;
 
 /// The plane `r` met by `part`, if it acts on that kind of part.
 fn plane_contact<'a>(
@@ -1015,8 +1040,8 @@ mod tests {
             planes: vec![PlaneRepeller::table(0.75)],
             spheres: vec![],
         };
-        // A fingertip 1 cm above the table: inside the table's range for the hand, outside its
-        // safety distance.
+        // A fingertip's surface 8 mm above the table: inside the table's range for the hand,
+        // outside its safety distance.
         let tip = Vector3::new(0.5, 0.0, 0.75 + 0.009 + 0.008);
         let v = f.modulate(
             FINGER,
@@ -1172,6 +1197,56 @@ mod tests {
                 .len(),
             1
         );
+    }
+
+    #[test]
+    fn a_goal_inside_the_range_narrows_it_and_one_inside_the_safety_distance_does_not() {
+        let i = Influence {
+            range: 0.12,
+            safety: 0.02,
+            push_speed: 0.15,
+        };
+        // A goal 6 cm off: the part is held back only from 6 cm in, not from 12.
+        let narrowed = i.up_to(0.06);
+        assert_eq!(narrowed.range, 0.06);
+        assert_eq!(narrowed.safety, 0.02);
+        assert_eq!(narrowed.strength(0.07), 0.0);
+        assert!(i.strength(0.07) > 0.0);
+        // Beyond the range, or inside the safety distance, or not a number: as it was.
+        assert_eq!(i.up_to(0.5), i);
+        assert_eq!(i.up_to(0.01), i);
+        assert_eq!(i.up_to(f64::NAN), i);
+    }
+
+    #[test]
+    fn braking_reaches_out_by_the_stopping_distance_and_bounds_the_speed_in() {
+        let i = Influence {
+            range: 0.015,
+            safety: 0.005,
+            push_speed: 0.05,
+        };
+        // At 0.2 m/s, 50 ms delay, 1.5 m/s²: 1 cm in the delay, 1.33 cm to stop.
+        let b = i.braking(0.2, 1.5, 0.05);
+        assert!((b.range - (0.015 + 0.01 + 0.04 / 3.0)).abs() < 1e-12);
+        assert!((b.safety - 0.015).abs() < 1e-12);
+        // Moving away, or without a deceleration: unchanged.
+        assert_eq!(i.braking(-0.2, 1.5, 0.05), i);
+        assert_eq!(i.braking(0.2, 0.0, 0.05), i);
+        let br = Braking {
+            deceleration: 1.5,
+            delay: 0.05,
+            ..Braking::default()
+        };
+        // The speed allowed at a gap is the one that stops in it: v t + v²/2a = gap.
+        for gap in [0.001, 0.01, 0.05] {
+            let v = br.allowed(gap);
+            assert!((v * 0.05 + v * v / 3.0 - gap).abs() < 1e-12, "{gap}");
+            assert!((br.stretch(v) - gap).abs() < 1e-12);
+        }
+        assert_eq!(br.allowed(0.0), 0.0);
+        assert_eq!(br.allowed(-1.0), 0.0);
+        assert_eq!(Braking::default().allowed(0.01), f64::INFINITY);
+        assert_eq!(Braking::default().stretch(0.2), 0.0);
     }
 
     #[test]

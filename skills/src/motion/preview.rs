@@ -7,8 +7,11 @@
 //! obstacles, the IK did not; the field can stall in a local minimum the IK never sees). Here
 //! the very [`MotionController`] that will drive the arm runs from the arm's measured joints
 //! with the same field, body model and limits, cycle by cycle on a virtual clock, the arm
-//! following every command exactly. "Arrives" means it arrived there, within the progress
-//! monitor's tolerance, and no part of the body entered a repeller on the way.
+//! following its commands as a first-order lag ([`PreviewConfig::tracking_lag`], 40 ms).
+//! "Arrives" means it arrived there, within the progress monitor's tolerance, no part of the
+//! body entered a repeller on the way, and none came inside a repeller's safety distance (that
+//! is checked every 10 ms while the body is within 2 cm of something: the safety distance is the
+//! real arm's margin for swinging further than the rollout's does).
 //!
 //! When the plain field does not arrive (a stall near a joint limit, a local minimum in front
 //! of an obstacle, the horizon passed), the preview looks for a way out: configurations that put
@@ -19,8 +22,8 @@
 //! controller ([`MotionHandle::follow`](crate::motion::MotionHandle::follow)). A goal no way
 //! reaches is reported unreachable before the arm moves.
 //!
-//! The one difference from the real run is the arm's tracking: in the preview it follows each
-//! command exactly; the compliant arm lags a little behind its commands. The goal benchmark
+//! The one difference from the real run is the arm's tracking: the compliant arm's dynamics are
+//! not a first-order lag, and it swings a little further. The goal benchmark
 //! (`examples/reach_benchmark.rs`, BENCHMARKS.md) measures how often the two agree.
 //!
 //! Cost: a rollout is one controller cycle per 2 ms of arm time (a few microseconds each), so a
@@ -146,8 +149,9 @@ impl MotionPreview {
     }
 
     /// Would the controller, from joints `start` with the hand at `hand`, follow `field` (with
-    /// `task`) to its goal? A [`MotionError`] for an invalid field or start; a field without a
-    /// goal is an error too (there is nothing to arrive at).
+    /// `task`) to its goal? A [`MotionError`] for an invalid field or a start that is not
+    /// finite (a start outside the joint limits is the controller's to bring back, as on the
+    /// arm); a field without a goal is an error too (there is nothing to arrive at).
     pub fn preview(
         &self,
         start: &JointVector,
@@ -173,7 +177,6 @@ impl MotionPreview {
         super::error::finite("start joints", start.iter())?;
         let mut rollouts = 0;
         let mut closest = (f64::INFINITY, f64::INFINITY);
-        let mut why = Shortfall::Stalled;
         let first = self.rollout(start, hand, &plain);
         rollouts += 1;
         // An arrival that took most of the horizon is kept only if no way in does better: the
@@ -186,11 +189,11 @@ impl MotionPreview {
             best = Some(arrived);
         }
         closest = first.closer(closest);
-        if first.entered {
-            why = Shortfall::Enters;
-        }
 
-        // Ways in: IK configurations for the goal, clear of the repellers.
+        // Ways in: IK configurations for the goal, clear of the repellers' safety distances,
+        // the fingers in the pre-shape given.
+        let mut fingers = self.controller.clone();
+        fingers.set_hand(hand);
         let mut configurations: Vec<JointVector> = Vec::new();
         let mut collided = false;
         let posture = self.controller.config().posture.q;
@@ -207,21 +210,16 @@ impl MotionPreview {
             if configurations.iter().any(|c| (c - q).amax() < 0.05) {
                 continue;
             }
-            if field.intrudes(&self.controller.body_at(&q)) {
+            if field.intrudes(&fingers.body_at(&q)) {
                 collided = true;
                 continue;
             }
             configurations.push(q);
         }
-        if configurations.is_empty() && rollouts == 1 {
-            why = if collided {
-                Shortfall::EveryConfigurationCollides
-            } else if why == Shortfall::Enters {
-                why
-            } else {
-                Shortfall::NoConfiguration
-            };
-        }
+        // Why not, if nothing arrives: no way in to try (no IK answer at all, or every answer
+        // inside a safety distance), or every run tried entered something, or some stalled.
+        let mut every_run_entered = first.entered;
+        let tried = !configurations.is_empty();
         for q in configurations {
             let target = MotionTarget {
                 via: Some(JointGoal::new(q)),
@@ -241,8 +239,15 @@ impl MotionPreview {
                     best = Some(arrived);
                 }
             }
+            every_run_entered &= run.entered;
             closest = run.closer(closest);
         }
+        let why = match (tried, collided, every_run_entered) {
+            (false, true, _) => Shortfall::EveryConfigurationCollides,
+            (false, false, _) => Shortfall::NoConfiguration,
+            (true, _, true) => Shortfall::Enters,
+            (true, _, false) => Shortfall::Stalled,
+        };
         if let Some(mut arrived) = best {
             if let Preview::Arrives { rollouts: r, .. } = &mut arrived {
                 *r = rollouts;

@@ -61,7 +61,8 @@ pub struct MotionProgress {
     pub distance: f64,
     /// Angle of the hand to the goal orientation (rad).
     pub angle: f64,
-    /// Smallest clearance of the arm's body spheres to a repeller (m; infinite with none).
+    /// Smallest clearance of the body's parts to the repellers that act on them (m; infinite
+    /// with none).
     pub clearance: f64,
     /// Smallest singular value of the weighted Jacobian (small: near a singularity).
     pub sigma_min: f64,
@@ -241,9 +242,9 @@ impl ProgressMonitor {
         self.last
     }
 
-    /// Update from one step of a joint move (`phase` `Joint` or `ToReady`): progress is the
-    /// largest joint error, arrival within `tolerance` (a `ToReady` move never arrives: the
-    /// Cartesian goal follows). `goal` is the hand's distance and angle to the Cartesian goal,
+    /// Update from one step of a joint move (`phase` `Joint`, `ToReady` or `Via`): progress is
+    /// the largest joint error, arrival within `tolerance` (a `ToReady` or `Via` move never
+    /// arrives: the Cartesian goal follows). `goal` is the hand's distance and angle to the Cartesian goal,
     /// if there is one, for the report.
     #[allow(clippy::too_many_arguments)]
     pub fn update_joint(

@@ -32,7 +32,8 @@ pub enum PursuitState {
     Moving,
     /// Arrived (the progress report that said so).
     Arrived(MotionProgress),
-    /// Cannot get there: from the start, or from where it stalled with no retries left.
+    /// Cannot get there: from the start, or from where it stalled with no retries left (the
+    /// arm has been told to hold).
     Unreachable(Shortfall),
     /// Held back by a contact: the skill decides (back off, replan).
     Blocked(MotionProgress),
@@ -138,10 +139,17 @@ impl Pursuit {
                 self.replans += 1;
                 match self.plan(preview, handle, q)? {
                     None => PursuitState::Moving,
-                    Some(why) => PursuitState::Unreachable(why),
+                    Some(why) => {
+                        handle.hold();
+                        PursuitState::Unreachable(why)
+                    }
                 }
             }
-            MotionStatus::Stalled => PursuitState::Unreachable(Shortfall::Stalled),
+            // Given up: the arm is told to hold, not left driving at a goal nobody waits for.
+            MotionStatus::Stalled => {
+                handle.hold();
+                PursuitState::Unreachable(Shortfall::Stalled)
+            }
             MotionStatus::Moving | MotionStatus::Idle => PursuitState::Moving,
         })
     }
