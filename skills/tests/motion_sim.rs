@@ -661,3 +661,75 @@ proptest! {
         rig.assert_within_limits();
     }
 }
+
+/// The smallest clearance of the simulator's true body (its own shapes on the true arm) from
+/// `sphere` while `id` runs to arrival, for at most `limit`.
+fn closest_to(
+    rig: &mut Rig,
+    id: u64,
+    sphere: &SphereRepeller,
+    limit: Duration,
+) -> (f64, MotionProgress) {
+    let mut closest = f64::INFINITY;
+    let p = rig.run_until_arrived(id, limit, Duration::ZERO, |sim, _| {
+        let w = sim.world();
+        let body = rosie_drivers::body::RobotBody::of_robot(&w.truth, &w.arm.q, &w.hand.joints);
+        for (_, shape) in body.parts() {
+            let wit = rosie_skills::motion::witness_to_point(shape, &sphere.centre);
+            closest = closest.min((sphere.centre - wit.centre).norm() - wit.radius - sphere.radius);
+        }
+    });
+    (closest, p)
+}
+
+/// The ready move keeps clear of an obstacle it is told of: from the ready posture swung 1 rad
+/// about joint 1, the straight joint-space way back sweeps the hand through a ball placed on it;
+/// `move_to_ready` (told nothing) goes through, `move_to_ready_avoiding` never enters it.
+/// (It does not get round it: the joint attractor pulls straight through the ball and the
+/// clearance only removes the part of the velocity toward it, so the arm stops in front of it,
+/// 0.35 rad short, and reports that it is not there. A way round, a way-point the preview finds,
+/// is left for the mission's clear-view move.)
+#[test]
+fn the_ready_move_goes_around_a_known_obstacle() {
+    let ready = MotionConfig::for_robot(&RobotModel::default()).ready.q;
+    let mut swung = ready;
+    swung[0] += 1.0;
+    let scene = format!(
+        "objects: []\nrobot: {{ arm_q: [{}] }}\n",
+        swung
+            .iter()
+            .map(|v| format!("{v:.4}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    // The ball where the hand is half way.
+    let robot = RobotModel::default();
+    let mut mid = ready;
+    mid[0] += 0.5;
+    let mount = rosie_drivers::ik::HandMount::from_robot(&robot);
+    let hand_mid = mount.hand(&robot.arm.chain(&mid)).translation.vector;
+    let ball = SphereRepeller::new(hand_mid, 0.05);
+    let field = VectorField {
+        attractor: None,
+        planes: vec![PlaneRepeller::table(TABLE)],
+        spheres: vec![ball],
+    };
+
+    let mut told_nothing = Rig::new(&scene, 3);
+    let id = told_nothing.handle.move_to_ready();
+    let (through, _) = closest_to(&mut told_nothing, id, &ball, Duration::from_secs(8));
+    assert!(
+        through < 0.0,
+        "the bare ready move missed the ball ({through} m): a test that cannot fail"
+    );
+
+    let mut told = Rig::new(&scene, 3);
+    let id = told.handle.move_to_ready_avoiding(field).unwrap();
+    let (around, p) = closest_to(&mut told, id, &ball, Duration::from_secs(12));
+    assert!(around > 0.0, "went {:.1} mm into the ball", -around * 1e3);
+    assert!(
+        p.status != MotionStatus::Arrived || p.joint_error <= JointGoal::new(ready).tolerance,
+        "{p:?}"
+    );
+    told.assert_within_limits();
+}

@@ -920,6 +920,26 @@ impl MotionHandle {
         self.send(MotionTarget::joints(self.next_id, goal))
     }
 
+    /// Move in joint space to `goal` keeping clear of `field`'s repellers (its attractor, if
+    /// any, only gives the reported distance): the ready move, or one out of the camera's view,
+    /// around the obstacles perception knows. Refused, and the current goal kept, if either is
+    /// invalid.
+    pub fn move_joints_avoiding(
+        &mut self,
+        goal: JointGoal,
+        field: VectorField,
+    ) -> Result<u64, MotionError> {
+        self.send(MotionTarget {
+            field,
+            ..MotionTarget::joints(self.next_id, goal)
+        })
+    }
+
+    /// [`move_joints_avoiding`](Self::move_joints_avoiding) to the ready posture.
+    pub fn move_to_ready_avoiding(&mut self, field: VectorField) -> Result<u64, MotionError> {
+        self.move_joints_avoiding(self.ready, field)
+    }
+
     /// Move in joint space to the ready posture (`MotionConfig::ready`).
     pub fn move_to_ready(&mut self) -> u64 {
         let id = self.take_id();

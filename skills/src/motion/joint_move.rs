@@ -28,8 +28,9 @@ use rosie_drivers::ik::JointMotionLimits;
 /// previewed target ([`MotionTarget::via`](crate::motion::MotionTarget::via)); skills use it
 /// directly through `MotionHandle::move_joints` and `move_to_ready` (e.g. to take the arm out of
 /// the camera's view). A joint move keeps the arm clear of its target's repellers (the goal's
-/// field for a way in or the ready move before a Cartesian goal; a bare `move_joints` carries
-/// none): its velocity is changed as little as it can be so that no part heads into one.
+/// field for a way in or the ready move before a Cartesian goal, the field given to
+/// `move_joints_avoiding` or `move_to_ready_avoiding`; a bare `move_joints` carries none): its
+/// velocity is changed as little as it can be so that no part heads into one.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct JointGoal {
     /// The configuration (rad).
