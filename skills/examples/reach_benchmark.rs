@@ -4,12 +4,16 @@
 //!
 //! ```sh
 //! cargo run --release -p rosie-skills --example reach_benchmark -- [--goals N] [--seed S]
-//!     [--start folded|ready] [--verbose]
+//!     [--start folded|ready] [--verbose] [--try-unreachable]
 //! ```
 //!
-//! For each goal the preview ([`MotionPreview`]) is asked from the arm's measured joints; a goal
-//! it calls reachable is handed to the controller exactly as previewed and run for up to 12 s
-//! of arm time. Counted: goals the preview calls reachable and those of them the arm arrived at
+//! `--try-unreachable` also runs the plain field on the goals the preview refuses (the hand
+//! alone clear at the goal) and counts those it arrives at anyway; `TRACE=K` prints goal K's
+//! progress every 100 ms (`TRACE_MS` to change that).
+//!
+//! For each goal the preview (`MotionPreview`) is asked from the arm's measured joints; a goal
+//! it calls reachable is pursued (`Pursuit`: handed to the controller exactly as previewed,
+//! previewed again where it stalls or overruns) for up to 12 s of arm time. Counted: goals the preview calls reachable and those of them the arm arrived at
 //! within 5 mm and 2 degrees (the hand as the robot measures it: forward kinematics of the
 //! measured joints on the believed model; the true hand's error, which adds the arm base's
 //! calibration error, is reported beside it), the time to arrive, and the deepest any part of
