@@ -20,8 +20,8 @@ use rosie_drivers::{
 };
 use rosie_sim::{Scene, Simulation, Touched};
 use rosie_skills::motion::{
-    Attractor, JointGoal, MotionConfig, MotionHandle, MotionPhase, MotionProgress, MotionStatus,
-    PlaneRepeller, SphereRepeller, VectorField, motion_loop,
+    Attractor, JointGoal, MotionConfig, MotionHandle, MotionPhase, MotionPreview, MotionProgress,
+    MotionStatus, PlaneRepeller, Preview, SphereRepeller, VectorField, motion_loop,
 };
 use rosie_time::Clock;
 
@@ -687,8 +687,9 @@ fn closest_to(
 /// `move_to_ready` (told nothing) goes through, `move_to_ready_avoiding` never enters it.
 /// (It does not get round it: the joint attractor pulls straight through the ball and the
 /// clearance only removes the part of the velocity toward it, so the arm stops in front of it,
-/// 0.35 rad short, and reports that it is not there. A way round, a way-point the preview finds,
-/// is left for the mission's clear-view move.)
+/// 0.35 rad short, and reports that it is not there.) The way round is the preview's:
+/// `MotionPreview::preview_joints` finds the hand lifted over the ball as a way-point, and that
+/// target arrives without entering the ball.
 #[test]
 fn the_ready_move_goes_around_a_known_obstacle() {
     let ready = MotionConfig::for_robot(&RobotModel::default()).ready.q;
@@ -724,7 +725,7 @@ fn the_ready_move_goes_around_a_known_obstacle() {
     );
 
     let mut told = Rig::new(&scene, 3);
-    let id = told.handle.move_to_ready_avoiding(field).unwrap();
+    let id = told.handle.move_to_ready_avoiding(field.clone()).unwrap();
     let (around, p) = closest_to(&mut told, id, &ball, Duration::from_secs(12));
     assert!(around > 0.0, "went {:.1} mm into the ball", -around * 1e3);
     assert!(
@@ -732,4 +733,28 @@ fn the_ready_move_goes_around_a_known_obstacle() {
         "{p:?}"
     );
     told.assert_within_limits();
+
+    // Previewed, the move goes round: by the hand lifted over the ball, then to ready.
+    let mut round = Rig::new(&scene, 3);
+    let preview = MotionPreview::new(robot.arm.clone(), MotionConfig::for_robot(&robot)).unwrap();
+    let (q, hand) = {
+        let w = round.sim.world();
+        (w.arm.q, w.hand.joints)
+    };
+    let Preview::Arrives { target, .. } = preview
+        .preview_joints(&q, &hand, JointGoal::new(ready), &field)
+        .unwrap()
+    else {
+        panic!("no way round the ball")
+    };
+    assert!(
+        target.via.is_some(),
+        "the straight move was previewed to arrive"
+    );
+    let id = round.handle.follow(*target).unwrap();
+    let (clear, p) = closest_to(&mut round, id, &ball, Duration::from_secs(16));
+    assert!(clear > 0.0, "went {:.1} mm into the ball", -clear * 1e3);
+    assert_eq!(p.status, MotionStatus::Arrived, "{p:?}");
+    assert!((round.sim.world().arm.q - ready).amax() < 0.02);
+    round.assert_within_limits();
 }

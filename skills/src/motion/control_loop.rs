@@ -153,9 +153,10 @@ pub struct MotionTarget {
     /// (its repellers still keep the arm clear).
     #[serde(default)]
     pub joints: Option<JointGoal>,
-    /// A joint-space move to make first, then the field: the way out of a local minimum that
-    /// [`MotionPreview`](crate::motion::MotionPreview) found (a configuration the reach query
-    /// gives for the goal). Ignored with `joints`.
+    /// A joint-space move to make first, then the field (or the joint move `joints`): the way
+    /// out of a local minimum that [`MotionPreview`](crate::motion::MotionPreview) found (a
+    /// configuration the reach query gives for the goal; for a joint move, one with the hand
+    /// lifted clear).
     #[serde(default)]
     pub via: Option<JointGoal>,
 }
@@ -318,6 +319,11 @@ impl MotionController {
         }
     }
 
+    /// The arm's kinematic model.
+    pub fn model(&self) -> &Lwr4 {
+        &self.model
+    }
+
     /// The robot's body at arm joints `q`, the fingers as last measured (world frame).
     pub fn body_at(&self, q: &JointVector) -> RobotBody {
         self.config
@@ -366,7 +372,11 @@ impl MotionController {
             self.target_id = target.id;
             let has_goal = target.joints.is_some() || target.field.attractor.is_some();
             self.monitor.retarget(target.id, state.stamp, has_goal);
-            self.phase = if target.joints.is_some() {
+            self.phase = if target.via.is_some()
+                && (target.joints.is_some() || target.field.attractor.is_some())
+            {
+                MotionPhase::Via
+            } else if target.joints.is_some() {
                 MotionPhase::Joint
             } else if target.field.attractor.is_some() && target.via.is_some() {
                 MotionPhase::Via
@@ -426,8 +436,13 @@ impl MotionController {
             _ => None,
         };
         if via.is_some_and(|g| g.error(&state.q) <= self.config.ready_handover) {
-            // There: take up the Cartesian goal, with a full stall time and a smooth start.
-            self.phase = MotionPhase::Cartesian;
+            // There: take up the goal (a joint goal, or the Cartesian one with a smooth start),
+            // with a full stall time.
+            self.phase = if target.joints.is_some() && self.phase == MotionPhase::Via {
+                MotionPhase::Joint
+            } else {
+                MotionPhase::Cartesian
+            };
             self.twist = Vector6::zeros();
             self.monitor.restart(now);
         }

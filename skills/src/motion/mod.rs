@@ -51,6 +51,6 @@ pub use field::{
     PlaneRepeller, Repulsion, SphereRepeller, TABLE_ON_ARM, TABLE_ON_HAND, VectorField,
 };
 pub use joint_move::JointGoal;
-pub use preview::{MotionPreview, Preview, PreviewConfig, Shortfall};
+pub use preview::{JOINT_MOVE_LIFTS, MotionPreview, Preview, PreviewConfig, Shortfall};
 pub use progress::{MotionPhase, MotionProgress, MotionStatus, ProgressConfig};
 pub use pursuit::{Pursuit, PursuitState, patience};

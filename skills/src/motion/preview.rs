@@ -124,6 +124,11 @@ const COMFORTABLE: f64 = 0.6;
 /// safety distances (m): the largest safety distance of the default repellers (2 cm).
 const SAFETY_CHECK_BELOW: f64 = 0.02;
 
+/// How far the hand is lifted (m, straight up from where it starts) for the ways round that
+/// [`MotionPreview::preview_joints`] tries: over an obstacle of the table's size (the seed's
+/// objects are up to 27 cm tall) in two steps.
+pub const JOINT_MOVE_LIFTS: [f64; 2] = [0.15, 0.3];
+
 /// The default [`PreviewConfig::tracking_lag`] (ms).
 pub const TRACKING_LAG_MS: u64 = 40;
 
@@ -254,6 +259,77 @@ impl MotionPreview {
             }
             return Ok(arrived);
         }
+        Ok(Preview::Unreachable {
+            why,
+            closest,
+            rollouts,
+        })
+    }
+
+    /// Would the controller, from joints `start` with the hand at `hand`, make the joint move to
+    /// `goal` keeping clear of `field`'s repellers (its attractor, if any, is not followed)? A
+    /// joint move stops in front of an obstacle on its straight way (its clearance only removes
+    /// the velocity toward it); where the plain move does, the ways tried are by the hand
+    /// lifted straight up from where it starts ([`JOINT_MOVE_LIFTS`]), each an IK configuration
+    /// clear of every safety distance, as [`MotionTarget::via`]. The answer's target goes to
+    /// [`MotionHandle::follow`](crate::motion::MotionHandle::follow) as for a field.
+    pub fn preview_joints(
+        &self,
+        start: &JointVector,
+        hand: &HandJoints,
+        goal: JointGoal,
+        field: &VectorField,
+    ) -> Result<Preview, MotionError> {
+        let limits = self.controller.limits();
+        let plain = MotionTarget {
+            id: 1,
+            field: field.clone(),
+            task: TaskWeights::default(),
+            joints: Some(goal),
+            via: None,
+        };
+        plain.validate(limits)?;
+        super::error::finite("start joints", start.iter())?;
+        let first = self.rollout(start, hand, &plain);
+        let mut rollouts = 1;
+        if let Some(arrived) = first.arrived(&plain, rollouts) {
+            return Ok(arrived);
+        }
+        let mut closest = first.closer((f64::INFINITY, f64::INFINITY));
+        let mut fingers = self.controller.clone();
+        fingers.set_hand(hand);
+        let mount = &self.controller.config().mount;
+        let palm = mount.hand(&fingers.model().chain(start));
+        let (mut tried, mut every_run_entered, mut collided) = (false, first.entered, false);
+        for lift in JOINT_MOVE_LIFTS {
+            let mut up = palm;
+            up.translation.vector.z += lift;
+            let Ok(Reach::Reachable { q, .. }) = self.reach.reach(&up, Some(start)) else {
+                continue;
+            };
+            if field.intrudes(&fingers.body_at(&q)) {
+                collided = true;
+                continue;
+            }
+            tried = true;
+            let target = MotionTarget {
+                via: Some(JointGoal::new(q)),
+                ..plain.clone()
+            };
+            let run = self.rollout(start, hand, &target);
+            rollouts += 1;
+            if let Some(arrived) = run.arrived(&target, rollouts) {
+                return Ok(arrived);
+            }
+            every_run_entered &= run.entered;
+            closest = run.closer(closest);
+        }
+        let why = match (tried, collided, every_run_entered) {
+            (false, true, _) => Shortfall::EveryConfigurationCollides,
+            (false, false, _) => Shortfall::NoConfiguration,
+            (true, _, true) => Shortfall::Enters,
+            (true, _, false) => Shortfall::Stalled,
+        };
         Ok(Preview::Unreachable {
             why,
             closest,
