@@ -805,7 +805,7 @@ impl VectorField {
 }
 
 /// How the hand is moving and how it slows, for [`Influence::braking`] in
-/// [`VectorField::modulate_among`]. The default (all zero) leaves the influences as they are.
+/// [`VectorField::modulate_part`]. The default (all zero) leaves the influences as they are.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(crate) struct Braking {
     /// The hand's linear velocity now (world, m/s): its Jacobian times the commanded joint
