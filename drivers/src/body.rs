@@ -104,6 +104,9 @@ impl BodyPart {
 /// The number of body parts: three links, the palm, twelve finger segments.
 pub const BODY_PARTS: usize = 16;
 
+/// The palm's index in [`BodyPart::ALL`] and [`RobotBody::shapes`].
+const PALM: usize = 3;
+
 /// A capsule: every point within `radius` of the segment `a`-`b`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Capsule {
@@ -222,7 +225,7 @@ impl RobotBody {
         shapes[0] = capsule(joint(1), joint(3), links.upper_arm);
         shapes[1] = capsule(joint(3), joint(5), links.forearm);
         shapes[2] = capsule(joint(5), palm_back, links.wrist);
-        shapes[3] = PartShape::Cuboid(Cuboid {
+        shapes[PALM] = PartShape::Cuboid(Cuboid {
             pose: palm_in_frame * Translation3::new(0.0, 0.0, -he.z),
             half_extents: he,
         });
@@ -249,7 +252,15 @@ impl RobotBody {
         )
     }
 
-    /// The part at index `i` of [`BodyPart::ALL`] with its shape.
+    /// The centre of the palm's shape ([`BodyPart::Palm`]: the box's centre).
+    pub fn palm_centre(&self) -> Vector3<f64> {
+        match self.shapes[PALM] {
+            PartShape::Cuboid(b) => b.pose.translation.vector,
+            PartShape::Capsule(c) => (c.a + c.b) * 0.5,
+        }
+    }
+
+    /// Each part of [`BodyPart::ALL`] with its shape.
     pub fn parts(&self) -> impl Iterator<Item = (BodyPart, &PartShape)> {
         BodyPart::ALL.into_iter().zip(&self.shapes)
     }

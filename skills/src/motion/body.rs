@@ -13,7 +13,7 @@
 //! point of a rigid link, is what the repeller acts on.
 
 use nalgebra::Vector3;
-use rosie_drivers::body::{BODY_PARTS, HandShape, LinkRadii, PartShape, RobotBody};
+use rosie_drivers::body::{HandShape, LinkRadii, PartShape, RobotBody};
 use rosie_drivers::frames::RobotModel;
 use rosie_drivers::ik::HandMount;
 use rosie_drivers::{ChainFrames, HandJoints, HandKinematics};
@@ -122,9 +122,6 @@ pub fn witness_to_plane(shape: &PartShape, normal: &Vector3<f64>) -> Witness {
         }
     }
 }
-
-/// The number of parts the controller weighs: every part of the robot's body.
-pub const MAX_BODY_PARTS: usize = BODY_PARTS;
 
 #[cfg(test)]
 mod tests {

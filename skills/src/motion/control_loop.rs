@@ -8,7 +8,7 @@ use triple_buffer::{Input, Output, triple_buffer};
 
 use nalgebra::{Vector3, Vector6};
 use rosie_drivers::arm_loop::{ArmCycle, CycleFlow};
-use rosie_drivers::body::{HandShape, RobotBody};
+use rosie_drivers::body::{BODY_PARTS, BodyPart, HandShape, RobotBody};
 use rosie_drivers::frames::RobotModel;
 use rosie_drivers::{
     ARM_CYCLE, Arm, ArmState, ChainFrames, DriverError, HandJoints, HandState, Jacobian,
@@ -21,7 +21,7 @@ use rosie_drivers::ik::{
     PreferredPosture, TaskWeights, WeightedDls,
 };
 
-use super::body::{ArmBody, MAX_BODY_PARTS};
+use super::body::ArmBody;
 use super::error::{MotionError, finite, positive};
 use super::field::{Braking, Repulsion, VectorField};
 use super::joint_move::JointGoal;
@@ -253,7 +253,7 @@ pub struct MotionController {
     v_ik: JointVector,
     twist: Vector6<f64>,
     next_ik: Duration,
-    rows: [JointRow; MAX_BODY_PARTS],
+    rows: [JointRow; BODY_PARTS],
     phase: MotionPhase,
     hand: HandShape,
     hand_joints: HandJoints,
@@ -297,7 +297,7 @@ impl MotionController {
                 row: JointVector::zeros(),
                 velocity: 0.0,
                 weight: 0.0,
-            }; MAX_BODY_PARTS],
+            }; BODY_PARTS],
             phase: MotionPhase::Cartesian,
             hand: config.body.hand_shape(&config.body.initial_hand),
             hand_joints: config.body.initial_hand,
@@ -495,8 +495,6 @@ impl MotionController {
         field: &VectorField,
         qd: &JointVector,
     ) -> JointVector {
-        let base_rot_inv = self.config.mount.arm_base_in_world.rotation.inverse();
-        let arm_base_in_world = self.config.mount.arm_base_in_world;
         let mut h = nalgebra::SMatrix::<f64, 7, 7>::identity();
         let mut g = *qd;
         let mut any = false;
@@ -508,9 +506,7 @@ impl MotionController {
             ) else {
                 continue;
             };
-            let at = arm_base_in_world.inverse_transform_point(&nalgebra::Point3::from(witness));
-            let jp = Lwr4::jacobian_of_point(chain, &at.coords, part.moving_joints());
-            let row: JointVector = jp.fixed_rows::<3>(0).transpose() * (base_rot_inv * r.normal);
+            let row = clearance_row(&self.config.mount, chain, part, &witness, &r.normal);
             // One-sided, as the field's rows: held from heading in, pushed out only inside the
             // safety distance (a push across the whole range would hold the arm off a way-in
             // configuration whose fingertips sit inside the table's range but clear of it).
@@ -591,7 +587,6 @@ impl MotionController {
         let mut v_hand = self.twist.fixed_rows::<3>(0).into_owned();
         let w_hand = self.twist.fixed_rows::<3>(3).into_owned();
         let mut n_rows = 0;
-        let base_rot_inv = mount.arm_base_in_world.rotation.inverse();
         // The hand's parts with the hand at the goal: each repeller holds a part back only
         // where it would come nearer than it will be there (`Influence::up_to`).
         let at_goal = field.attractor.as_ref().map(|a| {
@@ -627,8 +622,8 @@ impl MotionController {
         // The farthest a hand part can be from the measured palm: the hand's extent, and how far
         // the commanded palm is from the measured one.
         let lever = HAND_REACH
-            + (body_palm_origin(&body) - body_palm_origin(&measured)).norm()
-            + (hand.translation.vector - body_palm_origin(&measured)).norm();
+            + (body.palm_centre() - measured.palm_centre()).norm()
+            + (hand.translation.vector - measured.palm_centre()).norm();
         for (k, (part, shape)) in body.parts().enumerate() {
             if part.on_hand() {
                 let goal_shape = at_goal.as_ref().map(|b| &b.shapes[k]);
@@ -650,10 +645,6 @@ impl MotionController {
                 // joints cannot give it, so the part also gets a row of its own, as a link does:
                 // held from coming nearer, pushed out inside the safety distance.
                 if let Some((r, witness)) = strongest {
-                    let at = mount
-                        .arm_base_in_world
-                        .inverse_transform_point(&nalgebra::Point3::from(witness));
-                    let jp = Lwr4::jacobian_of_point(&chain, &at.coords, part.moving_joints());
                     // Weighed as a joint move's clearance is, not as a link's: the hand task
                     // itself is what drives the part in (a turn swinging a fingertip down), and
                     // at the links' weight of 4 it won. The full weight from the edge of the
@@ -661,7 +652,7 @@ impl MotionController {
                     // reached 16 of 20 grasps, not 17 (the goal benchmark was the same).
                     // A row only holds where the part heads in faster than it may.
                     self.rows[n_rows] = JointRow {
-                        row: jp.fixed_rows::<3>(0).transpose() * (base_rot_inv * r.normal),
+                        row: clearance_row(mount, &chain, part, &witness, &r.normal),
                         velocity: r.push_out,
                         weight: KEEP_CLEAR_WEIGHT,
                     };
@@ -671,15 +662,10 @@ impl MotionController {
                 field.repulsion(part, shape, &mut clearance),
                 field.repulsion(part, &measured.shapes[k], &mut clearance),
             ) {
-                let at = mount
-                    .arm_base_in_world
-                    .inverse_transform_point(&nalgebra::Point3::from(witness));
-                let jp = Lwr4::jacobian_of_point(&chain, &at.coords, part.moving_joints());
-                let n = base_rot_inv * r.normal;
                 // Held from coming nearer across the range; pushed out only inside the safety
                 // distance (`Repulsion::push_out`).
                 self.rows[n_rows] = JointRow {
-                    row: jp.fixed_rows::<3>(0).transpose() * n,
+                    row: clearance_row(mount, &chain, part, &witness, &r.normal),
                     velocity: r.push_out,
                     weight: self.config.link_weight * r.strength,
                 };
@@ -754,6 +740,23 @@ impl MotionController {
 /// pre-shape.
 const HAND_REACH: f64 = 0.2;
 
+/// The joint-space row of a part's velocity along `normal` (world) at `witness` (world, a point
+/// of `part`): `nᵀ J_p` in the arm-base frame, `J_p` the point's linear Jacobian through the
+/// joints that move the part, at `chain`.
+fn clearance_row(
+    mount: &HandMount,
+    chain: &ChainFrames,
+    part: BodyPart,
+    witness: &Vector3<f64>,
+    normal: &Vector3<f64>,
+) -> JointVector {
+    let at = mount
+        .arm_base_in_world
+        .inverse_transform_point(&nalgebra::Point3::from(*witness));
+    let jp = Lwr4::jacobian_of_point(chain, &at.coords, part.moving_joints());
+    jp.fixed_rows::<3>(0).transpose() * (mount.arm_base_in_world.rotation.inverse() * normal)
+}
+
 /// The stronger of two repulsions of one part (at its commanded and its measured pose).
 fn stronger(
     a: Option<(Repulsion, Vector3<f64>)>,
@@ -762,14 +765,6 @@ fn stronger(
     match (a, b) {
         (Some(a), Some(b)) => Some(if b.0.strength > a.0.strength { b } else { a }),
         (a, b) => a.or(b),
-    }
-}
-
-/// The palm box's centre in a posed body (world).
-fn body_palm_origin(body: &RobotBody) -> Vector3<f64> {
-    match body.shapes[3] {
-        rosie_drivers::body::PartShape::Cuboid(b) => b.pose.translation.vector,
-        rosie_drivers::body::PartShape::Capsule(c) => c.a,
     }
 }
 

@@ -41,7 +41,7 @@ mod preview;
 mod progress;
 mod pursuit;
 
-pub use body::{ArmBody, MAX_BODY_PARTS, Witness, witness_to_plane, witness_to_point};
+pub use body::{ArmBody, Witness, witness_to_plane, witness_to_point};
 pub use control_loop::{
     IkStep, MotionConfig, MotionController, MotionDriver, MotionHandle, MotionTarget, motion_loop,
 };

@@ -180,36 +180,46 @@ impl MotionPreview {
             });
         };
         super::error::finite("start joints", start.iter())?;
-        let mut rollouts = 0;
-        let mut closest = (f64::INFINITY, f64::INFINITY);
         let first = self.rollout(start, hand, &plain);
-        rollouts += 1;
-        // An arrival that took most of the horizon is kept only if no way in does better: the
-        // real arm, lagging a little differently, may not make it in time.
-        let mut best: Option<Preview> = None;
-        if let Some(arrived) = first.arrived(&plain, rollouts) {
-            if first.time <= self.config.horizon.mul_f64(COMFORTABLE) {
-                return Ok(arrived);
-            }
-            best = Some(arrived);
-        }
-        closest = first.closer(closest);
-
-        // Ways in: IK configurations for the goal, clear of the repellers' safety distances,
-        // the fingers in the pre-shape given.
-        let mut fingers = self.controller.clone();
-        fingers.set_hand(hand);
-        let mut configurations: Vec<JointVector> = Vec::new();
-        let mut collided = false;
+        // Ways in: IK configurations for the goal from the start and from the preferred
+        // posture with the upper arm rolled.
         let posture = self.controller.config().posture.q;
         let seeds = std::iter::once(*start).chain(self.config.rolls.iter().map(|&r| {
             let mut q = posture;
             q[2] = r;
             q
         }));
-        for seed in seeds {
-            let Ok(Reach::Reachable { q, .. }) = self.reach.reach(&attractor.goal, Some(&seed))
-            else {
+        let (ways, collided) =
+            self.clear_configurations(hand, field, seeds.map(|seed| (attractor.goal, seed)));
+        // An arrival that took most of the horizon is kept only if no way in does better: the
+        // real arm, lagging a little differently, may not make it in time.
+        Ok(self.try_ways(
+            start,
+            hand,
+            &plain,
+            first,
+            ways,
+            collided,
+            self.config.horizon.mul_f64(COMFORTABLE),
+        ))
+    }
+
+    /// The IK configurations that put the palm on each pose of `goals` (the IK seeded as each
+    /// says), one of any two within 0.05 rad of each other, with no part of the body (the
+    /// fingers at `hand`) inside a safety distance of `field`'s repellers; and whether some
+    /// configuration was dropped for that.
+    fn clear_configurations(
+        &self,
+        hand: &HandJoints,
+        field: &VectorField,
+        goals: impl Iterator<Item = (Isometry3<f64>, JointVector)>,
+    ) -> (Vec<JointVector>, bool) {
+        let mut fingers = self.controller.clone();
+        fingers.set_hand(hand);
+        let mut configurations: Vec<JointVector> = Vec::new();
+        let mut collided = false;
+        for (palm, seed) in goals {
+            let Ok(Reach::Reachable { q, .. }) = self.reach.reach(&palm, Some(&seed)) else {
                 continue;
             };
             if configurations.iter().any(|c| (c - q).amax() < 0.05) {
@@ -221,11 +231,37 @@ impl MotionPreview {
             }
             configurations.push(q);
         }
-        // Why not, if nothing arrives: no way in to try (no IK answer at all, or every answer
-        // inside a safety distance), or every run tried entered something, or some stalled.
+        (configurations, collided)
+    }
+
+    /// The answer after `first`, the rollout of `plain`: it, if it arrived within
+    /// `comfortable`; else each of `ways` tried as [`MotionTarget::via`], the first that arrives
+    /// within `comfortable` taken at once, the fastest arrival otherwise; and if none arrives,
+    /// why not: no way in to try (no IK answer, or every one inside a safety distance,
+    /// `collided`), or every run entered something, or some stalled.
+    #[allow(clippy::too_many_arguments)]
+    fn try_ways(
+        &self,
+        start: &JointVector,
+        hand: &HandJoints,
+        plain: &MotionTarget,
+        first: Rollout,
+        ways: Vec<JointVector>,
+        collided: bool,
+        comfortable: Duration,
+    ) -> Preview {
+        let mut rollouts = 1;
+        let mut best: Option<(Duration, Preview)> = None;
+        if let Some(arrived) = first.arrived(plain, rollouts) {
+            if first.time <= comfortable {
+                return arrived;
+            }
+            best = Some((first.time, arrived));
+        }
+        let mut closest = first.closer((f64::INFINITY, f64::INFINITY));
         let mut every_run_entered = first.entered;
-        let tried = !configurations.is_empty();
-        for q in configurations {
+        let tried = !ways.is_empty();
+        for q in ways {
             let target = MotionTarget {
                 via: Some(JointGoal::new(q)),
                 ..plain.clone()
@@ -233,19 +269,21 @@ impl MotionPreview {
             let run = self.rollout(start, hand, &target);
             rollouts += 1;
             if let Some(arrived) = run.arrived(&target, rollouts) {
-                let faster = match &best {
-                    Some(Preview::Arrives { time, .. }) => run.time < *time,
-                    _ => true,
-                };
-                if faster {
-                    if run.time <= self.config.horizon.mul_f64(COMFORTABLE) {
-                        return Ok(arrived);
+                if best.as_ref().is_none_or(|(time, _)| run.time < *time) {
+                    if run.time <= comfortable {
+                        return arrived;
                     }
-                    best = Some(arrived);
+                    best = Some((run.time, arrived));
                 }
             }
             every_run_entered &= run.entered;
             closest = run.closer(closest);
+        }
+        if let Some((_, mut arrived)) = best {
+            if let Preview::Arrives { rollouts: r, .. } = &mut arrived {
+                *r = rollouts;
+            }
+            return arrived;
         }
         let why = match (tried, collided, every_run_entered) {
             (false, true, _) => Shortfall::EveryConfigurationCollides,
@@ -253,17 +291,11 @@ impl MotionPreview {
             (true, _, true) => Shortfall::Enters,
             (true, _, false) => Shortfall::Stalled,
         };
-        if let Some(mut arrived) = best {
-            if let Preview::Arrives { rollouts: r, .. } = &mut arrived {
-                *r = rollouts;
-            }
-            return Ok(arrived);
-        }
-        Ok(Preview::Unreachable {
+        Preview::Unreachable {
             why,
             closest,
             rollouts,
-        })
+        }
     }
 
     /// Would the controller, from joints `start` with the hand at `hand`, make the joint move to
@@ -291,58 +323,24 @@ impl MotionPreview {
         plain.validate(limits)?;
         super::error::finite("start joints", start.iter())?;
         let first = self.rollout(start, hand, &plain);
-        let mut rollouts = 1;
-        if let Some(arrived) = first.arrived(&plain, rollouts) {
-            return Ok(arrived);
-        }
-        let mut closest = first.closer((f64::INFINITY, f64::INFINITY));
-        let mut fingers = self.controller.clone();
-        fingers.set_hand(hand);
         let mount = &self.controller.config().mount;
-        let palm = mount.hand(&fingers.model().chain(start));
-        let (mut tried, mut every_run_entered, mut collided) = (false, first.entered, false);
-        for lift in JOINT_MOVE_LIFTS {
+        let palm = mount.hand(&self.controller.model().chain(start));
+        let lifted = JOINT_MOVE_LIFTS.iter().map(|&lift| {
             let mut up = palm;
             up.translation.vector.z += lift;
-            let Ok(Reach::Reachable { q, .. }) = self.reach.reach(&up, Some(start)) else {
-                continue;
-            };
-            if field.intrudes(&fingers.body_at(&q)) {
-                collided = true;
-                continue;
-            }
-            tried = true;
-            let target = MotionTarget {
-                via: Some(JointGoal::new(q)),
-                ..plain.clone()
-            };
-            let run = self.rollout(start, hand, &target);
-            rollouts += 1;
-            if let Some(arrived) = run.arrived(&target, rollouts) {
-                return Ok(arrived);
-            }
-            every_run_entered &= run.entered;
-            closest = run.closer(closest);
-        }
-        let why = match (tried, collided, every_run_entered) {
-            (false, true, _) => Shortfall::EveryConfigurationCollides,
-            (false, false, _) => Shortfall::NoConfiguration,
-            (true, _, true) => Shortfall::Enters,
-            (true, _, false) => Shortfall::Stalled,
-        };
-        Ok(Preview::Unreachable {
-            why,
-            closest,
-            rollouts,
-        })
-    }
-
-    /// The goal `palm_in_world` alone: is there a configuration for it at all (the arm's IK,
-    /// no field)? The cheap first filter before a preview.
-    pub fn configuration(&self, palm_in_world: &Isometry3<f64>, seed: &JointVector) -> bool {
-        self.reach
-            .reach(palm_in_world, Some(seed))
-            .is_ok_and(|r| r.is_reachable())
+            (up, *start)
+        });
+        let (ways, collided) = self.clear_configurations(hand, field, lifted);
+        // Any arrival is taken as it comes (a joint move has no faster way to look for).
+        Ok(self.try_ways(
+            start,
+            hand,
+            &plain,
+            first,
+            ways,
+            collided,
+            self.config.horizon,
+        ))
     }
 
     /// One rollout of `target` from `start`.
