@@ -268,13 +268,13 @@ impl MotionPreview {
             };
             let run = self.rollout(start, hand, &target);
             rollouts += 1;
-            if let Some(arrived) = run.arrived(&target, rollouts) {
-                if best.as_ref().is_none_or(|(time, _)| run.time < *time) {
-                    if run.time <= comfortable {
-                        return arrived;
-                    }
-                    best = Some((run.time, arrived));
+            if let Some(arrived) = run.arrived(&target, rollouts)
+                && best.as_ref().is_none_or(|(time, _)| run.time < *time)
+            {
+                if run.time <= comfortable {
+                    return arrived;
                 }
+                best = Some((run.time, arrived));
             }
             every_run_entered &= run.entered;
             closest = run.closer(closest);
