@@ -83,7 +83,7 @@ pub fn hand_collides(
     sphere: Option<&SphereRepeller>,
     table: f64,
 ) -> bool {
-    // Any chain: only the hand's parts are read, placed by the palm pose.
+    // Any chain: only the hand's parts are looked at, placed by the palm pose.
     let chain = model.arm.chain(&rosie_drivers::JointVector::zeros());
     let flange_in_world = palm * model.palm_in_flange.inverse();
     let arm_base_in_frame = flange_in_world * chain.flange.inverse();
@@ -94,32 +94,19 @@ pub fn hand_collides(
         &model.links,
         &rosie_drivers::body::HandShape::new(&model.hand, hand),
     );
-    let hand_only = RobotBody {
-        shapes: std::array::from_fn(|k| {
-            if BodyPart::ALL[k].on_hand() {
-                body.shapes[k]
-            } else {
-                // Far away: a point capsule high above.
-                PartShape::Capsule(rosie_drivers::body::Capsule {
-                    a: Vector3::new(0.0, 0.0, 100.0),
-                    b: Vector3::new(0.0, 0.0, 100.0),
-                    radius: 0.0,
-                })
-            }
-        }),
-    };
-    penetration(&hand_only, sphere, table).0 > 0.0
+    penetration(&body, sphere, table, BodyPart::on_hand).0 > 0.0
 }
 
-/// How deep (m, positive inside) any part of `body` is inside the sphere or below the plane
-/// `z = table`, and which part and which of the two.
+/// How deep (m, positive inside) any of the `parts` of `body` is inside the sphere or below the
+/// plane `z = table`, and which part and which of the two.
 pub fn penetration(
     body: &RobotBody,
     sphere: Option<&SphereRepeller>,
     table: f64,
+    parts: impl Fn(BodyPart) -> bool,
 ) -> (f64, BodyPart, bool) {
     let mut deepest = (f64::NEG_INFINITY, BodyPart::Palm, false);
-    for (part, shape) in body.parts() {
+    for (part, shape) in body.parts().filter(|(part, _)| parts(*part)) {
         let (low, radius) = match shape {
             PartShape::Capsule(c) => (c.a.z.min(c.b.z), c.radius),
             PartShape::Cuboid(b) => (
@@ -315,7 +302,7 @@ pub fn run(o: &RunOptions) -> Result<Summary, Box<dyn std::error::Error>> {
             sim.run_for(Duration::from_millis(10));
             let w = sim.world();
             let body = RobotBody::of_robot(&w.truth, &w.arm.q, &w.hand.joints);
-            let (depth, part, sphere) = penetration(&body, g.obstacle.as_ref(), table);
+            let (depth, part, sphere) = penetration(&body, g.obstacle.as_ref(), table, |_| true);
             let q_now = w.arm.q;
             drop(w);
             let pr = handle.progress();
