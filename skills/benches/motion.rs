@@ -4,6 +4,10 @@
 //! limits, integration), target under 20 us; the preview a skill asks before it moves (the
 //! controller rolled out to arrival); and the IK reach query, reachable and not.
 
+#[path = "../examples/support/motion_scene.rs"]
+mod motion_scene;
+
+use motion_scene::target;
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -12,42 +16,7 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use rosie_drivers::frames::RobotModel;
 use rosie_drivers::ik::{HandMount, ReachQuery, TaskWeights};
 use rosie_drivers::{ArmState, JointVector};
-use rosie_skills::motion::{
-    Attractor, MotionConfig, MotionController, MotionPreview, MotionTarget, PlaneRepeller,
-    SphereRepeller, VectorField,
-};
-
-fn target() -> MotionTarget {
-    let goal = Isometry3::from_parts(
-        Translation3::new(0.55, -0.1, 0.95),
-        UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.3),
-    );
-    // 20 obstacles scattered over the table, several close to the arm so rows are active.
-    let spheres = (0..20)
-        .map(|i| {
-            let a = i as f64 * 0.7;
-            SphereRepeller::new(
-                Vector3::new(
-                    0.45 + 0.2 * a.cos(),
-                    -0.25 + 0.3 * a.sin(),
-                    0.82 + 0.01 * i as f64,
-                ),
-                0.04,
-            )
-        })
-        .collect();
-    MotionTarget {
-        id: 1,
-        field: VectorField {
-            attractor: Some(Attractor::new(goal)),
-            planes: vec![PlaneRepeller::table(0.75)],
-            spheres,
-        },
-        task: TaskWeights::default(),
-        joints: None,
-        via: None,
-    }
-}
+use rosie_skills::motion::{MotionConfig, MotionController, MotionPreview};
 
 fn bench(c: &mut Criterion) {
     let robot = RobotModel::default();

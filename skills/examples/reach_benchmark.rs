@@ -4,12 +4,13 @@
 //!
 //! ```sh
 //! cargo run --release -p rosie-skills --example reach_benchmark -- [--goals N] [--seed S]
-//!     [--start folded|ready] [--verbose] [--try-unreachable]
+//!     [--start folded|ready] [--verbose] [--try-unreachable] [--braking DELAY_MS DECELERATION]
 //! ```
 //!
 //! `--try-unreachable` also runs the plain field on the goals the preview refuses (the hand
 //! alone clear at the goal) and counts those it arrives at anyway; `TRACE=K` prints goal K's
-//! progress every 100 ms (`TRACE_MS` to change that).
+//! progress every 100 ms (`TRACE_MS` to change that); `--braking 0 1e9` runs the controller with
+//! braking that does nothing (no delay, a deceleration too large to stretch anything).
 //!
 //! For each goal the preview (`MotionPreview`) is asked from the arm's measured joints; a goal
 //! it calls reachable is pursued (`Pursuit`: handed to the controller exactly as previewed,
@@ -33,6 +34,8 @@ mod draw;
 #[path = "support/goal_run.rs"]
 mod goal_run;
 
+use std::time::Duration;
+
 use goal_run::{RunOptions, percentile};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -41,6 +44,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut ready = false;
     let mut verbose = false;
     let mut try_unreachable = false;
+    let mut braking = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -55,6 +59,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
             "--verbose" => verbose = true,
             "--try-unreachable" => try_unreachable = true,
+            "--braking" => {
+                let ms: u64 = args
+                    .next()
+                    .ok_or("--braking DELAY_MS DECELERATION")?
+                    .parse()?;
+                let a: f64 = args
+                    .next()
+                    .ok_or("--braking DELAY_MS DECELERATION")?
+                    .parse()?;
+                braking = Some((Duration::from_millis(ms), a));
+            }
             other => return Err(format!("unknown argument {other}").into()),
         }
     }
@@ -81,6 +96,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         verbose,
         try_unreachable,
         trace,
+        braking,
     })?;
     let rate = |a: usize, b: usize| 100.0 * a as f64 / b.max(1) as f64;
     println!(

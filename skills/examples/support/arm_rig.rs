@@ -8,12 +8,13 @@ use rosie_drivers::{Arm, HandState};
 use rosie_sim::Simulation;
 use rosie_skills::motion::{MotionConfig, MotionError, MotionHandle, MotionPreview, motion_loop};
 
-/// The controller for `believed` running on `sim`'s arm, while the returned loop lives.
+/// The controller for `believed`, configured as `config`, running on `sim`'s arm while the
+/// returned loop lives.
 pub fn drive(
     sim: &Simulation,
     believed: &RobotModel,
+    config: MotionConfig,
 ) -> Result<(MotionPreview, MotionHandle, ArmLoop), MotionError> {
-    let config = MotionConfig::for_robot(believed);
     let preview = MotionPreview::new(believed.arm.clone(), config.clone())?;
     let (handle, mut driver) = motion_loop(believed.arm.clone(), config)?;
     let arm_loop = sim.run_arm_cycle(move |arm: &mut dyn Arm, hand: Option<&HandState>| {

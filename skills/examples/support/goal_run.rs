@@ -12,8 +12,8 @@ use rosie_drivers::body::{BodyPart, PartShape, RobotBody};
 use rosie_drivers::ik::{HandMount, TaskWeights};
 use rosie_sim::{Scene, Simulation};
 use rosie_skills::motion::{
-    Attractor, MotionStatus, PlaneRepeller, Preview, Pursuit, PursuitState, SphereRepeller,
-    VectorField,
+    Attractor, MotionConfig, MotionStatus, PlaneRepeller, Preview, Pursuit, PursuitState,
+    SphereRepeller, VectorField,
 };
 use rosie_time::Clock;
 
@@ -153,6 +153,9 @@ pub struct RunOptions {
     pub try_unreachable: bool,
     /// Print the progress of this goal every 100 ms.
     pub trace: Option<usize>,
+    /// The controller's braking delay and deceleration (m/s²) instead of its defaults
+    /// (`MotionConfig::braking_delay`, `braking_deceleration`).
+    pub braking: Option<(Duration, f64)>,
 }
 
 /// The figures of a run.
@@ -214,7 +217,12 @@ pub fn run(o: &RunOptions) -> Result<Summary, Box<dyn std::error::Error>> {
         let w = sim.world();
         (w.believed.clone(), w.table.height)
     };
-    let (preview, mut handle, _arm_loop) = super::arm_rig::drive(&sim, &believed)?;
+    let mut config = MotionConfig::for_robot(&believed);
+    if let Some((delay, deceleration)) = o.braking {
+        config.braking_delay = delay;
+        config.braking_deceleration = deceleration;
+    }
+    let (preview, mut handle, _arm_loop) = super::arm_rig::drive(&sim, &believed, config)?;
     let mount = HandMount::from_robot(&believed);
 
     let (mut reachable, mut arrived, mut near) = (0, 0, 0);

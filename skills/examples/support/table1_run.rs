@@ -10,7 +10,8 @@ use rosie_drivers::ik::HandMount;
 use rosie_sim::{Scene, Simulation};
 use rosie_skills::grasp::GraspPlanner;
 use rosie_skills::motion::{
-    MotionHandle, MotionPreview, MotionStatus, MotionTarget, Pursuit, PursuitState, Shortfall,
+    MotionConfig, MotionHandle, MotionPreview, MotionStatus, MotionTarget, Pursuit, PursuitState,
+    Shortfall,
 };
 use rosie_skills::perception::{PerceptionConfig, perceive};
 use rosie_skills::{ArmReachability, approach_pose};
@@ -221,7 +222,8 @@ pub fn trial(
         bare = Simulation::new(&Scene::from_yaml("objects: []\n", "bare.yaml")?, seed);
         &bare
     };
-    let (preview, mut handle, _arm_loop) = super::arm_rig::drive(sim, &believed)?;
+    let (preview, mut handle, _arm_loop) =
+        super::arm_rig::drive(sim, &believed, MotionConfig::for_robot(&believed))?;
     let mount = HandMount::from_robot(&believed);
     let grasp = believed.robot_base_in_world * plan.chosen.palm_in_robot_base;
     let pre = approach_pose(&grasp, rosie_skills::APPROACH_DISTANCE);
