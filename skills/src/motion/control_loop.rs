@@ -648,8 +648,9 @@ impl MotionController {
                     // Weighed as a joint move's clearance is, not as a link's: the hand task
                     // itself is what drives the part in (a turn swinging a fingertip down), and
                     // at the links' weight of 4 it won. The full weight from the edge of the
-                    // range, not ramped with the strength: ramped, the teapot's Table-I run
-                    // reached 16 of 20 grasps, not 17 (the goal benchmark was the same).
+                    // range, not ramped with the strength: ramped (a development A/B, one line
+                    // changed), the teapot's Table-I run reached 16 of 20 grasps, not 17 (the
+                    // goal benchmark was the same).
                     // A row only holds where the part heads in faster than it may.
                     self.rows[n_rows] = JointRow {
                         row: clearance_row(mount, &chain, part, &witness, &r.normal),
