@@ -240,9 +240,10 @@ pub fn run(o: &RunOptions) -> Result<Summary, Box<dyn std::error::Error>> {
             planes: vec![PlaneRepeller::table(table)],
             spheres: g.obstacle.iter().copied().collect(),
         };
+        // What the robot measures (the arm's and the hand's readings), as a skill would.
         let (q, hand) = {
             let w = sim.world();
-            (w.arm.q, w.hand.joints)
+            (w.arm_state().q, w.hand_state().joints)
         };
         let started = Instant::now();
         let p = preview.preview(&q, &hand, &field, &TaskWeights::default())?;
@@ -311,7 +312,7 @@ pub fn run(o: &RunOptions) -> Result<Summary, Box<dyn std::error::Error>> {
             let w = sim.world();
             let body = RobotBody::of_robot(&w.truth, &w.arm.q, &w.hand.joints);
             let (depth, part, sphere) = penetration(&body, g.obstacle.as_ref(), table, |_| true);
-            let q_now = w.arm.q;
+            let q_now = w.arm_state().q;
             drop(w);
             let pr = handle.progress();
             if depth > 0.0 && verbose {
@@ -366,7 +367,7 @@ pub fn run(o: &RunOptions) -> Result<Summary, Box<dyn std::error::Error>> {
         let elapsed = sim.clock().now() - t0;
         sim.run_for(Duration::from_millis(300));
         let w = sim.world();
-        let believed_hand = mount.hand(&w.believed.arm.chain(&w.arm.q));
+        let believed_hand = mount.hand(&w.believed.arm.chain(&w.arm_state().q));
         let true_hand = w.geometry.palm_in_world;
         drop(w);
         let err = |h: &Isometry3<f64>| {

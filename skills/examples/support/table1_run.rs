@@ -52,7 +52,7 @@ pub fn run_leg(
     // arrived), followed, and previewed again where it stalls, twice at most.
     let (q, hand_joints) = {
         let w = sim.world();
-        (w.arm.q, w.hand.joints)
+        (w.arm_state().q, w.hand_state().joints)
     };
     let t0 = sim.clock().now();
     let mut status = MotionStatus::Moving;
@@ -75,7 +75,7 @@ pub fn run_leg(
         Ok(mut pursuit) => {
             while sim.clock().now() - t0 < LIMIT {
                 sim.run_for(Duration::from_millis(10));
-                let q = sim.world().arm.q;
+                let q = sim.world().arm_state().q;
                 if std::env::var("TRACE_LEGS").is_ok()
                     && (sim.clock().now() - t0).as_millis() % 200 < 10
                 {
@@ -115,7 +115,7 @@ pub fn run_leg(
     let took = (sim.clock().now() - t0).as_secs_f64();
     sim.run_for(Duration::from_millis(300));
     let w = sim.world();
-    let hand = mount.hand(&w.believed.arm.chain(&w.arm.q));
+    let hand = mount.hand(&w.believed.arm.chain(&w.arm_state().q));
     Ok((
         (hand.translation.vector - goal.translation.vector).norm(),
         (hand.rotation.inverse() * goal.rotation).angle(),
@@ -153,7 +153,13 @@ pub fn trial(
             .believed_frames()
             .frame_in(FrameId::Camera, FrameId::RobotBase)
             .map_err(|e| format!("camera frame: {e:?}"))?;
-        (frame, camera, w.believed.clone(), w.arm.q, w.hand.joints)
+        (
+            frame,
+            camera,
+            w.believed.clone(),
+            w.arm_state().q,
+            w.hand_state().joints,
+        )
     };
     let seen = perceive(&frame, &camera, &PerceptionConfig::default())?;
     let Some(k) = (0..seen.objects.len()).max_by_key(|&k| seen.objects[k].count) else {
