@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::frames::RobotModel;
 use crate::hand::{Finger, HandJoints};
-use crate::hand_kinematics::HandKinematics;
+use crate::hand_kinematics::{FingerChain, HandKinematics};
 use crate::lwr4::ChainFrames;
 
 /// Radii of the arm's link capsules (m).
@@ -107,6 +107,9 @@ pub const BODY_PARTS: usize = 16;
 /// The palm's index in [`BodyPart::ALL`] and [`RobotBody::shapes`].
 const PALM: usize = 3;
 
+/// The index of the first finger segment there: after the three links and the palm.
+pub const FINGERS: usize = 4;
+
 /// A capsule: every point within `radius` of the segment `a`-`b`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Capsule {
@@ -189,12 +192,33 @@ pub struct HandShape {
 impl HandShape {
     /// The hand `kinematics` at `joints`.
     pub fn new(kinematics: &HandKinematics, joints: &HandJoints) -> Self {
-        let chains = kinematics.fingers(joints);
+        Self::of_fingers(kinematics, &kinematics.fingers(joints))
+    }
+
+    /// The hand `kinematics` with its fingers posed as `chains` (from
+    /// [`HandKinematics::fingers`], for a caller that has them already).
+    pub fn of_fingers(kinematics: &HandKinematics, chains: &[FingerChain; 4]) -> Self {
         Self {
             segments: chains.map(|c| c.segments),
             finger_radius: kinematics.finger_radius,
             palm_half_extents: kinematics.palm_half_extents,
         }
+    }
+}
+
+impl HandShape {
+    /// The finger capsules with the palm at `palm_in_frame`, in [`BodyPart::ALL`]'s order (each
+    /// finger's proximal, middle and distal segment, thumb first).
+    pub fn finger_capsules(&self, palm_in_frame: &Isometry3<f64>) -> impl Iterator<Item = Capsule> {
+        let (palm, radius) = (*palm_in_frame, self.finger_radius);
+        self.segments
+            .into_iter()
+            .flatten()
+            .map(move |(a, b)| Capsule {
+                a: (palm * Point3::from(a)).coords,
+                b: (palm * Point3::from(b)).coords,
+                radius,
+            })
     }
 }
 
@@ -229,14 +253,8 @@ impl RobotBody {
             pose: palm_in_frame * Translation3::new(0.0, 0.0, -he.z),
             half_extents: he,
         });
-        for (f, finger) in hand.segments.iter().enumerate() {
-            for (s, (a, b)) in finger.iter().enumerate() {
-                shapes[4 + 3 * f + s] = capsule(
-                    (palm_in_frame * Point3::from(*a)).coords,
-                    (palm_in_frame * Point3::from(*b)).coords,
-                    hand.finger_radius,
-                );
-            }
+        for (k, c) in hand.finger_capsules(&palm_in_frame).enumerate() {
+            shapes[FINGERS + k] = PartShape::Capsule(c);
         }
         Self { shapes }
     }

@@ -7,7 +7,7 @@
 
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d::shape::SharedShape;
-use rosie_drivers::body::{BodyPart, Capsule, HandShape, PartShape, RobotBody};
+use rosie_drivers::body::{BodyPart, Capsule, FINGERS, HandShape, PartShape, RobotBody};
 use rosie_drivers::frames::RobotModel;
 use rosie_drivers::{ChainFrames, Finger, HandJoints, JointVector};
 
@@ -125,18 +125,20 @@ impl RobotGeometry {
         let arm_base_in_world = model.arm_base_in_world();
         let chain = model.arm.chain(q);
         let palm_in_world = arm_base_in_world * chain.flange * model.palm_in_flange;
+        // The finger kinematics once, for the pieces and for the contacts' torques.
+        let fingers = model.hand.fingers(hand);
         let body = RobotBody::pose(
             &arm_base_in_world,
             &chain,
             &model.palm_in_flange,
             &model.links,
-            &HandShape::new(&model.hand, hand),
+            &HandShape::of_fingers(&model.hand, &fingers),
         );
         Self {
             arm_base_in_world,
             chain,
             palm_in_world,
-            fingers: model.hand.fingers(hand),
+            fingers,
             pieces: body
                 .parts()
                 .map(|(part, shape)| piece(part, shape))
@@ -147,25 +149,18 @@ impl RobotGeometry {
     /// Pose the fingers again at `hand`, the arm where it is: after a physics step, whose arm
     /// pose was already posed for the step, only the fingers have moved.
     pub fn pose_fingers(&mut self, model: &RobotModel, hand: &HandJoints) {
-        self.pieces.truncate(FINGER_PIECES_START);
+        self.pieces.truncate(FINGERS);
         self.fingers = model.hand.fingers(hand);
-        let body = RobotBody::pose(
-            &self.arm_base_in_world,
-            &self.chain,
-            &model.palm_in_flange,
-            &model.links,
-            &HandShape::new(&model.hand, hand),
-        );
+        let shape = HandShape::of_fingers(&model.hand, &self.fingers);
+        let capsules = shape.finger_capsules(&self.palm_in_world);
         self.pieces.extend(
-            body.parts()
-                .skip(FINGER_PIECES_START)
-                .map(|(part, shape)| piece(part, shape)),
+            BodyPart::ALL[FINGERS..]
+                .iter()
+                .zip(capsules)
+                .map(|(part, c)| piece(*part, &PartShape::Capsule(c))),
         );
     }
 }
-
-/// The index of the first finger piece: after the three arm links and the palm.
-const FINGER_PIECES_START: usize = 4;
 
 #[cfg(test)]
 mod tests {
