@@ -270,6 +270,7 @@ impl PerceptionConfig {
             })
         };
         let pos = |v: f64| v.is_finite() && v > 0.0;
+        let nonneg = |v: f64| v.is_finite() && v >= 0.0;
         let pixels = |v: usize, most: usize| (1..=most).contains(&v);
         if self.denoise_radius > 5 || !pos(self.denoise_range_sigma) {
             return bad(
@@ -301,7 +302,7 @@ impl PerceptionConfig {
         if !(self.min_height.is_finite() && self.max_height > self.min_height) {
             return bad("min_height", "must be finite and below max_height");
         }
-        if !(self.noise_band.is_finite() && self.noise_band >= 0.0) {
+        if !nonneg(self.noise_band) {
             return bad("noise_band", "must be 0 or more");
         }
         if !pos(self.cluster_tolerance) {
@@ -322,10 +323,10 @@ impl PerceptionConfig {
         if !(0.0..=180.0).contains(&self.crease_deg) {
             return bad("crease_deg", "must be in 0..180");
         }
-        if !(self.max_neck.is_finite() && self.max_neck >= 0.0) {
+        if !nonneg(self.max_neck) {
             return bad("max_neck", "must be 0 or more");
         }
-        if !(self.min_object_area.is_finite() && self.min_object_area >= 0.0) {
+        if !nonneg(self.min_object_area) {
             return bad("min_object_area", "must be 0 or more");
         }
         if !(self.rejected_link_weight > 0.0 && self.rejected_link_weight <= 1.0) {
@@ -355,7 +356,7 @@ impl PerceptionConfig {
                 "must be 0 or more, with a positive appendage_reach",
             );
         }
-        if !(self.cylinder_rms.is_finite() && self.cylinder_rms >= 0.0) {
+        if !nonneg(self.cylinder_rms) {
             return bad("cylinder_rms", "must be 0 or more");
         }
         if !pos(self.grazing_max_step) {

@@ -13,14 +13,15 @@
 //!
 //! The fit: the axis is the direction the pixels' normals are most nearly perpendicular to (the
 //! eigenvector of the smallest eigenvalue of their mean scatter `n n'`, which must be small:
-//! [`MAX_OFF_AXIS`]), the section a circle
-//! fitted by least squares to the points projected on the plane across the axis (the algebraic
-//! fit of Kåsa: `x² + y² + D x + E y + F = 0`, linear in `D`, `E`, `F`), and the test the RMS
+//! [`MAX_OFF_AXIS`]), the section a circle fitted by least squares to the points projected on
+//! the plane across the axis (the algebraic fit of Kåsa: `x² + y² + D x + E y + F = 0`, linear in `D`, `E`, `F`), and the test the RMS
 //! distance of the points from that circle. A box's two faces, two cans side by side or a cup
 //! against a box leave metres-wide or centimetres-off circles; one cylinder's surface leaves the
 //! camera's noise.
 
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+
+use super::local_plane::{perpendicular_basis, point};
 
 /// Radii (m) a cylinder of the seed's set may have: its cylinders are 5-7 cm across (the tape
 /// roll, the cups, the can, the paper towel: `table1_objects.yaml`), radius 2.5-3.5 cm; the
@@ -33,6 +34,11 @@ pub const RADII: (f64, f64) = (0.015, 0.06);
 /// cluster whose normals span all three directions (a teapot, two objects) costs no more than
 /// the normals' one pass.
 const MAX_OFF_AXIS: f64 = 0.05;
+/// Normals facing out from the axis on the whole: a cylinder's pixel normals scatter around the
+/// outward direction within the plane across the axis (by tens of degrees at the camera's noise,
+/// `surfaces.rs`; off that plane they stay within [`MAX_OFF_AXIS`]), but their mean cosine with
+/// it stays well above this; a valley's is below 0.
+pub const MIN_OUTWARD: f64 = 0.5;
 /// Fewest pixels with a normal a fit is trusted on.
 const MIN_NORMALS: usize = 20;
 
@@ -59,24 +65,24 @@ pub fn fit_cylinder(
     normal: impl Fn(usize) -> [f32; 3],
     pixels: &[usize],
 ) -> Option<CylinderFit> {
-    let as_f64 = |p: [f32; 3]| Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64);
     let known = |n: &[f32; 3]| n.iter().all(|v| v.is_finite());
     let (mut scatter, mut count) = (Matrix3::<f64>::zeros(), 0usize);
     let mut sum = Vector3::<f64>::zeros();
     for &i in pixels {
-        sum += as_f64(*points.get(i)?);
+        sum += point(points.get(i)?);
         let n = normal(i);
         if known(&n) {
-            let n = as_f64(n);
+            let n = point(&n);
             scatter += n * n.transpose();
             count += 1;
         }
     }
-    if count < MIN_NORMALS || pixels.len() < MIN_NORMALS || !sum.iter().all(|v| v.is_finite()) {
+    // (`count` is at most the number of pixels.)
+    if count < MIN_NORMALS || !sum.iter().all(|v| v.is_finite()) {
         return None;
     }
     let eigen = SymmetricEigen::new(scatter / count as f64);
-    let smallest = (0..3).min_by(|&a, &b| eigen.eigenvalues[a].total_cmp(&eigen.eigenvalues[b]))?;
+    let smallest = eigen.eigenvalues.imin();
     let off_axis = eigen.eigenvalues[smallest];
     if off_axis > MAX_OFF_AXIS {
         return None;
@@ -84,18 +90,12 @@ pub fn fit_cylinder(
     let axis: Vector3<f64> = eigen.eigenvectors.column(smallest).into_owned();
     // A basis of the plane across the axis, about the points' centroid (which keeps the
     // circle fit's sums small).
-    let other = if axis.x.abs() < 0.9 {
-        Vector3::x()
-    } else {
-        Vector3::y()
-    };
-    let e1 = axis.cross(&other).normalize();
-    let e2 = axis.cross(&e1);
+    let (e1, e2) = perpendicular_basis(&axis);
     let centre = sum / pixels.len() as f64;
     let across: Vec<(f64, f64)> = pixels
         .iter()
         .map(|&i| {
-            let d = as_f64(points[i]) - centre;
+            let d = point(&points[i]) - centre;
             (d.dot(&e1), d.dot(&e2))
         })
         .collect();
@@ -121,7 +121,7 @@ pub fn fit_cylinder(
         square += (out - radius).powi(2);
         let n = normal(i);
         if known(&n) {
-            let n = as_f64(n);
+            let n = point(&n);
             let (nx, ny) = (n.dot(&e1), n.dot(&e2));
             let norm = out * nx.hypot(ny);
             if norm > 0.0 {
@@ -152,12 +152,6 @@ pub fn is_one_cylinder(fit: Option<CylinderFit>, max_rms: f64) -> bool {
         (RADII.0..=RADII.1).contains(&f.radius) && f.rms < max_rms && f.outward >= MIN_OUTWARD
     })
 }
-
-/// Normals facing out from the axis on the whole: a cylinder's pixel normals scatter around the
-/// outward direction within the plane across the axis (by tens of degrees at the camera's noise,
-/// `surfaces.rs`; off that plane they stay within [`MAX_OFF_AXIS`]), but their mean cosine with
-/// it stays well above this; a valley's is below 0.
-pub const MIN_OUTWARD: f64 = 0.5;
 
 #[cfg(test)]
 mod tests {

@@ -9,6 +9,17 @@ pub fn point(p: &[f32; 3]) -> Vector3<f64> {
     Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64)
 }
 
+/// Two unit vectors that make a right-handed frame `(e1, e2, n)` with the unit vector `n`: the
+/// axes of the plane across it (`e1` from whichever of x and y is further from `n`).
+pub fn perpendicular_basis(n: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    let e1 = if n.x.abs() < 0.9 {
+        Vector3::x().cross(n).normalize()
+    } else {
+        Vector3::y().cross(n).normalize()
+    };
+    (e1, n.cross(&e1))
+}
+
 /// A plane through `centre` with unit `normal`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Plane {

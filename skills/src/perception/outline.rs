@@ -9,6 +9,7 @@
 
 use nalgebra::Vector3;
 
+use super::local_plane::perpendicular_basis;
 use super::plane::TablePlane;
 
 /// A convex polygon on the plane, counter-clockwise, in the plane's `(e1, e2)` coordinates.
@@ -33,12 +34,7 @@ impl Outline {
         origin: Vector3<f64>,
     ) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
         let n = plane.normal;
-        let e1 = if n.x.abs() < 0.9 {
-            Vector3::x().cross(&n).normalize()
-        } else {
-            Vector3::y().cross(&n).normalize()
-        };
-        let e2 = n.cross(&e1);
+        let (e1, e2) = perpendicular_basis(&n);
         (origin - n * plane.height(&origin), e1, e2)
     }
 

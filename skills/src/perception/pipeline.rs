@@ -504,11 +504,7 @@ pub fn perceive_cloud(
                 .map(|(&l, (&c, &a))| (c | a) & (l >= k32) & (l != LABEL_TABLE))
                 .collect();
             if let Some(confidence) = cloud.confidence {
-                let floor = config.grazing_min_confidence as f32;
-                for (x, &c) in loose.iter_mut().zip(confidence) {
-                    // A NaN confidence is not under the floor (as in the confidence test).
-                    *x &= (c >= floor) | c.is_nan();
-                }
+                drop_low_confidence(&mut loose, confidence, config.grazing_min_confidence);
             }
             let joined = join_grazing_faces(
                 &base,
