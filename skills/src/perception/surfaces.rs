@@ -25,7 +25,7 @@
 //! touching objects shows as a line of rejected links and the noise does not.
 
 use super::convexity::is_crease;
-use super::grid::{column_row, for_each_neighbour, window};
+use super::grid::{column_row, for_each_neighbour, set_flags, window};
 
 /// Normals of the `core` pixels of an organised `width` x `height` frame (`points` in the robot
 /// frame), from the core neighbours within `radius` pixels. `tolerance` (m) per pixel of offset
@@ -35,7 +35,14 @@ use super::grid::{column_row, for_each_neighbour, window};
 /// ask for, and no one asks for the rest of the frame. (A memo filled on first asking, as
 /// before, did the same work behind a check on every ask: bench-12's frame took 0.12 M
 /// instructions and about 1 % of its time more, results bit for bit the same.)
-pub struct NormalField<'a> {
+pub struct NormalField {
+    /// Per pixel its normal (NaN where it has none).
+    normals: Vec<[f32; 3]>,
+}
+
+/// What a normal is worked out from: the frame and the field's settings, for the time
+/// [`NormalField::new`] takes.
+struct NormalInputs<'a> {
     points: &'a [[f32; 3]],
     core: &'a [bool],
     width: usize,
@@ -43,15 +50,13 @@ pub struct NormalField<'a> {
     lim2: f32,
     viewpoint: [f32; 3],
     radius: usize,
-    /// Per pixel its normal (NaN where it has none).
-    normals: Vec<[f32; 3]>,
 }
 
-impl<'a> NormalField<'a> {
+impl NormalField {
     /// The field over a frame (see the type's docs).
     pub fn new(
-        points: &'a [[f32; 3]],
-        core: &'a [bool],
+        points: &[[f32; 3]],
+        core: &[bool],
         width: usize,
         height: usize,
         tolerance: f64,
@@ -60,7 +65,7 @@ impl<'a> NormalField<'a> {
     ) -> Self {
         // A neighbour `radius` pixels off may be that many link tolerances away.
         let lim = tolerance * radius.max(1) as f64;
-        let mut field = Self {
+        let inputs = NormalInputs {
             points,
             core,
             width,
@@ -68,17 +73,15 @@ impl<'a> NormalField<'a> {
             lim2: (lim * lim) as f32,
             viewpoint,
             radius,
-            normals: Vec::new(),
         };
         let mut normals = vec![[f32::NAN; 3]; points.len()];
         // A frame whose sizes do not agree has no normals (checked once, here).
         if width.checked_mul(height) == Some(points.len()) && core.len() == points.len() {
-            for i in super::grid::set_flags(core) {
-                normals[i] = field.compute(i);
+            for i in set_flags(core) {
+                normals[i] = inputs.compute(i);
             }
         }
-        field.normals = normals;
-        field
+        Self { normals }
     }
 
     /// The unit normal of pixel `i`, turned to the camera; NaN where it has none (not a core
@@ -86,7 +89,9 @@ impl<'a> NormalField<'a> {
     pub fn at(&self, i: usize) -> [f32; 3] {
         self.normals.get(i).copied().unwrap_or([f32::NAN; 3])
     }
+}
 
+impl NormalInputs<'_> {
     /// The normal of core pixel `i` of a frame whose sizes agree (`new` asks only those).
     fn compute(&self, i: usize) -> [f32; 3] {
         let none = [f32::NAN; 3];
@@ -248,6 +253,8 @@ mod tests {
             .collect();
         let core: Vec<bool> = (0..w * h).map(|i| (i * 31) % 7 != 0).collect();
         let field = NormalField::new(&pts, &core, w, h, 0.02, [0.0, 0.0, 0.0], 1);
+        // The field's bound on a neighbour's distance, squared: its tolerance times the radius.
+        let lim2 = (0.02f64 * 0.02f64) as f32;
         let by_window = |i: usize| {
             let p = pts[i];
             let (mut tu, mut tv) = ([0.0f32; 3], [0.0f32; 3]);
@@ -257,7 +264,7 @@ mod tests {
                     return;
                 }
                 let d = [pts[j][0] - p[0], pts[j][1] - p[1], pts[j][2] - p[2]];
-                if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] >= field.lim2 {
+                if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] >= lim2 {
                     return;
                 }
                 let (a, b) = (du as f32, dv as f32);
