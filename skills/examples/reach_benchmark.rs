@@ -74,22 +74,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     let trace: Option<usize> = std::env::var("TRACE").ok().and_then(|v| v.parse().ok());
-    let goal_run::Summary {
-        near,
-        reachable,
-        arrived,
-        shortfalls,
-        hand_infeasible,
-        unreachable_tried,
-        unreachable_arrived,
-        mut times,
-        mut errors,
-        mut true_errors,
-        mut preview_ms,
-        deepest,
-        missed,
-        replans,
-    } = goal_run::run(&RunOptions {
+    let mut s = goal_run::run(&RunOptions {
         goals: n,
         seed,
         ready,
@@ -100,38 +85,44 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     })?;
     let rate = |a: usize, b: usize| 100.0 * a as f64 / b.max(1) as f64;
     println!(
-        "seed {seed}, start {}: {n} goals ({near} beside an obstacle); the preview calls {reachable} reachable; arrived at {arrived} of them ({:.1} %)",
+        "seed {seed}, start {}: {n} goals ({} beside an obstacle); the preview calls {} reachable; arrived at {} of them ({:.1} %)",
         if ready { "ready" } else { "folded" },
-        rate(arrived, reachable)
+        s.near,
+        s.reachable,
+        s.arrived,
+        rate(s.arrived, s.reachable)
     );
-    println!("re-previews after a stall: {replans}");
+    println!("re-previews after a stall: {}", s.replans);
     println!(
-        "unreachable: {shortfalls:?} ({hand_infeasible} with the hand alone at the goal inside the table or the obstacle); missed: {missed:?}"
+        "unreachable: {:?} ({} with the hand alone at the goal inside the table or the obstacle); missed: {:?}",
+        s.shortfalls, s.hand_infeasible, s.missed
     );
     if try_unreachable {
         println!(
-            "of the {unreachable_tried} called unreachable with the hand clear at the goal, the plain field arrived at {unreachable_arrived}"
+            "of the {} called unreachable with the hand clear at the goal, the plain field arrived at {}",
+            s.unreachable_tried, s.unreachable_arrived
         );
     }
+    // (`percentile` sorts in place: the second quantile of a list reads it sorted.)
     println!(
         "time to arrive: median {:.2} s, p90 {:.2} s; error median {:.2} mm, p90 {:.2} mm (true hand: median {:.2} mm, p90 {:.2} mm)",
-        percentile(&mut times.clone(), 0.5),
-        percentile(&mut times, 0.9),
-        percentile(&mut errors.clone(), 0.5),
-        percentile(&mut errors, 0.9),
-        percentile(&mut true_errors.clone(), 0.5),
-        percentile(&mut true_errors, 0.9),
+        percentile(&mut s.times, 0.5),
+        percentile(&mut s.times, 0.9),
+        percentile(&mut s.errors, 0.5),
+        percentile(&mut s.errors, 0.9),
+        percentile(&mut s.true_errors, 0.5),
+        percentile(&mut s.true_errors, 0.9),
     );
     println!(
         "deepest penetration of the true body into the obstacle or the table: {:.1} mm ({})",
-        deepest * 1e3,
-        if deepest > 0.0 { "ENTERED" } else { "none" }
+        s.deepest * 1e3,
+        if s.deepest > 0.0 { "ENTERED" } else { "none" }
     );
     println!(
         "preview wall time: median {:.1} ms, p90 {:.1} ms, max {:.1} ms",
-        percentile(&mut preview_ms.clone(), 0.5),
-        percentile(&mut preview_ms.clone(), 0.9),
-        percentile(&mut preview_ms, 1.0)
+        percentile(&mut s.preview_ms, 0.5),
+        percentile(&mut s.preview_ms, 0.9),
+        percentile(&mut s.preview_ms, 1.0)
     );
     Ok(())
 }
