@@ -9,7 +9,8 @@
 use std::sync::Arc;
 
 use rosie_drivers::arm_loop::ArmLoop;
-use rosie_sim::{Scene, Simulation};
+use rosie_sim::{ComputeKind, Scene, Simulation};
+use rosie_skills::compute::{Compute, Work, WorkFuture, WorkKind};
 use rosie_skills::motion::{MotionConfig, MotionError, motion_loop};
 use rosie_skills::{ArmMotion, Robot};
 
@@ -20,6 +21,25 @@ pub enum Backend {
     None,
     /// The built-in simulator.
     Sim,
+}
+
+/// The simulator's compute executor: the work runs inline, between two steps, and its modelled
+/// cost then passes in simulated time while the world steps on (`Simulation::compute`).
+struct SimCompute(Simulation);
+
+impl Compute for SimCompute {
+    fn run(&self, kind: WorkKind, work: Work) -> WorkFuture {
+        let sim = self.0.clone();
+        let kind = match kind {
+            WorkKind::Perception => ComputeKind::Perception,
+            WorkKind::GraspPlanning => ComputeKind::GraspPlanning,
+            WorkKind::ReachQuery => ComputeKind::ReachQuery,
+        };
+        Box::pin(async move {
+            sim.compute(kind, work).await;
+            Ok(())
+        })
+    }
 }
 
 /// A simulation and the robot skills see in it.
@@ -48,6 +68,7 @@ pub fn simulated(scene: &Scene, seed: u64) -> Result<Simulated, MotionError> {
         camera: Arc::new(sim.camera()),
         model,
         clock: Arc::new(sim.clock()),
+        compute: Arc::new(SimCompute(sim.clone())),
     };
     Ok(Simulated {
         sim,

@@ -59,6 +59,10 @@ pub enum Command {
     /// Look at the simulated world: camera frames, scene pictures, a scripted pinch.
     #[command(subcommand)]
     Sim(SimCommand),
+    /// Run the seed experiment on the simulated robot: trials in parallel, JSON Lines, the
+    /// table beside the published one.
+    #[command(subcommand)]
+    Experiment(crate::experiment::ExperimentCommand),
 }
 
 /// `RUST_LOG` wins; otherwise the level follows `-v`.

@@ -1,8 +1,10 @@
 //! `rosie`: validate, inspect and run behaviour-tree missions.
 
+mod account;
 mod backend;
 mod cli;
 mod commands;
+mod experiment;
 mod log_time;
 mod output;
 

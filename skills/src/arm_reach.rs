@@ -33,6 +33,28 @@ pub const APPROACH_DISTANCE: f64 = 0.10;
 /// (a uniform box's half-length is 1.73 standard deviations).
 pub const OBSTACLE_SIGMAS: f64 = 2.0;
 
+/// The table's repeller for a top at `table_z` in the robot base (horizontal there), in the world.
+pub(crate) fn table_repeller(robot_base_in_world: &Isometry3<f64>, table_z: f64) -> PlaneRepeller {
+    let table_point = robot_base_in_world * nalgebra::Point3::new(0.0, 0.0, table_z);
+    let mut table = PlaneRepeller::table(table_point.z);
+    table.point = table_point.coords;
+    table.normal = robot_base_in_world.rotation * nalgebra::Vector3::z_axis();
+    table
+}
+
+/// The spheres that stand for a perceived object (robot base) in the world, covering
+/// [`OBSTACLE_SIGMAS`] of its Gaussian. A [`MotionError`] for a Gaussian that is not finite or
+/// not positive.
+pub(crate) fn obstacle_spheres(
+    robot_base_in_world: &Isometry3<f64>,
+    g: &ObjectGaussian,
+) -> Result<Vec<SphereRepeller>, MotionError> {
+    let mean = robot_base_in_world * nalgebra::Point3::from(g.mean);
+    let r = robot_base_in_world.rotation.to_rotation_matrix();
+    let cov = r.matrix() * g.covariance * r.matrix().transpose();
+    SphereRepeller::cover_gaussian(&mean.coords, &cov, OBSTACLE_SIGMAS)
+}
+
 /// The approach pose for a grasp whose palm is at `palm` (any frame): `distance` back along the
 /// palm's z (the approach direction points along +z, toward the object).
 pub fn approach_pose(palm: &Isometry3<f64>, distance: f64) -> Isometry3<f64> {
@@ -112,22 +134,12 @@ impl ArmReachability {
         target: &ObjectGaussian,
         obstacles: &[ObjectGaussian],
     ) -> Result<Self, MotionError> {
-        let table_point = self.robot_base_in_world * nalgebra::Point3::new(0.0, 0.0, table_z);
-        let up = self.robot_base_in_world.rotation * nalgebra::Vector3::z_axis();
-        let mut table = PlaneRepeller::table(table_point.z);
-        table.point = table_point.coords;
-        table.normal = up;
-        self.table = Some(table);
-        let cover = |g: &ObjectGaussian| {
-            let mean = self.robot_base_in_world * nalgebra::Point3::from(g.mean);
-            let r = self.robot_base_in_world.rotation.to_rotation_matrix();
-            let cov = r.matrix() * g.covariance * r.matrix().transpose();
-            SphereRepeller::cover_gaussian(&mean.coords, &cov, OBSTACLE_SIGMAS)
-        };
-        self.target = cover(target)?;
+        self.table = Some(table_repeller(&self.robot_base_in_world, table_z));
+        self.target = obstacle_spheres(&self.robot_base_in_world, target)?;
         self.obstacles = Vec::new();
         for o in obstacles {
-            self.obstacles.extend(cover(o)?);
+            self.obstacles
+                .extend(obstacle_spheres(&self.robot_base_in_world, o)?);
         }
         Ok(self)
     }

@@ -5,17 +5,20 @@
 //! backend it chose and gives it to the tree's build as a resource; registering the skills needs
 //! no robot, so `rosie schema` and `rosie validate` run anywhere.
 //!
-//! Every public item has one path: the algorithms are in three areas, [`perception`] (a frame to
-//! a table plane and one Gaussian per object), [`grasp`] (the grasp optimisation on those
-//! Gaussians) and [`motion`] (the vector-field controller, whose cycle the backend's arm loop runs), each re-exporting its
-//! items from private files; the robot bundle and the reach adapter between grasp and motion are
-//! at the root.
+//! Every public item has one path: the skill nodes and the values they pass are in [`nodes`]; the
+//! algorithms are in three areas, [`perception`] (a frame to a table plane and one Gaussian per
+//! object), [`grasp`] (the grasp optimisation on those Gaussians) and [`motion`] (the
+//! vector-field controller, whose cycle the backend's arm loop runs), each re-exporting its items
+//! from private files; [`compute`] is where their heavy work runs; the robot bundle and the reach
+//! adapter between grasp and motion are at the root.
 
 #![warn(missing_docs)]
 
 mod arm_reach;
+pub mod compute;
 pub mod grasp;
 pub mod motion;
+pub mod nodes;
 pub mod perception;
 mod robot;
 
@@ -26,7 +29,8 @@ pub use robot::{ArmMotion, Robot};
 
 use rosie_executive::Registry;
 
-/// Registers every robot skill. Registration takes no robot: a skill's factory asks the build for
-/// the [`Robot`] resource when a tree is instantiated. (The skills become nodes in the mission
-/// work; until then this adds none.)
-pub fn register(_registry: &mut Registry) {}
+/// Registers every robot skill ([`nodes`]). Registration takes no robot: a skill's factory asks
+/// the build for the [`Robot`] resource when a tree is instantiated.
+pub fn register(registry: &mut Registry) -> Result<(), rosie_executive::DuplicateKind> {
+    nodes::register(registry)
+}

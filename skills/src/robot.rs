@@ -14,6 +14,7 @@ use rosie_drivers::frames::RobotModel;
 use rosie_drivers::{Hand, PanTilt, RangeCamera};
 use rosie_time::Clock;
 
+use crate::compute::Compute;
 use crate::motion::{MotionHandle, MotionProgress};
 
 /// The arm as skills drive it: goals in and progress out through the motion handle, while the
@@ -78,6 +79,29 @@ pub struct Robot {
     pub model: RobotModel,
     /// The run's clock: every device stamps on it and every skill waits on it.
     pub clock: Arc<dyn Clock>,
+    /// Where perception and planning run, off the tree's tick ([`crate::compute`]).
+    pub compute: Arc<dyn Compute>,
+}
+
+impl Robot {
+    /// The arm's measured joints, from the newest progress report; waits (polling every 2 ms of
+    /// the run's clock, at most 1 s) for the arm's loop to have run once.
+    pub async fn arm_joints(&self) -> Option<rosie_drivers::JointVector> {
+        let end = self.clock.now().saturating_add(Duration::from_secs(1));
+        loop {
+            let p = self.arm.handle().progress();
+            if !p.stamp.is_zero() {
+                return Some(p.joints);
+            }
+            let now = self.clock.now();
+            if now >= end {
+                return None;
+            }
+            self.clock
+                .sleep_until(now.saturating_add(rosie_drivers::ARM_CYCLE))
+                .await;
+        }
+    }
 }
 
 impl std::fmt::Debug for Robot {

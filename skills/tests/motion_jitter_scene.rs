@@ -34,6 +34,7 @@ fn every_goal_of_the_jitter_example_is_reached_within_its_three_seconds() {
             task: TaskWeights::default(),
             joints: None,
             via: None,
+            guard: None,
         };
         let mut arrived = false;
         // 3 s of 2 ms cycles.

@@ -13,7 +13,7 @@ use std::process::ExitCode;
 /// Every node kind `rosie` knows: the built-ins and the robot skills.
 pub fn registry() -> Registry {
     let mut r = Registry::with_builtins();
-    rosie_skills::register(&mut r);
+    rosie_skills::register(&mut r).expect("the skills and the built-ins have distinct names");
     r
 }
 
@@ -26,6 +26,7 @@ pub fn dispatch(cmd: Command) -> Result<ExitCode> {
         Command::Schema => trees::schema(),
         Command::Run(args) => run::run(args),
         Command::Perceive(args) => perceive::run(args),
+        Command::Experiment(cmd) => crate::experiment::run(cmd),
         Command::Sim(cmd) => {
             sim::run(cmd)?;
             Ok(ExitCode::SUCCESS)

@@ -46,8 +46,9 @@ pub struct RunArgs {
     /// Print the final blackboard as JSON.
     #[arg(long)]
     pub print_blackboard: bool,
-    /// The robot the skills drive: `none` (built-in nodes and doubles only) or `sim`.
-    #[arg(long, value_enum, default_value_t = Backend::None)]
+    /// The robot the skills drive: `sim` (the built-in simulator) or `none` (built-in nodes and
+    /// doubles only).
+    #[arg(long, value_enum, default_value_t = Backend::Sim)]
     pub backend: Backend,
     /// Scene of the simulated robot (YAML; default: the bare table).
     #[arg(long, value_name = "FILE")]
@@ -146,10 +147,18 @@ impl StopSignals {
 }
 
 pub fn run(args: RunArgs) -> Result<ExitCode> {
-    let runtime = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(2)
-        .enable_all()
-        .build()?;
+    // In the simulator the tree, the devices and the world's steps share one thread: one
+    // deterministic schedule on the virtual clock (the same scene and seed give the same
+    // transitions, step for step). On a real robot the tree runs beside tokio's workers.
+    let runtime = match args.backend {
+        Backend::Sim => tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()?,
+        Backend::None => tokio::runtime::Builder::new_multi_thread()
+            .worker_threads(2)
+            .enable_all()
+            .build()?,
+    };
     // First of all, before anything can run: see the module doc. A watcher on a worker thread
     // takes every signal: before the tree runs (while loading) one exits at once, since nothing
     // ran that needs cleaning up; once it runs, the first halts the tree and a second exits.
@@ -246,6 +255,7 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
         if let Some(s) = &simulated {
             opts.resource(s.robot.clone());
         }
+        let simulated_robot = simulated.is_some();
         let mut tree = match load(&reg, &args.file, opts) {
             Ok(t) => t,
             Err(diags) => {
@@ -254,6 +264,8 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
             }
         };
         tree.observe(Box::new(ConsoleObserver));
+        let account = crate::account::Account::default();
+        tree.observe(account.observer());
         let recorder = Recorder::transitions_only(64);
         tree.observe(recorder.observer());
         let run_opts = RunOptions {
@@ -293,6 +305,9 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
                 "{}",
                 serde_json::to_string_pretty(&tree.blackboard().snapshot())?
             )?;
+        }
+        if simulated_robot {
+            outln!("what happened:\n{}", account.render().trim_end())?;
         }
         Ok(match outcome {
             RunOutcome::Finished(Status::Success) => {

@@ -38,5 +38,6 @@ pub fn target() -> MotionTarget {
         task: TaskWeights::default(),
         joints: None,
         via: None,
+        guard: None,
     }
 }

@@ -107,6 +107,8 @@ pub fn run_leg(
                     // Held back: by the object itself (a finger on it, which the mission
                     // backs off from), or by the arm's lag on a fast move; counted as it ends.
                     PursuitState::Blocked(_) => status = MotionStatus::BlockedByContact,
+                    // No finger watch is set on these legs.
+                    PursuitState::Touched(_) => status = MotionStatus::Touched,
                     PursuitState::Moving => status = MotionStatus::Moving,
                 }
             }

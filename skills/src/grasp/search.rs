@@ -337,7 +337,7 @@ impl GraspPlanner {
             let mut lo = s.min();
             let mut hi = s.max() + hand.finger_length;
             if top && alpha == FRAC_PI_2 {
-                lo = lo.max(top_delta_min(&target.mean, table_z, hand));
+                lo = top_delta_min(&target.mean, table_z, hand);
                 hi = hi.max(lo + hand.finger_length);
             }
             (lo, hi)

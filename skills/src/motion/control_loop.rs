@@ -26,6 +26,7 @@ use super::error::{MotionError, finite, positive};
 use super::field::{Braking, Repulsion, VectorField};
 use super::joint_move::JointGoal;
 use super::progress::{MotionPhase, MotionProgress, MotionStatus, ProgressConfig, ProgressMonitor};
+use super::touch_guard::{TouchGuard, TouchWatch};
 
 /// Everything that tunes the controller. [`MotionConfig::for_robot`] gives the seed robot's
 /// values.
@@ -159,6 +160,11 @@ pub struct MotionTarget {
     /// lifted clear).
     #[serde(default)]
     pub via: Option<JointGoal>,
+    /// Watch the finger torques while following this goal, inside the arm's cycle: a crossing
+    /// holds the arm from that cycle on and is reported as
+    /// [`MotionStatus::Touched`](crate::motion::MotionStatus::Touched) ([`TouchGuard`]).
+    #[serde(default)]
+    pub guard: Option<TouchGuard>,
 }
 
 impl MotionTarget {
@@ -170,6 +176,7 @@ impl MotionTarget {
             task: TaskWeights::default(),
             joints: None,
             via: None,
+            guard: None,
         }
     }
 
@@ -190,6 +197,9 @@ impl MotionTarget {
         }
         if let Some(g) = &self.via {
             g.validate(limits)?;
+        }
+        if let Some(g) = &self.guard {
+            g.validate()?;
         }
         Ok(())
     }
@@ -532,6 +542,17 @@ impl MotionController {
             .is_some_and(|t| q[3] * ready.signum() < -t)
     }
 
+    /// Stop heading anywhere from this cycle on: the IK's velocity and the attractor's twist are
+    /// dropped at once (not at the next 240 Hz tick), so the limits' shaping brakes the
+    /// commanded motion from the next command, at the arm's acceleration limit (a stop in one
+    /// cycle would be a jump the arm refuses). What a tripped finger watch does.
+    pub fn brake_now(&mut self, now: Duration) {
+        self.v_ik = JointVector::zeros();
+        self.twist = Vector6::zeros();
+        self.phase = MotionPhase::Cartesian;
+        self.next_ik = now + Duration::from_secs_f64(1.0 / self.config.ik_rate);
+    }
+
     /// The arm stopped itself: disengage until it commands again.
     pub fn fault(&mut self, now: Duration) {
         self.engaged = false;
@@ -789,6 +810,10 @@ pub struct MotionDriver {
     progress: Input<MotionProgress>,
     recover: Arc<AtomicU64>,
     recovered: u64,
+    /// The finger watch of the goal being followed, if it has a guard.
+    watch: Option<TouchWatch>,
+    /// What the loop follows once the watch tripped: no goal, the tripped goal's id.
+    holding: Option<MotionTarget>,
 }
 
 /// The skill's half: set goals, read progress, acknowledge faults.
@@ -827,32 +852,84 @@ pub fn motion_loop(
             progress: pw,
             recover,
             recovered: 0,
+            watch: None,
+            holding: None,
         },
     ))
 }
 
 impl MotionDriver {
     /// One 2 ms cycle on `arm`: read, compute, write, report. Never blocks beyond the arm's own
-    /// `read`; a fault is reported as [`MotionStatus::Faulted`] and returned.
+    /// `read`; a fault is reported as [`MotionStatus::Faulted`] and returned. Without a hand
+    /// reading a goal's finger watch sees nothing (see [`run_with_hand`](Self::run_with_hand)).
     pub fn run_once(&mut self, arm: &mut dyn Arm) -> Result<MotionProgress, MotionError> {
+        self.run_with_hand(arm, None)
+    }
+
+    /// [`run_once`](Self::run_once) with the hand's newest reading: the fingers' capsules follow
+    /// it, and a goal's [`TouchGuard`] watches its torques in this very cycle.
+    pub fn run_with_hand(
+        &mut self,
+        arm: &mut dyn Arm,
+        hand: Option<&HandState>,
+    ) -> Result<MotionProgress, MotionError> {
+        if let Some(h) = hand {
+            self.controller.set_hand(&h.joints);
+        }
         let wanted = self.recover.load(Ordering::Acquire);
         if wanted != self.recovered {
             self.recovered = wanted;
             arm.recover()?;
         }
-        let result = self.cycle(arm);
-        let progress = match &result {
-            Ok(()) => self.controller.progress(),
+        let result = self.cycle(arm, hand);
+        let mut progress = match &result {
+            Ok(_) => self.controller.progress(),
             Err(_) => self.controller.progress_faulted(),
         };
+        if let Ok(q) = &result {
+            progress.joints = *q;
+        }
+        if let Some(touch) = self.watch.as_ref().and_then(TouchWatch::touch)
+            && progress.target == self.watch.as_ref().map_or(0, TouchWatch::goal)
+        {
+            progress.touch = Some(touch);
+            if progress.status != MotionStatus::Faulted {
+                progress.status = MotionStatus::Touched;
+            }
+        }
         self.progress.write(progress);
-        result.map(|()| progress)
+        result.map(|_| progress)
     }
 
-    fn cycle(&mut self, arm: &mut dyn Arm) -> Result<(), MotionError> {
+    /// One cycle; the measured joints it ran on.
+    fn cycle(
+        &mut self,
+        arm: &mut dyn Arm,
+        hand: Option<&HandState>,
+    ) -> Result<JointVector, MotionError> {
         let state = arm.read()?;
         let target = self.targets.read();
-        let command = match self.controller.cycle(&state, target) {
+        // The finger watch belongs to the goal that asked for it; a new goal drops it.
+        match (&target.guard, &self.watch) {
+            (Some(g), w) if w.as_ref().is_none_or(|w| w.goal() != target.id) => {
+                self.watch = Some(TouchWatch::new(target.id, *g));
+                self.holding = None;
+            }
+            (None, Some(_)) => {
+                self.watch = None;
+                self.holding = None;
+            }
+            _ => {}
+        }
+        if let (Some(watch), Some(h)) = (self.watch.as_mut(), hand)
+            && self.holding.is_none()
+            && watch.feed(h, &state.q).is_some()
+        {
+            self.controller.brake_now(state.stamp);
+            self.holding = Some(MotionTarget::hold(target.id));
+        }
+        let following = self.holding.as_ref().unwrap_or(target);
+        let command = match self.controller.cycle(&state, following) {
             Ok(c) => c,
             Err(e) => {
                 self.controller.fault(state.stamp);
@@ -863,7 +940,7 @@ impl MotionDriver {
             self.controller.fault(state.stamp);
             return Err(e.into());
         }
-        Ok(())
+        Ok(state.q)
     }
 
     /// The hand's measured joints, for the finger capsules ([`MotionController::set_hand`]);
@@ -879,15 +956,12 @@ impl MotionDriver {
 }
 
 /// The driver as the arm backend's cycle: the FRI thread, or the simulator's physics step, runs
-/// it once per measurement. A fault the arm reports (a limit, a refused command) keeps the loop
-/// running — the driver holds the arm and reports `Faulted` until recovered — but a lost link
-/// ends it.
+/// it once per measurement, with the hand's newest reading. A fault the arm reports (a limit, a
+/// refused command) keeps the loop running — the driver holds the arm and reports `Faulted`
+/// until recovered — but a lost link ends it.
 impl ArmCycle for MotionDriver {
     fn run_cycle(&mut self, arm: &mut dyn Arm, hand: Option<&HandState>) -> CycleFlow {
-        if let Some(h) = hand {
-            self.controller.set_hand(&h.joints);
-        }
-        match self.run_once(arm) {
+        match self.run_with_hand(arm, hand) {
             Err(MotionError::Arm(DriverError::ConnectionLost { .. })) => CycleFlow::Stop,
             _ => CycleFlow::Continue,
         }
@@ -913,6 +987,7 @@ impl MotionHandle {
             task,
             joints: None,
             via: None,
+            guard: None,
         })
     }
 

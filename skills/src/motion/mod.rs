@@ -40,6 +40,7 @@ mod joint_move;
 mod preview;
 mod progress;
 mod pursuit;
+mod touch_guard;
 
 pub use body::{ArmBody, Witness, witness_to_plane, witness_to_point};
 pub use control_loop::{
@@ -54,3 +55,4 @@ pub use joint_move::JointGoal;
 pub use preview::{JOINT_MOVE_LIFTS, MotionPreview, Preview, PreviewConfig, Shortfall};
 pub use progress::{MotionPhase, MotionProgress, MotionStatus, ProgressConfig};
 pub use pursuit::{Pursuit, PursuitState, patience};
+pub use touch_guard::{FingerTouch, TouchGuard};

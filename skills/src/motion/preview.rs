@@ -171,6 +171,7 @@ impl MotionPreview {
             task: *task,
             joints: None,
             via: None,
+            guard: None,
         };
         plain.validate(limits)?;
         let Some(attractor) = field.attractor else {
@@ -319,6 +320,7 @@ impl MotionPreview {
             task: TaskWeights::default(),
             joints: Some(goal),
             via: None,
+            guard: None,
         };
         plain.validate(limits)?;
         super::error::finite("start joints", start.iter())?;

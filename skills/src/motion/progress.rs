@@ -7,6 +7,7 @@ use rosie_drivers::JointVector;
 use serde::{Deserialize, Serialize};
 
 use super::error::{MotionError, positive};
+use super::touch_guard::FingerTouch;
 
 /// The loop's state as the skill sees it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -23,6 +24,9 @@ pub enum MotionStatus {
     BlockedByContact,
     /// The arm refused a command or its measurement failed; holding until recovered.
     Faulted,
+    /// The goal's finger watch felt a touch ([`MotionProgress::touch`]); holding until another
+    /// goal is set.
+    Touched,
 }
 
 /// What the loop is following.
@@ -76,6 +80,11 @@ pub struct MotionProgress {
     /// Largest joint error to the joint goal being followed (rad; 0 in the Cartesian phase).
     #[serde(default)]
     pub joint_error: f64,
+    /// The arm's measured joints this report is based on (rad).
+    pub joints: JointVector,
+    /// Where the goal's finger watch felt a touch, once it did.
+    #[serde(default)]
+    pub touch: Option<FingerTouch>,
 }
 
 impl MotionProgress {
@@ -93,6 +102,8 @@ impl MotionProgress {
             lead: 0.0,
             phase: MotionPhase::Cartesian,
             joint_error: 0.0,
+            joints: JointVector::zeros(),
+            touch: None,
         }
     }
 }
@@ -330,6 +341,8 @@ impl ProgressMonitor {
             lead,
             phase: self.last.phase,
             joint_error: self.last.joint_error,
+            joints: self.last.joints,
+            touch: None,
         };
     }
 

@@ -24,6 +24,7 @@ use super::error::MotionError;
 use super::field::VectorField;
 use super::preview::{MotionPreview, Preview, Shortfall};
 use super::progress::{MotionProgress, MotionStatus};
+use super::touch_guard::TouchGuard;
 
 /// Where a pursuit stands.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -39,6 +40,8 @@ pub enum PursuitState {
     Blocked(MotionProgress),
     /// The arm faulted: the skill recovers it (`MotionHandle::recover`) or gives up.
     Faulted(MotionProgress),
+    /// The finger watch felt a touch ([`MotionProgress::touch`]); the arm holds.
+    Touched(MotionProgress),
 }
 
 /// One goal pursued: see the module docs.
@@ -47,6 +50,7 @@ pub struct Pursuit {
     field: VectorField,
     task: TaskWeights,
     hand: HandJoints,
+    guard: Option<TouchGuard>,
     id: u64,
     retries: usize,
     /// How long the preview took to arrive, and when the arm started on it (the first report
@@ -70,10 +74,27 @@ impl Pursuit {
         task: TaskWeights,
         retries: usize,
     ) -> Result<Result<Self, Shortfall>, MotionError> {
+        Self::start_guarded(preview, handle, q, hand, field, task, retries, None)
+    }
+
+    /// [`start`](Self::start) with the fingers watched (`guard`) on every target it hands the
+    /// controller, the re-previews' too.
+    #[allow(clippy::too_many_arguments)]
+    pub fn start_guarded(
+        preview: &MotionPreview,
+        handle: &mut MotionHandle,
+        q: &JointVector,
+        hand: &HandJoints,
+        field: VectorField,
+        task: TaskWeights,
+        retries: usize,
+        guard: Option<TouchGuard>,
+    ) -> Result<Result<Self, Shortfall>, MotionError> {
         let mut pursuit = Self {
             field,
             task,
             hand: *hand,
+            guard,
             id: 0,
             retries,
             previewed: Duration::ZERO,
@@ -95,7 +116,9 @@ impl Pursuit {
     ) -> Result<Option<Shortfall>, MotionError> {
         match preview.preview(q, &self.hand, &self.field, &self.task)? {
             Preview::Arrives { target, time, .. } => {
-                self.id = handle.follow(*target)?;
+                let mut target = *target;
+                target.guard = self.guard;
+                self.id = handle.follow(target)?;
                 self.previewed = time;
                 self.started = None;
                 Ok(None)
@@ -134,6 +157,7 @@ impl Pursuit {
             MotionStatus::Arrived => PursuitState::Arrived(p),
             MotionStatus::BlockedByContact => PursuitState::Blocked(p),
             MotionStatus::Faulted => PursuitState::Faulted(p),
+            MotionStatus::Touched => PursuitState::Touched(p),
             MotionStatus::Stalled if self.retries > 0 => {
                 self.retries -= 1;
                 self.replans += 1;

@@ -68,6 +68,42 @@ impl ObjectGaussian {
         })
     }
 
+    /// The object as standing on a table whose top is at `table_z` (same frame): its vertical
+    /// extent reaches down to the table.
+    ///
+    /// Why: the camera looks down on the table, so a cluster holds an object's top and the side
+    /// facing the camera, and its mean sits above the object's middle (a 6 cm cup's by about a
+    /// centimetre, a 4 cm tape roll's by two). A grasp centred on that mean closes its pinch at
+    /// the rim or above it. The seed planner already assumes objects stand upright on the table
+    /// (its alpha is top or side for that reason); this takes the same assumption one step
+    /// further. The top is taken where a uniform extent with the points' vertical spread would
+    /// end (`mean + sqrt(3) sigma_z`), and the extent from the table to that top replaces the
+    /// vertical part of the Gaussian: the mean's height becomes the middle, the variance that of
+    /// a uniform extent (`h^2 / 12`), the horizontal parts unchanged and the couplings to z scaled
+    /// with it. A Gaussian whose top is not above the table is returned as it is.
+    pub fn resting_on(&self, table_z: f64) -> Self {
+        let var_z = self.covariance[(2, 2)].max(0.0);
+        let top = self.mean.z + 3f64.sqrt() * var_z.sqrt();
+        let height = top - table_z;
+        if !(height.is_finite() && height > 0.0) {
+            return self.clone();
+        }
+        let mut g = self.clone();
+        g.mean.z = table_z + 0.5 * height;
+        let new_var = height * height / 12.0;
+        let scale = if var_z > 0.0 {
+            (new_var / var_z).sqrt()
+        } else {
+            0.0
+        };
+        for i in 0..2 {
+            g.covariance[(i, 2)] *= scale;
+            g.covariance[(2, i)] *= scale;
+        }
+        g.covariance[(2, 2)] = new_var;
+        g
+    }
+
     /// Whether the extent is uncertain (cut by the border or occluded).
     pub fn extent_uncertain(&self) -> bool {
         self.touches_border || self.occluded
@@ -144,6 +180,34 @@ pub fn edge_flags(
         }
     }
     (border, occluded)
+}
+
+#[cfg(test)]
+mod resting_tests {
+    use super::*;
+
+    #[test]
+    fn a_cluster_seen_from_above_reaches_down_to_the_table() {
+        // The top 2 cm of a 6 cm cup on a table at 0.75 m: points spread uniformly over
+        // 0.79-0.81 m, mean 0.80, sigma 0.02 / sqrt(12).
+        let mut g = ObjectGaussian::of_points(&[[0.0, 0.0, 0.0]], &[0], FrameId::RobotBase)
+            .expect("one point");
+        g.mean = Vector3::new(0.6, 0.0, 0.80);
+        g.covariance = Matrix3::from_diagonal(&Vector3::new(1e-4, 1e-4, 0.02f64.powi(2) / 12.0));
+        g.covariance[(0, 2)] = 1e-5;
+        g.covariance[(2, 0)] = 1e-5;
+        let r = g.resting_on(0.75);
+        assert!((r.mean.z - 0.78).abs() < 1e-9, "{}", r.mean.z);
+        assert!((r.covariance[(2, 2)] - 0.06f64.powi(2) / 12.0).abs() < 1e-12);
+        assert_eq!(r.mean.xy(), g.mean.xy());
+        assert_eq!(r.covariance[(0, 0)], g.covariance[(0, 0)]);
+        assert!(
+            (r.covariance[(0, 2)] - 3e-5).abs() < 1e-12,
+            "coupling scaled by 3"
+        );
+        // Below the table: unchanged.
+        assert_eq!(g.resting_on(0.9), g);
+    }
 }
 
 #[cfg(test)]

@@ -1,0 +1,138 @@
+//! `PlanGrasp`: the grasp pose optimiser on the perceived Gaussians, with the contacts felt so far
+//! as obstacles (eq. 13), keeping the best candidate whose approach the arm's own controller,
+//! previewed from where the arm is, completes (`ArmReachability`). The seed's step 3.
+//!
+//! Planning and its previews run on the compute executor. The result carries the approach's two
+//! legs as previewed; `Approach` previews them again from wherever the arm is when it starts.
+
+use std::sync::Arc;
+
+use rosie_executive::{
+    ActionFuture, ActionHandle, AsyncAction, Category, Input, NodeError, NodeKind, Output,
+    PortSpec, Status, TickCtx,
+};
+
+use crate::Robot;
+use crate::arm_reach::ArmReachability;
+use crate::compute::{WorkKind, compute};
+use crate::grasp::{Contact, GraspPlanner};
+use crate::perception::ObjectGaussian;
+
+use super::arm_legs::measured_joints;
+use super::ports::optional;
+use super::values::{GraspChoice, TableView};
+
+pub(crate) fn kind() -> NodeKind {
+    NodeKind::new(
+        "PlanGrasp",
+        Category::Action,
+        "Chooses the grasp (alpha, beta, delta) of the target among the obstacles and the contacts \
+         felt so far whose approach the arm completes from where it is. Fails when none does.",
+    )
+    .port(PortSpec::input::<TableView>(
+        "view",
+        "The table the objects stand on",
+    ))
+    .port(PortSpec::input::<ObjectGaussian>(
+        "target",
+        "The object to grasp",
+    ))
+    .port(
+        PortSpec::input::<Vec<ObjectGaussian>>("obstacles", "The other objects")
+            .default(serde_json::json!([])),
+    )
+    .port(
+        PortSpec::input::<Vec<Contact>>("contacts", "Contacts felt on earlier approaches")
+            .optional(),
+    )
+    .port(PortSpec::output::<GraspChoice>("grasp", "The chosen grasp and its approach").required())
+    .async_action(|cfg| {
+        Ok(PlanGrasp {
+            robot: cfg.resource::<Robot>()?,
+            view: cfg.input("view")?,
+            target: cfg.input("target")?,
+            obstacles: cfg.input("obstacles")?,
+            contacts: cfg.input("contacts")?,
+            grasp: cfg.output("grasp")?,
+        })
+    })
+}
+
+struct PlanGrasp {
+    robot: Arc<Robot>,
+    view: Input<TableView>,
+    target: Input<ObjectGaussian>,
+    obstacles: Input<Vec<ObjectGaussian>>,
+    contacts: Input<Vec<Contact>>,
+    grasp: Output<GraspChoice>,
+}
+
+impl AsyncAction for PlanGrasp {
+    fn start(
+        &mut self,
+        ctx: &mut TickCtx<'_>,
+        halt: ActionHandle,
+    ) -> Result<ActionFuture, NodeError> {
+        let view = ctx.get(&self.view)?;
+        // Every object stands on the table: its extent reaches down to it
+        // (`ObjectGaussian::resting_on`), so a grasp closes around its middle, not its top.
+        let resting = |g: &ObjectGaussian| g.resting_on(view.table_z_under(&g.mean));
+        let target = resting(&ctx.get(&self.target)?);
+        let obstacles: Vec<ObjectGaussian> =
+            ctx.get(&self.obstacles)?.iter().map(resting).collect();
+        let contacts = optional(ctx, &self.contacts)?.unwrap_or_default();
+        let robot = self.robot.clone();
+        let out = self.grasp;
+        Ok(Box::pin(async move {
+            let q = measured_joints(&robot).await?;
+            let hand = robot
+                .hand
+                .state()
+                .map_err(|e| NodeError::failed(format!("hand: {e}")))?
+                .joints;
+            let model = robot.model.clone();
+            let table_z = view.table_z_under(&target.mean);
+            let planned = compute(&*robot.compute, WorkKind::GraspPlanning, move || {
+                let reach = ArmReachability::new(&model)
+                    .map_err(|e| e.to_string())?
+                    .with_seed(q)
+                    .with_hand(hand)
+                    .with_scene(table_z, &target, &obstacles)
+                    .map_err(|e| e.to_string())?;
+                let plan = GraspPlanner::default()
+                    .plan(&target, &obstacles, &contacts, table_z, &reach)
+                    .map_err(|e| e.to_string())?;
+                let approach = reach
+                    .approach(&plan.chosen.palm_in_robot_base)
+                    .ok_or("the chosen grasp's approach previewed once but not twice")?;
+                Ok::<_, String>(GraspChoice {
+                    ranked: plan.candidates.len(),
+                    chosen: plan.chosen,
+                    approach,
+                    contacts,
+                })
+            })
+            .await
+            .map_err(|e| NodeError::failed(e.to_string()))?
+            .map_err(|e| NodeError::failed(format!("PlanGrasp: {e}")))?;
+            let c = &planned.chosen;
+            tracing::info!(
+                "PlanGrasp: {} grasp, alpha {:.2} beta {:.2} delta {:.3} m, cost {:.3} ({} candidates, {} contact(s)); palm at ({:.3}, {:.3}, {:.3}) m, approach previewed {:.1} s",
+                if c.params.is_top() { "top" } else { "side" },
+                c.params.alpha,
+                c.params.beta,
+                c.params.delta,
+                c.terms.total,
+                planned.ranked,
+                planned.contacts.len(),
+                c.palm_in_robot_base.translation.vector.x,
+                c.palm_in_robot_base.translation.vector.y,
+                c.palm_in_robot_base.translation.vector.z,
+                planned.approach.seconds
+            );
+            // Planning is one computation: a halt drops the future, nothing moves meanwhile.
+            halt.set(out, planned);
+            Ok(Status::Success)
+        }))
+    }
+}

@@ -1,0 +1,185 @@
+//! `rosie experiment`: the seed experiment on the simulated robot, trial by trial in parallel,
+//! results as JSON Lines and the table in the paper's form beside the published column.
+//!
+//! Each trial is one run of the mission tree on its own simulation (`trial.rs`); its seed draws
+//! the object's placement and yaw, the scene's variation (friction, mass, pose, calibration
+//! error, finger-sensor offsets and drifts) and every noise stream. Success is judged by the
+//! simulator's truth in the harness alone: the object lifted clear of the table and held for
+//! 10 s without a break. `--shard K/N` runs every N-th trial from the K-th, so a batch scheduler's
+//! array job runs the protocol in slices and `merge` joins them.
+
+mod pool;
+mod protocol;
+mod table;
+mod trial;
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use crate::commands::Result;
+use crate::output::{errln, outln};
+
+pub use protocol::TABLE1;
+use trial::{TrialRecord, TrialSpec};
+
+/// `rosie experiment`'s subcommands.
+#[derive(clap::Subcommand, Debug)]
+pub enum ExperimentCommand {
+    /// Table I: the 15 household objects, the published 59 trials (times `--repeats`).
+    Table1(Table1Args),
+    /// Join the JSON Lines of several shards and print the table.
+    Merge {
+        /// Results files (`--out` of each shard).
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+    },
+}
+
+/// `rosie experiment table1`'s arguments.
+#[derive(clap::Args, Debug)]
+pub struct Table1Args {
+    /// The mission tree each trial runs (it reads `hold_s` and `attempts`).
+    #[arg(long, default_value = "trees/pick_and_place.yaml")]
+    pub tree: PathBuf,
+    /// Seed of the first trial; trial i runs with seed + i.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Run the whole protocol this many times, with fresh seeds.
+    #[arg(long, default_value_t = 1)]
+    pub repeats: u32,
+    /// Attempts each mission may make (from a fresh look each).
+    #[arg(long, default_value_t = 3)]
+    pub attempts: u32,
+    /// Run only the trials i with i % N == K (`K/N`, 0-based).
+    #[arg(long, value_parser = parse_shard)]
+    pub shard: Option<(u64, u64)>,
+    /// Where the JSON Lines go.
+    #[arg(long, default_value = "table1.jsonl")]
+    pub out: PathBuf,
+    /// Worker threads (default: the available cores).
+    #[arg(long)]
+    pub workers: Option<usize>,
+    /// Only these objects (comma-separated library names), for a quick look.
+    #[arg(long, value_delimiter = ',')]
+    pub objects: Vec<String>,
+}
+
+fn parse_shard(s: &str) -> std::result::Result<(u64, u64), String> {
+    let (k, n) = s.split_once('/').ok_or("expected K/N, e.g. 0/4")?;
+    let k: u64 = k
+        .trim()
+        .parse()
+        .map_err(|_| format!("shard `{s}`: K is not a number"))?;
+    let n: u64 = n
+        .trim()
+        .parse()
+        .map_err(|_| format!("shard `{s}`: N is not a number"))?;
+    if n == 0 || k >= n {
+        return Err(format!("shard `{s}`: K must be below N, and N above 0"));
+    }
+    Ok((k, n))
+}
+
+/// Runs the subcommand.
+pub fn run(cmd: ExperimentCommand) -> Result<ExitCode> {
+    match cmd {
+        ExperimentCommand::Table1(args) => table1(args),
+        ExperimentCommand::Merge { files } => {
+            let mut records = Vec::new();
+            for f in &files {
+                records.extend(read_records(f)?);
+            }
+            records.sort_by_key(|r| r.index);
+            records.dedup_by_key(|r| r.index);
+            outln!("{}", table::render(&records))?;
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+/// Every trial of the protocol, in order: each object's published trials, `repeats` times.
+fn protocol(args: &Table1Args) -> std::result::Result<Vec<TrialSpec>, String> {
+    for o in &args.objects {
+        if !TABLE1.iter().any(|r| r.object == o) {
+            return Err(format!(
+                "`{o}` is not a Table-I object (see `rosie sim objects`)"
+            ));
+        }
+    }
+    let mut specs = Vec::new();
+    let mut index = 0u64;
+    for _ in 0..args.repeats {
+        for row in TABLE1 {
+            for _ in 0..row.trials {
+                let keep = args.objects.is_empty() || args.objects.iter().any(|o| o == row.object);
+                if keep && args.shard.is_none_or(|(k, n)| index % n == k) {
+                    specs.push(TrialSpec {
+                        index,
+                        object: row.object,
+                        seed: args.seed.wrapping_add(index),
+                        attempts: args.attempts,
+                    });
+                }
+                index += 1;
+            }
+        }
+    }
+    Ok(specs)
+}
+
+fn table1(args: Table1Args) -> Result<ExitCode> {
+    if args.repeats == 0 || args.repeats > 1000 {
+        errln!("error: --repeats {}: expected 1-1000", args.repeats);
+        return Ok(ExitCode::from(2));
+    }
+    let specs = match protocol(&args) {
+        Ok(s) => s,
+        Err(e) => {
+            errln!("error: {e}");
+            return Ok(ExitCode::from(2));
+        }
+    };
+    // Fail on a broken tree before spending a core-hour on it.
+    let (_, problems) = rosie_executive::yaml::load_file(&args.tree);
+    if !problems.is_empty() {
+        errln!("{problems}");
+        return Ok(ExitCode::FAILURE);
+    }
+    let workers = args
+        .workers
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let started = std::time::Instant::now();
+    let records = pool::run_all(&args.tree, &specs, workers);
+    let wall = started.elapsed().as_secs_f64();
+    let mut out = std::io::BufWriter::new(std::fs::File::create(&args.out)?);
+    for r in &records {
+        serde_json::to_writer(&mut out, r)?;
+        out.write_all(b"\n")?;
+    }
+    out.flush()?;
+    outln!("{}", table::render(&records))?;
+    let cpu: f64 = records.iter().map(|r| r.cpu_s).sum();
+    outln!(
+        "{} trials in {wall:.1} s on {workers} worker(s); {:.2} CPU s per trial; results in {}",
+        records.len(),
+        cpu / records.len().max(1) as f64,
+        args.out.display()
+    )?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The records of a results file; a line that is not a record is an error naming its line.
+fn read_records(path: &Path) -> Result<Vec<TrialRecord>> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let r: TrialRecord = serde_json::from_str(line)
+            .map_err(|e| format!("{}:{}: not a trial record: {e}", path.display(), i + 1))?;
+        out.push(r);
+    }
+    Ok(out)
+}
