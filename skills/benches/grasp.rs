@@ -18,6 +18,7 @@ fn gaussian(x: f64, y: f64, sd: [f64; 3], height: f64) -> ObjectGaussian {
         touches_border: false,
         occluded: false,
         visible_fraction: 1.0,
+        extent: None,
     }
 }
 

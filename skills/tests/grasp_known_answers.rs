@@ -23,6 +23,7 @@ fn object(mean: Vector3<f64>, sd: Vector3<f64>, yaw: f64) -> ObjectGaussian {
         touches_border: false,
         occluded: false,
         visible_fraction: 1.0,
+        extent: None,
     }
 }
 

@@ -20,6 +20,7 @@ fn can_at(x: f64, y: f64) -> ObjectGaussian {
         touches_border: false,
         occluded: false,
         visible_fraction: 1.0,
+        extent: None,
     }
 }
 

@@ -9,6 +9,8 @@ use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use rosie_drivers::frames::FrameId;
 use serde::{Deserialize, Serialize};
 
+use super::extent::ViewExtent;
+
 /// A perceived object: one Gaussian point distribution per cluster (seed paper, section IV).
 ///
 /// The mean and the 1/N covariance of its points are "an approximated hull of the object" in 12
@@ -36,6 +38,11 @@ pub struct ObjectGaussian {
     /// image to measure it on) and in JSON written before the field existed.
     #[serde(default = "fully_visible")]
     pub visible_fraction: f64,
+    /// How far the points reach along the camera's line of sight, across it and up
+    /// ([`ViewExtent`]); `None` when not measured (JSON written before the field existed, a
+    /// cluster straight below the camera).
+    #[serde(default)]
+    pub extent: Option<ViewExtent>,
 }
 
 /// `visible_fraction` when nothing was measured.
@@ -65,37 +72,47 @@ impl ObjectGaussian {
             touches_border: false,
             occluded: false,
             visible_fraction: 1.0,
+            extent: None,
         })
     }
 
     /// The object as standing on a table whose top is at `table_z` (same frame): its vertical
-    /// extent reaches down to the table.
+    /// extent reaches down to the table, and its middle is where the middle of what was seen of
+    /// it is, not where the points' mean is.
     ///
     /// Why: the camera looks down on the table, so a cluster holds an object's top and the side
-    /// facing the camera, and its mean sits above the object's middle (a 6 cm cup's by about a
-    /// centimetre, a 4 cm tape roll's by two). A grasp centred on that mean closes its pinch at
-    /// the rim or above it. The seed planner already assumes objects stand upright on the table
-    /// (its alpha is top or side for that reason); this takes the same assumption one step
-    /// further. The top is taken where a uniform extent with the points' vertical spread would
-    /// end (`mean + sqrt(3) sigma_z`), and the extent from the table to that top replaces the
-    /// vertical part of the Gaussian: the mean's height becomes the middle, the variance that of
-    /// a uniform extent (`h^2 / 12`), the horizontal parts unchanged and the couplings to z scaled
-    /// with it. A Gaussian whose top is not above the table is returned as it is.
+    /// facing the camera: its mean sits above the object's middle and toward the camera
+    /// ([`ViewExtent`]; 7-35 mm on the Table-I objects). A grasp centred on that mean closes its
+    /// pinch at the rim, or off to one side of a round object, which squeezes it out. The seed
+    /// planner already assumes objects stand upright on the table (its alpha is top or side for
+    /// that reason); this takes the same assumption one step further.
+    ///
+    /// The top is the highest points with a measured extent (else where a uniform extent with
+    /// the points' vertical spread would end, `mean + sqrt(3) sigma_z`); the extent from the table
+    /// to the top replaces the vertical part of the Gaussian (the mean's height the middle, the
+    /// variance a uniform extent's, `h^2 / 12`, the couplings to z scaled with it). With a
+    /// measured extent the mean moves horizontally to the middle of the range along the camera's
+    /// line of sight. A Gaussian whose top is not above the table is returned as it is.
     pub fn resting_on(&self, table_z: f64) -> Self {
         let var_z = self.covariance[(2, 2)].max(0.0);
-        let top = self.mean.z + 3f64.sqrt() * var_z.sqrt();
+        let top = match &self.extent {
+            Some(e) => e.height[1],
+            None => self.mean.z + 3f64.sqrt() * var_z.sqrt(),
+        };
         let height = top - table_z;
         if !(height.is_finite() && height > 0.0) {
             return self.clone();
         }
         let mut g = self.clone();
         g.mean.z = table_z + 0.5 * height;
+        if let Some(e) = &self.extent {
+            let d = nalgebra::Vector2::from(e.direction);
+            let along = 0.5 * (e.along[0] + e.along[1]) - g.mean.xy().dot(&d);
+            g.mean.x += d.x * along;
+            g.mean.y += d.y * along;
+        }
         let new_var = height * height / 12.0;
-        let scale = if var_z > 0.0 {
-            (new_var / var_z).sqrt()
-        } else {
-            0.0
-        };
+        let scale = if var_z > 0.0 { (new_var / var_z).sqrt() } else { 0.0 };
         for i in 0..2 {
             g.covariance[(i, 2)] *= scale;
             g.covariance[(2, i)] *= scale;

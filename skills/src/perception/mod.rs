@@ -45,6 +45,7 @@ mod cuts;
 mod cylinder;
 mod denoise;
 mod error;
+mod extent;
 mod gaps;
 mod gaussian;
 mod grazing;
@@ -73,6 +74,7 @@ pub use cloud_io::{
 };
 pub use config::PerceptionConfig;
 pub use error::PerceptionError;
+pub use extent::ViewExtent;
 pub use gaussian::ObjectGaussian;
 pub use pipeline::{
     CloudView, LABEL_INVALID, LABEL_NONE, LABEL_TABLE, Perception, perceive, perceive_cloud,

@@ -20,6 +20,7 @@ use super::config::PerceptionConfig;
 use super::cuts::CutSettings;
 use super::denoise::bilateral;
 use super::error::PerceptionError;
+use super::extent::ViewExtent;
 use super::gaps::{GapSettings, bridge_gaps};
 use super::gaussian::{ObjectGaussian, edge_flags};
 use super::grazing::{GrazingSettings, join_grazing_faces};
@@ -561,6 +562,7 @@ pub fn perceive_cloud(
             );
             g.visible_fraction = visible_fraction(members, cloud.width);
         }
+        g.extent = ViewExtent::of_points(&base, members, &camera_in_robot_base.translation.vector);
         objects.push(g);
     }
     let warnings = checks::check(&CheckInput {
