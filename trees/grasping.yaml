@@ -20,6 +20,7 @@ trees:
           - LookAt: { pan: 0.0, tilt: 0.85 }
           - Perceive: { view: "{view}" }
           - SetBlackboard: { value: [], output_key: "{contacts}" }
+          - SetBlackboard: { value: false, output_key: "{touched}" }
 
   reach:
     description: >
@@ -55,9 +56,17 @@ trees:
   grasp:
     description: >
       Pinch the object in the hand and lift it, checking from the fingers that it stays; `hold_s`
-      is how long it must stay (the seed's protocol: 10 s).
+      is how long it must stay (the seed's protocol: 10 s). An object that slipped out is
+      pinched with twice the force on the next attempt (`force`, up to 20 N: two thirds of the
+      hand's 30 N): the hand has no model of the object's weight, and a slip is the evidence.
     root:
       Sequence:
         children:
-          - Pinch: { force: 10.0, pinch: "{pinch}" }
-          - LiftCheck: { pinch: "{pinch}", height: 0.15, hold_s: "{hold_s}", view: "{view}", obstacles: "{obstacles}" }
+          - Pinch: { force: "{force}", pinch: "{pinch}" }
+          - Fallback:
+              children:
+                - LiftCheck: { pinch: "{pinch}", height: 0.15, hold_s: "{hold_s}", view: "{view}", obstacles: "{obstacles}" }
+                - Sequence:
+                    children:
+                      - SetBlackboard: { value: 20.0, output_key: "{force}" }
+                      - AlwaysFailure

@@ -22,6 +22,7 @@ trees:
       by: largest
       attempts: 3
       hold_s: 2.0
+      force: 10.0
     root:
       Sequence:
         name: mission

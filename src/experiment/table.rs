@@ -41,6 +41,21 @@ pub fn render(records: &[TrialRecord]) -> String {
         );
     }
     let (lo, hi) = wilson(k_all, n_all);
+    let checks: Vec<_> = records.iter().flat_map(|r| r.lift_checks.iter()).collect();
+    let count = |said: bool, truth: bool| {
+        checks
+            .iter()
+            .filter(|c| c.said_held == said && c.held == truth)
+            .count()
+    };
+    let _ = writeln!(
+        out,
+        "lift checks against the truth: holds seen as holds {}/{}, drops seen as drops {}/{}",
+        count(true, true),
+        count(true, true) + count(false, true),
+        count(false, false),
+        count(false, false) + count(true, false)
+    );
     let _ = write!(
         out,
         "{:<22} {:>10}  {:>9}  {:>9}  {:>5.0}%  {:>5.0}-{:<5.0}%",

@@ -51,6 +51,18 @@ pub struct TrialRecord {
     pub sim_s: f64,
     /// CPU time the trial took on its thread (s).
     pub cpu_s: f64,
+    /// Every lift check's verdict beside the simulator's truth at that moment.
+    #[serde(default)]
+    pub lift_checks: Vec<LiftCheckTruth>,
+}
+
+/// One lift check's verdict and what the simulator knew then.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct LiftCheckTruth {
+    /// The check said the object is in the hand.
+    pub said_held: bool,
+    /// The simulator's truth: the object moves with the hand, clear of the table.
+    pub held: bool,
 }
 
 /// A deterministic draw of the placement from the seed (splitmix64, a stream of its own so it
@@ -72,15 +84,35 @@ fn placement(seed: u64) -> [f64; 3] {
     ]
 }
 
-/// The mission's failure messages, newest last.
-#[derive(Clone, Default)]
-struct Reasons(std::sync::Arc<std::sync::Mutex<Vec<String>>>);
+/// The mission's failure messages, newest last, and each lift check's verdict beside the
+/// simulator's truth at the moment it was given.
+#[derive(Clone)]
+struct Judge {
+    sim: Simulation,
+    object: &'static str,
+    reasons: std::sync::Arc<std::sync::Mutex<Vec<String>>>,
+    lift_checks: std::sync::Arc<std::sync::Mutex<Vec<LiftCheckTruth>>>,
+}
 
-impl Observer for Reasons {
+impl Observer for Judge {
     fn on_notice(&mut self, n: &Notice<'_>) {
         if let Notice::NodeError { node, message, .. } = n {
-            let mut v = self.0.lock().unwrap_or_else(|e| e.into_inner());
+            let mut v = self.reasons.lock().unwrap_or_else(|e| e.into_inner());
             v.push(format!("{}: {message}", node.kind));
+        }
+    }
+
+    fn on_transition(&mut self, t: &rosie_executive::Transition<'_>) {
+        let done = matches!(t.to, Status::Success | Status::Failure);
+        if t.node.kind == "LiftCheck" && t.from == Status::Running && done {
+            let held = self.sim.world().body(self.object).is_some_and(|b| b.is_held());
+            self.lift_checks
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .push(LiftCheckTruth {
+                    said_held: t.to == Status::Success,
+                    held,
+                });
         }
     }
 }
@@ -124,9 +156,11 @@ pub fn run_trial(tree: &Path, spec: &TrialSpec) -> TrialRecord {
         placement: place,
         sim_s: 0.0,
         cpu_s: 0.0,
+        lift_checks: Vec::new(),
     };
     match mission(tree, spec, place) {
-        Ok((outcome, held, sim_s, reason)) => {
+        Ok((outcome, held, sim_s, reason, checks)) => {
+            record.lift_checks = checks;
             record.held_s = held;
             record.sim_s = sim_s;
             record.success = held >= HOLD_S;
@@ -151,7 +185,7 @@ fn mission(
     tree: &Path,
     spec: &TrialSpec,
     place: [f64; 3],
-) -> Result<(&'static str, f64, f64, Option<String>), String> {
+) -> Result<(&'static str, f64, f64, Option<String>, Vec<LiftCheckTruth>), String> {
     let scene = Scene::from_yaml(
         &format!(
             "objects:\n  - {{ from: {}, position: [{:.4}, {:.4}], yaw_deg: {:.1} }}\n",
@@ -166,7 +200,12 @@ fn mission(
         .build()
         .map_err(|e| e.to_string())?;
     let reg = registry();
-    let reasons = Reasons::default();
+    let judge = Judge {
+        sim: simulated.sim.clone(),
+        object: spec.object,
+        reasons: Default::default(),
+        lift_checks: Default::default(),
+    };
     let result = runtime.block_on(async {
         let clock: std::sync::Arc<dyn Clock> = simulated.robot.clock.clone();
         let mut opts = BuildOptions::new(clock);
@@ -177,7 +216,7 @@ fn mission(
         ];
         opts.resource(simulated.robot.clone());
         let mut tree = load(&reg, tree, opts).map_err(|d| d.to_string())?;
-        tree.observe(Box::new(reasons.clone()));
+        tree.observe(Box::new(judge.clone()));
         let run_opts = RunOptions {
             max_tick_period: Duration::from_millis(100),
             max_ticks: None,
@@ -206,8 +245,9 @@ fn mission(
         Some(RunOutcome::Finished(_)) => "failure",
         Some(RunOutcome::Stopped | RunOutcome::TickLimit) | None => "timeout",
     };
-    let reason = reasons.0.lock().unwrap_or_else(|e| e.into_inner()).pop();
-    Ok((word, held, sim_s, reason))
+    let reason = judge.reasons.lock().unwrap_or_else(|e| e.into_inner()).pop();
+    let checks = judge.lift_checks.lock().unwrap_or_else(|e| e.into_inner()).clone();
+    Ok((word, held, sim_s, reason, checks))
 }
 
 /// Watches the simulator's truth: how long the object has been held, lifted clear of the table,

@@ -12,8 +12,10 @@ pub struct GraspParams {
     /// (from the top).
     pub alpha: f64,
     /// beta: the hand's rotation about the table normal ("influences the direction of the
-    /// grasp"), in [-pi/2, pi/2) by the symmetry of the Gaussian (eq. 8). Measured in the
-    /// planning frame, whose y axis points to where the hand comes from (the robot's side).
+    /// grasp"), in [-pi/2, pi/2) by the symmetry of the Gaussian (eq. 8), or half a turn more
+    /// for the twin of such a grasp (the same pinch line, thumb and fingers swapped), which the
+    /// planner offers the arm too. Measured in the planning frame, whose y axis points to where
+    /// the hand comes from (the robot's side).
     pub beta: f64,
     /// delta: the distance from the hand centre to the object centre along the approach
     /// ("defines the final distance between hand center and the object center").

@@ -439,6 +439,21 @@ impl GraspPlanner {
                 }
             }
         }
+        // Each grasp's twin, turned half a turn about the approach: the same pinch line with
+        // thumb and fingers swapped. Eq. (8)'s symmetry of the Gaussian halves beta's range, but
+        // the arm is not symmetric: one of the two is often out of reach (the wrist at its limit)
+        // where the other is not, and the half-turn grid never offered the second.
+        let twin = |c: &Candidate| {
+            let p = GraspParams {
+                beta: c.params.beta + PI,
+                ..c.params
+            };
+            let terms = problem.row(p.alpha, p.beta, &[p.delta])[0];
+            problem.candidate(p, terms)
+        };
+        let twins: Vec<Candidate> = minima.iter().map(twin).collect();
+        evaluations += twins.len();
+        minima.extend(twins);
         let by_cost = |a: &Candidate, b: &Candidate| a.terms.total.total_cmp(&b.terms.total);
         minima.sort_by(by_cost);
         let best_cost = minima.first().map_or(f64::INFINITY, |m| m.terms.total);
@@ -468,6 +483,9 @@ impl GraspPlanner {
             }
         }
         if found.is_none() {
+            let twins: Vec<Candidate> = grid.iter().map(twin).collect();
+            evaluations += twins.len();
+            grid.extend(twins);
             grid.sort_by(by_cost);
             candidates.extend(grid);
             found = accept(&mut candidates, reach, &mut checked, c.max_reach_checks);

@@ -31,9 +31,13 @@ use super::ports::optional;
 use super::values::{PinchRecord, TableView};
 
 /// How much further (rad) a pinching finger's base joint may close than where the pinch settled
-/// before the hand counts as empty: 0.12 rad, about 1 cm at the fingertip (0.1 m from the base
-/// joint), over the few milliradians a held object's pinch creeps.
-pub const CLOSED_ON: f64 = 0.12;
+/// before the hand counts as empty: 0.3 rad, about 3 cm at the fingertip (0.1 m from the base
+/// joint). A held object turns in the pinch as it is lifted (a cup tips about the line between
+/// the pads, a box settles on its edges), and the fingers follow it by up to about 0.15 rad
+/// while the thumb stays loaded; an object that left closes them by 0.25-0.4 rad, the rest of the
+/// way to the pinch's target. The thumb's load is the surer sign, and a thin object's pinch has
+/// less than 0.3 rad left to close: the torque test catches that one.
+pub const CLOSED_ON: f64 = 0.3;
 
 /// Fraction of the expected thumb load (grasp force times the thumb's 0.1 m lever) below which
 /// the thumb counts as unloaded: 0.2. An unloaded sensor reads its zero offset (cancelled) plus
