@@ -181,6 +181,8 @@ pub struct World {
     supported: Vec<bool>,
     /// Scratch: which objects touch the table, the floor or another object this step.
     touching: Vec<bool>,
+    /// Which objects touch another object this step.
+    touching_object: Vec<bool>,
 }
 
 /// How far (m) above the table (or the floor) a body's lowest point must be to count as lifted
@@ -314,6 +316,7 @@ impl World {
             dynamics,
             supported: vec![false; n],
             touching: vec![false; n],
+            touching_object: vec![false; n],
         };
         for (i, b) in world.bodies.iter_mut().enumerate() {
             b.centre_of_mass = world
@@ -446,7 +449,11 @@ impl World {
     /// Read the objects back from the solver and watch which are held and which fell over.
     fn update_bodies(&mut self) {
         self.dynamics
-            .object_contacts(&mut self.supported, &mut self.touching);
+            .object_contacts(
+                &mut self.supported,
+                &mut self.touching,
+                &mut self.touching_object,
+            );
         let palm_inv = self.geometry.palm_in_world.inverse();
         let dt = STEP.as_secs_f64();
         for (i, body) in self.bodies.iter_mut().enumerate() {
@@ -502,6 +509,12 @@ impl World {
         let f = base_inv.rotation * force;
         let j = rosie_drivers::Lwr4::jacobian_of_point(&self.geometry.chain, &p.coords, moving);
         j.fixed_rows::<3>(0).transpose() * f
+    }
+
+    /// Whether object `body` touched another object in the last step (a carried object knocking
+    /// into one on the table, two objects standing against each other).
+    pub fn touches_another_object(&self, body: usize) -> bool {
+        self.touching_object.get(body).copied().unwrap_or(false)
     }
 
     /// Contacts touching `body` in the last step.

@@ -21,13 +21,17 @@ use crate::commands::Result;
 use crate::output::{errln, outln};
 
 pub use protocol::TABLE1;
-use trial::{TrialRecord, TrialSpec};
+use trial::{TrialKind, TrialRecord, TrialSpec};
 
 /// `rosie experiment`'s subcommands.
 #[derive(clap::Subcommand, Debug)]
 pub enum ExperimentCommand {
     /// Table I: the 15 household objects, the published 59 trials (times `--repeats`).
     Table1(Table1Args),
+    /// Clearing 20 seeded tables of 8-12 objects in clutter (`trees/clear_table.yaml`).
+    Clutter(Table1Args),
+    /// Carrying an object past two tall ones, 20 seeded trials (`trees/transport.yaml`).
+    Transport(Table1Args),
     /// Join the JSON Lines of several shards and print the table.
     Merge {
         /// Results files (`--out` of each shard).
@@ -36,12 +40,13 @@ pub enum ExperimentCommand {
     },
 }
 
-/// `rosie experiment table1`'s arguments.
+/// The arguments of each experiment.
 #[derive(clap::Args, Debug)]
 pub struct Table1Args {
-    /// The mission tree each trial runs (it reads `hold_s` and `attempts`).
-    #[arg(long, default_value = "trees/pick_and_place.yaml")]
-    pub tree: PathBuf,
+    /// The mission tree each trial runs (it reads `attempts`, and `hold_s` for Table I; default:
+    /// `trees/pick_and_place.yaml`, `clear_table.yaml`, `transport.yaml`).
+    #[arg(long)]
+    pub tree: Option<PathBuf>,
     /// Seed of the first trial; trial i runs with seed + i.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -54,9 +59,9 @@ pub struct Table1Args {
     /// Run only the trials i with i % N == K (`K/N`, 0-based).
     #[arg(long, value_parser = parse_shard)]
     pub shard: Option<(u64, u64)>,
-    /// Where the JSON Lines go.
-    #[arg(long, default_value = "table1.jsonl")]
-    pub out: PathBuf,
+    /// Where the JSON Lines go (default: `<experiment>.jsonl`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// Worker threads (default: the available cores).
     #[arg(long)]
     pub workers: Option<usize>,
@@ -84,7 +89,9 @@ fn parse_shard(s: &str) -> std::result::Result<(u64, u64), String> {
 /// Runs the subcommand.
 pub fn run(cmd: ExperimentCommand) -> Result<ExitCode> {
     match cmd {
-        ExperimentCommand::Table1(args) => table1(args),
+        ExperimentCommand::Table1(args) => experiment(Experiment::Table1, args),
+        ExperimentCommand::Clutter(args) => experiment(Experiment::Clutter, args),
+        ExperimentCommand::Transport(args) => experiment(Experiment::Transport, args),
         ExperimentCommand::Merge { files } => {
             let mut records = Vec::new();
             for f in &files {
@@ -98,50 +105,95 @@ pub fn run(cmd: ExperimentCommand) -> Result<ExitCode> {
     }
 }
 
-/// Every trial of the protocol, in order: each object's published trials, `repeats` times.
-fn protocol(args: &Table1Args) -> std::result::Result<Vec<TrialSpec>, String> {
+/// The three experiments.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Experiment {
+    Table1,
+    Clutter,
+    Transport,
+}
+
+impl Experiment {
+    fn name(self) -> &'static str {
+        match self {
+            Experiment::Table1 => "table1",
+            Experiment::Clutter => "clutter",
+            Experiment::Transport => "transport",
+        }
+    }
+
+    fn tree(self) -> &'static str {
+        match self {
+            Experiment::Table1 => "trees/pick_and_place.yaml",
+            Experiment::Clutter => "trees/clear_table.yaml",
+            Experiment::Transport => "trees/transport.yaml",
+        }
+    }
+}
+
+/// Seeded scenes of the clutter and transport experiments (the 20).
+const SCENES: u32 = 20;
+
+/// Every trial of the protocol, in order: for Table I each object's published trials, for the
+/// others 20 scenes; `repeats` times.
+fn protocol(which: Experiment, args: &Table1Args) -> std::result::Result<Vec<TrialSpec>, String> {
     for o in &args.objects {
         if !TABLE1.iter().any(|r| r.object == o) {
-            return Err(format!(
-                "`{o}` is not a Table-I object (see `rosie sim objects`)"
-            ));
+            return Err(format!("`{o}` is not a Table-I object (see `rosie sim objects`)"));
         }
+    }
+    let mut kinds = Vec::new();
+    match which {
+        Experiment::Table1 => {
+            for row in TABLE1 {
+                let keep = args.objects.is_empty() || args.objects.iter().any(|o| o == row.object);
+                for _ in 0..row.trials {
+                    kinds.push(keep.then_some(TrialKind::Table1(row.object)));
+                }
+            }
+        }
+        Experiment::Clutter => kinds.extend((0..SCENES).map(|_| Some(TrialKind::Clutter))),
+        Experiment::Transport => kinds.extend((0..SCENES).map(|_| Some(TrialKind::Transport))),
     }
     let mut specs = Vec::new();
     let mut index = 0u64;
     for _ in 0..args.repeats {
-        for row in TABLE1 {
-            for _ in 0..row.trials {
-                let keep = args.objects.is_empty() || args.objects.iter().any(|o| o == row.object);
-                if keep && args.shard.is_none_or(|(k, n)| index % n == k) {
-                    specs.push(TrialSpec {
-                        index,
-                        object: row.object,
-                        seed: args.seed.wrapping_add(index),
-                        attempts: args.attempts,
-                    });
-                }
-                index += 1;
+        for kind in &kinds {
+            if let Some(kind) = kind
+                && args.shard.is_none_or(|(k, n)| index % n == k)
+            {
+                specs.push(TrialSpec {
+                    index,
+                    kind: *kind,
+                    seed: args.seed.wrapping_add(index),
+                    attempts: args.attempts,
+                });
             }
+            index += 1;
         }
     }
     Ok(specs)
 }
 
-fn table1(args: Table1Args) -> Result<ExitCode> {
+fn experiment(which: Experiment, args: Table1Args) -> Result<ExitCode> {
     if args.repeats == 0 || args.repeats > 1000 {
         errln!("error: --repeats {}: expected 1-1000", args.repeats);
         return Ok(ExitCode::from(2));
     }
-    let specs = match protocol(&args) {
+    let specs = match protocol(which, &args) {
         Ok(s) => s,
         Err(e) => {
             errln!("error: {e}");
             return Ok(ExitCode::from(2));
         }
     };
+    let tree = args.tree.clone().unwrap_or_else(|| PathBuf::from(which.tree()));
+    let out_path = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("{}.jsonl", which.name())));
     // Fail on a broken tree before spending a core-hour on it.
-    let (_, problems) = rosie_executive::yaml::load_file(&args.tree);
+    let (_, problems) = rosie_executive::yaml::load_file(&tree);
     if !problems.is_empty() {
         errln!("{problems}");
         return Ok(ExitCode::FAILURE);
@@ -150,9 +202,9 @@ fn table1(args: Table1Args) -> Result<ExitCode> {
         .workers
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let started = std::time::Instant::now();
-    let records = pool::run_all(&args.tree, &specs, workers);
+    let records = pool::run_all(&tree, &specs, workers);
     let wall = started.elapsed().as_secs_f64();
-    let mut out = std::io::BufWriter::new(std::fs::File::create(&args.out)?);
+    let mut out = std::io::BufWriter::new(std::fs::File::create(&out_path)?);
     for r in &records {
         serde_json::to_writer(&mut out, r)?;
         out.write_all(b"\n")?;
@@ -164,7 +216,7 @@ fn table1(args: Table1Args) -> Result<ExitCode> {
         "{} trials in {wall:.1} s on {workers} worker(s); {:.2} CPU s per trial; results in {}",
         records.len(),
         cpu / records.len().max(1) as f64,
-        args.out.display()
+        out_path.display()
     )?;
     Ok(ExitCode::SUCCESS)
 }

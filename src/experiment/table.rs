@@ -7,8 +7,56 @@ use std::fmt::Write as _;
 use super::protocol::{TABLE1, wilson};
 use super::trial::TrialRecord;
 
-/// The table for `records` (any subset of the protocol: rows without trials are left out).
+/// The tables for `records`: Table I's rows, and the clutter and transport summaries, for
+/// whichever the records hold.
 pub fn render(records: &[TrialRecord]) -> String {
+    let (table1, rest): (Vec<TrialRecord>, Vec<TrialRecord>) = records
+        .iter()
+        .cloned()
+        .partition(|r| r.object != "clutter" && r.object != "transport");
+    let mut out = String::new();
+    if !table1.is_empty() {
+        out.push_str(&render_table1(&table1));
+    }
+    let clutter: Vec<&TrialRecord> = rest.iter().filter(|r| r.object == "clutter").collect();
+    if !clutter.is_empty() {
+        let present: u32 = clutter.iter().map(|r| r.present).sum();
+        let removed: u32 = clutter.iter().map(|r| r.removed).sum();
+        let cleared = u32::try_from(clutter.iter().filter(|r| r.success).count()).unwrap_or(0);
+        let n = u32::try_from(clutter.len()).unwrap_or(0);
+        let (lo, hi) = wilson(removed, present);
+        let (clo, chi) = wilson(cleared, n);
+        let _ = writeln!(
+            out,
+            "clutter: {removed}/{present} objects removed ({:.0} %, 95 % interval {:.0}-{:.0} % if objects were independent), {cleared}/{n} tables cleared ({:.0}-{:.0} %)",
+            100.0 * f64::from(removed) / f64::from(present.max(1)),
+            100.0 * lo,
+            100.0 * hi,
+            100.0 * clo,
+            100.0 * chi
+        );
+        let _ = writeln!(out, "  commonest failure: {}", commonest(&clutter));
+    }
+    let transport: Vec<&TrialRecord> = rest.iter().filter(|r| r.object == "transport").collect();
+    if !transport.is_empty() {
+        let n = u32::try_from(transport.len()).unwrap_or(0);
+        let ok = u32::try_from(transport.iter().filter(|r| r.success).count()).unwrap_or(0);
+        let clean = u32::try_from(transport.iter().filter(|r| r.collisions == 0).count()).unwrap_or(0);
+        let (lo, hi) = wilson(ok, n);
+        let _ = writeln!(
+            out,
+            "transport: {ok}/{n} placed without a collision ({:.0} %, 95 % interval {:.0}-{:.0} %); {clean}/{n} without any collision",
+            100.0 * f64::from(ok) / f64::from(n.max(1)),
+            100.0 * lo,
+            100.0 * hi
+        );
+        let _ = writeln!(out, "  commonest failure: {}", commonest(&transport));
+    }
+    out.trim_end().to_string()
+}
+
+/// Table I in the paper's form.
+fn render_table1(records: &[TrialRecord]) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -67,6 +115,7 @@ pub fn render(records: &[TrialRecord]) -> String {
         100.0 * lo,
         100.0 * hi
     );
+    out.push('\n');
     out
 }
 

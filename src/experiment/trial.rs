@@ -15,14 +15,25 @@ use crate::commands::registry;
 
 use super::protocol::{HOLD_S, REGION, TRIAL_LIMIT_S};
 
-/// What a trial is: which object, which seed, which tree.
+/// Which experiment a trial belongs to, and what it is about.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TrialKind {
+    /// Table I: this library object alone on the table, lifted and held for 10 s.
+    Table1(&'static str),
+    /// Clearing a table of 8-12 objects in clutter: how many leave the table.
+    Clutter,
+    /// Carrying an object past obstacles: placed, and without a collision.
+    Transport,
+}
+
+/// What a trial is: which experiment, which seed.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct TrialSpec {
     /// Position in the whole protocol (stable across shards).
     pub index: u64,
-    /// The library object.
-    pub object: &'static str,
-    /// The trial's seed: its placement, the scene's variation and every noise stream.
+    /// The experiment and its object.
+    pub kind: TrialKind,
+    /// The trial's seed: its scene, the scene's variation and every noise stream.
     pub seed: u64,
     /// Attempts the mission may make (its `attempts` input).
     pub attempts: u32,
@@ -54,6 +65,16 @@ pub struct TrialRecord {
     /// Every lift check's verdict beside the simulator's truth at that moment.
     #[serde(default)]
     pub lift_checks: Vec<LiftCheckTruth>,
+    /// Clutter: objects on the table at the start, and how many left it.
+    #[serde(default)]
+    pub present: u32,
+    /// Clutter: objects no longer on the table at the end.
+    #[serde(default)]
+    pub removed: u32,
+    /// Transport: samples (every 10 ms) in which the arm, the hand or the carried object touched
+    /// anything but the target and the table.
+    #[serde(default)]
+    pub collisions: u32,
 }
 
 /// One lift check's verdict and what the simulator knew then.
@@ -141,36 +162,114 @@ fn thread_cpu() -> Duration {
     Duration::ZERO
 }
 
+/// The scene of a trial, the object it is about (if one), the tree's extra inputs, and where the
+/// object was placed.
+type Setup = (Scene, Option<&'static str>, Vec<(String, serde_json::Value)>, [f64; 3]);
+
+/// The objects a transport trial carries: the boxes and the can, which a pinch holds.
+const CARRIED: [&str; 4] = ["soup_box", "can_of_peas", "peppermint_tea_box", "cookies"];
+/// What stands in the way: the tall ones.
+const IN_THE_WAY: [&str; 3] = ["assam_tea_box", "coffee_filters_big", "iced_tea"];
+
+/// The scene a trial's seed makes.
+fn setup(spec: &TrialSpec) -> Result<Setup, String> {
+    let place = placement(spec.seed);
+    let yaml = match spec.kind {
+        TrialKind::Table1(object) => format!(
+            "objects:\n  - {{ from: {object}, position: [{:.4}, {:.4}], yaw_deg: {:.1} }}\n",
+            place[0], place[1], place[2]
+        ),
+        TrialKind::Clutter => {
+            // 8-12 objects, the count drawn from the seed.
+            let count = 8 + (spec.seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 61) % 5;
+            format!("generate: {{ count: {count}, seed: {}, clutter: true }}\n", spec.seed)
+        }
+        TrialKind::Transport => {
+            let pick = |list: &[&'static str], salt: u64| -> &'static str {
+                list[((spec.seed ^ salt).wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 40) as usize % list.len()]
+            };
+            let (carried, a, b) = (pick(&CARRIED, 1), pick(&IN_THE_WAY, 2), pick(&IN_THE_WAY, 3));
+            // The target near the robot on its right, two tall objects between it and the place
+            // on the left (the second a little further out), the place beyond them.
+            format!(
+                "objects:\n  - {{ name: target, from: {carried}, position: [0.55, -0.16], yaw_deg: {:.1} }}\n  - {{ name: first_obstacle, from: {a}, position: [0.58, 0.02] }}\n  - {{ name: second_obstacle, from: {b}, position: [0.70, 0.06] }}\n",
+                place[2]
+            )
+        }
+    };
+    let scene = Scene::from_yaml(&yaml, "experiment trial").map_err(|e| e.to_string())?;
+    Ok(match spec.kind {
+        TrialKind::Table1(object) => (scene, Some(object), Vec::new(), place),
+        TrialKind::Clutter => (scene, None, Vec::new(), [0.0; 3]),
+        TrialKind::Transport => (
+            scene,
+            Some("target"),
+            vec![
+                ("hint".into(), serde_json::json!([0.55, -0.16, 0.80])),
+                ("place".into(), serde_json::json!(TRANSPORT_PLACE)),
+            ],
+            [0.55, -0.16, place[2]],
+        ),
+    })
+}
+
+/// Where a transport trial's object is let go (robot base, m), and how near it must end (m).
+const TRANSPORT_PLACE: [f64; 3] = [0.62, 0.24, 1.00];
+const PLACED_WITHIN: f64 = 0.12;
+
 /// Runs one trial of `tree` and judges it.
 pub fn run_trial(tree: &Path, spec: &TrialSpec) -> TrialRecord {
     let cpu0 = thread_cpu();
-    let place = placement(spec.seed);
     let mut record = TrialRecord {
         index: spec.index,
         seed: spec.seed,
-        object: spec.object.to_string(),
+        object: match spec.kind {
+            TrialKind::Table1(o) => o.to_string(),
+            TrialKind::Clutter => "clutter".into(),
+            TrialKind::Transport => "transport".into(),
+        },
         success: false,
         outcome: "error".into(),
         reason: None,
         held_s: 0.0,
-        placement: place,
+        placement: [0.0; 3],
         sim_s: 0.0,
         cpu_s: 0.0,
         lift_checks: Vec::new(),
+        present: 0,
+        removed: 0,
+        collisions: 0,
     };
-    match mission(tree, spec, place) {
-        Ok((outcome, held, sim_s, reason, checks)) => {
-            record.lift_checks = checks;
-            record.held_s = held;
-            record.sim_s = sim_s;
-            record.success = held >= HOLD_S;
-            record.outcome = outcome.into();
+    match setup(spec).and_then(|setup| mission(tree, spec, setup)) {
+        Ok(m) => {
+            record.placement = m.placement;
+            record.lift_checks = m.checks;
+            record.held_s = m.held;
+            record.sim_s = m.sim_s;
+            record.present = m.present;
+            record.removed = m.removed;
+            record.collisions = m.collisions;
+            record.outcome = m.outcome.into();
+            let why = match spec.kind {
+                TrialKind::Table1(_) => {
+                    record.success = m.held >= HOLD_S;
+                    format!("held {:.1} s, under the protocol's {HOLD_S:.0} s", m.held)
+                }
+                TrialKind::Clutter => {
+                    record.success = m.removed == m.present;
+                    format!("{} of {} objects left the table", m.removed, m.present)
+                }
+                TrialKind::Transport => {
+                    record.success = m.placed && m.collisions == 0;
+                    if m.placed {
+                        format!("placed, with {} colliding samples", m.collisions)
+                    } else {
+                        "not placed".to_string()
+                    }
+                }
+            };
             if !record.success {
-                record.reason = reason.or_else(|| {
-                    Some(format!(
-                        "held {held:.1} s, under the protocol's {HOLD_S:.0} s"
-                    ))
-                });
+                record.reason = m.reason.or(Some(why));
             }
         }
         Err(e) => record.reason = Some(e),
@@ -179,21 +278,23 @@ pub fn run_trial(tree: &Path, spec: &TrialSpec) -> TrialRecord {
     record
 }
 
-/// The mission itself: its outcome word, the longest hold (s), its robot time (s) and its last
-/// failure message.
-fn mission(
-    tree: &Path,
-    spec: &TrialSpec,
-    place: [f64; 3],
-) -> Result<(&'static str, f64, f64, Option<String>, Vec<LiftCheckTruth>), String> {
-    let scene = Scene::from_yaml(
-        &format!(
-            "objects:\n  - {{ from: {}, position: [{:.4}, {:.4}], yaw_deg: {:.1} }}\n",
-            spec.object, place[0], place[1], place[2]
-        ),
-        "experiment trial",
-    )
-    .map_err(|e| e.to_string())?;
+/// What a mission came to, by the simulator's truth.
+struct MissionEnd {
+    outcome: &'static str,
+    held: f64,
+    sim_s: f64,
+    reason: Option<String>,
+    checks: Vec<LiftCheckTruth>,
+    placement: [f64; 3],
+    present: u32,
+    removed: u32,
+    collisions: u32,
+    placed: bool,
+}
+
+/// The mission itself, on the setup's scene, judged as it runs and at its end.
+fn mission(tree: &Path, spec: &TrialSpec, setup: Setup) -> Result<MissionEnd, String> {
+    let (scene, object, extra, placement) = setup;
     let simulated = simulated(&scene, spec.seed).map_err(|e| e.to_string())?;
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
@@ -202,10 +303,16 @@ fn mission(
     let reg = registry();
     let judge = Judge {
         sim: simulated.sim.clone(),
-        object: spec.object,
+        object: object.unwrap_or(""),
         reasons: Default::default(),
         lift_checks: Default::default(),
     };
+    let (present, on_table_at_start) = {
+        let w = simulated.sim.world();
+        let on: Vec<bool> = w.bodies.iter().map(|b| on_table(&w, b)).collect();
+        (u32::try_from(on.iter().filter(|&&b| b).count()).unwrap_or(u32::MAX), on)
+    };
+    let watch = Watch::new(&simulated.sim, object);
     let result = runtime.block_on(async {
         let clock: std::sync::Arc<dyn Clock> = simulated.robot.clock.clone();
         let mut opts = BuildOptions::new(clock);
@@ -214,6 +321,11 @@ fn mission(
             ("hold_s".into(), json(serde_json::json!(HOLD_S))),
             ("attempts".into(), json(serde_json::json!(spec.attempts))),
         ];
+        opts.inputs.extend(extra.into_iter().map(|(k, v)| (k, json(v))));
+        if !matches!(spec.kind, TrialKind::Table1(_)) {
+            // Only Table I's protocol holds for 10 s; the others hold as their trees say.
+            opts.inputs.retain(|(k, _)| k != "hold_s");
+        }
         opts.resource(simulated.robot.clone());
         let mut tree = load(&reg, tree, opts).map_err(|d| d.to_string())?;
         tree.observe(Box::new(judge.clone()));
@@ -222,66 +334,113 @@ fn mission(
             max_ticks: None,
         };
         let run = rosie_executive::run(&mut tree, &run_opts, std::future::pending::<()>());
-        let held = HoldWatch::new(&simulated.sim, spec.object);
-        let limit = Duration::from_secs_f64(TRIAL_LIMIT_S);
+        let limit = Duration::from_secs_f64(match spec.kind {
+            TrialKind::Clutter => 4.0 * TRIAL_LIMIT_S,
+            _ => TRIAL_LIMIT_S,
+        });
         let both = async {
             tokio::pin!(run);
-            let watch = held.watch();
-            tokio::pin!(watch);
+            let watching = watch.watch();
+            tokio::pin!(watching);
             tokio::select! {
                 biased;
                 out = &mut run => out,
-                never = &mut watch => match never {},
+                never = &mut watching => match never {},
             }
         };
         let outcome = simulated.sim.drive(both, limit).await;
+        // Let what was let go come to rest before it is counted.
+        simulated.sim.run_for(Duration::from_secs(2));
         let sim_s = simulated.robot.clock.now().as_secs_f64();
-        Ok::<_, String>((outcome, held.longest(), sim_s))
+        Ok::<_, String>((outcome, sim_s))
     });
     let _ = simulated.arm_loop.stop();
-    let (outcome, held, sim_s) = result?;
+    let (outcome, sim_s) = result?;
     let word = match outcome {
         Some(RunOutcome::Finished(Status::Success)) => "success",
         Some(RunOutcome::Finished(_)) => "failure",
         Some(RunOutcome::Stopped | RunOutcome::TickLimit) | None => "timeout",
     };
+    let (removed, placed) = {
+        let w = simulated.sim.world();
+        let removed = w
+            .bodies
+            .iter()
+            .zip(&on_table_at_start)
+            .filter(|(b, was)| **was && !on_table(&w, b))
+            .count();
+        let placed = object.and_then(|o| w.body(o)).is_some_and(|b| {
+            let (dx, dy) = (b.centre_of_mass.x - TRANSPORT_PLACE[0], b.centre_of_mass.y - TRANSPORT_PLACE[1]);
+            dx.hypot(dy) < PLACED_WITHIN
+        });
+        (u32::try_from(removed).unwrap_or(u32::MAX), placed)
+    };
     let reason = judge.reasons.lock().unwrap_or_else(|e| e.into_inner()).pop();
     let checks = judge.lift_checks.lock().unwrap_or_else(|e| e.into_inner()).clone();
-    Ok((word, held, sim_s, reason, checks))
+    Ok(MissionEnd {
+        outcome: word,
+        held: watch.longest(),
+        sim_s,
+        reason,
+        checks,
+        placement,
+        present,
+        removed,
+        collisions: watch.collisions(),
+        placed,
+    })
 }
 
-/// Watches the simulator's truth: how long the object has been held, lifted clear of the table,
-/// without a break.
-struct HoldWatch<'a> {
+/// Whether a body stands on the table: its centre of mass above the top and within its outline.
+fn on_table(w: &rosie_sim::World, b: &rosie_sim::Body) -> bool {
+    let t = &w.table;
+    let c = b.centre_of_mass;
+    c.z > t.height
+        && (c.x - t.center[0]).abs() < 0.5 * t.size[0]
+        && (c.y - t.center[1]).abs() < 0.5 * t.size[1]
+}
+
+/// Watches the simulator's truth every 10 ms of robot time: how long the object has been held,
+/// lifted clear of the table, without a break; and in how many samples the robot, or the object
+/// while held, touched anything but the object and the table (a transport's collisions).
+struct Watch<'a> {
     sim: &'a Simulation,
-    object: &'static str,
-    state: std::cell::Cell<(Option<Duration>, Duration)>,
+    object: Option<&'static str>,
+    state: std::cell::Cell<(Option<Duration>, Duration, u32)>,
 }
 
-impl<'a> HoldWatch<'a> {
-    fn new(sim: &'a Simulation, object: &'static str) -> Self {
+impl<'a> Watch<'a> {
+    fn new(sim: &'a Simulation, object: Option<&'static str>) -> Self {
         Self {
             sim,
             object,
-            state: std::cell::Cell::new((None, Duration::ZERO)),
+            state: std::cell::Cell::new((None, Duration::ZERO, 0)),
         }
     }
 
-    /// Samples every 10 ms of robot time, for ever.
+    /// Samples for ever.
     async fn watch(&self) -> std::convert::Infallible {
         let clock = self.sim.clock();
         loop {
             let now = clock.now();
-            let held = self
-                .sim
-                .world()
-                .body(self.object)
-                .is_some_and(|b| b.is_held());
-            let (since, longest) = self.state.get();
+            let (held, collided) = {
+                let w = self.sim.world();
+                let k = self.object.and_then(|o| w.bodies.iter().position(|b| b.name == o));
+                let held = k.is_some_and(|k| w.bodies[k].is_held());
+                let robot_hit = w.contacts.iter().any(|c| match c.touched {
+                    rosie_sim::Touched::Body(i) => Some(i) != k,
+                    rosie_sim::Touched::Floor => true,
+                    rosie_sim::Touched::Table => false,
+                });
+                let carried_hit = held && k.is_some_and(|k| w.touches_another_object(k));
+                (held, robot_hit || carried_hit)
+            };
+            let (since, longest, hits) = self.state.get();
+            let hits = hits + u32::from(collided);
             self.state.set(match (held, since) {
-                (true, None) => (Some(now), longest),
-                (true, Some(s)) => (Some(s), longest.max(now.saturating_sub(s))),
-                (false, _) => (None, longest),
+                (true, None) => (Some(now), longest, hits),
+                (true, Some(s)) => (Some(s), longest.max(now.saturating_sub(s)), hits),
+                (false, _) => (None, longest, hits),
             });
             clock.sleep_until(now + Duration::from_millis(10)).await;
         }
@@ -289,5 +448,9 @@ impl<'a> HoldWatch<'a> {
 
     fn longest(&self) -> f64 {
         self.state.get().1.as_secs_f64()
+    }
+
+    fn collisions(&self) -> u32 {
+        self.state.get().2
     }
 }

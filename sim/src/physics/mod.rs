@@ -455,11 +455,17 @@ impl Dynamics {
     }
 
     /// For every object, in one pass over the solved contact pairs: whether it rests on the
-    /// table or the floor (`supported`), and whether anything but the robot touches it, the
-    /// table, the floor or another object (`touching`).
-    pub fn object_contacts(&self, supported: &mut Vec<bool>, touching: &mut Vec<bool>) {
+    /// table or the floor (`supported`), whether anything but the robot touches it, the
+    /// table, the floor or another object (`touching`), and whether another object does
+    /// (`by_object`).
+    pub fn object_contacts(
+        &self,
+        supported: &mut Vec<bool>,
+        touching: &mut Vec<bool>,
+        by_object: &mut Vec<bool>,
+    ) {
         let n = self.objects.len();
-        for out in [&mut *supported, &mut *touching] {
+        for out in [&mut *supported, &mut *touching, &mut *by_object] {
             out.clear();
             out.resize(n, false);
         }
@@ -477,8 +483,10 @@ impl Dynamics {
             match (tag(pair.collider1), tag(pair.collider2)) {
                 (ColliderTag::Object(a), ColliderTag::Object(b)) if a != b => {
                     for i in [a, b] {
-                        if let Some(t) = touching.get_mut(i) {
-                            *t = true;
+                        for out in [&mut *touching, &mut *by_object] {
+                            if let Some(t) = out.get_mut(i) {
+                                *t = true;
+                            }
                         }
                     }
                 }

@@ -25,7 +25,7 @@ pub use cost::{CostTerms, CostWeights, Density, MIN_VARIANCE, cost, hand_axes, h
 pub use error::GraspError;
 pub use hand_model::{HandModel, POINT_NAMES};
 pub use params::{GraspParams, wrap_beta};
-pub use relevance::{obstacle_relevant, top_delta_min, top_only};
+pub use relevance::{Relevance, obstacle_can_touch, obstacle_relevant, top_delta_min, top_only};
 pub use search::{
     AnyPose, Candidate, Contact, GraspConfig, GraspPlan, GraspPlanner, Reachability, SearchMode,
 };

@@ -3,6 +3,8 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+use serde::{Deserialize, Serialize};
+
 use super::hand_model::HandModel;
 
 /// Table rule (9): an object whose centre is less than half a palm width above the table is
@@ -48,6 +50,55 @@ pub fn obstacle_relevant(
     tall && far
 }
 
+/// Which obstacles the cost counts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Relevance {
+    /// Eq. (10)-(11) as printed ([`obstacle_relevant`]): tall enough, and farther than the
+    /// finger length. It drops every neighbour nearer than 12.76 cm, the very ones a finger
+    /// meets in clutter.
+    Printed,
+    /// Deviation (the default): tall enough (10), and near enough that a hand point can come
+    /// near it ([`obstacle_can_touch`]). A neighbour inside the finger length is the one most
+    /// likely to be hit, so it counts most, not least.
+    #[default]
+    CanTouch,
+}
+
+impl Relevance {
+    /// Does obstacle `obstacle` (its mean and covariance) count for a grasp of `target`?
+    pub fn counts(
+        self,
+        target: &Vector3<f64>,
+        obstacle: &Vector3<f64>,
+        obstacle_cov: &Matrix3<f64>,
+        hand: &HandModel,
+    ) -> bool {
+        match self {
+            Relevance::Printed => obstacle_relevant(target, obstacle, obstacle_cov, hand),
+            Relevance::CanTouch => obstacle_can_touch(target, obstacle, obstacle_cov, hand),
+        }
+    }
+}
+
+/// The corrected relevance: (10)'s height test as printed, and the obstacle near enough to touch
+/// the hand: its centre within the hand's reach about the target (the finger length plus half the
+/// palm's width) plus three of its own horizontal standard deviations. Beyond that its density at
+/// every hand point is below exp(-4.5) of its peak: it cannot change the cost.
+pub fn obstacle_can_touch(
+    target: &Vector3<f64>,
+    obstacle: &Vector3<f64>,
+    obstacle_cov: &Matrix3<f64>,
+    hand: &HandModel,
+) -> bool {
+    let s_z = obstacle_cov[(2, 2)].max(0.0).sqrt();
+    let tall = target.z - obstacle.z < s_z;
+    let spread = obstacle_cov[(0, 0)].max(obstacle_cov[(1, 1)]).max(0.0).sqrt();
+    let reach = hand.finger_length + 0.5 * hand.palm_width + 3.0 * spread;
+    let near = (target.xy() - obstacle.xy()).norm() < reach;
+    tall && near
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -70,13 +121,21 @@ mod tests {
             &cov,
             &h
         ));
-        // 5 cm beside the target: inside the grasp.
+        // 5 cm beside the target: inside the grasp, as printed...
         assert!(!obstacle_relevant(
             &t,
             &Vector3::new(0.6, 0.05, 0.85),
             &cov,
             &h
         ));
+        // ... and the first thing a finger meets, corrected.
+        let near = Vector3::new(0.6, 0.05, 0.85);
+        assert!(obstacle_can_touch(&t, &near, &cov, &h));
+        assert!(Relevance::CanTouch.counts(&t, &near, &cov, &h));
+        assert!(!Relevance::Printed.counts(&t, &near, &cov, &h));
+        // Far off (40 cm): out of the hand's reach either way; low: under it.
+        assert!(!obstacle_can_touch(&t, &Vector3::new(0.6, 0.4, 0.85), &cov, &h));
+        assert!(!obstacle_can_touch(&t, &Vector3::new(0.6, 0.05, 0.75), &cov, &h));
     }
 
     #[test]

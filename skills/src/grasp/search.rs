@@ -10,7 +10,7 @@ use super::cost::{CostTerms, CostWeights, Density, hand_axes, hand_point};
 use super::error::GraspError;
 use super::hand_model::HandModel;
 use super::params::{GraspParams, wrap_beta};
-use super::relevance::{obstacle_relevant, top_delta_min, top_only};
+use super::relevance::{Relevance, top_delta_min, top_only};
 use crate::perception::ObjectGaussian;
 
 /// Is a palm pose reachable, and with which arm joints. The motion code implements it with the
@@ -77,6 +77,8 @@ pub struct GraspConfig {
     pub contact_sigma: f64,
     /// Most candidates given to the reachability check before giving up.
     pub max_reach_checks: usize,
+    /// Which obstacles count: eq. (11) as printed, or those that can touch the hand (default).
+    pub relevance: Relevance,
 }
 
 impl Default for GraspConfig {
@@ -93,6 +95,7 @@ impl Default for GraspConfig {
             approach_from: [-1.0, 0.0],
             contact_sigma: 0.01,
             max_reach_checks: 64,
+            relevance: Relevance::default(),
         }
     }
 }
@@ -297,7 +300,7 @@ impl GraspPlanner {
         let mut objects = vec![t];
         let mut relevant = Vec::new();
         for (k, o) in obstacles.iter().enumerate() {
-            if !obstacle_relevant(&target.mean, &o.mean, &o.covariance, hand) {
+            if !c.relevance.counts(&target.mean, &o.mean, &o.covariance, hand) {
                 continue;
             }
             let (m, s) = to_plan(&o.mean, &o.covariance);

@@ -15,7 +15,7 @@ use rosie_executive::{
 use crate::Robot;
 use crate::arm_reach::ArmReachability;
 use crate::compute::{WorkKind, compute};
-use crate::grasp::{Contact, GraspPlanner};
+use crate::grasp::{Contact, GraspPlanner, SearchMode};
 use crate::perception::ObjectGaussian;
 
 use super::arm_legs::measured_joints;
@@ -99,7 +99,14 @@ impl AsyncAction for PlanGrasp {
                     .with_hand(hand)
                     .with_scene(table_z, &target, &obstacles)
                     .map_err(|e| e.to_string())?;
-                let plan = GraspPlanner::default()
+                // The seed's search takes the first local minimum. Once a touch has shown the
+                // perceived objects to be wrong near it, every minimum of the grid is ranked, so
+                // a replan can turn to another grasp rather than the same one at a higher cost.
+                let mut planner = GraspPlanner::default();
+                if !contacts.is_empty() {
+                    planner.config.mode = SearchMode::Global;
+                }
+                let plan = planner
                     .plan(&target, &obstacles, &contacts, table_z, &reach)
                     .map_err(|e| e.to_string())?;
                 let approach = reach

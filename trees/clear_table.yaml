@@ -1,0 +1,55 @@
+# Clear the table: pick the objects one after another and drop each beside the table (seed paper,
+# section VII-B, Fig. 11: "the task is to clear the table by picking up the objects one after the
+# other"). Run it on a cluttered scene:
+#
+#   cargo run --release -- run trees/clear_table.yaml --scene sim/scenes/clutter.yaml
+#
+# Choices:
+# - The nearest object first (`by: nearest`, to the arm's base): it is the one whose neighbours
+#   stand furthest out of the arm's way, and taking it clears the way to the next.
+# - Every pick starts from a fresh look: the last pick may have moved what stood beside it.
+# - `place` is off the table's near edge, beside the robot (robot base frame, m): what is dropped
+#   there leaves the table, as a bin beside it would take it.
+# - The mission succeeds when a look finds the table empty, and fails when an object could not be
+#   picked in `attempts` tries (it stays on the table: a person should look at it).
+include: [grasping.yaml]
+main: clear_table
+trees:
+  clear_table:
+    description: Pick every object off the table, nearest first, until a look finds none.
+    blackboard:
+      place: [0.22, -0.55, 0.95]
+      attempts: 3
+      max_objects: 16
+      hold_s: 1.0
+      force: 10.0
+    root:
+      Fallback:
+        name: mission
+        children:
+          # One object after another; fails when a pick fails, or when the table is empty
+          # (the look inside finds nothing).
+          - Repeat:
+              name: objects
+              num_cycles: "{max_objects}"
+              child: { SubTree: { tree: pick_one, _autoremap: true } }
+          # Why did it stop? Only a table seen empty is success.
+          - Inverter:
+              child: { SubTree: { tree: look, _autoremap: true } }
+
+  pick_one:
+    description: Pick the nearest object and drop it at `place`, with `attempts` tries.
+    root:
+      Sequence:
+        children:
+          - SetBlackboard: { value: 10.0, output_key: "{force}" }
+          - RetryUntilSuccessful:
+              num_attempts: "{attempts}"
+              child:
+                Sequence:
+                  children:
+                    - SubTree: { tree: look, _autoremap: true }
+                    - SelectTarget: { view: "{view}", by: nearest, target: "{target}", obstacles: "{obstacles}" }
+                    - SubTree: { tree: reach, _autoremap: true }
+                    - SubTree: { tree: grasp, _autoremap: true }
+          - Drop: { place: "{place}", view: "{view}", obstacles: "{obstacles}" }
