@@ -8,7 +8,7 @@
 # - The nearest object first (`by: nearest`, to the arm's base): it is the one whose neighbours
 #   stand furthest out of the arm's way, and taking it clears the way to the next.
 # - Every pick starts from a fresh look: the last pick may have moved what stood beside it.
-# - `place` is off the table's near edge, beside the robot (robot base frame, m): what is dropped
+# - `place` is past the table's right edge, beside the robot (robot base frame, m): what is dropped
 #   there leaves the table, as a bin beside it would take it.
 # - The mission succeeds when a look finds the table empty, and fails when an object could not be
 #   picked in `attempts` tries (it stays on the table: a person should look at it).
@@ -18,7 +18,7 @@ trees:
   clear_table:
     description: Pick every object off the table, nearest first, until a look finds none.
     blackboard:
-      place: [0.22, -0.55, 0.95]
+      place: [0.45, -0.70, 0.95]
       attempts: 3
       max_objects: 16
       hold_s: 1.0

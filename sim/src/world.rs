@@ -448,12 +448,11 @@ impl World {
 
     /// Read the objects back from the solver and watch which are held and which fell over.
     fn update_bodies(&mut self) {
-        self.dynamics
-            .object_contacts(
-                &mut self.supported,
-                &mut self.touching,
-                &mut self.touching_object,
-            );
+        self.dynamics.object_contacts(
+            &mut self.supported,
+            &mut self.touching,
+            &mut self.touching_object,
+        );
         let palm_inv = self.geometry.palm_in_world.inverse();
         let dt = STEP.as_secs_f64();
         for (i, body) in self.bodies.iter_mut().enumerate() {

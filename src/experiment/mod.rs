@@ -139,7 +139,9 @@ const SCENES: u32 = 20;
 fn protocol(which: Experiment, args: &Table1Args) -> std::result::Result<Vec<TrialSpec>, String> {
     for o in &args.objects {
         if !TABLE1.iter().any(|r| r.object == o) {
-            return Err(format!("`{o}` is not a Table-I object (see `rosie sim objects`)"));
+            return Err(format!(
+                "`{o}` is not a Table-I object (see `rosie sim objects`)"
+            ));
         }
     }
     let mut kinds = Vec::new();
@@ -187,7 +189,10 @@ fn experiment(which: Experiment, args: Table1Args) -> Result<ExitCode> {
             return Ok(ExitCode::from(2));
         }
     };
-    let tree = args.tree.clone().unwrap_or_else(|| PathBuf::from(which.tree()));
+    let tree = args
+        .tree
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(which.tree()));
     let out_path = args
         .out
         .clone()

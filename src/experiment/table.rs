@@ -41,7 +41,8 @@ pub fn render(records: &[TrialRecord]) -> String {
     if !transport.is_empty() {
         let n = u32::try_from(transport.len()).unwrap_or(0);
         let ok = u32::try_from(transport.iter().filter(|r| r.success).count()).unwrap_or(0);
-        let clean = u32::try_from(transport.iter().filter(|r| r.collisions == 0).count()).unwrap_or(0);
+        let clean =
+            u32::try_from(transport.iter().filter(|r| r.collisions == 0).count()).unwrap_or(0);
         let (lo, hi) = wilson(ok, n);
         let _ = writeln!(
             out,

@@ -126,7 +126,11 @@ impl Observer for Judge {
     fn on_transition(&mut self, t: &rosie_executive::Transition<'_>) {
         let done = matches!(t.to, Status::Success | Status::Failure);
         if t.node.kind == "LiftCheck" && t.from == Status::Running && done {
-            let held = self.sim.world().body(self.object).is_some_and(|b| b.is_held());
+            let held = self
+                .sim
+                .world()
+                .body(self.object)
+                .is_some_and(|b| b.is_held());
             self.lift_checks
                 .lock()
                 .unwrap_or_else(|e| e.into_inner())
@@ -164,7 +168,12 @@ fn thread_cpu() -> Duration {
 
 /// The scene of a trial, the object it is about (if one), the tree's extra inputs, and where the
 /// object was placed.
-type Setup = (Scene, Option<&'static str>, Vec<(String, serde_json::Value)>, [f64; 3]);
+type Setup = (
+    Scene,
+    Option<&'static str>,
+    Vec<(String, serde_json::Value)>,
+    [f64; 3],
+);
 
 /// The objects a transport trial carries: the boxes and the can, which a pinch holds.
 const CARRIED: [&str; 4] = ["soup_box", "can_of_peas", "peppermint_tea_box", "cookies"];
@@ -182,13 +191,21 @@ fn setup(spec: &TrialSpec) -> Result<Setup, String> {
         TrialKind::Clutter => {
             // 8-12 objects, the count drawn from the seed.
             let count = 8 + (spec.seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 61) % 5;
-            format!("generate: {{ count: {count}, seed: {}, clutter: true }}\n", spec.seed)
+            format!(
+                "generate: {{ count: {count}, seed: {}, clutter: true }}\n",
+                spec.seed
+            )
         }
         TrialKind::Transport => {
             let pick = |list: &[&'static str], salt: u64| -> &'static str {
-                list[((spec.seed ^ salt).wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 40) as usize % list.len()]
+                list[((spec.seed ^ salt).wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 40) as usize
+                    % list.len()]
             };
-            let (carried, a, b) = (pick(&CARRIED, 1), pick(&IN_THE_WAY, 2), pick(&IN_THE_WAY, 3));
+            let (carried, a, b) = (
+                pick(&CARRIED, 1),
+                pick(&IN_THE_WAY, 2),
+                pick(&IN_THE_WAY, 3),
+            );
             // The target near the robot on its right, two tall objects between it and the place
             // on the left (the second a little further out), the place beyond them.
             format!(
@@ -310,7 +327,10 @@ fn mission(tree: &Path, spec: &TrialSpec, setup: Setup) -> Result<MissionEnd, St
     let (present, on_table_at_start) = {
         let w = simulated.sim.world();
         let on: Vec<bool> = w.bodies.iter().map(|b| on_table(&w, b)).collect();
-        (u32::try_from(on.iter().filter(|&&b| b).count()).unwrap_or(u32::MAX), on)
+        (
+            u32::try_from(on.iter().filter(|&&b| b).count()).unwrap_or(u32::MAX),
+            on,
+        )
     };
     let watch = Watch::new(&simulated.sim, object);
     let result = runtime.block_on(async {
@@ -321,7 +341,8 @@ fn mission(tree: &Path, spec: &TrialSpec, setup: Setup) -> Result<MissionEnd, St
             ("hold_s".into(), json(serde_json::json!(HOLD_S))),
             ("attempts".into(), json(serde_json::json!(spec.attempts))),
         ];
-        opts.inputs.extend(extra.into_iter().map(|(k, v)| (k, json(v))));
+        opts.inputs
+            .extend(extra.into_iter().map(|(k, v)| (k, json(v))));
         if !matches!(spec.kind, TrialKind::Table1(_)) {
             // Only Table I's protocol holds for 10 s; the others hold as their trees say.
             opts.inputs.retain(|(k, _)| k != "hold_s");
@@ -370,13 +391,24 @@ fn mission(tree: &Path, spec: &TrialSpec, setup: Setup) -> Result<MissionEnd, St
             .filter(|(b, was)| **was && !on_table(&w, b))
             .count();
         let placed = object.and_then(|o| w.body(o)).is_some_and(|b| {
-            let (dx, dy) = (b.centre_of_mass.x - TRANSPORT_PLACE[0], b.centre_of_mass.y - TRANSPORT_PLACE[1]);
+            let (dx, dy) = (
+                b.centre_of_mass.x - TRANSPORT_PLACE[0],
+                b.centre_of_mass.y - TRANSPORT_PLACE[1],
+            );
             dx.hypot(dy) < PLACED_WITHIN
         });
         (u32::try_from(removed).unwrap_or(u32::MAX), placed)
     };
-    let reason = judge.reasons.lock().unwrap_or_else(|e| e.into_inner()).pop();
-    let checks = judge.lift_checks.lock().unwrap_or_else(|e| e.into_inner()).clone();
+    let reason = judge
+        .reasons
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .pop();
+    let checks = judge
+        .lift_checks
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .clone();
     Ok(MissionEnd {
         outcome: word,
         held: watch.longest(),
@@ -425,7 +457,9 @@ impl<'a> Watch<'a> {
             let now = clock.now();
             let (held, collided) = {
                 let w = self.sim.world();
-                let k = self.object.and_then(|o| w.bodies.iter().position(|b| b.name == o));
+                let k = self
+                    .object
+                    .and_then(|o| w.bodies.iter().position(|b| b.name == o));
                 let held = k.is_some_and(|k| w.bodies[k].is_held());
                 let robot_hit = w.contacts.iter().any(|c| match c.touched {
                     rosie_sim::Touched::Body(i) => Some(i) != k,

@@ -93,7 +93,10 @@ pub fn obstacle_can_touch(
 ) -> bool {
     let s_z = obstacle_cov[(2, 2)].max(0.0).sqrt();
     let tall = target.z - obstacle.z < s_z;
-    let spread = obstacle_cov[(0, 0)].max(obstacle_cov[(1, 1)]).max(0.0).sqrt();
+    let spread = obstacle_cov[(0, 0)]
+        .max(obstacle_cov[(1, 1)])
+        .max(0.0)
+        .sqrt();
     let reach = hand.finger_length + 0.5 * hand.palm_width + 3.0 * spread;
     let near = (target.xy() - obstacle.xy()).norm() < reach;
     tall && near
@@ -134,8 +137,18 @@ mod tests {
         assert!(Relevance::CanTouch.counts(&t, &near, &cov, &h));
         assert!(!Relevance::Printed.counts(&t, &near, &cov, &h));
         // Far off (40 cm): out of the hand's reach either way; low: under it.
-        assert!(!obstacle_can_touch(&t, &Vector3::new(0.6, 0.4, 0.85), &cov, &h));
-        assert!(!obstacle_can_touch(&t, &Vector3::new(0.6, 0.05, 0.75), &cov, &h));
+        assert!(!obstacle_can_touch(
+            &t,
+            &Vector3::new(0.6, 0.4, 0.85),
+            &cov,
+            &h
+        ));
+        assert!(!obstacle_can_touch(
+            &t,
+            &Vector3::new(0.6, 0.05, 0.75),
+            &cov,
+            &h
+        ));
     }
 
     #[test]

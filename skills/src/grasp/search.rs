@@ -300,7 +300,10 @@ impl GraspPlanner {
         let mut objects = vec![t];
         let mut relevant = Vec::new();
         for (k, o) in obstacles.iter().enumerate() {
-            if !c.relevance.counts(&target.mean, &o.mean, &o.covariance, hand) {
+            if !c
+                .relevance
+                .counts(&target.mean, &o.mean, &o.covariance, hand)
+            {
                 continue;
             }
             let (m, s) = to_plan(&o.mean, &o.covariance);

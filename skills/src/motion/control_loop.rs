@@ -397,6 +397,11 @@ impl MotionController {
             };
             // Measure the new goal at once rather than at the next 240 Hz tick.
             self.next_ik = state.stamp;
+            if !has_goal && self.engaged {
+                // A hold (a halted skill, a skill giving up): stop heading anywhere from this
+                // cycle on, braking at the arm's acceleration limit.
+                self.brake_now(state.stamp);
+            }
         }
         let dt = self.config.cycle.as_secs_f64();
         self.monitor.torque(&state.torque_external, dt);

@@ -40,6 +40,31 @@ pub(crate) enum LegEnd {
     Touched(FingerTouch),
 }
 
+/// Why a leg did not end.
+#[derive(Debug)]
+pub(crate) enum LegError {
+    /// The preview found no way to the goal from where the arm is: the arm has not moved, and
+    /// another goal may do.
+    NoWay(String),
+    /// It started and failed (or the skill was halted); the arm holds.
+    Failed(NodeError),
+}
+
+impl From<LegError> for NodeError {
+    fn from(e: LegError) -> NodeError {
+        match e {
+            LegError::NoWay(why) => NodeError::failed(why),
+            LegError::Failed(e) => e,
+        }
+    }
+}
+
+impl From<NodeError> for LegError {
+    fn from(e: NodeError) -> LegError {
+        LegError::Failed(e)
+    }
+}
+
 /// The preview every arm skill runs: the controller the backend runs, for the robot as believed.
 pub(crate) fn preview_for(model: &RobotModel) -> Result<MotionPreview, NodeError> {
     MotionPreview::new(model.arm.clone(), MotionConfig::for_robot(model))
@@ -111,7 +136,7 @@ pub(crate) async fn follow_leg(
     limit: Duration,
     halt: &ActionHandle,
     what: &str,
-) -> Result<LegEnd, NodeError> {
+) -> Result<LegEnd, LegError> {
     let q = measured_joints(robot).await?;
     let hand = robot
         .hand
@@ -132,9 +157,9 @@ pub(crate) async fn follow_leg(
         )
     };
     let mut pursuit = match start {
-        Err(e) => return Err(NodeError::failed(format!("{what}: {e}"))),
+        Err(e) => return Err(NodeError::failed(format!("{what}: {e}")).into()),
         Ok(Err(why)) => {
-            return Err(NodeError::failed(format!(
+            return Err(LegError::NoWay(format!(
                 "{what}: the arm cannot get there from where it is ({why:?})"
             )));
         }
@@ -143,7 +168,7 @@ pub(crate) async fn follow_leg(
     let t0 = robot.clock.now();
     let hold = |reason: String| {
         robot.arm.handle().hold();
-        Err(NodeError::failed(reason))
+        Err(LegError::Failed(NodeError::failed(reason)))
     };
     loop {
         let wake = robot.clock.now().saturating_add(POLL);
@@ -151,7 +176,7 @@ pub(crate) async fn follow_leg(
             biased;
             _ = halt.halted() => {
                 robot.arm.handle().hold();
-                return Err(NodeError::failed(format!("{what}: halted")));
+                return Err(NodeError::failed(format!("{what}: halted")).into());
             }
             _ = robot.clock.sleep_until(wake) => {}
         }

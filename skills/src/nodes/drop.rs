@@ -9,7 +9,7 @@
 use std::sync::Arc;
 use std::time::Duration;
 
-use nalgebra::{Point3, Translation3, Vector3};
+use nalgebra::{Point3, Translation3, UnitQuaternion, Vector3};
 use rosie_drivers::{HandCommand, HandJoints};
 use rosie_executive::{
     ActionFuture, ActionHandle, AsyncAction, BuildError, Category, Input, NodeError, NodeKind,
@@ -20,13 +20,26 @@ use crate::Robot;
 use crate::motion::MotionPreview;
 use crate::perception::ObjectGaussian;
 
-use super::arm_legs::{field_to, follow_leg, hand_in_world, measured_joints, preview_for};
+use super::arm_legs::{
+    LegError, field_to, follow_leg, hand_in_world, measured_joints, preview_for,
+};
 use super::clear_view::OPENING_FORCE;
 use super::ports::optional;
 use super::values::TableView;
 
 /// Longest the carry may take (robot time).
 const CARRY_LIMIT: Duration = Duration::from_secs(20);
+
+/// Turns of the hand about the vertical tried for the carry (rad), smallest first.
+const TURNS: [f64; 7] = [
+    0.0,
+    std::f64::consts::FRAC_PI_4,
+    -std::f64::consts::FRAC_PI_4,
+    std::f64::consts::FRAC_PI_2,
+    -std::f64::consts::FRAC_PI_2,
+    3.0 * std::f64::consts::FRAC_PI_4,
+    -3.0 * std::f64::consts::FRAC_PI_4,
+];
 
 /// How far the hand backs away upward after letting go (m).
 const AWAY: f64 = 0.10;
@@ -85,19 +98,40 @@ impl AsyncAction for Drop {
             let q = measured_joints(&robot).await?;
             let hand = hand_in_world(&robot.model, &q);
             let at = robot.model.robot_base_in_world * Point3::from(place);
-            let mut goal = hand;
-            goal.translation = Translation3::from(at.coords);
-            let field = field_to(&robot.model, goal, view.as_ref(), &obstacles)?;
-            follow_leg(
-                &robot,
-                &preview,
-                field,
-                None,
-                CARRY_LIMIT,
-                &halt,
-                "Drop carry",
-            )
-            .await?;
+            let up = robot.model.robot_base_in_world.rotation * Vector3::z_axis();
+            // The hand as it holds the object, moved to the place; where the arm cannot take it
+            // so, the hand turned about the vertical (the object stays upright), the smallest turn
+            // first.
+            let mut arrived = None;
+            for turn in TURNS {
+                let mut goal = hand;
+                goal.translation = Translation3::from(at.coords);
+                goal.rotation = UnitQuaternion::from_axis_angle(&up, turn) * hand.rotation;
+                let field = field_to(&robot.model, goal, view.as_ref(), &obstacles)?;
+                let leg = follow_leg(
+                    &robot,
+                    &preview,
+                    field,
+                    None,
+                    CARRY_LIMIT,
+                    &halt,
+                    "Drop carry",
+                );
+                match leg.await {
+                    Ok(_) => {
+                        arrived = Some(goal);
+                        break;
+                    }
+                    Err(LegError::NoWay(why)) => tracing::debug!("Drop: {why}; turning the hand"),
+                    Err(LegError::Failed(e)) => return Err(e),
+                }
+            }
+            let Some(goal) = arrived else {
+                return Err(NodeError::failed(format!(
+                    "Drop carry: the arm cannot take the hand to ({:.2}, {:.2}, {:.2}) m, however it is turned about the vertical",
+                    place[0], place[1], place[2]
+                )));
+            };
             let open = HandCommand {
                 target: HandJoints::pinch_open(),
                 force_limit: OPENING_FORCE,

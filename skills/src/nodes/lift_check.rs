@@ -23,7 +23,6 @@ use rosie_executive::{
 
 use crate::Robot;
 use crate::motion::MotionPreview;
-use crate::perception::ObjectGaussian;
 
 use super::arm_legs::{field_to, follow_leg, hand_in_world, measured_joints, preview_for};
 use super::pinch::PINCHING;
@@ -97,7 +96,6 @@ pub(crate) fn kind() -> NodeKind {
     .port(PortSpec::input::<f64>("height", "How high to lift (m)").default(0.15.into()))
     .port(PortSpec::input::<f64>("hold_s", "How long to hold (s)").default(10.0.into()))
     .port(PortSpec::input::<TableView>("view", "The table to keep off").optional())
-    .port(PortSpec::input::<Vec<ObjectGaussian>>("obstacles", "Objects to keep off").optional())
     .port(PortSpec::output::<bool>(
         "held",
         "Whether the object stayed in the hand",
@@ -113,7 +111,6 @@ pub(crate) fn kind() -> NodeKind {
             height: cfg.input("height")?,
             hold: cfg.input("hold_s")?,
             view: cfg.input("view")?,
-            obstacles: cfg.input("obstacles")?,
             held: cfg.output("held")?,
         })
     })
@@ -126,7 +123,6 @@ struct LiftCheck {
     height: Input<f64>,
     hold: Input<f64>,
     view: Input<TableView>,
-    obstacles: Input<Vec<ObjectGaussian>>,
     held: Output<bool>,
 }
 
@@ -181,14 +177,16 @@ impl AsyncAction for LiftCheck {
             )));
         }
         let view = optional(ctx, &self.view)?;
-        let obstacles = optional(ctx, &self.obstacles)?.unwrap_or_default();
         let (robot, preview, out) = (self.robot.clone(), self.preview.clone(), self.held);
         Ok(Box::pin(async move {
             let q = measured_joints(&robot).await?;
             let hand = hand_in_world(&robot.model, &q);
             let up = robot.model.robot_base_in_world.rotation * Vector3::z() * height;
             let goal = Translation3::from(up) * hand;
-            let field = field_to(&robot.model, goal, view.as_ref(), &obstacles)?;
+            // Straight up, away from everything on the table: only the table is kept off. The
+            // neighbours' repellers would hold back a hand that closed beside one of them, inside
+            // its range, from the one direction that leaves it.
+            let field = field_to(&robot.model, goal, view.as_ref(), &[])?;
             // The lift and the watch together: a slip during the lift already counts.
             let t0 = robot.clock.now();
             let lift = follow_leg(

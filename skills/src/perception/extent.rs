@@ -123,6 +123,9 @@ mod tests {
     fn no_members_or_a_point_below_the_camera_has_no_extent() {
         let pts = [[0.0f32, 0.0, 0.75]];
         assert_eq!(ViewExtent::of_points(&pts, &[], &Vector3::zeros()), None);
-        assert_eq!(ViewExtent::of_points(&pts, &[0], &Vector3::new(0.0, 0.0, 1.4)), None);
+        assert_eq!(
+            ViewExtent::of_points(&pts, &[0], &Vector3::new(0.0, 0.0, 1.4)),
+            None
+        );
     }
 }

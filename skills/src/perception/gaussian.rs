@@ -112,7 +112,11 @@ impl ObjectGaussian {
             g.mean.y += d.y * along;
         }
         let new_var = height * height / 12.0;
-        let scale = if var_z > 0.0 { (new_var / var_z).sqrt() } else { 0.0 };
+        let scale = if var_z > 0.0 {
+            (new_var / var_z).sqrt()
+        } else {
+            0.0
+        };
         for i in 0..2 {
             g.covariance[(i, 2)] *= scale;
             g.covariance[(2, i)] *= scale;

@@ -1,0 +1,2 @@
+# The bare table: nothing on it.
+objects: []

@@ -1,0 +1,198 @@
+//! The shipped mission trees on the simulated robot, end to end, through the `rosie` binary as a
+//! user runs them: each with every noise and error model of its scene on, judged by its exit
+//! status and the account `rosie run` prints (what the skills did, and why each failure).
+//!
+//! The scenes are in `sim/scenes/`; each test says what its scene makes happen. A run that hangs
+//! is killed after `PATIENCE` and the test fails.
+
+use std::io::Read;
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+/// Longest a mission may take in wall-clock time before it counts as hung (the dev profile runs
+/// a minute of robot time in a few seconds).
+const PATIENCE: Duration = Duration::from_secs(300);
+
+fn rosie(args: &[&str]) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rosie"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env_remove("RUST_LOG")
+        .env("NO_COLOR", "1")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start rosie");
+    let mut stdout = child.stdout.take().expect("stdout");
+    let mut stderr = child.stderr.take().expect("stderr");
+    let out = std::thread::spawn(move || {
+        let mut s = Vec::new();
+        stdout.read_to_end(&mut s).map(|_| s)
+    });
+    let err = std::thread::spawn(move || {
+        let mut s = Vec::new();
+        stderr.read_to_end(&mut s).map(|_| s)
+    });
+    let start = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().expect("wait on rosie") {
+            break status;
+        }
+        if start.elapsed() > PATIENCE {
+            let _ = child.kill();
+            panic!("`rosie {}` did not finish in {PATIENCE:?}", args.join(" "));
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    Output {
+        status,
+        stdout: out.join().expect("reader").expect("read stdout"),
+        stderr: err.join().expect("reader").expect("read stderr"),
+    }
+}
+
+/// Runs `tree` on `scene` with `seed`; the exit status must be `expect_success`'s. Returns what it
+/// printed, stdout then stderr.
+fn mission(tree: &str, scene: &str, seed: u64, extra: &[&str], expect_success: bool) -> String {
+    assert!(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(scene).exists(),
+        "{scene}"
+    );
+    let seed = seed.to_string();
+    let mut args = vec!["run", tree, "--scene", scene, "--seed", &seed];
+    args.extend_from_slice(extra);
+    let out = rosie(&args);
+    let text = format!(
+        "{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        out.status.success(),
+        expect_success,
+        "`rosie {}` exited {:?}:\n{text}",
+        args.join(" "),
+        out.status.code()
+    );
+    text
+}
+
+/// The run count of `kind` in the account.
+fn runs(text: &str, kind: &str) -> usize {
+    text.lines()
+        .find_map(|l| {
+            let l = l.trim_start();
+            let rest = l.strip_prefix(kind)?.trim_start();
+            rest.split_whitespace()
+                .next()?
+                .strip_suffix("run(s)")
+                .or(Some(""))?;
+            rest.split(' ').next()?.parse().ok()
+        })
+        .unwrap_or(0)
+}
+
+#[test]
+fn pick_and_place_picks_the_cup_and_drops_it() {
+    let text = mission(
+        "trees/pick_and_place.yaml",
+        "sim/scenes/cup.yaml",
+        1,
+        &[],
+        true,
+    );
+    assert!(text.contains("pick_and_place: success"), "{text}");
+    for kind in [
+        "ClearView",
+        "Perceive",
+        "PlanGrasp",
+        "Approach",
+        "Pinch",
+        "LiftCheck",
+        "Drop",
+    ] {
+        assert!(runs(&text, kind) >= 1, "{kind} never ran:\n{text}");
+    }
+}
+
+#[test]
+fn a_touch_from_a_miscalibrated_camera_is_backed_off_planned_around_and_grasped() {
+    // The camera's mount is off by 2 degrees: the can is seen centimetres from where it is.
+    let text = mission(
+        "trees/pick_and_place.yaml",
+        "sim/scenes/miscalibrated_can.yaml",
+        1,
+        &[],
+        true,
+    );
+    assert!(text.contains("touched something at"), "{text}");
+    assert!(runs(&text, "Retreat") >= 1, "{text}");
+    assert!(runs(&text, "AddContactObstacle") >= 1, "{text}");
+    assert!(
+        text.contains("PlanGrasp: ") && text.contains("1 contact(s)"),
+        "{text}"
+    );
+    assert!(text.contains("LiftCheck: held"), "{text}");
+}
+
+#[test]
+fn a_slipping_grasp_is_caught_by_the_lift_check_and_retried_from_a_fresh_look() {
+    // The block is described in the scene file, in no library: heavy and slippery, it slides out
+    // of the first 10 N pinch; the mission looks again and pinches with 20 N.
+    let text = mission(
+        "trees/pick_and_place.yaml",
+        "sim/scenes/heavy_block.yaml",
+        2,
+        &[],
+        true,
+    );
+    assert!(
+        text.contains("LiftCheck: the object left the hand"),
+        "{text}"
+    );
+    assert!(text.contains("Pinch: 20 N pinch settled"), "{text}");
+    assert!(text.contains("LiftCheck: held"), "{text}");
+    assert!(runs(&text, "Perceive") >= 2, "{text}");
+}
+
+#[test]
+fn transport_carries_the_box_past_the_obstacles() {
+    let text = mission(
+        "trees/transport.yaml",
+        "sim/scenes/transport.yaml",
+        1,
+        &[],
+        true,
+    );
+    assert!(
+        text.contains("Drop: let go at (0.60, 0.22, 1.00) m"),
+        "{text}"
+    );
+}
+
+#[test]
+fn clear_table_takes_every_object_off_the_table() {
+    let text = mission(
+        "trees/clear_table.yaml",
+        "sim/scenes/three_objects.yaml",
+        1,
+        &[],
+        true,
+    );
+    assert!(runs(&text, "Drop") >= 3, "{text}");
+    assert!(text.contains("clear_table: success"), "{text}");
+}
+
+#[test]
+fn a_mission_on_an_empty_table_fails_and_says_why() {
+    // The bare table: nothing to pick. Non-zero exit, and the account names the reason.
+    let text = mission(
+        "trees/pick_and_place.yaml",
+        "sim/scenes/empty.yaml",
+        1,
+        &[],
+        false,
+    );
+    assert!(text.contains("Perceive: no object on the table"), "{text}");
+}
