@@ -10,8 +10,9 @@
 # - Every pick starts from a fresh look: the last pick may have moved what stood beside it.
 # - `place` is past the table's right edge, beside the robot (robot base frame, m): what is dropped
 #   there leaves the table, as a bin beside it would take it.
-# - The mission succeeds when a look finds the table empty, and fails when an object could not be
-#   picked in `attempts` tries (it stays on the table: a person should look at it).
+# - An object the arm cannot reach a grasp of is passed over for the next nearest.
+# - The mission succeeds when a look finds the table empty, and fails when no object could be
+#   picked in `attempts` tries (they stay on the table: a person should look at them).
 include: [grasping.yaml]
 main: clear_table
 trees:
@@ -19,7 +20,7 @@ trees:
     description: Pick every object off the table, nearest first, until a look finds none.
     blackboard:
       place: [0.45, -0.70, 0.95]
-      attempts: 3
+      attempts: 4
       max_objects: 16
       hold_s: 1.0
       force: 10.0
@@ -34,22 +35,34 @@ trees:
               num_cycles: "{max_objects}"
               child: { SubTree: { tree: pick_one, _autoremap: true } }
           # Why did it stop? Only a table seen empty is success.
-          - Inverter:
-              child: { SubTree: { tree: look, _autoremap: true } }
+          - Sequence:
+              children:
+                - ForceSuccess: { child: { SubTree: { tree: look, _autoremap: true } } }
+                - TableIsClear: { view: "{view}" }
 
   pick_one:
-    description: Pick the nearest object and drop it at `place`, with `attempts` tries.
+    description: >
+      Pick the nearest object and drop it at `place`, with `attempts` tries. An object whose grasp
+      cannot be reached (hemmed in by its neighbours) is passed over for the next nearest: taking
+      that one may open the way.
     root:
       Sequence:
         children:
           - SetBlackboard: { value: 10.0, output_key: "{force}" }
+          - SetBlackboard: { value: [], output_key: "{passed_over}" }
           - RetryUntilSuccessful:
               num_attempts: "{attempts}"
               child:
                 Sequence:
                   children:
                     - SubTree: { tree: look, _autoremap: true }
-                    - SelectTarget: { view: "{view}", by: nearest, target: "{target}", obstacles: "{obstacles}" }
-                    - SubTree: { tree: reach, _autoremap: true }
+                    - SelectTarget: { view: "{view}", by: nearest, exclude: "{passed_over}", target: "{target}", obstacles: "{obstacles}" }
+                    - Fallback:
+                        children:
+                          - SubTree: { tree: reach, _autoremap: true }
+                          - Sequence:
+                              children:
+                                - ExcludeTarget: { target: "{target}", excluded: "{passed_over}" }
+                                - AlwaysFailure
                     - SubTree: { tree: grasp, _autoremap: true }
           - Drop: { place: "{place}", view: "{view}", obstacles: "{obstacles}" }

@@ -18,8 +18,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::grasp::Reachability;
 use crate::motion::{
-    Attractor, MotionConfig, MotionError, MotionPreview, MotionTarget, PlaneRepeller, Preview,
-    SphereRepeller, VectorField,
+    Attractor, Influence, MotionConfig, MotionError, MotionPreview, MotionTarget, PlaneRepeller,
+    Preview, SphereRepeller, VectorField,
 };
 use crate::perception::ObjectGaussian;
 
@@ -42,9 +42,24 @@ pub(crate) fn table_repeller(robot_base_in_world: &Isometry3<f64>, table_z: f64)
     table
 }
 
+/// How a perceived object repels the palm and the fingers: felt from 4 cm, kept 5 mm clear, as
+/// the table keeps the hand ([`TABLE_ON_HAND`](crate::motion::TABLE_ON_HAND)'s 5 mm).
+///
+/// Why not the arm's 2 cm: in clutter of 1-4 cm gaps the fingers must pass within a centimetre
+/// or two of a neighbour to close around the target, and a 2 cm safety distance on top of a
+/// Gaussian's 2-sigma cover left most objects of the clutter benchmark with no grasp whose
+/// approach the controller completes (issue 14's clutter runs: 9 of 13 first targets). What
+/// perception got wrong by more than that, the fingers' torque watch feels.
+pub const OBSTACLE_ON_HAND: Influence = Influence {
+    range: 0.04,
+    safety: 0.005,
+    push_speed: 0.15,
+};
+
 /// The spheres that stand for a perceived object (robot base) in the world, covering
-/// [`OBSTACLE_SIGMAS`] of its Gaussian. A [`MotionError`] for a Gaussian that is not finite or
-/// not positive.
+/// [`OBSTACLE_SIGMAS`] of its Gaussian, acting on the arm as any obstacle does and on the hand
+/// as [`OBSTACLE_ON_HAND`] says. A [`MotionError`] for a Gaussian that is not finite or not
+/// positive.
 pub(crate) fn obstacle_spheres(
     robot_base_in_world: &Isometry3<f64>,
     g: &ObjectGaussian,
@@ -52,7 +67,12 @@ pub(crate) fn obstacle_spheres(
     let mean = robot_base_in_world * nalgebra::Point3::from(g.mean);
     let r = robot_base_in_world.rotation.to_rotation_matrix();
     let cov = r.matrix() * g.covariance * r.matrix().transpose();
-    SphereRepeller::cover_gaussian(&mean.coords, &cov, OBSTACLE_SIGMAS)
+    let mut spheres = SphereRepeller::cover_gaussian(&mean.coords, &cov, OBSTACLE_SIGMAS)?;
+    for s in &mut spheres {
+        s.influence.palm = Some(OBSTACLE_ON_HAND);
+        s.influence.fingers = Some(OBSTACLE_ON_HAND);
+    }
+    Ok(spheres)
 }
 
 /// The approach pose for a grasp whose palm is at `palm` (any frame): `distance` back along the

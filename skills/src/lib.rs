@@ -23,7 +23,8 @@ pub mod perception;
 mod robot;
 
 pub use arm_reach::{
-    APPROACH_DISTANCE, ApproachPlan, ArmReachability, OBSTACLE_SIGMAS, approach_pose,
+    APPROACH_DISTANCE, ApproachPlan, ArmReachability, OBSTACLE_ON_HAND, OBSTACLE_SIGMAS,
+    approach_pose,
 };
 pub use robot::{ArmMotion, Robot};
 

@@ -5,8 +5,8 @@ use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Vector3};
 use rosie_drivers::JointVector;
 use rosie_drivers::frames::FrameId;
 use rosie_skills::grasp::{
-    AnyPose, Candidate, Contact, GraspConfig, GraspError, GraspPlanner, Reachability, SearchMode,
-    hand_point,
+    AnyPose, Candidate, Contact, GraspConfig, GraspError, GraspPlanner, Reachability, Relevance,
+    SearchMode, hand_point,
 };
 use rosie_skills::perception::ObjectGaussian;
 
@@ -54,14 +54,33 @@ fn an_upright_cylinder_is_grasped_as_its_size_dictates() {
     let p = planner().plan(&bottle, &[], &[], TABLE, &AnyPose).unwrap();
     assert!(p.chosen.params.is_top(), "{:?}", p.chosen);
     assert!(!p.top_only);
-    // A wide pot, 24 cm across and 18 cm tall (centre high enough for the table rule: the
-    // hand's body 1.5 cm above the table, `relevance::top_only`).
-    let pot = cylinder(0.6, 0.0, 0.12, 0.18);
-    let p = planner().plan(&pot, &[], &[], TABLE, &AnyPose).unwrap();
+    // A box deeper (along the approach) than it is tall, 8 cm wide: from the side. Its centre is
+    // 9 cm up, past the table rule's 8.75 cm (the hand's body 1.5 cm above the table,
+    // `relevance::top_only`).
+    let long = boxed(0.6, 0.0, [0.24, 0.08, 0.18], 0.0);
+    let p = planner().plan(&long, &[], &[], TABLE, &AnyPose).unwrap();
     assert!(!p.top_only);
     assert!(p.chosen.params.is_side(), "{:?}", p.chosen);
     // The side grasp comes from the robot's side (the planning frame's +y is -x of the base).
-    assert!(p.chosen.hand_centre.x < pot.mean.x);
+    assert!(p.chosen.hand_centre.x < long.mean.x);
+}
+
+/// Deviation (issue 14): nothing in eq. (13) keeps the planner from grasping an object the hand
+/// cannot open around. A pot 24 cm across is wider than the open hand (11.6 cm between the tips)
+/// across every closing axis: no grasp, and the error says how wide it is and what the hand
+/// takes.
+#[test]
+fn an_object_wider_than_the_opening_gets_no_grasp() {
+    let pot = cylinder(0.6, 0.0, 0.12, 0.18);
+    match planner().plan(&pot, &[], &[], TABLE, &AnyPose) {
+        Err(GraspError::TooWide { width, opening }) => {
+            assert!(width > 0.2 && opening < 0.116, "{width} {opening}");
+        }
+        other => panic!("{other:?}"),
+    }
+    // The same pot 9 cm across fits.
+    let narrow = cylinder(0.6, 0.0, 0.045, 0.18);
+    assert!(planner().plan(&narrow, &[], &[], TABLE, &AnyPose).is_ok());
 }
 
 #[test]
@@ -263,16 +282,32 @@ fn an_obstacle_beside_the_target_turns_beta_away_from_it() {
             let back = planner().plan(&target, &[], &[], TABLE, &AnyPose).unwrap();
             assert_eq!(back.chosen.params, free.chosen.params);
         }
-        // (11): the iced tea 3 cm away (centres 11-12 cm apart, under fingerlength) is "inside
-        // the grasp" and does not count: the grasp stays the free one.
+        // (11) as printed: the iced tea 3 cm away (centres 11-12 cm apart, under fingerlength)
+        // is "inside the grasp" and does not count: the grasp stays the free one.
         let near = iced_tea_beside(&target, &fingers, half, 0.03);
         let fingerlength = planner().config.hand.finger_length;
         assert!((near.mean - target.mean).xy().norm() < fingerlength);
-        let q = planner()
-            .plan(&target, &[near], &[], TABLE, &AnyPose)
+        let printed = GraspPlanner::new(GraspConfig {
+            relevance: Relevance::Printed,
+            ..Default::default()
+        });
+        let q = printed
+            .plan(&target, std::slice::from_ref(&near), &[], TABLE, &AnyPose)
             .unwrap();
         assert!(q.relevant_obstacles.is_empty());
         assert_eq!(q.chosen.params, free.chosen.params);
+        // Corrected (the default): it is the neighbour a finger meets first, it counts, and the
+        // hand turns away from it.
+        let c = planner()
+            .plan(&target, std::slice::from_ref(&near), &[], TABLE, &AnyPose)
+            .unwrap();
+        assert_eq!(c.relevant_obstacles, [0]);
+        assert!(
+            nearest_hand_point(&c.chosen, &near) > nearest_hand_point(&free.chosen, &near) + 0.02,
+            "{:?} -> {:?}",
+            free.chosen.params,
+            c.chosen.params
+        );
     }
 }
 
@@ -280,10 +315,11 @@ fn an_obstacle_beside_the_target_turns_beta_away_from_it() {
 /// when the teapot stands 3-5 cm beside it on the fingers' side: its top grasp does NOT turn.
 /// Turning the closing axis off the box's 7 cm width costs more target collision (130.3 at the
 /// free beta, 149.8 at 15 deg off, 831 at 90 deg) than the neighbour adds (84.9 at a 3 cm gap,
-/// 36.4 at 5 cm). The paper's search (first local minimum from the smallest extension) keeps the
-/// free grasp exactly; the global search finds the cheaper pose of the same axis, the hand turned
-/// half a turn (beta +1.527 for -1.571) so the single thumb, not the two fingers, faces the
-/// neighbour (neighbour term 84.9 -> 44.0 at 3 cm).
+/// 36.4 at 5 cm). The paper's search (first local minimum from the smallest extension, on a
+/// half-turn grid) keeps the free grasp exactly; the cheaper pose of the same axis is the hand
+/// turned half a turn (beta +1.527 for -1.571), so the single thumb, not the two fingers, faces
+/// the neighbour (neighbour term 84.9 -> 44.0 at 3 cm). The global search finds it, and so does
+/// the planner's first-minimum search now that it offers each minimum's twin.
 #[test]
 fn an_elongated_target_keeps_its_closing_axis_beside_an_obstacle() {
     let assam = boxed(0.6, 0.0, [0.07, 0.10, 0.17], 0.0);
@@ -301,7 +337,11 @@ fn an_elongated_target_keeps_its_closing_axis_beside_an_obstacle() {
             .plan(&assam, std::slice::from_ref(&pot), &[], TABLE, &AnyPose)
             .unwrap();
         assert_eq!(p.relevant_obstacles, [0]);
-        assert_eq!(p.chosen.params, free.chosen.params);
+        // The seed's half-turn grid keeps the free pose; its twin, half a turn about the
+        // approach, which the planner also offers, is the same closing axis with the thumb on
+        // the neighbour's side: cheaper, and chosen.
+        assert_eq!(p.chosen.params.delta, free.chosen.params.delta);
+        assert!(closing_angle(&p.chosen, &fingers) < 1e-6);
         assert!(p.chosen.terms.obstacle_collision > 10.0);
         let g = global
             .plan(&assam, std::slice::from_ref(&pot), &[], TABLE, &AnyPose)
@@ -312,14 +352,13 @@ fn an_elongated_target_keeps_its_closing_axis_beside_an_obstacle() {
             "{:?}",
             g.chosen.params
         );
-        assert!(g.chosen.terms.obstacle_collision < 0.6 * p.chosen.terms.obstacle_collision);
         // The thumb tip (P3) now sits on the neighbour's side, the fingertips (P6, P9) away.
         let at = |c: &Candidate, i: usize| {
             (c.palm_in_robot_base * Point3::from(hand.points[i] + hand.centre_in_palm)).coords
         };
         let side = |c: &Candidate, i: usize| (at(c, i) - assam.mean).dot(&fingers);
         assert!(side(&g.chosen, 3) > 0.0 && side(&g.chosen, 6) < 0.0 && side(&g.chosen, 9) < 0.0);
-        assert!(side(&p.chosen, 3) < 0.0 && side(&p.chosen, 6) > 0.0);
+        assert!(side(&p.chosen, 3) > 0.0 && side(&p.chosen, 6) < 0.0 && side(&p.chosen, 9) < 0.0);
     }
 }
 
@@ -403,4 +442,37 @@ fn bad_input_is_an_error() {
         bad.plan(&ok, &[], &[], TABLE, &AnyPose),
         Err(GraspError::BadConfig { .. })
     ));
+}
+
+/// Deviation (issue 14): the table rule (9) bounds alpha and delta from the object's centre, but
+/// the palm's centre sits 1.75 cm off the hand centre, and objects centred 5.5-7.25 cm above the
+/// table got side grasps with the palm's edge inside it. Every candidate the planner ranks, for
+/// objects centred from 2 to 12 cm up, keeps every hand point above the table top.
+#[test]
+fn no_candidate_puts_a_hand_point_below_the_table_top() {
+    let hand = planner().config.hand.clone();
+    for (k, height) in [0.04, 0.11, 0.125, 0.13, 0.145, 0.16, 0.24]
+        .into_iter()
+        .enumerate()
+    {
+        let object = boxed(0.6, 0.02, [0.07, 0.05, height], 0.3 * k as f64);
+        for mode in [SearchMode::FirstLocalMinimum, SearchMode::Global] {
+            let p = GraspPlanner::new(GraspConfig {
+                mode,
+                ..Default::default()
+            })
+            .plan(&object, &[], &[], TABLE, &AnyPose)
+            .unwrap();
+            for c in &p.candidates {
+                for h in &hand.points {
+                    let z = (c.palm_in_robot_base * Point3::from(h + hand.centre_in_palm)).z;
+                    assert!(
+                        z >= TABLE,
+                        "{height} m tall, {mode:?}: {:?} puts {h:?} at {z}",
+                        c.params
+                    );
+                }
+            }
+        }
+    }
 }

@@ -65,6 +65,10 @@ pub struct Table1Args {
     /// Worker threads (default: the available cores).
     #[arg(long)]
     pub workers: Option<usize>,
+    /// The first pinch's grasp force (N; the tree's `force`, 10 by default): a weaker pinch
+    /// drops more objects, to measure the lift check on drops.
+    #[arg(long)]
+    pub force: Option<f64>,
     /// Only these objects (comma-separated library names), for a quick look.
     #[arg(long, value_delimiter = ',')]
     pub objects: Vec<String>,
@@ -169,6 +173,7 @@ fn protocol(which: Experiment, args: &Table1Args) -> std::result::Result<Vec<Tri
                     kind: *kind,
                     seed: args.seed.wrapping_add(index),
                     attempts: args.attempts,
+                    force: args.force,
                 });
             }
             index += 1;
@@ -178,6 +183,10 @@ fn protocol(which: Experiment, args: &Table1Args) -> std::result::Result<Vec<Tri
 }
 
 fn experiment(which: Experiment, args: Table1Args) -> Result<ExitCode> {
+    if args.force.is_some_and(|f| !(f > 0.0 && f <= 30.0)) {
+        errln!("error: --force: expected a grasp force in (0, 30] N");
+        return Ok(ExitCode::from(2));
+    }
     if args.repeats == 0 || args.repeats > 1000 {
         errln!("error: --repeats {}: expected 1-1000", args.repeats);
         return Ok(ExitCode::from(2));

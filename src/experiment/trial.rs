@@ -27,7 +27,7 @@ pub enum TrialKind {
 }
 
 /// What a trial is: which experiment, which seed.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct TrialSpec {
     /// Position in the whole protocol (stable across shards).
     pub index: u64,
@@ -37,6 +37,8 @@ pub struct TrialSpec {
     pub seed: u64,
     /// Attempts the mission may make (its `attempts` input).
     pub attempts: u32,
+    /// The first pinch's force (its `force` input), when not the tree's own.
+    pub force: Option<f64>,
 }
 
 /// One line of the results file.
@@ -123,9 +125,14 @@ impl Observer for Judge {
         }
     }
 
-    fn on_transition(&mut self, t: &rosie_executive::Transition<'_>) {
-        let done = matches!(t.to, Status::Success | Status::Failure);
-        if t.node.kind == "LiftCheck" && t.from == Status::Running && done {
+    /// A lift check's verdict is its `held` output; a lift check that failed for another reason
+    /// (the lift out of reach) gave none.
+    fn on_write(&mut self, w: &rosie_executive::Write<'_>) {
+        let from_lift_check = w.node.is_some_and(|n| n.kind == "LiftCheck");
+        let Some(&said_held) = w.value.as_any().downcast_ref::<bool>() else {
+            return;
+        };
+        if from_lift_check {
             let held = self
                 .sim
                 .world()
@@ -134,10 +141,7 @@ impl Observer for Judge {
             self.lift_checks
                 .lock()
                 .unwrap_or_else(|e| e.into_inner())
-                .push(LiftCheckTruth {
-                    said_held: t.to == Status::Success,
-                    held,
-                });
+                .push(LiftCheckTruth { said_held, held });
         }
     }
 }

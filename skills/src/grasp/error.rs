@@ -17,6 +17,17 @@ pub enum GraspError {
         /// What is wrong with it.
         reason: String,
     },
+    /// No grasp encloses the object: it is wider than the open hand across every closing axis
+    /// the search tried.
+    #[error(
+        "no grasp encloses the object: it is {width:.3} m across its narrowest closing axis, the open hand takes {opening:.3} m"
+    )]
+    TooWide {
+        /// The object's narrowest width across a closing axis the search tried (m).
+        width: f64,
+        /// The widest object the open hand closes around (m).
+        opening: f64,
+    },
     /// Every candidate given to the reachability check was refused (or the check budget,
     /// `GraspConfig::max_reach_checks`, ran out first).
     #[error("no reachable grasp among {checked} candidates (best cost {best_cost:.3})")]

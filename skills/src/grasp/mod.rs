@@ -16,6 +16,7 @@
 
 mod cost;
 mod error;
+mod feasibility;
 mod hand_model;
 mod params;
 mod relevance;

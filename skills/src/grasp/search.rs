@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::cost::{CostTerms, CostWeights, Density, hand_axes, hand_point};
 use super::error::GraspError;
+use super::feasibility;
 use super::hand_model::HandModel;
 use super::params::{GraspParams, wrap_beta};
 use super::relevance::{Relevance, top_delta_min, top_only};
@@ -460,6 +461,16 @@ impl GraspPlanner {
         let twins: Vec<Candidate> = minima.iter().map(twin).collect();
         evaluations += twins.len();
         minima.extend(twins);
+        // The candidate itself must clear the table and fit the object in the hand
+        // (`feasibility.rs`); the narrowest width seen says why when nothing fits.
+        let opening = feasibility::opening(hand);
+        let narrowest = std::cell::Cell::new(f64::INFINITY);
+        let feasible = |c: &Candidate| {
+            let width = feasibility::width_across(&c.params, &sigma);
+            narrowest.set(narrowest.get().min(width));
+            width <= opening && feasibility::clears_table(hand, &c.params, &q, table_z)
+        };
+        minima.retain(|c| feasible(c));
         let by_cost = |a: &Candidate, b: &Candidate| a.terms.total.total_cmp(&b.terms.total);
         minima.sort_by(by_cost);
         let best_cost = minima.first().map_or(f64::INFINITY, |m| m.terms.total);
@@ -492,6 +503,7 @@ impl GraspPlanner {
             let twins: Vec<Candidate> = grid.iter().map(twin).collect();
             evaluations += twins.len();
             grid.extend(twins);
+            grid.retain(|c| feasible(c));
             grid.sort_by(by_cost);
             candidates.extend(grid);
             found = accept(&mut candidates, reach, &mut checked, c.max_reach_checks);
@@ -504,6 +516,12 @@ impl GraspPlanner {
                 relevant_obstacles: relevant,
                 top_only: top,
                 evaluations,
+            });
+        }
+        if checked == 0 && narrowest.get() > opening {
+            return Err(GraspError::TooWide {
+                width: narrowest.get(),
+                opening,
             });
         }
         Err(GraspError::Unreachable { checked, best_cost })

@@ -3,13 +3,19 @@
 //!
 //! The verdict uses only the hand's own sensors, compared with the moment the pinch settled
 //! ([`PinchRecord`]):
-//! - **positions**: an object that slips out lets the fingers close on; a pinching finger more
-//!   than [`CLOSED_ON`] further closed than when it settled has nothing between it and the others;
 //! - **torques**: a held object loads the thumb's base joint by about the grasp force times its
 //!   lever (about 1 Nm at 10 N); its change from before the pinch (which cancels the sensor's zero
-//!   offset) must stay above [`LOADED`] of that.
+//!   offset) must stay above [`LOADED`] of that;
+//! - **positions**: an object that slips out lets the fingers close on to the pinch's target;
+//!   the thumb and a finger both within [`AT_TARGET`] of it have nothing between them, whatever
+//!   the torques say (on the hand, fingers that close onto each other load each other).
 //!
-//! Both must hold for [`CONFIRM`] in a row to change the verdict, so one noisy reading does not.
+//! A held object turns in the pinch as it is lifted (a cup tips about the line between the pads),
+//! and the fingers follow it by a few tenths of a radian while the thumb stays loaded: how far
+//! they closed since the pinch settled is reported, not judged.
+//!
+//! [`CONFIRM`] readings in a row that say "gone" change the verdict, so one noisy reading does
+//! not.
 
 use std::sync::Arc;
 use std::time::Duration;
@@ -29,19 +35,15 @@ use super::pinch::PINCHING;
 use super::ports::optional;
 use super::values::{PinchRecord, TableView};
 
-/// How much further (rad) a pinching finger's base joint may close than where the pinch settled
-/// before the hand counts as empty: 0.3 rad, about 3 cm at the fingertip (0.1 m from the base
-/// joint). A held object turns in the pinch as it is lifted (a cup tips about the line between
-/// the pads, a box settles on its edges), and the fingers follow it by up to about 0.15 rad
-/// while the thumb stays loaded; an object that left closes them by 0.25-0.4 rad, the rest of the
-/// way to the pinch's target. The thumb's load is the surer sign, and a thin object's pinch has
-/// less than 0.3 rad left to close: the torque test catches that one.
-pub const CLOSED_ON: f64 = 0.3;
+/// How near (rad) a pinching finger's base joint must be to the pinch's target to count as closed
+/// on nothing: 0.1 rad, a centimetre at the fingertip, less than any object the hand can hold.
+pub const AT_TARGET: f64 = 0.1;
 
 /// Fraction of the expected thumb load (grasp force times the thumb's 0.1 m lever) below which
-/// the thumb counts as unloaded: 0.2. An unloaded sensor reads its zero offset (cancelled) plus
-/// noise and drift of a few hundredths of a newton-metre.
-pub const LOADED: f64 = 0.2;
+/// the thumb counts as unloaded: 0.3. A holding thumb reads 1.2-1.25 of the expected load (at
+/// 10 N and at 20 N), an empty one its zero offset (cancelled) plus noise, drift and the finger's
+/// own weight: up to about 0.2 of it.
+pub const LOADED: f64 = 0.3;
 
 /// Readings in a row that change the verdict.
 pub const CONFIRM: usize = 3;
@@ -72,9 +74,14 @@ pub fn in_hand(pinch: &PinchRecord, now: &HandState) -> InHand {
         .iter()
         .map(|&f| now.joints.finger(f).proximal - pinch.after.joints.finger(f).proximal)
         .fold(f64::NEG_INFINITY, f64::max);
+    let at_target = |f: Finger| {
+        (now.joints.finger(f).proximal - pinch.target.finger(f).proximal).abs() < AT_TARGET
+    };
+    let closed_on_nothing =
+        at_target(Finger::Thumb) && (at_target(Finger::Fore) || at_target(Finger::Middle));
     let t = Finger::Thumb.index();
     let thumb_load = (now.torques[t][1] - pinch.before.torques[t][1]).abs();
-    let held = closed_further <= CLOSED_ON && thumb_load >= LOADED * pinch.force * THUMB_LEVER;
+    let held = !closed_on_nothing && thumb_load >= LOADED * pinch.force * THUMB_LEVER;
     InHand {
         held,
         closed_further,

@@ -12,6 +12,7 @@
 //! | `Pinch` | (5) the three-finger pinch |
 //! | `LiftCheck` | (6) lift and evaluate the grasp |
 //! | `Drop` | (7) drop at the asked place |
+//! | `ExcludeTarget`, `TableIsClear` | clearing a table: pass over what cannot be grasped yet; done when a look finds nothing |
 //!
 //! Each node gets the [`Robot`](crate::Robot) from the build: the driver handles, the believed
 //! robot model, the clock and the compute executor — never the simulator's world. Every node
@@ -23,6 +24,7 @@ mod approach;
 mod arm_legs;
 mod clear_view;
 mod drop;
+mod exclude_target;
 mod lift_check;
 mod look_at;
 mod perceive;
@@ -35,7 +37,7 @@ mod values;
 
 pub use add_contact::MAX_CONTACTS;
 pub use clear_view::VIEW_CLEAR_POSTURE;
-pub use lift_check::{CLOSED_ON, CONFIRM, InHand, LOADED, in_hand};
+pub use lift_check::{AT_TARGET, CONFIRM, InHand, LOADED, in_hand};
 pub use values::{GraspChoice, PinchRecord, TableView, Touch};
 
 use rosie_executive::{DuplicateKind, Registry};
@@ -54,6 +56,8 @@ pub fn register(registry: &mut Registry) -> Result<(), DuplicateKind> {
         pinch::kind(),
         lift_check::kind(),
         drop::kind(),
+        exclude_target::exclude_kind(),
+        exclude_target::clear_kind(),
     ] {
         registry.register(kind)?;
     }

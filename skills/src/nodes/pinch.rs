@@ -67,7 +67,7 @@ impl AsyncAction for Pinch {
         command
             .validate(self.robot.hand.limits())
             .map_err(|e| NodeError::failed(format!("Pinch: {e}")))?;
-        let (robot, out) = (self.robot.clone(), self.pinch);
+        let (robot, out, target) = (self.robot.clone(), self.pinch, command.target);
         Ok(Box::pin(async move {
             let before = robot
                 .hand
@@ -117,6 +117,7 @@ impl AsyncAction for Pinch {
                     before,
                     after,
                     force,
+                    target,
                 },
             );
             Ok(Status::Success)

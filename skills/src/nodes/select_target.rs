@@ -15,6 +15,11 @@ use crate::perception::ObjectGaussian;
 use super::ports::optional;
 use super::values::TableView;
 
+/// How near (m, horizontally) an object's centre must be to an excluded position to be passed
+/// over: 5 cm, more than a re-perceived object's centre moves between two looks (a few
+/// millimetres) and less than the spacing of two objects' centres.
+const EXCLUDE_WITHIN: f64 = 0.05;
+
 pub(crate) fn kind() -> NodeKind {
     NodeKind::new(
         "SelectTarget",
@@ -35,6 +40,13 @@ pub(crate) fn kind() -> NodeKind {
         )
         .optional(),
     )
+    .port(
+        PortSpec::input::<Vec<[f64; 3]>>(
+            "exclude",
+            "Positions (robot base, m) of objects to pass over: an object within 5 cm of one is not chosen",
+        )
+        .optional(),
+    )
     .port(PortSpec::output::<ObjectGaussian>("target", "The object to pick").required())
     .port(PortSpec::output::<Vec<ObjectGaussian>>(
         "obstacles",
@@ -48,6 +60,7 @@ pub(crate) fn kind() -> NodeKind {
             by: cfg.input("by")?,
             index: cfg.input("index")?,
             hint: cfg.input("hint")?,
+            exclude: cfg.input("exclude")?,
             target: cfg.output("target")?,
             obstacles: cfg.output("obstacles")?,
         })
@@ -61,6 +74,7 @@ struct SelectTarget {
     by: Input<String>,
     index: Input<u64>,
     hint: Input<[f64; 3]>,
+    exclude: Input<Vec<[f64; 3]>>,
     target: Output<ObjectGaussian>,
     obstacles: Output<Vec<ObjectGaussian>>,
 }
@@ -117,13 +131,26 @@ impl SyncAction for SelectTarget {
         let view = ctx.get(&self.view)?;
         let by = ctx.get(&self.by)?;
         let hint = optional(ctx, &self.hint)?;
-        let k = choose(
-            &view.objects,
-            &by,
-            ctx.get(&self.index)?,
-            hint,
-            &self.arm_base,
-        )?;
+        let exclude = optional(ctx, &self.exclude)?.unwrap_or_default();
+        // Objects passed over are still obstacles: they are only left out of the choice.
+        let excluded = |o: &ObjectGaussian| {
+            exclude
+                .iter()
+                .any(|p| (o.mean.xy() - Vector3::from(*p).xy()).norm() < EXCLUDE_WITHIN)
+        };
+        let open: Vec<usize> = (0..view.objects.len())
+            .filter(|&k| !excluded(&view.objects[k]))
+            .collect();
+        if open.is_empty() && !view.objects.is_empty() {
+            return Err(NodeError::failed(format!(
+                "SelectTarget: all {} object(s) were passed over",
+                view.objects.len()
+            )));
+        }
+        let candidates: Vec<ObjectGaussian> =
+            open.iter().map(|&k| view.objects[k].clone()).collect();
+        let index = ctx.get(&self.index)?;
+        let k = open[choose(&candidates, &by, index, hint, &self.arm_base)?];
         let mut others = view.objects;
         let target = others.remove(k);
         tracing::info!(

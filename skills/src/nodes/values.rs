@@ -2,7 +2,7 @@
 //! records them as they were.
 
 use nalgebra::{Isometry3, Vector3};
-use rosie_drivers::{Finger, HandState};
+use rosie_drivers::{Finger, HandJoints, HandState};
 use serde::{Deserialize, Serialize};
 
 use crate::arm_reach::ApproachPlan;
@@ -75,4 +75,6 @@ pub struct PinchRecord {
     pub after: HandState,
     /// The grasp force it closed with (N).
     pub force: f64,
+    /// The joints it closed toward: where the fingers end with nothing between them.
+    pub target: HandJoints,
 }

@@ -108,7 +108,9 @@ mod tests {
         let members: Vec<u32> = (0..pts.len() as u32).collect();
         let e = ViewExtent::of_points(&pts, &members, &Vector3::new(0.0, 0.0, 1.4)).unwrap();
         let centre = e.centre_at(0.78);
-        assert!((centre.xy() - c).norm() < 0.004, "{centre:?}");
+        // Within 6 mm (the trim takes a few of the far edge's points off), where the mean is
+        // more than 8 mm toward the camera.
+        assert!((centre.xy() - c).norm() < 0.006, "{centre:?}");
         assert!((e.height[1] - 0.81).abs() < 1e-6);
         // The mean is pulled toward the camera.
         let mean: Vector3<f64> = pts
