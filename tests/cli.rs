@@ -127,6 +127,18 @@ fn the_shipped_schema_is_the_generated_one() {
         "Parallel",
         "RetryUntilSuccessful",
         "SubTree",
+        // The robot skills: in the schema without a robot.
+        "ClearView",
+        "LookAt",
+        "Perceive",
+        "SelectTarget",
+        "PlanGrasp",
+        "Approach",
+        "Retreat",
+        "AddContactObstacle",
+        "Pinch",
+        "LiftCheck",
+        "Drop",
     ] {
         assert!(kinds.get(k).is_some(), "{k} missing from the schema");
     }
@@ -194,7 +206,7 @@ fn ctrl_c_halts_the_tree_and_exits_130() {
         "trees:\n  main:\n    root:\n      Sequence:\n        - Sleep: { msec: 60000, name: long }\n        - AlwaysSuccess\n",
     );
     let mut child = rosie()
-        .args(["run", tree.to_str().unwrap(), "-v"])
+        .args(["run", "--backend", "none", tree.to_str().unwrap(), "-v"])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
@@ -358,6 +370,8 @@ fn run_on_the_simulated_robot_takes_robot_time_and_stamps_the_log_with_it() {
     );
     let scene = run(&[
         "run",
+        "--backend",
+        "none",
         "--scene",
         "sim/scenes/cup.yaml",
         tree.to_str().unwrap(),
@@ -368,7 +382,14 @@ fn run_on_the_simulated_robot_takes_robot_time_and_stamps_the_log_with_it() {
         "a scene without the simulator"
     );
     assert!(text(&scene.stderr).contains("`--scene` is for `--backend sim`"));
-    let seed = run(&["run", "--seed", "3", tree.to_str().unwrap()]);
+    let seed = run(&[
+        "run",
+        "--backend",
+        "none",
+        "--seed",
+        "3",
+        tree.to_str().unwrap(),
+    ]);
     assert_eq!(seed.status.code(), Some(2), "a seed without the simulator");
     assert!(text(&seed.stderr).contains("`--seed` is for `--backend sim`"));
     let missing = run(&[

@@ -79,7 +79,8 @@ fn spinning_tree(test: &str, sleep_first: bool, halt_ms: u64) -> (PathBuf, PathB
 /// transitions per loop iteration), its stdout read to the end.
 fn run_with_doubles(tree: &Path, doubles: &Path) -> Running {
     let mut cmd = rosie();
-    cmd.arg("run")
+    // Real time: these halts are the engine's, with no robot behind them.
+    cmd.args(["run", "--backend", "none"])
         .arg(tree)
         .arg("--doubles")
         .arg(doubles)

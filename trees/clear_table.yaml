@@ -10,7 +10,8 @@
 # - Every pick starts from a fresh look: the last pick may have moved what stood beside it.
 # - `place` is past the table's right edge, beside the robot (robot base frame, m): what is dropped
 #   there leaves the table, as a bin beside it would take it.
-# - An object the arm cannot reach a grasp of is passed over for the next nearest.
+# - An object that could not be taken is passed over for the next nearest (up to `attempts`
+#   objects a pick); the next pick tries it again.
 # - The mission succeeds when a look finds the table empty, and fails when no object could be
 #   picked in `attempts` tries (they stay on the table: a person should look at them).
 include: [grasping.yaml]
@@ -20,7 +21,7 @@ trees:
     description: Pick every object off the table, nearest first, until a look finds none.
     blackboard:
       place: [0.45, -0.70, 0.95]
-      attempts: 4
+      attempts: 6
       max_objects: 16
       hold_s: 1.0
       force: 10.0
@@ -42,27 +43,30 @@ trees:
 
   pick_one:
     description: >
-      Pick the nearest object and drop it at `place`, with `attempts` tries. An object whose grasp
-      cannot be reached (hemmed in by its neighbours) is passed over for the next nearest: taking
-      that one may open the way.
+      Pick the nearest object and drop it at `place`, with `attempts` tries, each from a fresh
+      look. An object that could not be taken this time (no grasp the arm reaches among its
+      neighbours, the fingers closed on nothing, it slipped) is passed over for the next nearest:
+      taking that one may open the way, and the next pick gives it another chance.
     root:
       Sequence:
         children:
-          - SetBlackboard: { value: 10.0, output_key: "{force}" }
           - SetBlackboard: { value: [], output_key: "{passed_over}" }
           - RetryUntilSuccessful:
               num_attempts: "{attempts}"
               child:
                 Sequence:
                   children:
+                    - SetBlackboard: { value: 10.0, output_key: "{force}" }
                     - SubTree: { tree: look, _autoremap: true }
                     - SelectTarget: { view: "{view}", by: nearest, exclude: "{passed_over}", target: "{target}", obstacles: "{obstacles}" }
                     - Fallback:
                         children:
-                          - SubTree: { tree: reach, _autoremap: true }
+                          - Sequence:
+                              children:
+                                - SubTree: { tree: reach, _autoremap: true }
+                                - SubTree: { tree: grasp, _autoremap: true }
                           - Sequence:
                               children:
                                 - ExcludeTarget: { target: "{target}", excluded: "{passed_over}" }
                                 - AlwaysFailure
-                    - SubTree: { tree: grasp, _autoremap: true }
           - Drop: { place: "{place}", view: "{view}", obstacles: "{obstacles}" }

@@ -65,7 +65,7 @@ trees:
           - Pinch: { force: "{force}", pinch: "{pinch}" }
           - Fallback:
               children:
-                - LiftCheck: { pinch: "{pinch}", height: 0.15, hold_s: "{hold_s}", view: "{view}" }
+                - LiftCheck: { pinch: "{pinch}", height: 0.15, hold_s: "{hold_s}", view: "{view}", held: "{held}" }
                 - Sequence:
                     children:
                       - SetBlackboard: { value: 20.0, output_key: "{force}" }

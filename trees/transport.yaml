@@ -36,6 +36,6 @@ trees:
                     - SelectTarget: { view: "{view}", by: hint, hint: "{hint}", target: "{target}", obstacles: "{obstacles}" }
                     - SubTree: { tree: reach, _autoremap: true }
                     - Pinch: { force: "{force}", pinch: "{pinch}" }
-                    - LiftCheck: { pinch: "{pinch}", height: 0.25, hold_s: "{hold_s}", view: "{view}" }
+                    - LiftCheck: { pinch: "{pinch}", height: 0.25, hold_s: "{hold_s}", view: "{view}", held: "{held}" }
           - Drop: { place: "{place}", view: "{view}", obstacles: "{obstacles}" }
           - ClearView: { view: "{view}", obstacles: "{obstacles}" }

@@ -67,7 +67,7 @@ fn progress(bar: bool, done: usize, total: usize, ok: usize, started: std::time:
             " ".repeat(WIDTH - filled),
             started.elapsed().as_secs_f64()
         );
-    } else if done % 10 == 0 || done == total {
+    } else if done.is_multiple_of(10) || done == total {
         let _ = writeln!(err, "{done}/{total} trials, {ok} held");
     }
 }

@@ -125,8 +125,8 @@ impl Observer for Judge {
         }
     }
 
-    /// A lift check's verdict is its `held` output; a lift check that failed for another reason
-    /// (the lift out of reach) gave none.
+    /// A lift check's verdict is its `held` output (the tree must connect it); a lift check that
+    /// failed for another reason (the lift out of reach) gave none.
     fn on_write(&mut self, w: &rosie_executive::Write<'_>) {
         let from_lift_check = w.node.is_some_and(|n| n.kind == "LiftCheck");
         let Some(&said_held) = w.value.as_any().downcast_ref::<bool>() else {

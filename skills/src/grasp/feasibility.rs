@@ -25,8 +25,7 @@ pub(crate) fn clears_table(
     q: &Vector3<f64>,
     table_z: f64,
 ) -> bool {
-    hand.points
-        .iter()
+    hand.collision_points()
         .all(|p| hand_point(p, g, q).z >= table_z + hand.table_margin)
 }
 

@@ -21,6 +21,13 @@ use crate::motion::HAND_TABLE_MARGIN;
 pub struct HandModel {
     /// P0..P9 in hand coordinates (m).
     pub points: [Vector3<f64>; 10],
+    /// The ring finger's middle joint and tip in hand coordinates (m). **Deviation:** the
+    /// three-finger pinch leaves the ring finger open in the pre-shape, beside the forefinger,
+    /// where the paper's ten points have nothing; in clutter it was the finger that touched a
+    /// neighbour most often. Both points count in the collision sums (not in the delta charge,
+    /// which stays the paper's per-point charge over its ten).
+    #[serde(default)]
+    pub ring: [Vector3<f64>; 2],
     /// The hand centre in the palm frame (m): where the hand frame's origin sits.
     pub centre_in_palm: Vector3<f64>,
     /// Palm to the farthest fingertip along the approach (m): the paper's "fingerlength".
@@ -59,6 +66,7 @@ impl HandModel {
         let chains = k.fingers(joints);
         let c = |f: Finger| &chains[f.index()];
         let (thumb, fore, middle) = (c(Finger::Thumb), c(Finger::Fore), c(Finger::Middle));
+        let ring = c(Finger::Ring);
         let palm = [
             Vector3::zeros(),
             thumb.origin[1],
@@ -91,6 +99,7 @@ impl HandModel {
         below = below.max(he.y + centre_in_palm.y);
         Self {
             points: palm.map(|p| p - centre_in_palm),
+            ring: [ring.origin[2], ring.tip()].map(|p| p - centre_in_palm),
             centre_in_palm,
             finger_length,
             palm_width: 2.0 * k.palm_half_extents.y,
@@ -102,7 +111,14 @@ impl HandModel {
 
     /// Largest z of the points in hand coordinates: how far the hand reaches past its centre.
     pub fn reach_past_centre(&self) -> f64 {
-        self.points.iter().map(|p| p.z).fold(f64::MIN, f64::max)
+        self.collision_points()
+            .map(|p| p.z)
+            .fold(f64::MIN, f64::max)
+    }
+
+    /// Every point the collision sums count: the ten of Fig. 7 and the ring finger's two.
+    pub fn collision_points(&self) -> impl Iterator<Item = &Vector3<f64>> {
+        self.points.iter().chain(self.ring.iter())
     }
 }
 

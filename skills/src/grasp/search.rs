@@ -176,7 +176,7 @@ impl Problem<'_> {
     fn row(&self, alpha: f64, beta: f64, deltas: &[f64]) -> Vec<CostTerms> {
         let (u, x, y) = hand_axes(alpha, beta);
         let mut out = vec![CostTerms::default(); deltas.len()];
-        for h in &self.hand.points {
+        for h in self.hand.collision_points() {
             let b = self.q - u * h.z + x * h.x + y * h.y;
             for (j, o) in self.objects.iter().enumerate() {
                 let a = b - o.mean;

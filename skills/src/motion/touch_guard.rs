@@ -124,13 +124,10 @@ impl TouchWatch {
             self.last_stamp = hand.stamp;
             return None;
         };
-        let Some(dt) = hand
+        let dt = hand
             .stamp
             .checked_sub(self.last_stamp)
-            .filter(|d| !d.is_zero())
-        else {
-            return None;
-        };
+            .filter(|d| !d.is_zero())?;
         self.last_stamp = hand.stamp;
         let a = (dt.as_secs_f64() / self.guard.filter.as_secs_f64()).min(1.0);
         let mut worst: Option<(f64, Finger, usize)> = None;

@@ -32,6 +32,10 @@ pub const VIEW_CLEAR_POSTURE: [f64; 7] = [-0.9, 0.35, 0.0, -1.75, 0.0, 0.9, 0.0]
 /// The grasp force of an opening hand (N): only the hand's own friction to overcome.
 pub(crate) const OPENING_FORCE: f64 = 5.0;
 
+/// How far (rad, the largest joint's) from a posture a stalled move may stop and still count:
+/// 0.1 rad moves the hand a few centimetres, well outside the camera's view either way.
+const NEAR_ENOUGH: f64 = 0.1;
+
 /// Longest a joint move of this skill may take (robot time).
 const MOVE_LIMIT: Duration = Duration::from_secs(20);
 
@@ -152,6 +156,11 @@ impl AsyncAction for ClearView {
                 };
                 match p {
                     Some(p) if p.status == MotionStatus::Arrived => {}
+                    // Held off the last few hundredths of a radian by an obstacle's repeller:
+                    // the arm is out of the view all the same.
+                    Some(p) if p.status == MotionStatus::Stalled && p.joint_error < NEAR_ENOUGH => {
+                        robot.arm.handle().hold();
+                    }
                     Some(p) => {
                         robot.arm.handle().hold();
                         return Err(NodeError::failed(format!(

@@ -43,7 +43,8 @@ impl ViewExtent {
         };
         let centroid = members.iter().map(|&i| p(i)).sum::<Vector3<f64>>() / n as f64;
         let sight = (centroid - camera).xy();
-        if !(sight.norm() > 1e-6) {
+        // Also catches a NaN point.
+        if sight.norm().is_nan() || sight.norm() <= 1e-6 {
             return None;
         }
         let d = sight.normalize();
