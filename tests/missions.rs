@@ -196,3 +196,55 @@ fn a_mission_on_an_empty_table_fails_and_says_why() {
     );
     assert!(text.contains("Perceive: no object on the table"), "{text}");
 }
+
+#[test]
+fn an_experiment_in_shards_merges_to_the_whole_run_and_repeats_exactly() {
+    let dir = std::env::temp_dir().join(format!("rosie-shards-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let out = |name: &str| dir.join(name).to_str().expect("utf-8 path").to_string();
+    let run = |extra: &[&str], file: &str| {
+        let mut args = vec![
+            "experiment",
+            "table1",
+            "--objects",
+            "coffee_filters_small",
+            "--seed",
+            "7",
+            "--out",
+        ];
+        let path = out(file);
+        args.push(&path);
+        args.extend_from_slice(extra);
+        let o = rosie(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).to_string()
+    };
+    let whole = run(&[], "whole.jsonl");
+    run(&["--shard", "0/2"], "a.jsonl");
+    run(&["--shard", "1/2"], "b.jsonl");
+    // Every line but its CPU time: the same seeds give the same trials, wherever they ran.
+    let lines = |file: &str| -> Vec<serde_json::Value> {
+        let text = std::fs::read_to_string(out(file)).expect("results");
+        text.lines()
+            .map(|l| {
+                let mut v: serde_json::Value = serde_json::from_str(l).expect("a JSON line");
+                v.as_object_mut().expect("a record").remove("cpu_s");
+                v
+            })
+            .collect()
+    };
+    let mut shards = lines("a.jsonl");
+    shards.extend(lines("b.jsonl"));
+    shards.sort_by_key(|v| v["index"].as_u64());
+    assert_eq!(lines("whole.jsonl").len(), 2);
+    assert_eq!(shards, lines("whole.jsonl"));
+    let merged = rosie(&["experiment", "merge", &out("a.jsonl"), &out("b.jsonl")]);
+    assert!(merged.status.success());
+    let table = |t: &str| {
+        t.lines()
+            .find(|l| l.starts_with("coffee_filters_small"))
+            .map(str::to_string)
+    };
+    assert_eq!(table(&String::from_utf8_lossy(&merged.stdout)), table(&whole));
+    assert!(table(&whole).is_some_and(|l| l.contains("2/2") && l.contains("/2 ")), "{whole}");
+}

@@ -11,7 +11,8 @@
 # - `place` is past the table's right edge, beside the robot (robot base frame, m): what is dropped
 #   there leaves the table, as a bin beside it would take it.
 # - An object that could not be taken is passed over for the next nearest (up to `attempts`
-#   objects a pick); the next pick tries it again.
+#   tries a pick, each a look: more than a table of 8-12 holds, since in clutter most objects are
+#   hemmed in until a neighbour has gone); the next pick tries them again.
 # - The mission succeeds when a look finds the table empty, and fails when no object could be
 #   picked in `attempts` tries (they stay on the table: a person should look at them).
 include: [grasping.yaml]
@@ -21,7 +22,7 @@ trees:
     description: Pick every object off the table, nearest first, until a look finds none.
     blackboard:
       place: [0.45, -0.70, 0.95]
-      attempts: 6
+      attempts: 12
       max_objects: 16
       hold_s: 1.0
       force: 10.0
@@ -69,4 +70,4 @@ trees:
                               children:
                                 - ExcludeTarget: { target: "{target}", excluded: "{passed_over}" }
                                 - AlwaysFailure
-          - Drop: { place: "{place}", view: "{view}", obstacles: "{obstacles}" }
+          - Drop: { place: "{place}", view: "{view}", obstacles: "{obstacles}", carried: "{target}" }

@@ -38,5 +38,5 @@ trees:
                     - SelectTarget: { view: "{view}", by: "{by}", target: "{target}", obstacles: "{obstacles}" }
                     - SubTree: { tree: reach, _autoremap: true }
                     - SubTree: { tree: grasp, _autoremap: true }
-          - Drop: { place: "{place}", view: "{view}", obstacles: "{obstacles}" }
+          - Drop: { place: "{place}", view: "{view}", obstacles: "{obstacles}", carried: "{target}" }
           - ClearView: { view: "{view}", obstacles: "{obstacles}" }

@@ -37,5 +37,5 @@ trees:
                     - SubTree: { tree: reach, _autoremap: true }
                     - Pinch: { force: "{force}", pinch: "{pinch}" }
                     - LiftCheck: { pinch: "{pinch}", height: 0.25, hold_s: "{hold_s}", view: "{view}", held: "{held}" }
-          - Drop: { place: "{place}", view: "{view}", obstacles: "{obstacles}" }
+          - Drop: { place: "{place}", view: "{view}", obstacles: "{obstacles}", carried: "{target}" }
           - ClearView: { view: "{view}", obstacles: "{obstacles}" }

@@ -17,8 +17,8 @@ use rosie_executive::{ActionHandle, NodeError};
 use crate::Robot;
 use crate::arm_reach::{obstacle_spheres, table_repeller};
 use crate::motion::{
-    Attractor, FingerTouch, MotionConfig, MotionPreview, Pursuit, PursuitState, TouchGuard,
-    VectorField,
+    Attractor, FingerTouch, MotionConfig, MotionPreview, Pursuit, PursuitState, SphereRepeller,
+    TouchGuard, VectorField,
 };
 use crate::perception::ObjectGaussian;
 
@@ -106,6 +106,28 @@ pub(crate) fn field_to(
     view: Option<&TableView>,
     obstacles: &[ObjectGaussian],
 ) -> Result<VectorField, NodeError> {
+    field_carrying(model, goal, view, obstacles, None)
+}
+
+/// [`field_to`] for a hand that carries `carried` (robot base, as perceived before the grasp):
+/// the object hangs from the fingers, where the hand's own repellers do not reach, so every
+/// obstacle keeps the whole hand off by the arm's distances (`SphereRepeller::new`'s 2 cm, felt
+/// from 12 cm) rather than the 5 mm an empty hand keeps ([`OBSTACLE_ON_HAND`]).
+///
+/// Growing the spheres by the carried object's half-extent as well (the obvious reading) left
+/// the transport experiment's place unreachable in 13 of 20 trials, the field's way between the
+/// two tall obstacles closed; with the arm's distances alone the place is reached, and what the
+/// carried object still touches is counted (BENCHMARKS.md, "Missions").
+///
+/// [`OBSTACLE_ON_HAND`]: crate::OBSTACLE_ON_HAND
+pub(crate) fn field_carrying(
+    model: &RobotModel,
+    goal: Isometry3<f64>,
+    view: Option<&TableView>,
+    obstacles: &[ObjectGaussian],
+    carried: Option<&ObjectGaussian>,
+) -> Result<VectorField, NodeError> {
+    let carrying = carried.is_some();
     let mut field = VectorField {
         attractor: Some(Attractor::new(goal)),
         ..VectorField::default()
@@ -118,8 +140,13 @@ pub(crate) fn field_to(
             .push(table_repeller(&model.robot_base_in_world, z));
     }
     for o in obstacles {
-        let spheres = obstacle_spheres(&model.robot_base_in_world, o)
+        let mut spheres = obstacle_spheres(&model.robot_base_in_world, o)
             .map_err(|e| NodeError::failed(format!("obstacle: {e}")))?;
+        if carrying {
+            for s in &mut spheres {
+                *s = SphereRepeller::new(s.centre, s.radius);
+            }
+        }
         field.spheres.extend(spheres);
     }
     Ok(field)

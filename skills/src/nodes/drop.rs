@@ -21,7 +21,7 @@ use crate::motion::MotionPreview;
 use crate::perception::ObjectGaussian;
 
 use super::arm_legs::{
-    LegError, field_to, follow_leg, hand_in_world, measured_joints, preview_for,
+    LegError, field_carrying, field_to, follow_leg, hand_in_world, measured_joints, preview_for,
 };
 use super::clear_view::OPENING_FORCE;
 use super::ports::optional;
@@ -57,6 +57,13 @@ pub(crate) fn kind() -> NodeKind {
     ))
     .port(PortSpec::input::<TableView>("view", "The table to keep off").optional())
     .port(PortSpec::input::<Vec<ObjectGaussian>>("obstacles", "Objects to keep off").optional())
+    .port(
+        PortSpec::input::<ObjectGaussian>(
+            "carried",
+            "The object in the hand, as perceived: the obstacles are kept off it too",
+        )
+        .optional(),
+    )
     .async_action(|cfg| {
         let robot = cfg.resource::<Robot>()?;
         Ok(Drop {
@@ -67,6 +74,7 @@ pub(crate) fn kind() -> NodeKind {
             place: cfg.input("place")?,
             view: cfg.input("view")?,
             obstacles: cfg.input("obstacles")?,
+            carried: cfg.input("carried")?,
         })
     })
 }
@@ -77,6 +85,7 @@ struct Drop {
     place: Input<[f64; 3]>,
     view: Input<TableView>,
     obstacles: Input<Vec<ObjectGaussian>>,
+    carried: Input<ObjectGaussian>,
 }
 
 impl AsyncAction for Drop {
@@ -93,6 +102,7 @@ impl AsyncAction for Drop {
         }
         let view = optional(ctx, &self.view)?;
         let obstacles = optional(ctx, &self.obstacles)?.unwrap_or_default();
+        let carried = optional(ctx, &self.carried)?;
         let (robot, preview) = (self.robot.clone(), self.preview.clone());
         Ok(Box::pin(async move {
             let q = measured_joints(&robot).await?;
@@ -107,7 +117,8 @@ impl AsyncAction for Drop {
                 let mut goal = hand;
                 goal.translation = Translation3::from(at.coords);
                 goal.rotation = UnitQuaternion::from_axis_angle(&up, turn) * hand.rotation;
-                let field = field_to(&robot.model, goal, view.as_ref(), &obstacles)?;
+                let field =
+                    field_carrying(&robot.model, goal, view.as_ref(), &obstacles, carried.as_ref())?;
                 let leg = follow_leg(
                     &robot,
                     &preview,
