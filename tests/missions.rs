@@ -245,6 +245,87 @@ fn an_experiment_in_shards_merges_to_the_whole_run_and_repeats_exactly() {
             .find(|l| l.starts_with("coffee_filters_small"))
             .map(str::to_string)
     };
-    assert_eq!(table(&String::from_utf8_lossy(&merged.stdout)), table(&whole));
-    assert!(table(&whole).is_some_and(|l| l.contains("2/2") && l.contains("/2 ")), "{whole}");
+    assert_eq!(
+        table(&String::from_utf8_lossy(&merged.stdout)),
+        table(&whole)
+    );
+    assert!(
+        table(&whole).is_some_and(|l| l.contains("2/2") && l.contains("/2 ")),
+        "{whole}"
+    );
+}
+
+/// Ctrl-C while the arm approaches the cup: the tree halts the approach, which holds the arm, the
+/// run waits for that cleanup, says it halted and exits 130. (`skills/tests/mission_halt.rs`
+/// watches the arm's commands brake from the next cycle.)
+#[cfg(unix)]
+#[test]
+fn ctrl_c_during_the_approach_halts_the_mission_and_exits_130() {
+    use std::io::{BufRead, BufReader};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rosie"))
+        .args([
+            "run",
+            "trees/pick_and_place.yaml",
+            "--scene",
+            "sim/scenes/cup.yaml",
+            "-v",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env_remove("RUST_LOG")
+        .env("NO_COLOR", "1")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start rosie");
+    let pid = i32::try_from(child.id()).expect("a pid");
+    let stderr = child.stderr.take().expect("stderr");
+    let mut stdout = child.stdout.take().expect("stdout");
+    let log = std::thread::spawn(move || {
+        let mut seen = Vec::new();
+        let mut signalled = false;
+        for line in BufReader::new(stderr).lines() {
+            let Ok(line) = line else { break };
+            if !signalled && line.contains(":Approach idle -> running") {
+                // SAFETY: `pid` is the child this test started and has not reaped.
+                assert_eq!(unsafe { libc::kill(pid, libc::SIGINT) }, 0, "kill failed");
+                signalled = true;
+            }
+            seen.push(line);
+        }
+        (signalled, seen)
+    });
+    let start = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().expect("wait on rosie") {
+            break status;
+        }
+        if start.elapsed() > PATIENCE {
+            let _ = child.kill();
+            panic!("rosie did not stop");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let (signalled, lines) = log.join().expect("log reader");
+    let mut out = String::new();
+    stdout.read_to_string(&mut out).expect("stdout");
+    assert!(
+        signalled,
+        "the approach never started:\n{}",
+        lines.join("\n")
+    );
+    assert_eq!(status.code(), Some(130), "{out}\n{}", lines.join("\n"));
+    assert!(out.contains("pick_and_place: halted"), "{out}");
+    // The approach's cleanup ran (it held the arm) before the run ended: the halt reached it
+    // while it was running, and nothing ran after it.
+    let halted_at = lines
+        .iter()
+        .position(|l| l.contains(":Approach running -> idle"))
+        .unwrap_or_else(|| panic!("the approach was not halted:\n{}", lines.join("\n")));
+    assert!(
+        !lines[halted_at..]
+            .iter()
+            .any(|l| l.contains("Pinch idle -> running")),
+        "{}",
+        lines.join("\n")
+    );
 }

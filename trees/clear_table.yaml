@@ -26,6 +26,10 @@ trees:
       max_objects: 16
       hold_s: 1.0
       force: 10.0
+      # Which neighbours the grasp planner counts: `can_touch` (those a finger can reach) or
+      # `printed` (eq. 11 as printed: none nearer than the finger length). BENCHMARKS.md has the
+      # clutter experiment that chose the default.
+      relevance: can_touch
     root:
       Fallback:
         name: mission

@@ -8,6 +8,7 @@
 #   contacts   Vec<Contact>          touches felt on this target's approaches (planned around)
 #   grasp      GraspChoice           the grasp being tried
 #   pinch      PinchRecord           the settled pinch, for the lift check
+#   relevance  String                which neighbours the planner counts (can_touch, printed)
 trees:
   look:
     description: >
@@ -40,6 +41,7 @@ trees:
                         target: "{target}"
                         obstacles: "{obstacles}"
                         contacts: "{contacts}"
+                        relevance: "{relevance}"
                         grasp: "{grasp}"
                     - Approach: { grasp: "{grasp}", touch: "{touch}", touched: "{touched}" }
               # The approach failed: back off whatever happened, remember a touch, and fail this

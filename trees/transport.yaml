@@ -22,6 +22,7 @@ trees:
       attempts: 3
       hold_s: 1.0
       force: 10.0
+      relevance: can_touch      # which neighbours the planner counts (trees/clear_table.yaml)
     root:
       Sequence:
         name: mission

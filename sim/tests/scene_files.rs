@@ -292,7 +292,9 @@ fn the_shipped_example_scenes_load() {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "yaml") {
             let scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
-            assert!(!scene.bodies.is_empty(), "{}", path.display());
+            // Every scene but the bare table's has something on it.
+            let bare = path.file_stem().is_some_and(|s| s == "empty");
+            assert_eq!(scene.bodies.is_empty(), bare, "{}", path.display());
             n += 1;
         }
     }

@@ -53,9 +53,9 @@ pub struct Table1Args {
     /// Run the whole protocol this many times, with fresh seeds.
     #[arg(long, default_value_t = 1)]
     pub repeats: u32,
-    /// Attempts each mission may make (from a fresh look each).
-    #[arg(long, default_value_t = 3)]
-    pub attempts: u32,
+    /// Attempts each mission may make, each from a fresh look (default: the tree's own).
+    #[arg(long)]
+    pub attempts: Option<u32>,
     /// Run only the trials i with i % N == K (`K/N`, 0-based).
     #[arg(long, value_parser = parse_shard)]
     pub shard: Option<(u64, u64)>,
@@ -69,6 +69,9 @@ pub struct Table1Args {
     /// drops more objects, to measure the lift check on drops.
     #[arg(long)]
     pub force: Option<f64>,
+    /// Set a key of the mission tree for every trial (`--set relevance=printed`; YAML value).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub inputs: Vec<String>,
     /// Only these objects (comma-separated library names), for a quick look.
     #[arg(long, value_delimiter = ',')]
     pub objects: Vec<String>,
@@ -141,6 +144,22 @@ const SCENES: u32 = 20;
 /// Every trial of the protocol, in order: for Table I each object's published trials, for the
 /// others 20 scenes; `repeats` times.
 fn protocol(which: Experiment, args: &Table1Args) -> std::result::Result<Vec<TrialSpec>, String> {
+    let mut inputs = Vec::new();
+    for text in &args.inputs {
+        let (key, value) = text
+            .split_once('=')
+            .ok_or_else(|| format!("`--set {text}`: expected KEY=VALUE"))?;
+        let value = rosie_executive::yaml::read_value(
+            "--set",
+            value,
+            &rosie_executive::yaml::YamlLimits::default(),
+        )
+        .map_err(|d| {
+            let problems: Vec<String> = d.iter().map(|d| d.to_string()).collect();
+            format!("`--set {text}`: {}", problems.join("; "))
+        })?;
+        inputs.push((key.trim().to_string(), value.to_json()));
+    }
     for o in &args.objects {
         if !TABLE1.iter().any(|r| r.object == o) {
             return Err(format!(
@@ -174,6 +193,7 @@ fn protocol(which: Experiment, args: &Table1Args) -> std::result::Result<Vec<Tri
                     seed: args.seed.wrapping_add(index),
                     attempts: args.attempts,
                     force: args.force,
+                    inputs: inputs.clone(),
                 });
             }
             index += 1;
@@ -206,8 +226,12 @@ fn experiment(which: Experiment, args: Table1Args) -> Result<ExitCode> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("{}.jsonl", which.name())));
-    // Fail on a broken tree before spending a core-hour on it.
-    let (_, problems) = rosie_executive::yaml::load_file(&tree);
+    // Read once, checked whole before a core-hour is spent on it.
+    let (doc, problems) = rosie_executive::yaml::load_file(&tree);
+    let mut problems = problems;
+    if problems.is_empty() {
+        problems = rosie_executive::validate(&crate::commands::registry(), &doc, &[]);
+    }
     if !problems.is_empty() {
         errln!("{problems}");
         return Ok(ExitCode::FAILURE);
@@ -216,7 +240,7 @@ fn experiment(which: Experiment, args: Table1Args) -> Result<ExitCode> {
         .workers
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let started = std::time::Instant::now();
-    let records = pool::run_all(&tree, &specs, workers);
+    let records = pool::run_all(&doc, &specs, workers);
     let wall = started.elapsed().as_secs_f64();
     let mut out = std::io::BufWriter::new(std::fs::File::create(&out_path)?);
     for r in &records {

@@ -1,16 +1,17 @@
 //! Trials in parallel: one worker thread per core, each trial on its own simulator and its own
-//! single-threaded runtime (so a trial is the same run whichever worker takes it), a progress
-//! bar on stderr, and the records in the protocol's order.
+//! single-threaded runtime (so a trial is the same run whichever worker takes it), every trial
+//! built from the one tree file read at the start (an edit during a run changes nothing), a
+//! progress bar on stderr, and the records in the protocol's order.
 
+use rosie_executive::yaml::Document;
 use std::io::{IsTerminal, Write};
-use std::path::Path;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::trial::{TrialRecord, TrialSpec, run_trial};
 
 /// Runs every trial of `specs` on `workers` threads; the records in `specs`' order.
-pub fn run_all(tree: &Path, specs: &[TrialSpec], workers: usize) -> Vec<TrialRecord> {
+pub fn run_all(tree: &Document, specs: &[TrialSpec], workers: usize) -> Vec<TrialRecord> {
     let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
     let succeeded = AtomicUsize::new(0);

@@ -120,22 +120,69 @@ fn render_table1(records: &[TrialRecord]) -> String {
     out
 }
 
+/// A failure reason without its numbers, to count alike ones together:
+/// `Pinch: Pinch: the fingers closed on nothing (...)` -> `Pinch: the fingers closed on nothing`
+/// (the node, and its message up to the first parenthesis or comma, each number a `#`).
+fn shorten(reason: &str) -> String {
+    let (node, message) = match reason.split_once(": ") {
+        Some((node, message)) => (
+            Some(node),
+            message
+                .strip_prefix(node)
+                .and_then(|m| m.strip_prefix(": "))
+                .unwrap_or(message),
+        ),
+        None => (None, reason),
+    };
+    let message = message.split(['(', ',']).next().unwrap_or_default();
+    let words: Vec<&str> = message
+        .split_whitespace()
+        .map(|w| {
+            if w.chars().any(|c| c.is_ascii_digit()) {
+                "#"
+            } else {
+                w
+            }
+        })
+        .collect();
+    match node {
+        Some(node) => format!("{node}: {}", words.join(" ")),
+        None => words.join(" "),
+    }
+}
+
 /// The commonest failure reason of these trials, shortened to its node and first clause, with
 /// its count; empty when none failed.
 fn commonest(records: &[&TrialRecord]) -> String {
     let mut counts: BTreeMap<String, usize> = BTreeMap::new();
     for r in records.iter().filter(|r| !r.success) {
         let reason = r.reason.as_deref().unwrap_or("no reason recorded");
-        let short: String = reason
-            .split([':', '('])
-            .take(2)
-            .collect::<Vec<_>>()
-            .join(":");
-        *counts.entry(short.trim().to_string()).or_default() += 1;
+        let short = shorten(reason);
+        *counts.entry(short).or_default() += 1;
     }
     counts
         .into_iter()
         .max_by_key(|(_, c)| *c)
         .map(|(r, c)| format!("{c}x {r}"))
         .unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reasons_are_counted_without_their_numbers() {
+        assert_eq!(
+            shorten("Pinch: Pinch: the fingers closed on nothing (stopped on something: none)"),
+            "Pinch: the fingers closed on nothing"
+        );
+        assert_eq!(
+            shorten(
+                "Approach: Approach to the grasp pose: the thumb finger touched something at (0.1, 0.2, 0.8) m"
+            ),
+            "Approach: Approach to the grasp pose: the thumb finger touched something at"
+        );
+        assert_eq!(shorten("held 3.2 s, under the protocol's 10 s"), "held # s");
+    }
 }

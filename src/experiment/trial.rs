@@ -2,10 +2,10 @@
 //! simulated robot with every noise and error model on, and the outcome judged by the
 //! simulator's truth — here, in the harness, and nowhere a skill can see it.
 
-use std::path::Path;
 use std::time::Duration;
 
-use rosie_executive::{BuildOptions, Notice, Observer, RunOptions, RunOutcome, Status, load};
+use rosie_executive::yaml::Document;
+use rosie_executive::{BuildOptions, Notice, Observer, RunOptions, RunOutcome, Status, build};
 use rosie_sim::{Scene, Simulation};
 use rosie_time::Clock;
 use serde::{Deserialize, Serialize};
@@ -35,10 +35,12 @@ pub struct TrialSpec {
     pub kind: TrialKind,
     /// The trial's seed: its scene, the scene's variation and every noise stream.
     pub seed: u64,
-    /// Attempts the mission may make (its `attempts` input).
-    pub attempts: u32,
+    /// Attempts the mission may make (its `attempts` input), when not the tree's own.
+    pub attempts: Option<u32>,
     /// The first pinch's force (its `force` input), when not the tree's own.
     pub force: Option<f64>,
+    /// Keys of the mission tree set for the trial (`--set`).
+    pub inputs: Vec<(String, serde_json::Value)>,
 }
 
 /// One line of the results file.
@@ -239,7 +241,7 @@ const TRANSPORT_PLACE: [f64; 3] = [0.62, 0.24, 1.00];
 const PLACED_WITHIN: f64 = 0.12;
 
 /// Runs one trial of `tree` and judges it.
-pub fn run_trial(tree: &Path, spec: &TrialSpec) -> TrialRecord {
+pub fn run_trial(tree: &Document, spec: &TrialSpec) -> TrialRecord {
     let cpu0 = thread_cpu();
     let mut record = TrialRecord {
         index: spec.index,
@@ -314,7 +316,7 @@ struct MissionEnd {
 }
 
 /// The mission itself, on the setup's scene, judged as it runs and at its end.
-fn mission(tree: &Path, spec: &TrialSpec, setup: Setup) -> Result<MissionEnd, String> {
+fn mission(tree: &Document, spec: &TrialSpec, setup: Setup) -> Result<MissionEnd, String> {
     let (scene, object, extra, placement) = setup;
     let simulated = simulated(&scene, spec.seed).map_err(|e| e.to_string())?;
     let runtime = tokio::runtime::Builder::new_current_thread()
@@ -341,10 +343,11 @@ fn mission(tree: &Path, spec: &TrialSpec, setup: Setup) -> Result<MissionEnd, St
         let clock: std::sync::Arc<dyn Clock> = simulated.robot.clock.clone();
         let mut opts = BuildOptions::new(clock);
         let json = |v: serde_json::Value| rosie_executive::yaml::YamlValue::from_json(&v);
-        opts.inputs = vec![
-            ("hold_s".into(), json(serde_json::json!(HOLD_S))),
-            ("attempts".into(), json(serde_json::json!(spec.attempts))),
-        ];
+        opts.inputs = vec![("hold_s".into(), json(serde_json::json!(HOLD_S)))];
+        if let Some(a) = spec.attempts {
+            opts.inputs
+                .push(("attempts".into(), json(serde_json::json!(a))));
+        }
         opts.inputs
             .extend(extra.into_iter().map(|(k, v)| (k, json(v))));
         if !matches!(spec.kind, TrialKind::Table1(_)) {
@@ -352,7 +355,7 @@ fn mission(tree: &Path, spec: &TrialSpec, setup: Setup) -> Result<MissionEnd, St
             opts.inputs.retain(|(k, _)| k != "hold_s");
         }
         opts.resource(simulated.robot.clone());
-        let mut tree = load(&reg, tree, opts).map_err(|d| d.to_string())?;
+        let mut tree = build(&reg, tree, opts).map_err(|d| d.to_string())?;
         tree.observe(Box::new(judge.clone()));
         let run_opts = RunOptions {
             max_tick_period: Duration::from_millis(100),

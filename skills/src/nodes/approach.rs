@@ -18,7 +18,7 @@ use rosie_executive::{
 use crate::Robot;
 use crate::motion::{MotionPreview, TouchGuard};
 
-use super::arm_legs::{LegEnd, fingertip_in_robot_base, follow_leg, preview_for};
+use super::arm_legs::{LegEnd, fingertip_in_robot_base, follow_leg, hand_joints, preview_for};
 use super::values::{GraspChoice, Touch};
 
 /// Longest either leg may take (robot time): the reach benchmark's 12 s leg limit and a margin
@@ -100,11 +100,7 @@ impl AsyncAction for Approach {
                 let end =
                     follow_leg(&robot, &preview, field, guard, LEG_LIMIT, &halt, &what).await?;
                 if let LegEnd::Touched(t) = end {
-                    let hand = robot
-                        .hand
-                        .state()
-                        .map_err(|e| NodeError::failed(format!("hand: {e}")))?
-                        .joints;
+                    let hand = hand_joints(&robot)?;
                     let point = fingertip_in_robot_base(&robot.model, &t.arm_q, &hand, t.finger)?;
                     let touch = Touch {
                         finger: t.finger,

@@ -79,6 +79,15 @@ pub(crate) async fn measured_joints(robot: &Robot) -> Result<JointVector, NodeEr
         .ok_or_else(|| NodeError::failed("the arm's loop has not reported for 1 s"))
 }
 
+/// The hand's measured joints, or a failure that says why the hand gave none.
+pub(crate) fn hand_joints(robot: &Robot) -> Result<rosie_drivers::HandJoints, NodeError> {
+    robot
+        .hand
+        .state()
+        .map(|s| s.joints)
+        .map_err(|e| NodeError::failed(format!("hand: {e}")))
+}
+
 /// The hand's pose in the world at arm joints `q` (the pose the field's attractor pulls).
 pub(crate) fn hand_in_world(model: &RobotModel, q: &JointVector) -> Isometry3<f64> {
     HandMount::from_robot(model).hand(&model.arm.chain(q))
@@ -165,11 +174,7 @@ pub(crate) async fn follow_leg(
     what: &str,
 ) -> Result<LegEnd, LegError> {
     let q = measured_joints(robot).await?;
-    let hand = robot
-        .hand
-        .state()
-        .map_err(|e| NodeError::failed(format!("{what}: hand: {e}")))?
-        .joints;
+    let hand = hand_joints(robot)?;
     let start = {
         let mut h = robot.arm.handle();
         Pursuit::start_guarded(

@@ -117,8 +117,13 @@ impl AsyncAction for Drop {
                 let mut goal = hand;
                 goal.translation = Translation3::from(at.coords);
                 goal.rotation = UnitQuaternion::from_axis_angle(&up, turn) * hand.rotation;
-                let field =
-                    field_carrying(&robot.model, goal, view.as_ref(), &obstacles, carried.as_ref())?;
+                let field = field_carrying(
+                    &robot.model,
+                    goal,
+                    view.as_ref(),
+                    &obstacles,
+                    carried.as_ref(),
+                )?;
                 let leg = follow_leg(
                     &robot,
                     &preview,

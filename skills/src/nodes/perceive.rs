@@ -19,7 +19,7 @@ use crate::Robot;
 use crate::compute::{WorkKind, compute};
 use crate::perception::{ObjectGaussian, PerceptionConfig, perceive};
 
-use super::arm_legs::measured_joints;
+use super::arm_legs::{hand_joints, measured_joints};
 use super::values::TableView;
 
 pub(crate) fn kind() -> NodeKind {
@@ -73,11 +73,7 @@ impl AsyncAction for Perceive {
                 ));
             }
             let q = measured_joints(&robot).await?;
-            let hand = robot
-                .hand
-                .state()
-                .map_err(|e| NodeError::failed(format!("hand: {e}")))?
-                .joints;
+            let hand = hand_joints(&robot)?;
             let camera_in_robot_base = robot
                 .model
                 .frame_tree(&q, &hand, head.pan, head.tilt)

@@ -15,10 +15,10 @@ use rosie_executive::{
 use crate::Robot;
 use crate::arm_reach::ArmReachability;
 use crate::compute::{WorkKind, compute};
-use crate::grasp::{Contact, GraspPlanner, SearchMode};
+use crate::grasp::{Contact, GraspPlanner, Relevance, SearchMode};
 use crate::perception::ObjectGaussian;
 
-use super::arm_legs::measured_joints;
+use super::arm_legs::{hand_joints, measured_joints};
 use super::ports::optional;
 use super::values::{GraspChoice, TableView};
 
@@ -45,6 +45,13 @@ pub(crate) fn kind() -> NodeKind {
         PortSpec::input::<Vec<Contact>>("contacts", "Contacts felt on earlier approaches")
             .optional(),
     )
+    .port(
+        PortSpec::input::<String>(
+            "relevance",
+            "Which neighbours count: can_touch (those a finger can reach) or printed (eq. 11 as printed)",
+        )
+        .default("can_touch".into()),
+    )
     .port(PortSpec::output::<GraspChoice>("grasp", "The chosen grasp and its approach").required())
     .async_action(|cfg| {
         Ok(PlanGrasp {
@@ -53,6 +60,7 @@ pub(crate) fn kind() -> NodeKind {
             target: cfg.input("target")?,
             obstacles: cfg.input("obstacles")?,
             contacts: cfg.input("contacts")?,
+            relevance: cfg.input("relevance")?,
             grasp: cfg.output("grasp")?,
         })
     })
@@ -64,6 +72,7 @@ struct PlanGrasp {
     target: Input<ObjectGaussian>,
     obstacles: Input<Vec<ObjectGaussian>>,
     contacts: Input<Vec<Contact>>,
+    relevance: Input<String>,
     grasp: Output<GraspChoice>,
 }
 
@@ -81,15 +90,20 @@ impl AsyncAction for PlanGrasp {
         let obstacles: Vec<ObjectGaussian> =
             ctx.get(&self.obstacles)?.iter().map(resting).collect();
         let contacts = optional(ctx, &self.contacts)?.unwrap_or_default();
+        let relevance = match optional(ctx, &self.relevance)?.as_deref() {
+            None | Some("can_touch") => Relevance::CanTouch,
+            Some("printed") => Relevance::Printed,
+            Some(other) => {
+                return Err(NodeError::failed(format!(
+                    "PlanGrasp: relevance `{other}`: expected can_touch or printed"
+                )));
+            }
+        };
         let robot = self.robot.clone();
         let out = self.grasp;
         Ok(Box::pin(async move {
             let q = measured_joints(&robot).await?;
-            let hand = robot
-                .hand
-                .state()
-                .map_err(|e| NodeError::failed(format!("hand: {e}")))?
-                .joints;
+            let hand = hand_joints(&robot)?;
             let model = robot.model.clone();
             let table_z = view.table_z_under(&target.mean);
             let planned = compute(&*robot.compute, WorkKind::GraspPlanning, move || {
@@ -103,6 +117,7 @@ impl AsyncAction for PlanGrasp {
                 // perceived objects to be wrong near it, every minimum of the grid is ranked, so
                 // a replan can turn to another grasp rather than the same one at a higher cost.
                 let mut planner = GraspPlanner::default();
+                planner.config.relevance = relevance;
                 if !contacts.is_empty() {
                     planner.config.mode = SearchMode::Global;
                 }
