@@ -329,3 +329,37 @@ fn ctrl_c_during_the_approach_halts_the_mission_and_exits_130() {
         lines.join("\n")
     );
 }
+
+/// `--set` and `--force` reach every trial's tree: a value the tree refuses shows in the trial's
+/// reason; a force the hand cannot give is refused before any trial runs.
+#[test]
+fn an_experiment_passes_its_settings_to_every_trial() {
+    let dir = std::env::temp_dir().join(format!("rosie-settings-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let out = dir.join("set.jsonl");
+    let o = rosie(&[
+        "experiment",
+        "table1",
+        "--objects",
+        "soup_box",
+        "--shard",
+        "0/4",
+        "--set",
+        "relevance=bogus",
+        "--out",
+        out.to_str().expect("utf-8 path"),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&out).expect("results");
+    assert!(text.contains("relevance `bogus`"), "{text}");
+    // An invalid force is refused before any trial runs.
+    let o = rosie(&[
+        "experiment",
+        "table1",
+        "--force",
+        "40",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+}

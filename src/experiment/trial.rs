@@ -350,6 +350,13 @@ fn mission(tree: &Document, spec: &TrialSpec, setup: Setup) -> Result<MissionEnd
         }
         opts.inputs
             .extend(extra.into_iter().map(|(k, v)| (k, json(v))));
+        if let Some(f) = spec.force {
+            opts.inputs
+                .push(("force".into(), json(serde_json::json!(f))));
+        }
+        for (k, v) in &spec.inputs {
+            opts.inputs.push((k.clone(), json(v.clone())));
+        }
         if !matches!(spec.kind, TrialKind::Table1(_)) {
             // Only Table I's protocol holds for 10 s; the others hold as their trees say.
             opts.inputs.retain(|(k, _)| k != "hold_s");
