@@ -54,14 +54,13 @@ fn rosie(args: &[&str]) -> Output {
 
 /// Runs `tree` on `scene` with `seed`; the exit status must be `expect_success`'s. Returns what it
 /// printed, stdout then stderr.
-fn mission(tree: &str, scene: &str, seed: u64, extra: &[&str], expect_success: bool) -> String {
+fn mission(tree: &str, scene: &str, seed: u64, expect_success: bool) -> String {
     assert!(
         Path::new(env!("CARGO_MANIFEST_DIR")).join(scene).exists(),
         "{scene}"
     );
     let seed = seed.to_string();
-    let mut args = vec!["run", tree, "--scene", scene, "--seed", &seed];
-    args.extend_from_slice(extra);
+    let args = ["run", tree, "--scene", scene, "--seed", &seed];
     let out = rosie(&args);
     let text = format!(
         "{}\n{}",
@@ -95,13 +94,7 @@ fn runs(text: &str, kind: &str) -> usize {
 
 #[test]
 fn pick_and_place_picks_the_cup_and_drops_it() {
-    let text = mission(
-        "trees/pick_and_place.yaml",
-        "sim/scenes/cup.yaml",
-        1,
-        &[],
-        true,
-    );
+    let text = mission("trees/pick_and_place.yaml", "sim/scenes/cup.yaml", 1, true);
     assert!(text.contains("pick_and_place: success"), "{text}");
     for kind in [
         "ClearView",
@@ -123,7 +116,6 @@ fn a_touch_from_a_miscalibrated_camera_is_backed_off_planned_around_and_grasped(
         "trees/pick_and_place.yaml",
         "sim/scenes/miscalibrated_can.yaml",
         1,
-        &[],
         true,
     );
     assert!(text.contains("touched something at"), "{text}");
@@ -144,7 +136,6 @@ fn a_slipping_grasp_is_caught_by_the_lift_check_and_retried_from_a_fresh_look() 
         "trees/pick_and_place.yaml",
         "sim/scenes/heavy_block.yaml",
         2,
-        &[],
         true,
     );
     assert!(
@@ -158,13 +149,7 @@ fn a_slipping_grasp_is_caught_by_the_lift_check_and_retried_from_a_fresh_look() 
 
 #[test]
 fn transport_carries_the_box_past_the_obstacles() {
-    let text = mission(
-        "trees/transport.yaml",
-        "sim/scenes/transport.yaml",
-        1,
-        &[],
-        true,
-    );
+    let text = mission("trees/transport.yaml", "sim/scenes/transport.yaml", 1, true);
     assert!(
         text.contains("Drop: let go at (0.60, 0.22, 1.00) m"),
         "{text}"
@@ -177,7 +162,6 @@ fn clear_table_takes_every_object_off_the_table() {
         "trees/clear_table.yaml",
         "sim/scenes/three_objects.yaml",
         1,
-        &[],
         true,
     );
     assert!(runs(&text, "Drop") >= 3, "{text}");
@@ -191,7 +175,6 @@ fn a_mission_on_an_empty_table_fails_and_says_why() {
         "trees/pick_and_place.yaml",
         "sim/scenes/empty.yaml",
         1,
-        &[],
         false,
     );
     assert!(text.contains("Perceive: no object on the table"), "{text}");

@@ -47,9 +47,9 @@ pub(crate) fn table_repeller(robot_base_in_world: &Isometry3<f64>, table_z: f64)
 ///
 /// Why not the arm's 2 cm: in clutter of 1-4 cm gaps the fingers must pass within a centimetre
 /// or two of a neighbour to close around the target, and a 2 cm safety distance on top of a
-/// Gaussian's 2-sigma cover left most objects of the clutter benchmark with no grasp whose
-/// approach the controller completes (issue 14's clutter runs: 9 of 13 first targets). What
-/// perception got wrong by more than that, the fingers' torque watch feels.
+/// Gaussian's 2-sigma cover leaves no room for them there: a finger that must pass 1.5 cm from a
+/// neighbour's cover is held off by the whole safety distance. What perception got wrong by more
+/// than 5 mm, the fingers' torque watch feels. (`rosie experiment clutter` measures the result.)
 pub const OBSTACLE_ON_HAND: Influence = Influence {
     range: 0.04,
     safety: 0.005,
@@ -110,6 +110,10 @@ pub struct ArmReachability {
     target: Vec<SphereRepeller>,
     approach_distance: f64,
     task: TaskWeights,
+    /// The last approach [`Reachability::reach`] accepted, with the palm pose it was for: the
+    /// planner checks candidates through `reach`, and the skill then wants that very approach,
+    /// not a second preview of both legs.
+    accepted: std::cell::RefCell<Option<(Isometry3<f64>, ApproachPlan)>>,
 }
 
 impl ArmReachability {
@@ -130,6 +134,7 @@ impl ArmReachability {
             target: Vec::new(),
             approach_distance: APPROACH_DISTANCE,
             task: TaskWeights::default(),
+            accepted: std::cell::RefCell::new(None),
         })
     }
 
@@ -207,8 +212,19 @@ impl ArmReachability {
     }
 
     /// The approach to the grasp with its palm at `palm_in_robot_base`, if the controller gets
-    /// there: both legs previewed, the second from where the first arrived.
+    /// there: both legs previewed, the second from where the first arrived. The one a `reach`
+    /// check just accepted for the same pose is returned without previewing it again.
     pub fn approach(&self, palm_in_robot_base: &Isometry3<f64>) -> Option<ApproachPlan> {
+        if let Some((palm, plan)) = self.accepted.borrow().as_ref()
+            && palm == palm_in_robot_base
+        {
+            return Some(plan.clone());
+        }
+        self.preview_approach(palm_in_robot_base)
+    }
+
+    /// Both legs of the approach previewed afresh.
+    fn preview_approach(&self, palm_in_robot_base: &Isometry3<f64>) -> Option<ApproachPlan> {
         let (first, second) = self.previews(palm_in_robot_base).ok()?;
         let Preview::Arrives {
             target: a,
@@ -240,6 +256,9 @@ impl ArmReachability {
 
 impl Reachability for ArmReachability {
     fn reach(&self, palm: &Isometry3<f64>) -> Option<JointVector> {
-        self.approach(palm).map(|a| a.q_grasp)
+        let plan = self.preview_approach(palm)?;
+        let q = plan.q_grasp;
+        *self.accepted.borrow_mut() = Some((*palm, plan));
+        Some(q)
     }
 }

@@ -259,8 +259,24 @@ fn experiment(which: Experiment, args: Table1Args) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// Largest results file `merge` reads (bytes): 1 GiB.
+const MAX_RESULTS_BYTES: u64 = 1 << 30;
+
 /// The records of a results file; a line that is not a record is an error naming its line.
 fn read_records(path: &Path) -> Result<Vec<TrialRecord>> {
+    // Sized before it is read: a trial's line is about 500 bytes, so a million trials fit.
+    let meta = std::fs::metadata(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    if !meta.is_file() {
+        return Err(format!("{}: not a regular file", path.display()).into());
+    }
+    let size = meta.len();
+    if size > MAX_RESULTS_BYTES {
+        return Err(format!(
+            "{}: {size} bytes, more than the {MAX_RESULTS_BYTES} a results file may have",
+            path.display()
+        )
+        .into());
+    }
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut out = Vec::new();
     for (i, line) in text.lines().enumerate() {

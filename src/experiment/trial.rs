@@ -343,7 +343,11 @@ fn mission(tree: &Document, spec: &TrialSpec, setup: Setup) -> Result<MissionEnd
         let clock: std::sync::Arc<dyn Clock> = simulated.robot.clock.clone();
         let mut opts = BuildOptions::new(clock);
         let json = |v: serde_json::Value| rosie_executive::yaml::YamlValue::from_json(&v);
-        opts.inputs = vec![("hold_s".into(), json(serde_json::json!(HOLD_S)))];
+        // Only Table I's protocol holds for 10 s; the others hold as their trees say.
+        if matches!(spec.kind, TrialKind::Table1(_)) {
+            opts.inputs
+                .push(("hold_s".into(), json(serde_json::json!(HOLD_S))));
+        }
         if let Some(a) = spec.attempts {
             opts.inputs
                 .push(("attempts".into(), json(serde_json::json!(a))));
@@ -356,10 +360,6 @@ fn mission(tree: &Document, spec: &TrialSpec, setup: Setup) -> Result<MissionEnd
         }
         for (k, v) in &spec.inputs {
             opts.inputs.push((k.clone(), json(v.clone())));
-        }
-        if !matches!(spec.kind, TrialKind::Table1(_)) {
-            // Only Table I's protocol holds for 10 s; the others hold as their trees say.
-            opts.inputs.retain(|(k, _)| k != "hold_s");
         }
         opts.resource(simulated.robot.clone());
         let mut tree = build(&reg, tree, opts).map_err(|d| d.to_string())?;
@@ -451,12 +451,14 @@ fn on_table(w: &rosie_sim::World, b: &rosie_sim::Body) -> bool {
 /// while held, touched anything but the object and the table (a transport's collisions).
 struct Watch<'a> {
     sim: &'a Simulation,
-    object: Option<&'static str>,
+    /// The object's index among the world's bodies.
+    object: Option<usize>,
     state: std::cell::Cell<(Option<Duration>, Duration, u32)>,
 }
 
 impl<'a> Watch<'a> {
     fn new(sim: &'a Simulation, object: Option<&'static str>) -> Self {
+        let object = object.and_then(|o| sim.world().bodies.iter().position(|b| b.name == o));
         Self {
             sim,
             object,
@@ -471,9 +473,7 @@ impl<'a> Watch<'a> {
             let now = clock.now();
             let (held, collided) = {
                 let w = self.sim.world();
-                let k = self
-                    .object
-                    .and_then(|o| w.bodies.iter().position(|b| b.name == o));
+                let k = self.object;
                 let held = k.is_some_and(|k| w.bodies[k].is_held());
                 let robot_hit = w.contacts.iter().any(|c| match c.touched {
                     rosie_sim::Touched::Body(i) => Some(i) != k,

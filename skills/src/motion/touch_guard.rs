@@ -39,9 +39,11 @@ impl TouchGuard {
     /// 0.0027 Nm, so 0.08 Nm is 30 standard deviations of noise — no false trip in a mission's
     /// millions of samples. A finger pressed by the arm pushes back with its position stiffness up
     /// to its force limit times its lever (about 1 Nm at a 10 N limit and 0.1 m), so a touch
-    /// crosses 0.08 Nm after a small fraction of a millimetre of finger deflection. The fingers'
-    /// own weight moves the readings by at most about 0.03 Nm as the hand turns, and the baseline
-    /// is taken afresh at each watched goal.
+    /// crosses 0.08 Nm after a small fraction of a millimetre of finger deflection. A finger's
+    /// own weight turning with the hand moves its readings by its mass times g times its lever, a
+    /// few hundredths of a newton-metre for a finger of some tens of grams: the baseline is taken
+    /// afresh at each watched goal, and `Approach` watches only the straight last leg, where the
+    /// hand does not turn.
     pub fn approach() -> Self {
         Self {
             threshold: 0.08,

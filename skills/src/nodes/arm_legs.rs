@@ -123,10 +123,9 @@ pub(crate) fn field_to(
 /// obstacle keeps the whole hand off by the arm's distances (`SphereRepeller::new`'s 2 cm, felt
 /// from 12 cm) rather than the 5 mm an empty hand keeps ([`OBSTACLE_ON_HAND`]).
 ///
-/// Growing the spheres by the carried object's half-extent as well (the obvious reading) left
-/// the transport experiment's place unreachable in 13 of 20 trials, the field's way between the
-/// two tall obstacles closed; with the arm's distances alone the place is reached, and what the
-/// carried object still touches is counted (BENCHMARKS.md, "Missions").
+/// The spheres are not grown by the carried object's half-extent as well: between the transport
+/// experiment's two tall obstacles that closes the field's way to the place. What the carried
+/// object still touches, `rosie experiment transport` counts (BENCHMARKS.md, "Missions").
 ///
 /// [`OBSTACLE_ON_HAND`]: crate::OBSTACLE_ON_HAND
 pub(crate) fn field_carrying(
@@ -136,13 +135,30 @@ pub(crate) fn field_carrying(
     obstacles: &[ObjectGaussian],
     carried: Option<&ObjectGaussian>,
 ) -> Result<VectorField, NodeError> {
-    let carrying = carried.is_some();
-    let mut field = VectorField {
-        attractor: Some(Attractor::new(goal)),
-        ..VectorField::default()
-    };
+    let mut field = repellers(
+        model,
+        &goal.translation.vector,
+        view,
+        obstacles,
+        carried.is_some(),
+    )?;
+    field.attractor = Some(Attractor::new(goal));
+    Ok(field)
+}
+
+/// The repellers alone: the table `view` saw, at its height under `at` (world), and `obstacles`
+/// (robot base), as a carrying hand keeps off them when `carrying` ([`field_carrying`]). A joint
+/// move keeps clear of them (`MotionHandle::move_joints_avoiding`).
+pub(crate) fn repellers(
+    model: &RobotModel,
+    at: &Vector3<f64>,
+    view: Option<&TableView>,
+    obstacles: &[ObjectGaussian],
+    carrying: bool,
+) -> Result<VectorField, NodeError> {
+    let mut field = VectorField::default();
     if let Some(v) = view {
-        let under = model.robot_base_in_world.inverse() * goal.translation.vector;
+        let under = model.robot_base_in_world.inverse() * at;
         let z = v.table_z_under(&under);
         field
             .planes

@@ -20,7 +20,7 @@ use crate::Robot;
 use crate::motion::{JointGoal, MotionStatus, VectorField};
 use crate::perception::ObjectGaussian;
 
-use super::arm_legs::{POLL, field_to, measured_joints};
+use super::arm_legs::{POLL, hand_in_world, measured_joints, repellers};
 use super::ports::optional;
 use super::values::TableView;
 
@@ -115,17 +115,19 @@ impl AsyncAction for ClearView {
             }
             let q = measured_joints(&robot).await?;
             let goal = JointVector::from_column_slice(&posture);
-            // Keep-clear only: a joint move's field has no use for its attractor.
-            let mut field = match &view {
-                Some(_) => field_to(
-                    &robot.model,
-                    super::arm_legs::hand_in_world(&robot.model, &q),
-                    view.as_ref(),
-                    &obstacles,
-                )?,
+            let field = match &view {
+                Some(_) => {
+                    let hand = hand_in_world(&robot.model, &q);
+                    repellers(
+                        &robot.model,
+                        &hand.translation.vector,
+                        view.as_ref(),
+                        &obstacles,
+                        false,
+                    )?
+                }
                 None => VectorField::default(),
             };
-            field.attractor = None;
             let ready = crate::motion::MotionConfig::for_robot(&robot.model).ready;
             let mut stops = Vec::new();
             if q[3] * ready.q[3] > 0.0 && goal[3] * ready.q[3] < 0.0 {

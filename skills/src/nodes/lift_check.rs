@@ -40,9 +40,13 @@ use super::values::{PinchRecord, TableView};
 pub const AT_TARGET: f64 = 0.1;
 
 /// Fraction of the expected thumb load (grasp force times the thumb's 0.1 m lever) below which
-/// the thumb counts as unloaded: 0.3. A holding thumb reads 1.2-1.25 of the expected load (at
-/// 10 N and at 20 N), an empty one its zero offset (cancelled) plus noise, drift and the finger's
-/// own weight: up to about 0.2 of it.
+/// the thumb counts as unloaded: 0.3. A holding thumb reads 1.2-1.3 of the expected load (at
+/// 10 N and at 20 N: `LiftCheck: held ... thumb load` in the log of `rosie run
+/// trees/pick_and_place.yaml --scene sim/scenes/heavy_block.yaml --seed 2`), an empty one its zero
+/// offset (cancelled) plus noise, drift and the finger's own weight: 0.01-0.1 of it in the slips
+/// of `rosie experiment table1 --repeats 2` and `--seed 1001` (the `thumb load` in each
+/// `LiftCheck: the object left the hand` reason of the JSON Lines; one more was judged by the
+/// fingers reaching their target with the thumb still loaded).
 pub const LOADED: f64 = 0.3;
 
 /// Readings in a row that change the verdict.

@@ -124,9 +124,10 @@ impl AsyncAction for PlanGrasp {
                 let plan = planner
                     .plan(&target, &obstacles, &contacts, table_z, &reach)
                     .map_err(|e| e.to_string())?;
+                // The approach the reach check accepted for the chosen grasp, as it previewed it.
                 let approach = reach
                     .approach(&plan.chosen.palm_in_robot_base)
-                    .ok_or("the chosen grasp's approach previewed once but not twice")?;
+                    .ok_or("the chosen grasp's approach is no longer reachable")?;
                 Ok::<_, String>(GraspChoice {
                     ranked: plan.candidates.len(),
                     chosen: plan.chosen,

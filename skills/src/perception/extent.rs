@@ -2,12 +2,18 @@
 //! across it, and up: the extent the grasp needs where the Gaussian's mean misleads.
 //!
 //! Why: the camera sees an object's top and its near side, never its far side. The points'
-//! mean is therefore pulled toward the camera — by 7-35 mm on the Table-I objects in the
-//! simulator, about half the object's depth — and below its top, while the object's far edge and
+//! mean is therefore pulled toward the camera — by 6-35 mm on the Table-I objects in the
+//! simulator — and below its top, while the object's far edge and
 //! its top are seen: the far edge of the top face, the highest points. The middle of the range
 //! the points span along the line of sight is the middle of the object for any shape that is
 //! symmetric front to back, and the highest point is its top. Ranges are taken between the 2nd
 //! and 98th percentiles, so a stray mixed pixel does not stretch them.
+//!
+//! Measured (`cargo run --release -p rosie-skills --example view_bias`, six placements of each
+//! Table-I object): the range's middle is within 3 mm of the true centre along the line of sight
+//! for the cups, the tape roll and the small filters, where the mean is 6-9 mm off; for the
+//! others, whose far edge the camera does not quite see, it is 3-16 mm short, where the mean is
+//! 9-35 mm.
 
 use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
@@ -30,18 +36,18 @@ pub struct ViewExtent {
 }
 
 impl ViewExtent {
-    /// The extent of `points` at `members` (robot base frame) seen from a camera at `camera`
-    /// (robot base frame); `None` for no members or a cluster straight below the camera.
-    pub fn of_points(points: &[[f32; 3]], members: &[u32], camera: &Vector3<f64>) -> Option<Self> {
-        let n = members.len();
-        if n == 0 {
+    /// The extent of `points` at `members` (robot base frame), whose centroid is `centroid` (the
+    /// cluster's Gaussian mean), seen from a camera at `camera` (robot base frame); `None` for no
+    /// members or a cluster straight below the camera.
+    pub fn of_points(
+        points: &[[f32; 3]],
+        members: &[u32],
+        centroid: &Vector3<f64>,
+        camera: &Vector3<f64>,
+    ) -> Option<Self> {
+        if members.is_empty() {
             return None;
         }
-        let p = |i: u32| {
-            let q = points[i as usize];
-            Vector3::new(f64::from(q[0]), f64::from(q[1]), f64::from(q[2]))
-        };
-        let centroid = members.iter().map(|&i| p(i)).sum::<Vector3<f64>>() / n as f64;
         let sight = (centroid - camera).xy();
         // Also catches a NaN point.
         if sight.norm().is_nan() || sight.norm() <= 1e-6 {
@@ -49,14 +55,19 @@ impl ViewExtent {
         }
         let d = sight.normalize();
         let left = Vector2::new(-d.y, d.x);
-        let mut along: Vec<f64> = members.iter().map(|&i| p(i).xy().dot(&d)).collect();
-        let mut across: Vec<f64> = members.iter().map(|&i| p(i).xy().dot(&left)).collect();
-        let mut up: Vec<f64> = members.iter().map(|&i| p(i).z).collect();
+        // One scratch buffer for the three ranges, in turn.
+        let range = |f: &dyn Fn(&[f32; 3]) -> f64, buf: &mut Vec<f64>| {
+            buf.clear();
+            buf.extend(members.iter().map(|&i| f(&points[i as usize])));
+            trimmed_range(buf)
+        };
+        let xy = |q: &[f32; 3]| Vector2::new(f64::from(q[0]), f64::from(q[1]));
+        let mut buf = Vec::with_capacity(members.len());
         Some(Self {
             direction: [d.x, d.y],
-            along: trimmed_range(&mut along),
-            across: trimmed_range(&mut across),
-            height: trimmed_range(&mut up),
+            along: range(&|q| xy(q).dot(&d), &mut buf),
+            across: range(&|q| xy(q).dot(&left), &mut buf),
+            height: range(&|q| f64::from(q[2]), &mut buf),
         })
     }
 
@@ -107,27 +118,31 @@ mod tests {
             }
         }
         let members: Vec<u32> = (0..pts.len() as u32).collect();
-        let e = ViewExtent::of_points(&pts, &members, &Vector3::new(0.0, 0.0, 1.4)).unwrap();
+        let mean: Vector3<f64> = pts
+            .iter()
+            .map(|p| Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64))
+            .sum::<Vector3<f64>>()
+            / pts.len() as f64;
+        let e = ViewExtent::of_points(&pts, &members, &mean, &Vector3::new(0.0, 0.0, 1.4)).unwrap();
         let centre = e.centre_at(0.78);
         // Within 6 mm (the trim takes a few of the far edge's points off), where the mean is
         // more than 8 mm toward the camera.
         assert!((centre.xy() - c).norm() < 0.006, "{centre:?}");
         assert!((e.height[1] - 0.81).abs() < 1e-6);
         // The mean is pulled toward the camera.
-        let mean: Vector3<f64> = pts
-            .iter()
-            .map(|p| Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64))
-            .sum::<Vector3<f64>>()
-            / pts.len() as f64;
         assert!((mean.xy() - c).dot(&d) < -0.008, "{mean:?}");
     }
 
     #[test]
     fn no_members_or_a_point_below_the_camera_has_no_extent() {
         let pts = [[0.0f32, 0.0, 0.75]];
-        assert_eq!(ViewExtent::of_points(&pts, &[], &Vector3::zeros()), None);
+        let below = Vector3::new(0.0, 0.0, 0.75);
         assert_eq!(
-            ViewExtent::of_points(&pts, &[0], &Vector3::new(0.0, 0.0, 1.4)),
+            ViewExtent::of_points(&pts, &[], &below, &Vector3::zeros()),
+            None
+        );
+        assert_eq!(
+            ViewExtent::of_points(&pts, &[0], &below, &Vector3::new(0.0, 0.0, 1.4)),
             None
         );
     }

@@ -82,7 +82,7 @@ impl ObjectGaussian {
     ///
     /// Why: the camera looks down on the table, so a cluster holds an object's top and the side
     /// facing the camera: its mean sits above the object's middle and toward the camera
-    /// ([`ViewExtent`]; 7-35 mm on the Table-I objects). A grasp centred on that mean closes its
+    /// ([`ViewExtent`]; 6-35 mm on the Table-I objects, `examples/view_bias.rs`). A grasp centred on that mean closes its
     /// pinch at the rim, or off to one side of a round object, which squeezes it out. The seed
     /// planner already assumes objects stand upright on the table (its alpha is top or side for
     /// that reason); this takes the same assumption one step further.
