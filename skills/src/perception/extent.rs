@@ -36,18 +36,20 @@ pub struct ViewExtent {
 }
 
 impl ViewExtent {
-    /// The extent of `points` at `members` (robot base frame), whose centroid is `centroid` (the
-    /// cluster's Gaussian mean), seen from a camera at `camera` (robot base frame); `None` for no
-    /// members or a cluster straight below the camera.
-    pub fn of_points(
-        points: &[[f32; 3]],
-        members: &[u32],
-        centroid: &Vector3<f64>,
-        camera: &Vector3<f64>,
-    ) -> Option<Self> {
-        if members.is_empty() {
+    /// The extent of `points` at `members` (robot base frame) seen from a camera at `camera`
+    /// (robot base frame); `None` for no members or a cluster straight below the camera.
+    pub fn of_points(points: &[[f32; 3]], members: &[u32], camera: &Vector3<f64>) -> Option<Self> {
+        let n = members.len();
+        if n == 0 {
             return None;
         }
+        let p = |i: u32| {
+            let q = points[i as usize];
+            Vector3::new(f64::from(q[0]), f64::from(q[1]), f64::from(q[2]))
+        };
+        // Summed in f64 from the f32 points, not the Gaussian's mean (computed about its first
+        // point): the direction the ranges are taken along is this one, to the last bit.
+        let centroid = members.iter().map(|&i| p(i)).sum::<Vector3<f64>>() / n as f64;
         let sight = (centroid - camera).xy();
         // Also catches a NaN point.
         if sight.norm().is_nan() || sight.norm() <= 1e-6 {
@@ -123,7 +125,7 @@ mod tests {
             .map(|p| Vector3::new(p[0] as f64, p[1] as f64, p[2] as f64))
             .sum::<Vector3<f64>>()
             / pts.len() as f64;
-        let e = ViewExtent::of_points(&pts, &members, &mean, &Vector3::new(0.0, 0.0, 1.4)).unwrap();
+        let e = ViewExtent::of_points(&pts, &members, &Vector3::new(0.0, 0.0, 1.4)).unwrap();
         let centre = e.centre_at(0.78);
         // Within 6 mm (the trim takes a few of the far edge's points off), where the mean is
         // more than 8 mm toward the camera.
@@ -136,13 +138,9 @@ mod tests {
     #[test]
     fn no_members_or_a_point_below_the_camera_has_no_extent() {
         let pts = [[0.0f32, 0.0, 0.75]];
-        let below = Vector3::new(0.0, 0.0, 0.75);
+        assert_eq!(ViewExtent::of_points(&pts, &[], &Vector3::zeros()), None);
         assert_eq!(
-            ViewExtent::of_points(&pts, &[], &below, &Vector3::zeros()),
-            None
-        );
-        assert_eq!(
-            ViewExtent::of_points(&pts, &[0], &below, &Vector3::new(0.0, 0.0, 1.4)),
+            ViewExtent::of_points(&pts, &[0], &Vector3::new(0.0, 0.0, 1.4)),
             None
         );
     }

@@ -562,12 +562,7 @@ pub fn perceive_cloud(
             );
             g.visible_fraction = visible_fraction(members, cloud.width);
         }
-        g.extent = ViewExtent::of_points(
-            &base,
-            members,
-            &g.mean,
-            &camera_in_robot_base.translation.vector,
-        );
+        g.extent = ViewExtent::of_points(&base, members, &camera_in_robot_base.translation.vector);
         objects.push(g);
     }
     let warnings = checks::check(&CheckInput {
