@@ -215,8 +215,10 @@ fn nearest_hand_point(c: &Candidate, o: &ObjectGaussian) -> f64 {
 ///   changes by 1e4-1e5 between approach directions (top against side, and over beta for a side
 ///   grasp: 80.7e3 to 104e3 for the assam box), while a neighbour 3-5 cm away adds at most ~250 to
 ///   the collision sum at the chosen grasp (up to ~9e3 at the worst side grasp). So a neighbour can
-///   never change alpha or a side grasp's beta; every Table-I target here is grasped from the top
-///   anyway (the enclosure prefers the axis where the target reaches farthest, or the table rule).
+///   never change alpha, nor the beta of an elongated target's side grasp (a round one's turns:
+///   `a_side_grasp_turns_away_from_a_neighbour`); every Table-I target here is grasped from the
+///   top anyway (the enclosure prefers the axis where the target reaches farthest, or the table
+///   rule).
 /// - For a top grasp the approach is vertical, the reward does not depend on beta, and beta is
 ///   decided by the collision sums alone (target 18-830, neighbour 0-300): there a neighbour
 ///   turns the hand. A round or thin target (the can, the shower gel, the cup) costs nothing to
@@ -312,14 +314,12 @@ fn an_obstacle_beside_the_target_turns_beta_away_from_it() {
 }
 
 /// What the method does with an elongated target (the assam tea box, 7 x 10 x 17 cm, standing)
-/// when the teapot stands 3-5 cm beside it on the fingers' side: its top grasp does NOT turn.
-/// Turning the closing axis off the box's 7 cm width costs more target collision (130.3 at the
-/// free beta, 149.8 at 15 deg off, 831 at 90 deg) than the neighbour adds (84.9 at a 3 cm gap,
-/// 36.4 at 5 cm). The paper's search (first local minimum from the smallest extension, on a
-/// half-turn grid) keeps the free grasp exactly; the cheaper pose of the same axis is the hand
-/// turned half a turn (beta +1.527 for -1.571), so the single thumb, not the two fingers, faces
-/// the neighbour (neighbour term 84.9 -> 44.0 at 3 cm). The global search finds it, and so does
-/// the planner's first-minimum search now that it offers each minimum's twin.
+/// when the teapot stands 3-5 cm beside it on the fingers' side: its top grasp does NOT turn its
+/// closing axis off the box's 7 cm width, which costs more target collision than the neighbour
+/// adds. The cheaper pose of the same axis is the hand turned half a turn, so the single thumb,
+/// not the two fingers, faces the neighbour. The global search finds it, and so does the
+/// first-minimum search, which descends from both start betas on the whole turn (the closing
+/// axis across the smallest extension, thumb on either side).
 #[test]
 fn an_elongated_target_keeps_its_closing_axis_beside_an_obstacle() {
     let assam = boxed(0.6, 0.0, [0.07, 0.10, 0.17], 0.0);
@@ -473,6 +473,91 @@ fn no_candidate_puts_a_hand_point_below_the_table_top() {
                     );
                 }
             }
+        }
+    }
+}
+
+/// The seed's grid stops at the end of its half turn; ours wraps (issue 14). Beside the teapot
+/// at 3 cm, the assam box's free top grasp (beta = -pi/2: the descent's start, and the first
+/// step of the seed's grid) is not a local minimum on the whole turn: 15 deg further on, past
+/// the seed grid's end, costs less, and the descent goes there instead of stopping at the edge.
+#[test]
+fn the_beta_descent_wraps_past_the_half_turn() {
+    use std::f64::consts::{FRAC_PI_2, TAU};
+    let assam = boxed(0.6, 0.0, [0.07, 0.10, 0.17], 0.0);
+    let free = planner().plan(&assam, &[], &[], TABLE, &AnyPose).unwrap();
+    let start = free.chosen.params.beta;
+    assert!((start + FRAC_PI_2).abs() < 1e-9, "{start}");
+    let (fingers, half) = fingers_side(&Footprint::Box([0.07, 0.10], 0.0), &free.chosen);
+    let pot = teapot_beside(&assam, &fingers, half, 0.03);
+    // With every pose reachable the candidates are the descents' minima and their twins.
+    let p = planner()
+        .plan(&assam, std::slice::from_ref(&pot), &[], TABLE, &AnyPose)
+        .unwrap();
+    let at = |beta: f64| {
+        p.candidates.iter().find(|c| {
+            let turn = (c.params.beta - beta).rem_euclid(TAU);
+            turn.min(TAU - turn) < 1e-9
+        })
+    };
+    let edge = at(start).expect("the start's pose, as a twin");
+    let past = at(start - 15f64.to_radians()).expect("a minimum past the grid's end");
+    assert!(
+        !(-FRAC_PI_2..FRAC_PI_2).contains(&past.params.beta),
+        "{:?}",
+        past.params
+    );
+    assert!(past.terms.total < edge.terms.total, "{past:?} {edge:?}");
+}
+
+/// Issue 14: a side grasp turns away from a neighbour 3-10 cm off. The bottle (7 cm across,
+/// 25 cm tall) with its top grasp out of reach (a shelf above it, say) is grasped from the side;
+/// a neighbour on the free grasp's fingers' side, the teapot or a can of peas, turns the closing
+/// axis (the enclosure reward of a round target does not depend on beta, so the neighbour's term
+/// decides), and every hand point ends farther from it. The can's centre is 7 cm below the
+/// bottle's: eq. (10) as printed calls it too low to reach the hand, but a side grasp's body
+/// hangs 7.25 cm below the hand centre, and the corrected relevance counts it.
+#[test]
+fn a_side_grasp_turns_away_from_a_neighbour() {
+    let bottle = cylinder(0.6, 0.0, 0.035, 0.25);
+    let free = planner().plan(&bottle, &[], &[], TABLE, &NoTop).unwrap();
+    assert!(free.chosen.params.is_side(), "{:?}", free.chosen.params);
+    let (fingers, half) = fingers_side(&Footprint::Round(0.035), &free.chosen);
+    let printed = GraspPlanner::new(GraspConfig {
+        relevance: Relevance::Printed,
+        ..Default::default()
+    });
+    for gap in [0.03, 0.05, 0.07, 0.10] {
+        for toward in [fingers, -fingers] {
+            let d = toward * (half + 0.035 + gap);
+            let can = cylinder(bottle.mean.x + d.x, bottle.mean.y + d.y, 0.035, 0.11);
+            let pot = teapot_beside(&bottle, &toward, half, gap);
+            for other in [can.clone(), pot] {
+                let p = planner()
+                    .plan(&bottle, std::slice::from_ref(&other), &[], TABLE, &NoTop)
+                    .unwrap();
+                let what = format!(
+                    "gap {gap}, neighbour at {:?}: {:?}",
+                    other.mean, p.chosen.params
+                );
+                assert_eq!(p.relevant_obstacles, [0], "{what}");
+                assert!(p.chosen.params.is_side(), "{what}");
+                let turned = closing_angle(&p.chosen, &toward);
+                assert!(
+                    turned > 40f64.to_radians(),
+                    "{what}: turned {:.0} deg",
+                    turned.to_degrees()
+                );
+                assert!(
+                    nearest_hand_point(&p.chosen, &other)
+                        > nearest_hand_point(&free.chosen, &other) + 0.03,
+                    "{what}"
+                );
+            }
+            let q = printed
+                .plan(&bottle, std::slice::from_ref(&can), &[], TABLE, &NoTop)
+                .unwrap();
+            assert!(q.relevant_obstacles.is_empty(), "{:?}", can.mean);
         }
     }
 }

@@ -12,10 +12,11 @@ pub struct GraspParams {
     /// (from the top).
     pub alpha: f64,
     /// beta: the hand's rotation about the table normal ("influences the direction of the
-    /// grasp"), in [-pi/2, pi/2) by the symmetry of the Gaussian (eq. 8), or half a turn more
-    /// for the twin of such a grasp (the same pinch line, thumb and fingers swapped), which the
-    /// planner offers the arm too. Measured in the planning frame, whose y axis points to where
-    /// the hand comes from (the robot's side).
+    /// grasp"), in [-pi/2, 3pi/2): the whole turn, although eq. (8)'s symmetry of the Gaussian
+    /// would halve it, because the hand, the neighbours and the arm are not symmetric. beta and
+    /// beta + pi are twins: for a top grasp the same pinch line with thumb and fingers swapped,
+    /// for a side grasp the approach from the opposite side. Measured in the planning frame,
+    /// whose y axis points to where the hand comes from (the robot's side).
     pub beta: f64,
     /// delta: the distance from the hand centre to the object centre along the approach
     /// ("defines the final distance between hand center and the object center").

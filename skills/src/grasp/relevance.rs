@@ -81,10 +81,20 @@ impl Relevance {
     }
 }
 
-/// The corrected relevance: (10)'s height test as printed, and the obstacle near enough to touch
-/// the hand: its centre within the hand's reach about the target (the finger length plus half the
-/// palm's width) plus three of its own horizontal standard deviations. Beyond that its density at
-/// every hand point is below exp(-4.5) of its peak: it cannot change the cost.
+/// The corrected relevance: the obstacle can reach up to the hand and is near enough to touch
+/// it.
+///
+/// - Height: (10) compares the obstacle's height with the target's *centre*, but the hand
+///   reaches below it: a side grasp's body hangs [`HandModel::body_below_centre`] (7.25 cm)
+///   under the hand centre, a top grasp's fingertips up to [`HandModel::body_past_centre`] past
+///   it. A can of peas beside a bottle's mid-height side grasp is "too low" by (10) and meets
+///   the lower finger. The obstacle counts when its top (three vertical standard deviations
+///   above its centre) reaches the lowest the hand can be.
+/// - Distance: its centre within the hand's reach about the target (the finger length plus half
+///   the palm's width) plus three of its own horizontal standard deviations.
+///
+/// Beyond either bound its density at every hand point is below exp(-4.5) of its peak: it cannot
+/// change the cost.
 pub fn obstacle_can_touch(
     target: &Vector3<f64>,
     obstacle: &Vector3<f64>,
@@ -92,7 +102,8 @@ pub fn obstacle_can_touch(
     hand: &HandModel,
 ) -> bool {
     let s_z = obstacle_cov[(2, 2)].max(0.0).sqrt();
-    let tall = target.z - obstacle.z < s_z;
+    let lowest_hand = target.z - hand.body_below_centre.max(hand.body_past_centre);
+    let tall = obstacle.z + 3.0 * s_z > lowest_hand;
     let spread = obstacle_cov[(0, 0)]
         .max(obstacle_cov[(1, 1)])
         .max(0.0)
@@ -143,12 +154,14 @@ mod tests {
             &cov,
             &h
         ));
-        assert!(!obstacle_can_touch(
-            &t,
-            &Vector3::new(0.6, 0.05, 0.75),
-            &cov,
-            &h
-        ));
+        // Low by (10), its centre 10 cm under the target's with a vertical sd of 3 cm, but its
+        // top reaches the fingers hanging below the hand centre: it counts.
+        let low = Vector3::new(0.6, 0.05, 0.75);
+        assert!(obstacle_can_touch(&t, &low, &cov, &h));
+        // 3 sd above its centre below the hand's lowest reach: it cannot.
+        let lowest = t.z - h.body_below_centre.max(h.body_past_centre);
+        let under = Vector3::new(0.6, 0.05, lowest - 3.0 * cov[(2, 2)].sqrt() - 1e-3);
+        assert!(!obstacle_can_touch(&t, &under, &cov, &h));
     }
 
     #[test]

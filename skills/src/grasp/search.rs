@@ -60,11 +60,13 @@ pub struct GraspConfig {
     pub enclosure_weight: f64,
     /// a_delta per hand point and metre of delta.
     pub delta_charge: f64,
-    /// beta steps over half a turn (12: pi/12 = 0.083 pi, the seed's "about 0.087 pi").
+    /// beta steps over half a turn (12: pi/12 = 0.083 pi, the seed's "about 0.087 pi"); the
+    /// search steps the whole turn at this spacing.
     pub beta_steps: usize,
     /// delta steps (seed: 20).
     pub delta_steps: usize,
-    /// beta steps over half a turn in the grid of [`SearchMode::Global`] (at least 2).
+    /// beta steps over half a turn in the grid of [`SearchMode::Global`] (at least 2), which
+    /// covers the whole turn.
     pub fine_beta_steps: usize,
     /// delta steps in the grid of [`SearchMode::Global`] (at least 2).
     pub fine_delta_steps: usize,
@@ -72,7 +74,7 @@ pub struct GraspConfig {
     pub mode: SearchMode,
     /// Horizontal direction (robot base, x and y) from the object toward where the hand comes
     /// from: the planning frame's y axis, so beta in [-pi/2, pi/2) keeps side approaches on the
-    /// robot's side. Default: from the robot (-x).
+    /// robot's side (the descent starts there). Default: from the robot (-x).
     pub approach_from: [f64; 2],
     /// Standard deviation of a contact obstacle (m), the same in every direction.
     pub contact_sigma: f64,
@@ -140,11 +142,18 @@ pub struct GraspPlan {
 ///
 /// The paper: "the optimization process should best start at a beta corresponding to the
 /// smallest extension of the object and at the smallest possible distance delta, searching for
-/// the first local minimum". [`SearchMode::FirstLocalMinimum`] does that on the seed's grid
-/// (beta stepped by about 0.087 pi over half a turn, delta in 20 steps) by steepest descent from
-/// that start, once per allowed alpha; [`SearchMode::Global`] evaluates a finer grid everywhere,
-/// for comparison. The start beta turns the hand's closing axis (its x, thumb to fingers) across
-/// the object's smallest horizontal extension.
+/// the first local minimum". [`SearchMode::FirstLocalMinimum`] does that on the seed's steps
+/// (beta by about 0.087 pi, delta in 20 steps) by steepest descent from that start, once per
+/// allowed alpha; [`SearchMode::Global`] evaluates a finer grid everywhere, for comparison. The
+/// start beta turns the hand's closing axis (its x, thumb to fingers) across the object's
+/// smallest horizontal extension.
+///
+/// **Deviation:** the seed's grid covers half a turn of beta (eq. 8's symmetry) and the descent
+/// stops at its end. Ours covers the whole turn with wrapping neighbours and descends from both
+/// start betas (the thumb on either side of the smallest extension), each minimum offered with
+/// its twin half a turn on: the hand (one thumb, two fingers), the neighbours and the arm are
+/// not symmetric, so a neighbour on the fingers' side can turn the hand past the half turn's
+/// end, and the arm often reaches only one of two twins.
 ///
 /// Candidates are ranked by cost, each with its terms; the first one the [`Reachability`] check
 /// accepts is chosen. When every local minimum is out of reach, the whole grid is tried in order
@@ -356,18 +365,17 @@ impl GraspPlanner {
         // X = [cos b, -sin b]: beta = atan2(-X_y, X_x).
         let beta0 = wrap_beta((-minor.y).atan2(minor.x));
 
+        // beta over the whole turn, in steps of half a turn / n: ring index k is beta0 + pi k / n
+        // and its neighbours are k +- 1 modulo 2n. Eq. (8)'s symmetry of the Gaussian halves
+        // beta's range for the target's terms, and the seed's grid stops there, but the hand is
+        // not symmetric (one thumb, two fingers), nor are the neighbours or the arm: the descent
+        // goes on past the half turn, where the hand's twin (the same pinch line, thumb and
+        // fingers swapped) begins, instead of stopping at the grid's end.
         let (nb, nd) = match c.mode {
             SearchMode::FirstLocalMinimum => (c.beta_steps, c.delta_steps),
             SearchMode::Global => (c.fine_beta_steps, c.fine_delta_steps),
         };
-        let mut betas: Vec<f64> = (0..nb)
-            .map(|k| wrap_beta(beta0 + PI * k as f64 / nb as f64))
-            .collect();
-        betas.sort_by(f64::total_cmp);
-        let start_b = betas
-            .iter()
-            .position(|b| (b - beta0).abs() < 1e-9)
-            .unwrap_or(0);
+        let ring = BetaRing::new(beta0, nb);
 
         let mut evaluations = 0;
         let mut minima: Vec<Candidate> = Vec::new();
@@ -377,66 +385,75 @@ impl GraspPlanner {
             let deltas = steps(lo, hi, nd);
             let params = |bi: usize, di: usize| GraspParams {
                 alpha,
-                beta: betas[bi],
+                beta: ring.beta(bi),
                 delta: deltas[di],
             };
             match c.mode {
                 SearchMode::FirstLocalMinimum => {
-                    let mut rows: Vec<Option<Vec<CostTerms>>> = vec![None; nb];
+                    let mut rows: Vec<Option<Vec<CostTerms>>> = vec![None; ring.len()];
                     let mut row = |bi: usize, evaluations: &mut usize| -> Vec<CostTerms> {
                         rows[bi]
                             .get_or_insert_with(|| {
                                 *evaluations += nd;
-                                problem.row(alpha, betas[bi], &deltas)
+                                problem.row(alpha, ring.beta(bi), &deltas)
                             })
                             .clone()
                     };
-                    let (mut bi, mut di) = (start_b, 0usize);
-                    loop {
-                        let here = row(bi, &mut evaluations)[di].total;
-                        let mut best = (here, bi, di);
-                        let mut look = |b: usize, d: usize, evaluations: &mut usize| {
-                            let v = row(b, evaluations)[d].total;
-                            if v < best.0 {
-                                best = (v, b, d);
+                    // Steepest descent from the smallest delta and each start beta: the closing
+                    // axis across the smallest extension gives two on the whole turn, the thumb
+                    // on either side. Each minimum comes with its twin, half a turn on: often
+                    // the one of the two the arm reaches (the wrist at its limit for the other).
+                    let mut found: Vec<(usize, usize)> = Vec::new();
+                    for start in [0, ring.twin(0)] {
+                        let (mut bi, mut di) = (start, 0usize);
+                        loop {
+                            let here = row(bi, &mut evaluations)[di].total;
+                            let mut best = (here, bi, di);
+                            let mut look = |b: usize, d: usize, evaluations: &mut usize| {
+                                let v = row(b, evaluations)[d].total;
+                                if v < best.0 {
+                                    best = (v, b, d);
+                                }
+                            };
+                            let (before, after) = ring.neighbours(bi);
+                            look(before, di, &mut evaluations);
+                            look(after, di, &mut evaluations);
+                            if di > 0 {
+                                look(bi, di - 1, &mut evaluations);
                             }
-                        };
-                        if bi > 0 {
-                            look(bi - 1, di, &mut evaluations);
+                            if di + 1 < nd {
+                                look(bi, di + 1, &mut evaluations);
+                            }
+                            if (best.1, best.2) == (bi, di) {
+                                break;
+                            }
+                            (bi, di) = (best.1, best.2);
                         }
-                        if bi + 1 < nb {
-                            look(bi + 1, di, &mut evaluations);
+                        for k in [bi, ring.twin(bi)] {
+                            if !found.contains(&(k, di)) {
+                                found.push((k, di));
+                            }
                         }
-                        if di > 0 {
-                            look(bi, di - 1, &mut evaluations);
-                        }
-                        if di + 1 < nd {
-                            look(bi, di + 1, &mut evaluations);
-                        }
-                        if (best.1, best.2) == (bi, di) {
-                            break;
-                        }
-                        (bi, di) = (best.1, best.2);
                     }
-                    let terms = row(bi, &mut evaluations)[di];
-                    minima.push(problem.candidate(params(bi, di), terms));
+                    for (k, di) in found {
+                        let terms = row(k, &mut evaluations)[di];
+                        minima.push(problem.candidate(params(k, di), terms));
+                    }
                 }
                 SearchMode::Global => {
-                    let all: Vec<Vec<CostTerms>> = (0..nb)
-                        .map(|bi| problem.row(alpha, betas[bi], &deltas))
+                    let all: Vec<Vec<CostTerms>> = (0..ring.len())
+                        .map(|bi| problem.row(alpha, ring.beta(bi), &deltas))
                         .collect();
-                    evaluations += nb * nd;
-                    for bi in 0..nb {
-                        for di in 0..nd {
-                            let v = all[bi][di].total;
-                            let mut lower = [(0isize, 1isize), (0, -1), (1, 0), (-1, 0)]
-                                .iter()
-                                .filter_map(|(db, dd)| {
-                                    let (b, d) = (bi as isize + db, di as isize + dd);
-                                    (b >= 0 && d >= 0 && (b as usize) < nb && (d as usize) < nd)
-                                        .then(|| all[b as usize][d as usize].total)
-                                });
-                            let cand = problem.candidate(params(bi, di), all[bi][di]);
+                    evaluations += ring.len() * nd;
+                    for (bi, row) in all.iter().enumerate() {
+                        let (before, after) = ring.neighbours(bi);
+                        for (di, terms) in row.iter().enumerate() {
+                            let v = terms.total;
+                            let mut lower = [all[before][di].total, all[after][di].total]
+                                .into_iter()
+                                .chain(di.checked_sub(1).map(|d| row[d].total))
+                                .chain(row.get(di + 1).map(|t| t.total));
+                            let cand = problem.candidate(params(bi, di), *terms);
                             if lower.all(|w| w >= v) {
                                 minima.push(cand.clone());
                             }
@@ -446,21 +463,6 @@ impl GraspPlanner {
                 }
             }
         }
-        // Each grasp's twin, turned half a turn about the approach: the same pinch line with
-        // thumb and fingers swapped. Eq. (8)'s symmetry of the Gaussian halves beta's range, but
-        // the arm is not symmetric: one of the two is often out of reach (the wrist at its limit)
-        // where the other is not, and the half-turn grid never offered the second.
-        let twin = |c: &Candidate| {
-            let p = GraspParams {
-                beta: c.params.beta + PI,
-                ..c.params
-            };
-            let terms = problem.row(p.alpha, p.beta, &[p.delta])[0];
-            problem.candidate(p, terms)
-        };
-        let twins: Vec<Candidate> = minima.iter().map(twin).collect();
-        evaluations += twins.len();
-        minima.extend(twins);
         // The candidate itself must clear the table and fit the object in the hand
         // (`feasibility.rs`); the narrowest width seen says why when nothing fits.
         let opening = feasibility::opening(hand);
@@ -477,15 +479,15 @@ impl GraspPlanner {
         let mut checked = 0;
         let mut candidates = minima;
         let mut found = accept(&mut candidates, reach, &mut checked, c.max_reach_checks);
-        // Every local minimum is out of reach: try the coarse grid in order of cost.
+        // Every local minimum is out of reach: try the coarse grid over the whole turn in order
+        // of cost, without the poses already checked.
         if found.is_none() && grid.is_empty() {
+            let ring = BetaRing::new(beta0, c.beta_steps);
             for &alpha in &alphas {
                 let (lo, hi) = delta_range(alpha);
                 let deltas = steps(lo, hi, c.delta_steps);
-                let betas: Vec<f64> = (0..c.beta_steps)
-                    .map(|k| wrap_beta(beta0 + PI * k as f64 / c.beta_steps as f64))
-                    .collect();
-                for &beta in &betas {
+                for bi in 0..ring.len() {
+                    let beta = ring.beta(bi);
                     let row = problem.row(alpha, beta, &deltas);
                     evaluations += deltas.len();
                     for (di, terms) in row.into_iter().enumerate() {
@@ -500,10 +502,9 @@ impl GraspPlanner {
             }
         }
         if found.is_none() {
-            let twins: Vec<Candidate> = grid.iter().map(twin).collect();
-            evaluations += twins.len();
-            grid.extend(twins);
-            grid.retain(|c| feasible(c));
+            grid.retain(|g| {
+                feasible(g) && !candidates.iter().any(|m| same_pose(&m.params, &g.params))
+            });
             grid.sort_by(by_cost);
             candidates.extend(grid);
             found = accept(&mut candidates, reach, &mut checked, c.max_reach_checks);
@@ -526,6 +527,49 @@ impl GraspPlanner {
         }
         Err(GraspError::Unreachable { checked, best_cost })
     }
+}
+
+/// The betas of the search: a whole turn from the start beta in steps of half a turn / n, so
+/// that index k + n is index k's twin (thumb and fingers swapped) and the last index's
+/// neighbour is the first.
+struct BetaRing {
+    start: f64,
+    n: usize,
+}
+
+impl BetaRing {
+    fn new(start: f64, n: usize) -> Self {
+        Self { start, n }
+    }
+
+    fn len(&self) -> usize {
+        2 * self.n
+    }
+
+    /// Ring index `k`'s beta, in [-pi/2, 3pi/2).
+    fn beta(&self, k: usize) -> f64 {
+        let b = self.start + PI * k as f64 / self.n as f64;
+        (b + FRAC_PI_2).rem_euclid(2.0 * PI) - FRAC_PI_2
+    }
+
+    /// The indices before and after `k` on the ring.
+    fn neighbours(&self, k: usize) -> (usize, usize) {
+        let m = self.len();
+        ((k + m - 1) % m, (k + 1) % m)
+    }
+
+    /// The index half a turn from `k`.
+    fn twin(&self, k: usize) -> usize {
+        (k + self.n) % self.len()
+    }
+}
+
+/// Whether two grasps are the same pose (beta compared modulo a whole turn).
+fn same_pose(a: &GraspParams, b: &GraspParams) -> bool {
+    let turn = (a.beta - b.beta).rem_euclid(2.0 * PI);
+    (a.alpha - b.alpha).abs() < 1e-9
+        && (a.delta - b.delta).abs() < 1e-9
+        && (turn < 1e-9 || 2.0 * PI - turn < 1e-9)
 }
 
 /// Check candidates in order until one is reachable; its index.
