@@ -11,7 +11,8 @@ use std::sync::Arc;
 use rosie_drivers::arm_loop::ArmLoop;
 use rosie_sim::{ComputeKind, Scene, Simulation};
 use rosie_skills::compute::{Compute, Work, WorkFuture, WorkKind};
-use rosie_skills::motion::{MotionConfig, MotionError, motion_loop};
+use rosie_skills::motion::{ArmTap, MotionConfig, MotionError, motion_loop};
+use rosie_skills::recording::RobotLog;
 use rosie_skills::{ArmMotion, Robot};
 
 /// Which robot a run drives.
@@ -21,6 +22,16 @@ pub enum Backend {
     None,
     /// The built-in simulator.
     Sim,
+}
+
+impl Backend {
+    /// The name `--backend` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Backend::None => "none",
+            Backend::Sim => "sim",
+        }
+    }
 }
 
 /// The simulator's compute executor: the work runs inline, between two steps, and its modelled
@@ -56,10 +67,21 @@ pub struct Simulated {
 /// The simulated robot in the trial `seed` makes of `scene` (its noise seeded by `seed` too): the
 /// arm's controller stepped by the physics, the device handles, the believed model and the
 /// virtual clock.
-pub fn simulated(scene: &Scene, seed: u64) -> Result<Simulated, MotionError> {
+pub fn simulated(
+    scene: &Scene,
+    seed: u64,
+    log: Option<&rosie_record::Recorder>,
+) -> Result<Simulated, SimulatedError> {
     let sim = Simulation::new(scene, seed);
     let model = sim.world().believed.clone();
-    let (handle, driver) = motion_loop(model.arm.clone(), MotionConfig::for_robot(&model))?;
+    let (handle, mut driver) = motion_loop(model.arm.clone(), MotionConfig::for_robot(&model))?;
+    let robot_log = match log {
+        Some(rec) => {
+            driver.record_to(ArmTap::new(rec)?);
+            Some(RobotLog::new(rec)?)
+        }
+        None => None,
+    };
     let arm_loop = sim.run_arm_cycle(driver);
     let robot = Robot {
         arm: ArmMotion::new(handle),
@@ -69,10 +91,22 @@ pub fn simulated(scene: &Scene, seed: u64) -> Result<Simulated, MotionError> {
         model,
         clock: Arc::new(sim.clock()),
         compute: Arc::new(SimCompute(sim.clone())),
+        log: robot_log,
     };
     Ok(Simulated {
         sim,
         robot: Arc::new(robot),
         arm_loop,
     })
+}
+
+/// Why the simulated robot could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum SimulatedError {
+    /// The motion controller refused the robot's model.
+    #[error(transparent)]
+    Motion(#[from] MotionError),
+    /// The mission log's channels could not be made.
+    #[error("mission log: {0}")]
+    Log(#[from] rosie_record::RecordError),
 }

@@ -53,6 +53,9 @@ pub enum Command {
     /// Run a tree until its root finishes; SIGINT (Ctrl-C), SIGTERM or SIGHUP halts it and waits
     /// for every cleanup (exit 130, 143, 129).
     Run(crate::commands::run::RunArgs),
+    /// Read a mission log (MCAP): what it holds, or rewrite one a killed process cut off.
+    #[command(subcommand)]
+    Log(crate::commands::log::LogCommand),
     /// Run perception on a point-cloud file (PCD or PLY): the table plane and the objects as
     /// Gaussians, printed as JSON.
     Perceive(crate::commands::perceive::PerceiveArgs),
@@ -74,13 +77,19 @@ pub fn init_logging(verbose: u8) {
     };
     let filter = tracing_subscriber::EnvFilter::try_from_default_env()
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(default));
-    let _ = tracing_subscriber::fmt()
-        .with_env_filter(filter)
+    use tracing_subscriber::layer::SubscriberExt;
+    use tracing_subscriber::util::SubscriberInitExt;
+    let console = tracing_subscriber::fmt::layer()
         .with_target(false)
         .with_timer(crate::log_time::RunClockTime::new())
         .with_writer(std::io::stderr)
         // A closed stderr must not panic the logger (it reports its own write errors by
         // `eprint!`, which panics then).
-        .log_internal_errors(false)
+        .log_internal_errors(false);
+    let _ = tracing_subscriber::registry()
+        .with(filter)
+        .with(console)
+        // The same lines into the running mission's log (`foxglove.Log` on `/log`).
+        .with(crate::mission_log::log_layer())
         .try_init();
 }

@@ -6,6 +6,7 @@ mod cli;
 mod commands;
 mod experiment;
 mod log_time;
+mod mission_log;
 mod output;
 
 use clap::Parser;

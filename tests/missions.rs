@@ -16,6 +16,11 @@ const PATIENCE: Duration = Duration::from_secs(300);
 
 fn rosie(args: &[&str]) -> Output {
     let mut child = Command::new(env!("CARGO_BIN_EXE_rosie"))
+        // Mission logs into the temporary directory, not the checkout.
+        .env(
+            "ROSIE_LOG_DIR",
+            std::env::temp_dir().join("rosie-test-logs"),
+        )
         .args(args)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .env_remove("RUST_LOG")
@@ -205,13 +210,16 @@ fn an_experiment_in_shards_merges_to_the_whole_run_and_repeats_exactly() {
     let whole = run(&[], "whole.jsonl");
     run(&["--shard", "0/2"], "a.jsonl");
     run(&["--shard", "1/2"], "b.jsonl");
-    // Every line but its CPU time: the same seeds give the same trials, wherever they ran.
+    // Every line but its CPU time and where its mission log went: the same seeds give the same
+    // trials, wherever they ran.
     let lines = |file: &str| -> Vec<serde_json::Value> {
         let text = std::fs::read_to_string(out(file)).expect("results");
         text.lines()
             .map(|l| {
                 let mut v: serde_json::Value = serde_json::from_str(l).expect("a JSON line");
-                v.as_object_mut().expect("a record").remove("cpu_s");
+                let record = v.as_object_mut().expect("a record");
+                record.remove("cpu_s");
+                assert!(record.remove("log").is_some(), "each trial's log is named");
                 v
             })
             .collect()
@@ -246,6 +254,11 @@ fn an_experiment_in_shards_merges_to_the_whole_run_and_repeats_exactly() {
 fn ctrl_c_during_the_approach_halts_the_mission_and_exits_130() {
     use std::io::{BufRead, BufReader};
     let mut child = Command::new(env!("CARGO_BIN_EXE_rosie"))
+        // Mission logs into the temporary directory, not the checkout.
+        .env(
+            "ROSIE_LOG_DIR",
+            std::env::temp_dir().join("rosie-test-logs"),
+        )
         .args([
             "run",
             "trees/pick_and_place.yaml",

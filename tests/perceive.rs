@@ -7,6 +7,11 @@ use std::process::{Command, Output};
 
 fn rosie(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_rosie"))
+        // Mission logs into the temporary directory, not the checkout.
+        .env(
+            "ROSIE_LOG_DIR",
+            std::env::temp_dir().join("rosie-test-logs"),
+        )
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .env_remove("RUST_LOG")
         .args(args)

@@ -31,6 +31,11 @@ fn exit_within(child: &mut Child, patience: Duration) -> Option<ExitStatus> {
 
 fn rosie() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_rosie"));
+    // Mission logs into the temporary directory, not the checkout.
+    c.env(
+        "ROSIE_LOG_DIR",
+        std::env::temp_dir().join("rosie-test-logs"),
+    );
     c.current_dir(env!("CARGO_MANIFEST_DIR"));
     c.env_remove("RUST_LOG");
     c.env("NO_COLOR", "1");

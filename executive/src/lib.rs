@@ -78,6 +78,7 @@ pub mod schema;
 mod status;
 mod tree;
 mod tree_info;
+pub mod tree_recording;
 mod value;
 pub mod yaml;
 

@@ -20,6 +20,7 @@ pub mod grasp;
 pub mod motion;
 pub mod nodes;
 pub mod perception;
+pub mod recording;
 mod robot;
 
 pub use arm_reach::{

@@ -81,6 +81,8 @@ pub struct Robot {
     pub clock: Arc<dyn Clock>,
     /// Where perception and planning run, off the tree's tick ([`crate::compute`]).
     pub compute: Arc<dyn Compute>,
+    /// The mission log's robot channels, when the run records one.
+    pub log: Option<crate::recording::RobotLog>,
 }
 
 impl Robot {

@@ -50,6 +50,7 @@ fn halting_during_the_approach_holds_the_arm_and_waits_for_it() {
         model,
         clock: Arc::new(sim.clock()),
         compute: Arc::new(InlineCompute),
+        log: None,
     });
     let mut registry = Registry::with_builtins();
     rosie_skills::register(&mut registry).expect("distinct names");

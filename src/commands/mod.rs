@@ -1,5 +1,6 @@
 //! One module per subcommand.
 
+pub mod log;
 pub mod perceive;
 pub mod perceive_picture;
 pub mod run;
@@ -25,6 +26,7 @@ pub fn dispatch(cmd: Command) -> Result<ExitCode> {
         Command::Show { file, tree, format } => trees::show(&file, tree.as_deref(), format),
         Command::Schema => trees::schema(),
         Command::Run(args) => run::run(args),
+        Command::Log(cmd) => log::run(cmd),
         Command::Perceive(args) => perceive::run(args),
         Command::Experiment(cmd) => crate::experiment::run(cmd),
         Command::Sim(cmd) => {

@@ -11,6 +11,7 @@
 
 use super::{Result, registry};
 use crate::backend::{Backend, simulated};
+use crate::mission_log::{MissionLog, RunSettings};
 use crate::output::{errln, outln};
 use rosie_executive::{
     BuildOptions, ConsoleObserver, Recorded, Recorder, RunOptions, RunOutcome, Status, load,
@@ -19,6 +20,7 @@ use rosie_executive::{
 use rosie_sim::Scene;
 use rosie_time::{Clock, TokioClock};
 use std::cell::Cell;
+use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -56,6 +58,9 @@ pub struct RunArgs {
     /// Seed of the simulator's trial (the scene's variation) and noise (default 1).
     #[arg(long)]
     pub seed: Option<u64>,
+    /// The mission log.
+    #[command(flatten)]
+    pub logging: crate::mission_log::LogArgs,
 }
 
 /// `key=value` with the value read as YAML (`3`, `pick`, `[0.5, 0, 1]`).
@@ -224,6 +229,24 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
             return Ok(ExitCode::from(2));
         }
     }
+    let mut log = if let Some(dir) = args.logging.dir() {
+        let settings = RunSettings {
+            command: "run",
+            tree_file: &args.file,
+            scene_file: args.scene.as_deref(),
+            backend: args.backend.name(),
+            seed: (args.backend == Backend::Sim).then(|| args.seed.unwrap_or(1)),
+        };
+        match MissionLog::start(dir, &settings) {
+            Ok(l) => Some(l),
+            Err(e) => {
+                errln!("error: mission log: {e} (`--no-log` runs without one)");
+                return Ok(ExitCode::FAILURE);
+            }
+        }
+    } else {
+        None
+    };
     let simulated = match args.backend {
         Backend::None => None,
         Backend::Sim => {
@@ -238,7 +261,11 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
                     return Ok(ExitCode::FAILURE);
                 }
             };
-            Some(simulated(&scene, args.seed.unwrap_or(1))?)
+            Some(simulated(
+                &scene,
+                args.seed.unwrap_or(1),
+                log.as_ref().map(MissionLog::recorder),
+            )?)
         }
     };
     runtime.block_on(async move {
@@ -248,6 +275,9 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
             None => Arc::new(TokioClock::new()),
         };
         crate::log_time::set_run_clock(clock.clone());
+        if let Some(log) = &mut log {
+            log.take_lines(clock.clone())?;
+        }
         let mut opts = BuildOptions::new(clock);
         opts.tree = args.tree.as_deref();
         opts.doubles = &doubles;
@@ -264,6 +294,9 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
             }
         };
         tree.observe(Box::new(ConsoleObserver));
+        if let Some(log) = &log {
+            tree.observe(Box::new(log.tree_observer()?));
+        }
         let account = crate::account::Account::default();
         tree.observe(account.observer());
         let recorder = Recorder::transitions_only(64);
@@ -298,6 +331,39 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
             match s.arm_loop.stop() {
                 Ok(stats) => tracing::debug!(cycles = stats.cycles, "arm loop stopped"),
                 Err(e) => tracing::warn!("arm loop: {e}"),
+            }
+        }
+        if let Some(log) = log {
+            let mut record = BTreeMap::new();
+            let (status, code) = match &outcome {
+                RunOutcome::Finished(s) => (s.to_string(), None),
+                RunOutcome::Stopped | RunOutcome::TickLimit => (
+                    "halted".to_string(),
+                    received.get().map(|s| s.name().to_string()),
+                ),
+            };
+            record.insert("status".to_string(), status);
+            if let Some(signal) = code {
+                record.insert("signal".to_string(), signal);
+            }
+            record.insert("ticks".to_string(), tree.ticks().to_string());
+            match log.finish(record) {
+                Ok(done) if done.dropped.is_empty() => {
+                    errln!(
+                        "mission log: {} ({} messages)",
+                        done.path.display(),
+                        done.messages
+                    );
+                }
+                Ok(done) => {
+                    let dropped: u64 = done.dropped.iter().map(|(_, n)| n).sum();
+                    errln!(
+                        "mission log: {} ({} messages, {dropped} dropped: the writer fell behind)",
+                        done.path.display(),
+                        done.messages
+                    );
+                }
+                Err(e) => errln!("warning: mission log: {e}"),
             }
         }
         if args.print_blackboard {

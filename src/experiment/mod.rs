@@ -75,6 +75,9 @@ pub struct Table1Args {
     /// Only these objects (comma-separated library names), for a quick look.
     #[arg(long, value_delimiter = ',')]
     pub objects: Vec<String>,
+    /// The mission logs.
+    #[command(flatten)]
+    pub logging: crate::mission_log::LogArgs,
 }
 
 fn parse_shard(s: &str) -> std::result::Result<(u64, u64), String> {
@@ -194,6 +197,7 @@ fn protocol(which: Experiment, args: &Table1Args) -> std::result::Result<Vec<Tri
                     attempts: args.attempts,
                     force: args.force,
                     inputs: inputs.clone(),
+                    log: None,
                 });
             }
             index += 1;
@@ -235,6 +239,17 @@ fn experiment(which: Experiment, args: Table1Args) -> Result<ExitCode> {
     if !problems.is_empty() {
         errln!("{problems}");
         return Ok(ExitCode::FAILURE);
+    }
+    let mut specs = specs;
+    if let Some(base) = args.logging.dir() {
+        let stamp = humantime::format_rfc3339_seconds(std::time::SystemTime::now())
+            .to_string()
+            .replace(':', "-");
+        let dir = base.join(format!("{}-{stamp}", which.name()));
+        for s in &mut specs {
+            s.log = Some((dir.clone(), tree.clone()));
+        }
+        outln!("mission logs in {}", dir.display())?;
     }
     let workers = args
         .workers

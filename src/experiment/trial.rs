@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::backend::simulated;
 use crate::commands::registry;
+use crate::mission_log::{MissionLog, RunSettings};
 
 use super::protocol::{HOLD_S, REGION, TRIAL_LIMIT_S};
 
@@ -41,6 +42,8 @@ pub struct TrialSpec {
     pub force: Option<f64>,
     /// Keys of the mission tree set for the trial (`--set`).
     pub inputs: Vec<(String, serde_json::Value)>,
+    /// Where the trial's mission log goes, and the tree file to attach (`None`: `--no-log`).
+    pub log: Option<(std::path::PathBuf, std::path::PathBuf)>,
 }
 
 /// One line of the results file.
@@ -79,6 +82,9 @@ pub struct TrialRecord {
     /// anything but the target and the table.
     #[serde(default)]
     pub collisions: u32,
+    /// The trial's mission log, when one was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub log: Option<String>,
 }
 
 /// One lift check's verdict and what the simulator knew then.
@@ -262,6 +268,7 @@ pub fn run_trial(tree: &Document, spec: &TrialSpec) -> TrialRecord {
         present: 0,
         removed: 0,
         collisions: 0,
+        log: None,
     };
     match setup(spec).and_then(|setup| mission(tree, spec, setup)) {
         Ok(m) => {
@@ -272,6 +279,7 @@ pub fn run_trial(tree: &Document, spec: &TrialSpec) -> TrialRecord {
             record.present = m.present;
             record.removed = m.removed;
             record.collisions = m.collisions;
+            record.log = m.log;
             record.outcome = m.outcome.into();
             let why = match spec.kind {
                 TrialKind::Table1(_) => {
@@ -303,6 +311,7 @@ pub fn run_trial(tree: &Document, spec: &TrialSpec) -> TrialRecord {
 
 /// What a mission came to, by the simulator's truth.
 struct MissionEnd {
+    log: Option<String>,
     outcome: &'static str,
     held: f64,
     sim_s: f64,
@@ -318,7 +327,29 @@ struct MissionEnd {
 /// The mission itself, on the setup's scene, judged as it runs and at its end.
 fn mission(tree: &Document, spec: &TrialSpec, setup: Setup) -> Result<MissionEnd, String> {
     let (scene, object, extra, placement) = setup;
-    let simulated = simulated(&scene, spec.seed).map_err(|e| e.to_string())?;
+    let log = match &spec.log {
+        Some((dir, tree_file)) => {
+            let name = match spec.kind {
+                TrialKind::Table1(o) => format!("table1-{:04}-{o}-seed{}", spec.index, spec.seed),
+                TrialKind::Clutter => format!("clutter-{:04}-seed{}", spec.index, spec.seed),
+                TrialKind::Transport => format!("transport-{:04}-seed{}", spec.index, spec.seed),
+            };
+            let settings = RunSettings {
+                command: "experiment",
+                tree_file,
+                scene_file: None,
+                backend: "sim",
+                seed: Some(spec.seed),
+            };
+            Some(
+                MissionLog::start_named(dir, Some(&name), &settings)
+                    .map_err(|e| format!("mission log: {e}"))?,
+            )
+        }
+        None => None,
+    };
+    let simulated = simulated(&scene, spec.seed, log.as_ref().map(MissionLog::recorder))
+        .map_err(|e| e.to_string())?;
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
@@ -364,6 +395,12 @@ fn mission(tree: &Document, spec: &TrialSpec, setup: Setup) -> Result<MissionEnd
         opts.resource(simulated.robot.clone());
         let mut tree = build(&reg, tree, opts).map_err(|d| d.to_string())?;
         tree.observe(Box::new(judge.clone()));
+        if let Some(log) = &log {
+            tree.observe(Box::new(
+                log.tree_observer()
+                    .map_err(|e| format!("mission log: {e}"))?,
+            ));
+        }
         let run_opts = RunOptions {
             max_tick_period: Duration::from_millis(100),
             max_ticks: None,
@@ -423,7 +460,24 @@ fn mission(tree: &Document, spec: &TrialSpec, setup: Setup) -> Result<MissionEnd
         .lock()
         .unwrap_or_else(|e| e.into_inner())
         .clone();
+    let log = match log {
+        Some(log) => {
+            let mut o = std::collections::BTreeMap::new();
+            o.insert("status".to_string(), word.to_string());
+            o.insert(
+                "held_s (truth)".to_string(),
+                format!("{:.2}", watch.longest()),
+            );
+            if let Some(r) = &reason {
+                o.insert("reason".to_string(), r.clone());
+            }
+            let done = log.finish(o).map_err(|e| format!("mission log: {e}"))?;
+            Some(done.path.display().to_string())
+        }
+        None => None,
+    };
     Ok(MissionEnd {
+        log,
         outcome: word,
         held: watch.longest(),
         sim_s,

@@ -11,6 +11,7 @@ mod halts;
 mod harness;
 mod limits;
 mod loader_fuzz;
+mod recording;
 mod resources;
 mod text_fuzz;
 mod validation;

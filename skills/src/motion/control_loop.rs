@@ -21,6 +21,7 @@ use rosie_drivers::ik::{
     PreferredPosture, TaskWeights, WeightedDls,
 };
 
+use super::arm_tap::ArmTap;
 use super::body::ArmBody;
 use super::error::{MotionError, finite, positive};
 use super::field::{Braking, Repulsion, VectorField};
@@ -819,6 +820,8 @@ pub struct MotionDriver {
     watch: Option<TouchWatch>,
     /// What the loop follows once the watch tripped: no goal, the tripped goal's id.
     holding: Option<MotionTarget>,
+    /// The mission log's arm channels, when the run records one.
+    tap: Option<ArmTap>,
 }
 
 /// The skill's half: set goals, read progress, acknowledge faults.
@@ -859,6 +862,7 @@ pub fn motion_loop(
             recovered: 0,
             watch: None,
             holding: None,
+            tap: None,
         },
     ))
 }
@@ -945,7 +949,15 @@ impl MotionDriver {
             self.controller.fault(state.stamp);
             return Err(e.into());
         }
+        if let Some(tap) = &self.tap {
+            tap.cycle(&state, &command, hand, self.watch.as_ref());
+        }
         Ok(state.q)
+    }
+
+    /// Record every cycle to a mission log's arm channels from now on.
+    pub fn record_to(&mut self, tap: ArmTap) {
+        self.tap = Some(tap);
     }
 
     /// The hand's measured joints, for the finger capsules ([`MotionController::set_hand`]);

@@ -32,6 +32,7 @@
 //! Frames: goals, repellers and progress are in the world frame; the arm's kinematics are in its
 //! base frame, placed by [`HandMount`](rosie_drivers::ik::HandMount).
 
+mod arm_tap;
 mod body;
 mod control_loop;
 mod error;
@@ -42,6 +43,7 @@ mod progress;
 mod pursuit;
 mod touch_guard;
 
+pub use arm_tap::{ArmSample, ArmTap, FingerSample};
 pub use body::{ArmBody, Witness, witness_to_plane, witness_to_point};
 pub use control_loop::{
     IkStep, MotionConfig, MotionController, MotionDriver, MotionHandle, MotionTarget, motion_loop,

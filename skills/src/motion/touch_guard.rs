@@ -111,6 +111,21 @@ impl TouchWatch {
         self.touch
     }
 
+    /// The filtered torques (the baseline's until the second reading).
+    pub(crate) fn filtered(&self) -> [[f64; 3]; 4] {
+        self.filtered
+    }
+
+    /// The torques when the goal began, once read.
+    pub(crate) fn baseline(&self) -> Option<[[f64; 3]; 4]> {
+        self.baseline
+    }
+
+    /// The change from the baseline that counts as a touch (Nm).
+    pub(crate) fn threshold(&self) -> f64 {
+        self.guard.threshold
+    }
+
     /// Feed one hand reading (the arm at `arm_q`); returns the touch once it is latched. A reading
     /// with a non-finite torque, or one not newer than the last, changes nothing.
     pub(crate) fn feed(&mut self, hand: &HandState, arm_q: &JointVector) -> Option<FingerTouch> {

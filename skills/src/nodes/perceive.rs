@@ -80,12 +80,21 @@ impl AsyncAction for Perceive {
                 .frame_in(FrameId::Camera, FrameId::RobotBase)
                 .map_err(|e| NodeError::failed(format!("camera frame: {e:?}")))?;
             let stamp = frame.stamp;
-            let seen = compute(&*robot.compute, WorkKind::Perception, move || {
-                perceive(&frame, &camera_in_robot_base, &PerceptionConfig::default())
+            let (frame, seen) = compute(&*robot.compute, WorkKind::Perception, move || {
+                let seen = perceive(&frame, &camera_in_robot_base, &PerceptionConfig::default());
+                (frame, seen)
             })
             .await
-            .map_err(|e| NodeError::failed(e.to_string()))?
-            .map_err(|e| NodeError::failed(format!("perception: {e}")))?;
+            .map_err(|e| NodeError::failed(e.to_string()))?;
+            let seen = seen.map_err(|e| NodeError::failed(format!("perception: {e}")))?;
+            if let Some(log) = &robot.log {
+                log.perception(
+                    &frame,
+                    &camera_in_robot_base,
+                    &seen.plane.plane,
+                    &seen.objects,
+                );
+            }
             for w in &seen.warnings {
                 tracing::warn!("Perceive: {w}");
             }

@@ -128,16 +128,21 @@ impl AsyncAction for PlanGrasp {
                 let approach = reach
                     .approach(&plan.chosen.palm_in_robot_base)
                     .ok_or("the chosen grasp's approach is no longer reachable")?;
-                Ok::<_, String>(GraspChoice {
+                let choice = GraspChoice {
                     ranked: plan.candidates.len(),
-                    chosen: plan.chosen,
+                    chosen: plan.chosen.clone(),
                     approach,
                     contacts,
-                })
+                };
+                Ok::<_, String>((choice, plan, planner.config.hand))
             })
             .await
             .map_err(|e| NodeError::failed(e.to_string()))?
             .map_err(|e| NodeError::failed(format!("PlanGrasp: {e}")))?;
+            let (planned, plan, hand_model) = planned;
+            if let Some(log) = &robot.log {
+                log.grasp(robot.clock.now(), &plan, &hand_model);
+            }
             let c = &planned.chosen;
             tracing::info!(
                 "PlanGrasp: {} grasp, alpha {:.2} beta {:.2} delta {:.3} m, cost {:.3} ({} candidates, {} contact(s)); palm at ({:.3}, {:.3}, {:.3}) m, approach previewed {:.1} s",

@@ -1,0 +1,156 @@
+//! A recording's table of contents, from its summary section: what `rosie log info` prints.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use crate::error::RecordError;
+
+/// The largest file the readers here load (they read it whole).
+pub const MAX_FILE: u64 = 4 << 30;
+
+/// One channel of a recording.
+#[derive(Debug, Clone)]
+pub struct ChannelSummary {
+    /// Topic.
+    pub topic: String,
+    /// Schema name (`foxglove.PointCloud`, `rosie.Transition`).
+    pub schema: String,
+    /// Message encoding.
+    pub encoding: String,
+    /// Messages in the file.
+    pub messages: u64,
+}
+
+/// What a recording holds.
+#[derive(Debug, Clone)]
+pub struct RecordingSummary {
+    /// The channels, by topic.
+    pub channels: Vec<ChannelSummary>,
+    /// First and last message time (ns since 1970), if any message.
+    pub span: Option<(u64, u64)>,
+    /// Attachments: name, media type, size in bytes.
+    pub attachments: Vec<(String, String, u64)>,
+    /// Metadata records by name.
+    pub metadata: BTreeMap<String, BTreeMap<String, String>>,
+    /// File size in bytes.
+    pub bytes: u64,
+}
+
+/// Read the file whole (up to [`MAX_FILE`]).
+pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>, RecordError> {
+    let io = |source| RecordError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let size = std::fs::metadata(path).map_err(io)?.len();
+    if size > MAX_FILE {
+        return Err(RecordError::TooLarge {
+            path: path.to_path_buf(),
+            size,
+            limit: MAX_FILE,
+        });
+    }
+    std::fs::read(path).map_err(io)
+}
+
+/// The summary of the recording at `path`.
+pub fn read_summary(path: &Path) -> Result<RecordingSummary, RecordError> {
+    let bytes = read_file(path)?;
+    let mcap_err = |source| RecordError::Mcap {
+        path: path.to_path_buf(),
+        source,
+    };
+    let summary = match mcap::Summary::read(&bytes) {
+        Ok(Some(s)) => s,
+        Ok(None) | Err(mcap::McapError::BadMagic) => {
+            return Err(RecordError::NoSummary {
+                path: path.to_path_buf(),
+            });
+        }
+        Err(e) => return Err(mcap_err(e)),
+    };
+    let counts = summary
+        .stats
+        .as_ref()
+        .map(|s| s.channel_message_counts.clone())
+        .unwrap_or_default();
+    let mut channels: Vec<ChannelSummary> = summary
+        .channels
+        .values()
+        .map(|c| ChannelSummary {
+            topic: c.topic.clone(),
+            schema: c
+                .schema
+                .as_ref()
+                .map(|s| s.name.clone())
+                .unwrap_or_default(),
+            encoding: c.message_encoding.clone(),
+            messages: counts.get(&c.id).copied().unwrap_or(0),
+        })
+        .collect();
+    channels.sort_by(|a, b| a.topic.cmp(&b.topic));
+    let span = summary
+        .stats
+        .as_ref()
+        .filter(|s| s.message_count > 0)
+        .map(|s| (s.message_start_time, s.message_end_time));
+    let attachments = summary
+        .attachment_indexes
+        .iter()
+        .map(|a| (a.name.clone(), a.media_type.clone(), a.data_size))
+        .collect();
+    let mut metadata = BTreeMap::new();
+    for index in &summary.metadata_indexes {
+        let m = mcap::read::metadata(&bytes, index).map_err(mcap_err)?;
+        metadata.insert(m.name, m.metadata);
+    }
+    Ok(RecordingSummary {
+        channels,
+        span,
+        attachments,
+        metadata,
+        bytes: bytes.len() as u64,
+    })
+}
+
+/// One message read back.
+#[derive(Debug, Clone)]
+pub struct ReadMessage {
+    /// Its channel's topic.
+    pub topic: String,
+    /// Log time (ns since 1970).
+    pub time: u64,
+    /// The encoded message.
+    pub data: Vec<u8>,
+}
+
+/// The messages of the topics `wanted` accepts, in time order (ties in file order), and why
+/// reading stopped early, if it did (a cut file: everything before the cut is returned).
+pub fn read_messages(
+    path: &Path,
+    wanted: &dyn Fn(&str) -> bool,
+) -> Result<(Vec<ReadMessage>, Option<String>), RecordError> {
+    let bytes = read_file(path)?;
+    let mut out = Vec::new();
+    let mut stopped = None;
+    let stream = mcap::MessageStream::new(&bytes).map_err(|source| RecordError::Mcap {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    for m in stream {
+        match m {
+            Ok(m) if wanted(&m.channel.topic) => out.push(ReadMessage {
+                topic: m.channel.topic.clone(),
+                time: m.log_time,
+                data: m.data.into_owned(),
+            }),
+            Ok(_) => {}
+            Err(e) => {
+                stopped = Some(e.to_string());
+                break;
+            }
+        }
+    }
+    out.sort_by_key(|m| m.time);
+    Ok((out, stopped))
+}

@@ -1,0 +1,309 @@
+//! Every `rosie run` records a mission log, read back here with the `mcap` crate's reader and
+//! Foxglove's message types (not the recorder's own code): every channel present, the schemas
+//! Foxglove's, one message of each decoded; and a run killed with SIGKILL mid-mission leaves a
+//! file that `rosie log recover` turns into a valid one, missing at most the last second.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use foxglove::Decode;
+use foxglove::messages::{FrameTransform, Log, PointCloud, SceneUpdate};
+
+fn rosie(args: &[&str], log_dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rosie"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env_remove("RUST_LOG")
+        .env("ROSIE_LOG_DIR", log_dir)
+        .stdin(Stdio::null())
+        .output()
+        .expect("run rosie")
+}
+
+fn only_file(dir: &Path) -> PathBuf {
+    let files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "mcap"))
+        .collect();
+    assert_eq!(files.len(), 1, "{files:?}");
+    files[0].clone()
+}
+
+#[test]
+fn a_simulated_mission_is_recorded_with_foxglove_schemas() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = rosie(
+        &[
+            "run",
+            "trees/pick_and_place.yaml",
+            "--scene",
+            "sim/scenes/cup.yaml",
+            "--seed",
+            "3",
+        ],
+        dir.path(),
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let path = only_file(dir.path());
+    let bytes = std::fs::read(&path).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().expect("a summary");
+    let stats = summary.stats.as_ref().expect("statistics");
+    let mut schemas = BTreeMap::new();
+    let mut counts = BTreeMap::new();
+    for c in summary.channels.values() {
+        schemas.insert(
+            c.topic.clone(),
+            c.schema
+                .as_ref()
+                .map(|s| s.name.clone())
+                .unwrap_or_default(),
+        );
+        counts.insert(
+            c.topic.clone(),
+            stats
+                .channel_message_counts
+                .get(&c.id)
+                .copied()
+                .unwrap_or(0),
+        );
+    }
+    let expected = [
+        ("/arm/state", "rosie.ArmState"),
+        ("/hand/torques", "rosie.FingerTorques"),
+        ("/camera/points", "foxglove.PointCloud"),
+        ("/perception/scene", "foxglove.SceneUpdate"),
+        ("/grasp/scene", "foxglove.SceneUpdate"),
+        ("/tf", "foxglove.FrameTransform"),
+        ("/log", "foxglove.Log"),
+        ("/tree/structure", "rosie.TreeStructure"),
+        ("/tree/transitions", "rosie.Transition"),
+        ("/tree/writes", "rosie.BlackboardWrite"),
+        ("/tree/notices", "rosie.Notice"),
+        ("/tree/outcome", "rosie.Outcome"),
+    ];
+    for (topic, schema) in expected {
+        assert_eq!(
+            schemas.get(topic).map(String::as_str),
+            Some(schema),
+            "{topic}"
+        );
+        if topic != "/tree/notices" {
+            assert!(counts[topic] > 0, "{topic}: no message");
+        }
+    }
+    // 500 Hz: one arm sample per 2 ms cycle of the mission's robot time.
+    let span_s = (stats.message_end_time - stats.message_start_time) as f64 * 1e-9;
+    let arm = counts["/arm/state"] as f64;
+    assert!(
+        arm > 0.9 * 500.0 * (span_s - 1.0),
+        "{arm} samples in {span_s} s"
+    );
+
+    // One message of each channel decodes with Foxglove's types or as JSON.
+    let mut decoded = BTreeMap::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        if decoded.contains_key(&m.channel.topic) {
+            continue;
+        }
+        let what = match m.channel.schema.as_ref().unwrap().name.as_str() {
+            "foxglove.PointCloud" => {
+                let p = PointCloud::decode(&m.data[..]).unwrap();
+                assert_eq!(p.frame_id, "camera");
+                assert_eq!(p.point_stride, 20);
+                assert_eq!(p.data.len() % 20, 0);
+                assert!(p.data.len() > 20 * 1000, "a frame of points");
+                format!("{} points", p.data.len() / 20)
+            }
+            "foxglove.SceneUpdate" => {
+                let s = SceneUpdate::decode(&m.data[..]).unwrap();
+                assert!(!s.entities.is_empty());
+                assert!(s.entities.iter().all(|e| e.frame_id == "robot_base"));
+                format!("{} entities", s.entities.len())
+            }
+            "foxglove.FrameTransform" => {
+                let t = FrameTransform::decode(&m.data[..]).unwrap();
+                assert_eq!(t.parent_frame_id, "robot_base");
+                t.child_frame_id
+            }
+            "foxglove.Log" => Log::decode(&m.data[..]).unwrap().message,
+            _ => {
+                assert_eq!(m.channel.message_encoding, "json");
+                let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+                v.to_string()
+            }
+        };
+        decoded.insert(m.channel.topic.clone(), what);
+    }
+    for (topic, _) in expected {
+        if topic != "/tree/notices" {
+            assert!(decoded.contains_key(topic), "{topic}");
+        }
+    }
+    // The tree file and the scene are attached as they were, and the run's settings are there.
+    let tree =
+        std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("trees/pick_and_place.yaml"))
+            .unwrap();
+    let index = summary
+        .attachment_indexes
+        .iter()
+        .find(|a| a.name.ends_with("pick_and_place.yaml"))
+        .expect("the tree attached");
+    let attached = mcap::read::attachment(&bytes, index).unwrap();
+    assert_eq!(&attached.data[..], &tree[..]);
+    let info = rosie(&["log", "info", path.to_str().unwrap()], dir.path());
+    let text = String::from_utf8_lossy(&info.stdout);
+    assert!(info.status.success(), "{text}");
+    assert!(
+        text.contains("seed=3") && text.contains("status=success"),
+        "{text}"
+    );
+    assert!(text.contains("dropped by the writer: 0"), "{text}");
+}
+
+/// A tree that runs for as long as it is let, in real time: a transition every 20 ms.
+const FOREVER: &str = "trees:\n  main:\n    root:\n      Repeat:\n        num_cycles: -1\n        child: { Sleep: { msec: 20 } }\n";
+
+#[cfg(unix)]
+#[test]
+fn a_killed_run_is_recovered_but_for_its_last_second() {
+    let dir = tempfile::tempdir().unwrap();
+    let tree = dir.path().join("forever.yaml");
+    std::fs::write(&tree, FOREVER).unwrap();
+    let logs = dir.path().join("logs");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rosie"))
+        .args(["run", tree.to_str().unwrap(), "--backend", "none"])
+        .env_remove("RUST_LOG")
+        .env("ROSIE_LOG_DIR", &logs)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // The log's clock starts when the file is made: time the run from there.
+    let spawned = Instant::now();
+    while std::fs::read_dir(&logs).map_or(true, |mut d| d.next().is_none()) {
+        assert!(
+            spawned.elapsed() < Duration::from_secs(30),
+            "no log appeared"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let started = Instant::now();
+    std::thread::sleep(Duration::from_millis(3000));
+    let ran = started.elapsed();
+    child.kill().unwrap(); // SIGKILL: no handler runs, nothing is finished.
+    child.wait().unwrap();
+    let cut = only_file(&logs);
+    let info = rosie(&["log", "info", cut.to_str().unwrap()], dir.path());
+    assert!(!info.status.success());
+    assert!(
+        String::from_utf8_lossy(&info.stderr).contains("rosie log recover"),
+        "{}",
+        String::from_utf8_lossy(&info.stderr)
+    );
+    let fixed = dir.path().join("fixed.mcap");
+    let r = rosie(
+        &[
+            "log",
+            "recover",
+            cut.to_str().unwrap(),
+            "--out",
+            fixed.to_str().unwrap(),
+        ],
+        dir.path(),
+    );
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let bytes = std::fs::read(&fixed).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().expect("a valid file");
+    let stats = summary.stats.unwrap();
+    // The run's first message is the tree's structure, at its clock's zero; its last recovered
+    // transition is less than a second before the kill (the process's start-up, before its
+    // clock began, counts against the run, not the log).
+    let times: Vec<u64> = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| m.unwrap())
+        .filter(|m| m.channel.topic == "/tree/transitions")
+        .map(|m| m.log_time)
+        .collect();
+    assert!(!times.is_empty());
+    let covered = Duration::from_nanos(stats.message_end_time - stats.message_start_time);
+    assert!(
+        covered + Duration::from_secs(1) >= ran,
+        "the recovered log covers {covered:?} of a run killed after {ran:?}"
+    );
+}
+
+/// A mission that fails (nothing on the table) is explained from its log: the failing leaf, its
+/// error, the values it wrote, and the chain down from the root; the timeline marks the failures
+/// and `log tree --at` gives every node's status.
+#[test]
+fn a_failed_mission_is_explained_from_its_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = rosie(
+        &[
+            "run",
+            "trees/pick_and_place.yaml",
+            "--scene",
+            "sim/scenes/empty.yaml",
+        ],
+        dir.path(),
+    );
+    assert!(!out.status.success());
+    let file = only_file(dir.path());
+    let file = file.to_str().unwrap();
+    let explain = rosie(&["log", "explain", file], dir.path());
+    let text = String::from_utf8_lossy(&explain.stdout);
+    assert!(explain.status.success(), "{text}");
+    let first = text.lines().next().unwrap_or_default();
+    assert!(first.contains("Perceive (Perceive) failed at"), "{text}");
+    assert!(
+        text.contains("because: Perceive: no object on the table"),
+        "{text}"
+    );
+    assert!(text.contains("view = {"), "{text}");
+    assert!(text.contains("the chain, from the root down:"), "{text}");
+    let timeline = rosie(&["log", "timeline", file], dir.path());
+    let t = String::from_utf8_lossy(&timeline.stdout);
+    assert!(
+        t.contains("FAIL ") && t.contains("ERROR ") && t.contains("outcome: failure"),
+        "{t}"
+    );
+    let tree = rosie(&["log", "tree", file, "--at", "0.02"], dir.path());
+    let t = String::from_utf8_lossy(&tree.stdout);
+    assert!(t.contains("2:Perceive (Perceive)  running"), "{t}");
+}
+
+/// Whatever file `rosie log` is pointed at, it says what is wrong and exits 1.
+#[test]
+fn log_commands_refuse_files_that_are_not_logs() {
+    let dir = tempfile::tempdir().unwrap();
+    let junk = dir.path().join("junk.mcap");
+    std::fs::write(
+        &junk,
+        b"\x89MCAP0\r\n\x06\xff\xff\xff\xff\xff\xff\xff\x7fgarbage",
+    )
+    .unwrap();
+    let missing = dir.path().join("missing.mcap");
+    for file in [&junk, &missing] {
+        for cmd in [
+            &["log", "info"][..],
+            &["log", "timeline"],
+            &["log", "explain"],
+        ] {
+            let mut args = cmd.to_vec();
+            args.push(file.to_str().unwrap());
+            let out = rosie(&args, dir.path());
+            assert_eq!(out.status.code(), Some(1), "{args:?}");
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert!(err.starts_with("error: "), "{args:?}: {err}");
+            assert!(!err.contains("panicked"), "{err}");
+        }
+    }
+}
