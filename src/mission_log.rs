@@ -39,6 +39,32 @@ pub struct LogArgs {
     pub no_log: bool,
 }
 
+/// `--live` and its settings (`rosie run`).
+#[cfg(feature = "live")]
+#[derive(clap::Args, Debug, Clone)]
+pub struct LiveArgs {
+    /// Serve the mission over the Foxglove WebSocket protocol as it runs (Foxglove: Open
+    /// connection, Foxglove WebSocket, `ws://127.0.0.1:8765`); on the simulator the robot's time
+    /// then runs at `--live-pace` times real time.
+    #[arg(long)]
+    pub live: bool,
+    /// Where the live server listens (loopback unless told otherwise; port 0: any free port).
+    #[arg(
+        long,
+        value_name = "HOST:PORT",
+        default_value = "127.0.0.1:8765",
+        requires = "live"
+    )]
+    pub live_addr: String,
+    /// Robot time per wall-clock second in the simulator while live (1: real time).
+    #[arg(long, default_value_t = 1.0, requires = "live")]
+    pub live_pace: f64,
+    /// Start the mission only once a client has subscribed (at most a minute), so it is seen
+    /// from its first step.
+    #[arg(long, requires = "live")]
+    pub live_wait: bool,
+}
+
 impl LogArgs {
     /// The directory, unless logging is off.
     pub fn dir(&self) -> Option<&Path> {
@@ -69,16 +95,21 @@ pub struct MissionLog {
 
 impl MissionLog {
     /// Start a log in `dir` (made if missing) for a run whose clock starts now (the run clock's
-    /// zero is the log's epoch), named after the tree and the time.
-    pub fn start(dir: &Path, settings: &RunSettings<'_>) -> Result<Self, RecordError> {
-        Self::start_named(dir, None, settings)
-    }
-
-    /// As [`MissionLog::start`], the file named `name.mcap` when `name` is given.
+    /// zero is the log's epoch), named `name.mcap`, or after the tree and the time.
     pub fn start_named(
         dir: &Path,
         name: Option<&str>,
         settings: &RunSettings<'_>,
+    ) -> Result<Self, RecordError> {
+        Self::start_with(dir, name, settings, RecorderConfig::default())
+    }
+
+    /// As [`MissionLog::start_named`], from a recorder configuration (a live sink).
+    pub fn start_with(
+        dir: &Path,
+        name: Option<&str>,
+        settings: &RunSettings<'_>,
+        config: RecorderConfig,
     ) -> Result<Self, RecordError> {
         std::fs::create_dir_all(dir).map_err(|source| RecordError::Io {
             path: dir.to_path_buf(),
@@ -96,7 +127,7 @@ impl MissionLog {
         let epoch = now.duration_since(UNIX_EPOCH).unwrap_or_default();
         let config = RecorderConfig {
             epoch_since_1970: epoch,
-            ..Default::default()
+            ..config
         };
         let name = name.map_or_else(|| format!("{stem}-{stamp}"), str::to_string);
         let recorder = create_unique(dir, &name, config)?;

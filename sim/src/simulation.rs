@@ -258,7 +258,22 @@ impl Simulation {
     /// Run `future` (a skill awaiting the devices) while stepping the world, for at most `limit`
     /// of virtual time. `None` when the limit passed first.
     pub async fn drive<F: Future>(&self, future: F, limit: Duration) -> Option<F::Output> {
+        self.drive_paced(future, limit, None).await
+    }
+
+    /// As [`drive`](Simulation::drive), but with `pace` the world's time runs at most `pace`
+    /// times as fast as the wall clock (1.0: real time), so a person can watch it live. Between
+    /// steps that are ahead of the wall clock the thread sleeps; a step that falls behind is not
+    /// made up by skipping (the schedule stays the same step for step).
+    pub async fn drive_paced<F: Future>(
+        &self,
+        future: F,
+        limit: Duration,
+        pace: Option<f64>,
+    ) -> Option<F::Output> {
         let end = self.clock.now().saturating_add(limit);
+        let started = (std::time::Instant::now(), self.clock.now());
+        let pace = pace.filter(|p| p.is_finite() && *p > 0.0);
         let mut future = std::pin::pin!(future);
         loop {
             tokio::select! {
@@ -269,6 +284,14 @@ impl Simulation {
                         return None;
                     }
                     self.step();
+                    if let Some(pace) = pace {
+                        let world = self.clock.now().saturating_sub(started.1);
+                        let due = started.0 + world.div_f64(pace);
+                        let now = std::time::Instant::now();
+                        if due > now + Duration::from_millis(1) {
+                            std::thread::sleep(due - now);
+                        }
+                    }
                 }
             }
         }

@@ -61,6 +61,10 @@ pub struct RunArgs {
     /// The mission log.
     #[command(flatten)]
     pub logging: crate::mission_log::LogArgs,
+    /// The live view.
+    #[cfg(feature = "live")]
+    #[command(flatten)]
+    pub live: crate::mission_log::LiveArgs,
 }
 
 /// `key=value` with the value read as YAML (`3`, `pick`, `[0.5, 0, 1]`).
@@ -229,6 +233,42 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
             return Ok(ExitCode::from(2));
         }
     }
+    #[cfg(feature = "live")]
+    let live = if args.live.live {
+        if args.logging.no_log {
+            errln!("error: `--live` serves the mission log's channels: drop `--no-log`");
+            return Ok(ExitCode::from(2));
+        }
+        let Some((host, port)) = args
+            .live
+            .live_addr
+            .rsplit_once(':')
+            .and_then(|(h, p)| Some((h, p.parse::<u16>().ok()?)))
+        else {
+            errln!(
+                "error: `--live-addr {}`: expected HOST:PORT",
+                args.live.live_addr
+            );
+            return Ok(ExitCode::from(2));
+        };
+        match rosie_record::Live::start(host, port) {
+            Ok(l) => {
+                errln!(
+                    "live: ws://{host}:{} (Foxglove: Open connection, Foxglove WebSocket)",
+                    l.port()
+                );
+                Some(l)
+            }
+            Err(e) => {
+                errln!("error: {e}");
+                return Ok(ExitCode::FAILURE);
+            }
+        }
+    } else {
+        None
+    };
+    #[cfg(feature = "live")]
+    let live = live.as_ref();
     let mut log = if let Some(dir) = args.logging.dir() {
         let settings = RunSettings {
             command: "run",
@@ -237,7 +277,13 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
             backend: args.backend.name(),
             seed: (args.backend == Backend::Sim).then(|| args.seed.unwrap_or(1)),
         };
-        match MissionLog::start(dir, &settings) {
+        #[allow(unused_mut)]
+        let mut config = rosie_record::RecorderConfig::default();
+        #[cfg(feature = "live")]
+        {
+            config.live = live.map(rosie_record::Live::sink);
+        }
+        match MissionLog::start_with(dir, None, &settings, config) {
             Ok(l) => Some(l),
             Err(e) => {
                 errln!("error: mission log: {e} (`--no-log` runs without one)");
@@ -315,13 +361,26 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
                 received.set(Some(signal));
             }
         };
+        #[cfg(feature = "live")]
+        let pace = live.map(|_| args.live.live_pace);
+        #[cfg(not(feature = "live"))]
+        let pace = None;
+        #[cfg(feature = "live")]
+        if let Some(l) = live
+            && args.live.live_wait
+        {
+            errln!("live: waiting for a client to subscribe (at most a minute)");
+            if !l.wait_for_subscriber(Duration::from_secs(60)) {
+                errln!("live: no client came; running anyway");
+            }
+        }
         running.store(true, Ordering::SeqCst);
         let run = rosie_executive::run(&mut tree, &run_opts, stop);
         let outcome = match &simulated {
             // The world steps while the tree waits on its devices and timers.
             Some(s) => s
                 .sim
-                .drive(run, Duration::MAX)
+                .drive_paced(run, Duration::MAX, pace)
                 .await
                 .unwrap_or(RunOutcome::TickLimit),
             None => run.await,

@@ -31,6 +31,9 @@ pub enum RecordError {
         /// The file.
         path: PathBuf,
     },
+    /// The live server could not start.
+    #[error("live view: {0}")]
+    Live(String),
     /// The file is not what the reader needs.
     #[error("{path}: {why}")]
     NotALog {

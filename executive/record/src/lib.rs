@@ -19,6 +19,8 @@
 mod channel;
 mod encoding;
 mod error;
+#[cfg(feature = "live")]
+mod live;
 mod log_layer;
 mod recorder;
 mod recover;
@@ -30,6 +32,8 @@ pub use encoding::{Encoding, Json, Protobuf, Schema};
 pub use error::RecordError;
 pub use foxglove::Decode;
 pub use foxglove::messages;
+#[cfg(feature = "live")]
+pub use live::{Live, LiveSink};
 pub use log_layer::LogLayer;
 pub use recorder::{Finished, Recorder, RecorderConfig};
 pub use recover::{Recovered, recover};

@@ -34,6 +34,9 @@ pub struct RecorderConfig {
     /// The run clock's zero as time since 1970: message times are this plus the run clock's time,
     /// so Foxglove shows the date of the run, and a simulated run's robot time.
     pub epoch_since_1970: Duration,
+    /// A live server the writer also hands every message to.
+    #[cfg(feature = "live")]
+    pub live: Option<crate::live::LiveSink>,
 }
 
 impl Default for RecorderConfig {
@@ -44,6 +47,8 @@ impl Default for RecorderConfig {
             poll: Duration::from_millis(5),
             compress: true,
             epoch_since_1970: Duration::ZERO,
+            #[cfg(feature = "live")]
+            live: None,
         }
     }
 }

@@ -23,6 +23,12 @@ struct Out {
     schema_ids: BTreeMap<String, u16>,
     sequences: Vec<u32>,
     counts: Vec<u64>,
+    /// The live server's channel of each registered channel.
+    #[cfg(feature = "live")]
+    live: Option<(
+        crate::live::LiveSink,
+        Vec<Option<Arc<foxglove::RawChannel>>>,
+    )>,
     buf: Vec<u8>,
     /// The first error; after it nothing more is written (the queue is still drained).
     failed: Option<RecordError>,
@@ -72,11 +78,21 @@ impl Out {
             }
             self.sequences.push(0);
             self.counts.push(0);
+            #[cfg(feature = "live")]
+            if let Some((sink, channels)) = &mut self.live {
+                channels.push(sink.channel(&c.topic, &c.schema));
+            }
         }
     }
 
     fn write_message(&mut self, k: usize, time: u64, bytes: &[u8]) {
         self.counts[k] += 1;
+        #[cfg(feature = "live")]
+        if let Some((_, channels)) = &self.live
+            && let Some(Some(c)) = channels.get(k)
+        {
+            crate::live::publish(c, time, bytes);
+        }
         if self.failed.is_some() || self.channel_ids[k] == u16::MAX {
             return;
         }
@@ -140,6 +156,8 @@ pub(crate) fn run(
         schema_ids: BTreeMap::new(),
         sequences: Vec::new(),
         counts: Vec::new(),
+        #[cfg(feature = "live")]
+        live: config.live.clone().map(|sink| (sink, Vec::new())),
         buf: Vec::with_capacity(4096),
         failed: None,
         since_flush: false,
