@@ -78,7 +78,7 @@ pub fn simulated(
     let robot_log = match log {
         Some(rec) => {
             driver.record_to(ArmTap::new(rec)?);
-            Some(RobotLog::new(rec)?)
+            Some(RobotLog::new(rec, &model)?)
         }
         None => None,
     };

@@ -53,6 +53,9 @@ pub enum Command {
     /// Run a tree until its root finishes; SIGINT (Ctrl-C), SIGTERM or SIGHUP halts it and waits
     /// for every cleanup (exit 130, 143, 129).
     Run(crate::commands::run::RunArgs),
+    /// Run perception and grasp planning again on a mission log's recorded frames and plans, with
+    /// the current code, and say where the results differ from the recording.
+    Replay(crate::commands::replay::ReplayArgs),
     /// Read a mission log (MCAP): what it holds, or rewrite one a killed process cut off.
     #[command(subcommand)]
     Log(crate::commands::log::LogCommand),

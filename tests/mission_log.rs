@@ -81,6 +81,8 @@ fn a_simulated_mission_is_recorded_with_foxglove_schemas() {
         ("/perception/scene", "foxglove.SceneUpdate"),
         ("/grasp/scene", "foxglove.SceneUpdate"),
         ("/tf", "foxglove.FrameTransform"),
+        ("/perception/result", "rosie.PerceptionResult"),
+        ("/grasp/planning", "rosie.GraspPlanning"),
         ("/log", "foxglove.Log"),
         ("/tree/structure", "rosie.TreeStructure"),
         ("/tree/transitions", "rosie.Transition"),
@@ -171,30 +173,40 @@ fn a_simulated_mission_is_recorded_with_foxglove_schemas() {
 /// A tree that runs for as long as it is let, in real time: a transition every 20 ms.
 const FOREVER: &str = "trees:\n  main:\n    root:\n      Repeat:\n        num_cycles: -1\n        child: { Sleep: { msec: 20 } }\n";
 
-#[cfg(unix)]
-#[test]
-fn a_killed_run_is_recovered_but_for_its_last_second() {
-    let dir = tempfile::tempdir().unwrap();
-    let tree = dir.path().join("forever.yaml");
+/// `rosie run` of [`FOREVER`] in real time, its logs into `logs`.
+fn run_forever(dir: &Path, logs: &Path) -> std::process::Child {
+    let tree = dir.join("forever.yaml");
     std::fs::write(&tree, FOREVER).unwrap();
-    let logs = dir.path().join("logs");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_rosie"))
+    Command::new(env!("CARGO_BIN_EXE_rosie"))
         .args(["run", tree.to_str().unwrap(), "--backend", "none"])
         .env_remove("RUST_LOG")
-        .env("ROSIE_LOG_DIR", &logs)
+        .env("ROSIE_LOG_DIR", logs)
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
-        .unwrap();
-    // The log's clock starts when the file is made: time the run from there.
+        .unwrap()
+}
+
+/// Until a file appears in `logs` (at most 30 s).
+fn wait_for_a_log(logs: &Path) {
     let spawned = Instant::now();
-    while std::fs::read_dir(&logs).map_or(true, |mut d| d.next().is_none()) {
+    while std::fs::read_dir(logs).map_or(true, |mut d| d.next().is_none()) {
         assert!(
             spawned.elapsed() < Duration::from_secs(30),
             "no log appeared"
         );
         std::thread::sleep(Duration::from_millis(5));
     }
+}
+
+#[cfg(unix)]
+#[test]
+fn a_killed_run_is_recovered_but_for_its_last_second() {
+    let dir = tempfile::tempdir().unwrap();
+    let logs = dir.path().join("logs");
+    let mut child = run_forever(dir.path(), &logs);
+    // The log's clock starts when the file is made: time the run from there.
+    wait_for_a_log(&logs);
     let started = Instant::now();
     std::thread::sleep(Duration::from_millis(3000));
     let ran = started.elapsed();
@@ -306,4 +318,29 @@ fn log_commands_refuse_files_that_are_not_logs() {
             assert!(!err.contains("panicked"), "{err}");
         }
     }
+}
+
+/// Ctrl-C halts the tree and the log is finished cleanly: a summary, the outcome `halted` with
+/// the signal, nothing to recover.
+#[cfg(unix)]
+#[test]
+fn ctrl_c_finishes_the_log_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    let logs = dir.path().join("logs");
+    let mut child = run_forever(dir.path(), &logs);
+    wait_for_a_log(&logs);
+    std::thread::sleep(Duration::from_millis(500));
+    let pid = i32::try_from(child.id()).unwrap();
+    // SAFETY: `kill` with a valid pid and signal number has no memory effects.
+    assert_eq!(unsafe { libc::kill(pid, libc::SIGINT) }, 0);
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130));
+    let file = only_file(&logs);
+    let info = rosie(&["log", "info", file.to_str().unwrap()], dir.path());
+    let text = String::from_utf8_lossy(&info.stdout);
+    assert!(info.status.success(), "{text}");
+    assert!(
+        text.contains("status=halted") && text.contains("signal=SIGINT"),
+        "{text}"
+    );
 }

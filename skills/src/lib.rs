@@ -20,6 +20,7 @@ pub mod grasp;
 pub mod motion;
 pub mod nodes;
 pub mod perception;
+pub mod planning;
 pub mod recording;
 mod robot;
 

@@ -11,15 +11,57 @@ use std::time::Duration;
 
 use nalgebra::{Isometry3, Matrix3, Point3, UnitQuaternion, Vector3};
 use rosie_drivers::RangeFrame;
+use rosie_drivers::frames::RobotModel;
 use rosie_record::messages::{
     ArrowPrimitive, Color, CubePrimitive, FrameTransform, PackedElementField, PointCloud, Pose,
     Quaternion, SceneEntity, SceneUpdate, SpherePrimitive, TextPrimitive, Timestamp,
     Vector3 as FoxVector3, packed_element_field::NumericType,
 };
-use rosie_record::{Channel, Protobuf, RecordError, Recorder};
+use rosie_record::{Channel, Json, Protobuf, RecordError, Recorder, Schema};
+use serde::{Deserialize, Serialize};
 
-use crate::grasp::{GraspPlan, HandModel};
+use crate::grasp::{GraspParams, GraspPlan, HandModel};
 use crate::perception::{ObjectGaussian, TablePlane};
+use crate::planning::{PlanInputs, Planned};
+
+/// `/perception/result`: what perception made of one frame, and what it was given (the frame
+/// itself is the `/camera/points` message of the same time, every pixel in row order).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct PerceptionRecord {
+    /// The frame's columns.
+    pub width: usize,
+    /// The frame's rows.
+    pub height: usize,
+    /// The camera in the robot base when the frame was taken.
+    pub camera_in_robot_base: Isometry3<f64>,
+    /// The table plane.
+    pub plane: TablePlane,
+    /// The objects.
+    pub objects: Vec<ObjectGaussian>,
+}
+
+/// What a plan chose, for `/grasp/planning`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct PlanOutcome {
+    /// The chosen grasp.
+    pub params: GraspParams,
+    /// Its cost.
+    pub cost: f64,
+    /// Candidates ranked.
+    pub ranked: usize,
+}
+
+/// `/grasp/planning`: one plan's inputs and its outcome, what `rosie replay` plans again from.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct PlanningRecord {
+    /// What the planner was given.
+    pub inputs: PlanInputs,
+    /// What it chose, or why it could not.
+    pub outcome: Result<PlanOutcome, String>,
+}
+
+/// The name of the attachment holding the robot's model (what replay plans with).
+pub const MODEL_ATTACHMENT: &str = "robot_model.json";
 
 /// Frame id of the robot base.
 pub const ROBOT_BASE: &str = "robot_base";
@@ -40,12 +82,22 @@ pub struct RobotLog {
     pub grasp: Channel<Protobuf<SceneUpdate>>,
     /// `/tf`: camera and palm in the robot base.
     pub frames: Channel<Protobuf<FrameTransform>>,
+    /// `/perception/result`: perception's inputs besides the frame, and its result.
+    pub seen: Channel<Json<PerceptionRecord>>,
+    /// `/grasp/planning`: each plan's inputs and outcome.
+    pub planning: Channel<Json<PlanningRecord>>,
 }
 
 impl RobotLog {
-    /// The channels on `recorder`.
-    pub fn new(recorder: &Recorder) -> Result<Self, RecordError> {
+    /// The channels on `recorder`, and the robot's model (as the robot believes it) attached.
+    pub fn new(recorder: &Recorder, model: &RobotModel) -> Result<Self, RecordError> {
+        if let Ok(json) = serde_json::to_vec_pretty(model) {
+            recorder.attach(MODEL_ATTACHMENT, "application/json", Duration::ZERO, json);
+        }
+        let schema = |name: &str| Schema::json(name, &serde_json::json!({ "type": "object" }));
         Ok(Self {
+            seen: recorder.channel("/perception/result", schema("rosie.PerceptionResult"))?,
+            planning: recorder.channel("/grasp/planning", schema("rosie.GraspPlanning"))?,
             // Frames are few (one per look) but large: a short queue is plenty.
             points: recorder.channel_with_capacity(
                 "/camera/points",
@@ -77,17 +129,72 @@ impl RobotLog {
             at,
             perception_scene(stamp, plane, camera_in_robot_base, objects),
         );
+        self.seen.log(
+            at,
+            PerceptionRecord {
+                width: frame.width,
+                height: frame.height,
+                camera_in_robot_base: *camera_in_robot_base,
+                plane: *plane,
+                objects: objects.to_vec(),
+            },
+        );
     }
 
-    /// Record a plan: its candidates and the chosen pose (at `at` on the run's clock).
-    pub fn grasp(&self, at: Duration, plan: &GraspPlan, hand: &HandModel) {
-        let stamp = timestamp(self.grasp.unix_ns(at));
-        self.frames.log(
-            at,
-            transform(stamp, ROBOT_BASE, PALM, &plan.chosen.palm_in_robot_base),
-        );
-        self.grasp.log(at, grasp_scene(stamp, plan, hand));
+    /// Record a plan's inputs and outcome (at `at` on the run's clock), and when it found a
+    /// grasp its candidates and the chosen pose.
+    pub fn planning(&self, at: Duration, inputs: PlanInputs, result: Result<&Planned, &String>) {
+        let outcome = match result {
+            Ok(p) => {
+                let stamp = timestamp(self.grasp.unix_ns(at));
+                self.frames.log(
+                    at,
+                    transform(stamp, ROBOT_BASE, PALM, &p.plan.chosen.palm_in_robot_base),
+                );
+                self.grasp.log(at, grasp_scene(stamp, &p.plan, &p.hand));
+                Ok(PlanOutcome {
+                    params: p.plan.chosen.params,
+                    cost: p.plan.chosen.terms.total,
+                    ranked: p.plan.candidates.len(),
+                })
+            }
+            Err(e) => Err(e.clone()),
+        };
+        self.planning.log(at, PlanningRecord { inputs, outcome });
     }
+}
+
+/// A recorded frame back as the camera gave it: `/camera/points` holds every pixel in row
+/// order (NaN where there was no return), and its record the frame's size. `None` when the
+/// two do not fit together.
+pub fn frame_from(
+    cloud: &PointCloud,
+    record: &PerceptionRecord,
+    stamp: Duration,
+) -> Option<RangeFrame> {
+    let n = record.width.checked_mul(record.height)?;
+    let stride = cloud.point_stride as usize;
+    if stride != 20 || cloud.data.len() != n.checked_mul(stride)? {
+        return None;
+    }
+    let mut points = Vec::with_capacity(n);
+    let mut amplitude = Vec::with_capacity(n);
+    let mut confidence = Vec::with_capacity(n);
+    for px in cloud.data.chunks_exact(stride) {
+        let f =
+            |k: usize| f32::from_le_bytes([px[4 * k], px[4 * k + 1], px[4 * k + 2], px[4 * k + 3]]);
+        points.push([f(0), f(1), f(2)]);
+        amplitude.push(f(3));
+        confidence.push(f(4));
+    }
+    Some(RangeFrame {
+        stamp,
+        width: record.width,
+        height: record.height,
+        points,
+        amplitude,
+        confidence,
+    })
 }
 
 fn timestamp(ns: u64) -> Option<Timestamp> {
@@ -140,15 +247,13 @@ fn transform(
     }
 }
 
-/// The frame's valid points as x, y, z, amplitude, confidence (f32 each), in the camera frame.
+/// Every pixel of the frame as x, y, z, amplitude, confidence (f32 each), in the camera frame,
+/// row by row: NaN where there was no return (Foxglove draws none there), so the frame can be
+/// rebuilt as it was ([`frame_from`]).
 fn point_cloud(stamp: Option<Timestamp>, frame: &RangeFrame) -> PointCloud {
     const STRIDE: usize = 20;
-    let valid = frame.valid_count();
-    let mut data = Vec::with_capacity(valid * STRIDE);
+    let mut data = Vec::with_capacity(frame.points.len() * STRIDE);
     for (i, p) in frame.points.iter().enumerate() {
-        if !(p[0].is_finite() && p[1].is_finite() && p[2].is_finite()) {
-            continue;
-        }
         for v in [
             p[0],
             p[1],

@@ -3,6 +3,7 @@
 pub mod log;
 pub mod perceive;
 pub mod perceive_picture;
+pub mod replay;
 pub mod run;
 pub mod sim;
 pub mod trees;
@@ -27,6 +28,7 @@ pub fn dispatch(cmd: Command) -> Result<ExitCode> {
         Command::Schema => trees::schema(),
         Command::Run(args) => run::run(args),
         Command::Log(cmd) => log::run(cmd),
+        Command::Replay(args) => replay::run(args),
         Command::Perceive(args) => perceive::run(args),
         Command::Experiment(cmd) => crate::experiment::run(cmd),
         Command::Sim(cmd) => {

@@ -37,4 +37,6 @@ pub use live::{Live, LiveSink};
 pub use log_layer::LogLayer;
 pub use recorder::{Finished, Recorder, RecorderConfig};
 pub use recover::{Recovered, recover};
-pub use summary::{ChannelSummary, ReadMessage, RecordingSummary, read_messages, read_summary};
+pub use summary::{
+    ChannelSummary, ReadMessage, RecordingSummary, read_attachment, read_messages, read_summary,
+};

@@ -53,6 +53,21 @@ pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>, RecordError> {
     std::fs::read(path).map_err(io)
 }
 
+/// The summary section of the file at `path` whose bytes are `bytes`; a file without one (cut
+/// off) is [`RecordError::NoSummary`].
+fn summary_section(path: &Path, bytes: &[u8]) -> Result<mcap::Summary, RecordError> {
+    match mcap::Summary::read(bytes) {
+        Ok(Some(s)) => Ok(s),
+        Ok(None) | Err(mcap::McapError::BadMagic) => Err(RecordError::NoSummary {
+            path: path.to_path_buf(),
+        }),
+        Err(source) => Err(RecordError::Mcap {
+            path: path.to_path_buf(),
+            source,
+        }),
+    }
+}
+
 /// The summary of the recording at `path`.
 pub fn read_summary(path: &Path) -> Result<RecordingSummary, RecordError> {
     let bytes = read_file(path)?;
@@ -60,15 +75,7 @@ pub fn read_summary(path: &Path) -> Result<RecordingSummary, RecordError> {
         path: path.to_path_buf(),
         source,
     };
-    let summary = match mcap::Summary::read(&bytes) {
-        Ok(Some(s)) => s,
-        Ok(None) | Err(mcap::McapError::BadMagic) => {
-            return Err(RecordError::NoSummary {
-                path: path.to_path_buf(),
-            });
-        }
-        Err(e) => return Err(mcap_err(e)),
-    };
+    let summary = summary_section(path, &bytes)?;
     let counts = summary
         .stats
         .as_ref()
@@ -153,4 +160,22 @@ pub fn read_messages(
     }
     out.sort_by_key(|m| m.time);
     Ok((out, stopped))
+}
+
+/// The attachment named `name`, if the recording has one (the file needs its summary).
+pub fn read_attachment(path: &Path, name: &str) -> Result<Option<Vec<u8>>, RecordError> {
+    let bytes = read_file(path)?;
+    let summary = summary_section(path, &bytes)?;
+    match summary.attachment_indexes.iter().find(|a| a.name == name) {
+        Some(index) => Ok(Some(
+            mcap::read::attachment(&bytes, index)
+                .map_err(|source| RecordError::Mcap {
+                    path: path.to_path_buf(),
+                    source,
+                })?
+                .data
+                .into_owned(),
+        )),
+        None => Ok(None),
+    }
 }

@@ -13,10 +13,10 @@ use rosie_executive::{
 };
 
 use crate::Robot;
-use crate::arm_reach::ArmReachability;
 use crate::compute::{WorkKind, compute};
-use crate::grasp::{Contact, GraspPlanner, Relevance, SearchMode};
+use crate::grasp::{Contact, Relevance};
 use crate::perception::ObjectGaussian;
+use crate::planning::{PlanInputs, Planned, plan};
 
 use super::arm_legs::{hand_joints, measured_joints};
 use super::ports::optional;
@@ -106,43 +106,27 @@ impl AsyncAction for PlanGrasp {
             let hand = hand_joints(&robot)?;
             let model = robot.model.clone();
             let table_z = view.table_z_under(&target.mean);
+            let inputs = PlanInputs {
+                q,
+                hand,
+                table_z,
+                target,
+                obstacles,
+                contacts,
+                relevance,
+            };
+            let recorded = robot.log.as_ref().map(|_| inputs.clone());
             let planned = compute(&*robot.compute, WorkKind::GraspPlanning, move || {
-                let reach = ArmReachability::new(&model)
-                    .map_err(|e| e.to_string())?
-                    .with_seed(q)
-                    .with_hand(hand)
-                    .with_scene(table_z, &target, &obstacles)
-                    .map_err(|e| e.to_string())?;
-                // The seed's search takes the first local minimum. Once a touch has shown the
-                // perceived objects to be wrong near it, every minimum of the grid is ranked, so
-                // a replan can turn to another grasp rather than the same one at a higher cost.
-                let mut planner = GraspPlanner::default();
-                planner.config.relevance = relevance;
-                if !contacts.is_empty() {
-                    planner.config.mode = SearchMode::Global;
-                }
-                let plan = planner
-                    .plan(&target, &obstacles, &contacts, table_z, &reach)
-                    .map_err(|e| e.to_string())?;
-                // The approach the reach check accepted for the chosen grasp, as it previewed it.
-                let approach = reach
-                    .approach(&plan.chosen.palm_in_robot_base)
-                    .ok_or("the chosen grasp's approach is no longer reachable")?;
-                let choice = GraspChoice {
-                    ranked: plan.candidates.len(),
-                    chosen: plan.chosen.clone(),
-                    approach,
-                    contacts,
-                };
-                Ok::<_, String>((choice, plan, planner.config.hand))
+                plan(&model, &inputs)
             })
             .await
-            .map_err(|e| NodeError::failed(e.to_string()))?
-            .map_err(|e| NodeError::failed(format!("PlanGrasp: {e}")))?;
-            let (planned, plan, hand_model) = planned;
-            if let Some(log) = &robot.log {
-                log.grasp(robot.clock.now(), &plan, &hand_model);
+            .map_err(|e| NodeError::failed(e.to_string()))?;
+            if let (Some(log), Some(inputs)) = (&robot.log, recorded) {
+                log.planning(robot.clock.now(), inputs, planned.as_ref());
             }
+            let Planned {
+                choice: planned, ..
+            } = planned.map_err(|e| NodeError::failed(format!("PlanGrasp: {e}")))?;
             let c = &planned.chosen;
             tracing::info!(
                 "PlanGrasp: {} grasp, alpha {:.2} beta {:.2} delta {:.3} m, cost {:.3} ({} candidates, {} contact(s)); palm at ({:.3}, {:.3}, {:.3}) m, approach previewed {:.1} s",
