@@ -168,6 +168,59 @@ fn a_simulated_mission_is_recorded_with_foxglove_schemas() {
         "{text}"
     );
     assert!(text.contains("dropped by the writer: 0"), "{text}");
+
+    // The 3-D scene at 3 s as a picture: a 960 x 720 PNG of what was seen and chosen.
+    let png = dir.path().join("scene.png");
+    let render = rosie(
+        &[
+            "log",
+            "render",
+            path.to_str().unwrap(),
+            "--at",
+            "3",
+            png.to_str().unwrap(),
+        ],
+        dir.path(),
+    );
+    let said = String::from_utf8_lossy(&render.stdout);
+    assert!(render.status.success(), "{said}");
+    assert!(
+        said.contains("1 Gaussians") && said.contains("chosen hand"),
+        "{said}"
+    );
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    assert_eq!(u32::from_be_bytes(bytes[16..20].try_into().unwrap()), 960);
+    assert_eq!(u32::from_be_bytes(bytes[20..24].try_into().unwrap()), 720);
+
+    // Replayed with the same code, perception and planning give what the run recorded; with a
+    // stricter confidence threshold, perception differs and says how.
+    let replay = rosie(&["replay", path.to_str().unwrap()], dir.path());
+    let text = String::from_utf8_lossy(&replay.stdout);
+    assert!(replay.status.success(), "{text}");
+    let last = text.lines().last().unwrap_or_default();
+    assert!(last.ends_with(", 0 differ"), "{text}");
+    assert!(
+        !last.starts_with("0 frame") && !last.contains("; 0 plan"),
+        "{text}"
+    );
+    assert!(
+        text.contains("perception: same") && text.contains("plan: same"),
+        "{text}"
+    );
+    let strict = dir.path().join("strict.yaml");
+    std::fs::write(&strict, "min_confidence: 0.9\n").unwrap();
+    let replay = rosie(
+        &[
+            "replay",
+            path.to_str().unwrap(),
+            "--perception",
+            strict.to_str().unwrap(),
+        ],
+        dir.path(),
+    );
+    let text = String::from_utf8_lossy(&replay.stdout);
+    assert!(text.contains("perception: DIFFERS"), "{text}");
 }
 
 /// A tree that runs for as long as it is let, in real time: a transition every 20 ms.

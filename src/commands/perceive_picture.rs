@@ -168,6 +168,11 @@ pub fn write_picture(path: &Path, cloud: &CloudFile, labels: &[u32]) -> Result<(
         u32::try_from(w).map_err(|_| too_large())?,
         u32::try_from(h).map_err(|_| too_large())?,
     );
+    write_rgb(path, w, h, &rgb)
+}
+
+/// Writes 8-bit RGB pixels, row by row, to `path` as a PNG.
+pub fn write_rgb(path: &Path, w: u32, h: u32, rgb: &[u8]) -> Result<(), PictureError> {
     let io = |source| PictureError::Io {
         path: path.to_path_buf(),
         source,
@@ -181,7 +186,7 @@ pub fn write_picture(path: &Path, cloud: &CloudFile, labels: &[u32]) -> Result<(
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
     let mut writer = encoder.write_header().map_err(png_err)?;
-    writer.write_image_data(&rgb).map_err(png_err)?;
+    writer.write_image_data(rgb).map_err(png_err)?;
     writer.finish().map_err(png_err)
 }
 

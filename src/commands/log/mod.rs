@@ -6,6 +6,7 @@
 //! off by a killed process into a valid, indexed file.
 
 mod explain;
+mod render;
 mod timeline;
 mod tree_log;
 
@@ -54,6 +55,17 @@ pub enum LogCommand {
         /// The MCAP file.
         file: PathBuf,
     },
+    /// The 3-D scene at a moment as a PNG: the camera's last frame, the table, the Gaussians,
+    /// the grasp candidates and the chosen hand's points.
+    Render {
+        /// The MCAP file.
+        file: PathBuf,
+        /// Run-clock time (s).
+        #[arg(long)]
+        at: f64,
+        /// The picture to write.
+        out: PathBuf,
+    },
     /// Rewrite a log cut off by a killed process into a valid, indexed file.
     Recover {
         /// The cut MCAP file.
@@ -96,6 +108,16 @@ pub fn run(cmd: LogCommand) -> Result<ExitCode> {
                 ExitCode::SUCCESS
             }
             None => ExitCode::FAILURE,
+        }),
+        LogCommand::Render { file, at, out } => Ok(match render::render(&file, at, &out) {
+            Ok(what) => {
+                outln!("{}: {what}", out.display())?;
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                errln!("error: {e}");
+                ExitCode::FAILURE
+            }
         }),
         LogCommand::Explain { file } => Ok(match load(&file) {
             Some(log) => {
