@@ -83,6 +83,7 @@ fn a_simulated_mission_is_recorded_with_foxglove_schemas() {
         ("/tf", "foxglove.FrameTransform"),
         ("/perception/result", "rosie.PerceptionResult"),
         ("/grasp/planning", "rosie.GraspPlanning"),
+        ("/head/state", "rosie.HeadState"),
         ("/log", "foxglove.Log"),
         ("/tree/structure", "rosie.TreeStructure"),
         ("/tree/transitions", "rosie.Transition"),

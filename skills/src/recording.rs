@@ -5,13 +5,16 @@
 //! ([`crate::motion::ArmTap`]).
 //!
 //! Every frame id here is one of [`FrameId`]'s names in snake case (`robot_base`, `camera`,
-//! `palm`); `/tf` carries the camera and the chosen palm in the robot base as they change.
+//! `palm`, [`frame_name`]); `/tf` carries the whole frame tree at 50 Hz ([`RobotLog::watch`])
+//! and each chosen grasp's goal pose (`grasp_goal`).
 
+use std::sync::Arc;
 use std::time::Duration;
 
 use nalgebra::{Isometry3, Matrix3, Point3, UnitQuaternion, Vector3};
+use rosie_drivers::Finger;
 use rosie_drivers::RangeFrame;
-use rosie_drivers::frames::RobotModel;
+use rosie_drivers::frames::{FrameId, RobotModel};
 use rosie_record::messages::{
     ArrowPrimitive, Color, CubePrimitive, FrameTransform, PackedElementField, PointCloud, Pose,
     Quaternion, SceneEntity, SceneUpdate, SpherePrimitive, TextPrimitive, Timestamp,
@@ -20,6 +23,7 @@ use rosie_record::messages::{
 use rosie_record::{Channel, Json, Protobuf, RecordError, Recorder, Schema};
 use serde::{Deserialize, Serialize};
 
+use crate::Robot;
 use crate::grasp::{GraspParams, GraspPlan, HandModel};
 use crate::perception::{ObjectGaussian, TablePlane};
 use crate::planning::{PlanInputs, Planned};
@@ -60,6 +64,50 @@ pub struct PlanningRecord {
     pub outcome: Result<PlanOutcome, String>,
 }
 
+/// `/head/state`: the pan-tilt head.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+pub struct HeadSample {
+    /// Pan (rad), positive left.
+    pub pan: f64,
+    /// Tilt (rad), positive down.
+    pub tilt: f64,
+    /// Either axis still on its way.
+    pub moving: bool,
+}
+
+/// How often [`RobotLog::watch`] samples the head and the frame tree: 50 Hz, as the head's own
+/// state updates and ten times as often as a person can follow in Foxglove.
+pub const WATCH_PERIOD: Duration = Duration::from_millis(20);
+
+/// The frames `/tf` carries, each with its parent, as the robot's [`FrameTree`] links them.
+const LINKS: [(FrameId, FrameId); 10] = [
+    (FrameId::ArmBase, FrameId::RobotBase),
+    (FrameId::Flange, FrameId::ArmBase),
+    (FrameId::Palm, FrameId::Flange),
+    (FrameId::Fingertip(Finger::Thumb), FrameId::Palm),
+    (FrameId::Fingertip(Finger::Fore), FrameId::Palm),
+    (FrameId::Fingertip(Finger::Middle), FrameId::Palm),
+    (FrameId::Fingertip(Finger::Ring), FrameId::Palm),
+    (FrameId::PanTiltBase, FrameId::RobotBase),
+    (FrameId::PanTiltHead, FrameId::PanTiltBase),
+    (FrameId::Camera, FrameId::PanTiltHead),
+];
+
+/// A frame's id in the log: its name in snake case.
+pub fn frame_name(f: FrameId) -> String {
+    match f {
+        FrameId::World => "world".into(),
+        FrameId::RobotBase => ROBOT_BASE.into(),
+        FrameId::ArmBase => "arm_base".into(),
+        FrameId::Flange => "flange".into(),
+        FrameId::Palm => PALM.into(),
+        FrameId::Fingertip(finger) => format!("fingertip_{}", finger.name().to_lowercase()),
+        FrameId::PanTiltBase => "pan_tilt_base".into(),
+        FrameId::PanTiltHead => "pan_tilt_head".into(),
+        FrameId::Camera => CAMERA.into(),
+    }
+}
+
 /// The name of the attachment holding the robot's model (what replay plans with).
 pub const MODEL_ATTACHMENT: &str = "robot_model.json";
 
@@ -67,8 +115,10 @@ pub const MODEL_ATTACHMENT: &str = "robot_model.json";
 pub const ROBOT_BASE: &str = "robot_base";
 /// Frame id of the camera (the SR4000's optical frame).
 pub const CAMERA: &str = "camera";
-/// Frame id of the chosen grasp's palm.
+/// Frame id of the palm.
 pub const PALM: &str = "palm";
+/// Frame id of the chosen grasp's palm pose (a goal: where the palm is to go).
+pub const GRASP_GOAL: &str = "grasp_goal";
 
 /// The robot's channels of one mission log.
 #[derive(Debug, Clone)]
@@ -86,6 +136,8 @@ pub struct RobotLog {
     pub seen: Channel<Json<PerceptionRecord>>,
     /// `/grasp/planning`: each plan's inputs and outcome.
     pub planning: Channel<Json<PlanningRecord>>,
+    /// `/head/state`: the pan-tilt head at 50 Hz.
+    pub head: Channel<Json<HeadSample>>,
 }
 
 impl RobotLog {
@@ -98,6 +150,7 @@ impl RobotLog {
         Ok(Self {
             seen: recorder.channel("/perception/result", schema("rosie.PerceptionResult"))?,
             planning: recorder.channel("/grasp/planning", schema("rosie.GraspPlanning"))?,
+            head: recorder.channel("/head/state", schema("rosie.HeadState"))?,
             // Frames are few (one per look) but large: a short queue is plenty.
             points: recorder.channel_with_capacity(
                 "/camera/points",
@@ -149,7 +202,12 @@ impl RobotLog {
                 let stamp = timestamp(self.grasp.unix_ns(at));
                 self.frames.log(
                     at,
-                    transform(stamp, ROBOT_BASE, PALM, &p.plan.chosen.palm_in_robot_base),
+                    transform(
+                        stamp,
+                        ROBOT_BASE,
+                        GRASP_GOAL,
+                        &p.plan.chosen.palm_in_robot_base,
+                    ),
                 );
                 self.grasp.log(at, grasp_scene(stamp, &p.plan, &p.hand));
                 Ok(PlanOutcome {
@@ -161,6 +219,45 @@ impl RobotLog {
             Err(e) => Err(e.clone()),
         };
         self.planning.log(at, PlanningRecord { inputs, outcome });
+    }
+
+    /// Sample the head and the whole frame tree every [`WATCH_PERIOD`] of the run's clock, for as
+    /// long as the returned future is polled (the program spawns it beside the tree and drops it
+    /// with the run). It only reads the devices' latest states, as the skills do.
+    pub async fn watch(self, robot: Arc<Robot>) {
+        let mut next = robot.clock.now();
+        loop {
+            robot.clock.sleep_until(next).await;
+            next = next.saturating_add(WATCH_PERIOD);
+            let at = robot.clock.now();
+            let (Ok(head), Ok(hand)) = (robot.pan_tilt.state(), robot.hand.state()) else {
+                continue;
+            };
+            self.head.log(
+                at,
+                HeadSample {
+                    pan: head.pan,
+                    tilt: head.tilt,
+                    moving: head.moving,
+                },
+            );
+            let progress = robot.arm.handle().progress();
+            if progress.stamp.is_zero() {
+                continue;
+            }
+            let tree = robot
+                .model
+                .frame_tree(&progress.joints, &hand.joints, head.pan, head.tilt);
+            let stamp = timestamp(self.frames.unix_ns(at));
+            for (child, parent) in LINKS {
+                if let Ok(pose) = tree.frame_in(child, parent) {
+                    self.frames.log(
+                        at,
+                        transform(stamp, &frame_name(parent), &frame_name(child), &pose),
+                    );
+                }
+            }
+        }
     }
 }
 

@@ -374,6 +374,13 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
                 errln!("live: no client came; running anyway");
             }
         }
+        // The head and the frame tree, sampled into the log beside the tree (dropped with the
+        // runtime when the run ends).
+        if let Some(s) = &simulated
+            && let Some(robot_log) = s.robot.log.clone()
+        {
+            tokio::spawn(robot_log.watch(s.robot.clone()));
+        }
         running.store(true, Ordering::SeqCst);
         let run = rosie_executive::run(&mut tree, &run_opts, stop);
         let outcome = match &simulated {

@@ -405,6 +405,9 @@ fn mission(tree: &Document, spec: &TrialSpec, setup: Setup) -> Result<MissionEnd
             max_tick_period: Duration::from_millis(100),
             max_ticks: None,
         };
+        if let Some(robot_log) = simulated.robot.log.clone() {
+            tokio::spawn(robot_log.watch(simulated.robot.clone()));
+        }
         let run = rosie_executive::run(&mut tree, &run_opts, std::future::pending::<()>());
         let limit = Duration::from_secs_f64(match spec.kind {
             TrialKind::Clutter => 4.0 * TRIAL_LIMIT_S,
