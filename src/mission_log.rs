@@ -22,6 +22,15 @@ pub fn log_layer() -> LogLayer {
     LOG_LAYER.clone()
 }
 
+/// The subscriber of an experiment's worker threads: their lines (info and up) go into the
+/// running trial's mission log only, never to the console.
+pub fn trial_lines() -> impl tracing::Subscriber + Send + Sync {
+    use tracing_subscriber::layer::SubscriberExt;
+    tracing_subscriber::registry()
+        .with(tracing_subscriber::filter::LevelFilter::INFO)
+        .with(log_layer())
+}
+
 /// `--log DIR` and `--no-log`, for every command that runs missions.
 #[derive(clap::Args, Debug, Clone)]
 pub struct LogArgs {
@@ -182,6 +191,21 @@ impl MissionLog {
         LOG_LAYER.connect(lines, Arc::new(move || clock.now()));
         self.takes_lines = true;
         Ok(())
+    }
+
+    /// Copy this thread's log lines into this log until the guard is dropped (an experiment's
+    /// trial: the others run on their own threads into their own logs).
+    pub fn take_thread_lines(
+        &self,
+        clock: Arc<dyn Clock>,
+    ) -> Result<rosie_record::ThreadLines, RecordError> {
+        let lines = self
+            .recorder
+            .channel::<Protobuf<Log>>("/log", Protobuf::<Log>::schema())?;
+        Ok(LogLayer::connect_thread(
+            lines,
+            Arc::new(move || clock.now()),
+        ))
     }
 
     /// The tree's channels, as an observer to attach.

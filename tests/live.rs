@@ -38,7 +38,7 @@ fn a_client_receives_the_mission_as_it_runs() {
             "127.0.0.1:0",
             "--live-wait",
             "--live-pace",
-            "20",
+            "5",
         ])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .env_remove("RUST_LOG")
@@ -80,7 +80,7 @@ fn a_client_receives_the_mission_as_it_runs() {
     assert!(points.data.len() > 20 * 1000);
 }
 
-/// Connects, subscribes to every channel once the two wanted are advertised, and returns the
+/// Connects, subscribes to the two wanted channels once they are advertised, and returns the
 /// first transition and the first point cloud.
 async fn client(addr: &str) -> (serde_json::Value, PointCloud) {
     let mut request = format!("ws://{addr}").into_client_request().unwrap();
@@ -114,9 +114,12 @@ async fn client(addr: &str) -> (serde_json::Value, PointCloud) {
                 }
                 let have = |t: &str| topics.values().any(|v| v == t);
                 if !subscribed && have("/tree/transitions") && have("/camera/points") {
+                    // Only the two wanted: the 500 Hz channels would fill the server's backlog
+                    // for this client at five times real time.
                     let subs: Vec<serde_json::Value> = topics
-                        .keys()
-                        .map(|id| serde_json::json!({ "id": *id as u32, "channelId": id }))
+                        .iter()
+                        .filter(|(_, t)| *t == "/tree/transitions" || *t == "/camera/points")
+                        .map(|(id, _)| serde_json::json!({ "id": *id as u32, "channelId": id }))
                         .collect();
                     let sub = serde_json::json!({ "op": "subscribe", "subscriptions": subs });
                     ws.send(Message::Text(sub.to_string().into()))

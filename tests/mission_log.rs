@@ -161,6 +161,26 @@ fn a_simulated_mission_is_recorded_with_foxglove_schemas() {
         .expect("the tree attached");
     let attached = mcap::read::attachment(&bytes, index).unwrap();
     assert_eq!(&attached.data[..], &tree[..]);
+    // Every message the run published is in the file: per channel, what the writer counted as
+    // published equals what the file holds, and none was dropped.
+    let recording = summary
+        .metadata_indexes
+        .iter()
+        .map(|i| mcap::read::metadata(&bytes, i).unwrap())
+        .find(|m| m.name == "rosie.recording")
+        .expect("the recording's counts");
+    for (topic, n) in &counts {
+        assert_eq!(
+            recording.metadata[&format!("published {topic}")],
+            n.to_string(),
+            "{topic}"
+        );
+        assert_eq!(
+            recording.metadata[&format!("dropped {topic}")],
+            "0",
+            "{topic}"
+        );
+    }
     let info = rosie(&["log", "info", path.to_str().unwrap()], dir.path());
     let text = String::from_utf8_lossy(&info.stdout);
     assert!(info.status.success(), "{text}");

@@ -21,9 +21,9 @@ pub fn run_all(tree: &Document, specs: &[TrialSpec], workers: usize) -> Vec<Tria
     std::thread::scope(|scope| {
         for _ in 0..workers.clamp(1, specs.len().max(1)) {
             scope.spawn(|| {
-                // The skills log every step; thousands of trials' lines would bury the table.
-                let _quiet =
-                    tracing::subscriber::set_default(tracing::subscriber::NoSubscriber::default());
+                // The skills log every step; thousands of trials' lines would bury the table:
+                // they go only into each trial's mission log.
+                let _quiet = tracing::subscriber::set_default(crate::mission_log::trial_lines());
                 loop {
                     let k = next.fetch_add(1, Ordering::Relaxed);
                     let Some(spec) = specs.get(k) else { break };

@@ -372,6 +372,14 @@ fn mission(tree: &Document, spec: &TrialSpec, setup: Setup) -> Result<MissionEnd
     let watch = Watch::new(&simulated.sim, object);
     let result = runtime.block_on(async {
         let clock: std::sync::Arc<dyn Clock> = simulated.robot.clock.clone();
+        // This trial's log lines into its own log (dropped, and disconnected, with the run).
+        let _lines = match &log {
+            Some(log) => Some(
+                log.take_thread_lines(clock.clone())
+                    .map_err(|e| format!("mission log: {e}"))?,
+            ),
+            None => None,
+        };
         let mut opts = BuildOptions::new(clock);
         let json = |v: serde_json::Value| rosie_executive::yaml::YamlValue::from_json(&v);
         // Only Table I's protocol holds for 10 s; the others hold as their trees say.

@@ -34,7 +34,7 @@ pub use foxglove::Decode;
 pub use foxglove::messages;
 #[cfg(feature = "live")]
 pub use live::{Live, LiveSink};
-pub use log_layer::LogLayer;
+pub use log_layer::{LogLayer, ThreadLines};
 pub use recorder::{Finished, Recorder, RecorderConfig};
 pub use recover::{Recovered, recover};
 pub use summary::{
