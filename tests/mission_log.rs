@@ -418,3 +418,71 @@ fn ctrl_c_finishes_the_log_cleanly() {
         "{text}"
     );
 }
+
+/// The transitions in a simulated mission's log are exactly the console observer's, in order:
+/// `-v` prints each one as it happens (`path from -> to`), the log records the same run.
+#[test]
+fn the_logged_transitions_are_the_observers_sequence() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_rosie"))
+        .args([
+            "run",
+            "trees/pick_and_place.yaml",
+            "--scene",
+            "sim/scenes/cup.yaml",
+            "-v",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env_remove("RUST_LOG")
+        .env("NO_COLOR", "1")
+        .env("ROSIE_LOG_DIR", dir.path())
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    // Without colour codes, should any be left.
+    let plain: String = {
+        let text = String::from_utf8_lossy(&out.stderr);
+        let mut s = String::with_capacity(text.len());
+        let mut chars = text.chars();
+        while let Some(c) = chars.next() {
+            if c == '\u{1b}' {
+                for d in chars.by_ref() {
+                    if d.is_ascii_alphabetic() {
+                        break;
+                    }
+                }
+            } else {
+                s.push(c);
+            }
+        }
+        s
+    };
+    let printed: Vec<String> = plain
+        .lines()
+        .filter(|l| l.contains(" DEBUG ") && l.contains(" -> ") && l.contains(" node="))
+        .filter_map(|l| {
+            let rest = l.split_once(" DEBUG ")?.1;
+            let (left, right) = rest.split_once(" -> ")?;
+            let (path, from) = left.rsplit_once(' ')?;
+            let to = right.split_whitespace().next()?;
+            Some(format!("{path} {from}->{to}"))
+        })
+        .collect();
+    let bytes = std::fs::read(only_file(dir.path())).unwrap();
+    let logged: Vec<String> = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| m.unwrap())
+        .filter(|m| m.channel.topic == "/tree/transitions")
+        .map(|m| {
+            let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+            format!(
+                "{} {}->{}",
+                v["path"].as_str().unwrap(),
+                v["from"].as_str().unwrap(),
+                v["to"].as_str().unwrap()
+            )
+        })
+        .collect();
+    assert!(printed.len() > 20, "{plain}");
+    assert_eq!(logged, printed);
+}
