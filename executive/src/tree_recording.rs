@@ -2,10 +2,13 @@
 //! blackboard write and notice, and the outcome — JSON with a JSON Schema per channel, so
 //! Foxglove's Raw Messages and Plot panels and `rosie log` read them without plugins.
 
+use std::sync::Arc;
 use std::time::Duration;
 
 use rosie_record::{Channel, Json, RecordError, Recorder, Schema};
 use serde::Serialize;
+
+use crate::value::Value;
 use serde_json::json;
 
 use crate::observer::{Notice, Observer, TransitionBatch, Write};
@@ -61,7 +64,7 @@ pub struct TransitionRecord {
     /// Node id.
     pub node: usize,
     /// Node path.
-    pub path: String,
+    pub path: Arc<str>,
     /// Status before.
     pub from: Status,
     /// Status after.
@@ -76,9 +79,16 @@ pub struct WriteRecord {
     /// The value's Rust type.
     pub r#type: &'static str,
     /// Path of the node that wrote it (`None` for inputs set from outside).
-    pub node: Option<String>,
-    /// The value.
-    pub value: serde_json::Value,
+    pub node: Option<Arc<str>>,
+    /// The value, copied on the tick and turned into JSON on the log's writer thread.
+    #[serde(serialize_with = "value_as_json")]
+    pub value: Box<dyn Value>,
+}
+
+// `serialize_with` hands the field itself, a `&Box`.
+#[allow(clippy::borrowed_box)]
+fn value_as_json<S: serde::Serializer>(v: &Box<dyn Value>, s: S) -> Result<S::Ok, S::Error> {
+    v.to_json().serialize(s)
 }
 
 /// `/tree/notices`.
@@ -126,8 +136,8 @@ pub struct TreeRecording {
     writes: Channel<Json<WriteRecord>>,
     notices: Channel<Json<NoticeRecord>>,
     outcome: Channel<Json<OutcomeRecord>>,
-    /// Paths by node id, filled at the start (a transition copies its node's path).
-    paths: Vec<String>,
+    /// Paths by node id, filled at the start (a transition shares its node's path).
+    paths: Vec<Arc<str>>,
 }
 
 impl TreeRecording {
@@ -227,7 +237,7 @@ impl TreeRecording {
 impl Observer for TreeRecording {
     fn on_start(&mut self, tree: &TreeInfo) {
         let nodes: Vec<NodeRecord> = tree.nodes().iter().map(node_record).collect();
-        self.paths = nodes.iter().map(|n| n.path.clone()).collect();
+        self.paths = nodes.iter().map(|n| Arc::from(n.path.as_str())).collect();
         self.structure.log(
             Duration::ZERO,
             StructureRecord {
@@ -244,7 +254,7 @@ impl Observer for TreeRecording {
                 .paths
                 .get(id)
                 .cloned()
-                .unwrap_or_else(|| t.node.path().to_string());
+                .unwrap_or_else(|| Arc::from(t.node.path()));
             self.transitions.log(
                 t.time,
                 TransitionRecord {
@@ -263,8 +273,13 @@ impl Observer for TreeRecording {
             WriteRecord {
                 key: w.key.qualified(),
                 r#type: w.key.type_name,
-                node: w.node.map(|n| n.path().to_string()),
-                value: w.value.to_json(),
+                node: w.node.map(|n| {
+                    self.paths
+                        .get(n.id.index())
+                        .cloned()
+                        .unwrap_or_else(|| Arc::from(n.path()))
+                }),
+                value: w.value.clone_box(),
             },
         );
     }

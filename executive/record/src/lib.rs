@@ -19,6 +19,7 @@
 mod channel;
 mod encoding;
 mod error;
+mod linear;
 #[cfg(feature = "live")]
 mod live;
 mod log_layer;

@@ -6,16 +6,13 @@
 //! `RecorderConfig::flush_every`.
 
 use std::fs::File;
-use std::io::{BufWriter, Read};
+use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 use mcap::records::Record;
-use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
 use crate::error::RecordError;
-
-/// The longest record (or decompressed chunk) read: 256 MiB.
-pub const MAX_RECORD: usize = 256 << 20;
+use crate::linear::for_each_record;
 
 /// What [`recover`] kept.
 #[derive(Debug, Clone)]
@@ -40,7 +37,6 @@ pub fn recover(input: &Path, output: &Path) -> Result<Recovered, RecordError> {
         let path = path.to_path_buf();
         move |source| RecordError::Mcap { path, source }
     };
-    let mut file = File::open(input).map_err(io(input))?;
     let out = File::options()
         .write(true)
         .create_new(true)
@@ -51,71 +47,41 @@ pub fn recover(input: &Path, output: &Path) -> Result<Recovered, RecordError> {
         .profile("rosie")
         .create(BufWriter::new(out))
         .map_err(mcap_err(output))?;
-    // Lengths come from the file: bound them before the reader allocates (a corrupt length
-    // field would otherwise ask for exabytes). No record our writer makes comes near it: chunks
-    // close at 1 MiB, a camera frame is under 1 MiB.
-    let mut reader = LinearReader::new_with_options(
-        LinearReaderOptions::default().with_record_length_limit(MAX_RECORD),
-    );
     let mut messages = 0u64;
     let mut last_time = None;
-    let mut stopped = None;
-    while let Some(event) = reader.next_event() {
-        match event {
-            Ok(LinearReadEvent::ReadRequest(need)) => {
-                let n = file.read(reader.insert(need)).map_err(io(input))?;
-                reader.notify_read(n);
+    let stopped = for_each_record(input, |record| {
+        match record {
+            Record::Schema { header, data } => writer
+                .add_schema_with_id(header.id, &header.name, &header.encoding, &data)
+                .map(|_| ()),
+            Record::Channel(c) => writer
+                .add_channel_with_id(
+                    c.id,
+                    c.schema_id,
+                    &c.topic,
+                    &c.message_encoding,
+                    &c.metadata,
+                )
+                .map(|_| ()),
+            Record::Message { header, data } => {
+                messages += 1;
+                last_time =
+                    Some(last_time.map_or(header.log_time, |t: u64| t.max(header.log_time)));
+                writer.write_to_known_channel(&header, &data)
             }
-            Ok(LinearReadEvent::Record { opcode, data }) => {
-                let record = match mcap::parse_record(opcode, data) {
-                    Ok(r) => r,
-                    Err(e) => {
-                        stopped = Some(e.to_string());
-                        break;
-                    }
-                };
-                let written = match record {
-                    Record::Schema { header, data } => writer
-                        .add_schema_with_id(header.id, &header.name, &header.encoding, &data)
-                        .map(|_| ()),
-                    Record::Channel(c) => writer
-                        .add_channel_with_id(
-                            c.id,
-                            c.schema_id,
-                            &c.topic,
-                            &c.message_encoding,
-                            &c.metadata,
-                        )
-                        .map(|_| ()),
-                    Record::Message { header, data } => {
-                        messages += 1;
-                        last_time = Some(
-                            last_time.map_or(header.log_time, |t: u64| t.max(header.log_time)),
-                        );
-                        writer.write_to_known_channel(&header, &data)
-                    }
-                    Record::Attachment { header, data, .. } => writer.attach(&mcap::Attachment {
-                        log_time: header.log_time,
-                        create_time: header.create_time,
-                        name: header.name,
-                        media_type: header.media_type,
-                        data,
-                    }),
-                    Record::Metadata(m) => writer.write_metadata(&m),
-                    // Header, indexes, statistics, footer: the new writer makes its own.
-                    _ => Ok(()),
-                };
-                if let Err(e) = written {
-                    stopped = Some(e.to_string());
-                    break;
-                }
-            }
-            Err(e) => {
-                stopped = Some(e.to_string());
-                break;
-            }
+            Record::Attachment { header, data, .. } => writer.attach(&mcap::Attachment {
+                log_time: header.log_time,
+                create_time: header.create_time,
+                name: header.name,
+                media_type: header.media_type,
+                data,
+            }),
+            Record::Metadata(m) => writer.write_metadata(&m),
+            // Header, indexes, statistics, footer: the new writer makes its own.
+            _ => Ok(()),
         }
-    }
+        .map_err(|e| e.to_string())
+    })?;
     writer.finish().map_err(mcap_err(output))?;
     writer
         .into_inner()

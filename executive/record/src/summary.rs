@@ -132,36 +132,49 @@ pub struct ReadMessage {
 }
 
 /// The messages of the topics `wanted` accepts, in time order (ties in file order), and why
-/// reading stopped early, if it did (a cut file: everything before the cut is returned).
+/// reading stopped early, if it did (a cut file: everything before the cut is returned). Read
+/// with every length bounded ([`crate::linear`]), so a corrupt file is an early stop, never a
+/// huge allocation.
 pub fn read_messages(
     path: &Path,
     wanted: &dyn Fn(&str) -> bool,
 ) -> Result<(Vec<ReadMessage>, Option<String>), RecordError> {
-    let bytes = read_file(path)?;
-    let mut out = Vec::new();
-    let mut stopped = None;
-    let stream = mcap::MessageStream::new(&bytes).map_err(|source| RecordError::Mcap {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    for m in stream {
-        match m {
-            Ok(m) if wanted(&m.channel.topic) => out.push(ReadMessage {
-                topic: m.channel.topic.clone(),
-                time: m.log_time,
-                data: m.data.into_owned(),
-            }),
-            Ok(_) => {}
-            Err(e) => {
-                stopped = Some(e.to_string());
-                break;
-            }
-        }
+    let size = std::fs::metadata(path)
+        .map_err(|source| RecordError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?
+        .len();
+    if size > MAX_FILE {
+        return Err(RecordError::TooLarge {
+            path: path.to_path_buf(),
+            size,
+            limit: MAX_FILE,
+        });
     }
+    let mut topics: BTreeMap<u16, String> = BTreeMap::new();
+    let mut out = Vec::new();
+    let stopped = crate::linear::for_each_record(path, |record| {
+        match record {
+            mcap::records::Record::Channel(c) => {
+                topics.insert(c.id, c.topic);
+            }
+            mcap::records::Record::Message { header, data } => {
+                if let Some(topic) = topics.get(&header.channel_id).filter(|t| wanted(t)) {
+                    out.push(ReadMessage {
+                        topic: topic.clone(),
+                        time: header.log_time,
+                        data: data.into_owned(),
+                    });
+                }
+            }
+            _ => {}
+        }
+        Ok(())
+    })?;
     out.sort_by_key(|m| m.time);
     Ok((out, stopped))
 }
-
 /// The attachment named `name`, if the recording has one (the file needs its summary).
 pub fn read_attachment(path: &Path, name: &str) -> Result<Option<Vec<u8>>, RecordError> {
     let bytes = read_file(path)?;

@@ -4,7 +4,9 @@
 use std::time::Duration;
 
 use proptest::prelude::*;
-use rosie_record::{Json, Recorder, RecorderConfig, Schema, read_summary, recover};
+use rosie_record::{
+    Json, Recorder, RecorderConfig, Schema, read_attachment, read_messages, read_summary, recover,
+};
 
 /// A small real recording to mutate.
 fn sample() -> Vec<u8> {
@@ -40,6 +42,8 @@ fn read_both(bytes: &[u8]) {
     let path = dir.path().join("x.mcap");
     std::fs::write(&path, bytes).unwrap();
     let _ = read_summary(&path);
+    let _ = read_messages(&path, &|_| true);
+    let _ = read_attachment(&path, "a.txt");
     let _ = recover(&path, &dir.path().join("y.mcap"));
 }
 

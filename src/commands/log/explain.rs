@@ -67,11 +67,13 @@ pub fn explain(log: &TreeLog) -> String {
     let mut node = 0usize;
     let mut chain = vec![(node, at)];
     loop {
+        // Ids are pre-order, so a child's id is greater than its parent's: the walk goes down
+        // and ends, whatever parents a corrupt structure names.
         let child = log
             .nodes
             .iter()
             .enumerate()
-            .filter(|(_, n)| n.parent == Some(node))
+            .filter(|(i, n)| *i > node && n.parent == Some(node))
             .filter_map(|(i, _)| failed_at(log, i, at).map(|t| (i, t)))
             .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)));
         match child {
