@@ -69,6 +69,14 @@ pub enum Command {
     /// table beside the published one.
     #[command(subcommand)]
     Experiment(crate::experiment::ExperimentCommand),
+    /// Play a device's side of its real protocol (FRI, the hand link, the PowerCube bus) with
+    /// the simulator behind it, for the real backends to talk to without a robot.
+    #[command(subcommand)]
+    Peer(crate::commands::peer::PeerCommand),
+    /// Measure the arm's 500 Hz loop over FRI on loopback: the remote side with the motion
+    /// controller against the simulated controller in real time; lateness percentiles and
+    /// missed cycles.
+    LoopJitter(crate::commands::loop_jitter::LoopJitterArgs),
 }
 
 /// `RUST_LOG` wins; otherwise the level follows `-v`.

@@ -8,6 +8,9 @@ mod experiment;
 mod log_time;
 mod mission_log;
 mod output;
+mod robot_description;
+mod stop_flag;
+mod wall_steps;
 
 use clap::Parser;
 use output::errln;

@@ -92,6 +92,9 @@ pub trait PanTilt: Send + Sync {
     fn limits(&self) -> &PanTiltLimits;
     /// The latest reading.
     fn state(&self) -> Result<PanTiltState, DriverError>;
+    /// Send both axes toward `(pan, tilt)` at `speed` (rad/s) and return at once, without waiting
+    /// for them to arrive (what a device peer relays from its wire, one command at a time).
+    fn command(&self, pan: f64, tilt: f64, speed: f64) -> Result<(), DriverError>;
     /// Ramp both axes to `(pan, tilt)` at `speed` (rad/s) and wait until they are there.
     fn move_to(&self, pan: f64, tilt: f64, speed: f64) -> DriverFuture<'_, PanTiltState>;
     /// Halt both axes where they are (the PowerCube's HALT: a controlled brake, then hold).

@@ -287,6 +287,10 @@ impl PanTilt for SimPanTilt {
     fn state(&self) -> Result<PanTiltState, DriverError> {
         Ok(self.online()?.pan_tilt_state())
     }
+    fn command(&self, pan: f64, tilt: f64, speed: f64) -> Result<(), DriverError> {
+        self.online()?
+            .command_pan_tilt(&self.limits, pan, tilt, speed)
+    }
     fn move_to(&self, pan: f64, tilt: f64, speed: f64) -> DriverFuture<'_, PanTiltState> {
         Box::pin(stop_unless_done(
             &self.world,
@@ -307,8 +311,7 @@ impl SimPanTilt {
 
     /// Ramp to `(pan, tilt)` at `speed` and wait until the head is there.
     async fn ramp(&self, pan: f64, tilt: f64, speed: f64) -> Result<PanTiltState, DriverError> {
-        self.online()?
-            .command_pan_tilt(&self.limits, pan, tilt, speed)?;
+        PanTilt::command(self, pan, tilt, speed)?;
         loop {
             let state = self.state()?;
             if !state.moving {

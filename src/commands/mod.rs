@@ -1,6 +1,8 @@
 //! One module per subcommand.
 
 pub mod log;
+pub mod loop_jitter;
+pub mod peer;
 pub mod perceive;
 pub mod perceive_picture;
 pub mod replay;
@@ -31,6 +33,8 @@ pub fn dispatch(cmd: Command) -> Result<ExitCode> {
         Command::Replay(args) => replay::run(args),
         Command::Perceive(args) => perceive::run(args),
         Command::Experiment(cmd) => crate::experiment::run(cmd),
+        Command::Peer(cmd) => peer::run(cmd),
+        Command::LoopJitter(args) => loop_jitter::run(args),
         Command::Sim(cmd) => {
             sim::run(cmd)?;
             Ok(ExitCode::SUCCESS)

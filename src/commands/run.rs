@@ -58,6 +58,19 @@ pub struct RunArgs {
     /// Seed of the simulator's trial (the scene's variation) and noise (default 1).
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Drive the real robot described in this file (robot.yaml: arm, hand, pan_tilt, camera)
+    /// instead of a `--backend`.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["scene", "seed"])]
+    pub robot: Option<PathBuf>,
+    /// `--backend loopback`: a fault at a moment of robot time, such as `fri-lose=20@2.5s`,
+    /// `fri-quality=UNACCEPTABLE@3s`, `pan-tilt-silent@0s`, `hand-silent@2s` (repeatable).
+    #[cfg(all(feature = "fri", feature = "hand-link", feature = "powercube"))]
+    #[arg(long = "fault", value_name = "FAULT@TIME")]
+    pub faults: Vec<crate::backend::loopback::ScheduledFault>,
+    /// `--backend loopback`: probability that an FRI datagram is lost, each way.
+    #[cfg(all(feature = "fri", feature = "hand-link", feature = "powercube"))]
+    #[arg(long, default_value_t = 0.0)]
+    pub fri_loss: f64,
     /// The mission log.
     #[command(flatten)]
     pub logging: crate::mission_log::LogArgs,
@@ -159,8 +172,17 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
     // In the simulator the tree, the devices and the world's steps share one thread: one
     // deterministic schedule on the virtual clock (the same scene and seed give the same
     // transitions, step for step). On a real robot the tree runs beside tokio's workers.
+    let on_hardware = args.robot.is_some();
     let runtime = match args.backend {
+        _ if on_hardware => tokio::runtime::Builder::new_multi_thread()
+            .worker_threads(2)
+            .enable_all()
+            .build()?,
         Backend::Sim => tokio::runtime::Builder::new_current_thread()
+            .enable_all()
+            .build()?,
+        #[cfg(all(feature = "fri", feature = "hand-link", feature = "powercube"))]
+        Backend::Loopback => tokio::runtime::Builder::new_current_thread()
             .enable_all()
             .build()?,
         Backend::None => tokio::runtime::Builder::new_multi_thread()
@@ -223,15 +245,23 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
             }
         }
     }
-    if args.backend != Backend::Sim {
+    let simulating = !on_hardware && args.backend.simulates();
+    if !simulating {
         let sim_only = [
             ("--scene", args.scene.is_some()),
             ("--seed", args.seed.is_some()),
         ];
         if let Some((flag, _)) = sim_only.iter().find(|(_, given)| *given) {
-            errln!("error: `{flag}` is for `--backend sim`");
+            errln!("error: `{flag}` is for `--backend sim` or `loopback`");
             return Ok(ExitCode::from(2));
         }
+    }
+    #[cfg(all(feature = "fri", feature = "hand-link", feature = "powercube"))]
+    if (args.backend != Backend::Loopback || on_hardware)
+        && (!args.faults.is_empty() || args.fri_loss != 0.0)
+    {
+        errln!("error: `--fault` and `--fri-loss` are for `--backend loopback`");
+        return Ok(ExitCode::from(2));
     }
     #[cfg(feature = "live")]
     let live = if args.live.live {
@@ -274,8 +304,12 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
             command: "run",
             tree_file: &args.file,
             scene_file: args.scene.as_deref(),
-            backend: args.backend.name(),
-            seed: (args.backend == Backend::Sim).then(|| args.seed.unwrap_or(1)),
+            backend: if on_hardware {
+                "robot"
+            } else {
+                args.backend.name()
+            },
+            seed: simulating.then(|| args.seed.unwrap_or(1)),
         };
         #[allow(unused_mut)]
         let mut config = rosie_record::RecorderConfig::default();
@@ -293,31 +327,67 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
     } else {
         None
     };
-    let simulated = match args.backend {
-        Backend::None => None,
-        Backend::Sim => {
-            let scene = match &args.scene {
-                Some(path) => Scene::load(path),
-                None => Scene::from_yaml("objects: []\n", "the bare table"),
-            };
-            let scene = match scene {
-                Ok(s) => s,
-                Err(e) => {
-                    errln!("error: {e}");
-                    return Ok(ExitCode::FAILURE);
-                }
-            };
-            Some(simulated(
-                &scene,
-                args.seed.unwrap_or(1),
-                log.as_ref().map(MissionLog::recorder),
-            )?)
+    let simulated = if let Some(path) = &args.robot {
+        let desc = match crate::robot_description::RobotDescription::load(path) {
+            Ok(d) => d,
+            Err(e) => {
+                errln!("error: {e}");
+                return Ok(ExitCode::FAILURE);
+            }
+        };
+        let built = {
+            let _in_runtime = runtime.enter();
+            robot_on_hardware(&desc, log.as_ref().map(MissionLog::recorder))
+        };
+        match built {
+            Ok(r) => Some(r),
+            Err(e) => {
+                errln!("error: {e}");
+                return Ok(ExitCode::FAILURE);
+            }
         }
+    } else if simulating {
+        let scene = match &args.scene {
+            Some(path) => Scene::load(path),
+            None => Scene::from_yaml("objects: []\n", "the bare table"),
+        };
+        let scene = match scene {
+            Ok(s) => s,
+            Err(e) => {
+                errln!("error: {e}");
+                return Ok(ExitCode::FAILURE);
+            }
+        };
+        let seed = args.seed.unwrap_or(1);
+        let rec = log.as_ref().map(MissionLog::recorder);
+        match args.backend {
+            #[cfg(all(feature = "fri", feature = "hand-link", feature = "powercube"))]
+            Backend::Loopback => {
+                let faults = crate::backend::loopback::LoopbackFaults {
+                    fri: rosie_fri::peer::PeerFaults::loss(args.fri_loss, seed),
+                    scheduled: args.faults.clone(),
+                };
+                if let Err(e) = faults.fri.check() {
+                    errln!("error: --fri-loss: {e}");
+                    return Ok(ExitCode::from(2));
+                }
+                match crate::backend::loopback::loopback(&scene, seed, rec, faults) {
+                    Ok(l) => Some(RunRobot::Loopback(l)),
+                    Err(e) => {
+                        errln!("error: {e}");
+                        return Ok(ExitCode::FAILURE);
+                    }
+                }
+            }
+            _ => Some(RunRobot::Sim(simulated(&scene, seed, rec)?)),
+        }
+    } else {
+        None
     };
     runtime.block_on(async move {
         // One clock for the run: the simulator's virtual one, or real time.
         let clock: Arc<dyn Clock> = match &simulated {
-            Some(s) => s.robot.clock.clone(),
+            Some(s) => s.robot().clock.clone(),
             None => Arc::new(TokioClock::new()),
         };
         crate::log_time::set_run_clock(clock.clone());
@@ -329,9 +399,9 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
         opts.doubles = &doubles;
         opts.inputs = inputs;
         if let Some(s) = &simulated {
-            opts.resource(s.robot.clone());
+            opts.resource(s.robot().clone());
         }
-        let simulated_robot = simulated.is_some();
+        let simulated_robot = simulated.as_ref().is_some_and(|s| s.simulation().is_some());
         let mut tree = match load(&reg, &args.file, opts) {
             Ok(t) => t,
             Err(diags) => {
@@ -377,27 +447,23 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
         // The head and the frame tree, sampled into the log beside the tree (dropped with the
         // runtime when the run ends).
         if let Some(s) = &simulated
-            && let Some(robot_log) = s.robot.log.clone()
+            && let Some(robot_log) = s.robot().log.clone()
         {
-            tokio::spawn(robot_log.watch(s.robot.clone()));
+            tokio::spawn(robot_log.watch(s.robot().clone()));
         }
         running.store(true, Ordering::SeqCst);
         let run = rosie_executive::run(&mut tree, &run_opts, stop);
-        let outcome = match &simulated {
+        let outcome = match simulated.as_ref().and_then(RunRobot::simulation) {
             // The world steps while the tree waits on its devices and timers.
-            Some(s) => s
-                .sim
+            Some(sim) => sim
                 .drive_paced(run, Duration::MAX, pace)
                 .await
                 .unwrap_or(RunOutcome::TickLimit),
             None => run.await,
         };
         if let Some(s) = simulated {
-            // The arm holds where it is once its controller's cycle is taken out.
-            match s.arm_loop.stop() {
-                Ok(stats) => tracing::debug!(cycles = stats.cycles, "arm loop stopped"),
-                Err(e) => tracing::warn!("arm loop: {e}"),
-            }
+            // The arm brakes and holds where it is once its loop ends.
+            s.finish();
         }
         if let Some(log) = log {
             let mut record = BTreeMap::new();
@@ -479,4 +545,77 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
             }
         })
     })
+}
+
+/// The robot a run drives.
+enum RunRobot {
+    /// The simulator, devices and all.
+    Sim(crate::backend::Simulated),
+    /// The simulator behind the real backends on loopback.
+    #[cfg(all(feature = "fri", feature = "hand-link", feature = "powercube"))]
+    Loopback(crate::backend::loopback::Loopback),
+    /// The real robot.
+    Hardware(crate::backend::hardware::Hardware),
+}
+
+impl RunRobot {
+    fn robot(&self) -> &Arc<rosie_skills::Robot> {
+        match self {
+            RunRobot::Sim(s) => &s.robot,
+            #[cfg(all(feature = "fri", feature = "hand-link", feature = "powercube"))]
+            RunRobot::Loopback(l) => &l.robot,
+            RunRobot::Hardware(h) => &h.robot,
+        }
+    }
+
+    /// The simulation whose drive loop runs the tree, if any.
+    fn simulation(&self) -> Option<&rosie_sim::Simulation> {
+        match self {
+            RunRobot::Sim(s) => Some(&s.sim),
+            #[cfg(all(feature = "fri", feature = "hand-link", feature = "powercube"))]
+            RunRobot::Loopback(l) => Some(&l.sim),
+            RunRobot::Hardware(_) => None,
+        }
+    }
+
+    /// Stops the arm's loop.
+    fn finish(self) {
+        let stopped = match self {
+            RunRobot::Sim(s) => s.arm_loop.stop(),
+            #[cfg(all(feature = "fri", feature = "hand-link", feature = "powercube"))]
+            RunRobot::Loopback(l) => {
+                l.stop();
+                return;
+            }
+            RunRobot::Hardware(h) => {
+                let stopped = h.arm_loop.stop();
+                #[cfg(feature = "fri")]
+                tracing::info!(link = ?h.link.report(), "FRI link over the run");
+                stopped
+            }
+        };
+        match stopped {
+            Ok(stats) => tracing::debug!(cycles = stats.cycles, "arm loop stopped"),
+            Err(e) => tracing::warn!("arm loop: {e}"),
+        }
+    }
+}
+
+/// The real robot of `desc`, on tokio's clock, perception on the blocking pool.
+fn robot_on_hardware(
+    desc: &crate::robot_description::RobotDescription,
+    log: Option<&rosie_record::Recorder>,
+) -> std::result::Result<RunRobot, crate::backend::hardware::HardwareError> {
+    use crate::backend::hardware::{RobotChannels, Sources, connect};
+    let model = rosie_drivers::frames::RobotModel::default();
+    let channels = log.map(|rec| RobotChannels::new(rec, &model)).transpose()?;
+    let sources = Sources {
+        clock: Arc::new(TokioClock::new()),
+        compute: Arc::new(rosie_skills::compute::BlockingCompute),
+        model,
+        camera: None,
+        arm_socket: None,
+        log: channels,
+    };
+    connect(desc, sources).map(RunRobot::Hardware)
 }

@@ -822,6 +822,19 @@ pub struct MotionDriver {
     holding: Option<MotionTarget>,
     /// The mission log's arm channels, when the run records one.
     tap: Option<ArmTap>,
+    /// The latest error a cycle ended in, for the skill to name.
+    faults: Input<Option<ArmFault>>,
+}
+
+/// The error a cycle of the arm's loop ended in, as the skill gets to read it: a progress report
+/// only says `Faulted`; this says why (a limit, a lost link, the controller leaving command
+/// mode).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ArmFault {
+    /// Stamp of the last progress report before the fault.
+    pub after: Duration,
+    /// The error, as text.
+    pub reason: String,
 }
 
 /// The skill's half: set goals, read progress, acknowledge faults.
@@ -832,6 +845,7 @@ pub struct MotionHandle {
     progress: Output<MotionProgress>,
     recover: Arc<AtomicU64>,
     next_id: u64,
+    faults: Output<Option<ArmFault>>,
 }
 
 /// A controller split into the skill's [`MotionHandle`] and the loop's [`MotionDriver`].
@@ -845,6 +859,7 @@ pub fn motion_loop(
     let (tw, tr) = triple_buffer(&MotionTarget::hold(0));
     let (pw, pr) = triple_buffer(&MotionProgress::idle());
     let recover = Arc::new(AtomicU64::new(0));
+    let (fw, fr) = triple_buffer(&None);
     Ok((
         MotionHandle {
             limits,
@@ -853,6 +868,7 @@ pub fn motion_loop(
             progress: pr,
             recover: recover.clone(),
             next_id: 1,
+            faults: fr,
         },
         MotionDriver {
             controller,
@@ -863,6 +879,7 @@ pub fn motion_loop(
             watch: None,
             holding: None,
             tap: None,
+            faults: fw,
         },
     ))
 }
@@ -893,7 +910,15 @@ impl MotionDriver {
         let result = self.cycle(arm, hand);
         let mut progress = match &result {
             Ok(_) => self.controller.progress(),
-            Err(_) => self.controller.progress_faulted(),
+            Err(e) => {
+                // Only on the cycle that failed: the text is made (and allocated) once per fault.
+                let after = self.controller.progress().stamp;
+                self.faults.write(Some(ArmFault {
+                    after,
+                    reason: e.to_string(),
+                }));
+                self.controller.progress_faulted()
+            }
         };
         if let Ok(q) = &result {
             progress.joints = *q;
@@ -1074,6 +1099,12 @@ impl MotionHandle {
     /// The newest progress report.
     pub fn progress(&mut self) -> MotionProgress {
         *self.progress.read()
+    }
+
+    /// The latest error a cycle of the loop ended in (a refused command, a lost link), if any
+    /// since the loop started.
+    pub fn last_fault(&mut self) -> Option<ArmFault> {
+        self.faults.read().clone()
     }
 
     /// Acknowledge a fault: the loop recovers the arm at its next cycle.

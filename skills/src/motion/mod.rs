@@ -46,7 +46,8 @@ mod touch_guard;
 pub use arm_tap::{ArmSample, ArmTap, FingerSample};
 pub use body::{ArmBody, Witness, witness_to_plane, witness_to_point};
 pub use control_loop::{
-    IkStep, MotionConfig, MotionController, MotionDriver, MotionHandle, MotionTarget, motion_loop,
+    ArmFault, IkStep, MotionConfig, MotionController, MotionDriver, MotionHandle, MotionTarget,
+    motion_loop,
 };
 pub use error::MotionError;
 pub use field::{

@@ -246,9 +246,14 @@ pub(crate) async fn follow_leg(
                 ));
             }
             Ok(PursuitState::Faulted(p)) => {
-                robot.arm.handle().recover();
+                let why = {
+                    let mut h = robot.arm.handle();
+                    let fault = h.last_fault().filter(|f| f.after >= t0);
+                    h.recover();
+                    fault.map_or_else(String::new, |f| format!(": {}", f.reason))
+                };
                 return hold(format!(
-                    "{what}: the arm faulted {:.0} mm from the goal",
+                    "{what}: the arm faulted {:.0} mm from the goal{why}",
                     p.distance * 1e3
                 ));
             }

@@ -6,6 +6,10 @@
 //! drive loop, so robot time runs as fast as the CPU allows. The real robot's backends join
 //! here, each behind a cargo feature.
 
+pub mod hardware;
+#[cfg(all(feature = "fri", feature = "hand-link", feature = "powercube"))]
+pub mod loopback;
+
 use std::sync::Arc;
 
 use rosie_drivers::arm_loop::ArmLoop;
@@ -22,21 +26,32 @@ pub enum Backend {
     None,
     /// The built-in simulator.
     Sim,
+    /// The built-in simulator behind the real robot's protocols on loopback: FRI, the hand
+    /// link and the PowerCube bus, each against a simulated peer.
+    #[cfg(all(feature = "fri", feature = "hand-link", feature = "powercube"))]
+    Loopback,
 }
 
 impl Backend {
+    /// Whether the backend runs the simulator (and so takes `--scene` and `--seed`).
+    pub fn simulates(self) -> bool {
+        !matches!(self, Backend::None)
+    }
+
     /// The name `--backend` takes.
     pub fn name(self) -> &'static str {
         match self {
             Backend::None => "none",
             Backend::Sim => "sim",
+            #[cfg(all(feature = "fri", feature = "hand-link", feature = "powercube"))]
+            Backend::Loopback => "loopback",
         }
     }
 }
 
 /// The simulator's compute executor: the work runs inline, between two steps, and its modelled
 /// cost then passes in simulated time while the world steps on (`Simulation::compute`).
-struct SimCompute(Simulation);
+pub(crate) struct SimCompute(pub(crate) Simulation);
 
 impl Compute for SimCompute {
     fn run(&self, kind: WorkKind, work: Work) -> WorkFuture {
