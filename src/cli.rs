@@ -73,6 +73,10 @@ pub enum Command {
     /// the simulator behind it, for the real backends to talk to without a robot.
     #[command(subcommand)]
     Peer(crate::commands::peer::PeerCommand),
+    /// Which of the devices a robot description names answer, and with what: the arm watched
+    /// in monitor mode, the hand pinged, the head's modules read, one camera frame. Moves
+    /// nothing; exit 1 if any device did not answer.
+    CheckHardware(crate::commands::check_hardware::CheckHardwareArgs),
     /// Measure the arm's 500 Hz loop over FRI on loopback: the remote side with the motion
     /// controller against the simulated controller in real time; lateness percentiles and
     /// missed cycles.

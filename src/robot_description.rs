@@ -142,3 +142,53 @@ impl RobotDescription {
         Ok(d)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const ROBOT: &str = "arm:\n  bind: 0.0.0.0:49938\n  silence_timeout: 100ms\n\
+        hand:\n  controller: 192.168.0.30:50020\n\
+        pan_tilt:\n  port: /dev/ttyS0\n  pan_module: 12\n\
+        camera:\n  address: 192.168.1.42\n  timeout: 1s\n";
+
+    #[test]
+    fn the_documented_example_reads() {
+        let d = RobotDescription::parse(ROBOT, "robot.yaml").unwrap();
+        assert_eq!(d.pan_tilt.unwrap().pan_module, Some(12));
+        assert_eq!(d.camera.unwrap().timeout, Some(Duration::from_secs(1)));
+        #[cfg(feature = "fri")]
+        assert_eq!(d.arm.unwrap().silence_timeout, Duration::from_millis(100));
+    }
+
+    #[test]
+    fn a_bad_value_is_named_with_its_line() {
+        let e = RobotDescription::parse("hand:\n  controller: nowhere\n", "r.yaml").unwrap_err();
+        assert!(e.to_string().starts_with("r.yaml:2:"), "{e}");
+        #[cfg(feature = "fri")]
+        {
+            let e =
+                RobotDescription::parse("arm:\n  max_lost_in_a_row: 0\n", "r.yaml").unwrap_err();
+            assert!(e.to_string().contains("max_lost_in_a_row"), "{e}");
+        }
+    }
+
+    proptest::proptest! {
+        /// What a user types: any robot.yaml with characters replaced, cut or repeated is read
+        /// or refused, never a panic.
+        #[test]
+        fn mutated_descriptions_never_panic(
+            at in 0usize..ROBOT.len(),
+            with in proptest::char::any(),
+            cut in 0usize..ROBOT.len(),
+            repeat in 0usize..40,
+        ) {
+            let mut text: String = ROBOT.chars().take(at).collect();
+            text.push(with);
+            text.extend(ROBOT.chars().skip(at + 1));
+            let _ = RobotDescription::parse(&text, "fuzz.yaml");
+            let _ = RobotDescription::parse(&ROBOT[..ROBOT.floor_char_boundary(cut)], "fuzz.yaml");
+            let _ = RobotDescription::parse(&ROBOT.repeat(repeat), "fuzz.yaml");
+        }
+    }
+}

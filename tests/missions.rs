@@ -5,57 +5,14 @@
 //! The scenes are in `sim/scenes/`; each test says what its scene makes happen. A run that hangs
 //! is killed after `PATIENCE` and the test fails.
 
-use std::io::Read;
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// Longest a mission may take in wall-clock time before it counts as hung (the dev profile runs
-/// a minute of robot time in a few seconds).
-const PATIENCE: Duration = Duration::from_secs(300);
-
-fn rosie(args: &[&str]) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_rosie"))
-        // Mission logs into the temporary directory, not the checkout.
-        .env(
-            "ROSIE_LOG_DIR",
-            std::env::temp_dir().join("rosie-test-logs"),
-        )
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env_remove("RUST_LOG")
-        .env("NO_COLOR", "1")
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("start rosie");
-    let mut stdout = child.stdout.take().expect("stdout");
-    let mut stderr = child.stderr.take().expect("stderr");
-    let out = std::thread::spawn(move || {
-        let mut s = Vec::new();
-        stdout.read_to_end(&mut s).map(|_| s)
-    });
-    let err = std::thread::spawn(move || {
-        let mut s = Vec::new();
-        stderr.read_to_end(&mut s).map(|_| s)
-    });
-    let start = Instant::now();
-    let status = loop {
-        if let Some(status) = child.try_wait().expect("wait on rosie") {
-            break status;
-        }
-        if start.elapsed() > PATIENCE {
-            let _ = child.kill();
-            panic!("`rosie {}` did not finish in {PATIENCE:?}", args.join(" "));
-        }
-        std::thread::sleep(Duration::from_millis(50));
-    };
-    Output {
-        status,
-        stdout: out.join().expect("reader").expect("read stdout"),
-        stderr: err.join().expect("reader").expect("read stderr"),
-    }
-}
+#[path = "support/run.rs"]
+mod run;
+use run::{PATIENCE, rosie};
+use std::io::Read;
 
 /// Runs `tree` on `scene` with `seed`; the exit status must be `expect_success`'s. Returns what it
 /// printed, stdout then stderr.

@@ -3,7 +3,9 @@
 //! complete only as the simulation steps.
 
 use std::future::Future;
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::sync::Arc;
+
+use parking_lot::{FairMutex, FairMutexGuard};
 use std::time::Duration;
 
 use rosie_drivers::arm_loop::Pacing;
@@ -15,10 +17,13 @@ use rosie_drivers::{
 use crate::world::{Faults, STEP, World};
 use rosie_time::{Clock, VirtualClock};
 
-pub(crate) type SharedWorld = Arc<Mutex<World>>;
+pub(crate) type SharedWorld = Arc<FairMutex<World>>;
 
-pub(crate) fn lock(world: &SharedWorld) -> MutexGuard<'_, World> {
-    world.lock().unwrap_or_else(|e| e.into_inner())
+/// The world, locked ([`Simulation::world`](crate::Simulation::world)).
+pub type WorldGuard<'a> = FairMutexGuard<'a, World>;
+
+pub(crate) fn lock(world: &SharedWorld) -> WorldGuard<'_> {
+    world.lock()
 }
 
 fn offline(device: &'static str) -> DriverError {
@@ -202,7 +207,7 @@ fn lock_online<'a>(
     world: &'a SharedWorld,
     device: &'static str,
     offline_now: fn(&Faults) -> bool,
-) -> Result<MutexGuard<'a, World>, DriverError> {
+) -> Result<WorldGuard<'a>, DriverError> {
     let w = lock(world);
     if offline_now(&w.faults) {
         return Err(offline(device));
@@ -241,7 +246,7 @@ impl rosie_drivers::Hand for SimHand {
 }
 
 impl SimHand {
-    fn online(&self) -> Result<MutexGuard<'_, World>, DriverError> {
+    fn online(&self) -> Result<WorldGuard<'_>, DriverError> {
         lock_online(&self.world, "hand", |f| f.hand_offline)
     }
 
@@ -305,7 +310,7 @@ impl PanTilt for SimPanTilt {
 }
 
 impl SimPanTilt {
-    fn online(&self) -> Result<MutexGuard<'_, World>, DriverError> {
+    fn online(&self) -> Result<WorldGuard<'_>, DriverError> {
         lock_online(&self.world, "pan-tilt", |f| f.pan_tilt_offline)
     }
 

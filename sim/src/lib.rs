@@ -105,7 +105,7 @@ pub use arm::{ArmSim, DEFAULT_MISSED_CYCLE_LIMIT, MassModel};
 pub use camera::{CameraModel, InvalidSetting};
 pub use compute::{ChargeMode, ComputeCharge, ComputeKind};
 pub use contact::{Contact, Touched};
-pub use devices::{ArmPort, SimArm, SimCamera, SimHand, SimPanTilt};
+pub use devices::{ArmPort, SimArm, SimCamera, SimHand, SimPanTilt, WorldGuard};
 pub use error::SimError;
 pub use finger_bias::FingerTorqueBias;
 pub use hand::HandSim;

@@ -82,7 +82,10 @@ impl Simulation {
         let mut misses = MissInjector::new(seed, MISSED_CYCLE_STREAM);
         misses.set(scene.robot.missed_cycles.as_ref());
         Self {
-            world: Arc::new(Mutex::new(World::new(&trial.apply(scene), seed))),
+            world: Arc::new(parking_lot::FairMutex::new(World::new(
+                &trial.apply(scene),
+                seed,
+            ))),
             clock: VirtualClock::new(),
             cycle: Arc::new(Mutex::new(None)),
             timing: Arc::new(Mutex::new(Timing {
@@ -298,7 +301,7 @@ impl Simulation {
     }
 
     /// The world, to inspect or rearrange. Do not hold it across a step.
-    pub fn world(&self) -> MutexGuard<'_, World> {
+    pub fn world(&self) -> crate::devices::WorldGuard<'_> {
         lock(&self.world)
     }
 

@@ -40,7 +40,12 @@ pub enum HardwareError {
     Missing(&'static str),
     /// This build has no backend for a device.
     #[cfg_attr(
-        all(feature = "fri", feature = "hand-link", feature = "powercube", feature = "sr4000"),
+        all(
+            feature = "fri",
+            feature = "hand-link",
+            feature = "powercube",
+            feature = "sr4000"
+        ),
         allow(dead_code)
     )]
     #[error("{device}: rosie was built without the `{feature}` feature")]

@@ -46,7 +46,8 @@ pub enum FaultEvent {
     HandSilent(bool),
 }
 
-/// A fault and when (robot time since the start) it happens.
+/// A fault and when it happens: robot time since the backends were all up (the mission's
+/// start).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ScheduledFault {
     /// When.
@@ -105,8 +106,11 @@ impl std::str::FromStr for ScheduledFault {
 /// The faults of a loopback run.
 #[derive(Debug, Clone, Default)]
 pub struct LoopbackFaults {
-    /// Random FRI datagram faults (loss, delay, reordering).
+    /// Random FRI datagram faults (delay, reordering; loss from the start, which keeps command
+    /// mode from ever being entered: entering needs a PERFECT link).
     pub fri: PeerFaults,
+    /// FRI datagram loss each way from the mission's start, once command mode is up.
+    pub fri_loss: Option<f64>,
     /// Faults at given moments.
     pub scheduled: Vec<ScheduledFault>,
 }
@@ -119,12 +123,27 @@ struct PeerCycle {
     head: Arc<ModulePeer>,
     schedule: Vec<ScheduledFault>,
     next: usize,
+    /// Set once every backend is up: the schedule's zero.
+    armed: Arc<std::sync::atomic::AtomicBool>,
+    origin: Option<Duration>,
+    loss: Option<f64>,
 }
 
 impl ArmCycle for PeerCycle {
     fn run_cycle(&mut self, arm: &mut dyn Arm, hand: Option<&HandState>) -> CycleFlow {
         let now = arm.read().map(|s| s.stamp).unwrap_or_default();
-        while let Some(f) = self.schedule.get(self.next).filter(|f| f.at <= now) {
+        if self.origin.is_none() && self.armed.load(std::sync::atomic::Ordering::Acquire) {
+            self.origin = Some(now);
+            if self.loss.is_some() {
+                self.fri.control().set_loss(self.loss);
+            }
+        }
+        let since = self.origin.map(|o| now.saturating_sub(o));
+        while let Some(f) = self
+            .schedule
+            .get(self.next)
+            .filter(|f| since.is_some_and(|t| f.at <= t))
+        {
             tracing::warn!(at = ?f.at, event = ?f.event, "loopback: injecting a fault");
             let control = self.fri.control();
             match &f.event {
@@ -156,6 +175,7 @@ pub struct Loopback {
     arm_loop: Option<ArmLoop>,
     peer_loop: Option<ArmLoop>,
     fri: PeerControl,
+    link: rosie_fri::LinkMonitor,
     _hand: Arc<HandPeer>,
     _head: Arc<ModulePeer>,
 }
@@ -235,12 +255,16 @@ pub fn loopback(
         }),
         camera: None,
     };
+    let armed = Arc::new(std::sync::atomic::AtomicBool::new(false));
     let peer_loop = sim.run_arm_cycle(PeerCycle {
         fri,
         hand: hand.clone(),
         head: head.clone(),
         schedule: scheduled,
         next: 0,
+        armed: armed.clone(),
+        origin: None,
+        loss: faults.fri_loss,
     });
     let channels = log.map(|rec| RobotChannels::new(rec, &model)).transpose()?;
     let sources = Sources {
@@ -257,6 +281,7 @@ pub fn loopback(
         crate::wall_steps::step_until(&sim, move || hardware::connect(&desc, sources))
             .map_err(|_| peer_error("the backends' start panicked"))?;
     let hw = connected?;
+    armed.store(true, std::sync::atomic::Ordering::Release);
     tracing::info!(
         "loopback: FRI in {} mode, hand link and PowerCube bus up",
         fri_control.state().name()
@@ -267,6 +292,7 @@ pub fn loopback(
         arm_loop: Some(hw.arm_loop),
         peer_loop: Some(peer_loop),
         fri: fri_control,
+        link: hw.link,
         _hand: hand,
         _head: head,
     })
@@ -292,6 +318,21 @@ impl Loopback {
             if self.fri.state() == FriState::Command {
                 tracing::warn!("FRI peer still in command mode after the remote stopped");
             }
+            let (link, peer) = (self.link.report(), self.fri.report());
+            tracing::info!(
+                "FRI link over the run: {} measurements, {} lost (longest run {}), {} answers \
+                 lost, {} commands shaped, {} refused; the controller missed {} of {} cycles \
+                 and entered command mode {} time(s)",
+                link.received,
+                link.lost,
+                link.longest_loss,
+                link.answers_lost,
+                link.shaped,
+                link.rejected,
+                peer.missed,
+                peer.cycles,
+                peer.entered
+            );
         }
         if let Some(p) = self.peer_loop.take() {
             let _ = p.stop();

@@ -1,5 +1,6 @@
 //! One module per subcommand.
 
+pub mod check_hardware;
 pub mod log;
 pub mod loop_jitter;
 pub mod peer;
@@ -34,6 +35,7 @@ pub fn dispatch(cmd: Command) -> Result<ExitCode> {
         Command::Perceive(args) => perceive::run(args),
         Command::Experiment(cmd) => crate::experiment::run(cmd),
         Command::Peer(cmd) => peer::run(cmd),
+        Command::CheckHardware(args) => check_hardware::run(args),
         Command::LoopJitter(args) => loop_jitter::run(args),
         Command::Sim(cmd) => {
             sim::run(cmd)?;

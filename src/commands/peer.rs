@@ -25,6 +25,38 @@ use crate::wall_steps::step_in_real_time;
 pub enum PeerCommand {
     /// The KUKA controller's side of FRI 1.x at 500 Hz, the simulated LWR-4 behind it.
     Fri(FriPeerArgs),
+    /// The hand controller's side of the hand link (UDP), the simulated DLR-HIT hand behind it.
+    Hand(HandPeerArgs),
+    /// Two PowerCube modules on a pseudo-terminal, the simulated PW-070 head behind them.
+    PanTilt(PanTiltPeerArgs),
+}
+
+/// `rosie peer hand`.
+#[derive(clap::Args, Debug)]
+pub struct HandPeerArgs {
+    /// The controller's address (robot.yaml's `hand.controller`).
+    #[arg(long, default_value = "127.0.0.1:50020")]
+    pub bind: SocketAddr,
+    /// Readings per second.
+    #[arg(long, default_value_t = 500.0)]
+    pub rate: f64,
+    /// Fraction of datagrams dropped, each way.
+    #[arg(long, default_value_t = 0.0)]
+    pub loss: f64,
+    /// The simulation behind it.
+    #[command(flatten)]
+    pub world: PeerWorld,
+}
+
+/// `rosie peer pan-tilt`.
+#[derive(clap::Args, Debug)]
+pub struct PanTiltPeerArgs {
+    /// Also make this path a symlink to the pseudo-terminal (robot.yaml's `pan_tilt.port`).
+    #[arg(long)]
+    pub link: Option<PathBuf>,
+    /// The simulation behind it.
+    #[command(flatten)]
+    pub world: PeerWorld,
 }
 
 /// What every peer's simulation is.
@@ -75,6 +107,8 @@ pub struct FriPeerArgs {
 pub fn run(cmd: PeerCommand) -> Result<ExitCode> {
     match cmd {
         PeerCommand::Fri(args) => fri(args),
+        PeerCommand::Hand(args) => hand(args),
+        PeerCommand::PanTilt(args) => pan_tilt(args),
     }
 }
 
@@ -123,7 +157,9 @@ fn fri(args: FriPeerArgs) -> Result<ExitCode> {
         remote: args.remote,
         bind: args.bind,
         pacing: if args.lock_step {
-            PeerPacing::LockStep(Duration::from_secs(10))
+            // Generous for a loaded machine, short enough that a remote which went away
+            // (a `check-hardware` that ended) stalls the robot once, briefly.
+            PeerPacing::LockStep(Duration::from_secs(1))
         } else {
             // A KRC gives the remote its cycle; the rest of the 2 ms is the physics step's.
             PeerPacing::RealTime(Duration::from_micros(1600))
@@ -170,16 +206,9 @@ fn fri(args: FriPeerArgs) -> Result<ExitCode> {
             }
         })
     };
-    let steps = if args.lock_step {
-        let mut steps = crate::wall_steps::WallSteps::default();
-        while !stop.is_set() && limit.is_none_or(|l| started.elapsed() < l) {
-            sim.step();
-            steps.steps += 1;
-        }
-        steps
-    } else {
-        step_in_real_time(&sim, stop.flag(), limit)
-    };
+    // Lock-step or not, the robot keeps wall time (a step every 2 ms); lock-step only lets
+    // a slow answer hold the step back instead of counting it missed.
+    let steps = step_in_real_time(&sim, stop.flag(), limit);
     let _ = reporter.join();
     let report = control.report();
     outln!(
@@ -189,6 +218,80 @@ fn fri(args: FriPeerArgs) -> Result<ExitCode> {
             "overruns": steps.overruns,
             "peer": report,
         })
+    )?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn seconds(w: &PeerWorld) -> std::result::Result<Option<Duration>, String> {
+    match w.seconds {
+        None => Ok(None),
+        Some(s) if s.is_finite() && s > 0.0 => Ok(Some(Duration::from_secs_f64(s))),
+        Some(_) => Err("--seconds must be > 0".into()),
+    }
+}
+
+fn hand(args: HandPeerArgs) -> Result<ExitCode> {
+    let limit = match seconds(&args.world) {
+        Ok(l) => l,
+        Err(e) => {
+            errln!("error: {e}");
+            return Ok(ExitCode::from(2));
+        }
+    };
+    let stop = StopFlag::install()?;
+    let sim = world(&args.world)?;
+    let peer = rosie_hand_link::HandPeer::bind(
+        std::sync::Arc::new(sim.hand()),
+        rosie_hand_link::PeerConfig {
+            drop_fraction: args.loss,
+            seed: args.world.seed,
+            ..rosie_hand_link::PeerConfig::new(args.bind)
+        },
+    )?;
+    peer.start_publisher(args.rate)?;
+    errln!(
+        "hand peer on {} ({} readings/s once a remote has sent a command); Ctrl-C to stop",
+        peer.local_addr()?,
+        args.rate
+    );
+    let steps = step_in_real_time(&sim, stop.flag(), limit);
+    peer.stop_publisher();
+    outln!(
+        "{}",
+        serde_json::json!({ "steps": steps.steps, "overruns": steps.overruns, "peer": format!("{:?}", peer.stats()) })
+    )?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn pan_tilt(args: PanTiltPeerArgs) -> Result<ExitCode> {
+    let limit = match seconds(&args.world) {
+        Ok(l) => l,
+        Err(e) => {
+            errln!("error: {e}");
+            return Ok(ExitCode::from(2));
+        }
+    };
+    let stop = StopFlag::install()?;
+    let sim = world(&args.world)?;
+    let peer = rosie_powercube::ModulePeer::spawn(
+        std::sync::Arc::new(sim.pan_tilt()),
+        rosie_powercube::PeerConfig {
+            symlink: args.link.clone(),
+            ..rosie_powercube::PeerConfig::default()
+        },
+    )?;
+    errln!(
+        "PowerCube modules on {}{}; Ctrl-C to stop",
+        peer.slave_path().display(),
+        args.link
+            .as_ref()
+            .map(|l| format!(" (and {})", l.display()))
+            .unwrap_or_default()
+    );
+    let steps = step_in_real_time(&sim, stop.flag(), limit);
+    outln!(
+        "{}",
+        serde_json::json!({ "steps": steps.steps, "overruns": steps.overruns, "peer": format!("{:?}", peer.stats()) })
     )?;
     Ok(ExitCode::SUCCESS)
 }

@@ -67,7 +67,8 @@ pub struct RunArgs {
     #[cfg(all(feature = "fri", feature = "hand-link", feature = "powercube"))]
     #[arg(long = "fault", value_name = "FAULT@TIME")]
     pub faults: Vec<crate::backend::loopback::ScheduledFault>,
-    /// `--backend loopback`: probability that an FRI datagram is lost, each way.
+    /// `--backend loopback`: probability that an FRI datagram is lost, each way, from the
+    /// mission's start (command mode is entered before: entering needs a PERFECT link).
     #[cfg(all(feature = "fri", feature = "hand-link", feature = "powercube"))]
     #[arg(long, default_value_t = 0.0)]
     pub fri_loss: f64,
@@ -363,14 +364,21 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
         match args.backend {
             #[cfg(all(feature = "fri", feature = "hand-link", feature = "powercube"))]
             Backend::Loopback => {
-                let faults = crate::backend::loopback::LoopbackFaults {
-                    fri: rosie_fri::peer::PeerFaults::loss(args.fri_loss, seed),
-                    scheduled: args.faults.clone(),
-                };
-                if let Err(e) = faults.fri.check() {
-                    errln!("error: --fri-loss: {e}");
+                if !(0.0..=1.0).contains(&args.fri_loss) {
+                    errln!(
+                        "error: --fri-loss {} is not a probability in [0, 1]",
+                        args.fri_loss
+                    );
                     return Ok(ExitCode::from(2));
                 }
+                let faults = crate::backend::loopback::LoopbackFaults {
+                    fri: rosie_fri::peer::PeerFaults {
+                        seed,
+                        ..Default::default()
+                    },
+                    fri_loss: (args.fri_loss > 0.0).then_some(args.fri_loss),
+                    scheduled: args.faults.clone(),
+                };
                 match crate::backend::loopback::loopback(&scene, seed, rec, faults) {
                     Ok(l) => Some(RunRobot::Loopback(l)),
                     Err(e) => {

@@ -323,11 +323,12 @@ impl FriArm {
                 self.config.max_lost_in_a_row
             );
             self.raise(reason, Phase::Braking);
-        } else if state == FriState::Command && !quality.allows_commanding() {
+        } else if !quality.allows_commanding() {
             let reason = format!(
                 "FRI link quality fell to {} in command mode (commanding needs BAD or \
-                 better): leaving command mode",
-                quality.name()
+                 better): leaving command mode (the controller reports {})",
+                quality.name(),
+                state.name()
             );
             self.raise(reason, Phase::Braking);
         } else if state != FriState::Command {
@@ -417,7 +418,11 @@ impl FriArm {
     /// Runs measurements through the fallback answers until the phase settles: into command
     /// mode when `want_command`, else into monitor mode with the controller out of command mode.
     fn run_handshake(&mut self) -> Result<(), DriverError> {
-        let end = Instant::now() + self.config.handshake_timeout;
+        // Counted in the controller's cycles, not wall time: a lock-step controller's time
+        // runs at its own pace, and the budget is what the robot would give.
+        let budget =
+            (self.config.handshake_timeout.as_secs_f64() / ARM_CYCLE.as_secs_f64()).ceil() as u64;
+        let mut cycles = 0u64;
         loop {
             let m = &self.latest;
             let in_command = m.intf.state == FriState::Command;
@@ -441,26 +446,30 @@ impl FriArm {
                 }
                 return Ok(());
             }
-            if Instant::now() >= end {
+            if cycles >= budget {
                 let m = &self.latest;
+                let reason = format!(
+                    "the controller did not {} command mode within {} ms of its cycles \
+                     (state {}, quality {}, control {}, power {:#04x}; entering needs MON, \
+                     PERFECT, JNT_IMP and the drives on)",
+                    if self.want_command { "enter" } else { "leave" },
+                    self.config.handshake_timeout.as_millis(),
+                    m.intf.state.name(),
+                    m.intf.quality.name(),
+                    m.robot.control.name(),
+                    m.robot.power
+                );
+                self.want_command = false;
                 return Err(DriverError::Faulted {
                     device: DEVICE,
-                    reason: format!(
-                        "the controller did not {} command mode within {} ms (state {}, \
-                         quality {}, control {}, power {:#04x})",
-                        if self.want_command { "enter" } else { "leave" },
-                        self.config.handshake_timeout.as_millis(),
-                        m.intf.state.name(),
-                        m.intf.quality.name(),
-                        m.robot.control.name(),
-                        m.robot.power
-                    ),
+                    reason,
                 });
             }
             if !self.answered {
                 self.answer_fallback();
             }
-            self.receive(false)?;
+            let lost = self.receive(false)?;
+            cycles += 1 + u64::from(lost);
         }
     }
 

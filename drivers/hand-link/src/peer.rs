@@ -24,8 +24,6 @@ use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use rand::rngs::Xoshiro256PlusPlus;
-use rand::{RngExt, SeedableRng};
 use rosie_drivers::{Hand, HandState};
 
 use crate::codec_error::CodecError;
@@ -128,7 +126,7 @@ fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
 
 /// The seeded loss.
 struct Loss {
-    rng: Xoshiro256PlusPlus,
+    rng: fastrand::Rng,
     fraction: f64,
 }
 
@@ -208,7 +206,7 @@ impl HandPeer {
             injected_faults: AtomicU32::new(0),
             next_state: AtomicU32::new(0),
             loss: Mutex::new(Loss {
-                rng: Xoshiro256PlusPlus::seed_from_u64(config.seed),
+                rng: fastrand::Rng::with_seed(config.seed),
                 fraction,
             }),
             session: Mutex::new(Session {
@@ -363,7 +361,7 @@ impl Shared {
     fn lose(&self) -> bool {
         let mut loss = lock(&self.loss);
         let fraction = loss.fraction;
-        fraction > 0.0 && loss.rng.random_bool(fraction)
+        fraction > 0.0 && loss.rng.f64() < fraction
     }
 
     fn publish(&self) -> Result<Published, LinkError> {

@@ -903,11 +903,18 @@ impl MotionDriver {
             self.controller.set_hand(&h.joints);
         }
         let wanted = self.recover.load(Ordering::Acquire);
-        if wanted != self.recovered {
+        let result = if wanted != self.recovered {
             self.recovered = wanted;
-            arm.recover()?;
-        }
-        let result = self.cycle(arm, hand);
+            // A recovery that fails (FRI refusing command mode) is reported like a failed
+            // cycle: the skill reads why.
+            let recovered = arm.recover().map_err(MotionError::from);
+            if recovered.is_ok() {
+                self.faults.write(None);
+            }
+            recovered.and_then(|()| self.cycle(arm, hand))
+        } else {
+            self.cycle(arm, hand)
+        };
         let mut progress = match &result {
             Ok(_) => self.controller.progress(),
             Err(e) => {
@@ -1101,8 +1108,8 @@ impl MotionHandle {
         *self.progress.read()
     }
 
-    /// The latest error a cycle of the loop ended in (a refused command, a lost link), if any
-    /// since the loop started.
+    /// The latest error a cycle of the loop ended in (a refused command, a lost link, a
+    /// recovery the arm refused), if any since the loop started or last recovered.
     pub fn last_fault(&mut self) -> Option<ArmFault> {
         self.faults.read().clone()
     }

@@ -248,7 +248,7 @@ pub(crate) async fn follow_leg(
             Ok(PursuitState::Faulted(p)) => {
                 let why = {
                     let mut h = robot.arm.handle();
-                    let fault = h.last_fault().filter(|f| f.after >= t0);
+                    let fault = h.last_fault();
                     h.recover();
                     fault.map_or_else(String::new, |f| format!(": {}", f.reason))
                 };

@@ -78,6 +78,8 @@ pub(crate) struct Shared {
     pub(crate) forced_quality: AtomicI32,
     pub(crate) silent: AtomicBool,
     pub(crate) released: AtomicBool,
+    /// A loss probability set while running (f64 bits; NaN: the configured one).
+    pub(crate) loss: AtomicU64,
     pub(crate) cycles: AtomicU64,
     pub(crate) sent: AtomicU64,
     pub(crate) answered: AtomicU64,
@@ -122,6 +124,7 @@ impl PeerControl {
     pub(crate) fn new() -> Self {
         let s = Shared::default();
         s.forced_quality.store(NO_QUALITY, Ordering::Relaxed);
+        s.loss.store(f64::NAN.to_bits(), Ordering::Relaxed);
         s.state.store(
             i32::from(FriState::Monitor.to_wire() as i16),
             Ordering::Relaxed,
@@ -145,6 +148,21 @@ impl PeerControl {
             NO_QUALITY => None,
             v => Quality::from_wire(v as i16 as u16).ok(),
         }
+    }
+
+    /// Lose datagrams with probability `p` each way from now on, instead of the configured
+    /// rates (`None`: the configured rates again). A probability outside [0, 1] is clamped.
+    pub fn set_loss(&self, p: Option<f64>) {
+        let v = p.map_or(
+            f64::NAN,
+            |p| if p.is_nan() { 0.0 } else { p.clamp(0.0, 1.0) },
+        );
+        self.0.loss.store(v.to_bits(), Ordering::Relaxed);
+    }
+
+    pub(crate) fn loss(&self) -> Option<f64> {
+        let v = f64::from_bits(self.0.loss.load(Ordering::Relaxed));
+        (!v.is_nan()).then_some(v)
     }
 
     /// Stop sending measurements (the controller's side of the link goes quiet).

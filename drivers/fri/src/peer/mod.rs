@@ -13,7 +13,7 @@
 //!   command, but only at a quality of BAD or better; the arm's own controller checks (position,
 //!   velocity, acceleration, missed cycles) stop it with a fault, after which the peer reports
 //!   monitor mode with an error until the remote asks to enter again (the operator's
-//!   acknowledge and `friStart`, in one);
+//!   acknowledge and `friStart`, in one); below BAD it leaves command mode by itself;
 //! - the link is rated by [`quality`] from the recent answers.
 //!
 //! Two pacings ([`PeerPacing`]): **lock-step** waits for each answer (up to a generous
@@ -48,7 +48,7 @@ pub(crate) const UNHEARD_WAIT: Duration = Duration::from_millis(2);
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PeerPacing {
     /// Wait for each answer for up to this long (wall time) before counting it missed, from the
-    /// remote's first answer on (until then one cycle).
+    /// remote's first answer on (until then, and again after a miss, one cycle).
     LockStep(Duration),
     /// Wait until this long after sending (wall time), the share of the cycle a KRC gives.
     RealTime(Duration),
@@ -354,9 +354,18 @@ impl ControllerPeer {
         let quality = self.quality();
         s.quality
             .store(i32::from(quality.to_wire() as i16), Ordering::Relaxed);
+        // Below BAD the controller does not take commands: it leaves command mode itself and
+        // the arm holds (the remote sees MON and must ask again, at PERFECT).
+        if self.state == FriState::Command && !quality.allows_commanding() {
+            self.set_state(FriState::Monitor, arm);
+        }
         self.seq = self.seq.wrapping_add(1);
         let bytes = self.measurement(arm, &state, quality).encode();
-        let faults = self.config.faults.clone();
+        let mut faults = self.config.faults.clone();
+        if let Some(p) = self.control.loss() {
+            faults.measurement_loss = p;
+            faults.answer_loss = p;
+        }
         let lost = {
             let forced = s.lose_next.load(Ordering::Relaxed);
             if forced > 0 {
@@ -367,6 +376,7 @@ impl ControllerPeer {
                 || self.rng.f64() < faults.measurement_loss
         };
         let mut answered = None;
+        let mut timed_out = false;
         if !lost {
             if self.rng.f64() < faults.delay {
                 std::thread::sleep(faults.delay_by);
@@ -380,17 +390,21 @@ impl ControllerPeer {
                     self.send(&old[..]);
                 }
                 answered = self.answer(self.seq, sent_at);
-                if let Some(a) = &answered {
+                timed_out = answered.is_none();
+                if answered.is_some() {
                     let delay = sent_at.elapsed().as_secs_f64();
                     self.jitter += 0.05 * ((delay - self.latency).abs() - self.jitter);
                     self.latency += 0.05 * (delay - self.latency);
                     if self.rng.f64() < faults.answer_loss {
                         answered = None;
-                    } else {
-                        let _ = a;
                     }
                 }
             }
+        }
+        // A remote that let a lock-step answer time out has gone (or is not yet back): wait for
+        // it again only once it answers.
+        if timed_out {
+            self.heard = false;
         }
         self.window.record(answered.is_some());
         match answered {
