@@ -4,7 +4,7 @@
 //! ```yaml
 //! arm:                       # KUKA LWR-4 over FRI 1.x
 //!   bind: 0.0.0.0:49938      # where the controller's measurements arrive
-//!   controller: 192.168.0.20:49937   # optional: else whoever sends first
+//!   controller: 192.168.0.20:49937   # the KRC (check-hardware: optional, it says who sent)
 //!   silence_timeout: 100ms
 //! hand:                      # DLR-HIT hand controller over UDP (rosie's own layout)
 //!   controller: 192.168.0.30:50020

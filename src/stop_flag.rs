@@ -32,17 +32,19 @@ impl StopFlag {
             .spawn(move || {
                 runtime.block_on(async move {
                     for n in 0..2 {
+                        // 128 + the signal's number, as a shell shows a process it killed.
                         #[cfg(unix)]
-                        tokio::select! {
-                            _ = int.recv() => {}
-                            _ = term.recv() => {}
-                        }
+                        let code = tokio::select! {
+                            _ = int.recv() => 130,
+                            _ = term.recv() => 143,
+                        };
                         #[cfg(not(unix))]
-                        if tokio::signal::ctrl_c().await.is_err() {
-                            return;
-                        }
+                        let code = match tokio::signal::ctrl_c().await {
+                            Ok(()) => 130,
+                            Err(_) => return,
+                        };
                         if n == 1 {
-                            std::process::exit(130);
+                            std::process::exit(code);
                         }
                         set.store(true, Ordering::SeqCst);
                     }

@@ -111,7 +111,8 @@ fn twenty_fri_losses_in_a_row_stop_the_arm_and_fail_the_skill_with_the_reason() 
     assert!(t.contains("FRI remote stopping the arm"), "{t}");
     // Stopped by braking within the limits: neither side reports a limit.
     assert!(!t.contains("outside the limit"), "{t}");
-    assert!(out.status.code().is_some(), "{t}");
+    // Recovered (command mode entered again once the link was PERFECT) and finished.
+    assert!(out.status.success(), "{t}");
 }
 
 #[test]
@@ -231,13 +232,13 @@ fn wait_for(path: &Path) {
 fn check_hardware_and_a_tree_on_the_robot_path_against_peer_processes() {
     let dir = tempfile::tempdir().expect("temp dir");
     let library = standin_library(dir.path());
-    let (arm, hand) = (free_port(), free_port());
+    let (arm, krc, hand) = (free_port(), free_port(), free_port());
     let link = dir.path().join("pan-tilt");
     let robot = dir.path().join("robot.yaml");
     std::fs::write(
         &robot,
         format!(
-            "arm:\n  bind: 127.0.0.1:{arm}\n  handshake_timeout: 3s\n\
+            "arm:\n  bind: 127.0.0.1:{arm}\n  controller: 127.0.0.1:{krc}\n  handshake_timeout: 3s\n\
              hand:\n  controller: 127.0.0.1:{hand}\n\
              pan_tilt:\n  port: {}\n\
              camera:\n  address: 192.168.1.42\n  library: {}\n",
@@ -253,7 +254,7 @@ fn check_hardware_and_a_tree_on_the_robot_path_against_peer_processes() {
             "--remote",
             &format!("127.0.0.1:{arm}"),
             "--bind",
-            "127.0.0.1:0",
+            &format!("127.0.0.1:{krc}"),
             "--lock-step",
         ]);
         let _hand = Peer::start(&["hand", "--bind", &format!("127.0.0.1:{hand}")]);
@@ -330,7 +331,7 @@ fn a_robot_description_is_checked_with_its_location() {
     assert_eq!(out.status.code(), Some(1), "{t}");
     assert!(t.contains("robot.yaml:3:"), "{t}");
     assert!(t.contains("silence_timout"), "{t}");
-    // A mission needs every device.
+    // A mission needs every device, and the controller named.
     std::fs::write(&robot, "arm:\n  bind: 127.0.0.1:0\n").expect("write");
     let out = rosie(&[
         "run",

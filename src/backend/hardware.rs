@@ -257,6 +257,14 @@ pub fn connect(desc: &RobotDescription, sources: Sources) -> Result<Hardware, Ha
     let Some(arm) = &desc.arm else {
         return Err(HardwareError::Missing("arm"));
     };
+    #[cfg(feature = "fri")]
+    if arm.controller.is_none() {
+        return Err(device("arm")(
+            "name the controller: `arm.controller: HOST:PORT` (without it the first host to send \
+             a measurement would be taken for the KRC)"
+                .into(),
+        ));
+    }
     #[cfg(not(feature = "fri"))]
     {
         let _ = (arm, arm_socket, compute, model, log, camera, pan_tilt, hand);

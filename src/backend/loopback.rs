@@ -154,7 +154,7 @@ impl ArmCycle for PeerCycle {
             }
             self.next += 1;
         }
-        let reading = hand.cloned().ok_or(DriverError::ConnectionLost {
+        let reading = hand.cloned().ok_or_else(|| DriverError::ConnectionLost {
             device: "hand",
             reason: "simulated fault".into(),
         });
@@ -343,7 +343,6 @@ impl Loopback {
 impl Drop for Loopback {
     fn drop(&mut self) {
         if let Some(arm_loop) = self.arm_loop.take() {
-            self.fri.release(true);
             let control = self.fri.clone();
             let _ = crate::wall_steps::step_until(&self.sim, move || {
                 let _ = arm_loop.stop();

@@ -1,9 +1,10 @@
 //! `rosie check-hardware robot.yaml`: which of the robot's devices answer, and with what.
 //!
 //! Every check only listens and reads: the arm is watched in monitor mode (every measurement
-//! answered with the mirror, command mode never requested), the hand is pinged, the PowerCube
-//! modules are asked for their state and range (not reset), the camera gives one frame. So the
-//! command is safe to run with the robot powered and the arm free. One line per device; exit 0
+//! answered with the mirror, command mode never requested; a controller found in command mode
+//! is asked to leave it, as any remote that is not commanding must), the hand is pinged, the
+//! PowerCube modules are asked for their state and range (not reset), the camera gives one
+//! frame. So the command is safe to run with the robot powered and the arm free. One line per device; exit 0
 //! when every device described answered, 1 otherwise.
 
 use std::path::PathBuf;

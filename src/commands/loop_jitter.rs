@@ -41,9 +41,8 @@ pub fn run(args: LoopJitterArgs) -> Result<ExitCode> {
         errln!("error: --seconds must be in (0, 86400]");
         return Ok(ExitCode::from(2));
     }
-    let faults = PeerFaults::loss(args.loss, 1);
-    if let Err(e) = faults.check() {
-        errln!("error: --loss: {e}");
+    if !(0.0..=1.0).contains(&args.loss) {
+        errln!("error: --loss {} is not a probability in [0, 1]", args.loss);
         return Ok(ExitCode::from(2));
     }
     let stop = StopFlag::install()?;
@@ -58,21 +57,27 @@ pub fn run(args: LoopJitterArgs) -> Result<ExitCode> {
     let remote = socket.local_addr()?;
     let peer = ControllerPeer::new(PeerConfig {
         pacing: PeerPacing::RealTime(Duration::from_micros(1600)),
-        faults,
+        faults: PeerFaults::default(),
         ..PeerConfig::lock_step(remote)
     })?;
     let control = peer.control();
     let _cycle = sim.run_arm_cycle(peer);
+    // The controller runs until the remote has left command mode, whatever a signal does.
+    let controller_on = Arc::new(std::sync::atomic::AtomicBool::new(false));
     let stepping = {
         let sim = sim.clone();
-        let stop = stop.clone();
+        let off = controller_on.clone();
         std::thread::Builder::new()
             .name("fri-controller".into())
-            .spawn(move || crate::wall_steps::step_in_real_time(&sim, stop.flag(), None))?
+            .spawn(move || crate::wall_steps::step_in_real_time(&sim, &off, None))?
     };
     let clock: Arc<dyn Clock> = Arc::new(TokioClock::new());
     let fri = FriArm::connect_on(socket, config, model.arm.clone(), clock)?;
     let link = fri.link();
+    // The loss begins once command mode is up: entering it needs a PERFECT link.
+    if args.loss > 0.0 {
+        control.set_loss(Some(args.loss));
+    }
     let (mut handle, driver) = motion_loop(model.arm.clone(), MotionConfig::for_robot(&model))?;
     let arm_loop = spawn_arm_loop(
         fri,
@@ -106,8 +111,7 @@ pub fn run(args: LoopJitterArgs) -> Result<ExitCode> {
     }
     let stats = arm_loop.stop()?;
     control.release(true);
-    // The controller thread ends with the flag the signal handler sets.
-    stop.flag().store(true, std::sync::atomic::Ordering::SeqCst);
+    controller_on.store(true, std::sync::atomic::Ordering::SeqCst);
     let steps = stepping
         .join()
         .map_err(|_| "the controller thread panicked")?;

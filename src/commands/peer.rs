@@ -143,14 +143,13 @@ fn fri(args: FriPeerArgs) -> Result<ExitCode> {
             return Ok(ExitCode::from(2));
         }
     };
-    if args
-        .world
-        .seconds
-        .is_some_and(|s| !(s.is_finite() && s > 0.0))
-    {
-        errln!("error: --seconds must be > 0");
-        return Ok(ExitCode::from(2));
-    }
+    let limit = match seconds(&args.world) {
+        Ok(l) => l,
+        Err(e) => {
+            errln!("error: {e}");
+            return Ok(ExitCode::from(2));
+        }
+    };
     let stop = StopFlag::install()?;
     let sim = world(&args.world)?;
     let config = PeerConfig {
@@ -181,7 +180,6 @@ fn fri(args: FriPeerArgs) -> Result<ExitCode> {
         }
     );
     let started = Instant::now();
-    let limit = args.world.seconds.map(Duration::from_secs_f64);
     let reporter = {
         let control = control.clone();
         let stop = stop.clone();
@@ -225,8 +223,10 @@ fn fri(args: FriPeerArgs) -> Result<ExitCode> {
 fn seconds(w: &PeerWorld) -> std::result::Result<Option<Duration>, String> {
     match w.seconds {
         None => Ok(None),
-        Some(s) if s.is_finite() && s > 0.0 => Ok(Some(Duration::from_secs_f64(s))),
-        Some(_) => Err("--seconds must be > 0".into()),
+        Some(s) if s > 0.0 => Duration::try_from_secs_f64(s)
+            .map(Some)
+            .map_err(|e| format!("--seconds {s}: {e}")),
+        Some(s) => Err(format!("--seconds {s} must be > 0")),
     }
 }
 

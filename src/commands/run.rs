@@ -341,7 +341,13 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
             robot_on_hardware(&desc, log.as_ref().map(MissionLog::recorder))
         };
         match built {
-            Ok(r) => Some(r),
+            Ok(r) => {
+                // From here a signal must not end the process at once: the arm is in command
+                // mode and its loop must brake it and leave (the signal halts the tree as soon
+                // as it runs, or the build's drop stops the arm if the tree does not load).
+                running.store(true, Ordering::SeqCst);
+                Some(r)
+            }
             Err(e) => {
                 errln!("error: {e}");
                 return Ok(ExitCode::FAILURE);

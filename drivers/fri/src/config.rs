@@ -53,14 +53,28 @@ impl FriConfig {
     /// Whether the settings make sense; the reason when not.
     pub fn check(&self) -> Result<(), String> {
         self.krl.check()?;
-        if self.silence_timeout < Duration::from_millis(4) {
-            return Err("silence_timeout must be at least two cycles (4 ms)".into());
+        let ms = |d: Duration| d.as_millis();
+        if !(Duration::from_millis(4)..=Duration::from_secs(60)).contains(&self.silence_timeout) {
+            return Err(format!(
+                "silence_timeout {} ms must be 4 ms (two cycles) to 60 s",
+                ms(self.silence_timeout)
+            ));
         }
-        if self.max_lost_in_a_row == 0 {
-            return Err("max_lost_in_a_row must be at least 1".into());
+        if !(Duration::from_millis(100)..=Duration::from_secs(60)).contains(&self.handshake_timeout)
+        {
+            return Err(format!(
+                "handshake_timeout {} ms must be 100 ms to 60 s",
+                ms(self.handshake_timeout)
+            ));
         }
-        if !(self.jump_cycles.is_finite() && self.jump_cycles >= 1.0) {
-            return Err("jump_cycles must be at least 1".into());
+        if !(1..=50).contains(&self.max_lost_in_a_row) {
+            return Err(format!(
+                "max_lost_in_a_row {} must be 1-50 (50 is 100 ms without a measurement)",
+                self.max_lost_in_a_row
+            ));
+        }
+        if !(self.jump_cycles.is_finite() && (1.0..=50.0).contains(&self.jump_cycles)) {
+            return Err(format!("jump_cycles {} must be 1-50", self.jump_cycles));
         }
         Ok(())
     }

@@ -133,6 +133,16 @@ impl CommandGuard {
                 q[j] = reference.q[j] + vj * self.dt;
             }
             v[j] = vj;
+            // A shaped step may carry the command past the target: it, too, must be in range.
+            if !q[j].is_finite() || q[j].abs() > bound {
+                return Err(DriverError::LimitViolation {
+                    device: "arm",
+                    joint: j,
+                    value: q[j],
+                    limit: bound,
+                    what: "position",
+                });
+            }
         }
         Ok(Checked { q, v, shaped })
     }
@@ -140,8 +150,8 @@ impl CommandGuard {
     /// One braking step from `reference`: the velocity brought toward zero by the scaled
     /// acceleration limit. `shaped` is false once the arm's command is at rest.
     pub fn brake(&self, reference: &Reference, safety_factor: f64) -> Checked {
-        // Braking always uses the full limits' margin, whatever the factor says: a factor of 0
-        // must not leave the arm unable to stop.
+        // Never below a tenth of the limits, whatever the factor says: a factor near 0 must not
+        // leave the arm unable to stop.
         let s = Self::scaled(safety_factor).max(MARGIN * 0.1);
         let mut v = JointVector::zeros();
         for j in 0..JOINTS {

@@ -198,6 +198,27 @@ impl Measurement {
         b
     }
 
+    /// Why the values cannot be used although the datagram decoded: a non-finite joint
+    /// position or torque, or a `safetyLimits` factor outside (0, 1].
+    pub fn implausible(&self) -> Option<String> {
+        for (name, values) in [
+            ("msrJntPos", &self.msr_jnt_pos),
+            ("cmdJntPos", &self.cmd_jnt_pos),
+            ("cmdJntPosFriOffset", &self.cmd_jnt_pos_fri_offset),
+            ("msrJntTrq", &self.msr_jnt_trq),
+            ("estExtJntTrq", &self.est_ext_jnt_trq),
+        ] {
+            if let Some(j) = values.iter().position(|v| !v.is_finite()) {
+                return Some(format!("measurement {name}[{j}] is {}", values[j]));
+            }
+        }
+        let f = self.intf.safety_limits;
+        if !(f > 0.0 && f <= 1.0) {
+            return Some(format!("measurement safetyLimits {f} is outside (0, 1]"));
+        }
+        None
+    }
+
     /// The position the controller is commanded to: `cmdJntPos + cmdJntPosFriOffset`, what the
     /// remote mirrors outside command mode.
     pub fn commanded_position(&self) -> [f32; 7] {

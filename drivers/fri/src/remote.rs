@@ -1,7 +1,7 @@
 //! The remote side of FRI: the [`Arm`] the executive's 500 Hz loop drives on the real LWR-4.
 //!
 //! The controller sets the pace. `read` blocks on the socket until the next measurement, and
-//! every measurement gets exactly one answer within its cycle:
+//! every measurement gets exactly one answer, within its cycle unless the loop failed to write:
 //!
 //! - in command mode, the command the loop `write`s, after the [`CommandGuard`]'s checks;
 //! - otherwise (monitor mode, a fault, braking, the handshake) an answer `read` itself sends at
@@ -39,6 +39,23 @@ use crate::measurement::Measurement;
 use crate::modes::{ControlMode, FriState, Quality};
 
 const DEVICE: &str = "arm";
+
+/// A counter this far behind the last one is the controller's side starting again (FRI closed
+/// and opened by the KRL program), not a late datagram.
+const RESTART_WINDOW: i32 = 16;
+
+/// Cycles a brake may take before the remote asks to leave command mode regardless: the
+/// longest stop from the velocity limits at a tenth of the acceleration limits, with room.
+const BRAKE_CYCLES_MAX: u32 = 600;
+
+/// What came with a measurement.
+#[derive(Debug, Clone, Copy, Default)]
+struct Arrival {
+    /// Measurements lost before it (a gap in the counter).
+    lost: u32,
+    /// The counter jumped far back: the controller's side restarted.
+    restarted: bool,
+}
 
 /// Why the remote could not start.
 #[derive(Debug, thiserror::Error)]
@@ -92,6 +109,8 @@ pub struct FriArm {
     want_command: bool,
     fault: Option<String>,
     fault_reported: bool,
+    undelivered: u32,
+    braking_for: u32,
     buf: Box<[u8; 2048]>,
 }
 
@@ -164,6 +183,8 @@ impl FriArm {
             want_command: false,
             fault: None,
             fault_reported: true,
+            undelivered: 0,
+            braking_for: 0,
             buf: Box::new([0; 2048]),
             config,
             model,
@@ -210,10 +231,31 @@ impl FriArm {
     }
 
     /// The next fresh measurement: refused, foreign and out-of-order datagrams are counted and
-    /// skipped; a gap in the controller's counter is counted as loss. `first` accepts any
-    /// counter (and learns the controller's address when none is configured).
-    fn receive(&mut self, first: bool) -> Result<u32, DriverError> {
+    /// skipped; a gap in the controller's counter is counted as loss, a jump far back as a
+    /// restart of the controller's side. `first` accepts any counter (and learns the
+    /// controller's address when none is configured). Gives up with
+    /// [`DriverError::ConnectionLost`] once no usable measurement came for the silence limit
+    /// (the handshake limit for the first), whatever else arrived meanwhile.
+    fn receive(&mut self, first: bool) -> Result<Arrival, DriverError> {
+        let patience = if first {
+            self.config.handshake_timeout
+        } else {
+            self.config.silence_timeout
+        };
+        let deadline = Instant::now() + patience;
+        let mut refused = 0u64;
+        let mut last_refusal = String::new();
         loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                return Err(self.silence(patience, refused, &last_refusal));
+            }
+            if let Err(e) = self.socket.set_read_timeout(Some(left)) {
+                return Err(DriverError::ConnectionLost {
+                    device: DEVICE,
+                    reason: format!("FRI socket: {e}"),
+                });
+            }
             let (n, from) = match self.socket.recv_from(&mut self.buf[..]) {
                 Ok(x) => x,
                 Err(e)
@@ -222,19 +264,7 @@ impl FriArm {
                         std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut
                     ) =>
                 {
-                    let after = if first {
-                        self.config.handshake_timeout
-                    } else {
-                        self.config.silence_timeout
-                    };
-                    return Err(DriverError::ConnectionLost {
-                        device: DEVICE,
-                        reason: format!(
-                            "no FRI measurement datagram for {} ms on {}",
-                            after.as_millis(),
-                            self.config.bind
-                        ),
-                    });
+                    return Err(self.silence(patience, refused, &last_refusal));
                 }
                 Err(e) => {
                     return Err(DriverError::ConnectionLost {
@@ -247,43 +277,64 @@ impl FriArm {
                 self.controller = from;
             } else if from != self.controller {
                 Counters::add(&self.counters.foreign, 1);
+                refused += 1;
+                last_refusal = format!(
+                    "a datagram from {from}, not the controller {}",
+                    self.controller
+                );
                 continue;
             }
             let m = match Measurement::decode(&self.buf[..n]) {
-                Ok(m) => m,
-                Err(e) => {
-                    let seen = self
-                        .counters
-                        .rejected
-                        .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    if seen.is_power_of_two() || seen == 0 {
-                        tracing::warn!(error = %e, refused = seen + 1, "FRI datagram refused");
+                Ok(m) => match m.implausible() {
+                    None => m,
+                    Some(why) => {
+                        self.refuse(&why);
+                        refused += 1;
+                        last_refusal = why;
+                        continue;
                     }
+                },
+                Err(e) => {
+                    let why = e.to_string();
+                    self.refuse(&why);
+                    refused += 1;
+                    last_refusal = why;
                     continue;
                 }
             };
-            let lost = if first {
-                0
-            } else {
+            let mut arrival = Arrival::default();
+            if !first {
                 let ahead = seq_ahead(m.header.send_seq, self.latest.header.send_seq);
-                if ahead <= 0 {
+                if ahead <= -RESTART_WINDOW {
+                    arrival.restarted = true;
+                } else if ahead <= 0 {
                     Counters::add(&self.counters.out_of_order, 1);
+                    refused += 1;
+                    last_refusal = format!(
+                        "measurement #{} came after #{} (out of order)",
+                        m.header.send_seq, self.latest.header.send_seq
+                    );
                     continue;
+                } else {
+                    arrival.lost = (ahead - 1) as u32;
                 }
-                (ahead - 1) as u32
-            };
-            if lost > 0 {
-                Counters::add(&self.counters.lost, u64::from(lost));
-                self.counters
-                    .longest_loss
-                    .fetch_max(u64::from(lost), std::sync::atomic::Ordering::Relaxed);
+            }
+            if arrival.lost > 0 {
+                Counters::add(&self.counters.lost, u64::from(arrival.lost));
+                self.counters.longest_loss.fetch_max(
+                    u64::from(arrival.lost),
+                    std::sync::atomic::Ordering::Relaxed,
+                );
             }
             Counters::add(&self.counters.received, 1);
             // Did the controller get our last answer?
             let delivered = !self.sent_any || m.header.refl_seq == self.own_seq;
-            if self.sent_any && !delivered {
+            if delivered {
+                self.undelivered = 0;
+            } else {
                 let gone = seq_ahead(self.own_seq, m.header.refl_seq).max(1);
                 Counters::add(&self.counters.answers_lost, gone as u64);
+                self.undelivered = self.undelivered.saturating_add(1);
             }
             let q_ref = JointVector::from_fn(|j, _| f64::from(m.commanded_position()[j]));
             let v_ref = if delivered {
@@ -294,11 +345,49 @@ impl FriArm {
             self.reference = Reference { q: q_ref, v: v_ref };
             self.latest = m;
             self.answered = false;
-            return Ok(lost);
+            return Ok(arrival);
+        }
+    }
+
+    /// Counts a refused datagram; logs the first and then every power of two.
+    fn refuse(&self, why: &str) {
+        let seen = self
+            .counters
+            .rejected
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        if seen == 0 || (seen + 1).is_power_of_two() {
+            tracing::warn!(refused = seen + 1, "FRI datagram refused: {why}");
+        }
+    }
+
+    /// The link is gone: what the remote waited for, and what came instead.
+    fn silence(&self, patience: Duration, refused: u64, last: &str) -> DriverError {
+        let on = self
+            .socket
+            .local_addr()
+            .map_or_else(|_| self.config.bind.to_string(), |a| a.to_string());
+        let reason = if refused == 0 {
+            format!(
+                "no FRI measurement datagram for {} ms on {on}",
+                patience.as_millis()
+            )
+        } else {
+            format!(
+                "no usable FRI measurement for {} ms on {on}: {refused} datagram(s) refused, \
+                 the last {last}",
+                patience.as_millis()
+            )
+        };
+        DriverError::ConnectionLost {
+            device: DEVICE,
+            reason,
         }
     }
 
     fn raise(&mut self, reason: String, then: Phase) {
+        if then == Phase::Braking && self.phase != Phase::Braking {
+            self.braking_for = 0;
+        }
         if self.fault.is_none() {
             tracing::error!(%reason, "FRI remote stopping the arm");
             self.fault = Some(reason);
@@ -309,39 +398,121 @@ impl FriArm {
     }
 
     /// The faults this measurement shows, given what the remote is doing.
-    fn supervise(&mut self, lost: u32) {
+    fn supervise(&mut self, arrival: Arrival) {
         let m = &self.latest;
         let (state, quality, drives) = (m.intf.state, m.intf.quality, m.robot.drives_on());
+        let (control, error) = (m.robot.control, m.robot.error);
         if self.phase != Phase::Commanding {
             return;
         }
-        if lost >= self.config.max_lost_in_a_row {
-            let reason = format!(
-                "{lost} FRI measurement datagrams lost in a row ({} ms without a measurement; \
-                 the limit is {}): the link cannot carry command mode",
-                (lost + 1) * 2,
-                self.config.max_lost_in_a_row
-            );
-            self.raise(reason, Phase::Braking);
+        let lost = arrival.lost;
+        let limit = self.config.max_lost_in_a_row;
+        let (reason, then) = if arrival.restarted {
+            (
+                "the controller's datagram counter started again (FRI was closed and opened on \
+                 the controller)"
+                    .to_string(),
+                Phase::Braking,
+            )
+        } else if lost >= limit {
+            (
+                format!(
+                    "{lost} FRI measurement datagrams lost in a row ({} ms without a \
+                     measurement; the limit is {limit}): the link cannot carry command mode",
+                    (lost + 1) * 2,
+                ),
+                Phase::Braking,
+            )
+        } else if self.undelivered >= limit {
+            (
+                format!(
+                    "{} FRI answers in a row did not reach the controller (the limit is \
+                     {limit}): the link cannot carry command mode",
+                    self.undelivered
+                ),
+                Phase::Braking,
+            )
         } else if !quality.allows_commanding() {
-            let reason = format!(
-                "FRI link quality fell to {} in command mode (commanding needs BAD or \
-                 better): leaving command mode (the controller reports {})",
-                quality.name(),
-                state.name()
-            );
-            self.raise(reason, Phase::Braking);
+            (
+                format!(
+                    "FRI link quality fell to {} in command mode (commanding needs BAD or \
+                     better): leaving command mode (the controller reports {})",
+                    quality.name(),
+                    state.name()
+                ),
+                Phase::Braking,
+            )
         } else if state != FriState::Command {
-            let reason = format!(
-                "the controller left command mode (state {}, quality {})",
-                state.name(),
-                quality.name()
-            );
-            self.raise(reason, Phase::Monitor);
+            (
+                format!(
+                    "the controller left command mode (state {}, quality {})",
+                    state.name(),
+                    quality.name()
+                ),
+                Phase::Monitor,
+            )
         } else if !drives {
-            let reason = format!("the arm's drives went off (power {:#04x})", m.robot.power);
-            self.raise(reason, Phase::Monitor);
+            (
+                format!("the arm's drives went off (power {:#04x})", m.robot.power),
+                Phase::Monitor,
+            )
+        } else if control != ControlMode::JointImpedance {
+            (
+                format!(
+                    "the controller switched to {} control while commanded in JNT_IMP",
+                    control.name()
+                ),
+                Phase::Braking,
+            )
+        } else if error != 0 {
+            (
+                format!("the controller reports robot error flags {error:#06x}"),
+                Phase::Braking,
+            )
+        } else {
+            return;
+        };
+        self.raise(reason, then);
+    }
+
+    /// Why the controller cannot be asked for command mode now, if it cannot.
+    fn entry_refusal(m: &Measurement) -> Option<String> {
+        let mut why = Vec::new();
+        if m.intf.state != FriState::Monitor {
+            why.push(format!("state {} (MON needed)", m.intf.state.name()));
         }
+        if m.intf.quality != Quality::Perfect {
+            why.push(format!(
+                "quality {} (PERFECT needed)",
+                m.intf.quality.name()
+            ));
+        }
+        if m.robot.control != ControlMode::JointImpedance {
+            why.push(format!(
+                "control {} (JNT_IMP needed)",
+                m.robot.control.name()
+            ));
+        }
+        if !m.robot.drives_on() {
+            why.push(format!("drives off (power {:#04x})", m.robot.power));
+        }
+        let cycle = ARM_CYCLE.as_secs_f32();
+        for (name, t) in [
+            ("desiredMsrSampleTime", m.intf.desired_msr_sample_time),
+            ("desiredCmdSampleTime", m.intf.desired_cmd_sample_time),
+        ] {
+            if (t - cycle).abs() > 1e-5 {
+                why.push(format!("{name} {t} s (this remote runs at {cycle} s)"));
+            }
+        }
+        if m.intf.safety_limits < 0.999 {
+            why.push(format!(
+                "safetyLimits {:.3} (the motion controller plans at the full limits: run the \
+                 controller at 100 %)",
+                m.intf.safety_limits
+            ));
+        }
+        (!why.is_empty()).then(|| why.join(", "))
     }
 
     fn send(&mut self, q: &JointVector, request: ModeRequest) {
@@ -372,15 +543,18 @@ impl FriArm {
         let m = &self.latest;
         let in_command = m.intf.state == FriState::Command;
         let factor = f64::from(m.intf.safety_limits);
+        // A controller out of command mode, or with its drives off, holds the arm itself: the
+        // remote mirrors (hardware.md), whatever it was doing.
+        if (!in_command || !m.robot.drives_on())
+            && matches!(self.phase, Phase::Braking | Phase::Leaving)
+        {
+            self.phase = Phase::Monitor;
+        }
         match self.phase {
             Phase::Monitor => {
-                let ready = m.intf.state == FriState::Monitor
-                    && m.intf.quality == Quality::Perfect
-                    && m.robot.control == ControlMode::JointImpedance
-                    && m.robot.drives_on();
                 let request = if in_command && !self.want_command {
                     ModeRequest::Leave
-                } else if self.want_command && ready {
+                } else if self.want_command && Self::entry_refusal(m).is_none() {
                     ModeRequest::Enter
                 } else {
                     ModeRequest::None
@@ -391,26 +565,21 @@ impl FriArm {
             }
             Phase::Commanding | Phase::Braking => {
                 let b = self.guard.brake(&self.reference, factor);
-                if self.phase == Phase::Braking && !b.shaped {
-                    self.phase = Phase::Leaving;
+                if self.phase == Phase::Braking {
+                    self.braking_for = self.braking_for.saturating_add(1);
+                    // At rest, or braking for longer than any stop takes (answers that never
+                    // arrive freeze the reference's velocity): leave command mode.
+                    if !b.shaped || self.braking_for > BRAKE_CYCLES_MAX {
+                        self.phase = Phase::Leaving;
+                    }
                 }
                 self.sent_v = b.v;
                 self.send(&b.q, ModeRequest::None);
             }
             Phase::Leaving => {
-                if !in_command {
-                    self.phase = Phase::Monitor;
-                }
                 let q = self.reference.q;
                 self.sent_v = JointVector::zeros();
-                self.send(
-                    &q,
-                    if in_command {
-                        ModeRequest::Leave
-                    } else {
-                        ModeRequest::None
-                    },
-                );
+                self.send(&q, ModeRequest::Leave);
             }
         }
     }
@@ -448,17 +617,26 @@ impl FriArm {
             }
             if cycles >= budget {
                 let m = &self.latest;
-                let reason = format!(
-                    "the controller did not {} command mode within {} ms of its cycles \
-                     (state {}, quality {}, control {}, power {:#04x}; entering needs MON, \
-                     PERFECT, JNT_IMP and the drives on)",
-                    if self.want_command { "enter" } else { "leave" },
-                    self.config.handshake_timeout.as_millis(),
-                    m.intf.state.name(),
-                    m.intf.quality.name(),
-                    m.robot.control.name(),
-                    m.robot.power
-                );
+                let reason = if self.want_command {
+                    format!(
+                        "the controller did not enter command mode within {} ms of its cycles: \
+                         {}",
+                        self.config.handshake_timeout.as_millis(),
+                        Self::entry_refusal(m).unwrap_or_else(|| {
+                            "asked, but the KRL program did not switch (does it follow the \
+                             `krl:` convention?)"
+                                .into()
+                        })
+                    )
+                } else {
+                    format!(
+                        "the controller did not leave command mode within {} ms of its cycles \
+                         (state {}, quality {})",
+                        self.config.handshake_timeout.as_millis(),
+                        m.intf.state.name(),
+                        m.intf.quality.name()
+                    )
+                };
                 self.want_command = false;
                 return Err(DriverError::Faulted {
                     device: DEVICE,
@@ -468,8 +646,8 @@ impl FriArm {
             if !self.answered {
                 self.answer_fallback();
             }
-            let lost = self.receive(false)?;
-            cycles += 1 + u64::from(lost);
+            let arrival = self.receive(false)?;
+            cycles += 1 + u64::from(arrival.lost);
         }
     }
 
@@ -492,8 +670,8 @@ impl Arm for FriArm {
             Counters::add(&self.counters.late_answers, 1);
             self.answer_fallback();
         }
-        let lost = self.receive(false)?;
-        self.supervise(lost);
+        let arrival = self.receive(false)?;
+        self.supervise(arrival);
         let commanding = self.phase == Phase::Commanding;
         if !commanding {
             self.answer_fallback();
@@ -520,19 +698,15 @@ impl Arm for FriArm {
     }
 
     fn write(&mut self, command: &JointCommand) -> Result<(), DriverError> {
-        command.validate(DEVICE)?;
         if self.answered {
-            // Not commanding: `read` answered already.
-            return match &self.fault {
-                Some(reason) => Err(DriverError::Faulted {
-                    device: DEVICE,
-                    reason: reason.clone(),
-                }),
-                None => Ok(()),
-            };
+            // Not commanding: `read` answered already, and reported any fault once.
+            return Ok(());
         }
         let factor = f64::from(self.latest.intf.safety_limits);
-        match self.guard.check(&command.q, &self.reference, factor) {
+        let checked = command
+            .validate(DEVICE)
+            .and_then(|()| self.guard.check(&command.q, &self.reference, factor));
+        match checked {
             Ok(checked) => {
                 if checked.shaped {
                     Counters::add(&self.counters.shaped, 1);
@@ -583,10 +757,24 @@ impl Arm for FriArm {
                 return Ok(());
             }
             self.answer_fallback();
-            // Bounded: the brake ends, and the handshake's own timeout ends the rest.
+            // Bounded: the brake ends at rest or after BRAKE_CYCLES_MAX, and the handshake's
+            // budget ends the rest.
             if self.phase == Phase::Leaving || self.phase == Phase::Monitor {
                 return self.run_handshake();
             }
+        }
+    }
+}
+
+impl Drop for FriArm {
+    /// A remote dropped in command mode (a loop that never started, a failed build) still
+    /// brakes the arm and leaves command mode: a remote that just fell silent would leave the
+    /// controller to stop the arm with an error.
+    fn drop(&mut self) {
+        if (self.phase != Phase::Monitor || self.latest.intf.state == FriState::Command)
+            && let Err(e) = Arm::stop(self)
+        {
+            tracing::warn!("FRI remote dropped: {e}");
         }
     }
 }

@@ -1,6 +1,7 @@
 //! The remote against the simulated controller on loopback, with a test arm behind the peer
-//! that checks every command it is given as the KRC does (position, velocity and acceleration
-//! against the last accepted command over the fixed cycle).
+//! that checks every command it is given as the KRC does (position against the limits,
+//! velocity and acceleration against the last accepted command over the fixed cycle, at a
+//! safety factor of 1) and refuses everything after a violation until recovered.
 
 use std::net::SocketAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -49,7 +50,25 @@ impl Arm for CheckingArm {
         })
     }
     fn write(&mut self, c: &JointCommand) -> Result<(), DriverError> {
+        if self.fault {
+            return Err(DriverError::Faulted {
+                device: "arm",
+                reason: "limits".into(),
+            });
+        }
         let lim = ArmLimits::lwr4();
+        if let Some(j) = lim.position_violation(&c.q) {
+            self.seen
+                .lock()
+                .unwrap()
+                .violations
+                .push(format!("joint {j}: q {}", c.q[j]));
+            self.fault = true;
+            return Err(DriverError::Faulted {
+                device: "arm",
+                reason: "position".into(),
+            });
+        }
         let v = (c.q - self.command) / 0.002;
         let a = (v - self.last_v) / 0.002;
         for j in 0..7 {
@@ -93,6 +112,8 @@ struct Rig {
 
 impl Drop for Rig {
     fn drop(&mut self) {
+        // The remote leaves command mode while the controller still runs.
+        let _ = self.arm.stop();
         self.run.store(false, Ordering::Relaxed);
         if let Some(p) = self.peer.take() {
             let _ = p.join();
@@ -101,6 +122,14 @@ impl Drop for Rig {
 }
 
 fn rig(faults: PeerFaults, config: FriConfig) -> Rig {
+    rig_with(faults, config, 1.0).unwrap()
+}
+
+fn rig_with(
+    faults: PeerFaults,
+    config: FriConfig,
+    safety_limits: f32,
+) -> Result<Rig, rosie_fri::FriError> {
     let socket = FriArm::bind(&FriConfig {
         bind: SocketAddr::from(([127, 0, 0, 1], 0)),
         ..FriConfig::default()
@@ -111,6 +140,7 @@ fn rig(faults: PeerFaults, config: FriConfig) -> Rig {
     peer_config.faults = faults;
     // A remote that stopped answering must not hold the test for the default 10 s.
     peer_config.pacing = rosie_fri::peer::PeerPacing::LockStep(Duration::from_millis(500));
+    peer_config.safety_limits = safety_limits;
     let mut peer = ControllerPeer::new(peer_config).unwrap();
     let control = peer.control();
     let seen = Arc::new(Mutex::new(Seen::default()));
@@ -135,14 +165,17 @@ fn rig(faults: PeerFaults, config: FriConfig) -> Rig {
         silence_timeout: Duration::from_secs(2),
         ..config
     };
-    let arm = FriArm::connect_on(socket, config, Lwr4::default(), clock).unwrap();
-    Rig {
+    let stopper = run.clone();
+    let arm = FriArm::connect_on(socket, config, Lwr4::default(), clock).inspect_err(|_| {
+        stopper.store(false, Ordering::Relaxed);
+    })?;
+    Ok(Rig {
         arm,
         control,
         seen,
         run,
         peer: Some(thread),
-    }
+    })
 }
 
 /// One cycle of a smooth trajectory: every joint swings by 0.3 rad at 0.5 Hz (up to 0.94 rad/s,
@@ -177,12 +210,22 @@ fn the_handshake_enters_and_leaves_command_mode() {
     assert_eq!(rig.control.state(), FriState::Monitor);
     let report = rig.control.report();
     assert_eq!((report.entered, report.left), (1, 1));
+    // Every measurement answered, within its cycle, by the loop or by the handshake.
+    assert_eq!(report.missed, 0, "{report:?}");
     assert!(rig.seen.lock().unwrap().violations.is_empty());
 }
 
 #[test]
 fn five_percent_loss_each_way_is_ridden_through_within_the_limits() {
-    let mut rig = rig(PeerFaults::loss(0.05, 7), FriConfig::default());
+    // Entering command mode needs a PERFECT link: the loss begins once the arm is commanded.
+    let mut rig = rig(
+        PeerFaults {
+            seed: 7,
+            ..PeerFaults::default()
+        },
+        FriConfig::default(),
+    );
+    rig.control.set_loss(Some(0.05));
     follow(&mut rig, 0, 5000).unwrap();
     let link = rig.arm.link().report();
     let peer = rig.control.report();
@@ -279,7 +322,7 @@ fn a_jump_is_refused_before_it_is_sent_and_the_arm_brakes() {
 }
 
 #[test]
-fn reordered_and_late_measurements_are_counted_not_followed() {
+fn reordered_and_delayed_measurements_are_dropped_and_ridden_through() {
     let faults = PeerFaults {
         reorder: 0.05,
         delay: 0.05,
@@ -289,8 +332,92 @@ fn reordered_and_late_measurements_are_counted_not_followed() {
     let mut rig = rig(faults, FriConfig::default());
     follow(&mut rig, 0, 3000).unwrap();
     let link = rig.arm.link().report();
+    // Every held-back measurement came after a newer one and was dropped, never answered.
     assert!(link.out_of_order > 50, "{link:?}");
+    assert_eq!(link.out_of_order, link.lost, "{link:?}");
+    assert_eq!(rig.control.state(), FriState::Command);
     assert!(rig.seen.lock().unwrap().violations.is_empty());
+}
+
+#[test]
+fn answers_that_never_arrive_stop_the_arm_and_the_brake_ends() {
+    let mut rig = rig(PeerFaults::default(), FriConfig::default());
+    follow(&mut rig, 0, 300).unwrap();
+    rig.control.drop_answers(true);
+    let (_, e) = follow(&mut rig, 300, 100).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("FRI answers in a row did not reach the controller"),
+        "{e}"
+    );
+    // Braking from a velocity the controller never saw change still ends, in bounded cycles.
+    for _ in 0..700 {
+        let s = rig.arm.read().unwrap();
+        assert!(!s.commanding);
+    }
+    rig.control.drop_answers(false);
+    for _ in 0..50 {
+        let _ = rig.arm.read().unwrap();
+    }
+    assert_eq!(rig.control.state(), FriState::Monitor);
+}
+
+#[test]
+fn a_restarted_controller_counter_stops_the_arm() {
+    let mut rig = rig(PeerFaults::default(), FriConfig::default());
+    follow(&mut rig, 0, 300).unwrap();
+    rig.control.restart_counter();
+    let (_, e) = follow(&mut rig, 300, 50).unwrap_err();
+    assert!(e.to_string().contains("counter started again"), "{e}");
+    assert!(rig.seen.lock().unwrap().violations.is_empty());
+}
+
+#[test]
+fn a_flood_of_foreign_datagrams_does_not_hide_a_silent_controller() {
+    let mut rig = rig(PeerFaults::default(), FriConfig::default());
+    follow(&mut rig, 0, 100).unwrap();
+    let target = rig.arm.local_addr().unwrap();
+    let flooding = Arc::new(AtomicBool::new(true));
+    let flood = {
+        let flooding = flooding.clone();
+        std::thread::spawn(move || {
+            let s = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+            while flooding.load(Ordering::Relaxed) {
+                let _ = s.send_to(&[0x55; 916], target);
+                std::thread::sleep(Duration::from_micros(200));
+            }
+        })
+    };
+    rig.control.set_silent(true);
+    let (_, e) = follow(&mut rig, 100, 10).unwrap_err();
+    flooding.store(false, Ordering::Relaxed);
+    flood.join().unwrap();
+    let text = e.to_string();
+    assert!(matches!(e, DriverError::ConnectionLost { .. }), "{e:?}");
+    assert!(
+        text.contains("no usable FRI measurement for 2000 ms"),
+        "{text}"
+    );
+    assert!(text.contains("not the controller"), "{text}");
+}
+
+#[test]
+fn implausible_values_are_refused_and_a_reduced_safety_factor_bars_command_mode() {
+    let short = FriConfig {
+        handshake_timeout: Duration::from_millis(300),
+        ..FriConfig::default()
+    };
+    let e = rig_with(PeerFaults::default(), short.clone(), f32::NAN)
+        .err()
+        .expect("refused");
+    assert!(
+        e.to_string().contains("safetyLimits NaN is outside (0, 1]"),
+        "{e}"
+    );
+    let e = rig_with(PeerFaults::default(), short, 0.5)
+        .err()
+        .expect("refused");
+    assert!(e.to_string().contains("safetyLimits 0.500"), "{e}");
 }
 
 #[test]

@@ -39,8 +39,10 @@ use crate::hand::HandState;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Pacing {
     /// `Arm::read` blocks until the device's next measurement; one cycle per measurement. `read`
-    /// must give up with [`DriverError::Timeout`](crate::DriverError::Timeout) when the device
-    /// falls silent, so a stopped loop is never stuck waiting.
+    /// must give up when the device falls silent, so a stopped loop is never stuck waiting:
+    /// with [`DriverError::ConnectionLost`](crate::DriverError::ConnectionLost), which ends the
+    /// loop (a [`DriverError::Timeout`](crate::DriverError::Timeout) is reported and the loop
+    /// goes on).
     Device {
         /// The device's own cycle time (FRI: 2 ms), against which lateness is measured.
         nominal: Duration,

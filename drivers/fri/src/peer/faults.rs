@@ -78,6 +78,8 @@ pub(crate) struct Shared {
     pub(crate) forced_quality: AtomicI32,
     pub(crate) silent: AtomicBool,
     pub(crate) released: AtomicBool,
+    pub(crate) drop_answers: AtomicBool,
+    pub(crate) restart: AtomicBool,
     /// A loss probability set while running (f64 bits; NaN: the configured one).
     pub(crate) loss: AtomicU64,
     pub(crate) cycles: AtomicU64,
@@ -163,6 +165,18 @@ impl PeerControl {
     pub(crate) fn loss(&self) -> Option<f64> {
         let v = f64::from_bits(self.0.loss.load(Ordering::Relaxed));
         (!v.is_nan()).then_some(v)
+    }
+
+    /// Throw away every answer from now on (`true`), as a link that carries measurements out but
+    /// nothing back.
+    pub fn drop_answers(&self, drop: bool) {
+        self.0.drop_answers.store(drop, Ordering::Relaxed);
+    }
+
+    /// Start the datagram counter again at the next cycle, as the KRL program's `friClose` and
+    /// `friOpen` do.
+    pub fn restart_counter(&self) {
+        self.0.restart.store(true, Ordering::Relaxed);
     }
 
     /// Stop sending measurements (the controller's side of the link goes quiet).

@@ -359,6 +359,10 @@ impl ControllerPeer {
         if self.state == FriState::Command && !quality.allows_commanding() {
             self.set_state(FriState::Monitor, arm);
         }
+        if s.restart.swap(false, Ordering::Relaxed) {
+            self.seq = 0;
+            self.heard = false;
+        }
         self.seq = self.seq.wrapping_add(1);
         let bytes = self.measurement(arm, &state, quality).encode();
         let mut faults = self.config.faults.clone();
@@ -395,7 +399,8 @@ impl ControllerPeer {
                     let delay = sent_at.elapsed().as_secs_f64();
                     self.jitter += 0.05 * ((delay - self.latency).abs() - self.jitter);
                     self.latency += 0.05 * (delay - self.latency);
-                    if self.rng.f64() < faults.answer_loss {
+                    if self.rng.f64() < faults.answer_loss || s.drop_answers.load(Ordering::Relaxed)
+                    {
                         answered = None;
                     }
                 }
