@@ -143,15 +143,9 @@ fn fri(args: FriPeerArgs) -> Result<ExitCode> {
             return Ok(ExitCode::from(2));
         }
     };
-    let limit = match seconds(&args.world) {
-        Ok(l) => l,
-        Err(e) => {
-            errln!("error: {e}");
-            return Ok(ExitCode::from(2));
-        }
+    let Some(Stand { limit, stop, sim }) = stand(&args.world)? else {
+        return Ok(ExitCode::from(2));
     };
-    let stop = StopFlag::install()?;
-    let sim = world(&args.world)?;
     let config = PeerConfig {
         remote: args.remote,
         bind: args.bind,
@@ -208,16 +202,45 @@ fn fri(args: FriPeerArgs) -> Result<ExitCode> {
     // a slow answer hold the step back instead of counting it missed.
     let steps = step_in_real_time(&sim, stop.flag(), limit);
     let _ = reporter.join();
-    let report = control.report();
+    report(steps, serde_json::to_value(control.report())?)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// What every peer runs on: its time limit, the signal flag, its simulation.
+struct Stand {
+    limit: Option<Duration>,
+    stop: StopFlag,
+    sim: Simulation,
+}
+
+/// The peer's stand, or `None` after saying why the arguments are wrong.
+fn stand(w: &PeerWorld) -> Result<Option<Stand>> {
+    let limit = match seconds(w) {
+        Ok(l) => l,
+        Err(e) => {
+            errln!("error: {e}");
+            return Ok(None);
+        }
+    };
+    let stop = StopFlag::install()?;
+    Ok(Some(Stand {
+        limit,
+        stop,
+        sim: world(w)?,
+    }))
+}
+
+/// The peer's last word: the steps it ran and its counters, as JSON on stdout.
+fn report(steps: crate::wall_steps::WallSteps, peer: serde_json::Value) -> Result<()> {
     outln!(
         "{}",
         serde_json::json!({
             "steps": steps.steps,
             "overruns": steps.overruns,
-            "peer": report,
+            "peer": peer,
         })
     )?;
-    Ok(ExitCode::SUCCESS)
+    Ok(())
 }
 
 fn seconds(w: &PeerWorld) -> std::result::Result<Option<Duration>, String> {
@@ -231,15 +254,9 @@ fn seconds(w: &PeerWorld) -> std::result::Result<Option<Duration>, String> {
 }
 
 fn hand(args: HandPeerArgs) -> Result<ExitCode> {
-    let limit = match seconds(&args.world) {
-        Ok(l) => l,
-        Err(e) => {
-            errln!("error: {e}");
-            return Ok(ExitCode::from(2));
-        }
+    let Some(Stand { limit, stop, sim }) = stand(&args.world)? else {
+        return Ok(ExitCode::from(2));
     };
-    let stop = StopFlag::install()?;
-    let sim = world(&args.world)?;
     let peer = rosie_hand_link::HandPeer::bind(
         std::sync::Arc::new(sim.hand()),
         rosie_hand_link::PeerConfig {
@@ -256,23 +273,14 @@ fn hand(args: HandPeerArgs) -> Result<ExitCode> {
     );
     let steps = step_in_real_time(&sim, stop.flag(), limit);
     peer.stop_publisher();
-    outln!(
-        "{}",
-        serde_json::json!({ "steps": steps.steps, "overruns": steps.overruns, "peer": format!("{:?}", peer.stats()) })
-    )?;
+    report(steps, format!("{:?}", peer.stats()).into())?;
     Ok(ExitCode::SUCCESS)
 }
 
 fn pan_tilt(args: PanTiltPeerArgs) -> Result<ExitCode> {
-    let limit = match seconds(&args.world) {
-        Ok(l) => l,
-        Err(e) => {
-            errln!("error: {e}");
-            return Ok(ExitCode::from(2));
-        }
+    let Some(Stand { limit, stop, sim }) = stand(&args.world)? else {
+        return Ok(ExitCode::from(2));
     };
-    let stop = StopFlag::install()?;
-    let sim = world(&args.world)?;
     let peer = rosie_powercube::ModulePeer::spawn(
         std::sync::Arc::new(sim.pan_tilt()),
         rosie_powercube::PeerConfig {
@@ -289,9 +297,6 @@ fn pan_tilt(args: PanTiltPeerArgs) -> Result<ExitCode> {
             .unwrap_or_default()
     );
     let steps = step_in_real_time(&sim, stop.flag(), limit);
-    outln!(
-        "{}",
-        serde_json::json!({ "steps": steps.steps, "overruns": steps.overruns, "peer": format!("{:?}", peer.stats()) })
-    )?;
+    report(steps, format!("{:?}", peer.stats()).into())?;
     Ok(ExitCode::SUCCESS)
 }

@@ -26,7 +26,6 @@ use crate::message::{Command, Param, Request};
 use crate::probe::ModuleReport;
 use crate::serial::SerialTransport;
 use crate::transport::Transport;
-use crate::wait::wait;
 
 /// How often `move_to` looks at the latest reading (run clock).
 const MOVE_POLL: Duration = Duration::from_millis(10);
@@ -211,7 +210,7 @@ impl PowerCubePanTilt {
     pub fn probe(&self) -> Result<[Result<ModuleReport, DriverError>; 2], DriverError> {
         let (answer, rx) = oneshot::channel();
         self.submit(Job::Probe { answer })?;
-        wait(rx).map_err(|_| self.thread_gone())
+        pollster::block_on(rx).map_err(|_| self.thread_gone())
     }
 
     fn submit(&self, job: Job) -> Result<(), DriverError> {
@@ -359,7 +358,9 @@ impl PanTilt for PowerCubePanTilt {
 
     fn command(&self, pan: f64, tilt: f64, speed: f64) -> Result<(), DriverError> {
         let rx = self.start_command(pan, tilt, speed)?;
-        wait(rx).map_err(|_| self.thread_gone())?.map(drop)
+        pollster::block_on(rx)
+            .map_err(|_| self.thread_gone())?
+            .map(drop)
     }
 
     fn move_to(&self, pan: f64, tilt: f64, speed: f64) -> DriverFuture<'_, PanTiltState> {
@@ -404,7 +405,9 @@ impl PanTilt for PowerCubePanTilt {
             .collect();
         let (answer, rx) = oneshot::channel();
         self.submit(Job::Exchange { steps, answer })?;
-        wait(rx).map_err(|_| self.thread_gone())?.map(drop)
+        pollster::block_on(rx)
+            .map_err(|_| self.thread_gone())?
+            .map(drop)
     }
 }
 

@@ -33,7 +33,6 @@ mod peer;
 mod probe;
 mod serial;
 mod transport;
-mod wait;
 
 pub use backend::{OpenError, PowerCubePanTilt};
 #[cfg(feature = "socketcan")]

@@ -26,7 +26,6 @@
 
 pub mod axes;
 mod backend;
-mod blocking;
 mod camera_thread;
 mod config;
 mod conversion;

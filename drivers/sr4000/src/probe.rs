@@ -13,7 +13,6 @@ use rosie_drivers::RangeCamera;
 use rosie_time::VirtualClock;
 
 use crate::backend::Sr4000;
-use crate::blocking::block_on;
 use crate::config::Sr4000Config;
 use crate::error::Sr4000Error;
 
@@ -59,7 +58,7 @@ impl fmt::Display for ProbeReport {
 /// thread; at most `open_timeout` to open, `timeout` for the frame, `open_timeout` to close).
 pub fn probe(config: &Sr4000Config) -> Result<ProbeReport, Sr4000Error> {
     let camera = Sr4000::open(config.clone(), Arc::new(VirtualClock::new()))?;
-    let frame = block_on(camera.capture()).map_err(Sr4000Error::Capture)?;
+    let frame = pollster::block_on(camera.capture()).map_err(Sr4000Error::Capture)?;
     let report = ProbeReport {
         library: camera.library().to_owned(),
         address: config.address.to_string(),

@@ -78,24 +78,7 @@ fn clock() -> (VirtualClock, Arc<dyn Clock>) {
 }
 
 /// A minimal executor: the capture future must not need tokio.
-fn block_on<F: std::future::Future>(future: F) -> F::Output {
-    use std::task::{Context, Poll, Wake, Waker};
-    struct Unpark(std::thread::Thread);
-    impl Wake for Unpark {
-        fn wake(self: Arc<Self>) {
-            self.0.unpark();
-        }
-    }
-    let mut future = std::pin::pin!(future);
-    let waker = Waker::from(Arc::new(Unpark(std::thread::current())));
-    let mut cx = Context::from_waker(&waker);
-    loop {
-        if let Poll::Ready(out) = future.as_mut().poll(&mut cx) {
-            return out;
-        }
-        std::thread::park();
-    }
-}
+use pollster::block_on;
 
 fn capture(camera: &Sr4000) -> Result<RangeFrame, DriverError> {
     block_on(camera.capture())

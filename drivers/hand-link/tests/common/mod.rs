@@ -4,12 +4,10 @@
 
 #![allow(dead_code)]
 
-use std::future::Future;
-use std::pin::pin;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
-use std::task::{Context, Poll, Wake, Waker};
-use std::thread::{JoinHandle, Thread};
+use std::task::Poll;
+use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use rosie_drivers::{
@@ -240,23 +238,7 @@ impl Drop for Stepper {
 }
 
 /// Run `f` to completion on this thread, parking between polls: no tokio.
-pub fn block_on<F: Future>(f: F) -> F::Output {
-    struct Unpark(Thread);
-    impl Wake for Unpark {
-        fn wake(self: Arc<Self>) {
-            self.0.unpark();
-        }
-    }
-    let waker = Waker::from(Arc::new(Unpark(std::thread::current())));
-    let mut cx = Context::from_waker(&waker);
-    let mut f = pin!(f);
-    loop {
-        if let Poll::Ready(v) = f.as_mut().poll(&mut cx) {
-            return v;
-        }
-        std::thread::park_timeout(Duration::from_millis(50));
-    }
-}
+pub use pollster::block_on;
 
 /// Wait (wall time, generously) until `ready` holds; panics with `what` if it never does.
 pub fn eventually(what: &str, mut ready: impl FnMut() -> bool) {
