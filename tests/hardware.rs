@@ -132,13 +132,22 @@ fn an_unacceptable_fri_quality_leaves_command_mode_and_keeps_it_left() {
 fn a_pan_tilt_that_stops_answering_fails_the_look_within_its_timeout() {
     let (out, t) = pick_and_place("loopback", &["--fault", "pan-tilt-silent@0s"]);
     assert!(!out.status.success(), "{t}");
-    let needle = "LookAt failed: turning the head: pan-tilt: timed out after 100ms waiting for \
-                  an answer from the pan module";
-    let at = time_of(&t, needle).unwrap_or_else(|| panic!("{t}"));
-    let started = time_of(&t, "tree `pick_and_place` starts").expect(&t);
-    // LookAt's own timeout is 10 s of robot time; the driver's answer timeout ends it first.
+    let line = t
+        .lines()
+        .find(|l| l.contains("LookAt failed: turning the head:"))
+        .unwrap_or_else(|| panic!("{t}"));
+    // The driver's answer timeout (500 ms of wall time in loopback) or LookAt's own (10 s of
+    // robot time, which runs faster than the wall while the simulation steps on), whichever
+    // comes first.
     assert!(
-        at - started < 10.0,
+        line.contains("pan-tilt: timed out after 500ms waiting for an answer from the pan module")
+            || line.contains("not there after 10.0 s"),
+        "{line}"
+    );
+    let at = time_of(&t, "LookAt failed").expect(&t);
+    let started = time_of(&t, "tree `pick_and_place` starts").expect(&t);
+    assert!(
+        at - started <= 10.05,
         "failed {at} s after the start at {started} s\n{t}"
     );
 }

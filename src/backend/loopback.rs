@@ -242,16 +242,20 @@ pub fn loopback(
             controller: Some(controller),
             ..arm
         }),
+        // The wall-clock limits are wider than on the robot, for the same reason as FRI's
+        // silence limit: the hand's readings come with the simulation's steps, which pause while
+        // perception runs in the drive loop, and a module's answer waits for the world's lock
+        // while a lock-step FRI cycle holds it.
         hand: Some(HandDescription {
             controller: hand.local_addr().map_err(peer_error)?,
             bind: Some(local),
-            staleness: None,
+            staleness: Some(Duration::from_secs(2)),
         }),
         pan_tilt: Some(PanTiltDescription {
             port: head.slave_path().to_path_buf(),
             pan_module: None,
             tilt_module: None,
-            answer_timeout: None,
+            answer_timeout: Some(Duration::from_millis(500)),
         }),
         camera: None,
     };
@@ -300,8 +304,9 @@ pub fn loopback(
 
 impl Loopback {
     /// Stops the arm's loop (it brakes and leaves command mode over FRI, so the simulation
-    /// steps meanwhile), then the peers.
-    pub fn stop(mut self) {
+    /// steps meanwhile). Returns the hand and head peers, for the caller to keep until the last
+    /// handle on the robot is gone: a backend that outlives its peer talks to a closed port.
+    pub fn stop(mut self) -> Peers {
         if let Some(arm_loop) = self.arm_loop.take() {
             let control = self.fri.clone();
             let stopped = crate::wall_steps::step_until(&self.sim, move || {
@@ -337,7 +342,17 @@ impl Loopback {
         if let Some(p) = self.peer_loop.take() {
             let _ = p.stop();
         }
+        Peers {
+            _hand: self._hand.clone(),
+            _head: self._head.clone(),
+        }
     }
+}
+
+/// The hand and head peers of a stopped loopback robot, alive while this is.
+pub struct Peers {
+    _hand: Arc<HandPeer>,
+    _head: Arc<ModulePeer>,
 }
 
 impl Drop for Loopback {

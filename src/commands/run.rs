@@ -475,10 +475,9 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
                 .unwrap_or(RunOutcome::TickLimit),
             None => run.await,
         };
-        if let Some(s) = simulated {
-            // The arm brakes and holds where it is once its loop ends.
-            s.finish();
-        }
+        // The arm brakes and holds where it is once its loop ends; what `finish` returns lives
+        // until the tree (and its handles on the robot) is gone.
+        let _peers = simulated.map(RunRobot::finish);
         if let Some(log) = log {
             let mut record = BTreeMap::new();
             let (status, code) = match &outcome {
@@ -521,7 +520,7 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
         if simulated_robot {
             outln!("what happened:\n{}", account.render().trim_end())?;
         }
-        Ok(match outcome {
+        let code = match outcome {
             RunOutcome::Finished(Status::Success) => {
                 outln!(
                     "{}: success after {} ticks",
@@ -557,7 +556,11 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
                 outln!("{}: halted", tree.info().name())?;
                 ExitCode::from(received.get().map_or(130, StopSignal::exit_code))
             }
-        })
+        };
+        // The tree's handles on the robot first, then the peers its backends talked to.
+        drop(tree);
+        drop(_peers);
+        Ok(code)
     })
 }
 
@@ -592,15 +595,13 @@ impl RunRobot {
         }
     }
 
-    /// Stops the arm's loop.
-    fn finish(self) {
+    /// Stops the arm's loop; returns what must outlive the robot's handles (the loopback
+    /// peers).
+    fn finish(self) -> Option<Box<dyn std::any::Any>> {
         let stopped = match self {
             RunRobot::Sim(s) => s.arm_loop.stop(),
             #[cfg(all(feature = "fri", feature = "hand-link", feature = "powercube"))]
-            RunRobot::Loopback(l) => {
-                l.stop();
-                return;
-            }
+            RunRobot::Loopback(l) => return Some(Box::new(l.stop())),
             RunRobot::Hardware(h) => {
                 let stopped = h.arm_loop.stop();
                 #[cfg(feature = "fri")]
@@ -612,6 +613,7 @@ impl RunRobot {
             Ok(stats) => tracing::debug!(cycles = stats.cycles, "arm loop stopped"),
             Err(e) => tracing::warn!("arm loop: {e}"),
         }
+        None
     }
 }
 

@@ -184,13 +184,8 @@ impl Link {
         let mut outbox = lock(&self.shared.outbox);
         let sequence = outbox.next;
         let bytes = CommandDatagram { sequence, command }.encode();
-        self.shared
-            .socket
-            .send_to(&bytes, self.shared.controller)
-            .map_err(|e| DriverError::ConnectionLost {
-                device: "hand",
-                reason: format!("sending a command to {}: {e}", self.shared.controller),
-            })?;
+        // Pending before the first send: a send that fails (a full buffer, a network briefly
+        // unreachable) leaves the link thread re-sending it, so a stop is never lost.
         let now = Instant::now();
         outbox.next = sequence.next();
         outbox.last_sent = Some(sequence);
@@ -201,6 +196,16 @@ impl Link {
             sent_at: now,
         });
         bump(&self.shared.counters.sent);
+        self.shared
+            .socket
+            .send_to(&bytes, self.shared.controller)
+            .map_err(|e| DriverError::ConnectionLost {
+                device: "hand",
+                reason: format!(
+                    "sending a command to {} (it will be sent again): {e}",
+                    self.shared.controller
+                ),
+            })?;
         Ok(sequence)
     }
 

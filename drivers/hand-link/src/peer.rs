@@ -15,7 +15,7 @@
 //! Commands are applied on the peer's own receive thread, as a controller applies them when they
 //! arrive. Fault injection: a seeded fraction of datagrams (both directions) is dropped, and the
 //! peer can go silent (the link cut: nothing sent, everything received discarded) or report fault
-//! bits. The drop pattern comes from a Xoshiro256++ generator seeded by [`PeerConfig::seed`]; which
+//! bits. The drop pattern comes from a small generator (`fastrand`) seeded by [`PeerConfig::seed`]; which
 //! datagrams it hits still depends on how many pass, which depends on thread timing.
 
 use std::net::{SocketAddr, UdpSocket};
@@ -204,7 +204,9 @@ impl HandPeer {
             running: AtomicBool::new(true),
             silent: AtomicBool::new(false),
             injected_faults: AtomicU32::new(0),
-            next_state: AtomicU32::new(0),
+            // A fresh start for every peer, as the remote's commands have: a remote that heard
+            // an earlier controller must not take this one's readings for late copies.
+            next_state: AtomicU32::new(crate::sequence::session_start().value()),
             loss: Mutex::new(Loss {
                 rng: fastrand::Rng::with_seed(config.seed),
                 fraction,

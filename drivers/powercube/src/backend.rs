@@ -45,6 +45,20 @@ pub enum OpenError {
     /// A module did not answer, or answered nonsense, during start-up.
     #[error("pan-tilt: start-up failed: {0}")]
     Device(#[from] DriverError),
+    /// A module did not report HOME_OK within the homing time.
+    #[error(
+        "pan-tilt: the {axis} module (id {module}) did not home within {after:?} (state {state})"
+    )]
+    NotHomed {
+        /// `"pan"` or `"tilt"`.
+        axis: &'static str,
+        /// Its bus id.
+        module: u8,
+        /// How long it was given.
+        after: Duration,
+        /// Its CubeState when the wait ended.
+        state: crate::CubeState,
+    },
     /// A module still reports ERROR after Reset.
     #[error("pan-tilt: the {axis} module (id {module}) reports {state} after Reset")]
     Faulted {
@@ -98,6 +112,9 @@ pub struct PowerCubePanTilt {
     shared: Arc<Mutex<Shared>>,
     thread: Option<JoinHandle<()>>,
     link: String,
+    /// Set by every Halt this handle sends: the next command resets the modules first, even
+    /// before a poll has shown them HALTED.
+    halted: Arc<std::sync::atomic::AtomicBool>,
 }
 
 impl std::fmt::Debug for PowerCubePanTilt {
@@ -142,7 +159,28 @@ impl PowerCubePanTilt {
         }
         for axis in Axis::BOTH {
             let module = bus.module(axis).get();
-            let state = bus.read_state(axis)?;
+            let mut state = bus.read_state(axis)?;
+            if !state.error() && !state.has(crate::CubeState::HOME_OK) {
+                // Modules move only once homed; after power-up they are not.
+                tracing::info!("pan-tilt: homing the {} module (id {module})", axis.name());
+                bus.exchange(axis, Request::Command(Command::Home))?;
+                let deadline = Instant::now() + config.home_timeout;
+                loop {
+                    state = bus.read_state(axis)?;
+                    if state.has(crate::CubeState::HOME_OK) || state.error() {
+                        break;
+                    }
+                    if Instant::now() >= deadline {
+                        return Err(OpenError::NotHomed {
+                            axis: axis.name(),
+                            module,
+                            after: config.home_timeout,
+                            state,
+                        });
+                    }
+                    std::thread::sleep(Duration::from_millis(20));
+                }
+            }
             if state.error() {
                 return Err(OpenError::Faulted {
                     axis: axis.name(),
@@ -198,6 +236,7 @@ impl PowerCubePanTilt {
             shared,
             thread: Some(thread),
             link,
+            halted: Arc::new(std::sync::atomic::AtomicBool::new(false)),
         })
     }
 
@@ -210,7 +249,7 @@ impl PowerCubePanTilt {
     pub fn probe(&self) -> Result<[Result<ModuleReport, DriverError>; 2], DriverError> {
         let (answer, rx) = oneshot::channel();
         self.submit(Job::Probe { answer })?;
-        pollster::block_on(rx).map_err(|_| self.thread_gone())
+        wait(rx).map_err(|_| self.thread_gone())
     }
 
     fn submit(&self, job: Job) -> Result<(), DriverError> {
@@ -284,9 +323,22 @@ impl PowerCubePanTilt {
         speed: f64,
     ) -> Result<oneshot::Receiver<Result<u64, DriverError>>, DriverError> {
         self.config.limits.check(pan, tilt, speed)?;
-        self.reading()?;
+        let reading = self.reading()?;
         let (vel, acc) = (speed as f32, self.config.acceleration as f32);
-        let mut steps = Vec::with_capacity(6);
+        let mut steps = Vec::with_capacity(8);
+        // A halted module takes no motion command until it is reset (as the vendor's drivers
+        // do after every Halt): the head's own Halt, or one from a skill that was stopped.
+        let halted = self.halted.swap(false, std::sync::atomic::Ordering::AcqRel);
+        if halted
+            || reading
+                .state
+                .iter()
+                .any(|s| s.has(crate::CubeState::HALTED))
+        {
+            for axis in Axis::BOTH {
+                steps.push((axis, Request::Command(Command::Reset)));
+            }
+        }
         for axis in Axis::BOTH {
             steps.push((
                 axis,
@@ -336,12 +388,17 @@ impl PowerCubePanTilt {
 /// `move_to`. It only queues the Halt (a drop must not block).
 struct HaltOnDrop<'a> {
     jobs: &'a Sender<Job>,
+    halted: &'a std::sync::atomic::AtomicBool,
     armed: bool,
 }
 
 impl Drop for HaltOnDrop<'_> {
     fn drop(&mut self) {
-        if self.armed && self.jobs.send(Job::Halt).is_err() {
+        if self.armed {
+            self.halted
+                .store(true, std::sync::atomic::Ordering::Release);
+        }
+        if self.armed && self.jobs.send(Job::Halt { answer: None }).is_err() {
             tracing::warn!("pan-tilt: move_to ended early but the I/O thread is gone: cannot halt");
         }
     }
@@ -358,9 +415,7 @@ impl PanTilt for PowerCubePanTilt {
 
     fn command(&self, pan: f64, tilt: f64, speed: f64) -> Result<(), DriverError> {
         let rx = self.start_command(pan, tilt, speed)?;
-        pollster::block_on(rx)
-            .map_err(|_| self.thread_gone())?
-            .map(drop)
+        wait(rx).map_err(|_| self.thread_gone())?.map(drop)
     }
 
     fn move_to(&self, pan: f64, tilt: f64, speed: f64) -> DriverFuture<'_, PanTiltState> {
@@ -371,6 +426,7 @@ impl PanTilt for PowerCubePanTilt {
             let start = self.clock.now();
             let mut guard = HaltOnDrop {
                 jobs: &self.jobs,
+                halted: &self.halted,
                 armed: true,
             };
             let rx = self.start_command(pan, tilt, speed)?;
@@ -379,7 +435,16 @@ impl PanTilt for PowerCubePanTilt {
             let deadline = start.saturating_add(timeout);
             loop {
                 let reading = self.reading()?;
-                if reading.generation > commanded && reading.state.iter().all(|s| s.arrived()) {
+                let there = [(Axis::Pan, pan), (Axis::Tilt, tilt)]
+                    .iter()
+                    .all(|&(axis, head)| {
+                        (reading.position[axis.index()] - self.axis(axis).to_module(head)).abs()
+                            <= ARRIVED
+                    });
+                if reading.generation > commanded
+                    && there
+                    && reading.state.iter().all(|s| s.arrived())
+                {
                     guard.armed = false;
                     return Ok(self.head_state(&reading));
                 }
@@ -399,16 +464,26 @@ impl PanTilt for PowerCubePanTilt {
     }
 
     fn stop(&self) -> Result<(), DriverError> {
-        let steps = Axis::BOTH
-            .iter()
-            .map(|&axis| (axis, Request::Command(Command::Halt)))
-            .collect();
+        self.halted
+            .store(true, std::sync::atomic::Ordering::Release);
         let (answer, rx) = oneshot::channel();
-        self.submit(Job::Exchange { steps, answer })?;
-        pollster::block_on(rx)
-            .map_err(|_| self.thread_gone())?
-            .map(drop)
+        self.submit(Job::Halt {
+            answer: Some(answer),
+        })?;
+        wait(rx).map_err(|_| self.thread_gone())?.map(drop)
     }
+}
+
+/// How close (rad, module angle) a module must be to its target for a move to have arrived, on
+/// top of its RAMP_END flag: a module that ignored the ramp (halted, not homed) reports the
+/// flag at its old position.
+const ARRIVED: f64 = 0.005;
+
+/// Blocks the calling thread until the I/O thread answers. `unconstrained`: inside a tokio
+/// task whose cooperative budget is spent, a oneshot would otherwise hand its waker to the
+/// scheduler and never wake this parked thread.
+fn wait<T>(rx: oneshot::Receiver<T>) -> Result<T, oneshot::error::RecvError> {
+    pollster::block_on(tokio::task::unconstrained(rx))
 }
 
 impl Drop for PowerCubePanTilt {

@@ -93,8 +93,11 @@ pub(crate) enum Job {
         steps: Vec<(Axis, Request)>,
         answer: oneshot::Sender<Result<u64, DriverError>>,
     },
-    /// Halt both modules; nobody waits for it (the drop path of `move_to`).
-    Halt,
+    /// Halt both modules, each whatever the other answered; `answer`, if any, gets the first
+    /// failure (none waits on the drop path of `move_to`).
+    Halt {
+        answer: Option<oneshot::Sender<Result<u64, DriverError>>>,
+    },
     /// State, position and range of both modules.
     Probe {
         answer: oneshot::Sender<[Result<ModuleReport, DriverError>; 2]>,
@@ -168,12 +171,18 @@ impl Bus {
         )
     }
 
-    fn halt_both(&mut self) {
+    /// Halts both modules: the second is sent its Halt even when the first did not answer.
+    fn halt_both(&mut self) -> Result<(), DriverError> {
+        let mut first = Ok(());
         for axis in Axis::BOTH {
             if let Err(e) = self.exchange(axis, Request::Command(Command::Halt)) {
                 tracing::warn!("halting the {} module: {e}", axis.name());
+                if first.is_ok() {
+                    first = Err(e);
+                }
             }
         }
+        first
     }
 }
 
@@ -270,7 +279,12 @@ pub(crate) fn run(
                 // The caller may have given up (a dropped move_to); nothing to do then.
                 let _ = answer.send(result);
             }
-            Ok(Job::Halt) => bus.halt_both(),
+            Ok(Job::Halt { answer }) => {
+                let result = bus.halt_both().map(|()| generation);
+                if let Some(answer) = answer {
+                    let _ = answer.send(result);
+                }
+            }
             Ok(Job::Probe { answer }) => {
                 let reports = [bus.probe(Axis::Pan), bus.probe(Axis::Tilt)];
                 let _ = answer.send(reports);

@@ -78,6 +78,9 @@ pub struct PowerCubeConfig {
     pub stale_limit: Duration,
     /// Time added to a move's expected duration before `move_to` gives up (run clock).
     pub move_margin: Duration,
+    /// How long a module that is not homed (no HOME_OK after power-up) may take to home at
+    /// open (wall time); PowerCube modules move only once homed.
+    pub home_timeout: Duration,
 }
 
 impl Default for PowerCubeConfig {
@@ -101,6 +104,7 @@ impl Default for PowerCubeConfig {
             poll_period: Duration::from_millis(20),
             stale_limit: Duration::from_millis(500),
             move_margin: Duration::from_secs(1),
+            home_timeout: Duration::from_secs(30),
         }
     }
 }
@@ -144,13 +148,29 @@ impl PowerCubeConfig {
                 self.acceleration
             ));
         }
-        for (name, d) in [
-            ("answer_timeout", self.answer_timeout),
-            ("poll_period", self.poll_period),
-            ("stale_limit", self.stale_limit),
+        // Bounded above, too: every wait of the I/O thread (and of `stop`) is at most a few
+        // answer timeouts, and a deadline of `now + timeout` must not overflow.
+        let hour = Duration::from_secs(3600);
+        for (name, d, most) in [
+            (
+                "answer_timeout",
+                self.answer_timeout,
+                Duration::from_secs(2),
+            ),
+            ("poll_period", self.poll_period, Duration::from_secs(1)),
+            ("stale_limit", self.stale_limit, Duration::from_secs(60)),
+            ("move_margin", self.move_margin, hour),
+            ("home_timeout", self.home_timeout, Duration::from_secs(300)),
         ] {
-            if d.is_zero() {
+            if d.is_zero() && name != "move_margin" {
                 return Err(format!("{name} is zero"));
+            }
+            if d > most {
+                return Err(format!(
+                    "{name} {} ms is more than {} ms",
+                    d.as_millis(),
+                    most.as_millis()
+                ));
             }
         }
         Ok(())

@@ -289,10 +289,15 @@ impl Modules {
                     &mut self.tilt
                 };
                 match c {
-                    Command::Reset => m.error = false,
+                    Command::Reset => {
+                        m.error = false;
+                        m.halted = false;
+                    }
                     Command::Home => m.homed = true,
                     Command::Halt => {
                         m.halted = true;
+                        // Halted where it is: a later ramp of the other axis keeps this one.
+                        m.target = None;
                         if let Err(e) = self.device.stop() {
                             tracing::debug!("pan-tilt peer: stop failed: {e}");
                             m.error = true;
@@ -331,11 +336,28 @@ impl Modules {
         } else {
             &mut self.tilt
         };
+        if m.halted {
+            // A halted module ignores motion until it is reset, as the real modules do.
+            tracing::debug!("pan-tilt peer: ramp ignored: the module is halted (Reset first)");
+            return;
+        }
         m.target = Some(m.axis.to_head(module_angle));
-        m.halted = false;
         let other_now = current.map(|s| if is_pan { s.tilt } else { s.pan });
-        let pan = self.pan.target.or(other_now).unwrap_or(0.0);
-        let tilt = self.tilt.target.or(other_now).unwrap_or(0.0);
+        // The relayed angle went through f32: clamp it into the head's range, as a module
+        // clamps to its MinPos/MaxPos (1.57 as f32 is above 1.57).
+        let limits = self.device.limits().clone();
+        let pan = self
+            .pan
+            .target
+            .or(other_now)
+            .unwrap_or(0.0)
+            .clamp(limits.pan.0, limits.pan.1);
+        let tilt = self
+            .tilt
+            .target
+            .or(other_now)
+            .unwrap_or(0.0)
+            .clamp(limits.tilt.0, limits.tilt.1);
         let speed = f64::from(self.pan.target_vel.min(self.tilt.target_vel));
         if let Err(e) = self.device.command(pan, tilt, speed) {
             tracing::debug!("pan-tilt peer: command failed: {e}");

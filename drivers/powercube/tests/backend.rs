@@ -152,6 +152,17 @@ async fn stop_halts_both_modules_where_they_are() {
             .map(|s| !s.moving && (s.pan - held.pan).abs() < 1e-5)
             .unwrap_or(false)
     });
+    // Halted modules ignore motion until reset (the peer, as the real ones): the next move
+    // resets them first and gets there.
+    let _sim = Sim::start(rig.clock.clone(), Duration::from_millis(2));
+    let arrived = pt
+        .move_to(0.2, 0.3, 0.5)
+        .await
+        .expect("a move after the halt");
+    assert!(
+        (arrived.pan - 0.2).abs() < 1e-3 && (arrived.tilt - 0.3).abs() < 1e-3,
+        "{arrived:?}"
+    );
 }
 
 #[tokio::test]
@@ -354,9 +365,11 @@ fn probe_reports_state_position_and_range() {
     let tilt = tilt.expect("tilt");
     assert_eq!(tilt.module.get(), 11);
     assert!((tilt.range.1 - 1.3).abs() < 1e-6);
+    // Homed at open: the modules came up without HOME_OK.
+    assert!(pan.state.has(CubeState::HOME_OK), "{pan}");
     assert!(
         pan.to_string()
-            .starts_with("module 12: state 0x00008000 (RAMP_END)"),
+            .starts_with("module 12: state 0x00008002 (HOME_OK|RAMP_END)"),
         "{pan}"
     );
 }

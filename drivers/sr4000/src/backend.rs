@@ -5,7 +5,7 @@
 //! it is first polled and awaits a `tokio::sync::oneshot`, so it works under tokio on the robot
 //! and under the simulator's own polling loop alike; dropping the future cancels the request
 //! (the camera thread skips it if it has not started it). The frame is stamped with the run's
-//! clock on the camera thread the moment `SR_Acquire` returns, which is when the frame arrived.
+//! clock on the camera thread as `SR_Acquire` is called, the start of the exposure.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;

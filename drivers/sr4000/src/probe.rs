@@ -58,7 +58,8 @@ impl fmt::Display for ProbeReport {
 /// thread; at most `open_timeout` to open, `timeout` for the frame, `open_timeout` to close).
 pub fn probe(config: &Sr4000Config) -> Result<ProbeReport, Sr4000Error> {
     let camera = Sr4000::open(config.clone(), Arc::new(VirtualClock::new()))?;
-    let frame = pollster::block_on(camera.capture()).map_err(Sr4000Error::Capture)?;
+    let frame = pollster::block_on(tokio::task::unconstrained(camera.capture()))
+        .map_err(Sr4000Error::Capture)?;
     let report = ProbeReport {
         library: camera.library().to_owned(),
         address: config.address.to_string(),

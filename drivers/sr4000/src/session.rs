@@ -177,16 +177,40 @@ impl Session {
         Some(String::from_utf8_lossy(&bytes).trim().to_owned())
     }
 
-    /// Takes one frame: `SR_Acquire`, stamp, the three images, `SR_CoordTrfFlt`, conversion.
+    /// Takes one frame: stamp, `SR_Acquire`, the three images, `SR_CoordTrfFlt`, conversion.
+    ///
+    /// The stamp is taken as the acquisition starts, the nearest the library lets us come to
+    /// the exposure ([`RangeFrame::stamp`]): after `SR_Acquire` returns, integration and the
+    /// transfer (tens of ms) have passed, and a panning head has moved on.
     pub(crate) fn capture(&mut self, clock: &Arc<dyn Clock>) -> Result<RangeFrame, DriverError> {
+        let stamp = clock.now();
         // SAFETY: `cam` is the open handle.
         let code = unsafe { (self.lib.acquire)(self.cam) };
-        let stamp = clock.now();
         if code < 0 {
             return Err(DriverError::ConnectionLost {
                 device: "camera",
                 reason: format!("SR_Acquire returned {code}"),
             });
+        }
+        // The library writes rows x cols floats into our buffers and hands us images of that
+        // size: the size must still be the one the buffers were made for.
+        match self.frame_size() {
+            Ok((w, h, _)) if (w, h) == (self.width, self.height) => {}
+            Ok((w, h, _)) => {
+                return Err(DriverError::Faulted {
+                    device: "camera",
+                    reason: format!(
+                        "the frame size changed from {}x{} to {w}x{h} while open",
+                        self.width, self.height
+                    ),
+                });
+            }
+            Err(e) => {
+                return Err(DriverError::Faulted {
+                    device: "camera",
+                    reason: e.to_string(),
+                });
+            }
         }
         self.convert(stamp).map_err(FrameError::into_driver_error)
     }
