@@ -33,6 +33,10 @@ pub struct FriConfig {
     /// Cycles at its velocity limit a joint may be from the controller's commanded position
     /// before a target is a jump ([`crate::CommandGuard::jump_cycles`]).
     pub jump_cycles: f64,
+    /// The lowest `safetyLimits` factor command mode is entered at: the share of the limits the
+    /// motion controller plans with (0.85 by default, `LimitFractions`). Below it every fast
+    /// move would be shaped by the guard until its lag counted as a jump.
+    pub min_safety_factor: f32,
 }
 
 impl Default for FriConfig {
@@ -45,6 +49,7 @@ impl Default for FriConfig {
             handshake_timeout: Duration::from_secs(5),
             krl: KrlRequests::default(),
             jump_cycles: 10.0,
+            min_safety_factor: 0.85,
         }
     }
 }
@@ -71,6 +76,12 @@ impl FriConfig {
             return Err(format!(
                 "max_lost_in_a_row {} must be 1-50 (50 is 100 ms without a measurement)",
                 self.max_lost_in_a_row
+            ));
+        }
+        if !(self.min_safety_factor > 0.0 && self.min_safety_factor <= 1.0) {
+            return Err(format!(
+                "min_safety_factor {} must be in (0, 1]",
+                self.min_safety_factor
             ));
         }
         if !(self.jump_cycles.is_finite() && (1.0..=50.0).contains(&self.jump_cycles)) {

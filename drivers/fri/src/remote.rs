@@ -476,7 +476,7 @@ impl FriArm {
     }
 
     /// Why the controller cannot be asked for command mode now, if it cannot.
-    fn entry_refusal(m: &Measurement) -> Option<String> {
+    fn entry_refusal(m: &Measurement, min_safety_factor: f32) -> Option<String> {
         let mut why = Vec::new();
         if m.intf.state != FriState::Monitor {
             why.push(format!("state {} (MON needed)", m.intf.state.name()));
@@ -505,10 +505,11 @@ impl FriArm {
                 why.push(format!("{name} {t} s (this remote runs at {cycle} s)"));
             }
         }
-        if m.intf.safety_limits < 0.999 {
+        if m.intf.safety_limits < min_safety_factor {
             why.push(format!(
-                "safetyLimits {:.3} (the motion controller plans at the full limits: run the \
-                 controller at 100 %)",
+                "safetyLimits {:.3} (below {min_safety_factor}, the share of the limits the \
+                 motion controller plans with: raise the override, or lower the motion \
+                 controller's `safety_factor` and `min_safety_factor` together)",
                 m.intf.safety_limits
             ));
         }
@@ -554,7 +555,9 @@ impl FriArm {
             Phase::Monitor => {
                 let request = if in_command && !self.want_command {
                     ModeRequest::Leave
-                } else if self.want_command && Self::entry_refusal(m).is_none() {
+                } else if self.want_command
+                    && Self::entry_refusal(m, self.config.min_safety_factor).is_none()
+                {
                     ModeRequest::Enter
                 } else {
                     ModeRequest::None
@@ -622,11 +625,13 @@ impl FriArm {
                         "the controller did not enter command mode within {} ms of its cycles: \
                          {}",
                         self.config.handshake_timeout.as_millis(),
-                        Self::entry_refusal(m).unwrap_or_else(|| {
-                            "asked, but the KRL program did not switch (does it follow the \
+                        Self::entry_refusal(m, self.config.min_safety_factor).unwrap_or_else(
+                            || {
+                                "asked, but the KRL program did not switch (does it follow the \
                              `krl:` convention?)"
-                                .into()
-                        })
+                                    .into()
+                            }
+                        )
                     )
                 } else {
                     format!(

@@ -418,6 +418,10 @@ fn implausible_values_are_refused_and_a_reduced_safety_factor_bars_command_mode(
         .err()
         .expect("refused");
     assert!(e.to_string().contains("safetyLimits 0.500"), "{e}");
+    // Down to the share of the limits the motion controller plans with, the arm is commanded.
+    let mut rig = rig_with(PeerFaults::default(), FriConfig::default(), 0.9).expect("enters");
+    follow(&mut rig, 0, 500).unwrap();
+    assert_eq!(rig.control.state(), FriState::Command);
 }
 
 #[test]
