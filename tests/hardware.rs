@@ -144,11 +144,12 @@ fn a_pan_tilt_that_stops_answering_fails_the_look_within_its_timeout() {
             || line.contains("not there after 10.0 s"),
         "{line}"
     );
+    // LookAt starts as ClearView, the step before it, reports the view clear.
     let at = time_of(&t, "LookAt failed").expect(&t);
-    let started = time_of(&t, "tree `pick_and_place` starts").expect(&t);
+    let started = time_of(&t, "ClearView: arm and hand out of the camera's view").expect(&t);
     assert!(
         at - started <= 10.05,
-        "failed {at} s after the start at {started} s\n{t}"
+        "failed {at} s, LookAt began at {started} s\n{t}"
     );
 }
 
