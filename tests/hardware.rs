@@ -248,9 +248,12 @@ fn check_hardware_and_a_tree_on_the_robot_path_against_peer_processes() {
     std::fs::write(
         &robot,
         format!(
-            "arm:\n  bind: 127.0.0.1:{arm}\n  controller: 127.0.0.1:{krc}\n  handshake_timeout: 3s\n\
-             hand:\n  controller: 127.0.0.1:{hand}\n\
-             pan_tilt:\n  port: {}\n\
+            // Wall-clock limits for a loaded CI machine, where a peer process may not be
+            // scheduled for a while: wider than the robot's defaults.
+            "arm:\n  bind: 127.0.0.1:{arm}\n  controller: 127.0.0.1:{krc}\n  handshake_timeout: 3s\n  \
+             silence_timeout: 2s\n\
+             hand:\n  controller: 127.0.0.1:{hand}\n  staleness: 2s\n\
+             pan_tilt:\n  port: {}\n  answer_timeout: 1s\n\
              camera:\n  address: 192.168.1.42\n  library: {}\n",
             link.display(),
             library.display()
