@@ -1,9 +1,86 @@
-//! A flag that SIGINT or SIGTERM sets, for the long-running commands that are plain loops on
-//! threads (the device peers, the loop-jitter measurement) rather than a tree on tokio: they
-//! check it every cycle and end cleanly (their remote side sees the link end, not a crash).
+//! The signals that stop a command: the handlers `rosie run` halts its tree on ([`StopSignals`]),
+//! and a flag they set for the long-running commands that are plain loops on threads (the device
+//! peers, the loop-jitter measurement) rather than a tree on tokio ([`StopFlag`]): those check it
+//! every cycle and end cleanly (their remote side sees the link end, not a crash).
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+
+/// A signal that stops a run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(not(unix), allow(dead_code))]
+pub(crate) enum StopSignal {
+    Interrupt,
+    Terminate,
+    Hangup,
+}
+
+impl StopSignal {
+    pub(crate) fn name(self) -> &'static str {
+        match self {
+            StopSignal::Interrupt => "SIGINT",
+            StopSignal::Terminate => "SIGTERM",
+            StopSignal::Hangup => "SIGHUP",
+        }
+    }
+
+    /// 128 + the signal's number.
+    pub(crate) fn exit_code(self) -> u8 {
+        match self {
+            StopSignal::Interrupt => 130,
+            StopSignal::Terminate => 143,
+            StopSignal::Hangup => 129,
+        }
+    }
+}
+
+/// The installed handlers; a signal that comes before [`StopSignals::next`] is polled is kept.
+#[cfg(unix)]
+pub(crate) struct StopSignals {
+    interrupt: tokio::signal::unix::Signal,
+    terminate: tokio::signal::unix::Signal,
+    hangup: tokio::signal::unix::Signal,
+}
+
+#[cfg(unix)]
+impl StopSignals {
+    /// Installs the three handlers (inside the runtime).
+    pub(crate) fn install() -> std::io::Result<StopSignals> {
+        use tokio::signal::unix::{SignalKind, signal};
+        Ok(StopSignals {
+            interrupt: signal(SignalKind::interrupt())?,
+            terminate: signal(SignalKind::terminate())?,
+            hangup: signal(SignalKind::hangup())?,
+        })
+    }
+
+    /// The next signal.
+    pub(crate) async fn next(&mut self) -> StopSignal {
+        tokio::select! {
+            _ = self.interrupt.recv() => StopSignal::Interrupt,
+            _ = self.terminate.recv() => StopSignal::Terminate,
+            _ = self.hangup.recv() => StopSignal::Hangup,
+        }
+    }
+}
+
+/// Elsewhere only Ctrl-C, through tokio's portable handler.
+#[cfg(not(unix))]
+pub(crate) struct StopSignals;
+
+#[cfg(not(unix))]
+impl StopSignals {
+    pub(crate) fn install() -> std::io::Result<StopSignals> {
+        Ok(StopSignals)
+    }
+
+    pub(crate) async fn next(&mut self) -> StopSignal {
+        if tokio::signal::ctrl_c().await.is_err() {
+            std::future::pending::<()>().await;
+        }
+        StopSignal::Interrupt
+    }
+}
 
 /// Set once SIGINT or SIGTERM (Ctrl-C elsewhere) arrived.
 #[derive(Debug, Clone)]
@@ -18,36 +95,17 @@ impl StopFlag {
             .enable_all()
             .build()?;
         // Installed here, before the thread runs, so no signal can come before a handler exists.
-        #[cfg(unix)]
-        let (mut int, mut term) = {
+        let mut signals = {
             let _in = runtime.enter();
-            use tokio::signal::unix::{SignalKind, signal};
-            (
-                signal(SignalKind::interrupt())?,
-                signal(SignalKind::terminate())?,
-            )
+            StopSignals::install()?
         };
         std::thread::Builder::new()
             .name("signals".into())
             .spawn(move || {
                 runtime.block_on(async move {
-                    for n in 0..2 {
-                        // 128 + the signal's number, as a shell shows a process it killed.
-                        #[cfg(unix)]
-                        let code = tokio::select! {
-                            _ = int.recv() => 130,
-                            _ = term.recv() => 143,
-                        };
-                        #[cfg(not(unix))]
-                        let code = match tokio::signal::ctrl_c().await {
-                            Ok(()) => 130,
-                            Err(_) => return,
-                        };
-                        if n == 1 {
-                            std::process::exit(code);
-                        }
-                        set.store(true, Ordering::SeqCst);
-                    }
+                    signals.next().await;
+                    set.store(true, Ordering::SeqCst);
+                    std::process::exit(signals.next().await.exit_code().into());
                 })
             })?;
         Ok(Self(flag))

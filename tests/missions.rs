@@ -6,7 +6,6 @@
 //! is killed after `PATIENCE` and the test fails.
 
 use std::path::Path;
-use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 #[path = "support/run.rs"]
@@ -210,26 +209,15 @@ fn an_experiment_in_shards_merges_to_the_whole_run_and_repeats_exactly() {
 #[test]
 fn ctrl_c_during_the_approach_halts_the_mission_and_exits_130() {
     use std::io::{BufRead, BufReader};
-    let mut child = Command::new(env!("CARGO_BIN_EXE_rosie"))
-        // Mission logs into the temporary directory, not the checkout.
-        .env(
-            "ROSIE_LOG_DIR",
-            std::env::temp_dir().join("rosie-test-logs"),
-        )
-        .args([
-            "run",
-            "trees/pick_and_place.yaml",
-            "--scene",
-            "sim/scenes/cup.yaml",
-            "-v",
-        ])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env_remove("RUST_LOG")
-        .env("NO_COLOR", "1")
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("start rosie");
+    let mut child = run::command(&[
+        "run",
+        "trees/pick_and_place.yaml",
+        "--scene",
+        "sim/scenes/cup.yaml",
+        "-v",
+    ])
+    .spawn()
+    .expect("start rosie");
     let pid = i32::try_from(child.id()).expect("a pid");
     let stderr = child.stderr.take().expect("stderr");
     let mut stdout = child.stdout.take().expect("stdout");

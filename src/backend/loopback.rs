@@ -307,45 +307,55 @@ impl Loopback {
     /// steps meanwhile). Returns the hand and head peers, for the caller to keep until the last
     /// handle on the robot is gone: a backend that outlives its peer talks to a closed port.
     pub fn stop(mut self) -> Peers {
-        if let Some(arm_loop) = self.arm_loop.take() {
-            let control = self.fri.clone();
-            let stopped = crate::wall_steps::step_until(&self.sim, move || {
-                let stats = arm_loop.stop();
-                // Nothing answers from now on: the peer must not wait for it.
-                control.release(true);
-                stats
-            });
-            match stopped {
-                Ok(Ok(stats)) => tracing::debug!(cycles = stats.cycles, "FRI loop stopped"),
-                Ok(Err(e)) => tracing::warn!("FRI loop: {e}"),
-                Err(_) => tracing::warn!("FRI loop: the stop panicked"),
-            }
-            if self.fri.state() == FriState::Command {
-                tracing::warn!("FRI peer still in command mode after the remote stopped");
-            }
-            let (link, peer) = (self.link.report(), self.fri.report());
-            tracing::info!(
-                "FRI link over the run: {} measurements, {} lost (longest run {}), {} answers \
-                 lost, {} commands shaped, {} refused; the controller missed {} of {} cycles \
-                 and entered command mode {} time(s)",
-                link.received,
-                link.lost,
-                link.longest_loss,
-                link.answers_lost,
-                link.shaped,
-                link.rejected,
-                peer.missed,
-                peer.cycles,
-                peer.entered
-            );
-        }
-        if let Some(p) = self.peer_loop.take() {
-            let _ = p.stop();
-        }
+        self.stop_arm_loop();
         Peers {
             _hand: self._hand.clone(),
             _head: self._head.clone(),
         }
+    }
+
+    /// Stops the arm's loop while the simulation plays the controller and reports the link,
+    /// then takes the peer's cycle out; a second call does nothing.
+    fn stop_arm_loop(&mut self) {
+        if let Some(arm_loop) = self.arm_loop.take() {
+            self.stop_remote(arm_loop);
+        }
+        if let Some(p) = self.peer_loop.take() {
+            let _ = p.stop();
+        }
+    }
+
+    fn stop_remote(&self, arm_loop: ArmLoop) {
+        let control = self.fri.clone();
+        let stopped = crate::wall_steps::step_until(&self.sim, move || {
+            let stats = arm_loop.stop();
+            // Nothing answers from now on: the peer must not wait for it.
+            control.release(true);
+            stats
+        });
+        match stopped {
+            Ok(Ok(stats)) => tracing::debug!(cycles = stats.cycles, "FRI loop stopped"),
+            Ok(Err(e)) => tracing::warn!("FRI loop: {e}"),
+            Err(_) => tracing::warn!("FRI loop: the stop panicked"),
+        }
+        if self.fri.state() == FriState::Command {
+            tracing::warn!("FRI peer still in command mode after the remote stopped");
+        }
+        let (link, peer) = (self.link.report(), self.fri.report());
+        tracing::info!(
+            "FRI link over the run: {} measurements, {} lost (longest run {}), {} answers \
+             lost, {} commands shaped, {} refused; the controller missed {} of {} cycles \
+             and entered command mode {} time(s)",
+            link.received,
+            link.lost,
+            link.longest_loss,
+            link.answers_lost,
+            link.shaped,
+            link.rejected,
+            peer.missed,
+            peer.cycles,
+            peer.entered
+        );
     }
 }
 
@@ -357,12 +367,6 @@ pub struct Peers {
 
 impl Drop for Loopback {
     fn drop(&mut self) {
-        if let Some(arm_loop) = self.arm_loop.take() {
-            let control = self.fri.clone();
-            let _ = crate::wall_steps::step_until(&self.sim, move || {
-                let _ = arm_loop.stop();
-                control.release(true);
-            });
-        }
+        self.stop_arm_loop();
     }
 }

@@ -13,6 +13,7 @@ use super::{Result, registry};
 use crate::backend::{Backend, simulated};
 use crate::mission_log::{MissionLog, RunSettings};
 use crate::output::{errln, outln};
+use crate::stop_flag::{StopSignal, StopSignals};
 use rosie_executive::{
     BuildOptions, ConsoleObserver, Recorded, Recorder, RunOptions, RunOutcome, Status, load,
     load_doubles, yaml,
@@ -91,82 +92,6 @@ fn parse_input(text: &str) -> std::result::Result<(String, yaml::YamlValue), Str
         format!("`--set {text}`: {}", problems.join("; "))
     })?;
     Ok((key.trim().to_string(), value))
-}
-
-/// A signal that stops a run.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[cfg_attr(not(unix), allow(dead_code))]
-enum StopSignal {
-    Interrupt,
-    Terminate,
-    Hangup,
-}
-
-impl StopSignal {
-    fn name(self) -> &'static str {
-        match self {
-            StopSignal::Interrupt => "SIGINT",
-            StopSignal::Terminate => "SIGTERM",
-            StopSignal::Hangup => "SIGHUP",
-        }
-    }
-
-    /// 128 + the signal's number.
-    fn exit_code(self) -> u8 {
-        match self {
-            StopSignal::Interrupt => 130,
-            StopSignal::Terminate => 143,
-            StopSignal::Hangup => 129,
-        }
-    }
-}
-
-/// The installed handlers; a signal that comes before [`StopSignals::next`] is polled is kept.
-#[cfg(unix)]
-struct StopSignals {
-    interrupt: tokio::signal::unix::Signal,
-    terminate: tokio::signal::unix::Signal,
-    hangup: tokio::signal::unix::Signal,
-}
-
-#[cfg(unix)]
-impl StopSignals {
-    /// Installs the three handlers (inside the runtime).
-    fn install() -> std::io::Result<StopSignals> {
-        use tokio::signal::unix::{SignalKind, signal};
-        Ok(StopSignals {
-            interrupt: signal(SignalKind::interrupt())?,
-            terminate: signal(SignalKind::terminate())?,
-            hangup: signal(SignalKind::hangup())?,
-        })
-    }
-
-    /// The next signal.
-    async fn next(&mut self) -> StopSignal {
-        tokio::select! {
-            _ = self.interrupt.recv() => StopSignal::Interrupt,
-            _ = self.terminate.recv() => StopSignal::Terminate,
-            _ = self.hangup.recv() => StopSignal::Hangup,
-        }
-    }
-}
-
-/// Elsewhere only Ctrl-C, through tokio's portable handler.
-#[cfg(not(unix))]
-struct StopSignals;
-
-#[cfg(not(unix))]
-impl StopSignals {
-    fn install() -> std::io::Result<StopSignals> {
-        Ok(StopSignals)
-    }
-
-    async fn next(&mut self) -> StopSignal {
-        if tokio::signal::ctrl_c().await.is_err() {
-            std::future::pending::<()>().await;
-        }
-        StopSignal::Interrupt
-    }
 }
 
 pub fn run(args: RunArgs) -> Result<ExitCode> {

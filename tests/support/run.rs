@@ -9,21 +9,26 @@ use std::time::{Duration, Instant};
 /// a minute of robot time in a few seconds).
 pub const PATIENCE: Duration = Duration::from_secs(300);
 
+/// `rosie ARGS` as the tests run it: from the checkout, mission logs into the temporary
+/// directory (not the checkout), no `RUST_LOG`, no colour, both outputs piped.
+pub fn command(args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_rosie"));
+    c.env(
+        "ROSIE_LOG_DIR",
+        std::env::temp_dir().join("rosie-test-logs"),
+    )
+    .args(args)
+    .current_dir(env!("CARGO_MANIFEST_DIR"))
+    .env_remove("RUST_LOG")
+    .env("NO_COLOR", "1")
+    .stdout(Stdio::piped())
+    .stderr(Stdio::piped());
+    c
+}
+
+/// Runs `rosie ARGS` to the end (at most [`PATIENCE`]) and returns what it printed.
 pub fn rosie(args: &[&str]) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_rosie"))
-        // Mission logs into the temporary directory, not the checkout.
-        .env(
-            "ROSIE_LOG_DIR",
-            std::env::temp_dir().join("rosie-test-logs"),
-        )
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env_remove("RUST_LOG")
-        .env("NO_COLOR", "1")
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("start rosie");
+    let mut child = command(args).spawn().expect("start rosie");
     let mut stdout = child.stdout.take().expect("stdout");
     let mut stderr = child.stderr.take().expect("stderr");
     let out = std::thread::spawn(move || {

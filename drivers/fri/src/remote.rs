@@ -111,6 +111,8 @@ pub struct FriArm {
     fault_reported: bool,
     undelivered: u32,
     braking_for: u32,
+    /// The socket's read timeout as last set.
+    read_timeout: Duration,
     buf: Box<[u8; 2048]>,
 }
 
@@ -185,22 +187,13 @@ impl FriArm {
             fault_reported: true,
             undelivered: 0,
             braking_for: 0,
+            read_timeout: Duration::ZERO,
             buf: Box::new([0; 2048]),
             config,
             model,
             clock,
         };
-        let timeout = |arm: &Self, d: Duration| {
-            arm.socket
-                .set_read_timeout(Some(d))
-                .map_err(|source| FriError::Socket {
-                    addr: arm.config.bind,
-                    source,
-                })
-        };
-        timeout(&arm, arm.config.handshake_timeout)?;
         arm.receive(true)?;
-        timeout(&arm, arm.config.silence_timeout)?;
         arm.answer_fallback();
         Ok(arm)
     }
@@ -246,15 +239,25 @@ impl FriArm {
         let mut refused = 0u64;
         let mut last_refusal = String::new();
         loop {
-            let left = deadline.saturating_duration_since(Instant::now());
+            // The whole patience for the first datagram; only what is left of it after a
+            // refused one. The socket's timeout is set only when it changes: the usual cycle,
+            // one good measurement, costs no extra system call.
+            let left = if refused == 0 {
+                patience
+            } else {
+                deadline.saturating_duration_since(Instant::now())
+            };
             if left.is_zero() {
                 return Err(self.silence(patience, refused, &last_refusal));
             }
-            if let Err(e) = self.socket.set_read_timeout(Some(left)) {
-                return Err(DriverError::ConnectionLost {
-                    device: DEVICE,
-                    reason: format!("FRI socket: {e}"),
-                });
+            if self.read_timeout != left {
+                if let Err(e) = self.socket.set_read_timeout(Some(left)) {
+                    return Err(DriverError::ConnectionLost {
+                        device: DEVICE,
+                        reason: format!("FRI socket: {e}"),
+                    });
+                }
+                self.read_timeout = left;
             }
             let (n, from) = match self.socket.recv_from(&mut self.buf[..]) {
                 Ok(x) => x,

@@ -337,13 +337,7 @@ impl Request {
 
     /// The request in a frame, which must come from the host.
     pub fn from_frame(frame: &Frame) -> Result<Request, MessageError> {
-        if frame.direction != Direction::ToModule {
-            return Err(MessageError::Direction {
-                expected: Direction::ToModule,
-                found: frame.direction,
-            });
-        }
-        Request::from_payload(frame.payload.as_slice())
+        Request::from_payload(payload_from(frame, Direction::ToModule)?)
     }
 
     /// Whether `reply` is this request's answer (the same command, parameter or mode echoed).
@@ -463,12 +457,17 @@ impl Reply {
 
     /// The reply in a frame, which must come from a module.
     pub fn from_frame(frame: &Frame) -> Result<Reply, MessageError> {
-        if frame.direction != Direction::FromModule {
-            return Err(MessageError::Direction {
-                expected: Direction::FromModule,
-                found: frame.direction,
-            });
-        }
-        Reply::from_payload(frame.payload.as_slice())
+        Reply::from_payload(payload_from(frame, Direction::FromModule)?)
     }
+}
+
+/// The payload of `frame`, which must travel in the direction `expected`.
+fn payload_from(frame: &Frame, expected: Direction) -> Result<&[u8], MessageError> {
+    if frame.direction != expected {
+        return Err(MessageError::Direction {
+            expected,
+            found: frame.direction,
+        });
+    }
+    Ok(frame.payload.as_slice())
 }
