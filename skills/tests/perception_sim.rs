@@ -85,10 +85,10 @@ fn check_errors(s: &Score) {
 /// - touching pairs: at least 75 % split, both found in clusters of their own (measured 56 of
 ///   63);
 /// - the cups, the teapot and the paper towel come out as one Gaussian in at least 95 % of the
-///   frames they are seen in, over all kinds (measured 230 of 234; issue 12 asks every frame:
-///   the paper towel comes out in two where a can standing in front of it parts its view, a
-///   blue cup touching another object leaves its rim in that object's cluster, and once a
-///   quarter of the teapot stands apart).
+///   frames they are seen in, over all kinds (measured 227 of 234; issue 12 asks every frame:
+///   the teapot's spout or handle is a Gaussian of its own in 5 frames, a quarter of the teapot
+///   stands apart once, and the paper towel comes out in two where a can standing in front of
+///   it parts its view).
 #[test]
 fn clutter_benchmark() {
     let spread = score(Kind::Spread);

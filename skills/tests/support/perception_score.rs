@@ -14,7 +14,11 @@
 //! - a **merged pair** is two objects that each give more than 10 % of one cluster, counted by
 //!   the gap between their real shapes;
 //! - a **touching pair** (shapes under 1 mm apart) is split when both are found, each in a
-//!   cluster of its own.
+//!   cluster of its own;
+//! - an object is **in pieces** when it is the largest part of more than one cluster, each
+//!   holding at least 20 of its visible pixels: it is then more than one Gaussian (a teapot's
+//!   spout in a cluster of its own counts; a cup's rim left in a neighbour's cluster is that
+//!   cluster's impurity, scored as a merge).
 //!
 //! Objects with fewer than [`VISIBLE`] visible pixels are not asked for. An object that is not
 //! found and has fewer resolvable pixels ([`resolvable`]) than a cluster needs is counted apart
@@ -418,9 +422,19 @@ impl Score {
                 }
             }
             let best = held.iter().max_by_key(|(k, c)| (**c, usize::MAX - **k));
+            // Its Gaussians: the clusters it is the largest part of, holding at least 20 of its
+            // visible pixels (a spout or a handle in a cluster of its own is one; a rim left in
+            // a neighbour's cluster is that cluster's impurity, scored as a merge above).
             let pieces = held
-                .values()
-                .filter(|c| **c >= 20.max(vis.len() / 10))
+                .iter()
+                .filter(|(k, c)| {
+                    **c >= 20
+                        && share[**k]
+                            .iter()
+                            .filter(|(other, _)| **other >= 0)
+                            .max_by_key(|(other, n)| (**n, -**other))
+                            .is_some_and(|(other, _)| *other == id)
+                })
                 .count();
             let kind = &truth.kinds[id as usize];
             if let Some(e) = ONE_GAUSSIAN
