@@ -77,7 +77,7 @@ fn check_errors(s: &Score) {
 /// issue 12 asks for more:
 ///
 /// - objects found: spread at least 97 %, clutter at least 96 %, all kinds at least 96.5 %
-///   (measured 98.8, 98.8 and 98.1 %, all kinds 96.9 %; issue 12 asks 97 % of all); in the
+///   (measured 98.8, 98.8 and 97.8 %, all kinds 96.7 %; issue 12 asks 97 % of all); in the
 ///   touching-pair scenes the share is reported (90.0 %: a merged pair costs both objects);
 /// - merged pairs: none on the spread scenes, none 2 cm or more apart anywhere, at most one 1-2
 ///   cm apart (measured: one, 10.0 mm apart, where the camera's footprint is 1-1.3 cm wide;
@@ -85,8 +85,8 @@ fn check_errors(s: &Score) {
 /// - touching pairs: at least 75 % split, both found in clusters of their own (measured 56 of
 ///   63);
 /// - the cups, the teapot and the paper towel come out as one Gaussian in at least 95 % of the
-///   frames they are seen in, over all kinds (measured 227 of 234; issue 12 asks every frame:
-///   the teapot's spout or handle is a Gaussian of its own in 5 frames, a quarter of the teapot
+///   frames they are seen in, over all kinds (measured 228 of 234; issue 12 asks every frame:
+///   the teapot's spout or handle is a Gaussian of its own in 4 frames, a quarter of the teapot
 ///   stands apart once, and the paper towel comes out in two where a can standing in front of
 ///   it parts its view).
 #[test]

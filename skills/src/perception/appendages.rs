@@ -34,12 +34,15 @@ pub struct AppendageSettings {
     pub min_body: usize,
 }
 
-/// Joins the appendages among `clusters` (pixel indices of `frame`) to their bodies. Returns the clusters, each sorted, in the
-/// order of their first pixel, and how many were joined.
+/// Joins the appendages among `clusters` (pixel indices of `frame`) to their bodies: every
+/// cluster under `max_area`, or, given `pieces`, those of them it marks (the pieces that stand
+/// on nothing, `floating.rs`). Returns the clusters, each sorted, in the order of their first
+/// pixel, and how many were joined.
 pub fn join_appendages(
     frame: &Frame<'_>,
     clusters: Vec<Vec<u32>>,
     s: &AppendageSettings,
+    pieces: Option<&[bool]>,
 ) -> (Vec<Vec<u32>>, usize) {
     if clusters.len() < 2 || !frame.consistent() {
         return (clusters, 0);
@@ -57,7 +60,7 @@ pub fn join_appendages(
     let reach2 = (s.reach * s.reach) as f32;
     // Smallest first, each into the larger cluster (as joined so far) it touches most.
     let mut order: Vec<usize> = (0..clusters.len())
-        .filter(|&k| area[k] < s.max_area)
+        .filter(|&k| area[k] < s.max_area && pieces.is_none_or(|p| p.get(k) == Some(&true)))
         .collect();
     order.sort_by(|&a, &b| area[a].total_cmp(&area[b]).then(a.cmp(&b)));
     let mut joins = 0;
@@ -147,11 +150,34 @@ mod tests {
         // one-column strip (5 cm^2) at column 14, touching the first only (the second is three
         // columns off, beyond the window).
         let clusters = vec![columns(0..14), columns(14..15), columns(18..30)];
-        let (out, joins) = join_appendages(&at(&frame()), clusters, &settings());
+        let (out, joins) = join_appendages(&at(&frame()), clusters, &settings(), None);
         assert_eq!(joins, 1);
         let mut sizes: Vec<usize> = out.iter().map(Vec::len).collect();
         sizes.sort_unstable();
         assert_eq!(sizes, [240, 300], "the strip joined the first block");
+    }
+
+    #[test]
+    fn given_pieces_only_those_marked_join() {
+        let clusters = || vec![columns(0..14), columns(14..15), columns(18..30)];
+        let (out, joins) = join_appendages(
+            &at(&frame()),
+            clusters(),
+            &settings(),
+            Some(&[false, false, false]),
+        );
+        assert_eq!((out.len(), joins), (3, 0));
+        let (out, joins) = join_appendages(
+            &at(&frame()),
+            clusters(),
+            &settings(),
+            Some(&[false, true, false]),
+        );
+        assert_eq!((out.len(), joins), (2, 1));
+        // A mark on a cluster over the area bound does not make it a piece.
+        let (out, joins) =
+            join_appendages(&at(&frame()), clusters(), &settings(), Some(&[true; 3]));
+        assert_eq!((out.len(), joins), (2, 1));
     }
 
     #[test]
@@ -162,7 +188,7 @@ mod tests {
             pts[i as usize][2] = 0.05;
         }
         let clusters = vec![columns(0..14), columns(15..16)];
-        let (out, joins) = join_appendages(&at(&pts), clusters, &settings());
+        let (out, joins) = join_appendages(&at(&pts), clusters, &settings(), None);
         assert_eq!((out.len(), joins), (2, 0));
     }
 }

@@ -176,6 +176,33 @@ pub struct PerceptionConfig {
     pub appendage_area: f64,
     /// ... when it has a pixel within this distance (m) of that cluster's.
     pub appendage_reach: f64,
+    /// A cluster showing the camera less than this area (m^2) that stands on nothing joins the
+    /// cluster it touches (`floating.rs`); 0 turns the rule off. 30 cm^2, a cup's top (a 6 cm
+    /// circle, 28 cm^2): a piece larger than an object's top is an object. The figures below are
+    /// over nine sets of the clutter benchmark, each setting changed alone (BENCHMARKS.md): with
+    /// 20 or 40 cm^2, 1 object fewer is found and 82 or 81 frames are in pieces, against 82.
+    pub floating_area: f64,
+    /// Such a piece has every point at least this high (m) above the table: 2 cm, the table
+    /// band (`plane_threshold`), so no point of it can be the table or touch it. 1.5 cm found
+    /// 15 objects fewer, merged 1 pair more and split 3 touching pairs fewer; 2.5 and 3 cm left
+    /// 1 and 6 frames more in pieces.
+    pub floating_clearance: f64,
+    /// ... and the camera sees a table point within this distance (m) of its centroid's foot:
+    /// 1 cm, two to three pixels at the benchmark's range (1.5 cm found 2 objects fewer, 2 cm 6
+    /// fewer and merged 3 pairs more) ...
+    pub floating_foot: f64,
+    /// ... among the pixels within this many of its pixel nearest its centroid: 25 (a point
+    /// 10 cm up is about 20 pixels from its foot in the image, seen from 0.8 m at the
+    /// benchmark's tilt; 8 left 13 frames more in pieces, 15 found 1 object fewer).
+    pub floating_search: usize,
+    /// Half-width (pixels) of the window in which a piece touches its body: 2, across the band
+    /// of set-aside pixels a depth step leaves (1 left 6 frames more in pieces; 3 and 5 gave
+    /// the same figures) ...
+    pub floating_radius: usize,
+    /// ... with a pixel within this distance (m) of the body's: 1.5 cm, the appendage rule's
+    /// (`appendage_reach`). 2 and 3 cm leave 6 and 10 frames fewer in pieces, but merge 2 and 5
+    /// pairs more 1 cm or more apart, which issue 12 asks none of.
+    pub floating_reach: f64,
     /// Passes (each one pixel deep) in which the pixels of a face seen near grazing join the
     /// cluster whose surface they continue along a row or column (`grazing.rs`: a far box's
     /// side or top, whose pixels step 2-4 cm along the ray and link to nothing); 0 joins none.
@@ -248,6 +275,12 @@ impl Default for PerceptionConfig {
             cylinder_rms: 0.004,
             appendage_area: 0.001,
             appendage_reach: 0.015,
+            floating_area: 0.003,
+            floating_clearance: 0.02,
+            floating_foot: 0.01,
+            floating_search: 25,
+            floating_radius: 2,
+            floating_reach: 0.015,
             grazing_passes: 8,
             grazing_max_step: 0.04,
             grazing_exclusion: 6,
@@ -356,6 +389,24 @@ impl PerceptionConfig {
                 "must be 0 or more, with a positive appendage_reach",
             );
         }
+        if !nonneg(self.floating_area) {
+            return bad("floating_area", "must be 0 or more");
+        }
+        if !nonneg(self.floating_clearance) {
+            return bad("floating_clearance", "must be 0 or more");
+        }
+        if !pos(self.floating_foot) {
+            return bad("floating_foot", "must be positive");
+        }
+        if !pixels(self.floating_search, 50) {
+            return bad("floating_search", "must be 1..50 pixels");
+        }
+        if !pixels(self.floating_radius, 10) || !pos(self.floating_reach) {
+            return bad(
+                "floating_radius",
+                "must be 1..10 pixels, with a positive floating_reach",
+            );
+        }
         if !nonneg(self.cylinder_rms) {
             return bad("cylinder_rms", "must be 0 or more");
         }
@@ -397,7 +448,7 @@ mod tests {
     #[test]
     fn the_defaults_pass_and_each_bound_is_checked() {
         assert!(PerceptionConfig::default().check().is_ok());
-        let bad: [fn(&mut PerceptionConfig); 32] = [
+        let bad: [fn(&mut PerceptionConfig); 40] = [
             |c| c.denoise_radius = 6,
             |c| c.denoise_range_sigma = 0.0,
             |c| c.mixed_step = f64::NAN,
@@ -421,6 +472,14 @@ mod tests {
             |c| c.resting_share = f64::NAN,
             |c| c.resting_share = -0.1,
             |c| c.appendage_reach = 0.0,
+            |c| c.floating_area = f64::NAN,
+            |c| c.floating_clearance = -0.01,
+            |c| c.floating_foot = 0.0,
+            |c| c.floating_search = 0,
+            |c| c.floating_search = 51,
+            |c| c.floating_radius = 0,
+            |c| c.floating_radius = 11,
+            |c| c.floating_reach = f64::NAN,
             |c| c.cylinder_rms = -0.001,
             |c| c.cylinder_rms = f64::NAN,
             |c| c.grazing_max_step = 0.0,
@@ -436,7 +495,7 @@ mod tests {
             change(&mut c);
             assert!(c.check().is_err(), "setting {k} passed");
         }
-        let good: [fn(&mut PerceptionConfig); 9] = [
+        let good: [fn(&mut PerceptionConfig); 10] = [
             |c| c.denoise_radius = 0,
             |c| c.grid_radius = 10,
             |c| c.max_neck = 0.0,
@@ -446,6 +505,7 @@ mod tests {
             |c| c.grazing_passes = 0,
             |c| c.cylinder_rms = 0.0,
             |c| c.grazing_exclusion = 0,
+            |c| c.floating_area = 0.0,
         ];
         for (k, change) in good.iter().enumerate() {
             let mut c = PerceptionConfig::default();

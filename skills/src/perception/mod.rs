@@ -12,7 +12,8 @@
 //!   of surface patches, weighed by a smoothness and convexity test between neighbours; never
 //!   inside one cylinder's surface), and the small pieces (a handle, a spout) joined back;
 //! - the joining of clusters that are one surface cut apart by missing ranges or an occluder (a
-//!   saturated band across a carton's face), of the pixels that could not be trusted to link to
+//!   saturated band across a carton's face), of the pieces standing on nothing with bare table
+//!   under them (a teapot's spout seen in front of its body), of the pixels that could not be trusted to link to
 //!   the object they touch, and of the pixels of a face seen near grazing to the cluster whose
 //!   face they continue;
 //! - one [`ObjectGaussian`] per cluster (mean, 1/N covariance, border and occlusion flags, and
@@ -46,6 +47,7 @@ mod cylinder;
 mod denoise;
 mod error;
 mod extent;
+mod floating;
 mod gaps;
 mod gaussian;
 mod grazing;

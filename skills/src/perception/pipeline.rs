@@ -4,6 +4,7 @@
 //! the ranges of what stands on it, set aside the mixed pixels among those (the ones that would
 //! bridge two objects), segment (`segmentation.rs`), keep the clusters inside the table's
 //! outline, join the clusters that are one surface cut apart by missing ranges or an occluder,
+//! and the pieces standing on nothing to the object they touch (`floating.rs`),
 //! let the pixels set aside join the object they touch and those of a face seen near grazing the
 //! cluster whose face they continue (`grazing.rs`), give one Gaussian per cluster, and check the
 //! answer (`checks.rs`).
@@ -13,6 +14,7 @@ use rosie_drivers::RangeFrame;
 use rosie_drivers::frames::FrameId;
 use serde::{Deserialize, Serialize};
 
+use super::appendages::{AppendageSettings, join_appendages};
 use super::attach::attach_to_nearest;
 use super::checks::{self, CheckInput, PerceptionWarning};
 use super::clusters::{GridLinks, UNLABELLED, voxel_clusters};
@@ -21,9 +23,11 @@ use super::cuts::CutSettings;
 use super::denoise::bilateral;
 use super::error::PerceptionError;
 use super::extent::ViewExtent;
+use super::floating::{FloatingSettings, floating};
 use super::gaps::{GapSettings, bridge_gaps};
 use super::gaussian::{ObjectGaussian, edge_flags};
 use super::grazing::{GrazingSettings, join_grazing_faces};
+use super::grid::Frame;
 use super::jump_edges::{self, drop_low_confidence, finite, mixed_pixels, ranges, valid_mask};
 use super::outline::Outline;
 use super::patches::normal_weight;
@@ -112,6 +116,10 @@ pub struct Perception {
     /// Small pieces joined to the object they touch (`appendages.rs`).
     #[serde(default)]
     pub appendages: usize,
+    /// Pieces standing on nothing, with bare table under them, joined to the object they touch
+    /// (`floating.rs`).
+    #[serde(default)]
+    pub floating: usize,
     /// What in this result is probably wrong (a tilted table, an object the size of the table,
     /// nothing found, a tolerance under the point spacing), with its numbers; empty when
     /// nothing is. The result is given either way: see `checks.rs` for why.
@@ -469,6 +477,45 @@ pub fn perceive_cloud(
             },
         );
     }
+    let mut floating_joins = 0;
+    if organised && config.floating_area > 0.0 && clusters.len() > 1 {
+        let frame = Frame {
+            points: &base,
+            width: cloud.width,
+            height: cloud.height,
+            viewpoint,
+            pitch: pitch.map_or(0.0, |p| p.0),
+        };
+        let pieces = floating(
+            &clusters,
+            |k| frame.area(&clusters[k]) < config.floating_area,
+            &base,
+            &height,
+            &labels,
+            (cloud.width, cloud.height),
+            [nx, ny, nz],
+            &FloatingSettings {
+                clearance: config.floating_clearance as f32,
+                foot_radius: config.floating_foot as f32,
+                search: config.floating_search,
+            },
+        );
+        if pieces.iter().any(|&p| p) {
+            let joined;
+            (clusters, joined) = join_appendages(
+                &frame,
+                clusters,
+                &AppendageSettings {
+                    max_area: config.floating_area,
+                    reach: config.floating_reach,
+                    radius: config.floating_radius,
+                    min_body: config.min_cluster_size,
+                },
+                Some(&pieces),
+            );
+            floating_joins = joined;
+        }
+    }
     for (k, members) in clusters.iter().enumerate() {
         for &i in members {
             labels[i as usize] = k as u32;
@@ -588,6 +635,7 @@ pub fn perceive_cloud(
         grazing,
         cuts,
         appendages,
+        floating: floating_joins,
         warnings,
     })
 }

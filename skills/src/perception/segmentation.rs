@@ -161,6 +161,7 @@ pub fn segment(
             radius: s.links.radius,
             min_body: s.min_size,
         },
+        None,
     );
     clusters.retain(|m| (s.min_size..=s.max_size).contains(&m.len()));
     Segments {
