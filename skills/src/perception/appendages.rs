@@ -159,25 +159,18 @@ mod tests {
 
     #[test]
     fn given_pieces_only_those_marked_join() {
-        let clusters = || vec![columns(0..14), columns(14..15), columns(18..30)];
-        let (out, joins) = join_appendages(
-            &at(&frame()),
-            clusters(),
-            &settings(),
-            Some(&[false, false, false]),
-        );
-        assert_eq!((out.len(), joins), (3, 0));
-        let (out, joins) = join_appendages(
-            &at(&frame()),
-            clusters(),
-            &settings(),
-            Some(&[false, true, false]),
-        );
-        assert_eq!((out.len(), joins), (2, 1));
-        // A mark on a cluster over the area bound does not make it a piece.
-        let (out, joins) =
-            join_appendages(&at(&frame()), clusters(), &settings(), Some(&[true; 3]));
-        assert_eq!((out.len(), joins), (2, 1));
+        // The strip (cluster 1) joins only when marked; a mark on a cluster over the area bound
+        // does not make it a piece.
+        let cases: [(&[bool], usize); 3] = [
+            (&[false, false, false], 0),
+            (&[false, true, false], 1),
+            (&[true, true, true], 1),
+        ];
+        for (marks, want) in cases {
+            let clusters = vec![columns(0..14), columns(14..15), columns(18..30)];
+            let (out, joins) = join_appendages(&at(&frame()), clusters, &settings(), Some(marks));
+            assert_eq!((out.len(), joins), (3 - want, want), "{marks:?}");
+        }
     }
 
     #[test]
