@@ -159,18 +159,23 @@ mod tests {
 
     #[test]
     fn given_pieces_only_those_marked_join() {
-        // The strip (cluster 1) joins only when marked; a mark on a cluster over the area bound
-        // does not make it a piece.
+        // The strip (cluster 1) joins the first block only when it is marked; a mark list too
+        // short to reach it does not mark it.
         let cases: [(&[bool], usize); 3] = [
             (&[false, false, false], 0),
             (&[false, true, false], 1),
-            (&[true, true, true], 1),
+            (&[false], 0),
         ];
         for (marks, want) in cases {
             let clusters = vec![columns(0..14), columns(14..15), columns(18..30)];
             let (out, joins) = join_appendages(&at(&frame()), clusters, &settings(), Some(marks));
             assert_eq!((out.len(), joins), (3 - want, want), "{marks:?}");
         }
+        // A marked cluster over the area bound (three columns, 15 cm^2, against 10) is no
+        // piece, though it touches a larger one.
+        let clusters = vec![columns(0..14), columns(14..17), columns(19..30)];
+        let (out, joins) = join_appendages(&at(&frame()), clusters, &settings(), Some(&[true; 3]));
+        assert_eq!((out.len(), joins), (3, 0));
     }
 
     #[test]

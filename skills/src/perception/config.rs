@@ -448,7 +448,7 @@ mod tests {
     #[test]
     fn the_defaults_pass_and_each_bound_is_checked() {
         assert!(PerceptionConfig::default().check().is_ok());
-        let bad: [fn(&mut PerceptionConfig); 40] = [
+        let bad: [fn(&mut PerceptionConfig); 45] = [
             |c| c.denoise_radius = 6,
             |c| c.denoise_range_sigma = 0.0,
             |c| c.mixed_step = f64::NAN,
@@ -473,6 +473,11 @@ mod tests {
             |c| c.resting_share = -0.1,
             |c| c.appendage_reach = 0.0,
             |c| c.floating_area = f64::NAN,
+            |c| c.floating_area = -0.001,
+            |c| c.floating_clearance = f64::NAN,
+            |c| c.floating_foot = f64::NAN,
+            |c| c.floating_foot = -0.01,
+            |c| c.floating_reach = 0.0,
             |c| c.floating_clearance = -0.01,
             |c| c.floating_foot = 0.0,
             |c| c.floating_search = 0,
@@ -495,7 +500,7 @@ mod tests {
             change(&mut c);
             assert!(c.check().is_err(), "setting {k} passed");
         }
-        let good: [fn(&mut PerceptionConfig); 10] = [
+        let good: [fn(&mut PerceptionConfig); 13] = [
             |c| c.denoise_radius = 0,
             |c| c.grid_radius = 10,
             |c| c.max_neck = 0.0,
@@ -506,6 +511,9 @@ mod tests {
             |c| c.cylinder_rms = 0.0,
             |c| c.grazing_exclusion = 0,
             |c| c.floating_area = 0.0,
+            |c| c.floating_clearance = 0.0,
+            |c| c.floating_search = 50,
+            |c| c.floating_radius = 10,
         ];
         for (k, change) in good.iter().enumerate() {
             let mut c = PerceptionConfig::default();

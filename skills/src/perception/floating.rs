@@ -1,5 +1,5 @@
-//! Pieces with bare table under them: a cluster whose lowest points stand clear of the table,
-//! while the camera sees the table itself right under them, stands on nothing. It is part of
+//! Pieces with bare table under them: a cluster whose every point stands clear of the table,
+//! while the camera sees the table itself under its centroid, stands on nothing. It is part of
 //! something it touches: a teapot's spout or handle, seen in front of the body with a depth step
 //! all round it.
 //!
@@ -8,10 +8,10 @@
 //! seen from under a metre shows 10-15 cm^2 (87 pixels, 11.5 cm^2, in the frame looked into),
 //! and the spout or the handle came out as a Gaussian of its own in 5 of the clutter
 //! benchmark's 234 frames of the objects that must be one. Size cannot tell the two apart;
-//! support can. An object stands on the table (or on another object), so under its lowest
-//! points lies its own base, hidden from the camera by the object itself, or whatever it stands
-//! on. Where the camera sees bare table at the foot of a piece's lowest points, nothing there
-//! holds the piece up.
+//! support can. An object stands on the table (or on another object), so under its middle
+//! lies its own base, hidden from the camera by the object itself, or whatever it stands on.
+//! Where the camera sees bare table at the foot of a piece's centroid, nothing there holds the
+//! piece up.
 //!
 //! The test is in 3-D, at the foot of the piece's centroid, not along the image's columns
 //! below its lowest pixels. A cup whose walls were set aside as mixed pixels has a cluster
@@ -48,8 +48,8 @@ pub struct FloatingSettings {
 
 /// Per cluster of `clusters` (pixel indices of a `width` x `height` frame of robot-frame
 /// `points`, whose heights above the table are `heights` and whose table pixels `labels` marks
-/// [`LABEL_TABLE`]; `up` the table's unit normal), whether it floats: all its points stand
-/// above `clearance`, and the camera sees table at the foot of its centroid. Only the clusters
+/// [`LABEL_TABLE`]; `up` the table's unit normal), whether it floats: all its points stand at
+/// or above `clearance`, and the camera sees table at the foot of its centroid. Only the clusters
 /// `asked` says are looked at.
 #[allow(clippy::too_many_arguments)]
 pub fn floating(
@@ -116,7 +116,7 @@ pub fn floating(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::perception::pipeline::LABEL_NONE;
+    use crate::perception::pipeline::{LABEL_INVALID, LABEL_NONE};
 
     const W: usize = 30;
     const H: usize = 30;
@@ -193,6 +193,7 @@ mod tests {
         let mut scene = Scene::new(0.05);
         scene.heights[12 * W + 12] = 0.01;
         assert_eq!(scene.floats(&settings()), [false]);
+        // A NaN height is no evidence of standing clear (it also makes the foot NaN).
         scene.heights[12 * W + 12] = f32::NAN;
         assert_eq!(scene.floats(&settings()), [false]);
         assert_eq!(Scene::new(0.015).floats(&settings()), [false]);
@@ -207,6 +208,73 @@ mod tests {
             ..settings()
         };
         assert_eq!(Scene::new(0.05).floats(&near), [false]);
+    }
+
+    #[test]
+    fn a_piece_at_the_clearance_floats() {
+        assert_eq!(Scene::new(settings().clearance).floats(&settings()), [true]);
+    }
+
+    #[test]
+    fn set_aside_pixels_are_not_table() {
+        let mut scene = Scene::new(0.05);
+        for (l, p) in scene.labels.iter_mut().zip(&scene.points) {
+            if *l == LABEL_TABLE && p[1] > 0.09 {
+                *l = LABEL_INVALID;
+            }
+        }
+        assert_eq!(scene.floats(&settings()), [false]);
+    }
+
+    #[test]
+    fn the_foot_is_along_the_tables_normal() {
+        // The table tilted about the x axis, every point its height along the tilted normal.
+        // Taken straight down the frame's z instead, the foot of the piece (5 cm up) lands 7.5
+        // mm along the table from where it is, 2.5 mm from the nearest table point.
+        let (s, c) = (0.15f32, (1.0f32 - 0.15 * 0.15).sqrt());
+        let up = [0.0, -s, c];
+        let mut scene = Scene::new(0.05);
+        for (p, &h) in scene.points.iter_mut().zip(&scene.heights) {
+            let y = p[1];
+            *p = [p[0], y * c - h * s, y * s + h * c];
+        }
+        let tight = FloatingSettings {
+            foot_radius: 0.002,
+            ..settings()
+        };
+        let (p, h, l) = (&scene.points, &scene.heights, &scene.labels);
+        let got = floating(&scene.clusters, |_| true, p, h, l, (W, H), up, &tight);
+        assert_eq!(got, [true]);
+        let got = floating(&scene.clusters, |_| true, p, h, l, (W, H), UP, &tight);
+        assert_eq!(got, [false]);
+    }
+
+    #[test]
+    fn the_search_starts_at_the_pixel_nearest_the_centroid() {
+        // Only pixel (12, 20) sees the foot within 4 mm: 8 rows from the centre pixel (12, 12),
+        // inside a window of 9, and 10 rows from the piece's first pixel (10, 10), outside it.
+        let tight = FloatingSettings {
+            search: 9,
+            foot_radius: 0.004,
+            ..settings()
+        };
+        assert_eq!(Scene::new(0.05).floats(&tight), [true]);
+    }
+
+    #[test]
+    fn each_piece_is_judged_on_its_own() {
+        // A second piece, standing on the table at the frame's far corner, beside the floating one.
+        let mut scene = Scene::new(0.05);
+        let standing: Vec<u32> = (25..28)
+            .flat_map(|v| (25..28).map(move |u| (v * W + u) as u32))
+            .collect();
+        for &i in &standing {
+            scene.heights[i as usize] = 0.03;
+            scene.labels[i as usize] = 1;
+        }
+        scene.heights[26 * W + 26] = 0.0;
+        scene.clusters.push(standing);
+        assert_eq!(scene.floats(&settings()), [true, false]);
     }
 
     #[test]
