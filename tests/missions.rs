@@ -6,7 +6,6 @@
 //! is killed after `PATIENCE` and the test fails.
 
 use std::path::Path;
-use std::time::{Duration, Instant};
 
 #[path = "support/run.rs"]
 mod run;
@@ -235,16 +234,9 @@ fn ctrl_c_during_the_approach_halts_the_mission_and_exits_130() {
         }
         (signalled, seen)
     });
-    let start = Instant::now();
-    let status = loop {
-        if let Some(status) = child.try_wait().expect("wait on rosie") {
-            break status;
-        }
-        if start.elapsed() > PATIENCE {
-            let _ = child.kill();
-            panic!("rosie did not stop");
-        }
-        std::thread::sleep(Duration::from_millis(20));
+    let Some(status) = run::exit_within(&mut child, PATIENCE) else {
+        let _ = child.kill();
+        panic!("rosie did not stop");
     };
     let (signalled, lines) = log.join().expect("log reader");
     let mut out = String::new();

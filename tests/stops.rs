@@ -15,31 +15,14 @@ use std::time::{Duration, Instant};
 /// How long any child may take before it is killed and the test fails.
 const PATIENCE: Duration = Duration::from_secs(30);
 
-/// The child's exit status, if it exits within `patience`.
-fn exit_within(child: &mut Child, patience: Duration) -> Option<ExitStatus> {
-    let start = Instant::now();
-    loop {
-        if let Some(status) = child.try_wait().expect("wait on rosie") {
-            return Some(status);
-        }
-        if start.elapsed() >= patience {
-            return None;
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
+#[path = "support/run.rs"]
+mod run;
+use run::exit_within;
 
+/// `rosie` from the checkout, mission logs into the temporary directory, no `RUST_LOG`; each
+/// test sets the child's stdio itself.
 fn rosie() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_rosie"));
-    // Mission logs into the temporary directory, not the checkout.
-    c.env(
-        "ROSIE_LOG_DIR",
-        std::env::temp_dir().join("rosie-test-logs"),
-    );
-    c.current_dir(env!("CARGO_MANIFEST_DIR"));
-    c.env_remove("RUST_LOG");
-    c.env("NO_COLOR", "1");
-    c
+    run::command(&[])
 }
 
 fn temp_file(test: &str, name: &str, contents: &str) -> PathBuf {

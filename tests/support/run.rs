@@ -1,8 +1,11 @@
 //! Runs the `rosie` binary as a user does, with a hang counted as a failure: the shared runner
 //! of the end-to-end tests.
 
+// Each test crate that includes this file uses a part of it.
+#![allow(dead_code)]
+
 use std::io::Read;
-use std::process::{Command, Output, Stdio};
+use std::process::{Child, Command, ExitStatus, Output, Stdio};
 use std::time::{Duration, Instant};
 
 /// Longest a mission may take in wall-clock time before it counts as hung (the dev profile runs
@@ -39,20 +42,27 @@ pub fn rosie(args: &[&str]) -> Output {
         let mut s = Vec::new();
         stderr.read_to_end(&mut s).map(|_| s)
     });
-    let start = Instant::now();
-    let status = loop {
-        if let Some(status) = child.try_wait().expect("wait on rosie") {
-            break status;
-        }
-        if start.elapsed() > PATIENCE {
-            let _ = child.kill();
-            panic!("`rosie {}` did not finish in {PATIENCE:?}", args.join(" "));
-        }
-        std::thread::sleep(Duration::from_millis(50));
+    let Some(status) = exit_within(&mut child, PATIENCE) else {
+        let _ = child.kill();
+        panic!("`rosie {}` did not finish in {PATIENCE:?}", args.join(" "));
     };
     Output {
         status,
         stdout: out.join().expect("reader").expect("read stdout"),
         stderr: err.join().expect("reader").expect("read stderr"),
+    }
+}
+
+/// The child's exit status, if it exits within `patience` (looked at every 20 ms).
+pub fn exit_within(child: &mut Child, patience: Duration) -> Option<ExitStatus> {
+    let start = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().expect("wait on rosie") {
+            return Some(status);
+        }
+        if start.elapsed() >= patience {
+            return None;
+        }
+        std::thread::sleep(Duration::from_millis(20));
     }
 }

@@ -18,7 +18,7 @@ use socketcan::{CanFrame, CanSocket, EmbeddedFrame, Frame as _, Socket, Standard
 
 use crate::ModuleId;
 use crate::message::{Reply, Request};
-use crate::transport::{Transport, TransportError};
+use crate::transport::{Transport, TransportError, nothing_yet};
 
 /// Identifier group of module answers.
 pub const CAN_ACK: u16 = 0x0A0;
@@ -105,12 +105,7 @@ impl Transport for CanTransport {
             }
             let frame = match self.socket.read_frame_timeout(left) {
                 Ok(f) => f,
-                Err(e)
-                    if matches!(
-                        e.kind(),
-                        ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted
-                    ) =>
-                {
+                Err(e) if nothing_yet(&e) => {
                     continue;
                 }
                 Err(e) => return Err(self.io_error(e)),

@@ -23,7 +23,7 @@
 //! modules had lost power while the link stayed up. Dropping the peer stops its thread and
 //! removes its symlink.
 
-use std::io::{ErrorKind, Read, Write};
+use std::io::{Read, Write};
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -39,6 +39,7 @@ use crate::cube_state::CubeState;
 use crate::frame::Direction;
 use crate::frame::FrameDecoder;
 use crate::message::{Command, Param, Reply, Request};
+use crate::transport::nothing_yet;
 
 /// How the simulated modules are addressed and mounted.
 #[derive(Debug, Clone, PartialEq)]
@@ -431,12 +432,7 @@ fn serve(
     while !stop.load(Ordering::SeqCst) {
         let n = match master.read(&mut buf) {
             Ok(n) => n,
-            Err(e)
-                if matches!(
-                    e.kind(),
-                    ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted
-                ) =>
-            {
+            Err(e) if nothing_yet(&e) => {
                 continue;
             }
             Err(e) => {

@@ -5,14 +5,14 @@
 //! an RS-485 adapter) or do not parse are logged and skipped.
 
 use std::collections::VecDeque;
-use std::io::{ErrorKind, Read, Write};
+use std::io::{Read, Write};
 use std::time::{Duration, Instant};
 
 use crate::ModuleId;
 use crate::frame::Frame;
 use crate::frame::FrameDecoder;
 use crate::message::{Reply, Request};
-use crate::transport::{Transport, TransportError};
+use crate::transport::{Transport, TransportError, nothing_yet};
 
 /// The modules' serial baud rate.
 pub const BAUD_RATE: u32 = 38_400;
@@ -122,12 +122,7 @@ impl Transport for SerialTransport {
                 })?;
             let n = match self.port.read(&mut buf) {
                 Ok(n) => n,
-                Err(e)
-                    if matches!(
-                        e.kind(),
-                        ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted
-                    ) =>
-                {
+                Err(e) if nothing_yet(&e) => {
                     continue;
                 }
                 Err(e) => return Err(self.io_error(e)),

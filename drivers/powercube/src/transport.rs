@@ -11,6 +11,13 @@ use std::time::Duration;
 use crate::ModuleId;
 use crate::message::{Reply, Request};
 
+/// Whether a read that failed with `e` only ended without data (its timeout passed, or a signal
+/// came) and is simply tried again: the one rule of the serial and CAN links and the peer.
+pub(crate) fn nothing_yet(e: &std::io::Error) -> bool {
+    use std::io::ErrorKind::{Interrupted, TimedOut, WouldBlock};
+    matches!(e.kind(), TimedOut | WouldBlock | Interrupted)
+}
+
 /// A link that carries requests to modules and their replies back.
 pub trait Transport: Send {
     /// Sends `request` to `module`.
